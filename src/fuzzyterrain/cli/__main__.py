@@ -1,0 +1,5 @@
+import sys
+
+from fuzzyterrain.cli.main import main
+
+sys.exit(main())

@@ -1,0 +1,1 @@
+"""Export of fitted maps: JSON, grids, images, GeoTIFF, GridMap, meshes."""

@@ -1,0 +1,1 @@
+"""Fuzzy partitions, zero-order Sugeno models and their training."""

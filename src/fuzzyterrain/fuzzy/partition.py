@@ -1,0 +1,227 @@
+"""Uneven standard fuzzy partitions (SFP) of triangular membership functions (paper eq. 2–3).
+
+A :class:`TriangularPartition` on one variable is given by its strictly increasing peaks
+``f_0 < … < f_{n-1}``; MF ``i`` is the triangle with vertices ``(f_{i-1}, f_i, f_{i+1})`` (the end
+MFs are half triangles), so at most two MFs are non-zero anywhere and they sum to 1 on the
+universe ``[f_0, f_{n-1}]`` (eq. 2). :class:`UnevenPartition` is the rule structure of the paper:
+``2k+1`` MFs on ``x ∈ [-u_max, u_max]`` and ``k+1`` on ``y ∈ [0, u_max]`` with peaks of eq. 3.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["TriangularPartition", "UnevenPartition", "uneven_peaks"]
+
+_LUT_SIZE_MAX = 1 << 16
+
+
+def uneven_peaks(k: int, r: float, u_max_m: float, *, symmetric: bool) -> NDArray[np.float64]:
+    """Peaks of eq. 3: ``f_i = sign(i) (r^|i| - 1) / (r^k - 1) u_max``.
+
+    Parameters
+    ----------
+    k : int
+        Number of MFs on each side of 0 (``k >= 1``).
+    r : float
+        Expansion ratio (``r > 1``); larger ``r`` concentrates MFs near the sensor.
+    u_max_m : float
+        Half-width of the x universe and depth of the y universe, metres (``> 0``).
+    symmetric : bool
+        ``True`` for ``i = -k..k`` (x), ``False`` for ``i = 0..k`` (y).
+
+    Returns
+    -------
+    (2k+1,) or (k+1,) float64
+        Strictly increasing peaks.
+    """
+    if isinstance(k, bool) or not isinstance(k, int | np.integer) or k < 1:
+        msg = f"k must be an integer >= 1, got {k!r}."
+        raise ValueError(msg)
+    if not (isinstance(r, int | float | np.floating) and math.isfinite(r) and r > 1.0):
+        msg = f"r (expansion ratio) must be a finite number > 1, got {r!r}."
+        raise ValueError(msg)
+    if not (isinstance(u_max_m, int | float | np.floating) and math.isfinite(u_max_m)):
+        msg = f"u_max_m must be a finite number > 0, got {u_max_m!r}."
+        raise ValueError(msg)
+    if u_max_m <= 0:
+        msg = f"u_max_m must be a finite number > 0, got {u_max_m!r}."
+        raise ValueError(msg)
+    i = np.arange(-k if symmetric else 0, k + 1)
+    peaks = np.sign(i) * (float(r) ** np.abs(i) - 1.0) / (float(r) ** k - 1.0) * float(u_max_m)
+    peaks[0] = -float(u_max_m) if symmetric else 0.0  # exact end points despite rounding
+    peaks[-1] = float(u_max_m)
+    return peaks.astype(np.float64)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class TriangularPartition:
+    """Standard fuzzy partition of one variable by triangular MFs with shared vertices.
+
+    Parameters
+    ----------
+    peaks_m : (n,) array_like of float
+        Strictly increasing, finite peaks, ``n >= 2``; the universe is ``[peaks[0], peaks[-1]]``.
+    """
+
+    peaks_m: NDArray[np.float64]
+    _lut: NDArray[np.intp] = field(init=False, repr=False)
+    _inv_h: float = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        peaks = np.array(self.peaks_m, dtype=np.float64)
+        if peaks.ndim != 1 or peaks.size < 2:
+            msg = f"peaks_m must be a 1-D list of at least 2 peaks, got shape {peaks.shape}."
+            raise ValueError(msg)
+        if not np.all(np.isfinite(peaks)):
+            msg = f"peaks_m must be finite, got {peaks.tolist()}."
+            raise ValueError(msg)
+        if not np.all(np.diff(peaks) > 0):
+            msg = f"peaks_m must be strictly increasing, got {peaks.tolist()}."
+            raise ValueError(msg)
+        peaks.setflags(write=False)
+        object.__setattr__(self, "peaks_m", peaks)
+        # Lookup table from a uniform bin to the interval holding the bin's left edge; bins are no
+        # wider than the narrowest interval, so one comparison corrects the estimate (O(1)/point).
+        span = float(peaks[-1] - peaks[0])
+        n_bins = int(min(_LUT_SIZE_MAX, math.ceil(2 * span / float(np.diff(peaks).min())) + 1))
+        inv_h = n_bins / span
+        edges = peaks[0] + np.arange(n_bins + 1) / inv_h
+        lut = np.clip(np.searchsorted(peaks, edges, side="right") - 1, 0, peaks.size - 2)
+        object.__setattr__(self, "_lut", lut.astype(np.intp))
+        object.__setattr__(self, "_inv_h", inv_h)
+
+    @property
+    def size(self) -> int:
+        """Number of membership functions."""
+        return int(self.peaks_m.size)
+
+    @property
+    def lower_m(self) -> float:
+        """Lower end of the universe."""
+        return float(self.peaks_m[0])
+
+    @property
+    def upper_m(self) -> float:
+        """Upper end of the universe."""
+        return float(self.peaks_m[-1])
+
+    def locate(
+        self, u: ArrayLike
+    ) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.bool_]]:
+        """Interval and interpolation weight of each value.
+
+        Parameters
+        ----------
+        u : array_like of float, any shape
+
+        Returns
+        -------
+        index : int array, shape of ``u``
+            ``i`` such that ``peaks[i] <= u <= peaks[i+1]`` (0 outside the universe).
+        weight : float array, shape of ``u``
+            ``mu_{i+1}(u)``; ``mu_i(u) = 1 - weight``; NaN outside the universe.
+        inside : bool array, shape of ``u``
+            ``peaks[0] <= u <= peaks[-1]`` (NaN is outside).
+        """
+        uu = np.asarray(u, dtype=np.float64)
+        peaks = self.peaks_m
+        inside = (uu >= peaks[0]) & (uu <= peaks[-1])
+        t = (np.where(inside, uu, peaks[0]) - peaks[0]) * self._inv_h
+        idx = self._lut[t.astype(np.intp)]
+        idx += uu >= peaks[idx + 1]
+        np.minimum(idx, peaks.size - 2, out=idx)
+        lo = peaks[idx]
+        weight = (uu - lo) / (peaks[idx + 1] - lo)
+        weight[~inside] = np.nan
+        np.clip(weight, 0.0, 1.0, out=weight)
+        return idx, weight, inside
+
+    def memberships(self, u: ArrayLike) -> NDArray[np.float64]:
+        """Dense membership degrees.
+
+        Parameters
+        ----------
+        u : array_like of float, any shape
+
+        Returns
+        -------
+        (*u.shape, n) float64
+            ``mu_i(u)``; rows sum to 1 inside the universe; NaN outside.
+        """
+        uu = np.asarray(u, dtype=np.float64)
+        idx, w, inside = self.locate(uu)
+        out = np.zeros((*uu.shape, self.size), dtype=np.float64)
+        np.put_along_axis(out, idx[..., None], (1.0 - w)[..., None], axis=-1)
+        np.put_along_axis(out, idx[..., None] + 1, w[..., None], axis=-1)
+        out[~inside] = np.nan
+        return out
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class UnevenPartition:
+    """The rule structure: an SFP on x times an SFP on y, ``n_x × n_y`` rules.
+
+    Build the paper's partition with :meth:`geometric` (eq. 3) or pass explicit peaks.
+
+    Parameters
+    ----------
+    x : TriangularPartition
+        MFs of x (right), ``2k+1`` for the paper's structure.
+    y : TriangularPartition
+        MFs of y (forward), ``k+1`` for the paper's structure.
+    """
+
+    x: TriangularPartition
+    y: TriangularPartition
+
+    def __post_init__(self) -> None:
+        for name in ("x", "y"):
+            value = getattr(self, name)
+            if not isinstance(value, TriangularPartition):
+                msg = f"{name} must be a TriangularPartition, got {type(value).__name__}."
+                raise TypeError(msg)
+
+    @classmethod
+    def geometric(cls, *, k: int = 7, r: float = 1.3, u_max_m: float = 10.0) -> UnevenPartition:
+        """The paper's uneven SFP (eq. 3): defaults give 15 × 8 rules on 20 m × 10 m."""
+        return cls(
+            x=TriangularPartition(uneven_peaks(k, r, u_max_m, symmetric=True)),
+            y=TriangularPartition(uneven_peaks(k, r, u_max_m, symmetric=False)),
+        )
+
+    @classmethod
+    def from_peaks(cls, x_peaks_m: ArrayLike, y_peaks_m: ArrayLike) -> UnevenPartition:
+        """A partition from explicit, strictly increasing peak lists (they span the universe)."""
+        return cls(x=TriangularPartition(np.asarray(x_peaks_m)), y=TriangularPartition(np.asarray(y_peaks_m)))
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(n_x, n_y)`` MFs, i.e. the shape of the consequent grid."""
+        return (self.x.size, self.y.size)
+
+    @property
+    def n_rules(self) -> int:
+        """Number of rules ``n_x * n_y``."""
+        return self.x.size * self.y.size
+
+    @property
+    def n_parameters(self) -> int:
+        """Parameters as the paper counts them: one per rule plus one per MF (SFP shares vertices)."""
+        return self.n_rules + self.x.size + self.y.size
+
+    @property
+    def bounds_m(self) -> tuple[float, float, float, float]:
+        """Universe ``(x_min, x_max, y_min, y_max)``."""
+        return (self.x.lower_m, self.x.upper_m, self.y.lower_m, self.y.upper_m)
+
+    def contains(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.bool_]:
+        """Whether each ``(x, y)`` lies in the universe (closed rectangle)."""
+        xx = np.asarray(x, dtype=np.float64)
+        yy = np.asarray(y, dtype=np.float64)
+        x0, x1, y0, y1 = self.bounds_m
+        return np.asarray((xx >= x0) & (xx <= x1) & (yy >= y0) & (yy <= y1))

@@ -1,0 +1,165 @@
+"""The range-image NPZ format: ``range_m``, ``phi_rad``, ``psi_rad`` and optional ``sensor_height_m``.
+
+``range_m`` is ``(n_psi, n_phi)`` float32 with NaN for no return; ``phi_rad`` and ``psi_rad`` are
+strictly monotonic float64 radians; ``sensor_height_m`` is a float64 scalar (NaN = unknown).
+Extra keys (a simulator's metadata, for instance) are allowed and ignored by :func:`read_scan`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+import zipfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import BinaryIO
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.scan.range_scan import DEFAULT_MAX_RANGE_M, DEFAULT_MIN_RANGE_M, RangeScan
+
+__all__ = ["REQUIRED_KEYS", "read_scan", "scan_from_arrays", "write_npz", "write_scan"]
+
+REQUIRED_KEYS = ("range_m", "phi_rad", "psi_rad")
+
+
+def read_scan(
+    path: str | os.PathLike[str],
+    *,
+    min_range_m: float = DEFAULT_MIN_RANGE_M,
+    max_range_m: float = DEFAULT_MAX_RANGE_M,
+) -> RangeScan:
+    """Read a range-image NPZ file.
+
+    Parameters
+    ----------
+    path : path-like
+        ``.npz`` file with the keys of :data:`REQUIRED_KEYS` (and optionally ``sensor_height_m``).
+    min_range_m, max_range_m : float
+        Returns outside this interval become no-returns.
+
+    Returns
+    -------
+    RangeScan
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``path`` does not exist.
+    ScanFormatError
+        If the file is not a valid range-image NPZ (the message names the file and the problem).
+    """
+    p = Path(path)
+    if not p.is_file():
+        msg = f"Scan file {str(p)!r} does not exist or is not a file."
+        raise FileNotFoundError(msg)
+    src = str(p)
+    try:
+        with np.load(p, allow_pickle=False) as data:
+            arrays = {key: np.asarray(data[key]) for key in data.files}
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
+        msg = f"{src}: not a readable NPZ archive ({exc})."
+        raise ScanFormatError(msg) from exc
+    return scan_from_arrays(arrays, source=src, min_range_m=min_range_m, max_range_m=max_range_m)
+
+
+def scan_from_arrays(
+    arrays: Mapping[str, NDArray[np.generic]],
+    *,
+    source: str = "<arrays>",
+    min_range_m: float = DEFAULT_MIN_RANGE_M,
+    max_range_m: float = DEFAULT_MAX_RANGE_M,
+) -> RangeScan:
+    """Validate the arrays of a range-image NPZ and build a :class:`RangeScan`."""
+    missing = [key for key in REQUIRED_KEYS if key not in arrays]
+    if missing:
+        msg = f"{source}: missing key(s) {missing}; a range-image NPZ needs {list(REQUIRED_KEYS)}."
+        raise ScanFormatError(msg)
+    for key in REQUIRED_KEYS:
+        if arrays[key].dtype.kind != "f":
+            msg = f"{source}: {key} must be a floating-point array, got dtype {arrays[key].dtype}."
+            raise ScanFormatError(msg)
+    height = math.nan
+    if "sensor_height_m" in arrays:
+        h = arrays["sensor_height_m"]
+        if h.size != 1 or h.dtype.kind not in "fiu":
+            msg = f"{source}: sensor_height_m must be a numeric scalar, got {h.dtype} {h.shape}."
+            raise ScanFormatError(msg)
+        height = float(h.reshape(()))
+    scan = RangeScan(
+        range_m=arrays["range_m"],
+        phi_rad=arrays["phi_rad"],
+        psi_rad=arrays["psi_rad"],
+        sensor_height_m=height,
+        min_range_m=min_range_m,
+        max_range_m=max_range_m,
+        source=source,
+    )
+    if scan.n_returns == 0:
+        msg = f"{source}: the scan holds no valid return (all beams are no-returns)."
+        raise ScanFormatError(msg)
+    return scan
+
+
+def write_npz(fh: BinaryIO, payload: Mapping[str, NDArray[np.generic]]) -> None:
+    """Write ``payload`` like ``np.savez_compressed`` but with fixed member timestamps.
+
+    Equal arrays give byte-identical files (the simulator's determinism relies on it).
+    """
+    with zipfile.ZipFile(fh, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        for key, value in payload.items():
+            info = zipfile.ZipInfo(f"{key}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            with zf.open(info, "w", force_zip64=True) as member:
+                np.lib.format.write_array(member, np.ascontiguousarray(value), allow_pickle=False)
+
+
+def write_scan(
+    path: str | os.PathLike[str],
+    scan: RangeScan,
+    *,
+    extra: Mapping[str, NDArray[np.generic]] | None = None,
+) -> Path:
+    """Write ``scan`` as a range-image NPZ, atomically (temporary file, then rename).
+
+    Parameters
+    ----------
+    path : path-like
+        Destination; ``.npz`` is appended by numpy if missing, so pass a name ending in ``.npz``.
+    scan : RangeScan
+    extra : mapping of str to array, optional
+        Additional arrays stored beside the required keys (must not reuse their names).
+
+    Returns
+    -------
+    Path
+        The written file.
+    """
+    p = Path(path)
+    if p.suffix != ".npz":
+        msg = f"Range-image files must end in '.npz', got {str(p)!r}."
+        raise ValueError(msg)
+    payload: dict[str, NDArray[np.generic]] = {
+        "range_m": np.asarray(scan.range_m, dtype=np.float32),
+        "phi_rad": np.asarray(scan.phi_rad, dtype=np.float64),
+        "psi_rad": np.asarray(scan.psi_rad, dtype=np.float64),
+        "sensor_height_m": np.asarray(scan.sensor_height_m, dtype=np.float64),
+    }
+    for key, value in (extra or {}).items():
+        if key in payload:
+            msg = f"extra key {key!r} collides with a range-image key."
+            raise ValueError(msg)
+        payload[key] = np.asarray(value)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            write_npz(fh, payload)
+        os.replace(tmp, p)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return p

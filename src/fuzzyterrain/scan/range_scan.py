@@ -1,0 +1,163 @@
+"""Range images of a 2D rangefinder pitched about its optical centre.
+
+Frame (the paper's): X right, Y forward, Z up, origin at the optical centre. A beam at in-plane
+angle ``phi`` (0 = forward, + toward +X) on the scan plane pitched by ``psi`` (+ = up) points along
+
+    d = (sin phi, cos phi cos psi, cos phi sin psi).
+
+Range images are stored with one row per pitch line (``psi``) and one column per in-plane beam
+(``phi``); no return is NaN.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from fuzzyterrain.errors import ScanFormatError
+
+__all__ = ["DEFAULT_MAX_RANGE_M", "DEFAULT_MIN_RANGE_M", "RangeScan", "beam_points"]
+
+DEFAULT_MIN_RANGE_M = 0.1
+"""Returns closer than this are no-returns (Hokuyo UTM-30LX minimum range)."""
+DEFAULT_MAX_RANGE_M = 30.0
+"""Returns farther than this are no-returns (Hokuyo UTM-30LX maximum range)."""
+
+
+def _angles(name: str, values: ArrayLike, source: str) -> NDArray[np.float64]:
+    arr = np.asarray(values)
+    if arr.ndim != 1 or arr.size < 1:
+        msg = f"{source}: {name} must be a 1-D array with at least one angle, got shape {arr.shape}."
+        raise ScanFormatError(msg)
+    if not (np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)):
+        msg = f"{source}: {name} must be a real floating-point array, got dtype {arr.dtype}."
+        raise ScanFormatError(msg)
+    out = np.array(arr, dtype=np.float64)
+    if not np.all(np.isfinite(out)):
+        msg = f"{source}: {name} must be finite, got {int(np.sum(~np.isfinite(out)))} non-finite."
+        raise ScanFormatError(msg)
+    if out.size > 1:
+        step = np.diff(out)
+        if not (np.all(step > 0) or np.all(step < 0)):
+            msg = f"{source}: {name} must be strictly monotonic (increasing or decreasing)."
+            raise ScanFormatError(msg)
+    if np.any(np.abs(out) > 2 * math.pi + 1e-9):
+        msg = f"{source}: {name} must be in radians (|angle| <= 2 pi), got max {np.abs(out).max():g}."
+        raise ScanFormatError(msg)
+    out.setflags(write=False)
+    return out
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class RangeScan:
+    """One 3D scan as a range image.
+
+    Parameters
+    ----------
+    range_m : (n_psi, n_phi) array_like of float
+        Ranges in metres; NaN, zero, negative, infinite values and values outside
+        ``[min_range_m, max_range_m]`` are no-returns (stored as NaN).
+    phi_rad : (n_phi,) array_like of float
+        In-plane beam angles, strictly monotonic, radians (0 = forward, + toward +X).
+    psi_rad : (n_psi,) array_like of float
+        Pitch angle of each scan line, strictly monotonic, radians (+ = up).
+    sensor_height_m : float, optional
+        Height of the optical centre above the ground under it (NaN = unknown). Metadata only.
+    min_range_m, max_range_m : float
+        Valid range interval; returns outside it become no-returns.
+    source : str
+        Where the scan came from, used in error messages.
+    """
+
+    range_m: NDArray[np.float32]
+    phi_rad: NDArray[np.float64]
+    psi_rad: NDArray[np.float64]
+    sensor_height_m: float = math.nan
+    min_range_m: float = DEFAULT_MIN_RANGE_M
+    max_range_m: float = DEFAULT_MAX_RANGE_M
+    source: str = field(default="<array>")
+
+    def __post_init__(self) -> None:
+        src = self.source
+        phi = _angles("phi_rad", self.phi_rad, src)
+        psi = _angles("psi_rad", self.psi_rad, src)
+        raw = np.asarray(self.range_m)
+        if raw.ndim != 2:
+            msg = f"{src}: range_m must be 2-D (n_psi, n_phi), got shape {raw.shape}."
+            raise ScanFormatError(msg)
+        if raw.shape != (psi.size, phi.size):
+            msg = (
+                f"{src}: range_m must have shape (n_psi, n_phi) = ({psi.size}, {phi.size}), "
+                f"got {raw.shape}."
+            )
+            raise ScanFormatError(msg)
+        if not np.issubdtype(raw.dtype, np.floating):
+            msg = f"{src}: range_m must be floating point (NaN = no return), got dtype {raw.dtype}."
+            raise ScanFormatError(msg)
+        lo, hi = float(self.min_range_m), float(self.max_range_m)
+        if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo < hi):
+            msg = f"{src}: need 0 <= min_range_m < max_range_m (finite), got {lo!r}, {hi!r}."
+            raise ScanFormatError(msg)
+        rng = np.array(raw, dtype=np.float32)
+        with np.errstate(invalid="ignore"):
+            bad = ~((rng >= lo) & (rng <= hi) & (rng > 0))
+        rng[bad] = np.nan
+        rng.setflags(write=False)
+        height = float(self.sensor_height_m)
+        object.__setattr__(self, "range_m", rng)
+        object.__setattr__(self, "phi_rad", phi)
+        object.__setattr__(self, "psi_rad", psi)
+        object.__setattr__(self, "sensor_height_m", height)
+        object.__setattr__(self, "min_range_m", lo)
+        object.__setattr__(self, "max_range_m", hi)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(n_psi, n_phi)``."""
+        return (self.psi_rad.size, self.phi_rad.size)
+
+    @property
+    def n_returns(self) -> int:
+        """Number of beams with a valid return."""
+        return int(np.count_nonzero(~np.isnan(self.range_m)))
+
+    def points(self) -> NDArray[np.float64]:
+        """Cartesian coordinates of every valid return.
+
+        Returns
+        -------
+        (n, 3) float64
+            Points in metres, rows in range-image (row-major) order.
+        """
+        rows, cols = np.nonzero(~np.isnan(self.range_m))
+        return beam_points(self, rows, cols)
+
+
+def beam_points(
+    scan: RangeScan, rows: NDArray[np.intp], cols: NDArray[np.intp]
+) -> NDArray[np.float64]:
+    """Cartesian coordinates of the beams at ``(rows[i], cols[i])`` only.
+
+    Parameters
+    ----------
+    scan : RangeScan
+    rows, cols : (n,) int arrays
+        Range-image indices (row = pitch line, column = in-plane beam).
+
+    Returns
+    -------
+    (n, 3) float64
+        ``range * (sin phi, cos phi cos psi, cos phi sin psi)``; NaN rows for no-returns.
+    """
+    r = scan.range_m[rows, cols].astype(np.float64)
+    phi = scan.phi_rad[cols]
+    psi = scan.psi_rad[rows]
+    rc = r * np.cos(phi)
+    out = np.empty((r.size, 3), dtype=np.float64)
+    out[:, 0] = r * np.sin(phi)
+    out[:, 1] = rc * np.cos(psi)
+    out[:, 2] = rc * np.sin(psi)
+    return out

@@ -1,0 +1,1 @@
+"""Simulated scans: terrain, obstacles and a pitching 2D rangefinder."""

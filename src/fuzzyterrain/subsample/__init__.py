@@ -1,0 +1,1 @@
+"""Sub-sampling of raw scans (spherical, grid-max)."""
