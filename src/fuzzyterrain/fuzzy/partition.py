@@ -71,6 +71,8 @@ class TriangularPartition:
     peaks_m: NDArray[np.float64]
     _lut: NDArray[np.intp] = field(init=False, repr=False)
     _inv_h: float = field(init=False, repr=False)
+    _next_peak: NDArray[np.float64] = field(init=False, repr=False)
+    _inv_width: NDArray[np.float64] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         peaks = np.array(self.peaks_m, dtype=np.float64)
@@ -93,6 +95,9 @@ class TriangularPartition:
         edges = peaks[0] + np.arange(n_bins + 1) / inv_h
         lut = np.clip(np.searchsorted(peaks, edges, side="right") - 1, 0, peaks.size - 2)
         object.__setattr__(self, "_lut", lut.astype(np.intp))
+        # right end of each interval but the last (+inf: u == peaks[-1] stays in it), 1 / width
+        object.__setattr__(self, "_next_peak", np.append(peaks[1:-1], np.inf))
+        object.__setattr__(self, "_inv_width", 1.0 / np.diff(peaks))
         object.__setattr__(self, "_inv_h", inv_h)
 
     @property
@@ -130,13 +135,15 @@ class TriangularPartition:
         """
         uu = np.asarray(u, dtype=np.float64)
         peaks = self.peaks_m
-        inside = (uu >= peaks[0]) & (uu <= peaks[-1])
-        t = (np.where(inside, uu, peaks[0]) - peaks[0]) * self._inv_h
+        inside = uu >= peaks[0]
+        inside &= uu <= peaks[-1]
+        t = uu - peaks[0]
+        t *= self._inv_h
+        t[~inside] = 0.0
         idx = self._lut[t.astype(np.intp)]
-        idx += uu >= peaks[idx + 1]
-        np.minimum(idx, peaks.size - 2, out=idx)
-        lo = peaks[idx]
-        weight = (uu - lo) / (peaks[idx + 1] - lo)
+        idx += uu >= self._next_peak[idx]
+        weight = uu - peaks[idx]
+        weight *= self._inv_width[idx]
         weight[~inside] = np.nan
         np.clip(weight, 0.0, 1.0, out=weight)
         return idx, weight, inside
@@ -197,7 +204,10 @@ class UnevenPartition:
     @classmethod
     def from_peaks(cls, x_peaks_m: ArrayLike, y_peaks_m: ArrayLike) -> UnevenPartition:
         """A partition from explicit, strictly increasing peak lists (they span the universe)."""
-        return cls(x=TriangularPartition(np.asarray(x_peaks_m)), y=TriangularPartition(np.asarray(y_peaks_m)))
+        return cls(
+            x=TriangularPartition(np.asarray(x_peaks_m)),
+            y=TriangularPartition(np.asarray(y_peaks_m)),
+        )
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -211,7 +221,7 @@ class UnevenPartition:
 
     @property
     def n_parameters(self) -> int:
-        """Parameters as the paper counts them: one per rule plus one per MF (SFP shares vertices)."""
+        """Parameters as the paper counts them: one per rule plus one per MF (shared vertices)."""
         return self.n_rules + self.x.size + self.y.size
 
     @property

@@ -1,4 +1,4 @@
-"""The range-image NPZ format: ``range_m``, ``phi_rad``, ``psi_rad`` and optional ``sensor_height_m``.
+"""The range-image NPZ format: ``range_m``, ``phi_rad``, ``psi_rad``, optional ``sensor_height_m``.
 
 ``range_m`` is ``(n_psi, n_phi)`` float32 with NaN for no return; ``phi_rad`` and ``psi_rad`` are
 strictly monotonic float64 radians; ``sensor_height_m`` is a float64 scalar (NaN = unknown).
@@ -90,9 +90,9 @@ def scan_from_arrays(
             raise ScanFormatError(msg)
         height = float(h.reshape(()))
     scan = RangeScan(
-        range_m=arrays["range_m"],
-        phi_rad=arrays["phi_rad"],
-        psi_rad=arrays["psi_rad"],
+        range_m=np.asarray(arrays["range_m"], dtype=np.float32),
+        phi_rad=np.asarray(arrays["phi_rad"], dtype=np.float64),
+        psi_rad=np.asarray(arrays["psi_rad"], dtype=np.float64),
         sensor_height_m=height,
         min_range_m=min_range_m,
         max_range_m=max_range_m,
@@ -158,6 +158,9 @@ def write_scan(
     try:
         with os.fdopen(fd, "wb") as fh:
             write_npz(fh, payload)
+        mask = os.umask(0o022)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)
         os.replace(tmp, p)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

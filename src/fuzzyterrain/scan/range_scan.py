@@ -30,7 +30,9 @@ DEFAULT_MAX_RANGE_M = 30.0
 def _angles(name: str, values: ArrayLike, source: str) -> NDArray[np.float64]:
     arr = np.asarray(values)
     if arr.ndim != 1 or arr.size < 1:
-        msg = f"{source}: {name} must be a 1-D array with at least one angle, got shape {arr.shape}."
+        msg = (
+            f"{source}: {name} must be a 1-D array with at least one angle, got shape {arr.shape}."
+        )
         raise ScanFormatError(msg)
     if not (np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)):
         msg = f"{source}: {name} must be a real floating-point array, got dtype {arr.dtype}."
@@ -45,7 +47,9 @@ def _angles(name: str, values: ArrayLike, source: str) -> NDArray[np.float64]:
             msg = f"{source}: {name} must be strictly monotonic (increasing or decreasing)."
             raise ScanFormatError(msg)
     if np.any(np.abs(out) > 2 * math.pi + 1e-9):
-        msg = f"{source}: {name} must be in radians (|angle| <= 2 pi), got max {np.abs(out).max():g}."
+        msg = (
+            f"{source}: {name} must be in radians (|angle| <= 2 pi), got max {np.abs(out).max():g}."
+        )
         raise ScanFormatError(msg)
     out.setflags(write=False)
     return out
@@ -79,6 +83,7 @@ class RangeScan:
     min_range_m: float = DEFAULT_MIN_RANGE_M
     max_range_m: float = DEFAULT_MAX_RANGE_M
     source: str = field(default="<array>")
+    _trig: tuple[NDArray[np.float64], ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         src = self.source
@@ -113,6 +118,8 @@ class RangeScan:
         object.__setattr__(self, "sensor_height_m", height)
         object.__setattr__(self, "min_range_m", lo)
         object.__setattr__(self, "max_range_m", hi)
+        # sin/cos tables so beam coordinates cost a few gathers (sin phi, cos phi, sin psi, cos psi)
+        object.__setattr__(self, "_trig", (np.sin(phi), np.cos(phi), np.sin(psi), np.cos(psi)))
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -152,12 +159,11 @@ def beam_points(
     (n, 3) float64
         ``range * (sin phi, cos phi cos psi, cos phi sin psi)``; NaN rows for no-returns.
     """
+    sin_phi, cos_phi, sin_psi, cos_psi = scan._trig
     r = scan.range_m[rows, cols].astype(np.float64)
-    phi = scan.phi_rad[cols]
-    psi = scan.psi_rad[rows]
-    rc = r * np.cos(phi)
+    rc = r * cos_phi[cols]
     out = np.empty((r.size, 3), dtype=np.float64)
-    out[:, 0] = r * np.sin(phi)
-    out[:, 1] = rc * np.cos(psi)
-    out[:, 2] = rc * np.sin(psi)
+    np.multiply(r, sin_phi[cols], out=out[:, 0])
+    np.multiply(rc, cos_psi[rows], out=out[:, 1])
+    np.multiply(rc, sin_psi[rows], out=out[:, 2])
     return out

@@ -1,0 +1,106 @@
+"""The fuzzy elevation map: elevation ``H``, reliability ``V`` and the masked elevation."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.sugeno import SugenoSurface, activations, combine
+
+__all__ = ["DEFAULT_V_MIN", "FuzzyElevationMap"]
+
+DEFAULT_V_MIN = 0.1
+"""Reliability threshold of the paper's Fig. 7."""
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class FuzzyElevationMap:
+    """A fitted fuzzy elevation map ``z = H(x, y)`` with reliability mask ``v = V(x, y)``.
+
+    Parameters
+    ----------
+    elevation_surface : SugenoSurface
+        ``H``; consequents in metres.
+    reliability_surface : SugenoSurface
+        ``V``; consequents in ``[0, 1]``, same partition as ``H``.
+    v_min : float, default 0.1
+        ``H`` is reported by :meth:`masked_elevation` where ``V >= v_min``.
+    training_points : int
+        Number of training points inside the universe (metadata).
+    cell_m : float
+        Occupancy cell size used for ``V`` (metadata).
+    """
+
+    elevation_surface: SugenoSurface
+    reliability_surface: SugenoSurface
+    v_min: float = DEFAULT_V_MIN
+    training_points: int = 0
+    cell_m: float = 0.1
+
+    def __post_init__(self) -> None:
+        for name in ("elevation_surface", "reliability_surface"):
+            if not isinstance(getattr(self, name), SugenoSurface):
+                msg = f"{name} must be a SugenoSurface, got {type(getattr(self, name)).__name__}."
+                raise TypeError(msg)
+        ph, pv = self.elevation_surface.partition, self.reliability_surface.partition
+        same = np.array_equal(ph.x.peaks_m, pv.x.peaks_m) and np.array_equal(
+            ph.y.peaks_m, pv.y.peaks_m
+        )
+        if not same:
+            msg = "elevation and reliability surfaces must share one partition."
+            raise ValueError(msg)
+        a = self.reliability_surface.consequents
+        if a.min() < 0 or a.max() > 1:
+            msg = f"reliability consequents must lie in [0, 1], got [{a.min():g}, {a.max():g}]."
+            raise ValueError(msg)
+        v = float(self.v_min)
+        if not (math.isfinite(v) and 0.0 <= v <= 1.0):
+            msg = f"v_min must be in [0, 1], got {self.v_min!r}."
+            raise ValueError(msg)
+        object.__setattr__(self, "v_min", v)
+
+    @property
+    def partition(self) -> UnevenPartition:
+        """The shared rule structure."""
+        return self.elevation_surface.partition
+
+    @property
+    def n_parameters(self) -> int:
+        """Parameters of ``H`` as the paper counts them (one per rule and one per MF)."""
+        return self.partition.n_parameters
+
+    def elevation(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:
+        """``H(x, y)`` in metres (broadcast shape; NaN outside the universe)."""
+        return self.elevation_surface(x, y)
+
+    def reliability(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:
+        """``V(x, y)`` in ``[0, 1]`` (broadcast shape; NaN outside the universe)."""
+        return np.clip(self.reliability_surface(x, y), 0.0, 1.0)
+
+    def elevation_and_reliability(
+        self, x: ArrayLike, y: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(H(x, y), V(x, y))`` sharing one membership evaluation (broadcast shape)."""
+        xx, yy = np.broadcast_arrays(
+            np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        )
+        act = activations(self.partition, xx, yy)
+        z = combine(act, self.elevation_surface.consequents).reshape(xx.shape)
+        v = np.clip(combine(act, self.reliability_surface.consequents), 0.0, 1.0)
+        return z, v.reshape(xx.shape)
+
+    def masked_elevation(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:
+        """``H(x, y)`` where ``V(x, y) >= v_min``, NaN elsewhere and outside the universe."""
+        z, v = self.elevation_and_reliability(x, y)
+        z[~(v >= self.v_min)] = np.nan
+        return z
+
+    def gradient(
+        self, x: ArrayLike, y: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Analytic ``(∂H/∂x, ∂H/∂y)`` (dimensionless slopes; NaN outside the universe)."""
+        return self.elevation_surface.gradient(x, y)

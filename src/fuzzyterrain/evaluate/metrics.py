@@ -1,0 +1,71 @@
+"""Accuracy of a fuzzy elevation map against raw scan points (the paper's RMSE)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from fuzzyterrain.elevation_map import FuzzyElevationMap
+from fuzzyterrain.errors import TrainingError
+from fuzzyterrain.fuzzy.training import validate_points
+
+__all__ = ["Evaluation", "evaluate"]
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Evaluation:
+    """Errors of ``H`` at the raw points inside the universe.
+
+    Attributes
+    ----------
+    rmse_m : float
+        Root mean squared ``z − H(x, y)`` over all raw points in the universe (paper, Table 1).
+    raw_points_in_universe : int
+    max_abs_error_m : float
+    reliable_rmse_m : float
+        RMSE over the raw points where ``V >= v_min`` (NaN if there is none).
+    reliable_points : int
+    """
+
+    rmse_m: float
+    raw_points_in_universe: int
+    max_abs_error_m: float
+    reliable_rmse_m: float
+    reliable_points: int
+
+
+def evaluate(fuzzy_map: FuzzyElevationMap, raw_points_m: ArrayLike) -> Evaluation:
+    """RMSE of the map against raw points (all of them that lie in the universe).
+
+    Parameters
+    ----------
+    fuzzy_map : FuzzyElevationMap
+    raw_points_m : (n, 3) array_like of float
+        Every raw point of the scan (not the training subset), metres.
+
+    Returns
+    -------
+    Evaluation
+    """
+    if not isinstance(fuzzy_map, FuzzyElevationMap):
+        msg = f"fuzzy_map must be a FuzzyElevationMap, got {type(fuzzy_map).__name__}."
+        raise TypeError(msg)
+    pts = validate_points(raw_points_m, name="raw_points_m")
+    inside = fuzzy_map.partition.contains(pts[:, 0], pts[:, 1])
+    sel = pts[inside]
+    if sel.shape[0] == 0:
+        msg = "no raw point lies inside the map's universe; cannot compute an RMSE."
+        raise TrainingError(msg)
+    z, v = fuzzy_map.elevation_and_reliability(sel[:, 0], sel[:, 1])
+    err = sel[:, 2] - z
+    reliable = v >= fuzzy_map.v_min
+    n_rel = int(np.count_nonzero(reliable))
+    return Evaluation(
+        rmse_m=float(np.sqrt(np.mean(err * err))),
+        raw_points_in_universe=int(sel.shape[0]),
+        max_abs_error_m=float(np.max(np.abs(err))),
+        reliable_rmse_m=float(np.sqrt(np.mean(err[reliable] ** 2))) if n_rel else float("nan"),
+        reliable_points=n_rel,
+    )

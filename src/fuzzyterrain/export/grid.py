@@ -1,0 +1,76 @@
+"""Gridded samples of a map (``grid.npz``): elevation, reliability and masked elevation."""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzyterrain.elevation_map import FuzzyElevationMap
+from fuzzyterrain.scan.npz import write_npz
+
+__all__ = ["DEFAULT_GRID_STEP_M", "MapGrid", "sample_grid", "write_grid"]
+
+DEFAULT_GRID_STEP_M = 0.1
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class MapGrid:
+    """A map sampled on a regular XY grid (``[ix, iy]`` indexing: axis 0 = x, axis 1 = y).
+
+    Attributes
+    ----------
+    x_m : (n_x,) float64
+    y_m : (n_y,) float64
+    elevation_m, reliability, masked_elevation_m : (n_x, n_y) float64
+    """
+
+    x_m: NDArray[np.float64]
+    y_m: NDArray[np.float64]
+    elevation_m: NDArray[np.float64]
+    reliability: NDArray[np.float64]
+    masked_elevation_m: NDArray[np.float64]
+    step_m: float
+
+
+def _axis(lo: float, hi: float, step: float) -> NDArray[np.float64]:
+    n = math.floor((hi - lo) / step + 1e-9) + 1
+    return np.asarray(lo + np.arange(n) * step, dtype=np.float64)
+
+
+def sample_grid(fuzzy_map: FuzzyElevationMap, *, step_m: float = DEFAULT_GRID_STEP_M) -> MapGrid:
+    """Sample the map every ``step_m`` from the universe's lower corner (nodes inside it)."""
+    if isinstance(step_m, bool) or not isinstance(step_m, int | float) or not math.isfinite(step_m):
+        msg = f"step_m must be a finite number > 0, got {step_m!r}."
+        raise ValueError(msg)
+    x0, x1, y0, y1 = fuzzy_map.partition.bounds_m
+    if not 0 < step_m <= min(x1 - x0, y1 - y0):
+        msg = f"step_m must be in (0, {min(x1 - x0, y1 - y0):g}] m, got {step_m!r}."
+        raise ValueError(msg)
+    xs, ys = _axis(x0, x1, float(step_m)), _axis(y0, y1, float(step_m))
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    z, v = fuzzy_map.elevation_and_reliability(X, Y)
+    masked = np.where(v >= fuzzy_map.v_min, z, np.nan)
+    return MapGrid(xs, ys, z, v, masked, float(step_m))
+
+
+def write_grid(path: str | os.PathLike[str], grid: MapGrid) -> Path:
+    """Write ``grid.npz`` with keys ``x_m, y_m, elevation_m, reliability, masked_elevation_m``."""
+    p = Path(path)
+    with open(p, "wb") as fh:
+        write_npz(
+            fh,
+            {
+                "x_m": grid.x_m,
+                "y_m": grid.y_m,
+                "elevation_m": grid.elevation_m,
+                "reliability": grid.reliability,
+                "masked_elevation_m": grid.masked_elevation_m,
+                "step_m": np.asarray(grid.step_m),
+            },
+        )
+    return p

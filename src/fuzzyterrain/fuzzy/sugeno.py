@@ -1,0 +1,149 @@
+"""Zero-order Sugeno surfaces on an uneven standard fuzzy partition (paper eq. 5).
+
+With an SFP of triangular MFs on each input and the product t-norm, the firing strengths already
+sum to 1, so
+
+    H(x, y) = Σ_i Σ_j μ_i(x) ν_j(y) a_ij,
+
+which is exactly the tensor-product bilinear spline through the values ``a_ij`` at the peaks
+``(f_i, g_j)``. At most four rules fire at any point.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from fuzzyterrain.fuzzy.partition import UnevenPartition
+
+__all__ = ["RuleActivations", "SugenoSurface", "activations", "combine"]
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class RuleActivations:
+    """The (at most four) firing rules of each point, flattened over the input shape.
+
+    ``rule[c]`` is the flat rule index ``i * n_y + j`` of corner ``c`` (``c`` = 00, 10, 01, 11 in
+    (x, y) order) and ``strength[c]`` its firing strength; ``inside`` marks points in the universe
+    (outside, strengths are NaN). The four strengths of a point sum to 1.
+    """
+
+    rule: NDArray[np.intp]  # (4, n)
+    strength: NDArray[np.float64]  # (4, n)
+    inside: NDArray[np.bool_]  # (n,)
+    ix: NDArray[np.intp]  # (n,) x interval
+    wx: NDArray[np.float64]  # (n,) weight of MF ix + 1
+    iy: NDArray[np.intp]  # (n,) y interval
+    wy: NDArray[np.float64]  # (n,) weight of MF iy + 1
+
+
+def activations(partition: UnevenPartition, x: ArrayLike, y: ArrayLike) -> RuleActivations:
+    """Firing rules and strengths of every point (flattened).
+
+    Parameters
+    ----------
+    partition : UnevenPartition
+    x, y : array_like of float, broadcastable to one shape
+        Coordinates in metres.
+
+    Returns
+    -------
+    RuleActivations
+        Arrays of length ``n = size of the broadcast shape``.
+    """
+    xx, yy = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+    ix, wx, in_x = partition.x.locate(xx.ravel())
+    iy, wy, in_y = partition.y.locate(yy.ravel())
+    ny = partition.y.size
+    base = ix * ny + iy
+    ux, uy = 1.0 - wx, 1.0 - wy
+    rule = np.stack([base, base + ny, base + 1, base + ny + 1])
+    strength = np.stack([ux * uy, wx * uy, ux * wy, wx * wy])
+    return RuleActivations(rule, strength, in_x & in_y, ix, wx, iy, wy)
+
+
+def combine(act: RuleActivations, consequents: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Model output ``Σ strength · consequent`` of precomputed activations, shape ``(n,)``."""
+    a = consequents.ravel()
+    s, r = act.strength, act.rule
+    return np.asarray(s[0] * a[r[0]] + s[1] * a[r[1]] + s[2] * a[r[2]] + s[3] * a[r[3]])
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class SugenoSurface:
+    """A fitted zero-order Sugeno model ``z = H(x, y)``.
+
+    Parameters
+    ----------
+    partition : UnevenPartition
+        Rule structure (MFs of x and y).
+    consequents : (n_x, n_y) array_like of float
+        ``a_ij``: the output of the rule "x is F_i and y is G_j" (row i = x-MF, column j = y-MF).
+    """
+
+    partition: UnevenPartition
+    consequents: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.partition, UnevenPartition):
+            msg = f"partition must be an UnevenPartition, got {type(self.partition).__name__}."
+            raise TypeError(msg)
+        a = np.array(self.consequents, dtype=np.float64)
+        if a.shape != self.partition.shape:
+            msg = f"consequents must have shape (n_x, n_y) = {self.partition.shape}, got {a.shape}."
+            raise ValueError(msg)
+        if not np.all(np.isfinite(a)):
+            msg = "consequents must be finite."
+            raise ValueError(msg)
+        a.setflags(write=False)
+        object.__setattr__(self, "consequents", a)
+
+    def __call__(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:
+        """Evaluate the surface.
+
+        Parameters
+        ----------
+        x, y : array_like of float, broadcastable
+            Metres.
+
+        Returns
+        -------
+        ndarray of float64, broadcast shape of ``x`` and ``y``
+            ``H(x, y)``; NaN outside the universe.
+        """
+        xx, yy = np.broadcast_arrays(
+            np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        )
+        return combine(activations(self.partition, xx, yy), self.consequents).reshape(xx.shape)
+
+    def gradient(
+        self, x: ArrayLike, y: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Analytic gradient ``(∂H/∂x, ∂H/∂y)``.
+
+        The surface is piecewise bilinear, so the gradient is discontinuous across peaks; on a
+        peak the value of the interval to its right (above) is returned. NaN outside the universe.
+
+        Returns
+        -------
+        dz_dx, dz_dy : ndarray of float64, broadcast shape of ``x`` and ``y``
+        """
+        xx, yy = np.broadcast_arrays(
+            np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        )
+        act = activations(self.partition, xx, yy)
+        a = self.consequents
+        px, py = self.partition.x.peaks_m, self.partition.y.peaks_m
+        ix, iy, wx, wy = act.ix, act.iy, act.wx, act.wy
+        a00, a10 = a[ix, iy], a[ix + 1, iy]
+        a01, a11 = a[ix, iy + 1], a[ix + 1, iy + 1]
+        dx = ((1.0 - wy) * (a10 - a00) + wy * (a11 - a01)) / (px[ix + 1] - px[ix])
+        dy = ((1.0 - wx) * (a01 - a00) + wx * (a11 - a10)) / (py[iy + 1] - py[iy])
+        return dx.reshape(xx.shape), dy.reshape(xx.shape)
+
+    @property
+    def n_parameters(self) -> int:
+        """One consequent per rule plus one peak per MF (the paper's count)."""
+        return self.partition.n_parameters

@@ -1,0 +1,187 @@
+"""The whole method in one call: sub-sample, fit ``H``, fit ``V``, evaluate — with stage timings."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzyterrain.elevation_map import DEFAULT_V_MIN, FuzzyElevationMap
+from fuzzyterrain.errors import TrainingError
+from fuzzyterrain.evaluate.metrics import Evaluation, evaluate
+from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, fit_elevation
+from fuzzyterrain.reliability import DEFAULT_CELL_M, fit_reliability
+from fuzzyterrain.scan.range_scan import RangeScan
+from fuzzyterrain.subsample.result import Subsample
+from fuzzyterrain.subsample.spherical import spherical_subsample
+
+__all__ = ["MapConfig", "MapResult", "build_map", "raw_points"]
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class MapConfig:
+    """Settings of :func:`build_map` (defaults: the paper's 15 × 8 rules, p = 0.5).
+
+    Parameters
+    ----------
+    k : int, default 7
+        MFs on each side of 0: ``(2k+1) × (k+1)`` rules.
+    r : float, default 1.3
+        Expansion ratio of the uneven partition (> 1).
+    u_max_m : float, default 10
+        Universe ``x ∈ [-u_max, u_max]``, ``y ∈ [0, u_max]``, metres.
+    p : float or None, default 0.5
+        Spherical sub-sampling factor in ``(0, 1]``; ``None`` trains on all raw points.
+    cell_m : float, default 0.1
+        Occupancy cell of the reliability mask, metres.
+    v_min : float, default 0.1
+        Reliability threshold of the masked elevation.
+    smoothing : float, default 0
+        Laplacian smoothness weight of the elevation fit.
+    ridge : float, default 1e-6
+        Ridge weight of both fits (MATLAB ``anfis``'s LSE).
+    """
+
+    k: int = 7
+    r: float = 1.3
+    u_max_m: float = 10.0
+    p: float | None = 0.5
+    cell_m: float = DEFAULT_CELL_M
+    v_min: float = DEFAULT_V_MIN
+    smoothing: float = 0.0
+    ridge: float = DEFAULT_RIDGE
+
+    def __post_init__(self) -> None:
+        UnevenPartition.geometric(k=self.k, r=self.r, u_max_m=self.u_max_m)  # validates k, r, u_max
+        if self.p is not None and not (
+            isinstance(self.p, int | float) and not isinstance(self.p, bool) and 0 < self.p <= 1
+        ):
+            msg = f"p must be in (0, 1] or None (all points), got {self.p!r}."
+            raise ValueError(msg)
+        for name in ("cell_m", "smoothing", "ridge", "v_min"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                msg = f"{name} must be a number, got {value!r}."
+                raise TypeError(msg)
+            if not math.isfinite(value) or value < 0 or (name == "cell_m" and value == 0):
+                bound = "> 0" if name == "cell_m" else ">= 0"
+                msg = f"{name} must be finite and {bound}, got {value!r}."
+                raise ValueError(msg)
+        if self.v_min > 1:
+            msg = f"v_min must be in [0, 1], got {self.v_min!r}."
+            raise ValueError(msg)
+
+    def partition(self) -> UnevenPartition:
+        """The rule structure of these settings."""
+        return UnevenPartition.geometric(k=self.k, r=self.r, u_max_m=self.u_max_m)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class MapResult:
+    """Output of :func:`build_map`."""
+
+    map: FuzzyElevationMap
+    sample: Subsample
+    evaluation: Evaluation
+    config: MapConfig
+    timings_s: dict[str, float]
+
+    def summary(self) -> dict[str, Any]:
+        """The paper's figures under self-explaining keys (``summary.json``)."""
+        ev = self.evaluation
+        part = self.map.partition
+        return {
+            "rmse_m": ev.rmse_m,
+            "raw_points_in_universe": ev.raw_points_in_universe,
+            "training_points": self.map.training_points,
+            "rules": part.n_rules,
+            "rule_grid": f"{part.shape[0]}x{part.shape[1]}",
+            "parameters": part.n_parameters,
+            "max_abs_error_m": ev.max_abs_error_m,
+            "reliable_rmse_m": None if math.isnan(ev.reliable_rmse_m) else ev.reliable_rmse_m,
+            "reliable_raw_points": ev.reliable_points,
+            "subsample_method": self.sample.method,
+            "subsampled_points": self.sample.n_points,
+            **self.timings_s,
+            "config": asdict(self.config),
+        }
+
+
+def raw_points(source: RangeScan) -> NDArray[np.float64]:
+    """All valid raw points of a scan or point cloud, ``(n, 3)`` metres."""
+    return source.points()
+
+
+def _subsample(source: Any, p: float | None) -> Subsample:
+    if p is None:
+        pts = source.points()
+        return Subsample(np.arange(pts.shape[0]), (pts.shape[0],), pts, "all")
+    if isinstance(source, RangeScan):
+        return spherical_subsample(source, p)
+    from fuzzyterrain.scan.cloud import PointCloud
+    from fuzzyterrain.subsample.cloud import spherical_subsample_cloud
+
+    if isinstance(source, PointCloud):
+        sample: Subsample = spherical_subsample_cloud(source, p)
+        return sample
+    msg = f"source must be a RangeScan or PointCloud, got {type(source).__name__}."
+    raise TypeError(msg)
+
+
+def build_map(source: Any, config: MapConfig | None = None) -> MapResult:
+    """Build a fuzzy elevation map from one scan and evaluate it against all its raw points.
+
+    Parameters
+    ----------
+    source : RangeScan or PointCloud
+        The scan, in the map frame (X right, Y forward, Z up, origin at the scanner).
+    config : MapConfig, optional
+        Defaults to ``MapConfig()`` (15 × 8 rules, p = 0.5).
+
+    Returns
+    -------
+    MapResult
+        The map, the training sample, the evaluation and the time of each stage
+        (``subsample_time_s``, ``train_time_s``, ``mask_time_s``, ``evaluate_time_s``,
+        ``total_time_s``).
+    """
+    config = MapConfig() if config is None else config
+    if not isinstance(config, MapConfig):
+        msg = f"config must be a MapConfig, got {type(config).__name__}."
+        raise TypeError(msg)
+    partition = config.partition()
+    t0 = time.perf_counter()
+    sample = _subsample(source, config.p)
+    t1 = time.perf_counter()
+    pts = sample.points_m
+    inside = partition.contains(pts[:, 0], pts[:, 1])
+    train = pts[inside]
+    if train.shape[0] == 0:
+        x0, x1, y0, y1 = partition.bounds_m
+        msg = (
+            f"{getattr(source, 'source', 'scan')}: none of the {sample.n_points} sub-sampled "
+            f"points lies in the universe x in [{x0:g}, {x1:g}] m, y in [{y0:g}, {y1:g}] m."
+        )
+        raise TrainingError(msg)
+    surface = fit_elevation(train, partition, ridge=config.ridge, smoothing=config.smoothing)
+    t2 = time.perf_counter()
+    mask = fit_reliability(train, partition, cell_m=config.cell_m, ridge=config.ridge)
+    t3 = time.perf_counter()
+    fuzzy_map = FuzzyElevationMap(
+        surface, mask, v_min=config.v_min, training_points=int(train.shape[0]), cell_m=config.cell_m
+    )
+    evaluation = evaluate(fuzzy_map, source.points())
+    t4 = time.perf_counter()
+    timings = {
+        "subsample_time_s": t1 - t0,
+        "train_time_s": t2 - t1,
+        "mask_time_s": t3 - t2,
+        "evaluate_time_s": t4 - t3,
+        "total_time_s": t4 - t0,
+    }
+    return MapResult(fuzzy_map, sample, evaluation, config, timings)

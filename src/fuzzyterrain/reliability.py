@@ -1,0 +1,147 @@
+"""Fuzzy reliability mask ``v = V(x, y)`` (paper section 2.3).
+
+An occupancy grid of cell size ``δ`` over the universe marks with 1 the cells that hold a training
+point and with 0 the others; ``V`` is the zero-order Sugeno model with the elevation map's rule
+structure fitted to all cell centres. The consequents are found by least squares bounded to
+``[0, 1]``, so ``V`` — at every point a convex combination of consequents — lies in ``[0, 1]``.
+
+Because the cell centres form a full tensor grid, the normal matrix is the Kronecker product of
+two tiny 1-D matrices and only the occupied cells enter the right-hand side.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from fuzzyterrain.fuzzy.box_qp import solve_box_qp
+from fuzzyterrain.fuzzy.partition import TriangularPartition, UnevenPartition
+from fuzzyterrain.fuzzy.sugeno import SugenoSurface, activations
+from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, validate_points
+
+__all__ = ["DEFAULT_CELL_M", "OccupancyGrid", "fit_reliability", "occupancy_grid"]
+
+DEFAULT_CELL_M = 0.1
+"""Occupancy cell size of the paper, metres."""
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class OccupancyGrid:
+    """Binary occupancy of the universe.
+
+    Parameters
+    ----------
+    x_centres_m : (n_cx,) float64
+    y_centres_m : (n_cy,) float64
+        Cell centres; the cells tile the universe exactly (size ``span / n`` ≈ ``cell_m``).
+    occupied : (n_cx, n_cy) bool
+        Whether the cell holds at least one point.
+    """
+
+    x_centres_m: NDArray[np.float64]
+    y_centres_m: NDArray[np.float64]
+    occupied: NDArray[np.bool_]
+
+    @property
+    def fraction_occupied(self) -> float:
+        """Share of occupied cells."""
+        return float(self.occupied.mean())
+
+
+def _centres(part: TriangularPartition, cell_m: float) -> tuple[NDArray[np.float64], float]:
+    span = part.upper_m - part.lower_m
+    n = max(1, round(span / cell_m))
+    size = span / n
+    return np.asarray(part.lower_m + (np.arange(n) + 0.5) * size, dtype=np.float64), size
+
+
+def occupancy_grid(
+    points_m: ArrayLike, partition: UnevenPartition, *, cell_m: float = DEFAULT_CELL_M
+) -> OccupancyGrid:
+    """Occupancy grid of the points' XY over the universe.
+
+    Parameters
+    ----------
+    points_m : (n, 2) or (n, 3) array_like of float
+        Points (only x and y are used); points outside the universe are ignored.
+    partition : UnevenPartition
+        Defines the universe.
+    cell_m : float, default 0.1
+        Cell size δ in metres (> 0, at most the universe's smaller side).
+
+    Returns
+    -------
+    OccupancyGrid
+    """
+    if isinstance(cell_m, bool) or not isinstance(cell_m, int | float | np.floating):
+        msg = f"cell_m must be a number > 0, got {cell_m!r}."
+        raise TypeError(msg)
+    x0, x1, y0, y1 = partition.bounds_m
+    if not (math.isfinite(cell_m) and 0 < cell_m <= min(x1 - x0, y1 - y0)):
+        msg = f"cell_m must be in (0, {min(x1 - x0, y1 - y0):g}] m (universe side), got {cell_m!r}."
+        raise ValueError(msg)
+    pts = np.asarray(points_m, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] not in (2, 3):
+        msg = f"points_m must have shape (n, 2) or (n, 3), got {pts.shape}."
+        raise ValueError(msg)
+    xc, sx = _centres(partition.x, float(cell_m))
+    yc, sy = _centres(partition.y, float(cell_m))
+    x, y = pts[:, 0], pts[:, 1]
+    inside = partition.contains(x, y)
+    cx = np.minimum(((x[inside] - x0) / sx).astype(np.intp), xc.size - 1)
+    cy = np.minimum(((y[inside] - y0) / sy).astype(np.intp), yc.size - 1)
+    occupied = np.zeros(xc.size * yc.size, dtype=bool)
+    occupied[cx * yc.size + cy] = True
+    return OccupancyGrid(xc, yc, occupied.reshape(xc.size, yc.size))
+
+
+def _gram_1d(part: TriangularPartition, centres: NDArray[np.float64]) -> NDArray[np.float64]:
+    m = part.memberships(centres)
+    return m.T @ m
+
+
+def fit_reliability(
+    points_m: ArrayLike,
+    partition: UnevenPartition,
+    *,
+    cell_m: float = DEFAULT_CELL_M,
+    ridge: float = DEFAULT_RIDGE,
+) -> SugenoSurface:
+    """Fit the fuzzy reliability mask to the occupancy grid of the training points.
+
+    Parameters
+    ----------
+    points_m : (n, 3) array_like of float
+        Training (sub-sampled) points, metres.
+    partition : UnevenPartition
+        Rule structure, the elevation map's.
+    cell_m : float, default 0.1
+        Occupancy cell size δ, metres.
+    ridge : float, default 1e-6
+        Ridge weight, as for the elevation.
+
+    Returns
+    -------
+    SugenoSurface
+        ``V`` with consequents in ``[0, 1]``.
+    """
+    pts = validate_points(points_m)
+    if not (math.isfinite(ridge) and ridge >= 0):
+        msg = f"ridge must be a finite number >= 0, got {ridge!r}."
+        raise ValueError(msg)
+    grid = occupancy_grid(pts, partition, cell_m=cell_m)
+    gx = _gram_1d(partition.x, grid.x_centres_m)
+    gy = _gram_1d(partition.y, grid.y_centres_m)
+    G = np.asarray(np.kron(gx, gy), dtype=np.float64)
+    G[np.diag_indices_from(G)] += ridge
+    ox, oy = np.nonzero(grid.occupied)
+    act = activations(partition, grid.x_centres_m[ox], grid.y_centres_m[oy])
+    b = np.asarray(
+        np.bincount(act.rule.ravel(), weights=act.strength.ravel(), minlength=partition.n_rules),
+        dtype=np.float64,
+    )
+    a = solve_box_qp(G, b, 0.0, 1.0)  # bounded least squares: min ‖Aa − v‖², 0 ≤ a ≤ 1
+    return SugenoSurface(partition, np.clip(a, 0.0, 1.0).reshape(partition.shape))

@@ -1,0 +1,245 @@
+"""Point clouds of one scan, in the map frame, with the scanner's pose.
+
+The map frame is the paper's: X right, Y forward, Z up. A :class:`PointCloud` also carries where
+the scanner was (``origin_m``) and the axis of its extra rotation (``rotation_axis``), both in that
+frame, which is what spherical sub-sampling of point clouds needs
+(:func:`fuzzyterrain.subsample.cloud.spherical_subsample_cloud`).
+
+Organized clouds (a range image written as points: a PCD with HEIGHT > 1, an E57 with row and column
+indices, a ROS ``PointCloud2`` with height > 1) keep their ``grid_shape`` and every row, including
+the no-returns, which are NaN rows; unorganized clouds keep only finite points.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import KW_ONLY, dataclass, field, replace
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.scan.pose import validate_transform
+
+__all__ = ["PointCloud"]
+
+
+def _vector3(name: str, value: ArrayLike, source: str) -> NDArray[np.float64]:
+    arr = np.asarray(value)
+    if arr.shape != (3,) or arr.dtype.kind not in "fiu":
+        msg = f"{source}: {name} must be a real (3,) vector, got {arr.dtype} {arr.shape}."
+        raise ScanFormatError(msg)
+    out = np.array(arr, dtype=np.float64)
+    if not np.all(np.isfinite(out)):
+        msg = f"{source}: {name} must be finite, got {out.tolist()}."
+        raise ScanFormatError(msg)
+    return out
+
+
+def _grid_shape(value: object, n: int, source: str) -> tuple[int, int] | None:
+    if value is None:
+        return None
+    if not isinstance(value, tuple | list) or len(value) != 2:
+        msg = f"{source}: grid_shape must be (rows, cols) or None, got {value!r}."
+        raise ScanFormatError(msg)
+    rows, cols = value
+    if not all(isinstance(v, int | np.integer) and not isinstance(v, bool) for v in (rows, cols)):
+        msg = f"{source}: grid_shape must hold two integers, got {value!r}."
+        raise ScanFormatError(msg)
+    shape = (int(rows), int(cols))
+    if shape[0] < 1 or shape[1] < 1 or shape[0] * shape[1] != n:
+        msg = (
+            f"{source}: grid_shape (rows, cols) must be positive with rows * cols = n_points = "
+            f"{n}, got {shape}."
+        )
+        raise ScanFormatError(msg)
+    return shape
+
+
+def _resolution(value: object, source: str) -> tuple[float, float] | None:
+    if value is None:
+        return None
+    arr = np.asarray(value)
+    if arr.shape != (2,) or arr.dtype.kind not in "fiu":
+        msg = f"{source}: resolution_rad must be two angles in radians or None, got {value!r}."
+        raise ScanFormatError(msg)
+    res = (float(arr[0]), float(arr[1]))
+    if not all(math.isfinite(r) and 0.0 < r <= math.pi for r in res):
+        msg = f"{source}: resolution_rad must lie in (0, pi] radians, got {res}."
+        raise ScanFormatError(msg)
+    return res
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class PointCloud:
+    """One scan as 3D points in the map frame.
+
+    Parameters
+    ----------
+    xyz_m : (n, 3) array_like of float
+        Points in metres in the map frame (X right, Y forward, Z up). A row with any non-finite
+        coordinate is a no-return: it becomes an all-NaN row in an organized cloud and is dropped
+        from an unorganized one.
+    grid_shape : (rows, cols) or None
+        Shape of an organized cloud, ``rows * cols == n``, rows stored row-major; None when
+        unorganized.
+    origin_m : (3,) array_like of float
+        Scanner origin (optical centre) in the map frame, metres.
+    rotation_axis : (3,) array_like of float
+        Axis of the scanner's extra rotation in the map frame (normalised here): X for a pitching
+        2D scanner, Z for a spinning lidar or a yawing 2D scanner.
+    resolution_rad : (float, float) or None
+        Raw angular resolutions ``(along the 2D scan, of the extra rotation)`` in radians; None to
+        let sub-sampling infer them.
+    source : str
+        Where the cloud came from, used in messages.
+
+    Raises
+    ------
+    ScanFormatError
+        If a value has the wrong shape or type, or the cloud holds no finite point.
+    """
+
+    xyz_m: NDArray[np.float64]
+    _: KW_ONLY
+    grid_shape: tuple[int, int] | None = None
+    origin_m: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
+    rotation_axis: NDArray[np.float64] = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    resolution_rad: tuple[float, float] | None = None
+    source: str = "<array>"
+
+    def __post_init__(self) -> None:
+        src = str(self.source)
+        raw = np.asarray(self.xyz_m)
+        if raw.ndim != 2 or raw.shape[1] != 3:
+            msg = f"{src}: xyz_m must have shape (n, 3), got {raw.shape}."
+            raise ScanFormatError(msg)
+        if raw.dtype.kind not in "fiu":
+            msg = f"{src}: xyz_m must be real numbers, got dtype {raw.dtype}."
+            raise ScanFormatError(msg)
+        xyz = np.array(raw, dtype=np.float64)
+        shape = _grid_shape(self.grid_shape, xyz.shape[0], src)
+        bad = ~np.all(np.isfinite(xyz), axis=1)
+        if shape is None:
+            xyz = xyz[~bad]
+        else:
+            xyz[bad] = np.nan
+        if not xyz.size or bad.all():
+            msg = f"{src}: expected at least one finite point, got none of {raw.shape[0]}."
+            raise ScanFormatError(msg)
+        axis = _vector3("rotation_axis", self.rotation_axis, src)
+        norm = float(np.linalg.norm(axis))
+        if norm < 1e-9:
+            msg = f"{src}: rotation_axis must be a non-zero vector, got {axis.tolist()}."
+            raise ScanFormatError(msg)
+        axis /= norm
+        origin = _vector3("origin_m", self.origin_m, src)
+        for arr in (xyz, origin, axis):
+            arr.setflags(write=False)
+        object.__setattr__(self, "xyz_m", xyz)
+        object.__setattr__(self, "grid_shape", shape)
+        object.__setattr__(self, "origin_m", origin)
+        object.__setattr__(self, "rotation_axis", axis)
+        object.__setattr__(self, "resolution_rad", _resolution(self.resolution_rad, src))
+        object.__setattr__(self, "source", src)
+
+    @property
+    def n_points(self) -> int:
+        """Number of rows of ``xyz_m`` (no-returns of an organized cloud included)."""
+        return int(self.xyz_m.shape[0])
+
+    @property
+    def valid(self) -> NDArray[np.bool_]:
+        """``(n,)`` bool: True where a row is a finite point."""
+        return np.asarray(~np.isnan(self.xyz_m[:, 0]))
+
+    @property
+    def n_valid(self) -> int:
+        """Number of finite points."""
+        return int(np.count_nonzero(self.valid))
+
+    def points(self) -> NDArray[np.float64]:
+        """Finite points, in row order.
+
+        Returns
+        -------
+        (n_valid, 3) float64
+            Map-frame coordinates in metres.
+        """
+        return np.array(self.xyz_m[self.valid])
+
+    def ranges_m(self) -> NDArray[np.float64]:
+        """``(n,)`` float64 distance of every row from the scanner origin (NaN for no-returns)."""
+        return np.asarray(np.linalg.norm(self.xyz_m - self.origin_m, axis=1))
+
+    def transformed(self, matrix: ArrayLike) -> PointCloud:
+        """The same scan in another frame.
+
+        Parameters
+        ----------
+        matrix : (4, 4) array_like of float
+            Rigid transform ``p_new = R p + t`` from this cloud's frame to the new one (see
+            :func:`fuzzyterrain.scan.pose.validate_transform`).
+
+        Returns
+        -------
+        PointCloud
+            Points and origin moved by ``R, t``, rotation axis turned by ``R``.
+        """
+        m = validate_transform(matrix, source=self.source)
+        rot, trans = m[:3, :3], m[:3, 3]
+        return replace(
+            self,
+            xyz_m=self.xyz_m @ rot.T + trans,
+            origin_m=rot @ self.origin_m + trans,
+            rotation_axis=rot @ self.rotation_axis,
+        )
+
+    def filtered(
+        self, *, min_range_m: float | None = None, max_height_m: float | None = None
+    ) -> PointCloud:
+        """Drop robot self-hits and points above a height.
+
+        Parameters
+        ----------
+        min_range_m : float, optional
+            Points closer than this to the scanner origin are removed.
+        max_height_m : float, optional
+            Points whose map-frame Z is above this are removed (ceilings, canopies, overhangs).
+
+        Returns
+        -------
+        PointCloud
+            Removed points become NaN rows in an organized cloud, so rows and columns are kept.
+
+        Raises
+        ------
+        ValueError
+            If a limit is not a finite number (or ``min_range_m`` is negative).
+        ScanFormatError
+            If no point is left.
+        """
+        keep = self.valid.copy()
+        if min_range_m is not None:
+            lo = float(min_range_m)
+            if not (math.isfinite(lo) and lo >= 0.0):
+                msg = f"min_range_m must be a finite number >= 0, got {min_range_m!r}."
+                raise ValueError(msg)
+            with np.errstate(invalid="ignore"):
+                keep &= self.ranges_m() >= lo
+        if max_height_m is not None:
+            hi = float(max_height_m)
+            if not math.isfinite(hi):
+                msg = f"max_height_m must be a finite number, got {max_height_m!r}."
+                raise ValueError(msg)
+            with np.errstate(invalid="ignore"):
+                keep &= self.xyz_m[:, 2] <= hi
+        if not keep.any():
+            msg = (
+                f"{self.source}: expected points left after the filters (min_range_m="
+                f"{min_range_m}, max_height_m={max_height_m}), got none of {self.n_valid}."
+            )
+            raise ScanFormatError(msg)
+        xyz = np.array(self.xyz_m)
+        xyz[~keep] = np.nan
+        return replace(self, xyz_m=xyz)

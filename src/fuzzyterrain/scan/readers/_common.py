@@ -1,0 +1,104 @@
+"""Helpers shared by the point-cloud readers."""
+
+from __future__ import annotations
+
+import importlib
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from types import ModuleType
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.scan.cloud import PointCloud
+
+__all__ = ["check_file", "decoding", "make_cloud", "require", "xyz_columns"]
+
+
+def check_file(path: str | os.PathLike[str], what: str = "Point-cloud file") -> Path:
+    """Return ``path`` as a :class:`Path`, raising FileNotFoundError if it is not a file."""
+    p = Path(path)
+    if not p.is_file():
+        msg = f"{what} {str(p)!r} does not exist or is not a file."
+        raise FileNotFoundError(msg)
+    return p
+
+
+def require(module: str, *, package: str, what: str) -> ModuleType:
+    """Import an optional dependency or say how to install it.
+
+    Raises
+    ------
+    ImportError
+        If ``module`` is missing; the message names ``package`` and the ``io`` extra.
+    """
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        msg = (
+            f"Reading {what} needs the optional package {package!r}: "
+            f"pip install 'fuzzyterrain[io]' (or pip install {package})."
+        )
+        raise ImportError(msg) from exc
+
+
+@contextmanager
+def decoding(source: str, what: str) -> Iterator[None]:
+    """Turn any error a third-party decoder raises on a damaged file into ScanFormatError.
+
+    Parsers of binary formats raise a wide, undocumented range of exceptions on corrupt input
+    (struct.error, IndexError, KeyError, UnicodeDecodeError, RuntimeError from C++, …), so this
+    wraps only the library calls that parse the file; our own errors pass through unchanged.
+    """
+    try:
+        yield
+    except (ScanFormatError, FileNotFoundError, ImportError):
+        raise
+    except Exception as exc:
+        msg = f"{source}: not a readable {what} ({type(exc).__name__}: {exc})."
+        raise ScanFormatError(msg) from exc
+
+
+def xyz_columns(
+    columns: dict[str, NDArray[np.generic]], names: tuple[str, str, str], source: str
+) -> NDArray[np.float64]:
+    """Stack three named numeric columns into an ``(n, 3)`` float64 array.
+
+    Raises
+    ------
+    ScanFormatError
+        If a column is missing, not real-valued or the lengths differ.
+    """
+    missing = [n for n in names if n not in columns]
+    if missing:
+        msg = f"{source}: expected fields {list(names)}, got {sorted(columns)} (missing {missing})."
+        raise ScanFormatError(msg)
+    out = []
+    for name in names:
+        col = np.asarray(columns[name])
+        if col.dtype.kind not in "fiu" or col.ndim != 1:
+            msg = f"{source}: field {name!r} must be one real number per point, got {col.dtype}."
+            raise ScanFormatError(msg)
+        out.append(col.astype(np.float64))
+    if len({c.size for c in out}) != 1:
+        msg = f"{source}: fields {list(names)} have different lengths {[c.size for c in out]}."
+        raise ScanFormatError(msg)
+    return np.stack(out, axis=1)
+
+
+def make_cloud(
+    xyz_m: ArrayLike,
+    *,
+    source: str,
+    grid_shape: tuple[int, int] | None = None,
+    origin_m: ArrayLike = (0.0, 0.0, 0.0),
+) -> PointCloud:
+    """Build the input-frame :class:`PointCloud` of a reader (rotation axis z, the default)."""
+    arr = np.asarray(xyz_m, dtype=np.float64)
+    if arr.shape[0] == 0:
+        msg = f"{source}: expected at least one point, got an empty cloud."
+        raise ScanFormatError(msg)
+    return PointCloud(arr, grid_shape=grid_shape, origin_m=np.asarray(origin_m), source=source)

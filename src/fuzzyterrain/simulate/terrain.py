@@ -1,0 +1,395 @@
+"""Seeded procedural terrain: a bilinear height field in the sensor frame.
+
+The terrain is the sum of
+
+* a gentle plane (``slope_x``, ``slope_y``: rise per metre),
+* smooth relief: a sum of random plane waves with wavelengths between ``relief_wavelength_min_m``
+  and ``relief_wavelength_max_m`` (amplitude proportional to wavelength), scaled to a standard
+  deviation of ``relief_std_m`` (tens of centimetres peak to peak over 20 m by default),
+* roughness: Gaussian-filtered white noise with correlation length ``roughness_length_m`` and
+  standard deviation ``roughness_std_m`` (centimetres),
+* a few smooth rock mounds ``h = H (1 - s^2)^2`` (``s`` = elliptical radius / footprint radius),
+  placed at random in front of the sensor, away from the ``keep_clear`` discs,
+
+sampled on a square grid of nodes and shifted so that the ground under the sensor (XY = 0) is at
+``z = -sensor_height_m``. Between nodes the surface is bilinear; :class:`HeightField` is both the
+simulated surface and the ground truth, so evaluation against it is exact.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["HeightField", "TerrainConfig", "make_terrain"]
+
+#: (x_m, y_m, radius_m) discs kept free of rocks by default: the sensor and the paper's persons.
+DEFAULT_KEEP_CLEAR: tuple[tuple[float, float, float], ...] = (
+    (0.0, 0.0, 1.5),
+    (0.05, 2.94, 1.2),
+    (3.49, 1.83, 1.2),
+    (-0.14, 7.26, 1.2),
+)
+
+
+def _check(
+    name: str, value: float, *, lo: float, hi: float = math.inf, open_lo: bool = False
+) -> None:
+    ok = (value > lo if open_lo else value >= lo) and value <= hi and math.isfinite(value)
+    if not ok:
+        bound = f"> {lo}" if open_lo else f">= {lo}"
+        upper = "" if math.isinf(hi) else f" and <= {hi}"
+        msg = f"{name} must be finite, {bound}{upper}, got {value!r}."
+        raise ValueError(msg)
+
+
+def _check_range(name: str, pair: tuple[float, float], *, lo: float) -> None:
+    if len(pair) != 2 or not all(math.isfinite(v) for v in pair) or not lo < pair[0] <= pair[1]:
+        msg = f"{name} must be a (min, max) pair with {lo} < min <= max, got {pair!r}."
+        raise ValueError(msg)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class TerrainConfig:
+    """Parameters of the procedural terrain (all lengths in metres).
+
+    Parameters
+    ----------
+    half_extent_m : float
+        The grid covers ``[-half_extent_m, half_extent_m]`` in X and Y (default 31 m, beyond the
+        scanner's 30 m maximum range). Must be a multiple of ``cell_m``.
+    cell_m : float
+        Node spacing of the height field (default 5 cm).
+    slope_x, slope_y : float
+        Rise of the ground plane per metre toward +X and +Y (default 0.5 % and 2 %).
+    relief_std_m : float
+        Standard deviation of the smooth relief (default 7 cm).
+    relief_wavelength_min_m, relief_wavelength_max_m : float
+        Wavelength band of the relief waves (default 3 m to 25 m).
+    relief_waves : int
+        Number of plane waves summed (default 24).
+    roughness_std_m : float
+        Standard deviation of the small-scale roughness (default 1 cm).
+    roughness_length_m : float
+        Gaussian correlation length of the roughness (default 15 cm; must be >= ``cell_m``).
+    n_rocks : int
+        Number of rock mounds (default 5).
+    rock_radius_m, rock_height_m : (float, float)
+        Ranges from which each rock's footprint radius and height are drawn.
+    rock_region_m : (float, float, float, float)
+        ``(x_min, x_max, y_min, y_max)`` of the rock centres (default in front of the sensor).
+    keep_clear : tuple of (x_m, y_m, radius_m)
+        Discs no rock footprint may touch (default: the sensor and the paper's person positions).
+    """
+
+    half_extent_m: float = 31.0
+    cell_m: float = 0.05
+    slope_x: float = 0.005
+    slope_y: float = 0.02
+    relief_std_m: float = 0.07
+    relief_wavelength_min_m: float = 3.0
+    relief_wavelength_max_m: float = 25.0
+    relief_waves: int = 24
+    roughness_std_m: float = 0.01
+    roughness_length_m: float = 0.15
+    n_rocks: int = 5
+    rock_radius_m: tuple[float, float] = (0.25, 0.5)
+    rock_height_m: tuple[float, float] = (0.08, 0.25)
+    rock_region_m: tuple[float, float, float, float] = (-8.0, 8.0, 1.5, 9.5)
+    keep_clear: tuple[tuple[float, float, float], ...] = field(default=DEFAULT_KEEP_CLEAR)
+
+    def __post_init__(self) -> None:
+        _check("cell_m", self.cell_m, lo=0.0, open_lo=True)
+        _check("half_extent_m", self.half_extent_m, lo=self.cell_m)
+        ratio = self.half_extent_m / self.cell_m
+        if abs(ratio - round(ratio)) > 1e-9 * ratio:
+            msg = (
+                f"half_extent_m must be a multiple of cell_m (so XY = 0 is a node), got "
+                f"{self.half_extent_m!r} / {self.cell_m!r} = {ratio:.6g}."
+            )
+            raise ValueError(msg)
+        for name in ("slope_x", "slope_y"):
+            _check(name, getattr(self, name), lo=-1.0, hi=1.0)
+        _check("relief_std_m", self.relief_std_m, lo=0.0)
+        _check("relief_wavelength_min_m", self.relief_wavelength_min_m, lo=0.0, open_lo=True)
+        _check(
+            "relief_wavelength_max_m", self.relief_wavelength_max_m, lo=self.relief_wavelength_min_m
+        )
+        if not isinstance(self.relief_waves, int) or self.relief_waves < 1:
+            msg = f"relief_waves must be an int >= 1, got {self.relief_waves!r}."
+            raise ValueError(msg)
+        _check("roughness_std_m", self.roughness_std_m, lo=0.0)
+        _check("roughness_length_m", self.roughness_length_m, lo=self.cell_m)
+        if not isinstance(self.n_rocks, int) or self.n_rocks < 0:
+            msg = f"n_rocks must be an int >= 0, got {self.n_rocks!r}."
+            raise ValueError(msg)
+        _check_range("rock_radius_m", self.rock_radius_m, lo=0.0)
+        _check_range("rock_height_m", self.rock_height_m, lo=0.0)
+        x0, x1, y0, y1 = self.rock_region_m
+        if not (
+            x0 < x1 and y0 < y1 and max(abs(x0), abs(x1), abs(y0), abs(y1)) < self.half_extent_m
+        ):
+            msg = (
+                "rock_region_m must be (x_min, x_max, y_min, y_max) with min < max inside the grid, "
+                f"got {self.rock_region_m!r}."
+            )
+            raise ValueError(msg)
+        for disc in self.keep_clear:
+            if len(disc) != 3 or not disc[2] >= 0:
+                msg = f"keep_clear entries must be (x_m, y_m, radius_m >= 0), got {disc!r}."
+                raise ValueError(msg)
+
+    @classmethod
+    def flat(cls, *, half_extent_m: float = 31.0, cell_m: float = 0.05) -> TerrainConfig:
+        """A perfectly flat, level ground (for known-answer tests)."""
+        return cls(
+            half_extent_m=half_extent_m,
+            cell_m=cell_m,
+            slope_x=0.0,
+            slope_y=0.0,
+            relief_std_m=0.0,
+            roughness_std_m=0.0,
+            n_rocks=0,
+        )
+
+
+@dataclass(frozen=True, slots=True, kw_only=True, eq=False)
+class HeightField:
+    """A bilinear height field on a regular grid, in the sensor frame.
+
+    Parameters
+    ----------
+    x0_m, y0_m : float
+        Coordinates of node ``z_m[0, 0]``.
+    cell_m : float
+        Node spacing in X and Y.
+    z_m : (ny, nx) array_like of float
+        Heights of the nodes (row = Y index, column = X index), stored as read-only float32.
+    """
+
+    x0_m: float
+    y0_m: float
+    cell_m: float
+    z_m: NDArray[np.float32]
+    _z64: NDArray[np.float64] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        _check("cell_m", float(self.cell_m), lo=0.0, open_lo=True)
+        for name in ("x0_m", "y0_m"):
+            if not math.isfinite(float(getattr(self, name))):
+                msg = f"{name} must be finite, got {getattr(self, name)!r}."
+                raise ValueError(msg)
+        z = np.array(self.z_m, dtype=np.float32)
+        if z.ndim != 2 or min(z.shape) < 2:
+            msg = f"z_m must be a 2-D (ny, nx) array with ny, nx >= 2, got shape {z.shape}."
+            raise ValueError(msg)
+        if not np.all(np.isfinite(z)):
+            msg = f"z_m must be finite, got {int(np.sum(~np.isfinite(z)))} non-finite nodes."
+            raise ValueError(msg)
+        z.setflags(write=False)
+        z64 = z.astype(np.float64)
+        z64.setflags(write=False)
+        object.__setattr__(self, "x0_m", float(self.x0_m))
+        object.__setattr__(self, "y0_m", float(self.y0_m))
+        object.__setattr__(self, "cell_m", float(self.cell_m))
+        object.__setattr__(self, "z_m", z)
+        object.__setattr__(self, "_z64", z64)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(ny, nx)``."""
+        return (int(self.z_m.shape[0]), int(self.z_m.shape[1]))
+
+    @property
+    def x_m(self) -> NDArray[np.float64]:
+        """``(nx,)`` X coordinates of the node columns."""
+        return self.x0_m + self.cell_m * np.arange(self.shape[1], dtype=np.float64)
+
+    @property
+    def y_m(self) -> NDArray[np.float64]:
+        """``(ny,)`` Y coordinates of the node rows."""
+        return self.y0_m + self.cell_m * np.arange(self.shape[0], dtype=np.float64)
+
+    @property
+    def bounds_m(self) -> tuple[float, float, float, float]:
+        """``(x_min, x_max, y_min, y_max)`` of the field."""
+        ny, nx = self.shape
+        return (
+            self.x0_m,
+            self.x0_m + self.cell_m * (nx - 1),
+            self.y0_m,
+            self.y0_m + self.cell_m * (ny - 1),
+        )
+
+    @property
+    def z64(self) -> NDArray[np.float64]:
+        """The node heights as a read-only float64 array (what the ray caster samples)."""
+        return self._z64
+
+    def height_m(self, x_m: ArrayLike, y_m: ArrayLike) -> NDArray[np.float64]:
+        """Bilinear height at any XY.
+
+        Parameters
+        ----------
+        x_m, y_m : array_like of float
+            Broadcastable coordinates in metres.
+
+        Returns
+        -------
+        ndarray of float64
+            Heights with the broadcast shape; NaN outside the field (and for NaN input).
+        """
+        x, y = np.broadcast_arrays(
+            np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64)
+        )
+        ny, nx = self.shape
+        gx = (x - self.x0_m) / self.cell_m
+        gy = (y - self.y0_m) / self.cell_m
+        with np.errstate(invalid="ignore"):
+            inside = (gx >= 0) & (gx <= nx - 1) & (gy >= 0) & (gy <= ny - 1)
+        gx = np.where(inside, gx, 0.0)
+        gy = np.where(inside, gy, 0.0)
+        out = bilinear(self._z64, gx, gy)
+        out[~inside] = np.nan
+        return out
+
+
+def bilinear(
+    z: NDArray[np.float64], gx: NDArray[np.float64], gy: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Bilinear interpolation of ``z`` (ny, nx) at grid coordinates ``gx``, ``gy`` (clipped inside).
+
+    The form ``a + f (b - a)`` reproduces a constant field exactly.
+    """
+    ny, nx = z.shape
+    i = np.clip(np.floor(gx).astype(np.intp), 0, nx - 2)
+    j = np.clip(np.floor(gy).astype(np.intp), 0, ny - 2)
+    fx = gx - i
+    fy = gy - j
+    flat = z.reshape(-1)
+    k = j * nx + i
+    z00 = flat[k]
+    z10 = flat[k + 1]
+    z01 = flat[k + nx]
+    z11 = flat[k + nx + 1]
+    a = z00 + fx * (z10 - z00)
+    b = z01 + fx * (z11 - z01)
+    out: NDArray[np.float64] = a + fy * (b - a)
+    return out
+
+
+def _relief(
+    cfg: TerrainConfig, axis: NDArray[np.float64], rng: np.random.Generator
+) -> NDArray[np.float64]:
+    """Sum of random plane waves on the (n, n) grid ``axis x axis``, scaled to ``relief_std_m``."""
+    n = axis.size
+    out = np.zeros((n, n), dtype=np.float64)
+    k = cfg.relief_waves
+    lam = np.exp(
+        rng.uniform(math.log(cfg.relief_wavelength_min_m), math.log(cfg.relief_wavelength_max_m), k)
+    )
+    theta = rng.uniform(0.0, 2 * math.pi, k)
+    phase = rng.uniform(0.0, 2 * math.pi, k)
+    amp = lam / math.sqrt(float(np.sum(lam**2)) / 2.0)  # sum a^2 / 2 = 1 -> unit std
+    if cfg.relief_std_m == 0.0:
+        return out
+    for a, lm, th, ph in zip(amp, lam, theta, phase, strict=True):
+        kx = 2 * math.pi / lm * math.cos(th)
+        ky = 2 * math.pi / lm * math.sin(th)
+        # cos(kx x + ky y + ph) = cos(kx x + ph) cos(ky y) - sin(kx x + ph) sin(ky y)
+        cx, sx = np.cos(kx * axis + ph), np.sin(kx * axis + ph)
+        cy, sy = np.cos(ky * axis), np.sin(ky * axis)
+        out += a * (np.outer(cy, cx) - np.outer(sy, sx))
+    out *= cfg.relief_std_m
+    return out
+
+
+def _roughness(cfg: TerrainConfig, n: int, rng: np.random.Generator) -> NDArray[np.float64]:
+    from scipy.ndimage import gaussian_filter
+
+    noise = rng.standard_normal((n, n))
+    if cfg.roughness_std_m == 0.0:
+        return np.zeros((n, n), dtype=np.float64)
+    smooth: NDArray[np.float64] = gaussian_filter(
+        noise, sigma=cfg.roughness_length_m / cfg.cell_m, mode="reflect"
+    )
+    std = float(np.std(smooth))
+    smooth *= cfg.roughness_std_m / std
+    return smooth
+
+
+def _rocks(
+    cfg: TerrainConfig, axis: NDArray[np.float64], z: NDArray[np.float64], rng: np.random.Generator
+) -> None:
+    """Add ``cfg.n_rocks`` smooth mounds to ``z`` in place (rejection sampling of positions)."""
+    x0, x1, y0, y1 = cfg.rock_region_m
+    placed: list[tuple[float, float, float]] = []
+    attempts = 0
+    while len(placed) < cfg.n_rocks:
+        attempts += 1
+        if attempts > 1000 * (cfg.n_rocks + 1):
+            msg = (
+                f"could not place {cfg.n_rocks} rocks in rock_region_m={cfg.rock_region_m!r} "
+                f"away from keep_clear={cfg.keep_clear!r}; placed {len(placed)}."
+            )
+            raise ValueError(msg)
+        cx, cy = rng.uniform(x0, x1), rng.uniform(y0, y1)
+        radius = rng.uniform(*cfg.rock_radius_m)
+        height = rng.uniform(*cfg.rock_height_m)
+        aspect = rng.uniform(0.6, 1.0)
+        yaw = rng.uniform(0.0, math.pi)
+        discs = [*cfg.keep_clear, *placed]
+        if any(math.hypot(cx - dx, cy - dy) < radius + dr for dx, dy, dr in discs):
+            continue
+        placed.append((cx, cy, radius))
+        i0 = int(np.searchsorted(axis, cx - radius)) - 1
+        i1 = int(np.searchsorted(axis, cx + radius)) + 1
+        j0 = int(np.searchsorted(axis, cy - radius)) - 1
+        j1 = int(np.searchsorted(axis, cy + radius)) + 1
+        xs, ys = np.meshgrid(axis[i0:i1], axis[j0:j1])
+        c, s = math.cos(yaw), math.sin(yaw)
+        u = ((xs - cx) * c + (ys - cy) * s) / radius
+        v = (-(xs - cx) * s + (ys - cy) * c) / (radius * aspect)
+        s2 = np.minimum(u * u + v * v, 1.0)
+        z[j0:j1, i0:i1] += height * (1.0 - s2) ** 2
+
+
+def make_terrain(
+    config: TerrainConfig | None = None,
+    *,
+    seed: int | np.random.Generator | None = 0,
+    sensor_height_m: float = 1.0,
+) -> HeightField:
+    """Generate the terrain of ``config`` for ``seed``.
+
+    Parameters
+    ----------
+    config : TerrainConfig, optional
+        Defaults to ``TerrainConfig()``.
+    seed : int, numpy.random.Generator or None
+        Source of randomness; the same integer seed gives the same field.
+    sensor_height_m : float
+        The field is shifted so that the ground under the sensor (XY = 0) is at
+        ``z = -sensor_height_m`` exactly.
+
+    Returns
+    -------
+    HeightField
+        ``(n, n)`` nodes with ``n = 2 half_extent_m / cell_m + 1``.
+    """
+    cfg = config if config is not None else TerrainConfig()
+    _check("sensor_height_m", sensor_height_m, lo=0.0, open_lo=True)
+    rng = np.random.default_rng(seed)
+    relief_rng, rough_rng, rock_rng = rng.spawn(3)
+    half = round(cfg.half_extent_m / cfg.cell_m)
+    axis = cfg.cell_m * np.arange(-half, half + 1, dtype=np.float64)
+    z = _relief(cfg, axis, relief_rng)
+    z += _roughness(cfg, axis.size, rough_rng)
+    z += cfg.slope_x * axis[None, :] + cfg.slope_y * axis[:, None]
+    _rocks(cfg, axis, z, rock_rng)
+    z -= z[half, half]
+    z -= sensor_height_m
+    return HeightField(x0_m=float(axis[0]), y0_m=float(axis[0]), cell_m=cfg.cell_m, z_m=z)
