@@ -133,7 +133,8 @@ class TriangularPartition:
         inside : bool array, shape of ``u``
             ``peaks[0] <= u <= peaks[-1]`` (NaN is outside).
         """
-        uu = np.asarray(u, dtype=np.float64)
+        shape = np.shape(u)
+        uu = np.asarray(u, dtype=np.float64).ravel()
         peaks = self.peaks_m
         inside = uu >= peaks[0]
         inside &= uu <= peaks[-1]
@@ -146,7 +147,7 @@ class TriangularPartition:
         weight *= self._inv_width[idx]
         weight[~inside] = np.nan
         np.clip(weight, 0.0, 1.0, out=weight)
-        return idx, weight, inside
+        return idx.reshape(shape), weight.reshape(shape), inside.reshape(shape)
 
     def memberships(self, u: ArrayLike) -> NDArray[np.float64]:
         """Dense membership degrees.

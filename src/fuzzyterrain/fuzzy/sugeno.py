@@ -141,6 +141,8 @@ class SugenoSurface:
         a01, a11 = a[ix, iy + 1], a[ix + 1, iy + 1]
         dx = ((1.0 - wy) * (a10 - a00) + wy * (a11 - a01)) / (px[ix + 1] - px[ix])
         dy = ((1.0 - wx) * (a01 - a00) + wx * (a11 - a10)) / (py[iy + 1] - py[iy])
+        dx[~act.inside] = np.nan
+        dy[~act.inside] = np.nan
         return dx.reshape(xx.shape), dy.reshape(xx.shape)
 
     @property

@@ -58,7 +58,7 @@ def read_scan(
         raise FileNotFoundError(msg)
     src = str(p)
     try:
-        with np.load(p, allow_pickle=False) as data:
+        with open(p, "rb") as fh, np.load(fh, allow_pickle=False) as data:
             arrays = {key: np.asarray(data[key]) for key in data.files}
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
         msg = f"{src}: not a readable NPZ archive ({exc})."
@@ -114,7 +114,7 @@ def write_npz(fh: BinaryIO, payload: Mapping[str, NDArray[np.generic]]) -> None:
             info = zipfile.ZipInfo(f"{key}.npy", date_time=(1980, 1, 1, 0, 0, 0))
             info.compress_type = zipfile.ZIP_DEFLATED
             with zf.open(info, "w", force_zip64=True) as member:
-                np.lib.format.write_array(member, np.ascontiguousarray(value), allow_pickle=False)
+                np.lib.format.write_array(member, np.asarray(value), allow_pickle=False)
 
 
 def write_scan(

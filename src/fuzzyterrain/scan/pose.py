@@ -25,6 +25,7 @@ __all__ = [
     "PAPER_FROM_REP103",
     "ROTATION_TOLERANCE",
     "Frame",
+    "TransformNotFoundError",
     "axis_vector",
     "map_from_input",
     "read_transform",
@@ -43,6 +44,12 @@ PAPER_FROM_REP103: NDArray[np.float64] = np.array(
 )
 """Takes REP-103 coordinates (x forward, y left, z up) to the paper's (X right, Y forward, Z up)."""
 PAPER_FROM_REP103.setflags(write=False)
+
+
+
+class TransformNotFoundError(ScanFormatError, FileNotFoundError):
+    """The transform file does not exist (both a ScanFormatError and a FileNotFoundError)."""
+
 
 _AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 
@@ -108,15 +115,15 @@ def read_transform(path: str | os.PathLike[str]) -> NDArray[np.float64]:
 
     Raises
     ------
-    FileNotFoundError
-        If the file does not exist.
+    TransformNotFoundError
+        If the file does not exist (a ScanFormatError and a FileNotFoundError).
     ScanFormatError
         If it does not hold a valid rigid transform (the message names the file).
     """
     p = Path(path)
     if not p.is_file():
         msg = f"Transform file {str(p)!r} does not exist or is not a file."
-        raise FileNotFoundError(msg)
+        raise TransformNotFoundError(msg)
     src = str(p)
     try:
         text = p.read_text(encoding="utf-8")

@@ -286,24 +286,22 @@ def _relief(
 ) -> NDArray[np.float64]:
     """Sum of random plane waves on the (n, n) grid ``axis x axis``, scaled to ``relief_std_m``."""
     n = axis.size
-    out = np.zeros((n, n), dtype=np.float64)
     k = cfg.relief_waves
     lam = np.exp(
         rng.uniform(math.log(cfg.relief_wavelength_min_m), math.log(cfg.relief_wavelength_max_m), k)
     )
     theta = rng.uniform(0.0, 2 * math.pi, k)
     phase = rng.uniform(0.0, 2 * math.pi, k)
-    amp = lam / math.sqrt(float(np.sum(lam**2)) / 2.0)  # sum a^2 / 2 = 1 -> unit std
     if cfg.relief_std_m == 0.0:
-        return out
-    for a, lm, th, ph in zip(amp, lam, theta, phase, strict=True):
-        kx = 2 * math.pi / lm * math.cos(th)
-        ky = 2 * math.pi / lm * math.sin(th)
-        # cos(kx x + ky y + ph) = cos(kx x + ph) cos(ky y) - sin(kx x + ph) sin(ky y)
-        cx, sx = np.cos(kx * axis + ph), np.sin(kx * axis + ph)
-        cy, sy = np.cos(ky * axis), np.sin(ky * axis)
-        out += a * (np.outer(cy, cx) - np.outer(sy, sx))
-    out *= cfg.relief_std_m
+        return np.zeros((n, n), dtype=np.float64)
+    amp = cfg.relief_std_m * lam / math.sqrt(float(np.sum(lam**2)) / 2.0)  # sum a^2 / 2 = std^2
+    kx = 2 * math.pi / lam * np.cos(theta)
+    ky = 2 * math.pi / lam * np.sin(theta)
+    # sum_k a_k cos(kx_k x + ky_k y + ph_k) = Re(EY EX), a (ny, K) x (K, nx) product; einsum
+    # without ``optimize`` avoids BLAS, whose summation order may depend on the thread count.
+    ey = amp[None, :] * np.exp(1j * np.outer(axis, ky))
+    ex = np.exp(1j * (np.outer(kx, axis) + phase[:, None]))
+    out: NDArray[np.float64] = np.ascontiguousarray(np.einsum("jk,ki->ji", ey, ex).real)
     return out
 
 
@@ -314,7 +312,7 @@ def _roughness(cfg: TerrainConfig, n: int, rng: np.random.Generator) -> NDArray[
     if cfg.roughness_std_m == 0.0:
         return np.zeros((n, n), dtype=np.float64)
     smooth: NDArray[np.float64] = gaussian_filter(
-        noise, sigma=cfg.roughness_length_m / cfg.cell_m, mode="reflect"
+        noise, sigma=cfg.roughness_length_m / cfg.cell_m, mode="reflect", truncate=3.0
     )
     std = float(np.std(smooth))
     smooth *= cfg.roughness_std_m / std

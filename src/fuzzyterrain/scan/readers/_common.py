@@ -58,7 +58,8 @@ def decoding(source: str, what: str) -> Iterator[None]:
     except (ScanFormatError, FileNotFoundError, ImportError):
         raise
     except Exception as exc:
-        msg = f"{source}: not a readable {what} ({type(exc).__name__}: {exc})."
+        detail = (str(exc).strip().splitlines() or [""])[0][:200]
+        msg = f"{source}: not a readable {what} ({type(exc).__name__}: {detail})."
         raise ScanFormatError(msg) from exc
 
 

@@ -1,0 +1,389 @@
+"""The earlier fuzzy elevation model [23]: first-order Sugeno with Gaussian MFs, hybrid ANFIS.
+
+Structure (15 × 8 rules by default): Gaussian MFs ``μ_i(x) = exp(−(x − c_i)² / (2 σ_i²))`` on x
+and ``ν_j(y)`` on y, centred on the peaks of the uneven partition (eq. 3), product t-norm,
+normalised firing strengths and first-order consequents (eq. 4)::
+
+    z = Σ_ij w̄_ij(x, y) (a_ij + b_ij x + c_ij y),   w̄_ij = μ̄_i(x) ν̄_j(y),   μ̄_i = μ_i / Σ_k μ_k.
+
+The initial width of each MF makes its half maximum fall half-way to its farther neighbour::
+
+    σ_i = max(c_i − c_{i−1}, c_{i+1} − c_i) / (2 √(2 ln 2))    (one neighbour at the ends),
+
+so the full width at half maximum equals the larger neighbour gap and neighbours cross at ≥ 0.5.
+Parameters: 2 per MF (centre, σ) plus 3 per rule: 46 + 360 = 406 for 15 × 8.
+
+Training is MATLAB ``anfis``'s hybrid learning (batch): each epoch (1) the consequents by least
+squares with ridge 1e-6 (the limit of ``anfis``'s recursive LSE with initial covariance 1e6 · I),
+(2) the training RMSE with those consequents, (3) one gradient step of Euclidean length ``step``
+on all premise parameters, (4) the step-size rules of :mod:`fuzzyterrain.fuzzy.step_rule`. The
+returned model holds the premises and consequents of the epoch with the lowest training RMSE.
+Widths are kept ≥ 1 µm so a step can never produce a degenerate MF.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import ArrayLike, NDArray
+
+from fuzzyterrain.errors import TrainingError
+from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.step_rule import (
+    DEFAULT_DECREASE_RATE,
+    DEFAULT_INCREASE_RATE,
+    DEFAULT_INITIAL_STEP,
+    StepState,
+    TrainingHistory,
+    check_step_rates,
+    update_step,
+)
+from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, validate_points
+
+__all__ = [
+    "FirstOrderAnfis",
+    "fit_first_order_anfis",
+    "initial_sigmas",
+    "normalised_gaussians",
+    "squared_error_gradient",
+]
+
+logger = logging.getLogger(__name__)
+
+_FWHM_PER_SIGMA = 2.0 * math.sqrt(2.0 * math.log(2.0))
+_SIGMA_MIN_M = 1e-6
+_MU_FLOOR = 1e-30
+_CHUNK_ROWS = 16384  # rows of the design matrix formed at once in the normal equations
+
+
+def initial_sigmas(centres_m: ArrayLike) -> NDArray[np.float64]:
+    """Widths ``σ_i = max neighbour gap / (2 √(2 ln 2))`` of Gaussians on sorted centres.
+
+    Parameters
+    ----------
+    centres_m : (n,) array_like of float
+        Strictly increasing centres, ``n >= 2``.
+
+    Returns
+    -------
+    (n,) float64
+    """
+    c = np.asarray(centres_m, dtype=np.float64)
+    if c.ndim != 1 or c.size < 2 or not np.all(np.diff(c) > 0):
+        msg = f"centres_m must be 1-D, strictly increasing, n >= 2, got {c.tolist()}."
+        raise ValueError(msg)
+    gap = np.diff(c)
+    wider = np.maximum(np.r_[gap[0], gap], np.r_[gap, gap[-1]])
+    return np.asarray(wider / _FWHM_PER_SIGMA)
+
+
+def normalised_gaussians(
+    u: NDArray[np.float64], centres_m: NDArray[np.float64], sigmas_m: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Normalised memberships ``μ_i(u) / Σ_k μ_k(u)``, shape ``(n, n_mf)``.
+
+    Computed with the exponent shifted by its minimum, so they never underflow to 0/0; values
+    below 1e-30 are set to 0 (a relative change < 1e-30 that keeps the normal equations free of
+    subnormal numbers, on which BLAS is 10–100× slower).
+    """
+    q = ((u[:, None] - centres_m[None, :]) / sigmas_m[None, :]) ** 2 * 0.5
+    q -= q.min(axis=1, keepdims=True)
+    m = np.exp(-q)
+    m /= m.sum(axis=1, keepdims=True)
+    m[m < _MU_FLOOR] = 0.0
+    return m
+
+
+def _solve_consequents(
+    mx: NDArray[np.float64],
+    my: NDArray[np.float64],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    z: NDArray[np.float64],
+    ridge: float,
+) -> NDArray[np.float64]:
+    """Least-squares ``(3, n_x, n_y)`` consequents ``(a, b, c)`` from normalised memberships."""
+    n_rules = mx.shape[1] * my.shape[1]
+    # Φ = [W, xW, yW]; every block of ΦᵀΦ is Wᵀ diag(s) W with s a product of 1, x, y.
+    blocks = np.zeros((3, 3, n_rules, n_rules))
+    rhs = np.zeros((3, n_rules))
+    for s in range(0, x.size, _CHUNK_ROWS):
+        sl = slice(s, s + _CHUNK_ROWS)
+        w = (mx[sl, :, None] * my[sl, None, :]).reshape(-1, n_rules)
+        feats = (None, x[sl], y[sl])
+        blocks[0, 0] += w.T @ w
+        for p in (1, 2):
+            wp = w * feats[p][:, None]  # type: ignore[index]
+            blocks[0, p] += w.T @ wp
+            for q in range(p, 3):
+                wq = w * feats[q][:, None]  # type: ignore[index]
+                blocks[p, q] += wp.T @ wq
+        rhs += (w.T @ np.stack([z[sl], z[sl] * x[sl], z[sl] * y[sl]], axis=1)).T
+    for p in range(3):
+        for q in range(p):
+            blocks[p, q] = blocks[q, p].T
+    gram = blocks.transpose(0, 2, 1, 3).reshape(3 * n_rules, 3 * n_rules)
+    gram[np.diag_indices_from(gram)] += ridge
+    try:
+        theta = scipy.linalg.cho_solve(
+            scipy.linalg.cho_factor(gram, check_finite=False), rhs.ravel(), check_finite=False
+        )
+    except np.linalg.LinAlgError as exc:
+        msg = "the first-order least-squares system is singular; use ridge > 0."
+        raise TrainingError(msg) from exc
+    return np.asarray(theta.reshape(3, mx.shape[1], my.shape[1]))
+
+
+def _rule_outputs(
+    mx: NDArray[np.float64],
+    my: NDArray[np.float64],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    abc: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Output ``f`` and the partial sums ``h_i = Σ_j ν̄_j g_ij`` and ``k_j = Σ_i μ̄_i g_ij``."""
+    a, b, c = abc
+    h = my @ a.T + x[:, None] * (my @ b.T) + y[:, None] * (my @ c.T)  # (n, n_x)
+    f = np.einsum("ni,ni->n", mx, h)
+    k = mx @ a + x[:, None] * (mx @ b) + y[:, None] * (mx @ c)  # (n, n_y)
+    return f, h, k
+
+
+def _mf_gradient(
+    u: NDArray[np.float64],
+    m: NDArray[np.float64],
+    partial: NDArray[np.float64],
+    f: NDArray[np.float64],
+    err: NDArray[np.float64],
+    centres: NDArray[np.float64],
+    sigmas: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    # ∂f/∂μ_k · μ_k = μ̄_k (h_k − f); ∂μ_k/∂c_k = μ_k (u − c_k)/σ_k², ∂μ_k/∂σ_k = μ_k (u − c_k)²/σ_k³
+    d = u[:, None] - centres[None, :]
+    g = (-2.0 * err)[:, None] * m * (partial - f[:, None])
+    return (g * d).sum(axis=0) / sigmas**2, (g * d**2).sum(axis=0) / sigmas**3
+
+
+def squared_error_gradient(
+    premise: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
+    consequents: NDArray[np.float64],
+    points_m: NDArray[np.float64],
+) -> tuple[float, NDArray[np.float64]]:
+    """Squared error ``E = Σ (z − f)²`` and its analytic gradient w.r.t. the premise.
+
+    Parameters
+    ----------
+    premise : (c_x (n_x,), σ_x (n_x,), c_y (n_y,), σ_y (n_y,)) float64
+        Centres and widths of the MFs, metres.
+    consequents : (3, n_x, n_y) float64
+        ``(a, b, c)`` of every rule.
+    points_m : (n, 3) float64
+        Training points.
+
+    Returns
+    -------
+    sse : float
+        ``E`` in m².
+    gradient : (2 n_x + 2 n_y,) float64
+        ``∂E/∂(c_x, σ_x, c_y, σ_y)`` in that order, m.
+    """
+    cx, sx, cy, sy = premise
+    x, y, z = points_m[:, 0], points_m[:, 1], points_m[:, 2]
+    mx, my = normalised_gaussians(x, cx, sx), normalised_gaussians(y, cy, sy)
+    f, h, k = _rule_outputs(mx, my, x, y, consequents)
+    err = z - f
+    gcx, gsx = _mf_gradient(x, mx, h, f, err, cx, sx)
+    gcy, gsy = _mf_gradient(y, my, k, f, err, cy, sy)
+    return float(err @ err), np.concatenate([gcx, gsx, gcy, gsy])
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class FirstOrderAnfis:
+    """A fitted first-order Sugeno model with Gaussian MFs (the method of [23]).
+
+    Parameters
+    ----------
+    centres_x_m, sigmas_x_m : (n_x,) float64
+        Centres and widths of the x MFs, metres.
+    centres_y_m, sigmas_y_m : (n_y,) float64
+        Centres and widths of the y MFs, metres.
+    consequents : (3, n_x, n_y) float64
+        ``a`` (m), ``b`` and ``c`` (m/m) of rule ``(i, j)``.
+    bounds_m : (x_min, x_max, y_min, y_max)
+        Universe; the model is NaN outside it.
+    history : TrainingHistory
+        RMSE and step size per epoch, best epoch, training time.
+    """
+
+    centres_x_m: NDArray[np.float64]
+    sigmas_x_m: NDArray[np.float64]
+    centres_y_m: NDArray[np.float64]
+    sigmas_y_m: NDArray[np.float64]
+    consequents: NDArray[np.float64]
+    bounds_m: tuple[float, float, float, float]
+    history: TrainingHistory
+
+    def __post_init__(self) -> None:
+        names = ("centres_x_m", "sigmas_x_m", "centres_y_m", "sigmas_y_m", "consequents")
+        arrays = {n: np.array(getattr(self, n), dtype=np.float64) for n in names}
+        n_x, n_y = arrays["centres_x_m"].size, arrays["centres_y_m"].size
+        expected = {
+            "centres_x_m": (n_x,),
+            "sigmas_x_m": (n_x,),
+            "centres_y_m": (n_y,),
+            "sigmas_y_m": (n_y,),
+            "consequents": (3, n_x, n_y),
+        }
+        for name, arr in arrays.items():
+            if arr.shape != expected[name] or not np.all(np.isfinite(arr)):
+                msg = f"{name} must be finite with shape {expected[name]}, got {arr.shape}."
+                raise ValueError(msg)
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+        if np.any(arrays["sigmas_x_m"] <= 0) or np.any(arrays["sigmas_y_m"] <= 0):
+            msg = "sigmas_x_m and sigmas_y_m must be > 0."
+            raise ValueError(msg)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(n_x, n_y)`` MFs."""
+        return (self.centres_x_m.size, self.centres_y_m.size)
+
+    @property
+    def n_rules(self) -> int:
+        """Number of rules ``n_x · n_y``."""
+        return self.centres_x_m.size * self.centres_y_m.size
+
+    @property
+    def n_parameters(self) -> int:
+        """2 per MF (centre, σ) plus 3 per rule (406 for 15 × 8)."""
+        return 2 * (self.centres_x_m.size + self.centres_y_m.size) + 3 * self.n_rules
+
+    def __call__(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:
+        """Evaluate the surface.
+
+        Parameters
+        ----------
+        x, y : array_like of float, broadcastable
+            Metres.
+
+        Returns
+        -------
+        ndarray of float64, broadcast shape
+            ``z`` in metres; NaN outside the universe (and for non-finite inputs).
+        """
+        xx, yy = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+        xf, yf = xx.ravel(), yy.ravel()
+        x0, x1, y0, y1 = self.bounds_m
+        inside = (xf >= x0) & (xf <= x1) & (yf >= y0) & (yf <= y1)
+        out = np.full(xf.size, np.nan)
+        xi, yi = xf[inside], yf[inside]
+        mx = normalised_gaussians(xi, self.centres_x_m, self.sigmas_x_m)
+        my = normalised_gaussians(yi, self.centres_y_m, self.sigmas_y_m)
+        out[inside] = _rule_outputs(mx, my, xi, yi, self.consequents)[0]
+        return out.reshape(xx.shape)
+
+
+def fit_first_order_anfis(
+    points_m: ArrayLike,
+    partition: UnevenPartition | None = None,
+    *,
+    epochs: int = 10,
+    initial_step: float = DEFAULT_INITIAL_STEP,
+    increase_rate: float = DEFAULT_INCREASE_RATE,
+    decrease_rate: float = DEFAULT_DECREASE_RATE,
+    ridge: float = DEFAULT_RIDGE,
+) -> FirstOrderAnfis:
+    """Train the first-order Gaussian model of [23] by hybrid ANFIS learning.
+
+    Parameters
+    ----------
+    points_m : (n, 3) array_like of float
+        Training points (the grid-max sub-sample in [23]); points outside the universe are ignored.
+    partition : UnevenPartition, optional
+        Gives the MF centres (its peaks) and the universe; default the paper's 15 × 8.
+    epochs : int, default 10
+        Number of epochs (>= 1).
+    initial_step, increase_rate, decrease_rate : float
+        Step-size rules (MATLAB defaults 0.01, 1.1, 0.9).
+    ridge : float, default 1e-6
+        Ridge of the least-squares step (> 0).
+
+    Returns
+    -------
+    FirstOrderAnfis
+        The parameters of the epoch with the lowest training RMSE.
+
+    Raises
+    ------
+    TrainingError
+        If no point lies in the universe.
+    """
+    t_start = time.perf_counter()
+    part = UnevenPartition.geometric() if partition is None else partition
+    if not isinstance(part, UnevenPartition):
+        msg = f"partition must be an UnevenPartition or None, got {type(part).__name__}."
+        raise TypeError(msg)
+    if isinstance(epochs, bool) or not isinstance(epochs, int | np.integer) or epochs < 1:
+        msg = f"epochs must be an integer >= 1, got {epochs!r}."
+        raise ValueError(msg)
+    check_step_rates(initial_step, increase_rate, decrease_rate)
+    if isinstance(ridge, bool) or not (isinstance(ridge, int | float) and math.isfinite(ridge)):
+        msg = f"ridge must be a finite number > 0, got {ridge!r}."
+        raise ValueError(msg)
+    if ridge <= 0:
+        msg = f"ridge must be a finite number > 0, got {ridge!r}."
+        raise ValueError(msg)
+    pts = validate_points(points_m)
+    pts = pts[part.contains(pts[:, 0], pts[:, 1])]
+    if pts.shape[0] == 0:
+        msg = f"no training point inside the universe {part.bounds_m} (x0, x1, y0, y1) m."
+        raise TrainingError(msg)
+    x, y, z = pts[:, 0], pts[:, 1], pts[:, 2]
+    n_x, n_y = part.shape
+    cx, cy = part.x.peaks_m.copy(), part.y.peaks_m.copy()
+    sx, sy = initial_sigmas(cx), initial_sigmas(cy)
+    state = StepState(float(initial_step))
+    rmse, steps = np.empty(epochs), np.empty(epochs)
+    best: tuple[NDArray[np.float64], ...] = ()
+    for i in range(epochs):
+        mx, my = normalised_gaussians(x, cx, sx), normalised_gaussians(y, cy, sy)
+        abc = _solve_consequents(mx, my, x, y, z, float(ridge))
+        f, h, k = _rule_outputs(mx, my, x, y, abc)
+        err = z - f
+        rmse[i] = math.sqrt(float(err @ err) / err.size)
+        if not best or rmse[i] < rmse[: i].min():
+            best = (cx.copy(), sx.copy(), cy.copy(), sy.copy(), abc)
+        gcx, gsx = _mf_gradient(x, mx, h, f, err, cx, sx)
+        gcy, gsy = _mf_gradient(y, my, k, f, err, cy, sy)
+        grad = np.concatenate([gcx, gsx, gcy, gsy])
+        steps[i] = state.step
+        norm = float(np.linalg.norm(grad))
+        if norm > 0:
+            delta = -state.step * grad / norm
+            cx += delta[:n_x]
+            sx = np.maximum(sx + delta[n_x : 2 * n_x], _SIGMA_MIN_M)
+            cy += delta[2 * n_x : 2 * n_x + n_y]
+            sy = np.maximum(sy + delta[2 * n_x + n_y :], _SIGMA_MIN_M)
+        state = update_step(
+            rmse[: i + 1], state, increase_rate=increase_rate, decrease_rate=decrease_rate
+        )
+    best_epoch = int(np.argmin(rmse))
+    history = TrainingHistory(
+        rmse_m=rmse, step=steps, best_epoch=best_epoch, fit_time_s=time.perf_counter() - t_start
+    )
+    logger.debug("first-order ANFIS: RMSE per epoch %s", np.round(rmse, 5).tolist())
+    return FirstOrderAnfis(
+        centres_x_m=best[0],
+        sigmas_x_m=best[1],
+        centres_y_m=best[2],
+        sigmas_y_m=best[3],
+        consequents=best[4],
+        bounds_m=part.bounds_m,
+        history=history,
+    )

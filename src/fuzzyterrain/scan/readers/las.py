@@ -1,0 +1,68 @@
+"""LAS and LAZ files through laspy (LAZ decompression by lazrs), read in chunks."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.scan.readers._common import check_file, decoding, make_cloud, require
+
+__all__ = ["LAS_CHUNK_POINTS", "read_las"]
+
+LAS_CHUNK_POINTS = 1_000_000
+"""Points decoded at a time (memory stays bounded whatever the header claims)."""
+
+
+def read_las(path: str | os.PathLike[str]) -> PointCloud:
+    """Read the scaled ``X Y Z`` of a LAS or LAZ file.
+
+    Parameters
+    ----------
+    path : path-like
+        LAS 1.0-1.4 file, any point format; ``.laz`` needs the lazrs backend.
+
+    Returns
+    -------
+    PointCloud
+        Unorganized, in the file's coordinates (metres), scanner at the origin (LAS stores no
+        scanner position: pass ``origin_m`` or a transform for georeferenced files), axis z.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the file does not exist.
+    ScanFormatError
+        If the file is not a valid LAS/LAZ file or holds fewer points than its header says.
+    """
+    p = check_file(path)
+    src = str(p)
+    laspy = require("laspy", package="laspy", what="LAS/LAZ files")
+    size = p.stat().st_size
+    chunks: list[NDArray[np.float64]] = []
+    with decoding(src, "LAS/LAZ file"), laspy.open(str(p)) as reader:
+        header = reader.header
+        n = int(header.point_count)
+        if n == 0:
+            msg = f"{src}: expected at least one point, got an empty LAS file (point count 0)."
+            raise ScanFormatError(msg)
+        compressed = bool(header.are_points_compressed)
+        if compressed:
+            require("lazrs", package="lazrs", what="LAZ (compressed LAS) files")
+        elif n * header.point_format.size > size - header.offset_to_point_data:
+            msg = (
+                f"{src}: header says {n} points of {header.point_format.size} bytes, more than "
+                f"the file holds after its header ({size - header.offset_to_point_data} bytes)."
+            )
+            raise ScanFormatError(msg)
+        for chunk in reader.chunk_iterator(LAS_CHUNK_POINTS):
+            xyz = np.stack([np.asarray(chunk.x), np.asarray(chunk.y), np.asarray(chunk.z)], axis=1)
+            chunks.append(xyz.astype(np.float64))
+    got = sum(c.shape[0] for c in chunks)
+    if got != n:
+        msg = f"{src}: expected {n} points (header), got {got} (truncated?)."
+        raise ScanFormatError(msg)
+    return make_cloud(np.concatenate(chunks), source=src)

@@ -1,0 +1,97 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fuzzyterrain.fuzzy.partition import TriangularPartition, UnevenPartition, uneven_peaks
+
+
+def test_uneven_peaks__follow_eq3() -> None:
+    k, r, u = 7, 1.3, 10.0
+    peaks = uneven_peaks(k, r, u, symmetric=True)
+    i = np.arange(-k, k + 1)
+    expected = np.sign(i) * (r ** np.abs(i) - 1) / (r**k - 1) * u
+    np.testing.assert_allclose(peaks, expected, rtol=0, atol=1e-12)
+    assert peaks[0] == -10.0 and peaks[-1] == 10.0 and peaks[k] == 0.0
+    np.testing.assert_allclose(uneven_peaks(k, r, u, symmetric=False), expected[k:], atol=1e-12)
+    spacing = np.diff(expected[k:])
+    np.testing.assert_allclose(spacing[1:] / spacing[:-1], r)  # geometric growth away from 0
+
+
+@pytest.mark.parametrize(("k", "rules", "params"), [(7, (15, 8), 143), (3, (7, 4), 39)])
+def test_uneven_partition__paper_rule_counts_and_parameters(
+    k: int, rules: tuple[int, int], params: int
+) -> None:
+    part = UnevenPartition.geometric(k=k)
+    assert part.shape == rules
+    assert part.n_rules == rules[0] * rules[1]
+    assert part.n_parameters == params
+    assert part.bounds_m == (-10.0, 10.0, 0.0, 10.0)
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    k=st.integers(1, 12),
+    r=st.floats(1.01, 3.0),
+    u=st.lists(st.floats(-12, 12, allow_nan=False), min_size=1, max_size=50),
+)
+def test_memberships__standard_fuzzy_partition(k: int, r: float, u: list[float]) -> None:
+    part = TriangularPartition(uneven_peaks(k, r, 10.0, symmetric=True))
+    uu = np.array(u)
+    mu = part.memberships(uu)
+    inside = (uu >= -10) & (uu <= 10)
+    np.testing.assert_allclose(mu[inside].sum(axis=1), 1.0, atol=1e-12)
+    assert np.all((mu[inside] >= 0) & (mu[inside] <= 1))
+    assert np.all(np.count_nonzero(mu[inside] > 0, axis=1) <= 2)
+    assert np.all(np.isnan(mu[~inside]))
+
+
+def test_memberships__triangles_peak_at_their_peak() -> None:
+    part = TriangularPartition(np.array([0.0, 1.0, 3.0]))
+    np.testing.assert_allclose(part.memberships(np.array([0.0, 1.0, 3.0])), np.eye(3))
+    np.testing.assert_allclose(part.memberships(2.0), [0.0, 0.5, 0.5])
+    np.testing.assert_allclose(part.memberships(0.25), [0.75, 0.25, 0.0])
+    assert part.memberships(np.zeros((2, 5))).shape == (2, 5, 3)
+
+
+def test_locate__agrees_with_searchsorted() -> None:
+    peaks = uneven_peaks(7, 1.3, 10.0, symmetric=True)
+    part = TriangularPartition(peaks)
+    u = np.concatenate([np.random.default_rng(0).uniform(-10, 10, 10000), peaks])
+    idx, w, inside = part.locate(u)
+    ref = np.clip(np.searchsorted(peaks, u, side="right") - 1, 0, peaks.size - 2)
+    assert inside.all()
+    np.testing.assert_array_equal(idx, ref)
+    np.testing.assert_allclose(w, (u - peaks[ref]) / np.diff(peaks)[ref], atol=1e-14)
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        ({"k": 0}, "k must be an integer >= 1"),
+        ({"k": 2.5}, "k must be an integer"),
+        ({"r": 1.0}, "r .* > 1"),
+        ({"r": float("nan")}, "r .* > 1"),
+        ({"u_max_m": 0.0}, "u_max_m must be a finite number > 0"),
+        ({"u_max_m": -3.0}, "u_max_m"),
+    ],
+)
+def test_uneven_partition__rejects_bad_parameters(kw: dict[str, float], match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        UnevenPartition.geometric(**kw)  # type: ignore[arg-type]
+
+
+def test_uneven_partition__explicit_peaks() -> None:
+    part = UnevenPartition.from_peaks([-4.0, 0.0, 1.0, 4.0], [0.0, 2.0, 5.0])
+    assert part.shape == (4, 3)
+    assert part.bounds_m == (-4.0, 4.0, 0.0, 5.0)
+    with pytest.raises(ValueError, match="strictly increasing"):
+        UnevenPartition.from_peaks([0.0, 2.0, 1.0], [0.0, 1.0])
+    with pytest.raises(ValueError, match="at least 2 peaks"):
+        UnevenPartition.from_peaks([0.0], [0.0, 1.0])
+    with pytest.raises(ValueError, match="finite"):
+        UnevenPartition.from_peaks([0.0, np.inf], [0.0, 1.0])
+    with pytest.raises(TypeError, match="TriangularPartition"):
+        UnevenPartition(x=[0.0, 1.0], y=TriangularPartition(np.array([0.0, 1.0])))  # type: ignore[arg-type]

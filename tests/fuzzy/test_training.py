@@ -1,0 +1,122 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.interpolate import LSQBivariateSpline
+
+from fuzzyterrain.errors import TrainingError
+from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.sugeno import SugenoSurface
+from fuzzyterrain.fuzzy.training import fit_elevation, laplacian_matrix, normal_equations
+
+PART = UnevenPartition.geometric()
+
+
+def _xy(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    return rng.uniform(-10, 10, n), rng.uniform(0, 10, n)
+
+
+def test_fit_elevation__plane_is_reproduced_exactly() -> None:
+    x, y = _xy(5000)
+    z = 0.3 * x - 0.2 * y - 1.0
+    surf = fit_elevation(np.c_[x, y, z], PART, ridge=0.0)
+    xt, yt = _xy(1000, seed=1)
+    np.testing.assert_allclose(surf(xt, yt), 0.3 * xt - 0.2 * yt - 1.0, atol=1e-9)
+    # the default ridge (MATLAB's 1e-6) biases by far less than a micrometre here
+    np.testing.assert_allclose(fit_elevation(np.c_[x, y, z], PART)(xt, yt), 0.3 * xt - 0.2 * yt - 1, atol=1e-6)
+
+
+def test_fit_elevation__model_sampled_from_itself_is_recovered() -> None:
+    truth = SugenoSurface(PART, np.random.default_rng(3).normal(size=PART.shape))
+    x, y = _xy(20000)
+    surf = fit_elevation(np.c_[x, y, truth(x, y)], PART, ridge=0.0)
+    np.testing.assert_allclose(surf.consequents, truth.consequents, atol=1e-9)
+
+
+def test_fit_elevation__equals_lsq_bivariate_spline_oracle() -> None:
+    x, y = _xy(8000, seed=5)
+    z = np.sin(x / 2) + 0.05 * y**2 + np.random.default_rng(6).normal(0, 0.05, x.size)
+    surf = fit_elevation(np.c_[x, y, z], PART, ridge=0.0)
+    spline = LSQBivariateSpline(
+        x, y, z, PART.x.peaks_m[1:-1], PART.y.peaks_m[1:-1], kx=1, ky=1, bbox=[-10, 10, 0, 10]
+    )
+    xt, yt = _xy(2000, seed=7)
+    np.testing.assert_allclose(surf(xt, yt), spline.ev(xt, yt), atol=1e-9)
+
+
+def test_normal_equations__match_dense_design_matrix() -> None:
+    x, y = _xy(300)
+    z = np.cos(x) * y
+    G, b, n = normal_equations(PART, x, y, z)
+    A = (PART.x.memberships(x)[:, :, None] * PART.y.memberships(y)[:, None, :]).reshape(300, -1)
+    np.testing.assert_allclose(G, A.T @ A, atol=1e-12)
+    np.testing.assert_allclose(b, A.T @ z, atol=1e-12)
+    assert n == 300
+
+
+def test_fit_elevation__points_outside_the_universe_are_ignored() -> None:
+    x, y = _xy(3000)
+    z = 0.1 * x
+    inside = np.c_[x, y, z]
+    outside = np.array([[11.0, 5.0, 100.0], [0.0, -0.5, 100.0], [0.0, 10.5, -100.0]])
+    a = fit_elevation(inside, PART).consequents
+    b = fit_elevation(np.vstack([inside, outside]), PART).consequents
+    np.testing.assert_array_equal(a, b)
+
+
+def test_fit_elevation__rules_without_data_do_not_break_the_solve() -> None:
+    x, y = _xy(4000)
+    keep = x < 0  # right half of the universe has no data
+    pts = np.c_[x[keep], y[keep], np.full(keep.sum(), -1.0)]
+    surf = fit_elevation(pts, PART)
+    assert np.all(np.isfinite(surf.consequents))
+    np.testing.assert_allclose(surf(-5.0, 5.0), -1.0, atol=1e-6)
+    np.testing.assert_allclose(surf.consequents[-1], 0.0, atol=1e-12)  # no data: ridge → 0
+    with pytest.raises(TrainingError, match="singular .* rules without data"):
+        fit_elevation(pts, PART, ridge=0.0)
+
+
+def test_fit_elevation__smoothing_keeps_planes_and_fills_gaps_smoothly() -> None:
+    x, y = _xy(4000)
+    keep = x < 0
+    z = 0.2 * x + 0.1 * y - 1
+    pts = np.c_[x[keep], y[keep], z[keep]]
+    smooth = fit_elevation(pts, PART, smoothing=1.0, ridge=0.0)
+    # the Laplacian annihilates planes, so the plane extends into the data-less half
+    np.testing.assert_allclose(smooth(7.0, 5.0), 0.2 * 7 + 0.1 * 5 - 1, atol=1e-8)
+    L = laplacian_matrix(PART)
+    plane = np.add.outer(0.2 * PART.x.peaks_m, 0.1 * PART.y.peaks_m)
+    np.testing.assert_allclose(L @ plane.ravel(), 0.0, atol=1e-12)
+
+
+def test_fit_elevation__smoothing_reduces_roughness() -> None:
+    x, y = _xy(2000)
+    z = np.random.default_rng(1).normal(0, 1.0, x.size)
+    L = laplacian_matrix(PART)
+    rough = np.linalg.norm(L @ fit_elevation(np.c_[x, y, z], PART).consequents.ravel())
+    smooth = np.linalg.norm(L @ fit_elevation(np.c_[x, y, z], PART, smoothing=10.0).consequents.ravel())
+    assert smooth < 0.2 * rough
+
+
+@pytest.mark.parametrize(
+    ("points", "kw", "exc", "match"),
+    [
+        (np.zeros((5, 2)), {}, ValueError, r"shape \(n, 3\)"),
+        (np.array([[0.0, 1.0, np.nan]]), {}, ValueError, "1 of 1 rows hold NaN"),
+        (np.array([[20.0, 1.0, 0.0]]), {}, TrainingError, "no training point inside the universe"),
+        (np.array([[0.0, 1.0, 0.0]]), {"ridge": -1.0}, ValueError, "ridge must be a finite number >= 0"),
+        (np.array([[0.0, 1.0, 0.0]]), {"smoothing": float("inf")}, ValueError, "smoothing"),
+        (np.array([[0.0, 1.0, 0.0]]), {"smoothing": "a lot"}, TypeError, "smoothing must be a number"),
+    ],
+)
+def test_fit_elevation__rejects_bad_input(
+    points: np.ndarray, kw: dict[str, object], exc: type[Exception], match: str
+) -> None:
+    with pytest.raises(exc, match=match):
+        fit_elevation(points, PART, **kw)  # type: ignore[arg-type]
+
+
+def test_fit_elevation__rejects_non_partition() -> None:
+    with pytest.raises(TypeError, match="UnevenPartition"):
+        fit_elevation(np.zeros((3, 3)), "15x8")  # type: ignore[arg-type]

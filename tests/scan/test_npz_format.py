@@ -1,0 +1,117 @@
+from __future__ import annotations
+
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.scan import RangeScan, read_scan, write_scan
+
+
+def _arrays() -> dict[str, np.ndarray]:
+    rng = np.full((3, 4), 2.0, dtype=np.float32)
+    rng[0, 0] = np.nan
+    return {
+        "range_m": rng,
+        "phi_rad": np.linspace(-0.5, 0.5, 4),
+        "psi_rad": np.linspace(-0.3, 0.1, 3),
+        "sensor_height_m": np.array(1.0),
+    }
+
+
+def test_write_read__round_trip_is_exact(tmp_path: Path) -> None:
+    a = _arrays()
+    scan = RangeScan(range_m=a["range_m"], phi_rad=a["phi_rad"], psi_rad=a["psi_rad"],
+                     sensor_height_m=1.25)
+    path = write_scan(tmp_path / "s.npz", scan, extra={"scene": np.array("demo")})
+    back = read_scan(path)
+    np.testing.assert_array_equal(back.range_m, scan.range_m)
+    np.testing.assert_array_equal(back.phi_rad, scan.phi_rad)
+    np.testing.assert_array_equal(back.psi_rad, scan.psi_rad)
+    assert back.sensor_height_m == 1.25
+    with np.load(path) as data:
+        assert data["range_m"].dtype == np.float32
+        assert data["phi_rad"].dtype == np.float64
+        assert str(data["scene"]) == "demo"
+
+
+def test_write__equal_scans_give_identical_bytes(tmp_path: Path) -> None:
+    a = _arrays()
+    scan = RangeScan(range_m=a["range_m"], phi_rad=a["phi_rad"], psi_rad=a["psi_rad"])
+    one = write_scan(tmp_path / "a.npz", scan).read_bytes()
+    two = write_scan(tmp_path / "b.npz", scan).read_bytes()
+    assert one == two
+
+
+def test_write__rejects_other_suffix_and_key_collisions(tmp_path: Path) -> None:
+    a = _arrays()
+    scan = RangeScan(range_m=a["range_m"], phi_rad=a["phi_rad"], psi_rad=a["psi_rad"])
+    with pytest.raises(ValueError, match="end in '.npz'"):
+        write_scan(tmp_path / "s.bin", scan)
+    with pytest.raises(ValueError, match="collides"):
+        write_scan(tmp_path / "s.npz", scan, extra={"range_m": np.zeros(1)})
+    assert not list(tmp_path.iterdir())
+
+
+def test_read__real_pitching_sick_scan() -> None:
+    path = Path(__file__).resolve().parents[2].parent / "shared/data/pitching-sick-indoor/scan000.npz"
+    if not path.exists():
+        pytest.skip(f"shared data not present at {path}")
+    scan = read_scan(path, max_range_m=80.0)
+    assert scan.shape == (226, 360)
+    assert np.isnan(scan.sensor_height_m)
+    assert 0 < scan.n_returns < 226 * 360
+
+
+def _write(path: Path, arrays: dict[str, np.ndarray]) -> Path:
+    np.savez(path, **arrays)
+    return path
+
+
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [
+        (lambda a: a.pop("phi_rad"), r"missing key\(s\) \['phi_rad'\]"),
+        (lambda a: a.update(range_m=np.ones((3, 5), np.float32)), r"got \(3, 5\)"),
+        (lambda a: a.update(range_m=np.ones((3, 4), np.int16)), "floating-point array"),
+        (lambda a: a.update(psi_rad=np.array([0.1, 0.1, 0.2])), "strictly monotonic"),
+        (lambda a: a.update(psi_rad=np.array([0.1, np.inf, 0.2])), "finite"),
+        (lambda a: a.update(range_m=np.full((3, 4), np.nan, np.float32)), "no valid return"),
+        (lambda a: a.update(sensor_height_m=np.array("high")), "numeric scalar"),
+    ],
+)
+def test_read__rejects_malformed_files_naming_file_and_problem(
+    tmp_path: Path, change: object, match: str
+) -> None:
+    a = _arrays()
+    change(a)  # type: ignore[operator]
+    path = _write(tmp_path / "bad.npz", a)
+    with pytest.raises(ScanFormatError, match=match) as info:
+        read_scan(path)
+    assert "bad.npz" in str(info.value)
+
+
+def test_read__rejects_non_npz_and_truncated_files(tmp_path: Path) -> None:
+    junk = tmp_path / "junk.npz"
+    junk.write_bytes(b"not a zip at all")
+    with pytest.raises(ScanFormatError, match="junk.npz: not a readable NPZ"):
+        read_scan(junk)
+    good = _write(tmp_path / "good.npz", _arrays()).read_bytes()
+    cut = tmp_path / "cut.npz"
+    cut.write_bytes(good[: len(good) // 2])
+    with pytest.raises(ScanFormatError, match="cut.npz"):
+        read_scan(cut)
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        read_scan(tmp_path / "missing.npz")
+    assert zipfile.is_zipfile(tmp_path / "good.npz")
+
+
+def test_read__object_arrays_are_refused_without_unpickling(tmp_path: Path) -> None:
+    a = _arrays()
+    a["range_m"] = np.array([[object()] * 4] * 3, dtype=object)
+    path = tmp_path / "pickle.npz"
+    np.savez(path, **a)
+    with pytest.raises(ScanFormatError, match="pickle.npz"):
+        read_scan(path)

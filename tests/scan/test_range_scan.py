@@ -1,0 +1,79 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.scan import RangeScan, beam_points
+
+
+def _scan(**kw: object) -> RangeScan:
+    args: dict[str, object] = {
+        "range_m": np.full((3, 4), 2.0, dtype=np.float32),
+        "phi_rad": np.linspace(-0.5, 0.5, 4),
+        "psi_rad": np.linspace(-0.3, 0.1, 3),
+    }
+    args.update(kw)
+    return RangeScan(**args)  # type: ignore[arg-type]
+
+
+def test_range_scan__beam_direction_follows_the_pitching_geometry() -> None:
+    phi = np.deg2rad([0.0, 30.0, 90.0])
+    psi = np.deg2rad([-90.0, 0.0, 20.0])
+    scan = RangeScan(range_m=np.full((3, 3), 2.0, np.float32), phi_rad=phi, psi_rad=psi)
+    pts = beam_points(scan, np.array([1, 1, 0, 2]), np.array([0, 2, 0, 1]))
+    np.testing.assert_allclose(pts[0], [0.0, 2.0, 0.0], atol=1e-12)  # forward
+    np.testing.assert_allclose(pts[1], [2.0, 0.0, 0.0], atol=1e-7)  # phi = 90°: +X
+    np.testing.assert_allclose(pts[2], [0.0, 0.0, -2.0], atol=1e-7)  # psi = -90°: down
+    p, s = np.deg2rad(30.0), np.deg2rad(20.0)
+    expected = 2 * np.array([np.sin(p), np.cos(p) * np.cos(s), np.cos(p) * np.sin(s)])
+    np.testing.assert_allclose(pts[3], expected, atol=1e-6)
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, np.inf, -np.inf, 0.05, 31.0])
+def test_range_scan__invalid_ranges_become_no_returns(bad: float) -> None:
+    rng = np.full((3, 4), 2.0, dtype=np.float32)
+    rng[1, 2] = bad
+    scan = _scan(range_m=rng)
+    assert np.isnan(scan.range_m[1, 2])
+    assert scan.n_returns == 11
+    assert scan.points().shape == (11, 3)
+
+
+def test_range_scan__range_limits_are_configurable() -> None:
+    rng = np.full((3, 4), 2.0, dtype=np.float32)
+    rng[0, 0] = 50.0
+    assert _scan(range_m=rng, max_range_m=60.0).n_returns == 12
+    assert _scan(range_m=rng, min_range_m=3.0, max_range_m=60.0).n_returns == 1
+
+
+def test_range_scan__is_immutable_and_copies_input() -> None:
+    rng = np.full((3, 4), 2.0, dtype=np.float32)
+    scan = _scan(range_m=rng)
+    rng[0, 0] = 5.0
+    assert scan.range_m[0, 0] == 2.0
+    with pytest.raises(ValueError, match="read-only"):
+        scan.range_m[0, 0] = 1.0
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        ({"range_m": np.ones((4, 3), np.float32)}, r"shape \(n_psi, n_phi\) = \(3, 4\), got \(4, 3\)"),
+        ({"range_m": np.ones(12, np.float32)}, "must be 2-D"),
+        ({"range_m": np.ones((3, 4), np.int32)}, "floating point"),
+        ({"phi_rad": np.array([0.0, 0.2, 0.1, 0.3])}, "strictly monotonic"),
+        ({"phi_rad": np.array([0.0, np.nan, 0.2, 0.3])}, "finite"),
+        ({"phi_rad": np.array([0.0, 10.0, 20.0, 30.0])}, "radians"),
+        ({"psi_rad": np.zeros((3, 1))}, "1-D"),
+        ({"min_range_m": 5.0, "max_range_m": 1.0}, "min_range_m < max_range_m"),
+    ],
+)
+def test_range_scan__rejects_malformed_input(kw: dict[str, object], match: str) -> None:
+    with pytest.raises(ScanFormatError, match=match):
+        _scan(**kw)
+
+
+def test_range_scan__decreasing_angles_are_accepted() -> None:
+    scan = _scan(phi_rad=np.linspace(0.5, -0.5, 4))
+    assert scan.points()[0, 0] > 0  # first column is phi = +0.5 → +X
