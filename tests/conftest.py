@@ -33,7 +33,9 @@ def ground_scan(
         t = np.where(denom < -1e-12, -height_m / denom, np.nan)
     if noise_m:
         t = t + np.random.default_rng(seed).normal(0.0, noise_m, t.shape)
-    return RangeScan(range_m=t.astype(np.float32), phi_rad=phi, psi_rad=psi, sensor_height_m=height_m)
+    return RangeScan(
+        range_m=t.astype(np.float32), phi_rad=phi, psi_rad=psi, sensor_height_m=height_m
+    )
 
 
 @pytest.fixture

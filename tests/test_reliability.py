@@ -51,7 +51,7 @@ def test_fit_reliability__equals_dense_bounded_least_squares_oracle() -> None:
     V = fit_reliability(pts, part, cell_m=0.25, ridge=1e-6)
     grid = occupancy_grid(pts, part, cell_m=0.25)
     X, Y = np.meshgrid(grid.x_centres_m, grid.y_centres_m, indexing="ij")
-    A = (part.x.memberships(X.ravel())[:, :, None] * part.y.memberships(Y.ravel())[:, None, :])
+    A = part.x.memberships(X.ravel())[:, :, None] * part.y.memberships(Y.ravel())[:, None, :]
     A = A.reshape(X.size, -1)
     aug = np.vstack([A, np.sqrt(1e-6) * np.eye(part.n_rules)])
     target = np.r_[grid.occupied.ravel().astype(float), np.zeros(part.n_rules)]
@@ -80,6 +80,8 @@ def test_solve_box_qp__matches_bvls_on_random_problems() -> None:
         ({"ridge": -1.0}, ValueError, "ridge"),
     ],
 )
-def test_fit_reliability__rejects_bad_options(kw: dict[str, object], exc: type[Exception], match: str) -> None:
+def test_fit_reliability__rejects_bad_options(
+    kw: dict[str, object], exc: type[Exception], match: str
+) -> None:
     with pytest.raises(exc, match=match):
         fit_reliability(_fan(100), PART, **kw)  # type: ignore[arg-type]

@@ -24,7 +24,9 @@ def test_fit_elevation__plane_is_reproduced_exactly() -> None:
     xt, yt = _xy(1000, seed=1)
     np.testing.assert_allclose(surf(xt, yt), 0.3 * xt - 0.2 * yt - 1.0, atol=1e-9)
     # the default ridge (MATLAB's 1e-6) biases by far less than a micrometre here
-    np.testing.assert_allclose(fit_elevation(np.c_[x, y, z], PART)(xt, yt), 0.3 * xt - 0.2 * yt - 1, atol=1e-6)
+    np.testing.assert_allclose(
+        fit_elevation(np.c_[x, y, z], PART)(xt, yt), 0.3 * xt - 0.2 * yt - 1, atol=1e-6
+    )
 
 
 def test_fit_elevation__model_sampled_from_itself_is_recovered() -> None:
@@ -73,7 +75,7 @@ def test_fit_elevation__rules_without_data_do_not_break_the_solve() -> None:
     assert np.all(np.isfinite(surf.consequents))
     np.testing.assert_allclose(surf(-5.0, 5.0), -1.0, atol=1e-6)
     np.testing.assert_allclose(surf.consequents[-1], 0.0, atol=1e-12)  # no data: ridge → 0
-    with pytest.raises(TrainingError, match="singular .* rules without data"):
+    with pytest.raises(TrainingError, match=r"singular \(\d+ rules without data\)"):
         fit_elevation(pts, PART, ridge=0.0)
 
 
@@ -95,7 +97,9 @@ def test_fit_elevation__smoothing_reduces_roughness() -> None:
     z = np.random.default_rng(1).normal(0, 1.0, x.size)
     L = laplacian_matrix(PART)
     rough = np.linalg.norm(L @ fit_elevation(np.c_[x, y, z], PART).consequents.ravel())
-    smooth = np.linalg.norm(L @ fit_elevation(np.c_[x, y, z], PART, smoothing=10.0).consequents.ravel())
+    smooth = np.linalg.norm(
+        L @ fit_elevation(np.c_[x, y, z], PART, smoothing=10.0).consequents.ravel()
+    )
     assert smooth < 0.2 * rough
 
 
@@ -105,9 +109,19 @@ def test_fit_elevation__smoothing_reduces_roughness() -> None:
         (np.zeros((5, 2)), {}, ValueError, r"shape \(n, 3\)"),
         (np.array([[0.0, 1.0, np.nan]]), {}, ValueError, "1 of 1 rows hold NaN"),
         (np.array([[20.0, 1.0, 0.0]]), {}, TrainingError, "no training point inside the universe"),
-        (np.array([[0.0, 1.0, 0.0]]), {"ridge": -1.0}, ValueError, "ridge must be a finite number >= 0"),
+        (
+            np.array([[0.0, 1.0, 0.0]]),
+            {"ridge": -1.0},
+            ValueError,
+            "ridge must be a finite number >= 0",
+        ),
         (np.array([[0.0, 1.0, 0.0]]), {"smoothing": float("inf")}, ValueError, "smoothing"),
-        (np.array([[0.0, 1.0, 0.0]]), {"smoothing": "a lot"}, TypeError, "smoothing must be a number"),
+        (
+            np.array([[0.0, 1.0, 0.0]]),
+            {"smoothing": "a lot"},
+            TypeError,
+            "smoothing must be a number",
+        ),
     ],
 )
 def test_fit_elevation__rejects_bad_input(

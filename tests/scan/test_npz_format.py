@@ -23,8 +23,9 @@ def _arrays() -> dict[str, np.ndarray]:
 
 def test_write_read__round_trip_is_exact(tmp_path: Path) -> None:
     a = _arrays()
-    scan = RangeScan(range_m=a["range_m"], phi_rad=a["phi_rad"], psi_rad=a["psi_rad"],
-                     sensor_height_m=1.25)
+    scan = RangeScan(
+        range_m=a["range_m"], phi_rad=a["phi_rad"], psi_rad=a["psi_rad"], sensor_height_m=1.25
+    )
     path = write_scan(tmp_path / "s.npz", scan, extra={"scene": np.array("demo")})
     back = read_scan(path)
     np.testing.assert_array_equal(back.range_m, scan.range_m)
@@ -48,7 +49,7 @@ def test_write__equal_scans_give_identical_bytes(tmp_path: Path) -> None:
 def test_write__rejects_other_suffix_and_key_collisions(tmp_path: Path) -> None:
     a = _arrays()
     scan = RangeScan(range_m=a["range_m"], phi_rad=a["phi_rad"], psi_rad=a["psi_rad"])
-    with pytest.raises(ValueError, match="end in '.npz'"):
+    with pytest.raises(ValueError, match=r"end in '\.npz'"):
         write_scan(tmp_path / "s.bin", scan)
     with pytest.raises(ValueError, match="collides"):
         write_scan(tmp_path / "s.npz", scan, extra={"range_m": np.zeros(1)})
@@ -56,7 +57,9 @@ def test_write__rejects_other_suffix_and_key_collisions(tmp_path: Path) -> None:
 
 
 def test_read__real_pitching_sick_scan() -> None:
-    path = Path(__file__).resolve().parents[2].parent / "shared/data/pitching-sick-indoor/scan000.npz"
+    path = (
+        Path(__file__).resolve().parents[2].parent / "shared/data/pitching-sick-indoor/scan000.npz"
+    )
     if not path.exists():
         pytest.skip(f"shared data not present at {path}")
     scan = read_scan(path, max_range_m=80.0)
@@ -96,12 +99,12 @@ def test_read__rejects_malformed_files_naming_file_and_problem(
 def test_read__rejects_non_npz_and_truncated_files(tmp_path: Path) -> None:
     junk = tmp_path / "junk.npz"
     junk.write_bytes(b"not a zip at all")
-    with pytest.raises(ScanFormatError, match="junk.npz: not a readable NPZ"):
+    with pytest.raises(ScanFormatError, match=r"junk\.npz: not a readable NPZ"):
         read_scan(junk)
     good = _write(tmp_path / "good.npz", _arrays()).read_bytes()
     cut = tmp_path / "cut.npz"
     cut.write_bytes(good[: len(good) // 2])
-    with pytest.raises(ScanFormatError, match="cut.npz"):
+    with pytest.raises(ScanFormatError, match=r"cut\.npz"):
         read_scan(cut)
     with pytest.raises(FileNotFoundError, match="does not exist"):
         read_scan(tmp_path / "missing.npz")
@@ -113,5 +116,5 @@ def test_read__object_arrays_are_refused_without_unpickling(tmp_path: Path) -> N
     a["range_m"] = np.array([[object()] * 4] * 3, dtype=object)
     path = tmp_path / "pickle.npz"
     np.savez(path, **a)
-    with pytest.raises(ScanFormatError, match="pickle.npz"):
+    with pytest.raises(ScanFormatError, match=r"pickle\.npz"):
         read_scan(path)

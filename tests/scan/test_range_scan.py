@@ -59,7 +59,10 @@ def test_range_scan__is_immutable_and_copies_input() -> None:
 @pytest.mark.parametrize(
     ("kw", "match"),
     [
-        ({"range_m": np.ones((4, 3), np.float32)}, r"shape \(n_psi, n_phi\) = \(3, 4\), got \(4, 3\)"),
+        (
+            {"range_m": np.ones((4, 3), np.float32)},
+            r"shape \(n_psi, n_phi\) = \(3, 4\), got \(4, 3\)",
+        ),
         ({"range_m": np.ones(12, np.float32)}, "must be 2-D"),
         ({"range_m": np.ones((3, 4), np.int32)}, "floating point"),
         ({"phi_rad": np.array([0.0, 0.2, 0.1, 0.3])}, "strictly monotonic"),

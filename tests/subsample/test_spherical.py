@@ -6,7 +6,11 @@ import numpy as np
 import pytest
 
 from fuzzyterrain.scan import RangeScan
-from fuzzyterrain.subsample.spherical import angular_step_rad, spherical_subsample, spherical_targets
+from fuzzyterrain.subsample.spherical import (
+    angular_step_rad,
+    spherical_subsample,
+    spherical_targets,
+)
 
 
 def _in_universe(pts: np.ndarray) -> np.ndarray:
@@ -17,7 +21,9 @@ def test_spherical__p1_equal_steps_keeps_every_beam_at_phi0_and_cos_phi_elsewher
     step = np.deg2rad(0.5)
     phi = np.arange(-170, 171) * step  # ±85°
     psi = np.arange(-90, 91) * step  # ±45°
-    scan = RangeScan(range_m=np.full((psi.size, phi.size), 5.0, np.float32), phi_rad=phi, psi_rad=psi)
+    scan = RangeScan(
+        range_m=np.full((psi.size, phi.size), 5.0, np.float32), phi_rad=phi, psi_rad=psi
+    )
     sample = spherical_subsample(scan, 1.0)
     per_col = np.bincount(sample.cols, minlength=phi.size)
     assert per_col[170] == psi.size  # phi = 0: every beam
@@ -33,7 +39,9 @@ def test_spherical__counts_scale_with_p_squared(make_ground_scan: Callable[..., 
         assert n / n1 == pytest.approx(p**2, rel=0.06)
 
 
-def test_spherical__output_is_a_subset_without_no_returns(make_ground_scan: Callable[..., RangeScan]) -> None:
+def test_spherical__output_is_a_subset_without_no_returns(
+    make_ground_scan: Callable[..., RangeScan],
+) -> None:
     scan = make_ground_scan(dpsi_deg=1.0)
     sample = spherical_subsample(scan, 0.5)
     rows, cols = sample.rows, sample.cols
@@ -53,7 +61,9 @@ def test_spherical__is_deterministic(make_ground_scan: Callable[..., RangeScan])
     np.testing.assert_array_equal(a.index, b.index)
 
 
-def test_spherical__behind_the_sensor_uses_abs_cos(make_ground_scan: Callable[..., RangeScan]) -> None:
+def test_spherical__behind_the_sensor_uses_abs_cos(
+    make_ground_scan: Callable[..., RangeScan],
+) -> None:
     scan = make_ground_scan(dpsi_deg=0.25, psi_deg=(-45.0, 45.0))
     sample = spherical_subsample(scan, 1.0)
     phi = scan.phi_rad[sample.cols]
@@ -84,9 +94,13 @@ def test_spherical__rejects_bad_p(make_ground_scan: Callable[..., RangeScan]) ->
     assert angular_step_rad(scan, 0.5) == pytest.approx(np.deg2rad(4.0))
 
 
-def test_spherical__nonuniform_and_decreasing_angles(make_ground_scan: Callable[..., RangeScan]) -> None:
+def test_spherical__nonuniform_and_decreasing_angles(
+    make_ground_scan: Callable[..., RangeScan],
+) -> None:
     base = make_ground_scan(dpsi_deg=1.0)
-    flipped = RangeScan(range_m=base.range_m[::-1, ::-1], phi_rad=base.phi_rad[::-1], psi_rad=base.psi_rad[::-1])
+    flipped = RangeScan(
+        range_m=base.range_m[::-1, ::-1], phi_rad=base.phi_rad[::-1], psi_rad=base.psi_rad[::-1]
+    )
     a, b = spherical_subsample(base, 0.5), spherical_subsample(flipped, 0.5)
     assert abs(a.n_points - b.n_points) <= 0.01 * a.n_points
     psi = np.sort(base.psi_rad + np.random.default_rng(0).uniform(-1e-3, 1e-3, base.psi_rad.size))

@@ -109,25 +109,18 @@ def _solve_consequents(
 ) -> NDArray[np.float64]:
     """Least-squares ``(3, n_x, n_y)`` consequents ``(a, b, c)`` from normalised memberships."""
     n_rules = mx.shape[1] * my.shape[1]
-    # Φ = [W, xW, yW]; every block of ΦᵀΦ is Wᵀ diag(s) W with s a product of 1, x, y.
-    blocks = np.zeros((3, 3, n_rules, n_rules))
-    rhs = np.zeros((3, n_rules))
+    gram = np.zeros((3 * n_rules, 3 * n_rules))
+    rhs = np.zeros(3 * n_rules)
+    phi = np.empty((min(_CHUNK_ROWS, x.size), 3 * n_rules))  # design rows [W, xW, yW]
     for s in range(0, x.size, _CHUNK_ROWS):
         sl = slice(s, s + _CHUNK_ROWS)
-        w = (mx[sl, :, None] * my[sl, None, :]).reshape(-1, n_rules)
-        feats = (None, x[sl], y[sl])
-        blocks[0, 0] += w.T @ w
-        for p in (1, 2):
-            wp = w * feats[p][:, None]  # type: ignore[index]
-            blocks[0, p] += w.T @ wp
-            for q in range(p, 3):
-                wq = w * feats[q][:, None]  # type: ignore[index]
-                blocks[p, q] += wp.T @ wq
-        rhs += (w.T @ np.stack([z[sl], z[sl] * x[sl], z[sl] * y[sl]], axis=1)).T
-    for p in range(3):
-        for q in range(p):
-            blocks[p, q] = blocks[q, p].T
-    gram = blocks.transpose(0, 2, 1, 3).reshape(3 * n_rules, 3 * n_rules)
+        rows = phi[: x[sl].size]
+        w = rows[:, :n_rules].reshape(-1, mx.shape[1], my.shape[1])
+        np.multiply(mx[sl, :, None], my[sl, None, :], out=w)
+        np.multiply(rows[:, :n_rules], x[sl, None], out=rows[:, n_rules : 2 * n_rules])
+        np.multiply(rows[:, :n_rules], y[sl, None], out=rows[:, 2 * n_rules :])
+        gram += rows.T @ rows
+        rhs += rows.T @ z[sl]
     gram[np.diag_indices_from(gram)] += ridge
     try:
         theta = scipy.linalg.cho_solve(

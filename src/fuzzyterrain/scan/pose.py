@@ -46,7 +46,6 @@ PAPER_FROM_REP103: NDArray[np.float64] = np.array(
 PAPER_FROM_REP103.setflags(write=False)
 
 
-
 class TransformNotFoundError(ScanFormatError, FileNotFoundError):
     """The transform file does not exist (both a ScanFormatError and a FileNotFoundError)."""
 

@@ -252,8 +252,7 @@ class HeightField:
             inside = (gx >= 0) & (gx <= nx - 1) & (gy >= 0) & (gy <= ny - 1)
         gx = np.where(inside, gx, 0.0)
         gy = np.where(inside, gy, 0.0)
-        out = bilinear(self._z64, gx, gy)
-        out[~inside] = np.nan
+        out: NDArray[np.float64] = np.where(inside, bilinear(self._z64, gx, gy), np.nan)
         return out
 
 

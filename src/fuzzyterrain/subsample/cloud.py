@@ -201,8 +201,9 @@ def spherical_subsample_cloud(
     keep[first[first < cell.size]] = True
     chosen = index[keep]
     shape = cloud.grid_shape if cloud.grid_shape is not None else (cloud.n_points,)
-    logger.debug("%s: Δθs = %.4g rad, %d of %d points kept.", cloud.source, delta, chosen.size,
-                 index.size)
+    logger.debug(
+        "%s: Δθs = %.4g rad, %d of %d points kept.", cloud.source, delta, chosen.size, index.size
+    )
     return Subsample(
         index=chosen, source_shape=shape, points_m=cloud.xyz_m[chosen], method="spherical"
     )

@@ -100,9 +100,7 @@ def read_e57(path: str | os.PathLike[str], *, index: int | None = None) -> Point
             if header.point_count == 0:
                 msg = f"{src}: expected at least one point, scan {i} is empty."
                 raise ScanFormatError(msg)
-            data = e57.read_scan(
-                i, row_column=True, transform=False, ignore_missing_fields=True
-            )
+            data = e57.read_scan(i, row_column=True, transform=False, ignore_missing_fields=True)
         finally:
             e57.close()
     xyz, grid = _organize(_xyz(data, src), data, src)

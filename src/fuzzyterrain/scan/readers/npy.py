@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -14,7 +15,7 @@ from fuzzyterrain.scan.readers._common import check_file, make_cloud, xyz_column
 __all__ = ["read_npy"]
 
 
-def _load(p: os.PathLike[str], src: str) -> NDArray[np.generic]:
+def _load(p: os.PathLike[str], src: str) -> NDArray[Any]:
     """``np.load`` after checking that the header's shape fits the file (no huge allocation)."""
     size = os.path.getsize(p)
     try:

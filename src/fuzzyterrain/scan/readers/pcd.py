@@ -1,4 +1,4 @@
-"""PCD (Point Cloud Library) files: ``ascii``, ``binary`` and ``binary_compressed``, organized or not.
+"""PCD (Point Cloud Library) files: ascii, binary and binary_compressed; organized or not.
 
 A strict own parser rather than pypcd4: pypcd4 does not check the data length against the header
 (a truncated ``binary`` file yields fewer points silently), parses ``ascii`` with a single-space
@@ -113,7 +113,7 @@ def _dtype(entries: dict[str, list[str]], src: str) -> np.dtype[np.void]:
         if not found or found[0][2]:
             msg = f"{src}: expected fields x, y, z with COUNT 1, got FIELDS {fields}."
             raise ScanFormatError(msg)
-    return np.dtype(parts)  # type: ignore[call-overload, no-any-return]
+    return np.dtype(parts)
 
 
 def _decode(
@@ -228,7 +228,8 @@ def read_pcd(path: str | os.PathLike[str]) -> PointCloud:
         except ValueError:
             view = []
         if len(view) != 7 or not np.all(np.isfinite(view)):
-            msg = f"{src}: VIEWPOINT must be 7 numbers tx ty tz qw qx qy qz, got {entries['VIEWPOINT']}."
+            got = entries["VIEWPOINT"]
+            msg = f"{src}: VIEWPOINT must be 7 numbers tx ty tz qw qx qy qz, got {got}."
             raise ScanFormatError(msg)
         origin = np.array(view[:3])
     xyz = _decode(data, start, dtype, n, encoding, src)

@@ -65,7 +65,11 @@ def pointcloud2_xyz(
             f"{width * step}, got point_step {step}, row_step {row_step}."
         )
         raise ScanFormatError(text)
-    raw = np.frombuffer(memoryview(np.asarray(msg.data, dtype=np.uint8)), dtype=np.uint8)
+    data = msg.data
+    if isinstance(data, bytes | bytearray | memoryview):
+        raw = np.frombuffer(data, dtype=np.uint8)
+    else:
+        raw = np.ascontiguousarray(data, dtype=np.uint8).reshape(-1)
     need = (height - 1) * row_step + width * step
     if raw.size < need:
         text = f"{source}: PointCloud2 data holds {raw.size} bytes, the layout needs {need}."

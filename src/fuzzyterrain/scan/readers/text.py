@@ -56,7 +56,9 @@ def read_text(path: str | os.PathLike[str]) -> PointCloud:
     except UnicodeDecodeError as exc:
         msg = f"{src}: expected UTF-8 text, got undecodable bytes at offset {exc.start}."
         raise ScanFormatError(msg) from exc
-    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith(("#", "//"))]
+    lines = [
+        ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith(("#", "//"))
+    ]
     if not lines:
         msg = f"{src}: expected lines of x y z, got an empty file."
         raise ScanFormatError(msg)
@@ -76,7 +78,10 @@ def read_text(path: str | os.PathLike[str]) -> PointCloud:
             raise ScanFormatError(msg)
     try:
         table = np.loadtxt(
-            io.StringIO("\n".join(lines)), dtype=np.float64, delimiter=delimiter, ndmin=2,
+            io.StringIO("\n".join(lines)),
+            dtype=np.float64,
+            delimiter=delimiter,
+            ndmin=2,
             comments=None,
         )
     except ValueError as exc:

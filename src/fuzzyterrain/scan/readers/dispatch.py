@@ -1,0 +1,163 @@
+"""``read_point_cloud``: any supported point-cloud file to a map-frame :class:`PointCloud`."""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.scan.pose import Frame, axis_vector, map_from_input
+from fuzzyterrain.scan.readers.e57 import read_e57
+from fuzzyterrain.scan.readers.las import read_las
+from fuzzyterrain.scan.readers.npy import read_npy
+from fuzzyterrain.scan.readers.pcd import read_pcd
+from fuzzyterrain.scan.readers.ply import read_ply
+from fuzzyterrain.scan.readers.rosbag import read_bag
+from fuzzyterrain.scan.readers.text import read_text
+
+__all__ = ["BAG_SUFFIXES", "CLOUD_SUFFIXES", "read_point_cloud"]
+
+logger = logging.getLogger(__name__)
+
+_PLAIN: dict[str, Callable[[Path], PointCloud]] = {
+    ".pcd": read_pcd,
+    ".ply": read_ply,
+    ".las": read_las,
+    ".laz": read_las,
+    ".xyz": read_text,
+    ".txt": read_text,
+    ".csv": read_text,
+    ".asc": read_text,
+    ".npy": read_npy,
+}
+BAG_SUFFIXES = (".bag", ".db3", ".mcap")
+"""ROS 1 bag files and ROS 2 storage files (a ROS 2 bag directory is accepted too)."""
+CLOUD_SUFFIXES = (*sorted([*_PLAIN, ".e57"]), *BAG_SUFFIXES)
+"""Every suffix :func:`read_point_cloud` understands (case-insensitive)."""
+
+
+def _read_input(
+    p: Path, *, topic: str | None, index: int | None, time_s: float | None
+) -> PointCloud:
+    is_bag_dir = p.is_dir() and (p / "metadata.yaml").is_file()
+    suffix = p.suffix.lower()
+    if p.is_dir() and not is_bag_dir:
+        msg = f"{p}: a directory is read only as a ROS 2 bag, but it has no metadata.yaml."
+        raise ScanFormatError(msg)
+    if suffix == ".npz" and not is_bag_dir:
+        msg = (
+            f"{p}: .npz files are range images, not point clouds; read them with "
+            "fuzzyterrain.scan.read_scan."
+        )
+        raise ScanFormatError(msg)
+    if is_bag_dir or suffix in BAG_SUFFIXES:
+        return read_bag(p, topic=topic, index=index, time_s=time_s)
+    for name, value in (("topic", topic), ("time_s", time_s)):
+        if value is not None:
+            msg = f"{name} applies to ROS bags only, got {name}={value!r} for {p}."
+            raise ValueError(msg)
+    if suffix == ".e57":
+        return read_e57(p, index=index)
+    if index is not None:
+        msg = f"index applies to ROS bags and E57 files only, got index={index!r} for {p}."
+        raise ValueError(msg)
+    reader = _PLAIN.get(suffix)
+    if reader is None:
+        msg = f"{p}: unknown point-cloud suffix {suffix!r}; must be one of {list(CLOUD_SUFFIXES)}."
+        raise ScanFormatError(msg)
+    return reader(p)
+
+
+def read_point_cloud(
+    path: str | os.PathLike[str],
+    *,
+    transform: str | os.PathLike[str] | ArrayLike | None = None,
+    frame: Frame = "paper",
+    rotation_axis: str | ArrayLike | None = None,
+    origin_m: ArrayLike | None = None,
+    resolution_rad: tuple[float, float] | None = None,
+    topic: str | None = None,
+    index: int | None = None,
+    time_s: float | None = None,
+    min_range_m: float | None = None,
+    max_height_m: float | None = None,
+) -> PointCloud:
+    """Read a point cloud, move it to the map frame and filter it.
+
+    Parameters
+    ----------
+    path : path-like
+        A file with one of :data:`CLOUD_SUFFIXES`, or a ROS 2 bag directory. ``.npz`` range
+        images are refused (use :func:`fuzzyterrain.scan.read_scan`).
+    transform : path-like or (4, 4) array_like, optional
+        Input frame to robot frame (a text file of 4 lines of 4 numbers, or the matrix).
+    frame : {"paper", "rep103"}
+        Convention of the robot frame; REP-103 (x forward, y left, z up) maps to X = −y, Y = x,
+        Z = z.
+    rotation_axis : {"x", "y", "z"}, "AX,AY,AZ" or (3,) array_like, optional
+        The scanner's extra-rotation axis in the input frame; default z (spinning lidars, yawing
+        scanners; use x for a pitching scanner, y for a rolling one).
+    origin_m : (3,) array_like, optional
+        Scanner origin in the input frame; default the file's (PCD VIEWPOINT) or 0.
+    resolution_rad : (float, float), optional
+        Raw angular resolutions for spherical sub-sampling; default: inferred.
+    topic, index, time_s
+        Bag message selection (see :func:`~fuzzyterrain.scan.readers.rosbag.read_bag`);
+        ``index`` also picks the scan of an E57 file.
+    min_range_m : float, optional
+        Drop points closer than this to the scanner (robot self-hits).
+    max_height_m : float, optional
+        Drop points whose map-frame Z is above this (ceilings, canopies).
+
+    Returns
+    -------
+    PointCloud
+        Points, origin and axis in the map frame (X right, Y forward, Z up), filters applied
+        (organized clouds keep their shape with NaN rows).
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``path`` does not exist (a missing transform file raises
+        :class:`~fuzzyterrain.scan.pose.TransformNotFoundError`, which is both).
+    ScanFormatError
+        If the file, the transform or the selection is invalid, or no point is left.
+    ValueError
+        If an option is invalid or does not apply to the format.
+    """
+    p = Path(path)
+    if not p.exists():
+        msg = f"Point-cloud file {str(p)!r} does not exist."
+        raise FileNotFoundError(msg)
+    to_map = map_from_input(transform, frame=frame)
+    cloud = _read_input(p, topic=topic, index=index, time_s=time_s)
+    if rotation_axis is not None or origin_m is not None or resolution_rad is not None:
+        cloud = replace(
+            cloud,
+            rotation_axis=cloud.rotation_axis
+            if rotation_axis is None
+            else axis_vector(rotation_axis),
+            origin_m=cloud.origin_m if origin_m is None else np.asarray(origin_m),
+            resolution_rad=resolution_rad,
+        )
+    if not np.array_equal(to_map, np.eye(4)):
+        cloud = cloud.transformed(to_map)
+    if min_range_m is not None or max_height_m is not None:
+        cloud = cloud.filtered(min_range_m=min_range_m, max_height_m=max_height_m)
+    logger.info(
+        "%s: %d points (%d finite), grid %s, origin %s, axis %s.",
+        cloud.source,
+        cloud.n_points,
+        cloud.n_valid,
+        cloud.grid_shape,
+        cloud.origin_m.round(3).tolist(),
+        cloud.rotation_axis.round(4).tolist(),
+    )
+    return cloud

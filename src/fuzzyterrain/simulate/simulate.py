@@ -1,0 +1,259 @@
+"""Simulate one scan: terrain + obstacles seen by the pitching rangefinder, with exact occlusion.
+
+Every beam returns the first surface it meets: obstacle solids are intersected analytically, the
+terrain by conservative marching with bisection (see :mod:`fuzzyterrain.simulate._raycast`), and
+the nearer of the two wins, so obstacles and terrain bumps cast shadows. Beams are processed in
+chunks of :data:`CHUNK_BEAMS` to bound memory. Noise is drawn for every beam of the range image in
+row-major order, so it does not depend on what the beams hit.
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzyterrain.scan import RangeScan, write_scan
+from fuzzyterrain.simulate._raycast import TerrainTracer, build_tracer, trace_terrain
+from fuzzyterrain.simulate._solids import Solid, intersect_solids
+from fuzzyterrain.simulate.obstacles import Obstacle, Person, Rock, TreeTrunk, place_obstacle
+from fuzzyterrain.simulate.scanner import ScannerConfig, beam_directions
+from fuzzyterrain.simulate.scenes import Scene, get_scene
+from fuzzyterrain.simulate.terrain import HeightField, TerrainConfig, make_terrain
+from fuzzyterrain.simulate.truth import (
+    GroundTruth,
+    SimulationInfo,
+    truth_path_for,
+    write_ground_truth,
+)
+
+__all__ = [
+    "CHUNK_BEAMS",
+    "SimulationConfig",
+    "simulate_scan",
+    "simulation_extras",
+    "write_simulation",
+]
+
+logger = logging.getLogger(__name__)
+
+CHUNK_BEAMS = 65536
+"""Beams traced at once (bounds the working memory to a few tens of MB)."""
+
+_SEED_MAX = 2**63 - 1
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SimulationConfig:
+    """Everything a simulated scan depends on.
+
+    Parameters
+    ----------
+    scene : str or Scene
+        A built-in scene name (see :func:`list_scenes`) or a :class:`Scene`.
+        Default ``"close-front"``, the project's default input.
+    obstacles : tuple of Obstacle
+        Extra obstacles added to the scene's.
+    terrain : TerrainConfig
+    scanner : ScannerConfig
+    seed : int >= 0, numpy.random.Generator or None
+        Source of all randomness (terrain and noise). A Generator or None is turned into an
+        integer seed first, which is recorded in :class:`SimulationInfo`. The four scenes share
+        the terrain for a given seed.
+    """
+
+    scene: str | Scene = "close-front"
+    obstacles: tuple[Obstacle, ...] = ()
+    terrain: TerrainConfig = field(default_factory=TerrainConfig)
+    scanner: ScannerConfig = field(default_factory=ScannerConfig)
+    seed: int | np.random.Generator | None = 0
+
+    def __post_init__(self) -> None:
+        scene = get_scene(self.scene) if isinstance(self.scene, str) else self.scene
+        if not isinstance(scene, Scene):
+            msg = f"scene must be a scene name or a Scene, got {type(self.scene).__name__}."
+            raise TypeError(msg)
+        obstacles = tuple(self.obstacles)
+        for ob in obstacles:
+            if not isinstance(ob, Person | Rock | TreeTrunk):
+                msg = f"obstacles must be Person, Rock or TreeTrunk values, got {ob!r}."
+                raise TypeError(msg)
+        if not isinstance(self.terrain, TerrainConfig):
+            msg = f"terrain must be a TerrainConfig, got {type(self.terrain).__name__}."
+            raise TypeError(msg)
+        if not isinstance(self.scanner, ScannerConfig):
+            msg = f"scanner must be a ScannerConfig, got {type(self.scanner).__name__}."
+            raise TypeError(msg)
+        seed = self.seed
+        if isinstance(seed, bool) or not (
+            seed is None or isinstance(seed, int | np.random.Generator)
+        ):
+            msg = f"seed must be an int, a numpy Generator or None, got {type(seed).__name__}."
+            raise TypeError(msg)
+        if isinstance(seed, int) and not 0 <= seed <= _SEED_MAX:
+            msg = f"seed must be in [0, 2**63 - 1], got {seed}."
+            raise ValueError(msg)
+        object.__setattr__(self, "scene", scene)
+        object.__setattr__(self, "obstacles", obstacles)
+
+    @property
+    def scene_name(self) -> str:
+        """Name of the scene."""
+        scene = self.scene
+        return scene.name if isinstance(scene, Scene) else scene
+
+
+def _resolve_seed(seed: int | np.random.Generator | None) -> int:
+    if isinstance(seed, int):
+        return seed
+    gen = seed if seed is not None else np.random.default_rng()
+    return int(gen.integers(0, _SEED_MAX, endpoint=True))
+
+
+@functools.lru_cache(maxsize=2)
+def _terrain(cfg: TerrainConfig, seed: int, sensor_height_m: float) -> tuple[HeightField, TerrainTracer]:
+    terrain_seq = np.random.SeedSequence(seed).spawn(2)[0]
+    hf = make_terrain(cfg, seed=np.random.default_rng(terrain_seq), sensor_height_m=sensor_height_m)
+    return hf, build_tracer(hf)
+
+
+def simulate_scan(config: SimulationConfig | None = None) -> tuple[RangeScan, GroundTruth]:
+    """Simulate the scan described by ``config``.
+
+    Parameters
+    ----------
+    config : SimulationConfig, optional
+        Defaults to ``SimulationConfig()`` (close-front scene, full resolution, seed 0).
+
+    Returns
+    -------
+    scan : RangeScan
+        ``(n_psi, n_phi)`` range image (float32 ranges, NaN = no return).
+    truth : GroundTruth
+        Terrain, placed obstacles, per-beam surface ids and the simulation info.
+    """
+    cfg = config if config is not None else SimulationConfig()
+    sc = cfg.scanner
+    seed = _resolve_seed(cfg.seed)
+    hf, tracer = _terrain(cfg.terrain, seed, sc.sensor_height_m)
+    scene = cfg.scene if isinstance(cfg.scene, Scene) else get_scene(cfg.scene)
+    obstacles = tuple(place_obstacle(ob, hf.height_m) for ob in (*scene.obstacles, *cfg.obstacles))
+    solids: list[Solid] = []
+    owner: list[int] = []
+    for k, ob in enumerate(obstacles):
+        for solid in ob.solids():
+            solids.append(solid)
+            owner.append(k + 1)
+    owner_id = np.array([*owner, 0], dtype=np.int16)  # index -1 (a miss) -> 0, overwritten below
+
+    phi, psi = sc.phi_rad(), sc.psi_rad()
+    dirs = beam_directions(phi, psi)
+    origin = np.zeros(3)
+    n = dirs.shape[0]
+    t_true = np.empty(n)
+    surface = np.empty(n, dtype=np.int16)
+    t_limit = sc.max_range_m + 0.1
+    for start in range(0, n, CHUNK_BEAMS):
+        d = dirs[start : start + CHUNK_BEAMS]
+        t_obs, which = intersect_solids(tuple(solids), origin, d)
+        t_ter = trace_terrain(tracer, origin, d, np.minimum(t_obs, t_limit))
+        terrain_first = t_ter <= t_obs
+        t_true[start : start + d.shape[0]] = np.where(terrain_first, t_ter, t_obs)
+        surface[start : start + d.shape[0]] = np.where(terrain_first, 0, owner_id[which])
+    surface[~np.isfinite(t_true)] = -1
+
+    rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(2)[1])
+    shape = (psi.size, phi.size)
+    ranges = t_true.reshape(shape)
+    if not sc.noise_free:
+        with np.errstate(invalid="ignore"):
+            ranges = ranges + sc.range_sigma_m(ranges) * rng.standard_normal(shape)
+    ranges = np.where(np.isfinite(ranges), ranges, np.nan)
+    scan = RangeScan(
+        range_m=ranges.astype(np.float32),
+        phi_rad=phi,
+        psi_rad=psi,
+        sensor_height_m=sc.sensor_height_m,
+        min_range_m=sc.min_range_m,
+        max_range_m=sc.max_range_m,
+        source=f"<simulated {scene.name} seed={seed}>",
+    )
+    surface_id = np.where(np.isnan(scan.range_m), -1, surface.reshape(shape)).astype(np.int16)
+    info = SimulationInfo(scene=scene.name, seed=seed, scan_time_s=sc.scan_time_s(), scanner=sc)
+    truth = GroundTruth(terrain=hf, obstacles=obstacles, surface_id=surface_id, info=info)
+    logger.debug("simulated %s: %d of %d beams returned", scene.name, scan.n_returns, n)
+    return scan, truth
+
+
+def simulation_extras(truth: GroundTruth, *, truth_file: str = "") -> dict[str, NDArray[np.generic]]:
+    """Metadata arrays stored in the scan NPZ beside the range image (keys start with ``sim_``)."""
+    info = truth.info
+    sc = info.scanner
+    return {
+        "sim_scene": np.asarray(info.scene),
+        "sim_seed": np.asarray(info.seed, dtype=np.int64),
+        "sim_scan_time_s": np.asarray(info.scan_time_s, dtype=np.float64),
+        "sim_dphi_deg": np.asarray(sc.dphi_deg, dtype=np.float64),
+        "sim_dpsi_deg": np.asarray(sc.dpsi_deg, dtype=np.float64),
+        "sim_noise_sigma_near_m": np.asarray(sc.noise_sigma_near_m, dtype=np.float64),
+        "sim_noise_sigma_far_m": np.asarray(sc.noise_sigma_far_m, dtype=np.float64),
+        "sim_noise_switch_range_m": np.asarray(sc.noise_switch_range_m, dtype=np.float64),
+        "sim_truth_file": np.asarray(truth_file),
+    }
+
+
+def write_simulation(
+    path: str | os.PathLike[str],
+    scan: RangeScan,
+    truth: GroundTruth,
+    *,
+    overwrite: bool = False,
+) -> tuple[Path, Path]:
+    """Write the scan NPZ (with :func:`simulation_extras`) and its ground truth beside it.
+
+    Both files are written under temporary names and renamed at the end, so an error never leaves
+    a partial file.
+
+    Parameters
+    ----------
+    path : path-like
+        Scan file, ending in ``.npz``; the truth goes to :func:`truth_path_for` of it.
+    scan : RangeScan
+    truth : GroundTruth
+    overwrite : bool
+        Replace existing files (otherwise ``FileExistsError``).
+
+    Returns
+    -------
+    (Path, Path)
+        The scan and truth files.
+    """
+    scan_path = Path(path)
+    truth_path = truth_path_for(scan_path)
+    if not overwrite:
+        for p in (scan_path, truth_path):
+            if p.exists():
+                msg = f"{str(p)!r} already exists (pass overwrite=True to replace it)."
+                raise FileExistsError(msg)
+    scan_path.parent.mkdir(parents=True, exist_ok=True)
+    extras = simulation_extras(truth, truth_file=truth_path.name)
+    tmp_files: list[Path] = []
+    try:
+        for _ in range(2):
+            fd, tmp = tempfile.mkstemp(prefix=f".{scan_path.name}.", suffix=".tmp.npz", dir=scan_path.parent)
+            os.close(fd)
+            tmp_files.append(Path(tmp))
+        write_ground_truth(tmp_files[1], truth)
+        write_scan(tmp_files[0], scan, extra=extras)
+        os.replace(tmp_files[1], truth_path)
+        os.replace(tmp_files[0], scan_path)
+    finally:
+        for tmp_path in tmp_files:
+            tmp_path.unlink(missing_ok=True)
+    return scan_path, truth_path

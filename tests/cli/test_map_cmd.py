@@ -1,0 +1,110 @@
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fuzzyterrain.cli.main import main
+from fuzzyterrain.export.map_json import load_map
+from fuzzyterrain.scan import RangeScan, write_scan
+
+
+@pytest.fixture
+def scan_file(tmp_path: Path, make_ground_scan: Callable[..., RangeScan]) -> Path:
+    return write_scan(tmp_path / "scan.npz", make_ground_scan(dpsi_deg=1.0, noise_m=0.01))
+
+
+def test_map__writes_all_outputs(
+    tmp_path: Path, scan_file: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "out"
+    assert main(["map", str(scan_file), "--out", str(out), "--k", "3", "--p", "0.8"]) == 0
+    assert sorted(f.name for f in out.iterdir()) == [
+        "grid.npz",
+        "map.json",
+        "map.png",
+        "summary.json",
+    ]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["rules"] == 28 and summary["parameters"] == 39
+    assert summary["rmse_m"] < 0.02
+    m = load_map(out / "map.json")
+    assert m.elevation(0.0, 2.0) == pytest.approx(-1.0, abs=0.01)
+    with np.load(out / "grid.npz") as g:
+        assert g["elevation_m"].shape == (g["x_m"].size, g["y_m"].size)
+    text = capsys.readouterr().out
+    assert "RMSE" in text and "7x4 rules (39 parameters)" in text
+
+
+def test_map__refuses_to_overwrite_without_force(
+    tmp_path: Path, scan_file: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "out"
+    assert main(["-q", "map", str(scan_file), "--out", str(out), "--no-plot"]) == 0
+    before = (out / "map.json").read_text()
+    assert main(["map", str(scan_file), "--out", str(out), "--k", "3"]) == 1
+    assert "already exists; use --force" in capsys.readouterr().err
+    assert (out / "map.json").read_text() == before
+    assert main(["map", str(scan_file), "--out", str(out), "--k", "3", "--force", "--quiet"]) == 0
+    assert json.loads((out / "map.json").read_text())["rules"] == 28
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_map__bad_file_exits_1_without_output(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"garbage")
+    out = tmp_path / "out"
+    assert main(["map", str(bad), "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("fuzzyterrain: error: ") and "bad.npz" in err and "Traceback" not in err
+    assert not out.exists()
+    assert not list(tmp_path.glob(".out*"))
+
+
+def test_map__scan_without_points_in_universe_exits_1(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], make_ground_scan: Callable[..., RangeScan]
+) -> None:
+    scan = make_ground_scan(dpsi_deg=2.0, phi_deg=(-135.0, -100.0))  # only beams to the side/back
+    path = write_scan(tmp_path / "side.npz", scan)
+    assert main(["map", str(path), "--out", str(tmp_path / "o"), "--u-max", "3"]) == 1
+    assert "universe" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["map", "x.npz"],  # --out missing
+        ["map", "x.npz", "--out", "o", "--p", "2"],
+        ["map", "x.npz", "--out", "o", "--k", "seven"],
+        ["nosuchcommand"],
+        [],
+    ],
+)
+def test_map__usage_errors_exit_2(args: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    try:
+        code = main(args)
+    except SystemExit as exc:  # argparse exits by itself
+        code = exc.code  # type: ignore[assignment]
+    assert code == 2
+
+
+def test_map__invalid_option_values_exit_1(
+    tmp_path: Path, scan_file: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["map", str(scan_file), "--out", str(tmp_path / "o"), "--r", "0.5"]) == 1
+    assert "r (expansion ratio) must be a finite number > 1" in capsys.readouterr().err
+    assert main(["map", str(scan_file), "--out", str(tmp_path / "o"), "--cell", "-1"]) == 1
+
+
+def test_cli__help_is_fast_and_imports_no_numpy() -> None:
+    code = "import sys; from fuzzyterrain.cli.main import build_parser; build_parser(); print('numpy' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"

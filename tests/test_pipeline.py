@@ -1,0 +1,112 @@
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+
+from fuzzyterrain.elevation_map import FuzzyElevationMap
+from fuzzyterrain.errors import TrainingError
+from fuzzyterrain.evaluate.metrics import evaluate
+from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.sugeno import SugenoSurface
+from fuzzyterrain.pipeline import MapConfig, build_map
+from fuzzyterrain.scan import RangeScan
+
+
+def test_build_map__flat_ground_is_recovered(make_ground_scan: Callable[..., RangeScan]) -> None:
+    scan = make_ground_scan(dpsi_deg=0.5, slope=(0.02, -0.03))
+    result = build_map(scan, MapConfig(p=0.5))
+    m = result.map
+    assert result.evaluation.rmse_m < 1e-4  # noise-free plane: exact up to the ridge
+    assert m.elevation(0.0, 0.0) == pytest.approx(-1.0, abs=1e-4)
+    gx, gy = m.gradient(np.array([1.0, -3.0]), np.array([2.0, 6.0]))
+    np.testing.assert_allclose(gx, 0.02, atol=1e-4)
+    np.testing.assert_allclose(gy, -0.03, atol=1e-4)
+    s = result.summary()
+    assert s["rules"] == 120 and s["parameters"] == 143 and s["rule_grid"] == "15x8"
+    assert s["training_points"] == m.training_points > 0
+    for key in (
+        "subsample_time_s",
+        "train_time_s",
+        "mask_time_s",
+        "rmse_m",
+        "raw_points_in_universe",
+    ):
+        assert key in s
+
+
+def test_build_map__noise_rmse_matches_the_noise(
+    make_ground_scan: Callable[..., RangeScan],
+) -> None:
+    scan = make_ground_scan(dpsi_deg=0.5, noise_m=0.02)
+    result = build_map(scan, MapConfig(k=3, p=1.0))
+    # range noise projects onto z by |sin(angle of incidence)| ≤ 1, so RMSE is below σ
+    assert 0.002 < result.evaluation.rmse_m < 0.02
+
+
+def test_build_map__all_points_and_masked_elevation(
+    make_ground_scan: Callable[..., RangeScan],
+) -> None:
+    scan = make_ground_scan(dpsi_deg=1.0, psi_deg=(-90.0, -20.0))
+    result = build_map(scan, MapConfig(p=None, k=3))
+    assert result.sample.method == "all"
+    m = result.map
+    # psi ≥ -20° is not scanned, so far ground (y > 1/tan 20° ≈ 2.75 m ahead) has no data
+    assert m.reliability(0.0, 1.0) > 0.5
+    assert m.reliability(0.0, 9.5) < m.v_min
+    assert np.isnan(m.masked_elevation(0.0, 9.5))
+    assert np.isfinite(m.masked_elevation(0.0, 1.0))
+
+
+def test_build_map__no_point_in_universe_is_a_clear_error() -> None:
+    phi = np.deg2rad(np.arange(-10.0, 10.0, 1.0))
+    psi = np.deg2rad(np.arange(10.0, 20.0, 1.0))  # looking up: hits a ceiling 3 m above
+    rng = np.full((psi.size, phi.size), 3.0 / np.sin(np.deg2rad(15.0)), np.float32)
+    scan = RangeScan(range_m=rng, phi_rad=phi, psi_rad=psi)
+    with pytest.raises(TrainingError, match="lies in the universe"):
+        build_map(scan, MapConfig(u_max_m=5.0))
+
+
+@pytest.mark.parametrize(
+    ("kw", "exc", "match"),
+    [
+        ({"p": 0.0}, ValueError, r"p must be in \(0, 1\] or None"),
+        ({"p": 2.0}, ValueError, "p must be"),
+        ({"k": 0}, ValueError, "k must be"),
+        ({"r": 0.9}, ValueError, "r "),
+        ({"cell_m": 0.0}, ValueError, "cell_m must be finite and > 0"),
+        ({"v_min": 1.5}, ValueError, r"v_min must be in \[0, 1\]"),
+        ({"smoothing": -1.0}, ValueError, "smoothing"),
+        ({"ridge": "x"}, TypeError, "ridge must be a number"),
+    ],
+)
+def test_map_config__validates(kw: dict[str, object], exc: type[Exception], match: str) -> None:
+    with pytest.raises(exc, match=match):
+        MapConfig(**kw)  # type: ignore[arg-type]
+
+
+def test_evaluate__rmse_against_all_raw_points() -> None:
+    part = UnevenPartition.geometric(k=3)
+    h = SugenoSurface(part, np.zeros(part.shape))
+    v = SugenoSurface(part, np.ones(part.shape))
+    m = FuzzyElevationMap(h, v)
+    pts = np.array([[0.0, 1.0, 0.3], [1.0, 2.0, -0.4], [50.0, 1.0, 100.0]])
+    ev = evaluate(m, pts)
+    assert ev.raw_points_in_universe == 2
+    assert ev.rmse_m == pytest.approx(np.sqrt((0.09 + 0.16) / 2))
+    assert ev.max_abs_error_m == pytest.approx(0.4)
+    with pytest.raises(TrainingError, match="no raw point"):
+        evaluate(m, pts[2:])
+
+
+def test_fuzzy_elevation_map__validates() -> None:
+    part = UnevenPartition.geometric(k=3)
+    other = UnevenPartition.geometric(k=2)
+    h = SugenoSurface(part, np.zeros(part.shape))
+    with pytest.raises(ValueError, match="share one partition"):
+        FuzzyElevationMap(h, SugenoSurface(other, np.zeros(other.shape)))
+    with pytest.raises(ValueError, match=r"reliability consequents must lie in \[0, 1\]"):
+        FuzzyElevationMap(h, SugenoSurface(part, np.full(part.shape, 2.0)))
+    with pytest.raises(ValueError, match="v_min"):
+        FuzzyElevationMap(h, SugenoSurface(part, np.ones(part.shape)), v_min=-0.1)
