@@ -1,7 +1,61 @@
-"""fuzzyterrain: fuzzy elevation maps from one ground-based 3D laser scan."""
+"""fuzzyterrain: fuzzy elevation maps from one ground-based 3D laser scan.
 
+The public API is re-exported here and imported lazily on first use, so ``import fuzzyterrain``
+stays fast::
+
+    import fuzzyterrain as ft
+
+    scan = ft.read_scan("scan.npz")
+    result = ft.build_map(scan, ft.MapConfig(k=7, p=0.5))
+    z = result.map.masked_elevation(x, y)
+"""
+
+from __future__ import annotations
+
+import importlib
 import logging
+from typing import Any
 
 __version__ = "0.1.0"
 
 logging.getLogger(__name__).addHandler(logging.NullHandler())
+
+_EXPORTS = {
+    "FuzzyElevationMap": "fuzzyterrain.elevation_map",
+    "FuzzyTerrainError": "fuzzyterrain.errors",
+    "MapConfig": "fuzzyterrain.pipeline",
+    "MapResult": "fuzzyterrain.pipeline",
+    "RangeScan": "fuzzyterrain.scan.range_scan",
+    "ScanFormatError": "fuzzyterrain.errors",
+    "SugenoSurface": "fuzzyterrain.fuzzy.sugeno",
+    "TrainingError": "fuzzyterrain.errors",
+    "TriangularPartition": "fuzzyterrain.fuzzy.partition",
+    "UnevenPartition": "fuzzyterrain.fuzzy.partition",
+    "build_map": "fuzzyterrain.pipeline",
+    "evaluate": "fuzzyterrain.evaluate.metrics",
+    "fit_elevation": "fuzzyterrain.fuzzy.training",
+    "fit_reliability": "fuzzyterrain.reliability",
+    "load_map": "fuzzyterrain.export.map_json",
+    "occupancy_grid": "fuzzyterrain.reliability",
+    "read_scan": "fuzzyterrain.scan.npz",
+    "sample_grid": "fuzzyterrain.export.grid",
+    "save_map": "fuzzyterrain.export.map_json",
+    "spherical_subsample": "fuzzyterrain.subsample.spherical",
+    "write_scan": "fuzzyterrain.scan.npz",
+}
+
+__all__ = sorted([*_EXPORTS, "__version__"])
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        msg = f"module 'fuzzyterrain' has no attribute {name!r}"
+        raise AttributeError(msg)
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__

@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain.fuzzy.partition import UnevenPartition
-from fuzzyterrain.fuzzy.sugeno import SugenoSurface, activations, combine
+from fuzzyterrain.fuzzy.sugeno import SugenoSurface, locate_cells
 
 __all__ = ["DEFAULT_V_MIN", "FuzzyElevationMap"]
 
@@ -88,9 +88,9 @@ class FuzzyElevationMap:
         xx, yy = np.broadcast_arrays(
             np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
         )
-        act = activations(self.partition, xx, yy)
-        z = combine(act, self.elevation_surface.consequents).reshape(xx.shape)
-        v = np.clip(combine(act, self.reliability_surface.consequents), 0.0, 1.0)
+        loc = locate_cells(self.partition, xx, yy)
+        z = self.elevation_surface.at_cells(loc).reshape(xx.shape)
+        v = np.clip(self.reliability_surface.at_cells(loc), 0.0, 1.0)
         return z, v.reshape(xx.shape)
 
     def masked_elevation(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:

@@ -12,15 +12,15 @@ from numpy.typing import NDArray
 
 from fuzzyterrain.elevation_map import DEFAULT_V_MIN, FuzzyElevationMap
 from fuzzyterrain.errors import TrainingError
-from fuzzyterrain.evaluate.metrics import Evaluation, evaluate
+from fuzzyterrain.evaluate.metrics import Evaluation, evaluate_inside
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, fit_elevation
 from fuzzyterrain.reliability import DEFAULT_CELL_M, fit_reliability
-from fuzzyterrain.scan.range_scan import RangeScan
+from fuzzyterrain.scan.range_scan import RangeScan, points_in_box
 from fuzzyterrain.subsample.result import Subsample
 from fuzzyterrain.subsample.spherical import spherical_subsample
 
-__all__ = ["MapConfig", "MapResult", "build_map", "raw_points"]
+__all__ = ["MapConfig", "MapResult", "build_map", "universe_points"]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -112,9 +112,12 @@ class MapResult:
         }
 
 
-def raw_points(source: RangeScan) -> NDArray[np.float64]:
-    """All valid raw points of a scan or point cloud, ``(n, 3)`` metres."""
-    return source.points()
+def universe_points(source: Any, partition: UnevenPartition) -> NDArray[np.float64]:
+    """All valid raw points of a scan or point cloud inside the universe, ``(n, 3)`` metres."""
+    if isinstance(source, RangeScan):
+        return points_in_box(source, partition.bounds_m)
+    pts = np.asarray(source.points(), dtype=np.float64)
+    return pts[partition.contains(pts[:, 0], pts[:, 1])]
 
 
 def _subsample(source: Any, p: float | None) -> Subsample:
@@ -175,7 +178,7 @@ def build_map(source: Any, config: MapConfig | None = None) -> MapResult:
     fuzzy_map = FuzzyElevationMap(
         surface, mask, v_min=config.v_min, training_points=int(train.shape[0]), cell_m=config.cell_m
     )
-    evaluation = evaluate(fuzzy_map, source.points())
+    evaluation = evaluate_inside(fuzzy_map, universe_points(source, partition))
     t4 = time.perf_counter()
     timings = {
         "subsample_time_s": t1 - t0,

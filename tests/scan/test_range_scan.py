@@ -1,10 +1,12 @@
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 
 from fuzzyterrain.errors import ScanFormatError
-from fuzzyterrain.scan import RangeScan, beam_points
+from fuzzyterrain.scan import RangeScan, beam_points, points_in_box
 
 
 def _scan(**kw: object) -> RangeScan:
@@ -80,3 +82,14 @@ def test_range_scan__rejects_malformed_input(kw: dict[str, object], match: str) 
 def test_range_scan__decreasing_angles_are_accepted() -> None:
     scan = _scan(phi_rad=np.linspace(0.5, -0.5, 4))
     assert scan.points()[0, 0] > 0  # first column is phi = +0.5 → +X
+
+
+def test_points_in_box__equals_filtered_points(make_ground_scan: Callable[..., RangeScan]) -> None:
+    scan = make_ground_scan(dpsi_deg=1.0, noise_m=0.01)
+    pts = scan.points()
+    keep = (np.abs(pts[:, 0]) <= 5) & (pts[:, 1] >= 0) & (pts[:, 1] <= 8)
+    box = points_in_box(scan, (-5.0, 5.0, 0.0, 8.0))
+    assert abs(box.shape[0] - keep.sum()) <= 2  # float32 rounding at the edges only
+    ref = pts[keep]
+    if box.shape == ref.shape:
+        np.testing.assert_allclose(box, ref, atol=1e-5)

@@ -343,15 +343,14 @@ def fit_first_order_anfis(
     sx, sy = initial_sigmas(cx), initial_sigmas(cy)
     state = StepState(float(initial_step))
     rmse, steps = np.empty(epochs), np.empty(epochs)
-    best: tuple[NDArray[np.float64], ...] = ()
+    epoch_params: list[tuple[NDArray[np.float64], ...]] = []
     for i in range(epochs):
         mx, my = normalised_gaussians(x, cx, sx), normalised_gaussians(y, cy, sy)
         abc = _solve_consequents(mx, my, x, y, z, float(ridge))
         f, h, k = _rule_outputs(mx, my, x, y, abc)
         err = z - f
         rmse[i] = math.sqrt(float(err @ err) / err.size)
-        if not best or rmse[i] < rmse[: i].min():
-            best = (cx.copy(), sx.copy(), cy.copy(), sy.copy(), abc)
+        epoch_params.append((cx.copy(), sx.copy(), cy.copy(), sy.copy(), abc))
         gcx, gsx = _mf_gradient(x, mx, h, f, err, cx, sx)
         gcy, gsy = _mf_gradient(y, my, k, f, err, cy, sy)
         grad = np.concatenate([gcx, gsx, gcy, gsy])
@@ -366,7 +365,8 @@ def fit_first_order_anfis(
         state = update_step(
             rmse[: i + 1], state, increase_rate=increase_rate, decrease_rate=decrease_rate
         )
-    best_epoch = int(np.argmin(rmse))
+    best_epoch = int(np.argmin(rmse))  # the first epoch on ties
+    best = epoch_params[best_epoch]
     history = TrainingHistory(
         rmse_m=rmse, step=steps, best_epoch=best_epoch, fit_time_s=time.perf_counter() - t_start
     )

@@ -5,13 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.errors import TrainingError
 from fuzzyterrain.fuzzy.training import validate_points
 
-__all__ = ["Evaluation", "evaluate"]
+__all__ = ["Evaluation", "evaluate", "evaluate_inside"]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -54,18 +54,23 @@ def evaluate(fuzzy_map: FuzzyElevationMap, raw_points_m: ArrayLike) -> Evaluatio
         raise TypeError(msg)
     pts = validate_points(raw_points_m, name="raw_points_m")
     inside = fuzzy_map.partition.contains(pts[:, 0], pts[:, 1])
-    sel = pts[inside]
+    return evaluate_inside(fuzzy_map, pts if inside.all() else pts[inside])
+
+
+def evaluate_inside(fuzzy_map: FuzzyElevationMap, sel: NDArray[np.float64]) -> Evaluation:
+    """:func:`evaluate` for finite ``(n, 3)`` points already known to lie in the universe."""
     if sel.shape[0] == 0:
         msg = "no raw point lies inside the map's universe; cannot compute an RMSE."
         raise TrainingError(msg)
     z, v = fuzzy_map.elevation_and_reliability(sel[:, 0], sel[:, 1])
     err = sel[:, 2] - z
+    sq = err * err
     reliable = v >= fuzzy_map.v_min
     n_rel = int(np.count_nonzero(reliable))
     return Evaluation(
-        rmse_m=float(np.sqrt(np.mean(err * err))),
+        rmse_m=float(np.sqrt(np.mean(sq))),
         raw_points_in_universe=int(sel.shape[0]),
         max_abs_error_m=float(np.max(np.abs(err))),
-        reliable_rmse_m=float(np.sqrt(np.mean(err[reliable] ** 2))) if n_rel else float("nan"),
+        reliable_rmse_m=float(np.sqrt(sq[reliable].mean())) if n_rel else float("nan"),
         reliable_points=n_rel,
     )

@@ -138,14 +138,17 @@ class TriangularPartition:
         peaks = self.peaks_m
         inside = uu >= peaks[0]
         inside &= uu <= peaks[-1]
+        all_inside = bool(inside.all())
         t = uu - peaks[0]
         t *= self._inv_h
-        t[~inside] = 0.0
-        idx = self._lut[t.astype(np.intp)]
-        idx += uu >= self._next_peak[idx]
-        weight = uu - peaks[idx]
-        weight *= self._inv_width[idx]
-        weight[~inside] = np.nan
+        if not all_inside:
+            t[~inside] = 0.0
+        idx = self._lut.take(t.astype(np.intp))
+        idx += self._next_peak.take(idx) <= uu
+        weight = uu - peaks.take(idx)
+        weight *= self._inv_width.take(idx)
+        if not all_inside:
+            weight[~inside] = np.nan
         np.clip(weight, 0.0, 1.0, out=weight)
         return idx.reshape(shape), weight.reshape(shape), inside.reshape(shape)
 

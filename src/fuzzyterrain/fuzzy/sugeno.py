@@ -11,14 +11,14 @@ which is exactly the tensor-product bilinear spline through the values ``a_ij`` 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 
-__all__ = ["RuleActivations", "SugenoSurface", "activations", "combine"]
+__all__ = ["CellLocation", "RuleActivations", "SugenoSurface", "activations", "combine", "locate_cells"]
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -72,6 +72,37 @@ def combine(act: RuleActivations, consequents: NDArray[np.float64]) -> NDArray[n
 
 
 @dataclass(frozen=True, slots=True, eq=False)
+class CellLocation:
+    """Cell of the peak grid holding each point and the bilinear weights inside it (flattened).
+
+    ``cell = ix * (n_y - 1) + iy``; ``wx``/``wy`` are the memberships of MFs ``ix + 1``/``iy + 1``
+    (NaN outside the universe, where ``inside`` is false).
+    """
+
+    cell: NDArray[np.intp]
+    wx: NDArray[np.float64]
+    wy: NDArray[np.float64]
+    inside: NDArray[np.bool_]
+
+
+def locate_cells(partition: UnevenPartition, x: ArrayLike, y: ArrayLike) -> CellLocation:
+    """Locate points (any broadcastable shapes; results are flattened) in the peak grid."""
+    xx, yy = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+    ix, wx, in_x = partition.x.locate(xx.ravel())
+    iy, wy, in_y = partition.y.locate(yy.ravel())
+    cell = ix * (partition.y.size - 1)
+    cell += iy
+    return CellLocation(cell, wx, wy, in_x & in_y)
+
+
+def _cell_coefficients(a: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(4, n_cells) coefficients c of ``z = c0 + wx c1 + wy (c2 + wx c3)`` in each cell."""
+    a00, a10, a01, a11 = a[:-1, :-1], a[1:, :-1], a[:-1, 1:], a[1:, 1:]
+    coef = np.stack([a00, a10 - a00, a01 - a00, a11 - a10 - a01 + a00])
+    return np.ascontiguousarray(coef.reshape(4, -1))
+
+
+@dataclass(frozen=True, slots=True, eq=False)
 class SugenoSurface:
     """A fitted zero-order Sugeno model ``z = H(x, y)``.
 
@@ -85,6 +116,7 @@ class SugenoSurface:
 
     partition: UnevenPartition
     consequents: NDArray[np.float64]
+    _coef: NDArray[np.float64] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.partition, UnevenPartition):
@@ -99,6 +131,21 @@ class SugenoSurface:
             raise ValueError(msg)
         a.setflags(write=False)
         object.__setattr__(self, "consequents", a)
+        object.__setattr__(self, "_coef", _cell_coefficients(a))
+
+    def at_cells(self, loc: CellLocation) -> NDArray[np.float64]:
+        """``H`` at pre-located points (see :func:`locate_cells`), shape ``(n,)``.
+
+        Equal to the rule sum ``Σ μ_i ν_j a_ij`` (bilinear form inside each cell).
+        """
+        c = self._coef
+        z = c[3].take(loc.cell)
+        z *= loc.wx
+        z += c[2].take(loc.cell)
+        z *= loc.wy
+        z += c[0].take(loc.cell)
+        z += loc.wx * c[1].take(loc.cell)
+        return z
 
     def __call__(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:
         """Evaluate the surface.
@@ -116,7 +163,7 @@ class SugenoSurface:
         xx, yy = np.broadcast_arrays(
             np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
         )
-        return combine(activations(self.partition, xx, yy), self.consequents).reshape(xx.shape)
+        return self.at_cells(locate_cells(self.partition, xx, yy)).reshape(xx.shape)
 
     def gradient(
         self, x: ArrayLike, y: ArrayLike

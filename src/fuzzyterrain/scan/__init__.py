@@ -6,6 +6,7 @@ from fuzzyterrain.scan.range_scan import (
     DEFAULT_MIN_RANGE_M,
     RangeScan,
     beam_points,
+    points_in_box,
 )
 
 __all__ = [
@@ -13,6 +14,7 @@ __all__ = [
     "DEFAULT_MIN_RANGE_M",
     "RangeScan",
     "beam_points",
+    "points_in_box",
     "read_scan",
     "scan_from_arrays",
     "write_scan",

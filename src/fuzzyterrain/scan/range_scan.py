@@ -19,7 +19,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain.errors import ScanFormatError
 
-__all__ = ["DEFAULT_MAX_RANGE_M", "DEFAULT_MIN_RANGE_M", "RangeScan", "beam_points"]
+__all__ = [
+    "DEFAULT_MAX_RANGE_M",
+    "DEFAULT_MIN_RANGE_M",
+    "RangeScan",
+    "beam_points",
+    "points_in_box",
+]
 
 DEFAULT_MIN_RANGE_M = 0.1
 """Returns closer than this are no-returns (Hokuyo UTM-30LX minimum range)."""
@@ -139,8 +145,45 @@ class RangeScan:
         (n, 3) float64
             Points in metres, rows in range-image (row-major) order.
         """
-        rows, cols = np.nonzero(~np.isnan(self.range_m))
+        rows, cols = np.divmod(np.flatnonzero(~np.isnan(self.range_m)), self.shape[1])
         return beam_points(self, rows, cols)
+
+
+def points_in_box(
+    scan: RangeScan, bounds_m: tuple[float, float, float, float]
+) -> NDArray[np.float64]:
+    """Cartesian coordinates of every valid return whose XY lies in a rectangle.
+
+    Vectorised over the whole range image in float32 (returns are float32 to begin with; the
+    coordinates carry < 1e-6 relative rounding), then converted to float64.
+
+    Parameters
+    ----------
+    scan : RangeScan
+    bounds_m : (x_min, x_max, y_min, y_max)
+        Closed rectangle in metres.
+
+    Returns
+    -------
+    (n, 3) float64
+        Points in range-image (row-major) order.
+    """
+    x0, x1, y0, y1 = (float(b) for b in bounds_m)
+    sin_phi, cos_phi, sin_psi, cos_psi = scan._trig
+    r = scan.range_m
+    x = r * sin_phi.astype(np.float32)
+    rc = r * cos_phi.astype(np.float32)
+    y = rc * cos_psi.astype(np.float32)[:, None]
+    inside = x >= x0
+    inside &= x <= x1
+    inside &= y >= y0
+    inside &= y <= y1  # NaN (no return) compares false
+    z = rc * sin_psi.astype(np.float32)[:, None]
+    out = np.empty((int(np.count_nonzero(inside)), 3), dtype=np.float64)
+    out[:, 0] = x[inside]
+    out[:, 1] = y[inside]
+    out[:, 2] = z[inside]
+    return out
 
 
 def beam_points(

@@ -26,6 +26,7 @@ from fuzzyterrain.simulate.scanner import (
 from fuzzyterrain.simulate.scenes import Scene, get_scene, list_scenes
 from fuzzyterrain.simulate.simulate import (
     SimulationConfig,
+    default_demo_scan,
     simulate_scan,
     simulation_extras,
     write_simulation,
@@ -55,6 +56,7 @@ __all__ = [
     "TerrainConfig",
     "TreeTrunk",
     "beam_directions",
+    "default_demo_scan",
     "get_scene",
     "list_scenes",
     "make_terrain",

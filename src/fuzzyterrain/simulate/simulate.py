@@ -36,6 +36,7 @@ from fuzzyterrain.simulate.truth import (
 __all__ = [
     "CHUNK_BEAMS",
     "SimulationConfig",
+    "default_demo_scan",
     "simulate_scan",
     "simulation_extras",
     "write_simulation",
@@ -189,6 +190,11 @@ def simulate_scan(config: SimulationConfig | None = None) -> tuple[RangeScan, Gr
     truth = GroundTruth(terrain=hf, obstacles=obstacles, surface_id=surface_id, info=info)
     logger.debug("simulated %s: %d of %d beams returned", scene.name, scan.n_returns, n)
     return scan, truth
+
+
+def default_demo_scan() -> RangeScan:
+    """The project's default input: the close-front scene at full resolution, seed 0."""
+    return simulate_scan(SimulationConfig(scene="close-front", seed=0))[0]
 
 
 def simulation_extras(truth: GroundTruth, *, truth_file: str = "") -> dict[str, NDArray[np.generic]]:

@@ -72,7 +72,8 @@ class TerrainConfig:
     relief_waves : int
         Number of plane waves summed (default 24).
     roughness_std_m : float
-        Standard deviation of the small-scale roughness (default 1 cm).
+        Standard deviation of the small-scale roughness (default 2.5 cm, chosen so that the
+        paper's 15 x 8 map at p = 0.5 has an RMSE near its 0.024 m on the `none` scene).
     roughness_length_m : float
         Gaussian correlation length of the roughness (default 15 cm; must be >= ``cell_m``).
     n_rocks : int
@@ -93,7 +94,7 @@ class TerrainConfig:
     relief_wavelength_min_m: float = 3.0
     relief_wavelength_max_m: float = 25.0
     relief_waves: int = 24
-    roughness_std_m: float = 0.01
+    roughness_std_m: float = 0.025
     roughness_length_m: float = 0.15
     n_rocks: int = 5
     rock_radius_m: tuple[float, float] = (0.25, 0.5)

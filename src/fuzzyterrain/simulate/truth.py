@@ -223,6 +223,9 @@ def write_ground_truth(path: str | os.PathLike[str], truth: GroundTruth) -> Path
     try:
         with os.fdopen(fd, "wb") as fh:
             write_npz(fh, _payload(truth))
+        mask = os.umask(0o022)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)
         os.replace(tmp, p)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

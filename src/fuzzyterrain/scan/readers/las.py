@@ -11,10 +11,13 @@ from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.readers._common import check_file, decoding, make_cloud, require
 
-__all__ = ["LAS_CHUNK_POINTS", "read_las"]
+__all__ = ["LAS_CHUNK_POINTS", "MAX_LAZ_POINTS_PER_BYTE", "read_las"]
 
 LAS_CHUNK_POINTS = 1_000_000
 """Points decoded at a time (memory stays bounded whatever the header claims)."""
+MAX_LAZ_POINTS_PER_BYTE = 1024
+"""Plausibility bound of a LAZ header's point count (1M identical points compress to ~7.5 kB,
+133 points per byte); a larger count is a corrupted header, not a file to decode for minutes."""
 
 
 def read_las(path: str | os.PathLike[str]) -> PointCloud:
@@ -43,7 +46,11 @@ def read_las(path: str | os.PathLike[str]) -> PointCloud:
     laspy = require("laspy", package="laspy", what="LAS/LAZ files")
     size = p.stat().st_size
     chunks: list[NDArray[np.float64]] = []
-    with decoding(src, "LAS/LAZ file"), laspy.open(str(p)) as reader:
+    xyz_only = laspy.DecompressionSelection.XY_RETURNS_CHANNEL | laspy.DecompressionSelection.Z
+    with (
+        decoding(src, "LAS/LAZ file"),
+        laspy.open(str(p), decompression_selection=xyz_only) as reader,
+    ):
         header = reader.header
         n = int(header.point_count)
         if n == 0:
@@ -52,6 +59,9 @@ def read_las(path: str | os.PathLike[str]) -> PointCloud:
         compressed = bool(header.are_points_compressed)
         if compressed:
             require("lazrs", package="lazrs", what="LAZ (compressed LAS) files")
+            if n > MAX_LAZ_POINTS_PER_BYTE * size:
+                msg = f"{src}: header claims {n} points, more than a {size}-byte LAZ can hold."
+                raise ScanFormatError(msg)
         elif n * header.point_format.size > size - header.offset_to_point_data:
             msg = (
                 f"{src}: header says {n} points of {header.point_format.size} bytes, more than "

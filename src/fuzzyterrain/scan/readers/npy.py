@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import tokenize
 from typing import Any
 
 import numpy as np
@@ -29,8 +30,8 @@ def _load(p: os.PathLike[str], src: str) -> NDArray[Any]:
                 msg = f"{src}: expected .npy format version 1.0 or 2.0, got {version}."
                 raise ScanFormatError(msg)
             offset = fh.tell()
-    except (ValueError, OSError, EOFError, SyntaxError, TypeError) as exc:
-        msg = f"{src}: not a valid .npy file ({exc})."
+    except (ValueError, OSError, EOFError, SyntaxError, TypeError, tokenize.TokenError) as exc:
+        msg = f"{src}: not a valid .npy file ({type(exc).__name__}: {exc})."
         raise ScanFormatError(msg) from exc
     if dtype.hasobject:
         msg = f"{src}: expected a numeric array, got dtype {dtype} (objects are not loaded)."

@@ -160,7 +160,11 @@ def _decode(
         msg = f"{src}: compressed block of {packed} bytes does not fit the file (truncated?)."
         raise ScanFormatError(msg)
     lzf = require("lzf", package="python-neo-lzf", what="binary_compressed PCD files")
-    raw = lzf.decompress(bytes(body[8 : 8 + packed]), unpacked) if need else b""
+    try:
+        raw = lzf.decompress(bytes(body[8 : 8 + packed]), unpacked) if need else b""
+    except ValueError as exc:
+        msg = f"{src}: LZF data is corrupted ({exc})."
+        raise ScanFormatError(msg) from exc
     if raw is None or len(raw) != need:
         msg = f"{src}: LZF data does not decompress to {need} bytes (corrupted)."
         raise ScanFormatError(msg)

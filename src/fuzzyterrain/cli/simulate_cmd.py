@@ -1,0 +1,136 @@
+"""``fuzzyterrain simulate``: write a simulated scan and its ground truth.
+
+numpy and the library are imported inside :func:`run` only, so ``fuzzyterrain --help`` stays fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+__all__ = ["SCENE_NAMES", "add_parser", "run"]
+
+#: Built-in scenes (kept equal to ``fuzzyterrain.simulate.list_scenes()``; a test checks it).
+SCENE_NAMES = ("none", "close-front", "close-side", "far")
+
+_DPSI_MIN_DEG, _DPSI_MAX_DEG = 0.067, 4.24
+
+
+def _float_in(lo: float, hi: float) -> Any:
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            msg = f"expected a number, got {text!r}"
+            raise argparse.ArgumentTypeError(msg) from None
+        if not lo <= value <= hi:
+            msg = f"expected a value in [{lo:g}, {hi:g}], got {text}"
+            raise argparse.ArgumentTypeError(msg)
+        return value
+
+    return parse
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        msg = f"expected a non-negative integer, got {text!r}"
+        raise argparse.ArgumentTypeError(msg) from None
+    if not 0 <= value < 2**63:
+        msg = f"expected an integer in [0, 2**63 - 1], got {text}"
+        raise argparse.ArgumentTypeError(msg)
+    return value
+
+
+def add_parser(subparsers: Any) -> None:
+    """Register the ``simulate`` subcommand on ``subparsers``."""
+    p = subparsers.add_parser(
+        "simulate",
+        help="simulate a scan of the paper's scenes (pitching Hokuyo UTM-30LX)",
+        description=(
+            "Simulate one 3D scan of natural terrain by a pitching Hokuyo UTM-30LX and write the "
+            "range-image NPZ plus its ground truth (OUT with .truth.npz)."
+        ),
+    )
+    p.add_argument("scene", nargs="?", choices=SCENE_NAMES, metavar="SCENE",
+                   help=f"scene to simulate: {', '.join(SCENE_NAMES)}")  # fmt: skip
+    p.add_argument("--list", action="store_true", help="list the scenes and exit")
+    p.add_argument("--out", "-o", metavar="SCAN.npz", help="output scan file (.npz)")
+    p.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
+    p.add_argument("--dpsi-deg", type=_float_in(_DPSI_MIN_DEG, _DPSI_MAX_DEG), default=0.278,
+                   help="pitch step in degrees, 0.067..4.24 (default 0.278)")  # fmt: skip
+    p.add_argument("--psi-min-deg", type=_float_in(-90.0, 90.0), default=-90.0,
+                   help="lowest pitch in degrees (default -90)")  # fmt: skip
+    p.add_argument("--psi-max-deg", type=_float_in(-90.0, 90.0), default=45.0,
+                   help="highest pitch in degrees (default 45)")  # fmt: skip
+    p.add_argument("--no-noise", action="store_true", help="noise-free ranges")
+    p.add_argument("--flat", action="store_true", help="flat level ground instead of the terrain")
+    p.add_argument("--person", nargs=2, type=float, action="append", default=[],
+                   metavar=("X_M", "Y_M"), help="add a standing person (repeatable)")  # fmt: skip
+    p.add_argument("--rock", nargs=4, type=float, action="append", default=[],
+                   metavar=("X_M", "Y_M", "RADIUS_M", "HEIGHT_M"),
+                   help="add a rock (repeatable)")  # fmt: skip
+    p.add_argument("--tree", nargs=2, type=float, action="append", default=[],
+                   metavar=("X_M", "Y_M"), help="add a tree trunk, radius 0.15 m (repeatable)")  # fmt: skip
+    p.add_argument("--force", action="store_true", help="overwrite existing output files")
+    p.set_defaults(run=run)
+
+
+def _usage(message: str) -> int:
+    print(f"fuzzyterrain simulate: error: {message}", file=sys.stderr)
+    return 2
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``fuzzyterrain simulate``; returns the exit code."""
+    from fuzzyterrain import simulate as sim
+
+    if args.list:
+        for name in sim.list_scenes():
+            print(f"{name:12s} {sim.get_scene(name).description}")
+        return 0
+    if args.scene is None:
+        return _usage("a SCENE is required (or --list)")
+    if args.out is None:
+        return _usage("--out SCAN.npz is required")
+    out = Path(args.out)
+    if out.suffix != ".npz":
+        return _usage(f"--out must end in '.npz', got {args.out!r}")
+    if args.psi_min_deg > args.psi_max_deg:
+        return _usage(f"--psi-min-deg {args.psi_min_deg:g} exceeds --psi-max-deg {args.psi_max_deg:g}")
+    truth_out = sim.truth_path_for(out)
+    if not args.force:
+        for p in (out, truth_out):
+            if p.exists():
+                msg = f"{str(p)!r} already exists; pass --force to overwrite it"
+                raise FileExistsError(msg)
+    extra: list[sim.Obstacle] = [sim.Person(x_m=x, y_m=y) for x, y in args.person]
+    extra += [sim.Rock(x_m=x, y_m=y, radius_m=r, height_m=h) for x, y, r, h in args.rock]
+    extra += [sim.TreeTrunk(x_m=x, y_m=y) for x, y in args.tree]
+    noise = {"noise_sigma_near_m": 0.0, "noise_sigma_far_m": 0.0} if args.no_noise else {}
+    config = sim.SimulationConfig(
+        scene=args.scene,
+        obstacles=tuple(extra),
+        terrain=sim.TerrainConfig.flat() if args.flat else sim.TerrainConfig(),
+        scanner=sim.ScannerConfig(
+            dpsi_deg=args.dpsi_deg, psi_min_deg=args.psi_min_deg, psi_max_deg=args.psi_max_deg,
+            **noise,
+        ),  # fmt: skip
+        seed=args.seed,
+    )
+    t0 = time.perf_counter()
+    scan, truth = sim.simulate_scan(config)
+    elapsed = time.perf_counter() - t0
+    scan_path, truth_path = sim.write_simulation(out, scan, truth, overwrite=args.force)
+    if not args.quiet:
+        n_psi, n_phi = scan.shape
+        print(
+            f"wrote {scan_path} ({n_psi} x {n_phi} beams, {scan.n_returns} returns, scene "
+            f"{truth.info.scene}, seed {truth.info.seed}, scanner time {truth.info.scan_time_s:.2f} s, "
+            f"simulated in {elapsed:.2f} s) and {truth_path}"
+        )
+    return 0
