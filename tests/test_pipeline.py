@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from fuzzyterrain.elevation_map import FuzzyElevationMap
-from fuzzyterrain.errors import TrainingError
+from fuzzyterrain.errors import ScanFormatError, TrainingError
 from fuzzyterrain.evaluate.metrics import evaluate
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
@@ -64,8 +64,17 @@ def test_build_map__no_point_in_universe_is_a_clear_error() -> None:
     psi = np.deg2rad(np.arange(10.0, 20.0, 1.0))  # looking up: hits a ceiling 3 m above
     rng = np.full((psi.size, phi.size), 3.0 / np.sin(np.deg2rad(15.0)), np.float32)
     scan = RangeScan(range_m=rng, phi_rad=phi, psi_rad=psi)
-    with pytest.raises(TrainingError, match="lies in the universe"):
+    with pytest.raises(ScanFormatError, match=r"<array>: the scan has no return inside the universe"):
         build_map(scan, MapConfig(u_max_m=5.0))
+
+
+def test_build_map__tiny_p_without_training_points_says_raise_p(
+    make_ground_scan: Callable[..., RangeScan],
+) -> None:
+    # the only target beam (phi = -50°, psi = -55°) hits x = -1.45 m, outside |x| <= 1 m
+    scan = make_ground_scan(dphi_deg=1.0, dpsi_deg=1.0, phi_deg=(-60.0, -20.0), psi_deg=(-60.0, -50.0))
+    with pytest.raises(TrainingError, match="sub-sampled points lies in .*; raise p"):
+        build_map(scan, MapConfig(p=0.02, k=1, u_max_m=1.0))
 
 
 @pytest.mark.parametrize(

@@ -11,7 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain.elevation_map import DEFAULT_V_MIN, FuzzyElevationMap
-from fuzzyterrain.errors import TrainingError
+from fuzzyterrain.errors import ScanFormatError, TrainingError
 from fuzzyterrain.evaluate.metrics import Evaluation, evaluate_inside
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, fit_elevation
@@ -166,10 +166,12 @@ def build_map(source: Any, config: MapConfig | None = None) -> MapResult:
     train = pts[inside]
     if train.shape[0] == 0:
         x0, x1, y0, y1 = partition.bounds_m
-        msg = (
-            f"{getattr(source, 'source', 'scan')}: none of the {sample.n_points} sub-sampled "
-            f"points lies in the universe x in [{x0:g}, {x1:g}] m, y in [{y0:g}, {y1:g}] m."
-        )
+        where = f"the universe x in [{x0:g}, {x1:g}] m, y in [{y0:g}, {y1:g}] m"
+        name = getattr(source, "source", "scan")
+        if universe_points(source, partition).shape[0] == 0:
+            msg = f"{name}: the scan has no return inside {where}."
+            raise ScanFormatError(msg)
+        msg = f"{name}: none of the {sample.n_points} sub-sampled points lies in {where}; raise p."
         raise TrainingError(msg)
     surface = fit_elevation(train, partition, ridge=config.ridge, smoothing=config.smoothing)
     t2 = time.perf_counter()

@@ -58,6 +58,8 @@ logger = logging.getLogger(__name__)
 _FWHM_PER_SIGMA = 2.0 * math.sqrt(2.0 * math.log(2.0))
 _SIGMA_MIN_M = 1e-6
 _MU_FLOOR = 1e-30
+
+_Premise = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 _CHUNK_ROWS = 16384  # rows of the design matrix formed at once in the normal equations
 
 
@@ -162,21 +164,38 @@ def _mf_gradient(
     return (g * d).sum(axis=0) / sigmas**2, (g * d**2).sum(axis=0) / sigmas**3
 
 
+def _error_gradient(
+    premise: _Premise,
+    abc: NDArray[np.float64],
+    pts: NDArray[np.float64],
+    mx: NDArray[np.float64],
+    my: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Residuals ``z − f`` and ``∂E/∂(c_x, σ_x, c_y, σ_y)`` given the normalised memberships."""
+    cx, sx, cy, sy = premise
+    x, y, z = pts[:, 0], pts[:, 1], pts[:, 2]
+    f, h, k = _rule_outputs(mx, my, x, y, abc)
+    err = z - f
+    gcx, gsx = _mf_gradient(x, mx, h, f, err, cx, sx)
+    gcy, gsy = _mf_gradient(y, my, k, f, err, cy, sy)
+    return err, np.concatenate([gcx, gsx, gcy, gsy])
+
+
 def squared_error_gradient(
-    premise: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
-    consequents: NDArray[np.float64],
-    points_m: NDArray[np.float64],
+    premise: tuple[ArrayLike, ArrayLike, ArrayLike, ArrayLike],
+    consequents: ArrayLike,
+    points_m: ArrayLike,
 ) -> tuple[float, NDArray[np.float64]]:
     """Squared error ``E = Σ (z − f)²`` and its analytic gradient w.r.t. the premise.
 
     Parameters
     ----------
-    premise : (c_x (n_x,), σ_x (n_x,), c_y (n_y,), σ_y (n_y,)) float64
-        Centres and widths of the MFs, metres.
-    consequents : (3, n_x, n_y) float64
+    premise : (c_x (n_x,), σ_x (n_x,), c_y (n_y,), σ_y (n_y,)) array_like of float
+        Centres and widths (> 0) of the MFs, metres.
+    consequents : (3, n_x, n_y) array_like of float
         ``(a, b, c)`` of every rule.
-    points_m : (n, 3) float64
-        Training points.
+    points_m : (n, 3) array_like of float
+        Points (all are used, also outside any universe).
 
     Returns
     -------
@@ -185,14 +204,27 @@ def squared_error_gradient(
     gradient : (2 n_x + 2 n_y,) float64
         ``∂E/∂(c_x, σ_x, c_y, σ_y)`` in that order, m.
     """
-    cx, sx, cy, sy = premise
-    x, y, z = points_m[:, 0], points_m[:, 1], points_m[:, 2]
-    mx, my = normalised_gaussians(x, cx, sx), normalised_gaussians(y, cy, sy)
-    f, h, k = _rule_outputs(mx, my, x, y, consequents)
-    err = z - f
-    gcx, gsx = _mf_gradient(x, mx, h, f, err, cx, sx)
-    gcy, gsy = _mf_gradient(y, my, k, f, err, cy, sy)
-    return float(err @ err), np.concatenate([gcx, gsx, gcy, gsy])
+    cx, sx, cy, sy = (np.asarray(v, dtype=np.float64) for v in premise)
+    abc = np.asarray(consequents, dtype=np.float64)
+    if cx.ndim != 1 or sx.shape != cx.shape or cy.ndim != 1 or sy.shape != cy.shape:
+        msg = (
+            "premise must be (c_x, σ_x, c_y, σ_y) with matching 1-D shapes, got "
+            f"{cx.shape}, {sx.shape}, {cy.shape}, {sy.shape}."
+        )
+        raise ValueError(msg)
+    if np.any(sx <= 0) or np.any(sy <= 0):
+        msg = "premise widths σ_x and σ_y must be > 0."
+        raise ValueError(msg)
+    if abc.shape != (3, cx.size, cy.size):
+        msg = (
+            f"consequents must have shape (3, n_x, n_y) = {(3, cx.size, cy.size)}, got {abc.shape}."
+        )
+        raise ValueError(msg)
+    pts = validate_points(points_m)
+    mx = normalised_gaussians(pts[:, 0], cx, sx)
+    my = normalised_gaussians(pts[:, 1], cy, sy)
+    err, grad = _error_gradient((cx, sx, cy, sy), abc, pts, mx, my)
+    return float(err @ err), grad
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -270,7 +302,9 @@ class FirstOrderAnfis:
         ndarray of float64, broadcast shape
             ``z`` in metres; NaN outside the universe (and for non-finite inputs).
         """
-        xx, yy = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+        xx, yy = np.broadcast_arrays(
+            np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        )
         xf, yf = xx.ravel(), yy.ravel()
         x0, x1, y0, y1 = self.bounds_m
         inside = (xf >= x0) & (xf <= x1) & (yf >= y0) & (yf <= y1)
@@ -347,13 +381,9 @@ def fit_first_order_anfis(
     for i in range(epochs):
         mx, my = normalised_gaussians(x, cx, sx), normalised_gaussians(y, cy, sy)
         abc = _solve_consequents(mx, my, x, y, z, float(ridge))
-        f, h, k = _rule_outputs(mx, my, x, y, abc)
-        err = z - f
+        err, grad = _error_gradient((cx, sx, cy, sy), abc, pts, mx, my)
         rmse[i] = math.sqrt(float(err @ err) / err.size)
         epoch_params.append((cx.copy(), sx.copy(), cy.copy(), sy.copy(), abc))
-        gcx, gsx = _mf_gradient(x, mx, h, f, err, cx, sx)
-        gcy, gsy = _mf_gradient(y, my, k, f, err, cy, sy)
-        grad = np.concatenate([gcx, gsx, gcy, gsy])
         steps[i] = state.step
         norm = float(np.linalg.norm(grad))
         if norm > 0:

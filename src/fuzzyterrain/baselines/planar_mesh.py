@@ -27,7 +27,9 @@ _OVERLAP_TOL = 1e-9  # relative overlap, in units of the mesh extent, that count
 _FACES_PER_CELL = 1.0
 
 
-def _check_mesh(vertices: ArrayLike, faces: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.intp]]:
+def _check_mesh(
+    vertices: ArrayLike, faces: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.intp]]:
     v = np.asarray(vertices, dtype=np.float64)
     if v.ndim != 2 or v.shape[1] not in (2, 3) or v.shape[0] < 3:
         msg = f"vertices must have shape (v, 2) or (v, 3) with v >= 3, got {v.shape}."
@@ -37,7 +39,9 @@ def _check_mesh(vertices: ArrayLike, faces: ArrayLike) -> tuple[NDArray[np.float
         raise ValueError(msg)
     f = np.asarray(faces)
     if f.ndim != 2 or f.shape[1] != 3 or f.shape[0] < 1 or not np.issubdtype(f.dtype, np.integer):
-        msg = f"faces must be an integer array of shape (f, 3) with f >= 1, got {f.dtype} {f.shape}."
+        msg = (
+            f"faces must be an integer array of shape (f, 3) with f >= 1, got {f.dtype} {f.shape}."
+        )
         raise ValueError(msg)
     if f.min() < 0 or f.max() >= v.shape[0]:
         msg = f"faces must index vertices 0..{v.shape[0] - 1}, got {f.min()}..{f.max()}."
@@ -60,7 +64,10 @@ def xy_signed_areas(vertices: ArrayLike, faces: ArrayLike) -> NDArray[np.float64
     """
     xy, f = _check_mesh(vertices, faces)
     a, b, c = xy[f[:, 0]], xy[f[:, 1]], xy[f[:, 2]]
-    return np.asarray(0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])))
+    return np.asarray(
+        0.5
+        * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    )
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -89,7 +96,10 @@ class TriangleLocator:
         area = xy_signed_areas(xy, f)
         if not np.all(area > 0):
             bad = int(np.count_nonzero(area <= 0))
-            msg = f"faces must be counter-clockwise with positive XY area; {bad} of {f.shape[0]} are not."
+            msg = (
+                "faces must be counter-clockwise with positive XY area; "
+                f"{bad} of {f.shape[0]} are not."
+            )
             raise ValueError(msg)
         xy.setflags(write=False)
         f.setflags(write=False)
@@ -101,7 +111,10 @@ class TriangleLocator:
         cell = max(cell, float(span.max()) / 4096)
         grid = (int(span[0] // cell) + 1, int(span[1] // cell) + 1)
         tri = xy[f]  # (f, 3, 2)
-        i0, i1 = self._cells_of(tri.min(axis=1), lo, cell, grid), self._cells_of(tri.max(axis=1), lo, cell, grid)
+        i0, i1 = (
+            self._cells_of(tri.min(axis=1), lo, cell, grid),
+            self._cells_of(tri.max(axis=1), lo, cell, grid),
+        )
         ni, nj = i1[:, 0] - i0[:, 0] + 1, i1[:, 1] - i0[:, 1] + 1
         count = ni * nj
         face = np.repeat(np.arange(f.shape[0]), count)
@@ -132,9 +145,7 @@ class TriangleLocator:
         ij = np.floor((xy - lo) / cell).astype(np.intp)
         return np.clip(ij, 0, np.array(grid) - 1)
 
-    def locate(
-        self, x: ArrayLike, y: ArrayLike
-    ) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
+    def locate(self, x: ArrayLike, y: ArrayLike) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
         """Triangle containing each point and its barycentric coordinates.
 
         Parameters
@@ -150,7 +161,9 @@ class TriangleLocator:
         barycentric : float64 array, broadcast shape + (3,)
             Weights of the triangle's three vertices (sum 1); NaN where ``face == -1``.
         """
-        xx, yy = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+        xx, yy = np.broadcast_arrays(
+            np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        )
         p = np.stack([xx.ravel(), yy.ravel()], axis=1)
         n = p.shape[0]
         face = np.full(n, -1, dtype=np.intp)
@@ -186,7 +199,9 @@ class TriangleLocator:
         sizes = np.diff(self._start)
         pairs = []
         for d in range(1, int(sizes.max(initial=0))):
-            pos = np.flatnonzero(np.arange(self._cell_faces.size) + d < np.repeat(self._start[1:], sizes))
+            pos = np.flatnonzero(
+                np.arange(self._cell_faces.size) + d < np.repeat(self._start[1:], sizes)
+            )
             pairs.append(np.stack([self._cell_faces[pos], self._cell_faces[pos + d]], axis=1))
         if not pairs:
             return np.empty((0, 2), dtype=np.intp)
@@ -247,6 +262,8 @@ def xy_fold_overs(vertices: ArrayLike, faces: ArrayLike) -> FoldOverReport:
             axis /= np.linalg.norm(axis, axis=1, keepdims=True)
             pa = np.einsum("kvd,kd->kv", ta, axis)
             pb = np.einsum("kvd,kd->kv", tb, axis)
-            overlap = np.minimum(pa.max(axis=1), pb.max(axis=1)) - np.maximum(pa.min(axis=1), pb.min(axis=1))
+            overlap = np.minimum(pa.max(axis=1), pb.max(axis=1)) - np.maximum(
+                pa.min(axis=1), pb.min(axis=1)
+            )
             separated |= overlap <= tol
     return FoldOverReport(int(f.shape[0] - good.size), good[pairs[~separated]])

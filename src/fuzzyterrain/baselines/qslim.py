@@ -48,7 +48,7 @@ _Z_SCALE_RETRIES = 4
 
 def _pymeshlab() -> Any:
     try:
-        import pymeshlab  # noqa: PLC0415
+        import pymeshlab
     except ImportError as exc:  # pragma: no cover - depends on the environment
         raise ImportError(_INSTALL_HINT) from exc
     return pymeshlab
@@ -165,7 +165,7 @@ def delaunay_mesh(points_m: NDArray[np.float64]) -> NDArray[np.intp]:
     faces = np.asarray(tri.simplices, dtype=np.intp)
     area = xy_signed_areas(points_m, faces)
     faces[area < 0] = faces[area < 0][:, [0, 2, 1]]
-    return faces[area != 0]
+    return np.asarray(faces[area != 0], dtype=np.intp)
 
 
 def _decimate(

@@ -96,8 +96,10 @@ def project_peaks(peaks_m: ArrayLike, min_gap_m: float) -> NDArray[np.float64]:
         raise ValueError(msg)
     n = p.size
     span = float(p[-1] - p[0])
-    if not (math.isfinite(min_gap_m) and 0 < min_gap_m and (n - 1) * min_gap_m <= span):
-        msg = f"min_gap_m must be in (0, {span / (n - 1):g}] for these {n} peaks, got {min_gap_m!r}."
+    if not (math.isfinite(min_gap_m) and min_gap_m > 0 and (n - 1) * min_gap_m <= span):
+        msg = (
+            f"min_gap_m must be in (0, {span / (n - 1):g}] for these {n} peaks, got {min_gap_m!r}."
+        )
         raise ValueError(msg)
     if n == 2:
         return p.copy()
@@ -139,7 +141,7 @@ def peak_gradient(
     h_hi = (1 - wy) * a[ix + 1, iy] + wy * a[ix + 1, iy + 1]
     k_lo = (1 - wx) * a[ix, iy] + wx * a[ix + 1, iy]
     k_hi = (1 - wx) * a[ix, iy + 1] + wx * a[ix + 1, iy + 1]
-    grads = []
+    grads: list[NDArray[np.float64]] = []
     for peaks, idx, w, lo, hi in (
         (part.x.peaks_m, ix, wx, h_lo, h_hi),
         (part.y.peaks_m, iy, wy, k_lo, k_hi),
@@ -147,7 +149,7 @@ def peak_gradient(
         g_dh = -2.0 * err * (hi - lo) / (peaks[idx + 1] - peaks[idx])
         g = np.bincount(idx, weights=g_dh * (w - 1.0), minlength=peaks.size)
         g += np.bincount(idx + 1, weights=-g_dh * w, minlength=peaks.size)
-        grads.append(g)
+        grads.append(np.asarray(g, dtype=np.float64))
     return float(err @ err), grads[0], grads[1]
 
 

@@ -65,17 +65,21 @@ class StepState:
 
 
 def check_step_rates(initial_step: float, increase_rate: float, decrease_rate: float) -> None:
-    """Raise ``ValueError`` unless ``step > 0``, ``increase_rate >= 1`` and ``0 < decrease_rate <= 1``."""
-    checks = (
-        ("initial_step", initial_step, lambda v: v > 0, "a finite number > 0"),
-        ("increase_rate", increase_rate, lambda v: v >= 1, "a finite number >= 1"),
-        ("decrease_rate", decrease_rate, lambda v: 0 < v <= 1, "a number in (0, 1]"),
-    )
-    for name, value, ok, expected in checks:
+    """Raise unless ``initial_step > 0``, ``increase_rate >= 1`` and ``0 < decrease_rate <= 1``.
+
+    ``TypeError`` for a non-number, ``ValueError`` for a number out of range.
+    """
+    for name, value, lo, hi, expected in (
+        ("initial_step", initial_step, 0.0, math.inf, "a finite number > 0"),
+        ("increase_rate", increase_rate, 1.0, math.inf, "a finite number >= 1"),
+        ("decrease_rate", decrease_rate, 0.0, 1.0, "a number in (0, 1]"),
+    ):
         if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
             msg = f"{name} must be {expected}, got {value!r}."
             raise TypeError(msg)
-        if not (math.isfinite(float(value)) and ok(float(value))):
+        v = float(value)
+        in_range = v > lo if name != "increase_rate" else v >= lo
+        if not (math.isfinite(v) and in_range and v <= hi):
             msg = f"{name} must be {expected}, got {value!r}."
             raise ValueError(msg)
 

@@ -9,12 +9,14 @@ the largest of three *safe* steps, each of which provably cannot jump over a cro
 * max-height steps on fine (0.5 m) and coarse (4 m) tiles: while the ray stays above the highest
   node of the 3 x 3 tiles around it, it cannot meet the terrain (move capped at one tile);
 
-and never less than ``min_step_m`` (5 mm along the ray). A crossing can therefore be missed only
-if the ray enters *and* leaves the terrain within one 5 mm floored step, i.e. a penetration of at
-most about ``L * 2.5 mm`` deep (a sub-millimetre shave off a ridge for this terrain); grazing a
-smooth bump by 0.1 mm is still detected (tested). The bracket ``[t_k, t_k+1]`` around the first
-sign change is refined by bisection to ``tol_m`` (0.1 mm) and a final secant step, so returned
-ranges are accurate to well below 1 mm.
+and never less than ``min_step_m`` (1 mm along the ray). A crossing can therefore be missed only
+if the ray enters *and* leaves the terrain within one floored 1 mm step: since ``f`` changes at
+most ``K = |dz| + L |d_xy| <= 1 + L`` per metre, such a missed penetration is at most
+``K * 0.5 mm`` deep (about 1 mm at worst for the default terrain, whose steepest slope is about
+1.1, on rocks; a few tenths of a millimetre on ordinary ground). Grazing a bump by
+1 mm or 0.3 mm is detected (tested). The bracket around the first sign change (at most one floored
+step long) is refined by bisection to ``tol_m`` (0.1 mm) and a final secant step, so returned
+ranges are accurate to well below 1 mm (tested against dense sampling).
 """
 
 from __future__ import annotations
@@ -69,7 +71,7 @@ def build_tracer(
     *,
     fine_tile_m: float = 0.5,
     coarse_tile_m: float = 4.0,
-    min_step_m: float = 0.005,
+    min_step_m: float = 0.001,
     tol_m: float = 1e-4,
 ) -> TerrainTracer:
     """Precompute the tile bounds of ``field`` (cheap: a few passes over the grid)."""

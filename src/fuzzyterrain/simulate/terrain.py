@@ -308,9 +308,9 @@ def _relief(
 def _roughness(cfg: TerrainConfig, n: int, rng: np.random.Generator) -> NDArray[np.float64]:
     from scipy.ndimage import gaussian_filter
 
-    noise = rng.standard_normal((n, n))
     if cfg.roughness_std_m == 0.0:
         return np.zeros((n, n), dtype=np.float64)
+    noise = rng.standard_normal((n, n))
     smooth: NDArray[np.float64] = gaussian_filter(
         noise, sigma=cfg.roughness_length_m / cfg.cell_m, mode="reflect", truncate=3.0
     )

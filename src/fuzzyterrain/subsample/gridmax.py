@@ -16,7 +16,7 @@ import logging
 import math
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from fuzzyterrain.subsample.result import Subsample
 
@@ -127,7 +127,9 @@ def grid_max_subsample(
     index = np.flatnonzero(keep)
     n_skipped = flat.shape[0] - index.size
     if n_skipped:
-        logger.debug("grid-max: skipped %d of %d points (outside or not finite)", n_skipped, len(flat))
+        logger.debug(
+            "grid-max: skipped %d of %d points (outside or not finite)", n_skipped, len(flat)
+        )
     ix = np.minimum(((x[index] - x0) / cell).astype(np.intp), n_x - 1)
     iy = np.minimum(((y[index] - y0) / cell).astype(np.intp), n_y - 1)
     cell_id = ix * n_y + iy
