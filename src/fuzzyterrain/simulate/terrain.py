@@ -130,12 +130,14 @@ class TerrainConfig:
         _check_range("rock_radius_m", self.rock_radius_m, lo=0.0)
         _check_range("rock_height_m", self.rock_height_m, lo=0.0)
         x0, x1, y0, y1 = self.rock_region_m
-        if not (
-            x0 < x1 and y0 < y1 and max(abs(x0), abs(x1), abs(y0), abs(y1)) < self.half_extent_m
+        limit = self.half_extent_m - self.rock_radius_m[1] - self.cell_m
+        if not (x0 < x1 and y0 < y1) or (
+            self.n_rocks > 0 and max(abs(x0), abs(x1), abs(y0), abs(y1)) > limit
         ):
             msg = (
-                "rock_region_m must be (x_min, x_max, y_min, y_max) with min < max inside the grid, "
-                f"got {self.rock_region_m!r}."
+                "rock_region_m must be (x_min, x_max, y_min, y_max) with min < max and, with rocks, "
+                f"|coordinates| <= half_extent_m - max rock radius - cell_m = {limit:g}, got "
+                f"{self.rock_region_m!r}."
             )
             raise ValueError(msg)
         for disc in self.keep_clear:
@@ -343,9 +345,9 @@ def _rocks(
         if any(math.hypot(cx - dx, cy - dy) < radius + dr for dx, dy, dr in discs):
             continue
         placed.append((cx, cy, radius))
-        i0 = int(np.searchsorted(axis, cx - radius)) - 1
+        i0 = max(int(np.searchsorted(axis, cx - radius)) - 1, 0)
         i1 = int(np.searchsorted(axis, cx + radius)) + 1
-        j0 = int(np.searchsorted(axis, cy - radius)) - 1
+        j0 = max(int(np.searchsorted(axis, cy - radius)) - 1, 0)
         j1 = int(np.searchsorted(axis, cy + radius)) + 1
         xs, ys = np.meshgrid(axis[i0:i1], axis[j0:j1])
         c, s = math.cos(yaw), math.sin(yaw)
