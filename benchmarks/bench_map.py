@@ -16,7 +16,6 @@ import tracemalloc
 from collections.abc import Callable
 from typing import Any
 
-import numpy as np
 from scipy.interpolate import LSQBivariateSpline
 
 from fuzzyterrain.evaluate.metrics import evaluate_inside
@@ -58,20 +57,30 @@ def main() -> int:
     pts = sample.points_m
     train = pts[part.contains(pts[:, 0], pts[:, 1])]
     raw = universe_points(scan, part)
-    print(f"scan: {scan.shape[0]} x {scan.shape[1]} beams = {scan.range_m.size}, "
-          f"{scan.n_returns} returns, {raw.shape[0]} raw points in the universe; "
-          f"p = 0.5 keeps {sample.n_points} beams, {train.shape[0]} in the universe")
-    print(f"{'stage (median of %d)' % n:<44} {'time':>12}   {'target':>12}")
+    print(
+        f"scan: {scan.shape[0]} x {scan.shape[1]} beams = {scan.range_m.size}, "
+        f"{scan.n_returns} returns, {raw.shape[0]} raw points in the universe; "
+        f"p = 0.5 keeps {sample.n_points} beams, {train.shape[0]} in the universe"
+    )
+    print(f"{f'stage (median of {n})':<44} {'time':>12}   {'target':>12}")
     ok = True
-    ok &= row("spherical sub-sampling p = 0.5", median_s(lambda: spherical_subsample(scan, 0.5), n), 2e-3)
+    ok &= row(
+        "spherical sub-sampling p = 0.5", median_s(lambda: spherical_subsample(scan, 0.5), n), 2e-3
+    )
     t_fit = median_s(lambda: fit_elevation(train, part), n)
     ok &= row(f"train 15 x 8 on {train.shape[0]} points", t_fit, 3e-3)
     x, y, z = train.T
     kx, ky = part.x.peaks_m[1:-1], part.y.peaks_m[1:-1]
     bbox = list(part.bounds_m)
-    t_spl = median_s(lambda: LSQBivariateSpline(x, y, z, kx, ky, kx=1, ky=1, bbox=bbox), max(3, n // 5))
-    row("  baseline LSQBivariateSpline (same LSQ)", t_spl, None, f"ours {t_spl / t_fit:.1f}x faster")
-    ok &= row("reliability mask (cell 0.1 m)", median_s(lambda: fit_reliability(train, part), n), 5e-3)
+    t_spl = median_s(
+        lambda: LSQBivariateSpline(x, y, z, kx, ky, kx=1, ky=1, bbox=bbox), max(3, n // 5)
+    )
+    row(
+        "  baseline LSQBivariateSpline (same LSQ)", t_spl, None, f"ours {t_spl / t_fit:.1f}x faster"
+    )
+    ok &= row(
+        "reliability mask (cell 0.1 m)", median_s(lambda: fit_reliability(train, part), n), 5e-3
+    )
     result = build_map(scan, config)
     t_rmse = median_s(lambda: evaluate_inside(result.map, universe_points(scan, part)), n)
     ok &= row(f"RMSE over {raw.shape[0]} raw points (incl. xyz)", t_rmse, 10e-3)
@@ -82,15 +91,21 @@ def main() -> int:
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     peak_ok = peak <= 100e6
-    print(f"{'peak extra memory of build_map':<44} {peak / 1e6:9.1f} MB   ≤     100 MB  {'PASS' if peak_ok else 'FAIL'}")
+    print(
+        f"{'peak extra memory of build_map':<44} {peak / 1e6:9.1f} MB   ≤     100 MB  {'PASS' if peak_ok else 'FAIL'}"
+    )
     help_times = []
     for _ in range(5):
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "fuzzyterrain.cli", "--help"], check=True, capture_output=True)
+        subprocess.run(
+            [sys.executable, "-m", "fuzzyterrain.cli", "--help"], check=True, capture_output=True
+        )
         help_times.append(time.perf_counter() - t0)
     ok &= row("fuzzyterrain --help (subprocess)", statistics.median(help_times), 0.3)
-    print(f"RMSE of that map: {result.evaluation.rmse_m:.4f} m over "
-          f"{result.evaluation.raw_points_in_universe} raw points")
+    print(
+        f"RMSE of that map: {result.evaluation.rmse_m:.4f} m over "
+        f"{result.evaluation.raw_points_in_universe} raw points"
+    )
     return 0 if ok and peak_ok else 1
 
 

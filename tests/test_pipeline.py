@@ -73,7 +73,7 @@ def test_build_map__tiny_p_without_training_points_says_raise_p(
 ) -> None:
     # the only target beam (phi = -50°, psi = -55°) hits x = -1.45 m, outside |x| <= 1 m
     scan = make_ground_scan(dphi_deg=1.0, dpsi_deg=1.0, phi_deg=(-60.0, -20.0), psi_deg=(-60.0, -50.0))
-    with pytest.raises(TrainingError, match="sub-sampled points lies in .*; raise p"):
+    with pytest.raises(TrainingError, match=r"sub-sampled points lies in .*; raise p"):
         build_map(scan, MapConfig(p=0.02, k=1, u_max_m=1.0))
 
 

@@ -18,7 +18,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 
-__all__ = ["CellLocation", "RuleActivations", "SugenoSurface", "activations", "combine", "locate_cells"]
+__all__ = [
+    "CellLocation",
+    "RuleActivations",
+    "SugenoSurface",
+    "activations",
+    "combine",
+    "locate_cells",
+]
 
 
 @dataclass(frozen=True, slots=True, eq=False)

@@ -1,0 +1,180 @@
+"""First-order Gaussian ANFIS of [23]: structure, exact planes, analytic gradient, hybrid learning."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from fuzzyterrain.baselines.anfis_first_order import (
+    FirstOrderAnfis,
+    fit_first_order_anfis,
+    initial_sigmas,
+    normalised_gaussians,
+    squared_error_gradient,
+)
+from fuzzyterrain.errors import TrainingError
+from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.step_rule import step_schedule
+
+
+def _terrain(n: int, seed: int, noise_m: float = 0.02) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(-10.0, 10.0, n)
+    y = rng.uniform(0.0, 10.0, n)
+    z = 0.3 * np.sin(0.5 * x) + 0.2 * np.cos(0.7 * y) + 0.005 * x * y + rng.normal(0, noise_m, n)
+    return np.column_stack([x, y, z])
+
+
+def test_initial_sigmas__half_maximum_half_way_to_the_farther_neighbour() -> None:
+    c = np.array([0.0, 1.0, 3.0, 4.0])
+    s = initial_sigmas(c)
+    gap = np.array([1.0, 2.0, 2.0, 1.0])
+    np.testing.assert_allclose(s, gap / (2 * math.sqrt(2 * math.log(2))))
+    mu_at_half_gap = np.exp(-((gap / 2) ** 2) / (2 * s**2))
+    np.testing.assert_allclose(mu_at_half_gap, 0.5)
+
+
+def test_initial_sigmas__rejects_unsorted_centres() -> None:
+    with pytest.raises(ValueError, match=r"strictly increasing, n >= 2, got \[1.0, 0.0\]"):
+        initial_sigmas([1.0, 0.0])
+
+
+def test_normalised_gaussians__sum_to_one_far_from_every_centre() -> None:
+    m = normalised_gaussians(np.array([0.0, 1e3, -1e3]), np.array([-1.0, 1.0]), np.array([0.1, 0.1]))
+    np.testing.assert_allclose(m.sum(axis=1), 1.0)
+    np.testing.assert_array_equal(m[1], [0.0, 1.0])
+
+
+def test_fit_first_order_anfis__paper_structure_has_406_parameters() -> None:
+    model = fit_first_order_anfis(_terrain(2000, seed=0), epochs=1)
+    assert model.shape == (15, 8)
+    assert model.n_rules == 120
+    assert model.n_parameters == 406
+    assert model.consequents.shape == (3, 15, 8)
+
+
+def test_fit_first_order_anfis__a_plane_is_reproduced_exactly() -> None:
+    pts = _terrain(3000, seed=1, noise_m=0.0)
+    pts[:, 2] = 0.7 + 0.05 * pts[:, 0] - 0.12 * pts[:, 1]
+    model = fit_first_order_anfis(pts, UnevenPartition.geometric(k=3), epochs=3)
+    assert model.history.rmse_m.max() < 1e-6
+    q = _terrain(500, seed=2)
+    np.testing.assert_allclose(model(q[:, 0], q[:, 1]), 0.7 + 0.05 * q[:, 0] - 0.12 * q[:, 1], atol=1e-5)
+
+
+def test_squared_error_gradient__matches_central_differences() -> None:
+    rng = np.random.default_rng(3)
+    pts = _terrain(400, seed=3)
+    part = UnevenPartition.geometric(k=2)
+    cx, cy = part.x.peaks_m + rng.normal(0, 0.1, 5), part.y.peaks_m + rng.normal(0, 0.1, 3)
+    sx, sy = initial_sigmas(part.x.peaks_m) * 1.3, initial_sigmas(part.y.peaks_m) * 0.8
+    abc = rng.normal(0.0, 0.3, (3, 5, 3))
+    premise = np.concatenate([cx, sx, cy, sy])
+
+    def sse(p: np.ndarray) -> float:
+        return squared_error_gradient((p[:5], p[5:10], p[10:13], p[13:]), abc, pts)[0]
+
+    _, grad = squared_error_gradient((cx, sx, cy, sy), abc, pts)
+    h = 1e-6
+    numeric = np.array(
+        [(sse(premise + h * e) - sse(premise - h * e)) / (2 * h) for e in np.eye(premise.size)]
+    )
+    np.testing.assert_allclose(grad, numeric, rtol=1e-5, atol=1e-6 * np.abs(numeric).max())
+
+
+def test_fit_first_order_anfis__returns_the_best_epoch() -> None:
+    pts = _terrain(3000, seed=4)
+    model = fit_first_order_anfis(pts, UnevenPartition.geometric(k=3), epochs=8, initial_step=0.2)
+    h = model.history
+    assert h.n_epochs == 8
+    assert h.best_rmse_m == h.rmse_m.min()
+    assert h.best_rmse_m <= h.rmse_m[0]
+    assert np.all(np.diff(np.minimum.accumulate(h.rmse_m)) <= 0)
+    rmse = np.sqrt(np.mean((model(pts[:, 0], pts[:, 1]) - pts[:, 2]) ** 2))
+    assert rmse == pytest.approx(h.best_rmse_m, rel=1e-9)
+    np.testing.assert_allclose(h.step, step_schedule(h.rmse_m, initial_step=0.2))
+    assert h.fit_time_s > 0
+
+
+def test_fit_first_order_anfis__learning_improves_a_smooth_fit() -> None:
+    pts = _terrain(4000, seed=5)
+    model = fit_first_order_anfis(pts, UnevenPartition.geometric(k=3), epochs=10)
+    assert np.all(np.diff(model.history.rmse_m) < 0)  # small steps on a smooth error surface
+    assert model.history.best_epoch == 9
+    np.testing.assert_allclose(model.history.step[-1], 0.0121)
+
+
+def test_fit_first_order_anfis__ignores_points_outside_and_is_nan_there() -> None:
+    pts = _terrain(2000, seed=6)
+    far = np.array([[50.0, 5.0, 1e6], [0.0, -3.0, -1e6]])
+    a = fit_first_order_anfis(pts, UnevenPartition.geometric(k=2), epochs=2)
+    b = fit_first_order_anfis(np.vstack([pts, far]), UnevenPartition.geometric(k=2), epochs=2)
+    np.testing.assert_array_equal(a.consequents, b.consequents)
+    assert np.isnan(a(far[:, 0], far[:, 1])).all()
+    assert a(np.zeros((2, 3)), np.ones((2, 3))).shape == (2, 3)
+
+
+def test_first_order_anfis__arrays_are_read_only_and_validated() -> None:
+    model = fit_first_order_anfis(_terrain(500, seed=7), UnevenPartition.geometric(k=2), epochs=1)
+    with pytest.raises(ValueError, match="read-only"):
+        model.consequents[0, 0, 0] = 1.0
+    with pytest.raises(ValueError, match=r"consequents must be finite with shape \(3, 5, 3\), got \(5, 3\)"):
+        FirstOrderAnfis(
+            centres_x_m=model.centres_x_m,
+            sigmas_x_m=model.sigmas_x_m,
+            centres_y_m=model.centres_y_m,
+            sigmas_y_m=model.sigmas_y_m,
+            consequents=model.consequents[0],
+            bounds_m=model.bounds_m,
+            history=model.history,
+        )
+    with pytest.raises(ValueError, match="sigmas_x_m and sigmas_y_m must be > 0"):
+        FirstOrderAnfis(
+            centres_x_m=model.centres_x_m,
+            sigmas_x_m=-model.sigmas_x_m,
+            centres_y_m=model.centres_y_m,
+            sigmas_y_m=model.sigmas_y_m,
+            consequents=model.consequents,
+            bounds_m=model.bounds_m,
+            history=model.history,
+        )
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"epochs": 0}, ValueError, "epochs must be an integer >= 1, got 0"),
+        ({"epochs": 2.0}, ValueError, "epochs must be an integer >= 1, got 2.0"),
+        ({"ridge": 0.0}, ValueError, "ridge must be a finite number > 0, got 0.0"),
+        ({"ridge": np.nan}, ValueError, "ridge must be a finite number > 0"),
+        ({"initial_step": -1.0}, ValueError, "initial_step must be a finite number > 0"),
+        ({"partition": "15x8"}, TypeError, "partition must be an UnevenPartition or None, got str"),
+    ],
+)
+def test_fit_first_order_anfis__rejects_bad_options(
+    kwargs: dict[str, object], error: type[Exception], match: str
+) -> None:
+    with pytest.raises(error, match=match):
+        fit_first_order_anfis(_terrain(100, seed=8), **kwargs)  # type: ignore[arg-type]
+
+
+def test_fit_first_order_anfis__rejects_bad_points() -> None:
+    with pytest.raises(ValueError, match=r"shape \(n, 3\).*got \(10, 2\)"):
+        fit_first_order_anfis(np.zeros((10, 2)))
+    with pytest.raises(ValueError, match="must be finite; 1 of 2 rows"):
+        fit_first_order_anfis([[0.0, 1.0, np.nan], [0.0, 1.0, 0.0]])
+    with pytest.raises(TrainingError, match="no training point inside the universe"):
+        fit_first_order_anfis([[50.0, 1.0, 0.0]])
+
+
+def test_squared_error_gradient__rejects_mismatched_shapes() -> None:
+    c, s = np.zeros(3), np.ones(3)
+    pts = np.zeros((4, 3))
+    with pytest.raises(ValueError, match=r"matching 1-D shapes, got \(3,\), \(2,\)"):
+        squared_error_gradient((c, s[:2], c, s), np.zeros((3, 3, 3)), pts)
+    with pytest.raises(ValueError, match="widths σ_x and σ_y must be > 0"):
+        squared_error_gradient((c, -s, c, s), np.zeros((3, 3, 3)), pts)
+    with pytest.raises(ValueError, match=r"shape \(3, n_x, n_y\) = \(3, 3, 3\), got \(3, 3\)"):
+        squared_error_gradient((c, s, c, s), np.zeros((3, 3)), pts)
