@@ -42,7 +42,9 @@ def test_initial_sigmas__rejects_unsorted_centres() -> None:
 
 
 def test_normalised_gaussians__sum_to_one_far_from_every_centre() -> None:
-    m = normalised_gaussians(np.array([0.0, 1e3, -1e3]), np.array([-1.0, 1.0]), np.array([0.1, 0.1]))
+    m = normalised_gaussians(
+        np.array([0.0, 1e3, -1e3]), np.array([-1.0, 1.0]), np.array([0.1, 0.1])
+    )
     np.testing.assert_allclose(m.sum(axis=1), 1.0)
     np.testing.assert_array_equal(m[1], [0.0, 1.0])
 
@@ -61,7 +63,9 @@ def test_fit_first_order_anfis__a_plane_is_reproduced_exactly() -> None:
     model = fit_first_order_anfis(pts, UnevenPartition.geometric(k=3), epochs=3)
     assert model.history.rmse_m.max() < 1e-6
     q = _terrain(500, seed=2)
-    np.testing.assert_allclose(model(q[:, 0], q[:, 1]), 0.7 + 0.05 * q[:, 0] - 0.12 * q[:, 1], atol=1e-5)
+    np.testing.assert_allclose(
+        model(q[:, 0], q[:, 1]), 0.7 + 0.05 * q[:, 0] - 0.12 * q[:, 1], atol=1e-5
+    )
 
 
 def test_squared_error_gradient__matches_central_differences() -> None:
@@ -120,7 +124,9 @@ def test_first_order_anfis__arrays_are_read_only_and_validated() -> None:
     model = fit_first_order_anfis(_terrain(500, seed=7), UnevenPartition.geometric(k=2), epochs=1)
     with pytest.raises(ValueError, match="read-only"):
         model.consequents[0, 0, 0] = 1.0
-    with pytest.raises(ValueError, match=r"consequents must be finite with shape \(3, 5, 3\), got \(5, 3\)"):
+    with pytest.raises(
+        ValueError, match=r"consequents must be finite with shape \(3, 5, 3\), got \(5, 3\)"
+    ):
         FirstOrderAnfis(
             centres_x_m=model.centres_x_m,
             sigmas_x_m=model.sigmas_x_m,

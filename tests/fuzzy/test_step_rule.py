@@ -59,15 +59,17 @@ def test_update_step__is_pure_and_records_the_epoch() -> None:
 
 
 def test_training_history__best_and_validation() -> None:
-    h = TrainingHistory(rmse_m=[3.0, 1.0, 2.0], step=[0.1, 0.1, 0.1], best_epoch=1, fit_time_s=0.5)
+    h = TrainingHistory(
+        rmse_m=np.array([3.0, 1.0, 2.0]), step=np.full(3, 0.1), best_epoch=1, fit_time_s=0.5
+    )
     assert h.n_epochs == 3
     assert h.best_rmse_m == 1.0
     with pytest.raises(ValueError, match="assignment destination is read-only"):
         h.rmse_m[0] = 0.0
     with pytest.raises(ValueError, match=r"same length >= 1, got shapes \(2,\) and \(1,\)"):
-        TrainingHistory(rmse_m=[1.0, 2.0], step=[0.1], best_epoch=0, fit_time_s=0.0)
+        TrainingHistory(rmse_m=np.ones(2), step=np.ones(1), best_epoch=0, fit_time_s=0.0)
     with pytest.raises(ValueError, match=r"best_epoch must be in \[0, 2\), got 2"):
-        TrainingHistory(rmse_m=[1.0, 2.0], step=[0.1, 0.1], best_epoch=2, fit_time_s=0.0)
+        TrainingHistory(rmse_m=np.ones(2), step=np.ones(2), best_epoch=2, fit_time_s=0.0)
 
 
 @pytest.mark.parametrize(
@@ -90,5 +92,7 @@ def test_check_step_rates__rejects_bad_values(
 
 
 def test_step_schedule__rejects_non_1d_errors() -> None:
-    with pytest.raises(ValueError, match=r"errors must be 1-D \(one per epoch\), got shape \(2, 2\)"):
+    with pytest.raises(
+        ValueError, match=r"errors must be 1-D \(one per epoch\), got shape \(2, 2\)"
+    ):
         step_schedule(np.ones((2, 2)))

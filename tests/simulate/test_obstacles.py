@@ -116,9 +116,9 @@ def test_obstacles__bad_dicts_are_rejected(data: dict[str, object], match: str) 
 
 
 def test_obstacles__invalid_values() -> None:
-    with pytest.raises(ValueError, match="Rock.radius_m must be > 0"):
+    with pytest.raises(ValueError, match=r"Rock\.radius_m must be > 0"):
         Rock(x_m=0.0, y_m=1.0, radius_m=-0.1)
-    with pytest.raises(ValueError, match="TreeTrunk.y_m must be a finite number"):
+    with pytest.raises(ValueError, match=r"TreeTrunk\.y_m must be a finite number"):
         TreeTrunk(x_m=0.0, y_m=math.inf)
     with pytest.raises(ValueError, match="EllipticCylinder needs"):
         EllipticCylinder(cx_m=0, cy_m=0, a_m=1, b_m=1, yaw_rad=0, z0_m=1, z1_m=0)

@@ -30,7 +30,11 @@ def test_trace__sloped_plane_is_exact() -> None:
     z = -1.0 + 0.03 * xx + 0.05 * yy  # bilinear reproduces a plane exactly (up to float32)
     tr = build_tracer(HeightField(x0_m=-10.0, y0_m=-10.0, cell_m=0.05, z_m=z))
     rng = np.random.default_rng(0)
-    d = _unit(np.column_stack([rng.uniform(-1, 1, 2000), rng.uniform(-1, 1, 2000), -rng.uniform(0.08, 1, 2000)]))
+    d = _unit(
+        np.column_stack(
+            [rng.uniform(-1, 1, 2000), rng.uniform(-1, 1, 2000), -rng.uniform(0.08, 1, 2000)]
+        )
+    )
     t = trace_terrain(tr, ORIGIN, d, np.full(d.shape[0], 30.0))
     denom = d[:, 2] - 0.03 * d[:, 0] - 0.05 * d[:, 1]
     expected = -1.0 / denom
@@ -67,8 +71,13 @@ def test_trace__upward_and_short_rays_miss() -> None:
 
 
 def test_trace__matches_dense_sampling_on_rough_terrain() -> None:
-    cfg = TerrainConfig(half_extent_m=6.0, roughness_std_m=0.05, rock_region_m=(-3, 3, 1.5, 4.5),
-                        n_rocks=3, keep_clear=((0.0, 0.0, 1.0),))  # fmt: skip
+    cfg = TerrainConfig(
+        half_extent_m=6.0,
+        roughness_std_m=0.05,
+        rock_region_m=(-3, 3, 1.5, 4.5),
+        n_rocks=3,
+        keep_clear=((0.0, 0.0, 1.0),),
+    )
     hf = make_terrain(cfg, seed=11)
     tr = build_tracer(hf)
     rng = np.random.default_rng(5)

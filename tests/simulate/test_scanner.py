@@ -1,5 +1,7 @@
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -16,7 +18,9 @@ def test_scanner__default_geometry_is_the_papers() -> None:
     assert psi[0] == -90.0 and psi[-1] == pytest.approx(-90 + 485 * 0.278) and psi[-1] <= 45.0
 
 
-@pytest.mark.parametrize(("dpsi_deg", "n_psi"), [(4.24, 32), (0.278, 486), (0.067, 2015), (1.0, 136)])
+@pytest.mark.parametrize(
+    ("dpsi_deg", "n_psi"), [(4.24, 32), (0.278, 486), (0.067, 2015), (1.0, 136)]
+)
 def test_scanner__line_counts(dpsi_deg: float, n_psi: int) -> None:
     assert ScannerConfig(dpsi_deg=dpsi_deg).n_psi == n_psi
 
@@ -30,7 +34,7 @@ def test_scan_time__reproduces_the_paper(dpsi_deg: float, seconds: float) -> Non
 def test_scan_time__monotonic_and_proportional_to_lines() -> None:
     steps = np.geomspace(0.067, 4.24, 60)
     times = [scan_time_s(float(s)) for s in steps]
-    assert all(a > b for a, b in zip(times, times[1:], strict=False))
+    assert all(a > b for a, b in itertools.pairwise(times))
     half = ScannerConfig(psi_min_deg=-90.0, psi_max_deg=-90.0 + 242 * 0.278)
     assert half.n_psi == 243
     assert half.scan_time_s() == pytest.approx(12.43 * 243 / 486)
@@ -38,7 +42,9 @@ def test_scan_time__monotonic_and_proportional_to_lines() -> None:
 
 def test_scanner__noise_sigma_from_the_data_sheet() -> None:
     sc = ScannerConfig()
-    np.testing.assert_allclose(sc.range_sigma_m([0.5, 10.0, 10.01, 29.0]), [0.01, 0.01, 0.05 / 3, 0.05 / 3])
+    np.testing.assert_allclose(
+        sc.range_sigma_m([0.5, 10.0, 10.01, 29.0]), [0.01, 0.01, 0.05 / 3, 0.05 / 3]
+    )
     assert not sc.noise_free
     assert ScannerConfig(noise_sigma_near_m=0.0, noise_sigma_far_m=0.0).noise_free
 

@@ -46,8 +46,9 @@ def test_terrain__relief_roughness_and_slope_are_as_configured() -> None:
 
 
 def test_terrain__rocks_avoid_keep_clear_discs() -> None:
-    cfg = TerrainConfig(half_extent_m=12.0, relief_std_m=0, roughness_std_m=0, slope_y=0,
-                        slope_x=0, n_rocks=8)  # fmt: skip
+    cfg = TerrainConfig(
+        half_extent_m=12.0, relief_std_m=0, roughness_std_m=0, slope_y=0, slope_x=0, n_rocks=8
+    )
     hf = make_terrain(cfg, seed=4)
     bumps = hf.z64 > -1.0 + 1e-6
     assert bumps.sum() > 100

@@ -174,10 +174,10 @@ class TriangleLocator:
         pending = np.flatnonzero(ok)
         cell = ij[pending, 0].astype(np.intp) * self._grid[1] + ij[pending, 1].astype(np.intp)
         first, stop = self._start[cell], self._start[cell + 1]
-        k = 0
+        k = 0  # test the k-th triangle of each pending point's bucket
         while pending.size:
             has = first + k < stop
-            pending, cell, first, stop = pending[has], cell[has], first[has], stop[has]
+            pending, first, stop = pending[has], first[has], stop[has]
             if not pending.size:
                 break
             cand = self._cell_faces[first + k]
@@ -190,7 +190,7 @@ class TriangleLocator:
             face[pending[hit]] = cand[hit]
             bary[pending[hit]] = np.stack([l0[hit], l1[hit], l2[hit]], axis=1)
             miss = ~hit
-            pending, cell, first, stop = pending[miss], cell[miss], first[miss], stop[miss]
+            pending, first, stop = pending[miss], first[miss], stop[miss]
             k += 1
         return face.reshape(xx.shape), bary.reshape(*xx.shape, 3)
 

@@ -3,8 +3,8 @@
 Preprocessing, as in the paper: the highest point of every ``cell_m`` (δ = 0.1 m) cell of the
 universe, triangulated by Delaunay in XY. The mesh is then simplified to ``n_faces`` triangles by
 Garland–Heckbert quadric-error edge collapse, with MeshLab's implementation (``pymeshlab``,
-filter ``meshing_decimation_quadric_edge_collapse``: optimal vertex placement, boundary
-preservation, normal check). ``pymeshlab`` is an optional dependency:
+filter ``meshing_decimation_quadric_edge_collapse``: optimal vertex placement, boundary and
+topology preservation, normal check). ``pymeshlab`` is an optional dependency:
 ``pip install 'fuzzyterrain[mesh]'``.
 
 No fold-over in XY. MeshLab's normal check refuses a collapse that turns a face normal by more

@@ -115,7 +115,7 @@ def _load_source(args: argparse.Namespace) -> Any:
         )
     from fuzzyterrain.scan.readers import read_point_cloud
 
-    return read_point_cloud(args.scan, min_range_m=args.min_range, max_range_m=args.max_range)
+    return read_point_cloud(args.scan, min_range_m=args.min_range)
 
 
 def run(args: argparse.Namespace) -> int:

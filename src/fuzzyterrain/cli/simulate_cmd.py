@@ -56,26 +56,63 @@ def add_parser(subparsers: Any) -> None:
             "range-image NPZ plus its ground truth (OUT with .truth.npz)."
         ),
     )
-    p.add_argument("scene", nargs="?", choices=SCENE_NAMES, metavar="SCENE",
-                   help=f"scene to simulate: {', '.join(SCENE_NAMES)}")  # fmt: skip
+    p.add_argument(
+        "scene",
+        nargs="?",
+        choices=SCENE_NAMES,
+        metavar="SCENE",
+        help=f"scene to simulate: {', '.join(SCENE_NAMES)}",
+    )
     p.add_argument("--list", action="store_true", help="list the scenes and exit")
     p.add_argument("--out", "-o", metavar="SCAN.npz", help="output scan file (.npz)")
     p.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
-    p.add_argument("--dpsi-deg", type=_float_in(_DPSI_MIN_DEG, _DPSI_MAX_DEG), default=0.278,
-                   help="pitch step in degrees, 0.067..4.24 (default 0.278)")  # fmt: skip
-    p.add_argument("--psi-min-deg", type=_float_in(-90.0, 90.0), default=-90.0,
-                   help="lowest pitch in degrees (default -90)")  # fmt: skip
-    p.add_argument("--psi-max-deg", type=_float_in(-90.0, 90.0), default=45.0,
-                   help="highest pitch in degrees (default 45)")  # fmt: skip
+    p.add_argument(
+        "--dpsi-deg",
+        type=_float_in(_DPSI_MIN_DEG, _DPSI_MAX_DEG),
+        default=0.278,
+        help="pitch step in degrees, 0.067..4.24 (default 0.278)",
+    )
+    p.add_argument(
+        "--psi-min-deg",
+        type=_float_in(-90.0, 90.0),
+        default=-90.0,
+        help="lowest pitch in degrees (default -90)",
+    )
+    p.add_argument(
+        "--psi-max-deg",
+        type=_float_in(-90.0, 90.0),
+        default=45.0,
+        help="highest pitch in degrees (default 45)",
+    )
     p.add_argument("--no-noise", action="store_true", help="noise-free ranges")
     p.add_argument("--flat", action="store_true", help="flat level ground instead of the terrain")
-    p.add_argument("--person", nargs=2, type=float, action="append", default=[],
-                   metavar=("X_M", "Y_M"), help="add a standing person (repeatable)")  # fmt: skip
-    p.add_argument("--rock", nargs=4, type=float, action="append", default=[],
-                   metavar=("X_M", "Y_M", "RADIUS_M", "HEIGHT_M"),
-                   help="add a rock (repeatable)")  # fmt: skip
-    p.add_argument("--tree", nargs=2, type=float, action="append", default=[],
-                   metavar=("X_M", "Y_M"), help="add a tree trunk, radius 0.15 m (repeatable)")  # fmt: skip
+    p.add_argument(
+        "--person",
+        nargs=2,
+        type=float,
+        action="append",
+        default=[],
+        metavar=("X_M", "Y_M"),
+        help="add a standing person (repeatable)",
+    )
+    p.add_argument(
+        "--rock",
+        nargs=4,
+        type=float,
+        action="append",
+        default=[],
+        metavar=("X_M", "Y_M", "RADIUS_M", "HEIGHT_M"),
+        help="add a rock (repeatable)",
+    )
+    p.add_argument(
+        "--tree",
+        nargs=2,
+        type=float,
+        action="append",
+        default=[],
+        metavar=("X_M", "Y_M"),
+        help="add a tree trunk, radius 0.15 m (repeatable)",
+    )
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.set_defaults(run=run)
 
@@ -101,7 +138,9 @@ def run(args: argparse.Namespace) -> int:
     if out.suffix != ".npz":
         return _usage(f"--out must end in '.npz', got {args.out!r}")
     if args.psi_min_deg > args.psi_max_deg:
-        return _usage(f"--psi-min-deg {args.psi_min_deg:g} exceeds --psi-max-deg {args.psi_max_deg:g}")
+        return _usage(
+            f"--psi-min-deg {args.psi_min_deg:g} exceeds --psi-max-deg {args.psi_max_deg:g}"
+        )
     truth_out = sim.truth_path_for(out)
     if not args.force:
         for p in (out, truth_out):
@@ -117,9 +156,11 @@ def run(args: argparse.Namespace) -> int:
         obstacles=tuple(extra),
         terrain=sim.TerrainConfig.flat() if args.flat else sim.TerrainConfig(),
         scanner=sim.ScannerConfig(
-            dpsi_deg=args.dpsi_deg, psi_min_deg=args.psi_min_deg, psi_max_deg=args.psi_max_deg,
+            dpsi_deg=args.dpsi_deg,
+            psi_min_deg=args.psi_min_deg,
+            psi_max_deg=args.psi_max_deg,
             **noise,
-        ),  # fmt: skip
+        ),
         seed=args.seed,
     )
     t0 = time.perf_counter()
@@ -128,9 +169,10 @@ def run(args: argparse.Namespace) -> int:
     scan_path, truth_path = sim.write_simulation(out, scan, truth, overwrite=args.force)
     if not args.quiet:
         n_psi, n_phi = scan.shape
+        info = truth.info
         print(
             f"wrote {scan_path} ({n_psi} x {n_phi} beams, {scan.n_returns} returns, scene "
-            f"{truth.info.scene}, seed {truth.info.seed}, scanner time {truth.info.scan_time_s:.2f} s, "
+            f"{info.scene}, seed {info.seed}, scanner time {info.scan_time_s:.2f} s, "
             f"simulated in {elapsed:.2f} s) and {truth_path}"
         )
     return 0

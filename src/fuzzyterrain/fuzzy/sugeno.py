@@ -152,7 +152,7 @@ class SugenoSurface:
         z *= loc.wy
         z += c[0].take(loc.cell)
         z += loc.wx * c[1].take(loc.cell)
-        return z
+        return np.asarray(z, dtype=np.float64)
 
     def __call__(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:
         """Evaluate the surface.

@@ -1,11 +1,13 @@
 """Simulated scans: terrain, obstacles and a pitching 2D rangefinder (the paper's four scenes).
 
 >>> from fuzzyterrain.simulate import ScannerConfig, SimulationConfig, simulate_scan
->>> scan, truth = simulate_scan(SimulationConfig(scene="none", scanner=ScannerConfig(dpsi_deg=4.24)))
+>>> config = SimulationConfig(scene="none", scanner=ScannerConfig(dpsi_deg=4.24))
+>>> scan, truth = simulate_scan(config)
 >>> scan.shape
 (32, 1081)
 """
 
+from fuzzyterrain.simulate.heightfield import HeightField
 from fuzzyterrain.simulate.obstacles import (
     Obstacle,
     Person,
@@ -31,7 +33,7 @@ from fuzzyterrain.simulate.simulate import (
     simulation_extras,
     write_simulation,
 )
-from fuzzyterrain.simulate.terrain import HeightField, TerrainConfig, make_terrain
+from fuzzyterrain.simulate.terrain import TerrainConfig, make_terrain
 from fuzzyterrain.simulate.truth import (
     GroundTruth,
     SimulationInfo,

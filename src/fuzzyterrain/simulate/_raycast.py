@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain.simulate.terrain import HeightField, bilinear
+from fuzzyterrain.simulate.heightfield import HeightField, bilinear
 
 __all__ = ["TerrainTracer", "build_tracer", "trace_terrain"]
 
@@ -100,8 +100,9 @@ def build_tracer(
 def _box_interval(tr: TerrainTracer, o: _F, d: _F, t_max: _F) -> tuple[_F, _F]:
     """Ray parameters where each ray is inside the field's bounding box, clipped to [0, t_max]."""
     x0, x1, y0, y1 = tr.field.bounds_m
-    lo = np.array([x0, y0, tr.z_min_m])
-    hi = np.array([x1, y1, tr.z_max_m])
+    # The z slab is padded: for a flat field z_min = z_max and the entry point would be the hit.
+    lo = np.array([x0, y0, tr.z_min_m - 0.01])
+    hi = np.array([x1, y1, tr.z_max_m + 0.01])
     with np.errstate(divide="ignore", invalid="ignore"):
         inv = 1.0 / d
         ta = (lo - o) * inv
@@ -157,7 +158,7 @@ def trace_terrain(tr: TerrainTracer, o: _F, d: _F, t_max: _F) -> _F:
     hit_a: list[_F] = []
     hit_b: list[_F] = []
     hit_dirs: list[_F] = []
-    max_iter = int(math.ceil(float(np.max(t_max, initial=0.0)) / tr.min_step_m)) + 16
+    max_iter = math.ceil(float(np.max(t_max, initial=0.0)) / tr.min_step_m) + 16
     for _ in range(max_iter):
         if idx.size == 0:
             break
@@ -170,11 +171,21 @@ def trace_terrain(tr: TerrainTracer, o: _F, d: _F, t_max: _F) -> _F:
             hit_dirs.append(dd[hit])
         keep = ~hit & (t < t_end)
         idx, t, t_end, dd, f, gx, gy, pz = (
-            idx[keep], t[keep], t_end[keep], dd[keep], f[keep], gx[keep], gy[keep], pz[keep]
-        )  # fmt: skip
+            idx[keep],
+            t[keep],
+            t_end[keep],
+            dd[keep],
+            f[keep],
+            gx[keep],
+            gy[keep],
+            pz[keep],
+        )
         ci = np.clip(gx.astype(np.intp), 0, tr.field.shape[1] - 2)
         cj = np.clip(gy.astype(np.intp), 0, tr.field.shape[0] - 2)
-        fi, fj = np.minimum(ci // tr.fine_cells, nx_t - 1), np.minimum(cj // tr.fine_cells, ny_t - 1)
+        fi, fj = (
+            np.minimum(ci // tr.fine_cells, nx_t - 1),
+            np.minimum(cj // tr.fine_cells, ny_t - 1),
+        )
         ki = np.minimum(ci // tr.coarse_cells, nxc - 1)
         kj = np.minimum(cj // tr.coarse_cells, nyc - 1)
         down = np.maximum(-dd[:, 2], 0.0)
@@ -195,7 +206,9 @@ def trace_terrain(tr: TerrainTracer, o: _F, d: _F, t_max: _F) -> _F:
         raise RuntimeError(msg)
     if hit_idx:
         idx = np.concatenate(hit_idx)
-        out[idx] = _refine(tr, o, np.concatenate(hit_dirs), np.concatenate(hit_a), np.concatenate(hit_b))
+        out[idx] = _refine(
+            tr, o, np.concatenate(hit_dirs), np.concatenate(hit_a), np.concatenate(hit_b)
+        )
     return out
 
 

@@ -80,7 +80,7 @@ class EllipticCylinder:
         return centre, math.hypot(max(self.a_m, self.b_m), 0.5 * (self.z1_m - self.z0_m))
 
     def intersect(self, o: _F, d: _F) -> _F:
-        """First-hit ray parameter for rays ``o + t d``; ``d`` is (n, 3); returns (n,), inf = miss."""
+        """First-hit parameter of rays ``o + t d``, ``d`` (n, 3); returns (n,), inf = miss."""
         ou, ov, du, dv = _local(self.cx_m, self.cy_m, self.yaw_rad, o, d)
         qu, qv, eu, ev = ou / self.a_m, ov / self.b_m, du / self.a_m, dv / self.b_m
         oz, dz = float(o[2]), d[:, 2]
@@ -149,7 +149,7 @@ class Ellipsoid:
         return np.array([self.cx_m, self.cy_m, self.cz_m]), max(self.a_m, self.b_m, self.c_m)
 
     def intersect(self, o: _F, d: _F) -> _F:
-        """First-hit ray parameter for rays ``o + t d``; ``d`` is (n, 3); returns (n,), inf = miss."""
+        """First-hit parameter of rays ``o + t d``, ``d`` (n, 3); returns (n,), inf = miss."""
         ou, ov, du, dv = _local(self.cx_m, self.cy_m, self.yaw_rad, o, d)
         q = np.array([ou / self.a_m, ov / self.b_m, (float(o[2]) - self.cz_m) / self.c_m])
         eu, ev, ew = du / self.a_m, dv / self.b_m, d[:, 2] / self.c_m
@@ -198,8 +198,8 @@ def intersect_solids(solids: tuple[Solid, ...], o: _F, d: _F) -> tuple[_F, NDArr
     for k, solid in enumerate(solids):
         centre, radius = solid.bounding_sphere()
         w = centre - o
-        proj = d @ w
-        dist2 = float(w @ w) - proj * proj
+        proj = d[:, 0] * w[0] + d[:, 1] * w[1] + d[:, 2] * w[2]  # no BLAS: thread-independent
+        dist2 = float(w[0] ** 2 + w[1] ** 2 + w[2] ** 2) - proj * proj
         cand = np.flatnonzero((dist2 <= radius * radius * (1 + 1e-9)) & (proj > -radius))
         if cand.size == 0:
             continue

@@ -114,13 +114,23 @@ class Person:
             for side in (-1.0, 1.0)
         )
         torso = EllipticCylinder(
-            cx_m=self.x_m, cy_m=self.y_m, a_m=self.width_m / 2, b_m=0.12 * w, yaw_rad=yaw,
-            z0_m=base + 0.84 * s, z1_m=base + 1.50 * s,
-        )  # fmt: skip
+            cx_m=self.x_m,
+            cy_m=self.y_m,
+            a_m=self.width_m / 2,
+            b_m=0.12 * w,
+            yaw_rad=yaw,
+            z0_m=base + 0.84 * s,
+            z1_m=base + 1.50 * s,
+        )
         head = Ellipsoid(
-            cx_m=self.x_m, cy_m=self.y_m, cz_m=base + 1.625 * s, a_m=0.08 * w, b_m=0.095 * w,
-            c_m=0.125 * s, yaw_rad=yaw,
-        )  # fmt: skip
+            cx_m=self.x_m,
+            cy_m=self.y_m,
+            cz_m=base + 1.625 * s,
+            a_m=0.08 * w,
+            b_m=0.095 * w,
+            c_m=0.125 * s,
+            yaw_rad=yaw,
+        )
         return (*legs, torso, head)
 
 
@@ -169,10 +179,15 @@ class Rock:
         b = self.radius_y_m if self.radius_y_m is not None else self.radius_m
         return (
             Ellipsoid(
-                cx_m=self.x_m, cy_m=self.y_m, cz_m=base, a_m=self.radius_m, b_m=b,
-                c_m=self.height_m, yaw_rad=self.yaw_rad,
+                cx_m=self.x_m,
+                cy_m=self.y_m,
+                cz_m=base,
+                a_m=self.radius_m,
+                b_m=b,
+                c_m=self.height_m,
+                yaw_rad=self.yaw_rad,
             ),
-        )  # fmt: skip
+        )
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -210,10 +225,15 @@ class TreeTrunk:
         base = _need_base("TreeTrunk", self.base_z_m)
         return (
             EllipticCylinder(
-                cx_m=self.x_m, cy_m=self.y_m, a_m=self.radius_m, b_m=self.radius_m, yaw_rad=0.0,
-                z0_m=base - BURY_M, z1_m=base + self.height_m,
+                cx_m=self.x_m,
+                cy_m=self.y_m,
+                a_m=self.radius_m,
+                b_m=self.radius_m,
+                yaw_rad=0.0,
+                z0_m=base - BURY_M,
+                z1_m=base + self.height_m,
             ),
-        )  # fmt: skip
+        )
 
 
 Obstacle = Person | Rock | TreeTrunk
@@ -225,7 +245,7 @@ _KINDS: dict[str, type[Person] | type[Rock] | type[TreeTrunk]] = {
 
 
 def _facing_origin(x_m: float, y_m: float) -> float:
-    """Shoulder-line direction of a person at XY facing the sensor (perpendicular to the sight line)."""
+    """Shoulder-line direction of a person at XY facing the sensor (normal to the sight line)."""
     return math.atan2(y_m, x_m) + math.pi / 2 if (x_m, y_m) != (0.0, 0.0) else 0.0
 
 

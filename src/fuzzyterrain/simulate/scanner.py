@@ -1,4 +1,4 @@
-"""Model of the paper's 3D scanner: a Hokuyo UTM-30LX 2D rangefinder pitched about its optical centre.
+"""The paper's 3D scanner: a Hokuyo UTM-30LX 2D rangefinder pitched about its optical centre.
 
 Geometry (paper section 3.1 and the UTM-30LX data sheet):
 
@@ -10,8 +10,8 @@ Geometry (paper section 3.1 and the UTM-30LX data sheet):
 
 Range noise. The data sheet states an accuracy of +-30 mm up to 10 m and +-50 mm up to 30 m. We
 read these bounds as 3 sigma of a zero-mean Gaussian: ``sigma = 10 mm`` for true ranges <= 10 m and
-``sigma = 50/3 mm`` (16.7 mm) beyond (the 10 mm also matches the sheet's repeatability figure for
-the near band).
+``sigma = 50/3 mm`` (16.7 mm) beyond, so that about 99.7 % of the simulated errors stay within
+the stated bounds. Both are configurable; zero gives noise-free ranges.
 
 Scan time. The paper gives 1.54 s at the coarsest step (4.24 deg, 32 lines over 135 deg),
 12.43 s at 0.278 deg (486 lines) and 95.75 s at the finest (0.067 deg, 2015 lines). The full
@@ -54,7 +54,7 @@ _ANGLE_EPS = 1e-9
 
 def n_angles(lo_deg: float, hi_deg: float, step_deg: float) -> int:
     """Number of angles ``lo, lo + step, ...`` not exceeding ``hi`` (tolerant to rounding)."""
-    return int(math.floor((hi_deg - lo_deg) / step_deg + _ANGLE_EPS)) + 1
+    return math.floor((hi_deg - lo_deg) / step_deg + _ANGLE_EPS) + 1
 
 
 def scan_time_s(dpsi_deg: float, n_lines: int | None = None) -> float:
@@ -207,7 +207,9 @@ class ScannerConfig:
         return out
 
 
-def beam_directions(phi_rad: NDArray[np.float64], psi_rad: NDArray[np.float64]) -> NDArray[np.float64]:
+def beam_directions(
+    phi_rad: NDArray[np.float64], psi_rad: NDArray[np.float64]
+) -> NDArray[np.float64]:
     """Unit beam directions of a range image.
 
     Parameters

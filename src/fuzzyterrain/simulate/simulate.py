@@ -5,6 +5,11 @@ terrain by conservative marching with bisection (see :mod:`fuzzyterrain.simulate
 the nearer of the two wins, so obstacles and terrain bumps cast shadows. Beams are processed in
 chunks of :data:`CHUNK_BEAMS` to bound memory. Noise is drawn for every beam of the range image in
 row-major order, so it does not depend on what the beams hit.
+
+Accuracy of the noise-free ranges: obstacle hits are exact (closed-form quadrics); terrain hits are
+within 0.1 mm of the first crossing of the bilinear surface, and a crossing can be missed only if
+the beam dips less than about ``0.5 mm * (1 + max slope)`` into the terrain (see ``_raycast``).
+Ranges are stored as float32 (about 2 um at 30 m).
 """
 
 from __future__ import annotations
@@ -22,10 +27,11 @@ from numpy.typing import NDArray
 from fuzzyterrain.scan import RangeScan, write_scan
 from fuzzyterrain.simulate._raycast import TerrainTracer, build_tracer, trace_terrain
 from fuzzyterrain.simulate._solids import Solid, intersect_solids
+from fuzzyterrain.simulate.heightfield import HeightField
 from fuzzyterrain.simulate.obstacles import Obstacle, Person, Rock, TreeTrunk, place_obstacle
 from fuzzyterrain.simulate.scanner import ScannerConfig, beam_directions
 from fuzzyterrain.simulate.scenes import Scene, get_scene
-from fuzzyterrain.simulate.terrain import HeightField, TerrainConfig, make_terrain
+from fuzzyterrain.simulate.terrain import TerrainConfig, make_terrain
 from fuzzyterrain.simulate.truth import (
     GroundTruth,
     SimulationInfo,
@@ -118,7 +124,9 @@ def _resolve_seed(seed: int | np.random.Generator | None) -> int:
 
 
 @functools.lru_cache(maxsize=2)
-def _terrain(cfg: TerrainConfig, seed: int, sensor_height_m: float) -> tuple[HeightField, TerrainTracer]:
+def _terrain(
+    cfg: TerrainConfig, seed: int, sensor_height_m: float
+) -> tuple[HeightField, TerrainTracer]:
     terrain_seq = np.random.SeedSequence(seed).spawn(2)[0]
     hf = make_terrain(cfg, seed=np.random.default_rng(terrain_seq), sensor_height_m=sensor_height_m)
     return hf, build_tracer(hf)
@@ -197,7 +205,9 @@ def default_demo_scan() -> RangeScan:
     return simulate_scan(SimulationConfig(scene="close-front", seed=0))[0]
 
 
-def simulation_extras(truth: GroundTruth, *, truth_file: str = "") -> dict[str, NDArray[np.generic]]:
+def simulation_extras(
+    truth: GroundTruth, *, truth_file: str = ""
+) -> dict[str, NDArray[np.generic]]:
     """Metadata arrays stored in the scan NPZ beside the range image (keys start with ``sim_``)."""
     info = truth.info
     sc = info.scanner
@@ -252,7 +262,9 @@ def write_simulation(
     tmp_files: list[Path] = []
     try:
         for _ in range(2):
-            fd, tmp = tempfile.mkstemp(prefix=f".{scan_path.name}.", suffix=".tmp.npz", dir=scan_path.parent)
+            fd, tmp = tempfile.mkstemp(
+                prefix=f".{scan_path.name}.", suffix=".tmp.npz", dir=scan_path.parent
+            )
             os.close(fd)
             tmp_files.append(Path(tmp))
         write_ground_truth(tmp_files[1], truth)

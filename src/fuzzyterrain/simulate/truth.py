@@ -32,6 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.npz import write_npz
+from fuzzyterrain.simulate.heightfield import HeightField
 from fuzzyterrain.simulate.obstacles import (
     Obstacle,
     footprint_mask,
@@ -39,7 +40,6 @@ from fuzzyterrain.simulate.obstacles import (
     obstacle_to_dict,
 )
 from fuzzyterrain.simulate.scanner import ScannerConfig
-from fuzzyterrain.simulate.terrain import HeightField
 
 __all__ = [
     "TRUTH_FORMAT",

@@ -1,0 +1,143 @@
+"""``fuzzyterrain simulate`` in-process."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fuzzyterrain.cli.main import main
+from fuzzyterrain.cli.simulate_cmd import SCENE_NAMES
+from fuzzyterrain.scan import read_scan
+from fuzzyterrain.simulate import list_scenes, read_ground_truth
+
+FAST = ["--dpsi-deg", "4.24", "--flat"]
+
+
+def test_simulate_cmd__scene_names_match_the_library() -> None:
+    assert list_scenes() == SCENE_NAMES
+
+
+def test_simulate_cmd__list(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["simulate", "--list"]) == 0
+    out = capsys.readouterr().out
+    assert [line.split()[0] for line in out.splitlines()] == list(list_scenes())
+    assert "(0.05, 2.94)" in out
+
+
+def test_simulate_cmd__writes_scan_and_truth(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "sub" / "scan.npz"
+    args = [
+        "simulate",
+        "close-side",
+        "--out",
+        str(out),
+        "--seed",
+        "3",
+        "--no-noise",
+        "--tree",
+        "-2",
+        "4",
+        "--rock",
+        "2",
+        "6",
+        "0.3",
+        "0.2",
+        "--person",
+        "-3",
+        "3",
+        *FAST,
+    ]
+    assert main(args) == 0
+    assert "wrote" in capsys.readouterr().out
+    assert sorted(p.name for p in out.parent.iterdir()) == ["scan.npz", "scan.truth.npz"]
+    scan = read_scan(out)
+    truth = read_ground_truth(out.parent / "scan.truth.npz")
+    assert scan.shape == (32, 1081)
+    assert truth.info.seed == 3 and truth.info.scene == "close-side"
+    assert [ob.kind for ob in truth.obstacles] == ["person", "person", "rock", "tree-trunk"]
+    ground = scan.points()[truth.surface_id[~np.isnan(scan.range_m)] == 0]
+    np.testing.assert_allclose(ground[:, 2], -1.0, atol=1e-5)  # --flat --no-noise
+
+
+def test_simulate_cmd__quiet_and_force(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "scan.npz"
+    assert main(["--quiet", "simulate", "none", "--out", str(out), *FAST]) == 0
+    first = out.read_bytes()
+    assert capsys.readouterr().out == ""
+    assert main(["simulate", "none", "--out", str(out), *FAST]) == 1
+    err = capsys.readouterr().err
+    assert "already exists; pass --force" in err and err.startswith("fuzzyterrain: error:")
+    assert out.read_bytes() == first
+    assert main(["-q", "simulate", "none", "--out", str(out), "--seed", "9", "--force", *FAST]) == 0
+    assert out.read_bytes() != first
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["scan.npz", "scan.truth.npz"]
+
+
+def test_simulate_cmd__refuses_when_only_the_truth_exists(tmp_path: Path) -> None:
+    (tmp_path / "scan.truth.npz").write_bytes(b"keep me")
+    assert main(["simulate", "none", "--out", str(tmp_path / "scan.npz"), *FAST]) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["scan.truth.npz"]
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["simulate", "bogus", "--out", "x.npz"],
+        ["simulate", "none", "--out", "x.npz", "--dpsi-deg", "5"],
+        ["simulate", "none", "--out", "x.npz", "--dpsi-deg", "abc"],
+        ["simulate", "none", "--out", "x.npz", "--seed", "-1"],
+        ["simulate", "none", "--out", "x.npz", "--person", "1"],
+        ["simulate", "none", "--out", "x.npz", "--psi-min-deg", "-100"],
+    ],
+)
+def test_simulate_cmd__bad_arguments_exit_2(argv: list[str], tmp_path: Path) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["simulate", "--out", "x.npz"], "a SCENE is required"),
+        (["simulate", "none"], "--out SCAN.npz is required"),
+        (["simulate", "none", "--out", "x.txt"], "--out must end in '.npz'"),
+        (
+            ["simulate", "none", "--out", "x.npz", "--psi-min-deg", "10", "--psi-max-deg", "0"],
+            "exceeds --psi-max-deg",
+        ),
+    ],
+)
+def test_simulate_cmd__usage_errors_return_2(
+    argv: list[str], message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_simulate_cmd__library_errors_exit_1(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["simulate", "none", "--out", str(tmp_path / "s.npz"), "--person", "80", "0", *FAST]
+    assert main(argv) == 1
+    assert "lies outside the terrain" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_simulate_cmd__help_is_fast_and_imports_no_numpy() -> None:
+    code = (
+        "import sys, time; t = time.perf_counter(); from fuzzyterrain.cli.main import build_parser;"
+        "build_parser(); print(time.perf_counter() - t, 'numpy' in sys.modules)"
+    )
+    t0 = time.perf_counter()
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    elapsed, numpy_loaded = out.stdout.split()
+    assert numpy_loaded == "False"
+    assert float(elapsed) < 0.3 and time.perf_counter() - t0 < 5
