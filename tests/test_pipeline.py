@@ -64,7 +64,9 @@ def test_build_map__no_point_in_universe_is_a_clear_error() -> None:
     psi = np.deg2rad(np.arange(10.0, 20.0, 1.0))  # looking up: hits a ceiling 3 m above
     rng = np.full((psi.size, phi.size), 3.0 / np.sin(np.deg2rad(15.0)), np.float32)
     scan = RangeScan(range_m=rng, phi_rad=phi, psi_rad=psi)
-    with pytest.raises(ScanFormatError, match=r"<array>: the scan has no return inside the universe"):
+    with pytest.raises(
+        ScanFormatError, match=r"<array>: the scan has no return inside the universe"
+    ):
         build_map(scan, MapConfig(u_max_m=5.0))
 
 
@@ -72,7 +74,9 @@ def test_build_map__tiny_p_without_training_points_says_raise_p(
     make_ground_scan: Callable[..., RangeScan],
 ) -> None:
     # the only target beam (phi = -50°, psi = -55°) hits x = -1.45 m, outside |x| <= 1 m
-    scan = make_ground_scan(dphi_deg=1.0, dpsi_deg=1.0, phi_deg=(-60.0, -20.0), psi_deg=(-60.0, -50.0))
+    scan = make_ground_scan(
+        dphi_deg=1.0, dpsi_deg=1.0, phi_deg=(-60.0, -20.0), psi_deg=(-60.0, -50.0)
+    )
     with pytest.raises(TrainingError, match=r"sub-sampled points lies in .*; raise p"):
         build_map(scan, MapConfig(p=0.02, k=1, u_max_m=1.0))
 
@@ -119,3 +123,25 @@ def test_fuzzy_elevation_map__validates() -> None:
         FuzzyElevationMap(h, SugenoSurface(part, np.full(part.shape, 2.0)))
     with pytest.raises(ValueError, match="v_min"):
         FuzzyElevationMap(h, SugenoSurface(part, np.ones(part.shape)), v_min=-0.1)
+
+
+def test_build_map__hybrid_training_moves_peaks_and_never_fits_worse(
+    make_ground_scan: Callable[..., RangeScan],
+) -> None:
+    scan = make_ground_scan(dpsi_deg=1.0, noise_m=0.01)
+    base = build_map(scan, MapConfig(k=3, p=0.8))
+    hyb = build_map(scan, MapConfig(k=3, p=0.8, train="hybrid", epochs=5))
+    part = hyb.map.partition
+    assert part.bounds_m == base.map.partition.bounds_m  # end peaks fixed
+    assert np.all(np.diff(part.x.peaks_m) > 0)
+    assert hyb.map.reliability_surface.partition is part
+    train = hyb.sample.points_m[part.contains(hyb.sample.points_m[:, 0], hyb.sample.points_m[:, 1])]
+
+    def train_rmse(m: FuzzyElevationMap) -> float:
+        return float(np.sqrt(np.mean((m.elevation(train[:, 0], train[:, 1]) - train[:, 2]) ** 2)))
+
+    assert train_rmse(hyb.map) <= train_rmse(base.map) + 1e-12
+    with pytest.raises(ValueError, match=r"train must be one of \['lse', 'hybrid'\]"):
+        MapConfig(train="sgd")
+    with pytest.raises(ValueError, match="epochs must be an integer >= 1"):
+        MapConfig(epochs=0)

@@ -13,6 +13,7 @@ from numpy.typing import NDArray
 from fuzzyterrain.elevation_map import DEFAULT_V_MIN, FuzzyElevationMap
 from fuzzyterrain.errors import ScanFormatError, TrainingError
 from fuzzyterrain.evaluate.metrics import Evaluation, evaluate_inside
+from fuzzyterrain.fuzzy.hybrid import fit_elevation_hybrid
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, fit_elevation
 from fuzzyterrain.reliability import DEFAULT_CELL_M, fit_reliability
@@ -20,7 +21,9 @@ from fuzzyterrain.scan.range_scan import RangeScan, points_in_box
 from fuzzyterrain.subsample.result import Subsample
 from fuzzyterrain.subsample.spherical import spherical_subsample
 
-__all__ = ["MapConfig", "MapResult", "build_map", "universe_points"]
+__all__ = ["TRAIN_METHODS", "MapConfig", "MapResult", "build_map", "universe_points"]
+
+TRAIN_METHODS = ("lse", "hybrid")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -45,6 +48,12 @@ class MapConfig:
         Laplacian smoothness weight of the elevation fit.
     ridge : float, default 1e-6
         Ridge weight of both fits (MATLAB ``anfis``'s LSE).
+    train : {"lse", "hybrid"}, default "lse"
+        ``"lse"``: exact least squares with the fixed peaks of eq. 3 (the paper's setting);
+        ``"hybrid"``: ANFIS hybrid learning that also moves the interior peaks (MATLAB step rules),
+        keeping the partition an SFP; the reliability mask uses the moved peaks.
+    epochs : int, default 10
+        Epochs of hybrid learning.
     """
 
     k: int = 7
@@ -55,8 +64,16 @@ class MapConfig:
     v_min: float = DEFAULT_V_MIN
     smoothing: float = 0.0
     ridge: float = DEFAULT_RIDGE
+    train: str = "lse"
+    epochs: int = 10
 
     def __post_init__(self) -> None:
+        if self.train not in TRAIN_METHODS:
+            msg = f"train must be one of {list(TRAIN_METHODS)}, got {self.train!r}."
+            raise ValueError(msg)
+        if isinstance(self.epochs, bool) or not isinstance(self.epochs, int) or self.epochs < 1:
+            msg = f"epochs must be an integer >= 1, got {self.epochs!r}."
+            raise ValueError(msg)
         UnevenPartition.geometric(k=self.k, r=self.r, u_max_m=self.u_max_m)  # validates k, r, u_max
         if self.p is not None and not (
             isinstance(self.p, int | float) and not isinstance(self.p, bool) and 0 < self.p <= 1
@@ -173,9 +190,14 @@ def build_map(source: Any, config: MapConfig | None = None) -> MapResult:
             raise ScanFormatError(msg)
         msg = f"{name}: none of the {sample.n_points} sub-sampled points lies in {where}; raise p."
         raise TrainingError(msg)
-    surface = fit_elevation(train, partition, ridge=config.ridge, smoothing=config.smoothing)
+    if config.train == "hybrid":
+        surface = fit_elevation_hybrid(
+            train, partition, epochs=config.epochs, ridge=config.ridge, smoothing=config.smoothing
+        ).surface
+    else:
+        surface = fit_elevation(train, partition, ridge=config.ridge, smoothing=config.smoothing)
     t2 = time.perf_counter()
-    mask = fit_reliability(train, partition, cell_m=config.cell_m, ridge=config.ridge)
+    mask = fit_reliability(train, surface.partition, cell_m=config.cell_m, ridge=config.ridge)
     t3 = time.perf_counter()
     fuzzy_map = FuzzyElevationMap(
         surface, mask, v_min=config.v_min, training_points=int(train.shape[0]), cell_m=config.cell_m

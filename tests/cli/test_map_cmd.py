@@ -108,3 +108,30 @@ def test_cli__help_is_fast_and_imports_no_numpy() -> None:
     code = "import sys; from fuzzyterrain.cli.main import build_parser; build_parser(); print('numpy' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_map__hybrid_training_from_the_cli(tmp_path: Path, scan_file: Path) -> None:
+    out = tmp_path / "hyb"
+    assert (
+        main(
+            [
+                "-q",
+                "map",
+                str(scan_file),
+                "--out",
+                str(out),
+                "--k",
+                "3",
+                "--train",
+                "hybrid",
+                "--epochs",
+                "3",
+                "--no-plot",
+            ]
+        )
+        == 0
+    )
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["config"]["train"] == "hybrid"
+    m = load_map(out / "map.json")
+    assert m.partition.shape == (7, 4)

@@ -74,6 +74,14 @@ def add_parser(sub: Any) -> None:
         help="Laplacian smoothness weight on the consequents (default 0)",
     )
     p.add_argument(
+        "--train",
+        choices=("lse", "hybrid"),
+        default="lse",
+        help="consequents by exact least squares with the fixed peaks of eq. 3 (default), or "
+        "ANFIS hybrid learning that also moves the peaks",
+    )
+    p.add_argument("--epochs", type=int, default=10, help="epochs of --train hybrid (default 10)")
+    p.add_argument(
         "--grid-step",
         type=float,
         default=0.1,
@@ -134,6 +142,8 @@ def run(args: argparse.Namespace) -> int:
         cell_m=args.cell,
         v_min=args.v_min,
         smoothing=args.smoothing,
+        train=args.train,
+        epochs=args.epochs,
     )
     source = _load_source(args)
     result = build_map(source, config)
