@@ -135,3 +135,91 @@ def test_map__hybrid_training_from_the_cli(tmp_path: Path, scan_file: Path) -> N
     assert summary["config"]["train"] == "hybrid"
     m = load_map(out / "map.json")
     assert m.partition.shape == (7, 4)
+
+
+def test_map__all_export_formats(tmp_path: Path, scan_file: Path) -> None:
+    pytest.importorskip("rasterio")
+    pytest.importorskip("rosbags")
+    out = tmp_path / "all"
+    fmt = "json,grid,geotiff,gridmap,ply,obj"
+    assert (
+        main(
+            [
+                "-q",
+                "map",
+                str(scan_file),
+                "--out",
+                str(out),
+                "--k",
+                "3",
+                "--format",
+                fmt,
+                "--grid-step",
+                "0.5",
+            ]
+        )
+        == 0
+    )
+    names = sorted(f.name for f in out.iterdir())
+    assert names == [
+        "grid.npz",
+        "map.json",
+        "map.obj",
+        "map.ply",
+        "map.tif",
+        "map_gridmap",
+        "summary.json",
+    ]
+
+
+def test_map__unknown_format_is_refused_before_any_work(
+    tmp_path: Path, scan_file: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["map", str(scan_file), "--out", str(tmp_path / "o"), "--format", "json,shp"]) == 1
+    assert "unknown output format(s) ['shp']; choose from" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_map__cloud_options_are_refused_for_range_images(
+    tmp_path: Path, scan_file: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["map", str(scan_file), "--out", str(tmp_path / "o"), "--topic", "/points"]) == 1
+    assert "--topic apply to point clouds and bags" in capsys.readouterr().err
+
+
+def test_map__max_height_filter_on_range_images(tmp_path: Path, scan_file: Path) -> None:
+    out = tmp_path / "mh"
+    assert (
+        main(
+            [
+                "-q",
+                "map",
+                str(scan_file),
+                "--out",
+                str(out),
+                "--k",
+                "3",
+                "--max-height",
+                "-1.5",
+                "--no-plot",
+            ]
+        )
+        == 1
+    )
+    assert (
+        main(
+            [
+                "-q",
+                "map",
+                str(scan_file),
+                "--out",
+                str(out),
+                "--k",
+                "3",
+                "--max-height",
+                "-0.5",
+                "--no-plot",
+            ]
+        )
+        == 0
+    )

@@ -93,3 +93,14 @@ def test_points_in_box__equals_filtered_points(make_ground_scan: Callable[..., R
     ref = pts[keep]
     if box.shape == ref.shape:
         np.testing.assert_allclose(box, ref, atol=1e-5)
+
+
+def test_drop_above__removes_high_returns(make_ground_scan: Callable[..., RangeScan]) -> None:
+    from fuzzyterrain.scan.range_scan import drop_above
+
+    scan = make_ground_scan(dpsi_deg=2.0, slope=(0.0, 0.1))  # ground rises 0.1 m per metre ahead
+    low = drop_above(scan, -0.5)
+    z = low.points()[:, 2]
+    assert z.max() <= -0.5 and 0 < low.n_returns < scan.n_returns
+    with pytest.raises(ValueError, match="finite"):
+        drop_above(scan, float("nan"))

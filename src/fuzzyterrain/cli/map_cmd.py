@@ -11,6 +11,12 @@ __all__ = ["add_parser", "run"]
 
 log = logging.getLogger(__name__)
 
+_FORMAT_HELP = (
+    "comma-separated outputs: json (map.json), grid (grid.npz), png (map.png), geotiff (map.tif), "
+    "gridmap (map_gridmap/, a ROS 2 bag), ply (map.ply), obj (map.obj); summary.json is always "
+    "written (default: json,grid,png)"
+)
+
 
 def _p_value(text: str) -> float | None:
     if text.lower() in {"none", "all"}:
@@ -18,12 +24,15 @@ def _p_value(text: str) -> float | None:
     try:
         value = float(text)
     except ValueError:
-        msg = f"expected a number in (0, 1] or 'none', got {text!r}"
-        raise argparse.ArgumentTypeError(msg) from None
+        value = float("nan")
     if not 0 < value <= 1:
         msg = f"expected a number in (0, 1] or 'none', got {text!r}"
         raise argparse.ArgumentTypeError(msg)
     return value
+
+
+def _formats(text: str) -> list[str]:
+    return [part.strip() for part in text.split(",")]
 
 
 def add_parser(sub: Any) -> None:
@@ -33,77 +42,94 @@ def add_parser(sub: Any) -> None:
         help="build a fuzzy elevation map from one scan",
         description=(
             "Build a fuzzy elevation map z = H(x, y) with reliability mask v = V(x, y) from one "
-            "scan. With no SCAN, maps the simulated close-front scene (full resolution)."
+            "scan: a range-image .npz, a point cloud (.pcd .ply .las .laz .e57 .xyz .txt .csv "
+            ".npy) or a ROS bag. With no SCAN, maps the simulated close-front scene."
         ),
     )
-    p.add_argument(
-        "scan",
-        nargs="?",
-        type=Path,
-        metavar="SCAN",
-        help="range-image .npz or point-cloud file (default: simulated demo scene)",
-    )
+    p.add_argument("scan", nargs="?", type=Path, metavar="SCAN", help="input scan (default: demo)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
-    p.add_argument("--k", type=int, default=7, help="MFs per side: (2k+1)x(k+1) rules (default 7)")
-    p.add_argument("--r", type=float, default=1.3, help="expansion ratio > 1 (default 1.3)")
-    p.add_argument(
-        "--u-max",
-        type=float,
-        default=10.0,
-        metavar="M",
-        help="universe half-width/depth in metres (default 10)",
+    m = p.add_argument_group("model")
+    m.add_argument("--k", type=int, default=7, help="MFs per side: (2k+1)x(k+1) rules (default 7)")
+    m.add_argument("--r", type=float, default=1.3, help="expansion ratio > 1 (default 1.3)")
+    m.add_argument(
+        "--u-max", type=float, default=10.0, metavar="M", help="universe half-width (10)"
     )
-    p.add_argument(
+    m.add_argument(
         "--p",
         type=_p_value,
         default=0.5,
-        help="spherical sub-sampling factor in (0, 1], or 'none' for all points (default 0.5)",
+        help="spherical sub-sampling factor (0, 1], or 'none' for all points (default 0.5)",
     )
-    p.add_argument(
-        "--cell",
-        type=float,
-        default=0.1,
-        metavar="M",
-        help="reliability occupancy cell in metres (default 0.1)",
-    )
-    p.add_argument("--v-min", type=float, default=0.1, help="reliability threshold (default 0.1)")
-    p.add_argument(
-        "--smoothing",
-        type=float,
-        default=0.0,
-        help="Laplacian smoothness weight on the consequents (default 0)",
-    )
-    p.add_argument(
+    m.add_argument("--cell", type=float, default=0.1, metavar="M", help="mask cell (default 0.1)")
+    m.add_argument("--v-min", type=float, default=0.1, help="reliability threshold (default 0.1)")
+    m.add_argument("--smoothing", type=float, default=0.0, help="Laplacian weight (default 0)")
+    m.add_argument(
         "--train",
         choices=("lse", "hybrid"),
         default="lse",
-        help="consequents by exact least squares with the fixed peaks of eq. 3 (default), or "
-        "ANFIS hybrid learning that also moves the peaks",
+        help="exact least squares with fixed peaks (default) or ANFIS hybrid learning",
     )
-    p.add_argument("--epochs", type=int, default=10, help="epochs of --train hybrid (default 10)")
-    p.add_argument(
+    m.add_argument("--epochs", type=int, default=10, help="epochs of --train hybrid (default 10)")
+    c = p.add_argument_group("point clouds and bags")
+    c.add_argument(
+        "--transform",
+        type=Path,
+        metavar="FILE",
+        help="4x4 text matrix from the input's frame to the robot frame",
+    )
+    c.add_argument(
+        "--frame",
+        choices=("paper", "rep103"),
+        default="paper",
+        help="robot frame convention: paper (X right, Y forward) or rep103 (x forward, "
+        "y left); default paper",
+    )
+    c.add_argument(
+        "--rotation-axis",
+        metavar="x|y|z|AX,AY,AZ",
+        help="scanner's extra rotation axis in the input frame (default z)",
+    )
+    c.add_argument(
+        "--resolution-deg",
+        type=float,
+        nargs=2,
+        metavar=("A", "B"),
+        help="raw angular resolutions (default: inferred)",
+    )
+    c.add_argument("--topic", help="bag topic with sensor_msgs/PointCloud2")
+    c.add_argument("--index", type=int, help="message index in the topic (default 0)")
+    c.add_argument("--time", type=float, metavar="S", help="message nearest this bag time")
+    f = p.add_argument_group("filters")
+    f.add_argument(
+        "--min-range",
+        type=float,
+        metavar="M",
+        help="drop returns closer than this (robot self-hits; range images: 0.1)",
+    )
+    f.add_argument(
+        "--max-range",
+        type=float,
+        metavar="M",
+        help="range images: drop returns farther than this (default 30)",
+    )
+    f.add_argument(
+        "--max-height",
+        type=float,
+        metavar="M",
+        help="drop points higher than this above the map origin (ceilings, canopies)",
+    )
+    o = p.add_argument_group("output")
+    o.add_argument("--format", type=_formats, default=None, metavar="LIST", help=_FORMAT_HELP)
+    o.add_argument(
         "--grid-step",
         type=float,
         default=0.1,
         metavar="M",
-        help="step of grid.npz and the figure, metres (default 0.1)",
+        help="step of the gridded outputs, metres (default 0.1)",
     )
-    p.add_argument(
-        "--min-range",
-        type=float,
-        default=None,
-        metavar="M",
-        help="drop returns closer than this (default: 0.1 m for range images)",
-    )
-    p.add_argument(
-        "--max-range",
-        type=float,
-        default=None,
-        metavar="M",
-        help="drop returns farther than this (default: 30 m for range images)",
-    )
-    p.add_argument("--no-plot", action="store_true", help="do not write map.png")
-    p.add_argument("--force", action="store_true", help="replace an existing output folder")
+    o.add_argument("--frame-id", default="map", help="frame id of the GridMap message (map)")
+    o.add_argument("--no-plot", action="store_true", help="do not write map.png")
+    o.add_argument("--force", action="store_true", help="replace an existing output folder")
     p.set_defaults(run=run)
 
 
@@ -114,26 +140,83 @@ def _load_source(args: argparse.Namespace) -> Any:
         from fuzzyterrain.simulate import default_demo_scan
 
         log.info("no SCAN given: simulating the close-front scene (full resolution)")
-        return default_demo_scan()
-    if args.scan.suffix.lower() == ".npz":
-        return read_scan(
+        scan = default_demo_scan()
+    elif args.scan.suffix.lower() == ".npz":
+        scan = read_scan(
             args.scan,
             min_range_m=DEFAULT_MIN_RANGE_M if args.min_range is None else args.min_range,
             max_range_m=DEFAULT_MAX_RANGE_M if args.max_range is None else args.max_range,
         )
-    from fuzzyterrain.scan.readers import read_point_cloud
+    else:
+        from fuzzyterrain.scan.readers import read_point_cloud
 
-    return read_point_cloud(args.scan, min_range_m=args.min_range)
+        return read_point_cloud(
+            args.scan,
+            transform=args.transform,
+            frame=args.frame,
+            rotation_axis=args.rotation_axis,
+            resolution_rad=_radians(args.resolution_deg),
+            topic=args.topic,
+            index=args.index,
+            time_s=args.time,
+            min_range_m=args.min_range,
+            max_height_m=args.max_height,
+        )
+    cloud_only = {
+        "--transform": args.transform,
+        "--rotation-axis": args.rotation_axis,
+        "--topic": args.topic,
+        "--index": args.index,
+        "--time": args.time,
+        "--resolution-deg": args.resolution_deg,
+    }
+    given = [flag for flag, value in cloud_only.items() if value is not None]
+    if given or args.frame != "paper":
+        msg = f"{', '.join(given) or '--frame'} apply to point clouds and bags, not range images."
+        raise ValueError(msg)
+    if args.max_height is not None:
+        from fuzzyterrain.scan.range_scan import drop_above
+
+        scan = drop_above(scan, args.max_height)
+    return scan
+
+
+def _radians(pair: list[float] | None) -> tuple[float, float] | None:
+    import math
+
+    return None if pair is None else (math.radians(pair[0]), math.radians(pair[1]))
+
+
+def _report(summary: dict[str, Any], out: Path, written: list[str]) -> str:
+    s = summary
+    reliable = s["reliable_rmse_m"]
+    return (
+        f"fuzzy elevation map {s['rule_grid']} rules ({s['parameters']} parameters) "
+        f"from {s['training_points']} training points\n"
+        f"RMSE {s['rmse_m'] * 100:.2f} cm over {s['raw_points_in_universe']} raw points in the "
+        f"universe; reliable area RMSE {'n/a' if reliable is None else f'{reliable * 100:.2f} cm'}"
+        f"\ntimes: sub-sampling {s['subsample_time_s'] * 1e3:.1f} ms, training "
+        f"{s['train_time_s'] * 1e3:.1f} ms, mask {s['mask_time_s'] * 1e3:.1f} ms\n"
+        f"wrote {out}/: {', '.join(sorted(written))}"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``fuzzyterrain map``; returns the exit code."""
-    from fuzzyterrain.export.grid import sample_grid, write_grid
-    from fuzzyterrain.export.map_json import save_map, write_json_atomic
+    from fuzzyterrain.export.grid import sample_grid
+    from fuzzyterrain.export.map_json import write_json_atomic
     from fuzzyterrain.export.outdir import staged_output_dir
-    from fuzzyterrain.export.plot import plot_available, plot_map
+    from fuzzyterrain.export.outputs import DEFAULT_FORMATS, check_formats, write_outputs
+    from fuzzyterrain.export.plot import plot_available
     from fuzzyterrain.pipeline import MapConfig, build_map
 
+    if args.format is None:
+        formats = [
+            f for f in DEFAULT_FORMATS if f != "png" or (plot_available() and not args.no_plot)
+        ]
+    else:
+        formats = [f for f in args.format if not (args.no_plot and f == "png")]
+    formats = list(check_formats(formats))  # fail before any work if a library is missing
     config = MapConfig(
         k=args.k,
         r=args.r,
@@ -151,26 +234,10 @@ def run(args: argparse.Namespace) -> int:
     summary = result.summary()
     summary["source"] = str(getattr(source, "source", args.scan))
     with staged_output_dir(args.out, force=args.force) as stage:
-        save_map(stage / "map.json", result.map)
-        write_json_atomic(stage / "summary.json", summary)
-        write_grid(stage / "grid.npz", grid)
-        if not args.no_plot and plot_available():
-            plot_map(stage / "map.png", grid, title=summary["source"])
-        written = sorted(f.name for f in stage.iterdir())
-    if not args.quiet:
-        s = summary
-        print(
-            f"fuzzy elevation map {s['rule_grid']} rules ({s['parameters']} parameters) "
-            f"from {s['training_points']} training points\n"
-            f"RMSE {s['rmse_m'] * 100:.2f} cm over {s['raw_points_in_universe']} raw points in "
-            f"the universe; reliable area RMSE "
-            + (
-                f"{s['reliable_rmse_m'] * 100:.2f} cm"
-                if s["reliable_rmse_m"] is not None
-                else "n/a"
-            )
-            + f"\ntimes: sub-sampling {s['subsample_time_s'] * 1e3:.1f} ms, training "
-            f"{s['train_time_s'] * 1e3:.1f} ms, mask {s['mask_time_s'] * 1e3:.1f} ms\n"
-            f"wrote {args.out}/: {', '.join(written)}"
+        written = write_outputs(
+            stage, result.map, grid, formats, title=summary["source"], frame_id=args.frame_id
         )
+        write_json_atomic(stage / "summary.json", summary)
+    if not args.quiet:
+        print(_report(summary, args.out, [*written, "summary.json"]))
     return 0

@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = [
+    "PAPER_OBSTACLE_DISTANCE_M",
     "PAPER_P_VALUES",
     "PAPER_SCENES",
     "PAPER_TABLE1",
@@ -25,6 +26,14 @@ __all__ = [
 
 PAPER_SCENES: tuple[str, ...] = ("none", "far", "close-side", "close-front")
 """The paper's four scans, in the order of its Table 2."""
+
+PAPER_OBSTACLE_DISTANCE_M: dict[str, float | None] = {
+    "none": None,
+    "far": 7.26,
+    "close-side": 3.94,
+    "close-front": 2.94,
+}
+"""Distance from the sensor to the person in each scene (section 3.1; ``None``: no obstacle)."""
 
 PAPER_P_VALUES: tuple[float | None, ...] = (None, 1.0, 0.75, 0.5, 0.1)
 """Sub-sampling factors of Table 1 (``None``: no sub-sampling, the "-" rows)."""
@@ -111,9 +120,7 @@ _T1: dict[str, tuple[tuple[float | None, int, tuple[float, float], tuple[float, 
 }
 
 PAPER_TABLE1: tuple[PaperTable1Row, ...] = tuple(
-    PaperTable1Row(
-        scene=scene, p=p, rule_grid=grid, training_points=n, rmse_m=rmse, time_s=time_s
-    )
+    PaperTable1Row(scene=scene, p=p, rule_grid=grid, training_points=n, rmse_m=rmse, time_s=time_s)
     for scene, lines in _T1.items()
     for p, n, big, small in lines
     for grid, (rmse, time_s) in (("15x8", big), ("7x4", small))

@@ -117,7 +117,8 @@ class PointCloud:
         if raw.dtype.kind not in "fiu":
             msg = f"{src}: xyz_m must be real numbers, got dtype {raw.dtype}."
             raise ScanFormatError(msg)
-        xyz = np.array(raw, dtype=np.float64)
+        with np.errstate(invalid="ignore"):  # float32 signalling NaNs from damaged files
+            xyz = np.array(raw, dtype=np.float64)
         shape = _grid_shape(self.grid_shape, xyz.shape[0], src)
         bad = ~np.all(np.isfinite(xyz), axis=1)
         if shape is None:

@@ -24,6 +24,7 @@ __all__ = [
     "DEFAULT_MIN_RANGE_M",
     "RangeScan",
     "beam_points",
+    "drop_above",
     "points_in_box",
 ]
 
@@ -147,6 +148,31 @@ class RangeScan:
         """
         rows, cols = np.divmod(np.flatnonzero(~np.isnan(self.range_m)), self.shape[1])
         return beam_points(self, rows, cols)
+
+
+def drop_above(scan: RangeScan, max_height_m: float) -> RangeScan:
+    """A copy of ``scan`` whose returns higher than ``max_height_m`` (z, metres) are no-returns.
+
+    Removes ceilings, canopies and overhangs before mapping (z is measured from the optical centre).
+    """
+    if isinstance(max_height_m, bool) or not isinstance(max_height_m, int | float | np.floating):
+        msg = f"max_height_m must be a number, got {max_height_m!r}."
+        raise TypeError(msg)
+    if not math.isfinite(max_height_m):
+        msg = f"max_height_m must be finite, got {max_height_m!r}."
+        raise ValueError(msg)
+    _, cos_phi, sin_psi, _ = scan._trig
+    z = scan.range_m * (cos_phi[None, :] * sin_psi[:, None])
+    rng = np.where(z > max_height_m, np.float32(np.nan), scan.range_m)
+    return RangeScan(
+        range_m=rng,
+        phi_rad=scan.phi_rad,
+        psi_rad=scan.psi_rad,
+        sensor_height_m=scan.sensor_height_m,
+        min_range_m=scan.min_range_m,
+        max_range_m=scan.max_range_m,
+        source=scan.source,
+    )
 
 
 def points_in_box(

@@ -3,10 +3,15 @@
 Each point's direction ``d`` from the scanner origin is expressed about the scanner's rotation axis
 ``a``: latitude ``λ = asin(d·a)`` (cos-factor ``sqrt(1 − (d·a)²)``) and longitude ``ℓ`` around
 ``a``. With ``Δθs = max(raw resolutions) / p`` the sphere is cut into bands of latitude ``Δθs``
-wide (anchored at λ = 0) and each band into ``round(2π cos λc / Δθs)`` equal cells, so a cell is
-about ``Δθs / cos λc`` of longitude long and every cell spans about the same solid angle. Each
-non-empty cell keeps the point nearest its centre. The work is O(N) (``np.minimum.at`` over cell
-ids, no sort) and independent of range.
+wide, centred on ``λ = k Δθs`` as in the range-image method, and each band into
+``round(2π cos λc / Δθs)`` equal cells, so a cell is about ``Δθs / cos λc`` of longitude long and
+every cell spans about the same solid angle. Each non-empty cell keeps the point nearest its
+centre (ties: the lowest index). The work is O(N): ``np.minimum.at`` over dense cell ids, no
+sort; it depends on directions only, not on ranges.
+
+Organized clouds follow the range-image method's rule that a target whose nearest beam has no
+return gives no point: a cell whose nearest point is farther from its centre than half the raw
+grid's diagonal stays empty. Unorganized clouds keep any non-empty cell.
 
 For a pitching 2D scanner (axis X) the latitude is the in-plane angle φ and the longitude the
 pitch ψ, which is the range-image method of :mod:`fuzzyterrain.subsample.spherical`.
@@ -16,6 +21,7 @@ from __future__ import annotations
 
 import logging
 import math
+import numbers
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,7 +36,7 @@ logger = logging.getLogger(__name__)
 KNN_NEIGHBOURS = 16
 """Neighbours used to estimate the angular spacing of an unorganized cloud."""
 _KNN_QUERIES = 20_000
-_DENSE_CELLS_PER_POINT = 64
+_DENSE_CELLS_PER_POINT = 8
 
 
 def _basis(axis: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -128,11 +134,12 @@ def estimate_resolution_rad(cloud: PointCloud) -> tuple[float, float]:
         glon = np.full(cloud.n_points, np.nan)
         glat[index], glon[index] = lat, lon
         glat, glon = glat.reshape(cloud.grid_shape), glon.reshape(cloud.grid_shape)
-        steps = [_median_steps(glat, glon, g) for g in (0, 1)]
-        if steps[0] is not None and steps[1] is not None:
-            ratio = [(s[1] + 1e-12) / (s[0] + 1e-12) for s in steps if s is not None]
-            rot = int(np.argmax(ratio))
-            res = (steps[1 - rot][0], steps[rot][1])  # type: ignore[index]
+        rows, cols = _median_steps(glat, glon, 0), _median_steps(glat, glon, 1)
+        if rows is not None and cols is not None:
+            # the grid axis whose steps turn most about the axis is the extra rotation
+            turn = [(s[1] + 1e-12) / (s[0] + 1e-12) for s in (rows, cols)]
+            scan, rotation = (cols, rows) if turn[0] > turn[1] else (rows, cols)
+            res = (scan[0], rotation[1])
             if min(res) > 0.0:
                 return res
         logger.info("%s: grid steps inconclusive, estimating resolution by k-NN.", cloud.source)
@@ -163,22 +170,31 @@ def spherical_subsample_cloud(
 
     Raises
     ------
+    TypeError
+        If ``p`` is not a real number.
     ValueError
         If ``p`` is outside ``(0, 1]`` or a resolution is not positive.
     """
-    if not (isinstance(p, int | float) and math.isfinite(p) and 0.0 < p <= 1.0):
-        msg = f"p must be a number in (0, 1], got {p!r}."
+    if isinstance(p, bool) or not isinstance(p, numbers.Real):
+        msg = f"p (equalisation factor) must be a number in (0, 1], got {p!r}."
+        raise TypeError(msg)
+    if not (math.isfinite(p) and 0.0 < p <= 1.0):
+        msg = f"p (equalisation factor) must be in (0, 1], got {p!r}."
         raise ValueError(msg)
-    res = resolution_rad or cloud.resolution_rad or estimate_resolution_rad(cloud)
+    given = resolution_rad or cloud.resolution_rad or estimate_resolution_rad(cloud)
+    res = tuple(float(r) for r in np.asarray(given, dtype=np.float64).reshape(-1))
     if len(res) != 2 or not all(math.isfinite(r) and r > 0.0 for r in res):
-        msg = f"resolution_rad must be two positive angles in radians, got {res!r}."
+        msg = f"resolution_rad must be two positive angles in radians, got {given!r}."
         raise ValueError(msg)
-    delta = min(max(res) / p, math.pi)
+    delta = min(max(res) / float(p), math.pi)
     index, lat, lon = _directions(cloud)
-    n_half = math.ceil(math.pi / 2.0 / delta)
-    band = np.clip(np.floor(lat / delta).astype(np.intp), -n_half, n_half - 1) + n_half
-    lo = np.maximum(np.arange(-n_half, n_half) * delta, -math.pi / 2.0)
-    hi = np.minimum(lo + delta, math.pi / 2.0)
+    n_half = math.floor(math.pi / 2.0 / delta + 0.5)  # bands centred on λ = k Δθs, |k| <= n_half
+    k = np.clip(np.floor(lat / delta + 0.5).astype(np.intp), -n_half, n_half)
+    k0 = int(k.min())
+    band = k - k0  # only the bands that hold points get cells
+    centre = np.arange(k0, int(k.max()) + 1) * delta
+    lo = np.maximum(centre - 0.5 * delta, -math.pi / 2.0)
+    hi = np.minimum(centre + 0.5 * delta, math.pi / 2.0)
     lat_c = 0.5 * (lo + hi)
     cells = np.maximum(1, np.round(2.0 * math.pi * np.cos(lat_c) / delta)).astype(np.intp)
     length = 2.0 * math.pi / cells
@@ -195,6 +211,8 @@ def spherical_subsample_cloud(
     best = np.full(n_cells, np.inf)
     np.minimum.at(best, cell, dist)
     winner = dist == best[cell]
+    if cloud.grid_shape is not None:  # a target whose nearest beam has no return stays empty
+        winner &= dist <= 0.25 * (res[0] ** 2 + res[1] ** 2)
     first = np.full(n_cells, cell.size, dtype=np.intp)
     np.minimum.at(first, cell[winner], np.flatnonzero(winner))
     keep = np.zeros(cell.size, dtype=bool)

@@ -50,14 +50,17 @@ def decoding(source: str, what: str) -> Iterator[None]:
     """Turn any error a third-party decoder raises on a damaged file into ScanFormatError.
 
     Parsers of binary formats raise a wide, undocumented range of exceptions on corrupt input
-    (struct.error, IndexError, KeyError, UnicodeDecodeError, RuntimeError from C++, …), so this
-    wraps only the library calls that parse the file; our own errors pass through unchanged.
+    (struct.error, IndexError, KeyError, UnicodeDecodeError, RuntimeError from C++, even pyo3's
+    ``PanicException``, a BaseException, from Rust), so this wraps only the library calls that
+    parse the file; our own errors and interrupts pass through unchanged.
     """
     try:
         yield
     except (ScanFormatError, FileNotFoundError, ImportError):
         raise
-    except Exception as exc:
+    except (KeyboardInterrupt, SystemExit, GeneratorExit):
+        raise
+    except BaseException as exc:  # also pyo3's PanicException (a Rust panic in lazrs)
         detail = (str(exc).strip().splitlines() or [""])[0][:200]
         msg = f"{source}: not a readable {what} ({type(exc).__name__}: {detail})."
         raise ScanFormatError(msg) from exc
@@ -83,7 +86,8 @@ def xyz_columns(
         if col.dtype.kind not in "fiu" or col.ndim != 1:
             msg = f"{source}: field {name!r} must be one real number per point, got {col.dtype}."
             raise ScanFormatError(msg)
-        out.append(col.astype(np.float64))
+        with np.errstate(invalid="ignore"):  # signalling NaNs in damaged files
+            out.append(col.astype(np.float64))
     if len({c.size for c in out}) != 1:
         msg = f"{source}: fields {list(names)} have different lengths {[c.size for c in out]}."
         raise ScanFormatError(msg)

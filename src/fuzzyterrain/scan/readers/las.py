@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import mmap
 import os
+import struct
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
@@ -10,14 +13,51 @@ from numpy.typing import NDArray
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.readers._common import check_file, decoding, make_cloud, require
+from fuzzyterrain.scan.readers._laz import check_laz_structure
 
 __all__ = ["LAS_CHUNK_POINTS", "MAX_LAZ_POINTS_PER_BYTE", "read_las"]
 
 LAS_CHUNK_POINTS = 1_000_000
 """Points decoded at a time (memory stays bounded whatever the header claims)."""
+_LAS_MIN_HEADER = 227  # LAS 1.0-1.2 public header
+_LAS_14_HEADER = 375
+_VLR_HEADER = 54
 MAX_LAZ_POINTS_PER_BYTE = 1024
 """Plausibility bound of a LAZ header's point count (1M identical points compress to ~7.5 kB,
 133 points per byte); a larger count is a corrupted header, not a file to decode for minutes."""
+
+
+def _check_header(p: Path, size: int, src: str) -> None:
+    """Check the public header's layout (and a LAZ file's chunks) before laspy trusts them.
+
+    A damaged VLR count or data offset otherwise makes laspy parse garbage VLRs for minutes, and
+    damaged LAZ chunk sizes make lazrs abort the process (see :mod:`._laz`).
+    """
+    with p.open("rb") as fh:
+        head = fh.read(_LAS_14_HEADER)
+    if len(head) < _LAS_MIN_HEADER or head[:4] != b"LASF":
+        msg = f"{src}: expected a LAS header (signature 'LASF', {_LAS_MIN_HEADER} bytes), got none."
+        raise ScanFormatError(msg)
+    header_size, offset, n_vlrs = struct.unpack_from("<HII", head, 94)
+    if not _LAS_MIN_HEADER <= header_size <= offset <= size:
+        msg = (
+            f"{src}: expected header size {header_size} <= point-data offset {offset} <= file size "
+            f"{size} (truncated or corrupted header)."
+        )
+        raise ScanFormatError(msg)
+    if n_vlrs * _VLR_HEADER > offset - header_size:
+        msg = (
+            f"{src}: header lists {n_vlrs} VLRs, more than fit in the {offset - header_size} bytes "
+            "before the point data."
+        )
+        raise ScanFormatError(msg)
+    if not head[104] & 0xC0:  # LAZ sets the point format's high bits
+        return
+    n = struct.unpack_from("<I", head, 107)[0]
+    if head[25] >= 4 and header_size >= _LAS_14_HEADER:
+        n = struct.unpack_from("<Q", head, 247)[0] or n
+    with p.open("rb") as fh, mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as data:
+        check_laz_structure(data, n, struct.unpack_from("<H", head, 105)[0], src)
 
 
 def read_las(path: str | os.PathLike[str]) -> PointCloud:
@@ -45,20 +85,27 @@ def read_las(path: str | os.PathLike[str]) -> PointCloud:
     src = str(p)
     laspy = require("laspy", package="laspy", what="LAS/LAZ files")
     size = p.stat().st_size
+    if p.suffix.lower() == ".laz":
+        require("lazrs", package="lazrs", what="LAZ (compressed LAS) files")
+    _check_header(p, size, src)
     chunks: list[NDArray[np.float64]] = []
     xyz_only = laspy.DecompressionSelection.XY_RETURNS_CHANNEL | laspy.DecompressionSelection.Z
     with (
         decoding(src, "LAS/LAZ file"),
-        laspy.open(str(p), decompression_selection=xyz_only) as reader,
+        np.errstate(all="ignore"),  # damaged scales overflow to inf: no-returns
+        laspy.open(
+            str(p),
+            laz_backend=laspy.LazBackend.Lazrs,  # the parallel one panics on damaged chunks
+            read_evlrs=False,
+            decompression_selection=xyz_only,
+        ) as reader,
     ):
         header = reader.header
         n = int(header.point_count)
         if n == 0:
             msg = f"{src}: expected at least one point, got an empty LAS file (point count 0)."
             raise ScanFormatError(msg)
-        compressed = bool(header.are_points_compressed)
-        if compressed:
-            require("lazrs", package="lazrs", what="LAZ (compressed LAS) files")
+        if header.are_points_compressed:
             if n > MAX_LAZ_POINTS_PER_BYTE * size:
                 msg = f"{src}: header claims {n} points, more than a {size}-byte LAZ can hold."
                 raise ScanFormatError(msg)

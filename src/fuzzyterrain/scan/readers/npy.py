@@ -79,7 +79,8 @@ def read_npy(path: str | os.PathLike[str]) -> PointCloud:
             msg = f"{src}: expected a 1-D or 2-D structured array, got shape {arr.shape}."
             raise ScanFormatError(msg)
     elif arr.dtype.kind in "fiu" and arr.ndim in (2, 3) and arr.shape[-1] == 3:
-        xyz = arr.reshape(-1, 3).astype(np.float64)
+        with np.errstate(invalid="ignore"):  # signalling NaNs
+            xyz = arr.reshape(-1, 3).astype(np.float64)
         grid = (int(arr.shape[0]), int(arr.shape[1])) if arr.ndim == 3 else None
     else:
         msg = (

@@ -124,6 +124,9 @@ def _decode(
     if encoding == "ascii":
         try:
             text = bytes(body).decode("ascii")
+            if not text.strip():
+                msg = f"{src}: expected {n} ascii rows of point data, got none."
+                raise ScanFormatError(msg)
             table = np.loadtxt(io.StringIO(text), dtype=np.float64, ndmin=2, comments=None)
         except (UnicodeDecodeError, ValueError) as exc:
             msg = f"{src}: ascii PCD data is not a table of numbers ({exc})."
@@ -146,7 +149,8 @@ def _decode(
         if len(body) > need:
             logger.warning("%s: %d bytes after the point data ignored.", src, len(body) - need)
         rec = np.frombuffer(body, dtype=dtype, count=n)
-        return np.stack([rec[a].astype(np.float64) for a in ("x", "y", "z")], axis=1)
+        with np.errstate(invalid="ignore"):  # signalling NaNs
+            return np.stack([rec[a].astype(np.float64) for a in ("x", "y", "z")], axis=1)
     if len(body) < 8:
         msg = f"{src}: expected an 8-byte compressed-size header, got {len(body)} bytes."
         raise ScanFormatError(msg)
@@ -173,7 +177,8 @@ def _decode(
     for name in dtype.names or ():
         sub = dtype[name]
         if name in ("x", "y", "z"):
-            out[:, "xyz".index(name)] = np.frombuffer(raw, dtype=sub, count=n, offset=offset)
+            with np.errstate(invalid="ignore"):  # signalling NaNs
+                out[:, "xyz".index(name)] = np.frombuffer(raw, dtype=sub, count=n, offset=offset)
         offset += sub.itemsize * n
     return out
 

@@ -100,6 +100,7 @@ def pointcloud2_xyz(
         view = np.ndarray(
             (height, width), dtype=dtype, buffer=raw, offset=offset, strides=(row_step, step)
         )
-        out[:, :, k] = view
+        with np.errstate(invalid="ignore"):  # signalling NaNs
+            out[:, :, k] = view
     grid = (height, width) if height > 1 else None
     return out.reshape(-1, 3), grid

@@ -1,0 +1,178 @@
+"""``fuzzyterrain reproduce``: the paper's Tables 1 and 2 and Figs. 4–7, beside its numbers.
+
+numpy and the library are imported inside :func:`run` only, so ``fuzzyterrain --help`` stays fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+__all__ = ["DEFAULT_SCENES", "add_parser", "run"]
+
+DEFAULT_SCENES = ("none", "far", "close-side", "close-front")
+"""The paper's four scenes, in the order of its Table 2."""
+
+_DPSI_MIN_DEG, _DPSI_MAX_DEG = 0.067, 4.24  # the scanner's range (paper section 3.1)
+
+
+def _scene_list(text: str) -> tuple[str, ...]:
+    from fuzzyterrain.cli.simulate_cmd import SCENE_NAMES
+
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    bad = [n for n in names if n not in SCENE_NAMES]
+    if not names or bad:
+        msg = f"expected a comma-separated list of {', '.join(SCENE_NAMES)}, got {text!r}"
+        raise argparse.ArgumentTypeError(msg)
+    if len(set(names)) != len(names):
+        msg = f"scenes must not repeat, got {text!r}"
+        raise argparse.ArgumentTypeError(msg)
+    return names
+
+
+def _dpsi_deg(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not _DPSI_MIN_DEG <= value <= _DPSI_MAX_DEG:
+        msg = (
+            f"expected a pitch step in [{_DPSI_MIN_DEG:g}, {_DPSI_MAX_DEG:g}] degrees, got {text!r}"
+        )
+        raise argparse.ArgumentTypeError(msg)
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value < 2**63:
+        msg = f"expected an integer in [0, 2**63 - 1], got {text!r}"
+        raise argparse.ArgumentTypeError(msg)
+    return value
+
+
+def add_parser(subparsers: Any) -> None:
+    """Register the ``reproduce`` subcommand on ``subparsers``."""
+    p = subparsers.add_parser(
+        "reproduce",
+        help="reproduce the paper's Tables 1 and 2 and Figs. 4-7",
+        description=(
+            "Run the paper's experiments (Table 1: p x rule structure; Table 2: [23] and QSlim) "
+            "on the four simulated scenes or on the given range-image files, and write the "
+            "tables with the paper's numbers beside ours, the findings and the figures to DIR."
+        ),
+    )
+    p.add_argument(
+        "scans",
+        nargs="*",
+        type=Path,
+        metavar="SCAN",
+        help="range-image .npz files (a NAME.truth.npz beside one is used); default: simulate",
+    )
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    p.add_argument("--seed", type=_seed, default=0, help="simulation seed (default 0)")
+    p.add_argument(
+        "--dpsi-deg",
+        type=_dpsi_deg,
+        default=0.278,
+        help="pitch step of the simulated scans in degrees (default 0.278)",
+    )
+    p.add_argument(
+        "--scenes",
+        type=_scene_list,
+        default=None,
+        metavar="LIST",
+        help=f"simulated scenes, comma-separated (default {','.join(DEFAULT_SCENES)})",
+    )
+    q = p.add_mutually_exclusive_group()
+    q.add_argument(
+        "--qslim",
+        dest="qslim",
+        action="store_true",
+        default=None,
+        help="require the QSlim baseline (error if pymeshlab is missing)",
+    )
+    q.add_argument("--no-qslim", dest="qslim", action="store_false", help="skip QSlim")
+    p.add_argument("--no-figures", action="store_true", help="do not write the figures")
+    p.add_argument("--force", action="store_true", help="replace an existing output folder")
+    p.set_defaults(run=run)
+
+
+def _single_blas_thread() -> None:
+    """Pin BLAS to one thread if numpy is not loaded yet (threadpoolctl covers the rest)."""
+    if "numpy" not in sys.modules:
+        for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+            os.environ.setdefault(var, "1")
+
+
+@contextmanager
+def _progress_bar(enabled: bool) -> Iterator[Callable[[int, int, str], None] | None]:
+    """A tqdm progress callback on a terminal; ``None`` if disabled, not a TTY or no tqdm."""
+    if not enabled or not sys.stderr.isatty():
+        yield None
+        return
+    try:
+        from tqdm import tqdm
+        from tqdm.contrib.logging import logging_redirect_tqdm
+    except ImportError:
+        yield None
+        return
+    bar: Any = None
+
+    def update(done: int, total: int, label: str) -> None:
+        nonlocal bar
+        if bar is None:
+            bar = tqdm(total=total, unit="step", file=sys.stderr, dynamic_ncols=True)
+        bar.set_description_str(label[:40])
+        bar.update(done - bar.n)
+
+    try:
+        with logging_redirect_tqdm():  # log lines above the bar, not through it
+            yield update
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``fuzzyterrain reproduce``; returns the exit code."""
+    _single_blas_thread()
+    t0 = time.perf_counter()
+    from fuzzyterrain.evaluate.experiments import ExperimentConfig, run_experiments
+    from fuzzyterrain.evaluate.report import summary_text, write_report
+    from fuzzyterrain.evaluate.scenes import SceneInput, SimulatedScene, load_scan_scene
+    from fuzzyterrain.export.outdir import staged_output_dir
+
+    scenes: list[SceneInput | SimulatedScene]
+    if args.scans:
+        if args.scenes is not None:
+            print(
+                "fuzzyterrain reproduce: error: give SCAN files or --scenes, not both",
+                file=sys.stderr,
+            )
+            return 2
+        scenes = [load_scan_scene(path) for path in args.scans]  # fail before any output
+    else:
+        names = DEFAULT_SCENES if args.scenes is None else args.scenes
+        scenes = [SimulatedScene(scene=n, seed=args.seed, dpsi_deg=args.dpsi_deg) for n in names]
+    config = ExperimentConfig(qslim=args.qslim)
+    extra: dict[str, Any] = {"scans": [str(p) for p in args.scans]}
+    if not args.scans:
+        extra.update(scenes=[sc.name for sc in scenes], seed=args.seed, dpsi_deg=args.dpsi_deg)
+    with staged_output_dir(args.out, force=args.force) as stage:
+        with _progress_bar(not args.quiet) as progress:
+            results = run_experiments(scenes, config, progress=progress)
+        written, findings = write_report(stage, results, figures=not args.no_figures, extra=extra)
+    if not args.quiet:
+        print(summary_text(results, findings))
+        print(f"wrote {args.out}/: {', '.join(written)} ({time.perf_counter() - t0:.1f} s in all)")
+    return 0

@@ -1,0 +1,204 @@
+"""Fitting and scoring the models of one scene (private helpers of ``experiments``)."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzyterrain.evaluate.config import RULE_STRUCTURES, ExperimentConfig
+from fuzzyterrain.evaluate.paper import PAPER_P_VALUES
+from fuzzyterrain.evaluate.results import ModelResult, ObstacleShare
+from fuzzyterrain.evaluate.scenes import SceneInput
+
+
+def _rmse(pred: NDArray[np.float64], ref: NDArray[np.float64]) -> float | None:
+    return float(np.sqrt(np.mean((pred - ref) ** 2))) if pred.size else None
+
+
+@dataclass(slots=True)
+class _Scene:
+    """Per-scene working state (mutable, private)."""
+
+    inp: SceneInput
+    raw_m: NDArray[np.float64]  # (n, 3) returns in the universe
+    raw_beam: NDArray[np.intp]  # (n,) flat range-image index of each
+    all_m: NDArray[np.float64]  # (m, 3) every return
+    all_beam: NDArray[np.intp]
+    cartesian_time_s: float
+    truth_xyz: NDArray[np.float64] | None = None  # (t, 3) true-ground check nodes
+    rows: list[ModelResult] = field(default_factory=list)
+
+
+def _bounds(config: ExperimentConfig) -> tuple[float, float, float, float]:
+    return (-config.u_max_m, config.u_max_m, 0.0, config.u_max_m)
+
+
+def in_universe(pts: NDArray[np.float64], config: ExperimentConfig) -> NDArray[np.bool_]:
+    """Whether each of the ``(n, 3)`` points lies in the universe (closed rectangle)."""
+    x0, x1, y0, y1 = _bounds(config)
+    x, y = pts[:, 0], pts[:, 1]
+    return np.asarray((x >= x0) & (x <= x1) & (y >= y0) & (y <= y1))
+
+
+def prepare(inp: SceneInput, config: ExperimentConfig) -> _Scene:
+    """Cartesian coordinates of every return (timed) and those in the universe."""
+    t0 = time.perf_counter()
+    all_m = inp.scan.points()
+    cartesian_time_s = time.perf_counter() - t0
+    all_beam = np.flatnonzero(~np.isnan(inp.scan.range_m))
+    inside = in_universe(all_m, config)
+    return _Scene(inp, all_m[inside], all_beam[inside], all_m, all_beam, cartesian_time_s)
+
+
+def _truth_nodes(truth: Any, reference: Any, config: ExperimentConfig) -> NDArray[np.float64]:
+    """``(t, 3)`` nodes where the reference map is reliable, off obstacles, with true ground z."""
+    x0, x1, y0, y1 = reference.partition.bounds_m
+    step = config.truth_step_m
+    xs = np.arange(x0 + step / 2, x1, step)
+    ys = np.arange(y0 + step / 2, y1, step)
+    X, Y = (a.ravel() for a in np.meshgrid(xs, ys, indexing="ij"))
+    keep = reference.reliability(X, Y) >= reference.v_min
+    keep &= ~truth.obstacle_mask(X, Y, margin_m=config.truth_margin_m)
+    g = truth.ground_z_m(X, Y)
+    keep &= np.isfinite(g)
+    return np.column_stack([X[keep], Y[keep], g[keep]])
+
+
+def _truth_rmse(s: _Scene, model: Callable[[Any, Any], Any]) -> tuple[float | None, int]:
+    if s.truth_xyz is None:
+        return None, 0
+    t = s.truth_xyz
+    z, ok = model(t[:, 0], t[:, 1])
+    return _rmse(z[ok], t[ok, 2]), int(np.count_nonzero(ok))
+
+
+def _with_ok(f: Callable[[Any, Any], NDArray[np.float64]]) -> Callable[[Any, Any], Any]:
+    def g(x: Any, y: Any) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        z = f(x, y)
+        return z, np.isfinite(z)
+
+    return g
+
+
+def fuzzy_rows(s: _Scene, config: ExperimentConfig, step: Callable[[str], None]) -> dict[Any, Any]:
+    """Table 1's maps ``{(rule grid, p): MapResult}``; appends their rows to ``s.rows``."""
+    from fuzzyterrain.pipeline import MapConfig, build_map
+
+    results: dict[tuple[str, float | None], Any] = {}
+    for k, grid in RULE_STRUCTURES:
+        for p in PAPER_P_VALUES:
+            cfg = MapConfig(k=k, r=config.r, u_max_m=config.u_max_m, p=p, cell_m=config.cell_m)
+            results[grid, p] = build_map(s.inp.scan, cfg)
+            step(f"{s.inp.name}: {grid} p={'all' if p is None else p}")
+    reference = results["15x8", 0.5].map
+    if s.inp.truth is not None:
+        s.truth_xyz = _truth_nodes(s.inp.truth, reference, config)
+    x, y, z = s.raw_m.T
+    for (grid, p), res in results.items():
+        truth_rmse, truth_n = _truth_rmse(s, _with_ok(res.map.elevation))
+        s.rows.append(
+            ModelResult(
+                scene=s.inp.name,
+                method="fuzzy",
+                key=f"{grid} p={'all' if p is None else f'{p:g}'}",
+                rule_grid=grid,
+                p=p,
+                training_points=res.map.training_points,
+                rules=res.map.partition.n_rules,
+                parameters=res.map.n_parameters,
+                rmse_m=_rmse(res.map.elevation(x, y), z),
+                rmse_points=int(z.size),
+                truth_rmse_m=truth_rmse,
+                truth_nodes=truth_n,
+                time_s=res.timings_s["subsample_time_s"] + res.timings_s["train_time_s"],
+            )
+        )
+    return results
+
+
+def anfis_row(s: _Scene, config: ExperimentConfig) -> ModelResult:
+    """The model of [23]: grid-max points of all returns, first-order ANFIS, hybrid learning."""
+    from fuzzyterrain.baselines.anfis_first_order import fit_first_order_anfis
+    from fuzzyterrain.fuzzy.partition import UnevenPartition
+    from fuzzyterrain.subsample.gridmax import grid_max_subsample
+
+    part = UnevenPartition.geometric(k=7, r=config.r, u_max_m=config.u_max_m)
+    t0 = time.perf_counter()
+    grid = grid_max_subsample(s.all_m, cell_m=config.cell_m, bounds_m=_bounds(config))
+    model = fit_first_order_anfis(grid.points_m, part, epochs=config.anfis_epochs)
+    elapsed = time.perf_counter() - t0 + s.cartesian_time_s
+    x, y, z = s.raw_m.T
+    truth_rmse, truth_n = _truth_rmse(s, _with_ok(model))
+    return ModelResult(
+        scene=s.inp.name,
+        method="anfis23",
+        key="15x8 [23]",
+        rule_grid="15x8",
+        training_points=grid.n_points,
+        rules=model.n_rules,
+        parameters=model.n_parameters,
+        rmse_m=_rmse(model(x, y), z),
+        rmse_points=int(z.size),
+        truth_rmse_m=truth_rmse,
+        truth_nodes=truth_n,
+        time_s=elapsed,
+        note=f"grid-max δ = {config.cell_m:g} m, hybrid learning {config.anfis_epochs} epochs "
+        f"(best epoch {model.history.best_epoch + 1})",
+    )
+
+
+def qslim_row(
+    s: _Scene, n_faces: int, config: ExperimentConfig, reference: Any, *, skip: str | None
+) -> tuple[ModelResult, Any]:
+    """QSlim mesh with ``n_faces`` and its row; ``skip``: why it is not built (row only)."""
+    key = f"qslim {n_faces}"
+    if skip is not None:
+        return ModelResult(scene=s.inp.name, method="qslim", key=key, status=skip), None
+    from fuzzyterrain.baselines.qslim import fit_qslim
+
+    mesh = fit_qslim(s.all_m, n_faces=n_faces, cell_m=config.cell_m, bounds_m=_bounds(config))
+    x, y, z = s.raw_m.T
+    zq, inside = mesh.elevation(x, y)
+    truth_rmse, truth_n = _truth_rmse(s, mesh.elevation)
+    n_in = int(np.count_nonzero(inside))
+    row = ModelResult(
+        scene=s.inp.name,
+        method="qslim",
+        key=key,
+        training_points=mesh.n_grid_points,
+        parameters=mesh.n_parameters,
+        rmse_m=_rmse(zq[inside], z[inside]),
+        rmse_points=n_in,
+        outside_points=int(z.size - n_in),
+        reference_rmse_m=_rmse(reference.elevation(x[inside], y[inside]), z[inside]),
+        truth_rmse_m=truth_rmse,
+        truth_nodes=truth_n,
+        time_s=mesh.fit_time_s + s.cartesian_time_s,
+        note=f"{mesh.n_faces} faces, {mesh.n_vertices} vertices; RMSE over the raw points "
+        f"inside the mesh footprint, {z.size - n_in} outside",
+    )
+    return row, mesh
+
+
+def obstacle_share(s: _Scene, sample: Any, config: ExperimentConfig) -> ObstacleShare | None:
+    """Obstacle points among raw, spherical (``sample``) and grid-max points in the universe."""
+    from fuzzyterrain.subsample.gridmax import grid_max_subsample
+
+    truth = s.inp.truth
+    if truth is None:
+        return None
+    sid = truth.surface_id.ravel()
+    grid = grid_max_subsample(s.all_m, cell_m=config.cell_m, bounds_m=_bounds(config))
+    inside = in_universe(sample.points_m, config)
+    groups = {
+        "raw": sid[s.raw_beam],
+        "spherical": sid[sample.index[inside]],
+        "grid_max": sid[s.all_beam[grid.index]],
+    }
+    counts = {k: (int(np.count_nonzero(v >= 1)), int(v.size)) for k, v in groups.items()}
+    return ObstacleShare(p=config.share_p, cell_m=config.cell_m, counts=counts)

@@ -1,0 +1,185 @@
+"""The paper's experiments (Tables 1 and 2) on one or more scans.
+
+Per scene: the proposed zero-order model for every ``p`` of Table 1 and both rule structures
+(15 × 8 and 7 × 4), the earlier model [23] (grid-max δ + first-order Gaussian ANFIS, hybrid
+learning) and QSlim meshes. Every model is evaluated on the same raw point set: all valid returns
+of the scan inside the 20 m × 10 m universe. Times:
+
+* proposed model: spherical sub-sampling + least squares of ``H`` (the mask is not included);
+* [23] and QSlim: Cartesian coordinates of *all* returns + grid-max + training / meshing.
+
+With a ground truth, each model is also compared with the true ground on the nodes of a grid
+over the universe where the reference map (15 × 8, p = 0.5) is reliable (``V ≥ v_min``) and no
+obstacle stands, and the obstacle's share of points is counted among the raw points, the
+spherical sample (p = 0.5) and the grid-max sample (by the beam's ``surface_id``).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable, Sequence
+from contextlib import AbstractContextManager, nullcontext
+from typing import Any
+
+from fuzzyterrain.evaluate._models import (
+    anfis_row,
+    fuzzy_rows,
+    in_universe,
+    obstacle_share,
+    prepare,
+    qslim_row,
+)
+from fuzzyterrain.evaluate.config import (
+    QSLIM_HINT,
+    RULE_STRUCTURES,
+    ExperimentConfig,
+    MissingDependencyError,
+    qslim_available,
+)
+from fuzzyterrain.evaluate.paper import PAPER_P_VALUES
+from fuzzyterrain.evaluate.results import ExperimentResults, FigureData, SceneResult
+from fuzzyterrain.evaluate.scenes import SceneInput, SimulatedScene
+
+__all__ = [
+    "RULE_STRUCTURES",
+    "ExperimentConfig",
+    "MissingDependencyError",
+    "ProgressCallback",
+    "qslim_available",
+    "run_experiments",
+]
+
+logger = logging.getLogger(__name__)
+
+ProgressCallback = Callable[[int, int, str], None]
+"""Called after each step with ``(steps done, steps in all, what was done)``."""
+
+
+def _blas_limit(threads: int | None) -> AbstractContextManager[Any]:
+    if threads is None:
+        return nullcontext()
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:
+        logger.debug("threadpoolctl missing; BLAS threads are not limited")
+        return nullcontext()
+    limit: AbstractContextManager[Any] = threadpool_limits(limits=threads, user_api="blas")
+    return limit
+
+
+def _run_scene(
+    inp: SceneInput,
+    cfg: ExperimentConfig,
+    step: Callable[[str], None],
+    *,
+    skip_qslim: str | None,
+    keep: bool,
+) -> tuple[SceneResult, FigureData | None]:
+    """Every model of one scene, and the figure data if ``keep``."""
+    s = prepare(inp, cfg)
+    step(f"{inp.name}: loaded")
+    fuzzy = fuzzy_rows(s, cfg, step)
+    reference = fuzzy["15x8", 0.5]
+    s.rows.append(anfis_row(s, cfg))
+    step(f"{inp.name}: [23] 15x8")
+    meshes = {}
+    for n_faces in cfg.qslim_faces:
+        row, mesh = qslim_row(s, n_faces, cfg, reference.map, skip=skip_qslim)
+        s.rows.append(row)
+        if mesh is not None:
+            meshes[n_faces] = mesh
+        step(f"{inp.name}: QSlim {n_faces}")
+    result = SceneResult(
+        name=inp.name,
+        source=inp.source,
+        paper_scene=inp.paper_scene,
+        n_returns=inp.scan.n_returns,
+        raw_points_in_universe=int(s.raw_m.shape[0]),
+        nearest_obstacle_m=inp.nearest_obstacle_m,
+        has_truth=inp.truth is not None,
+        truth_nodes=0 if s.truth_xyz is None else int(s.truth_xyz.shape[0]),
+        obstacle_share=obstacle_share(s, fuzzy["15x8", cfg.share_p].sample, cfg),
+        models=tuple(s.rows),
+    )
+    if not keep:
+        return result, None
+    figure = FigureData(
+        scene=inp.name,
+        raw_points_m=s.raw_m,
+        training_points_m=reference.sample.points_m[in_universe(reference.sample.points_m, cfg)],
+        maps={"7x4 p=0.1": fuzzy["7x4", 0.1].map, "15x8 p=0.5": reference.map},
+        meshes=meshes,
+    )
+    return result, figure
+
+
+def run_experiments(
+    scenes: Sequence[SceneInput | SimulatedScene],
+    config: ExperimentConfig | None = None,
+    *,
+    figure_scene: str | None = "close-front",
+    progress: ProgressCallback | None = None,
+) -> ExperimentResults:
+    """Run Tables 1 and 2 on every scene.
+
+    Parameters
+    ----------
+    scenes : sequence of SceneInput or SimulatedScene
+        Loaded scans, or simulated scenes (simulated one at a time).
+    config : ExperimentConfig, optional
+    figure_scene : str or None, default "close-front"
+        Scene whose models are kept for Figs. 4–7 (the first scene if it is not among them;
+        ``None``: keep none).
+    progress : callable, optional
+        See :data:`ProgressCallback`.
+
+    Returns
+    -------
+    ExperimentResults
+
+    Raises
+    ------
+    MissingDependencyError
+        If ``config.qslim`` is true and pymeshlab is missing.
+    """
+    cfg = ExperimentConfig() if config is None else config
+    if not scenes:
+        msg = "run_experiments needs at least one scene."
+        raise ValueError(msg)
+    skip_qslim = None
+    if cfg.qslim is False:
+        skip_qslim = "not run (QSlim disabled)"
+    elif not qslim_available():
+        if cfg.qslim:
+            raise MissingDependencyError(QSLIM_HINT)
+        skip_qslim = QSLIM_HINT
+    names = [sc.name for sc in scenes]
+    if len(set(names)) != len(names):
+        msg = f"scene names must be distinct, got {names}."
+        raise ValueError(msg)
+    fig_name = None if figure_scene is None else figure_scene if figure_scene in names else names[0]
+    per_scene = 1 + len(RULE_STRUCTURES) * len(PAPER_P_VALUES) + 1 + len(cfg.qslim_faces)
+    total, done = per_scene * len(scenes), 0
+
+    def step(label: str) -> None:
+        nonlocal done
+        done += 1
+        if progress is not None:
+            progress(done, total, label)
+
+    t_start = time.perf_counter()
+    out: list[SceneResult] = []
+    figure: FigureData | None = None
+    with _blas_limit(cfg.blas_threads):
+        for spec in scenes:
+            inp = spec.load() if isinstance(spec, SimulatedScene) else spec
+            result, fig = _run_scene(
+                inp, cfg, step, skip_qslim=skip_qslim, keep=inp.name == fig_name
+            )
+            out.append(result)
+            figure = fig if fig is not None else figure
+            logger.debug("%s: done", inp.name)
+    return ExperimentResults(
+        config=cfg, scenes=tuple(out), figure=figure, run_time_s=time.perf_counter() - t_start
+    )

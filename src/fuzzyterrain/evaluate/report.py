@@ -1,0 +1,141 @@
+"""Write the reproduction's outputs: tables (Markdown, CSV), findings, ``results.json``, figures."""
+
+from __future__ import annotations
+
+import logging
+import os
+import platform
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+from fuzzyterrain.evaluate.findings import Finding, FindingRules, evaluate_findings
+from fuzzyterrain.evaluate.paper import PAPER_TABLE1, PAPER_TABLE2
+from fuzzyterrain.evaluate.results import ExperimentResults
+from fuzzyterrain.evaluate.tables import table1_rows, table2_rows, table_csv, table_markdown
+
+__all__ = ["findings_markdown", "summary_text", "tables_markdown", "write_report"]
+
+logger = logging.getLogger(__name__)
+
+_NOTES = """\
+RMSE: root mean squared difference between the z of the raw points and the model's elevation,
+over *all* raw points inside the 20 m × 10 m universe (the same points for every model; QSlim:
+those inside its mesh footprint, the rest counted). The paper labels it "(m²)"; it is in metres.
+RMSE vs true ground: over the nodes of a {step:g} m grid where the 15 × 8, p = 0.5 map is reliable
+(V ≥ {v_min:g}) and no obstacle stands ({nodes}). Time: ours in s on this machine (proposed:
+sub-sampling + training of H; [23] and QSlim: Cartesian coordinates of all points + grid-max +
+training or meshing); the paper's in MATLAB on a 2.2 GHz Core i7. "paper" columns: the paper's
+Table {table}, for the scene of the same name.
+
+Scans: {sources}.
+"""
+
+
+def _notes(results: ExperimentResults, table: int) -> str:
+    nodes = ", ".join(f"{s.name} {s.truth_nodes}" for s in results.scenes if s.has_truth)
+    cfg = results.config
+    return _NOTES.format(
+        step=cfg.truth_step_m,
+        v_min=cfg.v_min,
+        nodes=nodes or "no ground truth",
+        table=table,
+        sources="; ".join(f"{s.name}: {s.source}" for s in results.scenes),
+    )
+
+
+def tables_markdown(results: ExperimentResults) -> tuple[str, str]:
+    """``(table1.md, table2.md)`` texts."""
+    t1 = "# Table 1 — effect of spherical sub-sampling\n\n" + table_markdown(
+        table1_rows(results), 1
+    )
+    t2 = "# Table 2 — comparison with [23] and QSlim\n\n" + table_markdown(table2_rows(results), 2)
+    return t1 + "\n" + _notes(results, 1), t2 + "\n" + _notes(results, 2)
+
+
+def _holds(value: bool | None) -> str:
+    return {True: "holds", False: "does not hold", None: "not testable"}[value]
+
+
+def findings_markdown(findings: tuple[Finding, ...]) -> str:
+    """``findings.md``: each finding, its rule, the paper's and our outcome with the numbers."""
+    lines = ["# Findings of the paper, checked on our numbers", ""]
+    for f in findings:
+        lines += [
+            f"## ({f.key}) {f.claim} — **{f.verdict}**",
+            "",
+            f"- Rule: {f.rule}.",
+            f"- Paper: {_holds(f.paper.holds)} — {f.paper.detail}.",
+            f"- Ours: {_holds(f.ours.holds)} — {f.ours.detail}.",
+            "",
+        ]
+    return "\n".join(lines)
+
+
+def summary_text(results: ExperimentResults, findings: tuple[Finding, ...]) -> str:
+    """A few lines for the terminal: scenes, run time and the verdicts."""
+    names = ", ".join(s.name for s in results.scenes)
+    lines = [f"reproduced Tables 1 and 2 on {names} in {results.run_time_s:.1f} s"]
+    lines += [f"  ({f.key}) {f.claim}: {f.verdict}" for f in findings]
+    return "\n".join(lines)
+
+
+def write_report(
+    out_dir: str | os.PathLike[str],
+    results: ExperimentResults,
+    *,
+    rules: FindingRules | None = None,
+    figures: bool = True,
+    extra: dict[str, Any] | None = None,
+) -> tuple[list[str], tuple[Finding, ...]]:
+    """Write every output file into an existing folder.
+
+    Parameters
+    ----------
+    out_dir : path-like
+        Existing folder (a staging folder of :func:`~fuzzyterrain.export.outdir.staged_output_dir`).
+    results : ExperimentResults
+    rules : FindingRules, optional
+    figures : bool, default True
+        Write Figs. 4–7 when matplotlib is installed and ``results.figure`` is set.
+    extra : dict, optional
+        Added to ``results.json`` under ``"run"`` (the command line, for instance).
+
+    Returns
+    -------
+    (list of str, tuple of Finding)
+        Names of the files written, and the findings.
+    """
+    from fuzzyterrain.export.map_json import write_json_atomic
+    from fuzzyterrain.export.plot import plot_available
+
+    out = Path(out_dir)
+    findings = evaluate_findings(results, rules)
+    t1, t2 = tables_markdown(results)
+    texts = {
+        "table1.md": t1,
+        "table2.md": t2,
+        "table1.csv": table_csv(table1_rows(results)),
+        "table2.csv": table_csv(table2_rows(results)),
+        "findings.md": findings_markdown(findings),
+    }
+    for name, text in texts.items():
+        (out / name).write_text(text, encoding="utf-8")
+    figure_files: list[str] = []
+    if figures and results.figure is not None:
+        if plot_available():
+            from fuzzyterrain.evaluate.figures import write_figures
+
+            figure_files = [p.name for p in write_figures(out, results.figure)]
+        else:
+            logger.warning("matplotlib missing: no figures (pip install 'fuzzyterrain[plot]')")
+    payload = results.to_dict()
+    payload["findings"] = [{**asdict(f), "verdict": f.verdict} for f in findings]
+    payload["paper"] = {
+        "table1": [asdict(r) for r in PAPER_TABLE1],
+        "table2": [asdict(r) for r in PAPER_TABLE2],
+    }
+    payload["figures"] = figure_files
+    payload["run"] = {"python": platform.python_version(), **(extra or {})}
+    write_json_atomic(out / "results.json", payload)
+    return sorted([*texts, *figure_files, "results.json"]), findings

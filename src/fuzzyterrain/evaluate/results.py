@@ -1,0 +1,195 @@
+"""Values produced by :func:`fuzzyterrain.evaluate.experiments.run_experiments`."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from fuzzyterrain.baselines.qslim import QSlimMesh
+    from fuzzyterrain.elevation_map import FuzzyElevationMap
+    from fuzzyterrain.evaluate.experiments import ExperimentConfig
+
+__all__ = ["ExperimentResults", "FigureData", "ModelResult", "ObstacleShare", "SceneResult"]
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ModelResult:
+    """One model fitted to one scene (a line of Table 1 or Table 2).
+
+    Attributes
+    ----------
+    scene : str
+    method : str
+        ``"fuzzy"`` (proposed), ``"anfis23"`` (earlier method [23]) or ``"qslim"``.
+    key : str
+        ``"15x8 p=0.5"``, ``"7x4 p=all"``, ``"15x8 [23]"``, ``"qslim 1000"`` …
+    rule_grid : str or None
+        ``"15x8"`` / ``"7x4"`` for the fuzzy models.
+    p : float or None
+        Spherical sub-sampling factor (``None``: all points, or not a spherical model).
+    training_points : int or None
+        Training points in the universe (grid-max points for [23] and QSlim).
+    rules, parameters : int or None
+    rmse_m : float or None
+        RMSE of the model's elevation against the ``rmse_points`` raw points, metres.
+    rmse_points : int
+        All raw points in the universe, except for QSlim: those inside the mesh footprint.
+    outside_points : int
+        Raw points in the universe outside the model's footprint (QSlim), not in the RMSE.
+    reference_rmse_m : float or None
+        QSlim rows: RMSE of the reference fuzzy map (15 × 8, p = 0.5) over the same
+        ``rmse_points``, for a like-for-like comparison.
+    truth_rmse_m : float or None
+        RMSE against the true ground on the reliable, obstacle-free check nodes (``None``
+        without ground truth).
+    truth_nodes : int
+        Check nodes the true-ground RMSE is over.
+    time_s : float or None
+        Wall time of sub-sampling and training (see :mod:`fuzzyterrain.evaluate.experiments`).
+    status : str
+        ``"ok"``, or why the model is missing (e.g. pymeshlab not installed).
+    note : str
+    """
+
+    scene: str
+    method: str
+    key: str
+    rule_grid: str | None = None
+    p: float | None = None
+    training_points: int | None = None
+    rules: int | None = None
+    parameters: int | None = None
+    rmse_m: float | None = None
+    rmse_points: int = 0
+    outside_points: int = 0
+    reference_rmse_m: float | None = None
+    truth_rmse_m: float | None = None
+    truth_nodes: int = 0
+    time_s: float | None = None
+    status: str = "ok"
+    note: str = ""
+
+    @property
+    def ok(self) -> bool:
+        """Whether the model was fitted."""
+        return self.status == "ok"
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ObstacleShare:
+    """Points on obstacles (beams whose ``surface_id >= 1``) among the points in the universe.
+
+    Attributes
+    ----------
+    p : float
+        Spherical sub-sampling factor of the ``"spherical"`` sample.
+    cell_m : float
+        Grid-max cell of the ``"grid_max"`` sample.
+    counts : dict of str to (int, int)
+        ``{"raw" | "spherical" | "grid_max": (points on obstacles, points)}``.
+    """
+
+    p: float
+    cell_m: float
+    counts: dict[str, tuple[int, int]]
+
+    def share(self, sample: str) -> float:
+        """Fraction of the sample's points that lie on an obstacle (NaN for an empty sample)."""
+        on, n = self.counts[sample]
+        return on / n if n else float("nan")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SceneResult:
+    """All models of one scene.
+
+    Attributes
+    ----------
+    name, source : str
+    paper_scene : str or None
+        The paper's scene compared with.
+    n_returns, raw_points_in_universe : int
+    nearest_obstacle_m : float or None
+        Horizontal distance to the nearest obstacle (``None``: none or no ground truth).
+    has_truth : bool
+    truth_nodes : int
+        Reliable, obstacle-free check nodes of the true-ground RMSE.
+    obstacle_share : ObstacleShare or None
+    models : tuple of ModelResult
+    """
+
+    name: str
+    source: str
+    paper_scene: str | None
+    n_returns: int
+    raw_points_in_universe: int
+    nearest_obstacle_m: float | None
+    has_truth: bool
+    truth_nodes: int
+    obstacle_share: ObstacleShare | None
+    models: tuple[ModelResult, ...]
+
+    def model(self, key: str) -> ModelResult | None:
+        """The model with this key, or ``None``."""
+        return next((m for m in self.models if m.key == key), None)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True, eq=False)
+class FigureData:
+    """What Figs. 4–7 show, for one scene.
+
+    Attributes
+    ----------
+    scene : str
+    raw_points_m : (n, 3) float64
+        Raw points in the universe.
+    training_points_m : (m, 3) float64
+        Spherical sample p = 0.5 in the universe.
+    maps : dict of str to FuzzyElevationMap
+        ``"7x4 p=0.1"`` and ``"15x8 p=0.5"``.
+    meshes : dict of int to QSlimMesh
+        By target face count (empty without pymeshlab).
+    """
+
+    scene: str
+    raw_points_m: NDArray[np.float64]
+    training_points_m: NDArray[np.float64]
+    maps: dict[str, FuzzyElevationMap]
+    meshes: dict[int, QSlimMesh] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True, eq=False)
+class ExperimentResults:
+    """Output of :func:`~fuzzyterrain.evaluate.experiments.run_experiments`."""
+
+    config: ExperimentConfig
+    scenes: tuple[SceneResult, ...]
+    figure: FigureData | None
+    run_time_s: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready content (NaN and inf become ``None``; figure arrays are left out)."""
+        out: dict[str, Any] = _clean(
+            {
+                "config": asdict(self.config),
+                "run_time_s": self.run_time_s,
+                "scenes": [asdict(s) for s in self.scenes],
+            }
+        )
+        return out
+
+
+def _clean(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {str(k): _clean(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_clean(v) for v in value]
+    if isinstance(value, float | np.floating):
+        return float(value) if np.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    return value

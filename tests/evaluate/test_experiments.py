@@ -1,0 +1,171 @@
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import fuzzyterrain.evaluate.experiments as experiments
+from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.evaluate.experiments import (
+    ExperimentConfig,
+    MissingDependencyError,
+    run_experiments,
+)
+from fuzzyterrain.evaluate.results import ExperimentResults
+from fuzzyterrain.evaluate.scenes import SceneInput, SimulatedScene, load_scan_scene
+from fuzzyterrain.simulate import ScannerConfig, SimulationConfig, simulate_scan, write_simulation
+
+
+def _without_times(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _without_times(v) for k, v in value.items() if not k.endswith("time_s")}
+    if isinstance(value, list):
+        return [_without_times(v) for v in value]
+    return value
+
+
+def test_run_experiments__every_model_of_tables_1_and_2(coarse_results: ExperimentResults) -> None:
+    assert [s.name for s in coarse_results.scenes] == ["close-front", "none"]
+    for s in coarse_results.scenes:
+        keys = [m.key for m in s.models]
+        assert len(keys) == 13 and len(set(keys)) == 13
+        assert {m.method for m in s.models} == {"fuzzy", "anfis23", "qslim"}
+        for m in s.models:
+            assert m.ok, m.status
+            if m.method == "qslim":  # inside + outside the footprint = all raw points
+                assert m.rmse_points + m.outside_points == s.raw_points_in_universe
+                assert m.reference_rmse_m is not None and m.parameters is not None
+            else:
+                assert m.rmse_points == s.raw_points_in_universe and m.outside_points == 0
+            assert m.rmse_m is not None and 0 < m.rmse_m < 3
+            assert m.truth_rmse_m is not None and 0 < m.truth_nodes <= s.truth_nodes
+        assert s.model("15x8 p=0.5").parameters == 143  # type: ignore[union-attr]
+        assert s.model("7x4 p=0.1").parameters == 39  # type: ignore[union-attr]
+        assert s.model("15x8 [23]").parameters == 406  # type: ignore[union-attr]
+        points = [
+            s.model(f"15x8 p={p}").training_points for p in ("all", "1", "0.75", "0.5", "0.1")
+        ]  # type: ignore[union-attr]
+        assert points == sorted(points, reverse=True)
+
+
+def test_run_experiments__obstacle_shares(coarse_results: ExperimentResults) -> None:
+    front, none = coarse_results.scenes
+    assert (
+        front.nearest_obstacle_m == pytest.approx(2.94, abs=0.01)
+        and none.nearest_obstacle_m is None
+    )
+    assert front.obstacle_share is not None and none.obstacle_share is not None
+    assert front.obstacle_share.share("raw") > 0.005
+    assert front.obstacle_share.counts["raw"][1] == front.raw_points_in_universe
+    assert all(none.obstacle_share.counts[k][0] == 0 for k in ("raw", "spherical", "grid_max"))
+
+
+def test_run_experiments__figure_data(coarse_results: ExperimentResults) -> None:
+    fig = coarse_results.figure
+    assert fig is not None and fig.scene == "close-front"
+    assert set(fig.maps) == {"7x4 p=0.1", "15x8 p=0.5"}
+    assert (
+        fig.raw_points_m.shape[1] == 3
+        and 0 < fig.training_points_m.shape[0] < fig.raw_points_m.shape[0]
+    )
+    assert np.all(np.abs(fig.training_points_m[:, 0]) <= 10)
+
+
+def test_run_experiments__deterministic_apart_from_times() -> None:
+    scenes = [SimulatedScene(scene="close-side", dpsi_deg=4.24)]
+    a = run_experiments(scenes, ExperimentConfig(), figure_scene=None).to_dict()
+    b = run_experiments(scenes, ExperimentConfig(), figure_scene=None).to_dict()
+    assert _without_times(a) == _without_times(b)
+
+
+def test_run_experiments__progress_and_scan_without_truth() -> None:
+    scan, _ = simulate_scan(SimulationConfig(scene="none", scanner=ScannerConfig(dpsi_deg=4.24)))
+    scene = SceneInput(name="mine", scan=scan, truth=None, source="<array>", paper_scene=None)
+    calls: list[tuple[int, int, str]] = []
+    results = run_experiments(
+        [scene], ExperimentConfig(qslim=False), progress=lambda *a: calls.append(a)
+    )
+    assert [c[0] for c in calls] == list(range(1, 15)) and {c[1] for c in calls} == {14}
+    s = results.scenes[0]
+    assert s.obstacle_share is None and not s.has_truth and s.truth_nodes == 0
+    assert all(m.truth_rmse_m is None for m in s.models)
+    assert results.figure is not None and results.figure.scene == "mine"  # first scene
+
+
+def test_run_experiments__qslim_requested_but_missing(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(experiments, "qslim_available", lambda: False)
+    scene = SimulatedScene(scene="none", dpsi_deg=4.24)
+    with pytest.raises(MissingDependencyError, match=r"pip install 'fuzzyterrain\[mesh\]'"):
+        run_experiments([scene], ExperimentConfig(qslim=True))
+    results = run_experiments([scene], ExperimentConfig(), figure_scene=None)
+    statuses = {m.status for m in results.scenes[0].models if m.method == "qslim"}
+    assert statuses == {"pymeshlab missing: pip install 'fuzzyterrain[mesh]'"}
+
+
+def test_run_experiments__rejects_no_or_repeated_scenes() -> None:
+    with pytest.raises(ValueError, match="at least one scene"):
+        run_experiments([])
+    scene = SimulatedScene(scene="none", dpsi_deg=4.24)
+    with pytest.raises(ValueError, match="distinct"):
+        run_experiments([scene, scene])
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"r": 0}, "r must be a number > 0"),
+        ({"cell_m": "0.1"}, "cell_m must be a number > 0"),
+        ({"share_p": 0.3}, "share_p must be one of"),
+        ({"v_min": 2.0}, r"v_min must be in \[0, 1\]"),
+        ({"truth_margin_m": -1.0}, "truth_margin_m must be >= 0"),
+        ({"anfis_epochs": 0}, "anfis_epochs must be an integer >= 1"),
+        ({"qslim_faces": (1000, 1)}, "qslim_faces must hold integers >= 2"),
+        ({"blas_threads": 0}, "blas_threads must be an integer >= 1 or None"),
+    ],
+)
+def test_experiment_config__rejects_bad_values(kwargs: dict[str, Any], match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        ExperimentConfig(**kwargs)
+
+
+def test_simulated_scene__validates() -> None:
+    with pytest.raises(ValueError, match="Must be one of"):
+        SimulatedScene(scene="moon")
+    with pytest.raises(ValueError, match="seed must be an integer >= 0"):
+        SimulatedScene(scene="none", seed=-1)
+
+
+def test_load_scan_scene__uses_the_truth_beside(tmp_path: Path) -> None:
+    cfg = SimulationConfig(scene="far", scanner=ScannerConfig(dpsi_deg=4.24), seed=3)
+    scan, truth = simulate_scan(cfg)
+    path, _ = write_simulation(tmp_path / "my scan.npz", scan, truth)
+    scene = load_scan_scene(path)
+    assert scene.name == "my scan" and scene.paper_scene == "far"
+    assert scene.truth is not None and scene.nearest_obstacle_m == pytest.approx(7.26, abs=0.01)
+    (tmp_path / "my scan.truth.npz").unlink()
+    bare = load_scan_scene(path)
+    assert bare.truth is None and bare.paper_scene is None and bare.nearest_obstacle_m is None
+
+
+def test_load_scan_scene__errors(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        load_scan_scene(tmp_path / "missing.npz")
+    (tmp_path / "scan.ply").write_text("ply\n")
+    with pytest.raises(ScanFormatError, match=r"range-image \.npz files"):
+        load_scan_scene(tmp_path / "scan.ply")
+    (tmp_path / "bad.npz").write_bytes(b"not a zip")
+    with pytest.raises(ScanFormatError, match="not a readable NPZ"):
+        load_scan_scene(tmp_path / "bad.npz")
+
+
+def test_scene_input__rejects_a_truth_of_another_scan() -> None:
+    scan, _ = simulate_scan(SimulationConfig(scene="none", scanner=ScannerConfig(dpsi_deg=4.24)))
+    _, other = simulate_scan(SimulationConfig(scene="none", scanner=ScannerConfig(dpsi_deg=2.0)))
+    with pytest.raises(ScanFormatError, match="belongs to another scan"):
+        SceneInput(name="x", scan=scan, truth=other, source="x", paper_scene=None)
+    with pytest.raises(ValueError, match="paper_scene must be in"):
+        SceneInput(name="x", scan=scan, truth=None, source="x", paper_scene="moon")
+    with pytest.raises(TypeError, match="scan must be a RangeScan"):
+        SceneInput(name="x", scan=None, truth=None, source="x", paper_scene=None)  # type: ignore[arg-type]

@@ -1,0 +1,214 @@
+"""Golden round trips: files written by each format's own library, read back by our readers."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from types import ModuleType, SimpleNamespace
+
+import numpy as np
+import pytest
+
+from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.scan.readers import (
+    CLOUD_SUFFIXES,
+    pointcloud2_topics,
+    pointcloud2_xyz,
+    read_pcd,
+    read_point_cloud,
+)
+
+ROWS, COLS = 4, 6  # cloud_writers.ROWS, COLS
+GRID = (ROWS, COLS)
+ATOL = 1e-6  # float32 storage of float32-exact samples
+
+
+def _check(cloud: PointCloud, xyz: np.ndarray, grid: tuple[int, int] | None, atol: float) -> None:
+    assert cloud.grid_shape == grid
+    expected = xyz if grid is not None else xyz[~np.isnan(xyz[:, 0])]
+    np.testing.assert_allclose(cloud.xyz_m, expected, atol=atol, equal_nan=True)
+    assert cloud.source.startswith(str(Path(cloud.source.split("[")[0])))
+
+
+@pytest.mark.parametrize("encoding", ["ascii", "binary", "binary_compressed"])
+@pytest.mark.parametrize("grid", [GRID, None])
+def test_pcd__round_trip(
+    writers: ModuleType, tmp_path: Path, encoding: str, grid: tuple[int, int] | None
+) -> None:
+    xyz = writers.sample_xyz(organized=grid is not None)
+    path = writers.write_pcd(tmp_path / "c.pcd", xyz, encoding=encoding, grid=grid)
+    _check(read_point_cloud(path), xyz, grid, ATOL)
+
+
+@pytest.mark.parametrize("encoding", ["ascii", "binary", "binary_compressed"])
+def test_pcd__files_written_by_pypcd4(writers: ModuleType, tmp_path: Path, encoding: str) -> None:
+    pytest.importorskip("pypcd4", reason="pypcd4 (an independent PCD writer) is not installed")
+    xyz = writers.sample_xyz()
+    _check(
+        read_pcd(writers.write_pcd_pypcd4(tmp_path / "p.pcd", xyz, encoding=encoding)),
+        xyz,
+        None,
+        1e-5,
+    )
+
+
+def test_pcd__viewpoint_is_the_scanner_origin(writers: ModuleType, tmp_path: Path) -> None:
+    path = writers.write_pcd(tmp_path / "v.pcd", writers.sample_xyz(), viewpoint="1 2 3 1 0 0 0")
+    np.testing.assert_array_equal(read_pcd(path).origin_m, [1.0, 2.0, 3.0])
+
+
+@pytest.mark.parametrize("text", [True, False])
+def test_ply__round_trip(writers: ModuleType, tmp_path: Path, text: bool) -> None:
+    xyz = writers.sample_xyz()
+    _check(read_point_cloud(writers.write_ply(tmp_path / "c.ply", xyz, text=text)), xyz, None, ATOL)
+
+
+@pytest.mark.parametrize("suffix", [".las", ".laz"])
+def test_las__round_trip(writers: ModuleType, tmp_path: Path, suffix: str) -> None:
+    xyz = writers.sample_xyz()
+    _check(read_point_cloud(writers.write_las(tmp_path / f"c{suffix}", xyz)), xyz, None, 5e-4)
+
+
+@pytest.mark.parametrize("grid", [GRID, None])
+def test_e57__round_trip(writers: ModuleType, tmp_path: Path, grid: tuple[int, int] | None) -> None:
+    xyz = writers.sample_xyz(organized=grid is not None)
+    _check(
+        read_point_cloud(writers.write_e57(tmp_path / "c.e57", xyz, grid=grid)), xyz, grid, 1e-12
+    )
+
+
+@pytest.mark.parametrize(
+    ("name", "header"), [("c.xyz", None), ("c.txt", "# x y z"), ("c.csv", "X,Y,Z")]
+)
+def test_text__round_trip(
+    writers: ModuleType, tmp_path: Path, name: str, header: str | None
+) -> None:
+    xyz = writers.sample_xyz()
+    _check(
+        read_point_cloud(writers.write_text(tmp_path / name, xyz, header=header)), xyz, None, 1e-6
+    )
+
+
+def test_text__named_columns_in_any_order(tmp_path: Path) -> None:
+    path = tmp_path / "c.csv"
+    path.write_text("intensity;Z;x;y\n7;3;1;2\n8;6;4;5\n")
+    np.testing.assert_array_equal(read_point_cloud(path).xyz_m, [[1, 2, 3], [4, 5, 6]])
+
+
+def test_npy__shapes(writers: ModuleType, tmp_path: Path) -> None:
+    xyz = writers.sample_xyz(organized=True)
+    np.save(tmp_path / "o.npy", xyz.reshape(ROWS, COLS, 3))
+    _check(read_point_cloud(tmp_path / "o.npy"), xyz, GRID, 0.0)
+    np.save(tmp_path / "u.npy", xyz.astype(np.float32))
+    _check(read_point_cloud(tmp_path / "u.npy"), xyz, None, 0.0)
+    rec = np.zeros(len(xyz), dtype=[("x", "f4"), ("y", "f4"), ("z", "f4"), ("i", "u1")])
+    rec["x"], rec["y"], rec["z"] = xyz.T
+    np.save(tmp_path / "s.npy", rec)
+    _check(read_point_cloud(tmp_path / "s.npy"), xyz, None, 0.0)
+    np.save(tmp_path / "g.npy", rec.reshape(ROWS, COLS))
+    _check(read_point_cloud(tmp_path / "g.npy"), xyz, GRID, 0.0)
+
+
+@pytest.mark.parametrize(
+    ("ros1", "mcap", "big_endian"),
+    [(True, False, False), (False, False, False), (False, True, True)],
+)
+def test_bag__round_trip_keeps_rows_and_columns(
+    writers: ModuleType, tmp_path: Path, ros1: bool, mcap: bool, big_endian: bool
+) -> None:
+    first, second = writers.sample_xyz(organized=True), writers.sample_xyz(organized=True, seed=8)
+    name = "b.bag" if ros1 else "b2"
+    path = writers.write_bag(
+        tmp_path / name, [first, second], ros1=ros1, grid=GRID, mcap=mcap, big_endian=big_endian
+    )
+    _check(read_point_cloud(path), first, GRID, ATOL)
+    _check(read_point_cloud(path, index=1), second, GRID, ATOL)
+    _check(read_point_cloud(path, time_s=0.5), second, GRID, ATOL)  # messages at 1 s and 2 s
+    cloud = read_point_cloud(path, topic="/points", time_s=0.0)
+    assert cloud.source.endswith("[/points @ 1.000 s]")
+    assert pointcloud2_topics(path) == {"/points": 2}
+
+
+def test_bag__ros2_storage_file_directly(writers: ModuleType, tmp_path: Path) -> None:
+    xyz = writers.sample_xyz()
+    for mcap, suffix in ((False, ".db3"), (True, ".mcap")):
+        folder = writers.write_bag(tmp_path / f"b{suffix[1:]}", [xyz], ros1=False, mcap=mcap)
+        _check(read_point_cloud(next(folder.glob(f"*{suffix}"))), xyz, None, ATOL)
+
+
+def _message(writers: ModuleType, **overrides: object) -> SimpleNamespace:
+    msg = writers.pointcloud2("ROS2_HUMBLE", writers.sample_xyz(), None)
+    fields = {k: getattr(msg, k) for k in ("height", "width", "fields", "point_step")}
+    fields.update(row_step=msg.row_step, data=msg.data, is_bigendian=False)  # type: ignore[attr-defined]
+    fields.update(overrides)
+    return SimpleNamespace(**fields)
+
+
+def test_pointcloud2_xyz__bytes_data_and_padding(writers: ModuleType) -> None:
+    msg = _message(writers)
+    msg.data = bytes(msg.data)
+    xyz, grid = pointcloud2_xyz(msg)
+    np.testing.assert_allclose(xyz, writers.sample_xyz(), atol=ATOL)
+    assert grid is None
+
+
+@pytest.mark.parametrize(
+    ("overrides", "match"),
+    [
+        ({"fields": []}, r"expected PointCloud2 fields x, y, z, got \[\]"),
+        ({"width": 0}, "at least one point"),
+        ({"point_step": 0}, "point_step > 0"),
+        ({"row_step": 10}, "row_step >= width"),
+        ({"data": np.zeros(10, np.uint8)}, "data holds 10 bytes, the layout needs"),
+        ({"height": -1}, "height must be a non-negative integer, got -1"),
+        ({"point_step": 4}, "does not fit in point_step 4"),
+    ],
+)
+def test_pointcloud2_xyz__rejects(
+    writers: ModuleType, overrides: dict[str, object], match: str
+) -> None:
+    with pytest.raises(ScanFormatError, match=rf"<PointCloud2>: .*{match}"):
+        pointcloud2_xyz(_message(writers, **overrides))
+
+
+def test_pointcloud2_xyz__unknown_datatype(writers: ModuleType) -> None:
+    msg = _message(writers)
+    msg.fields = [
+        SimpleNamespace(name=f.name, offset=f.offset, datatype=9, count=1) for f in msg.fields
+    ]
+    with pytest.raises(ScanFormatError, match=r"unknown PointField datatype 9; expected one of"):
+        pointcloud2_xyz(msg)
+
+
+def test_read_point_cloud__transform_frame_axis_and_filters(tmp_path: Path) -> None:
+    xyz = np.array([[1.0, 0.0, -0.5], [0.2, 0.0, 0.0], [3.0, 1.0, 4.0], [2.0, -2.0, -0.4]])
+    np.save(tmp_path / "c.npy", xyz)
+    tf = tmp_path / "t.txt"
+    tf.write_text("1 0 0 0.5\n0 1 0 0\n0 0 1 0.6\n0 0 0 1\n")  # sensor 0.5 m ahead, 0.6 m up
+    cloud = read_point_cloud(
+        tmp_path / "c.npy",
+        transform=tf,
+        frame="rep103",
+        rotation_axis="x",
+        min_range_m=0.5,
+        max_height_m=2.0,
+        resolution_rad=(0.01, 0.02),
+    )
+    robot = xyz[[0, 3]] + [0.5, 0.0, 0.6]
+    np.testing.assert_allclose(cloud.xyz_m, np.stack([-robot[:, 1], robot[:, 0], robot[:, 2]], 1))
+    np.testing.assert_allclose(cloud.origin_m, [0.0, 0.5, 0.6])
+    np.testing.assert_allclose(cloud.rotation_axis, [0.0, 1.0, 0.0])  # sensor x = forward = Y
+    assert cloud.resolution_rad == (0.01, 0.02)
+
+
+def test_read_point_cloud__origin_override(writers: ModuleType, tmp_path: Path) -> None:
+    np.save(tmp_path / "c.npy", writers.sample_xyz())
+    cloud = read_point_cloud(tmp_path / "c.npy", origin_m=(1, 2, 3), rotation_axis=(0, 1, 1))
+    np.testing.assert_array_equal(cloud.origin_m, [1.0, 2.0, 3.0])
+    np.testing.assert_allclose(cloud.rotation_axis, [0.0, 2**-0.5, 2**-0.5])
+
+
+def test_read_point_cloud__suffix_is_case_insensitive(writers: ModuleType, tmp_path: Path) -> None:
+    xyz = writers.sample_xyz()
+    _check(read_point_cloud(writers.write_ply(tmp_path / "C.PLY", xyz)), xyz, None, ATOL)
+    assert ".pcd" in CLOUD_SUFFIXES and ".bag" in CLOUD_SUFFIXES

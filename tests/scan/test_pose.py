@@ -1,0 +1,111 @@
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.scan.pose import (
+    PAPER_FROM_REP103,
+    TransformNotFoundError,
+    axis_vector,
+    map_from_input,
+    read_transform,
+    validate_transform,
+)
+
+HUSKY = "0.707 -0.707 0 -0.01\n0.707 0.707 0 -0.01\n0 0 1 0.542\n0 0 0 1\n"
+
+
+def test_read_transform__rounded_rotation_is_made_orthonormal(tmp_path: Path) -> None:
+    path = tmp_path / "t.txt"
+    path.write_text("# base_link from sensor\n" + HUSKY)
+    m = read_transform(path)
+    np.testing.assert_allclose(m[:3, :3].T @ m[:3, :3], np.eye(3), atol=1e-12)
+    np.testing.assert_allclose(m[:3, :3], np.loadtxt(HUSKY.splitlines())[:3, :3], atol=3e-4)
+    np.testing.assert_array_equal(m[:3, 3], [-0.01, -0.01, 0.542])
+
+
+def test_read_transform__commas_and_trailing_comments(tmp_path: Path) -> None:
+    path = tmp_path / "t.csv"
+    path.write_text("1, 0, 0, 1  # x\n0, 1, 0, 2\n0, 0, 1, 3\n0, 0, 0, 1\n")
+    np.testing.assert_array_equal(read_transform(path)[:3, 3], [1.0, 2.0, 3.0])
+
+
+def test_read_transform__missing_file_is_both_errors(tmp_path: Path) -> None:
+    with pytest.raises(TransformNotFoundError, match=r"nope\.txt' does not exist") as info:
+        read_transform(tmp_path / "nope.txt")
+    assert isinstance(info.value, ScanFormatError) and isinstance(info.value, FileNotFoundError)
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("1 0 0 0\n0 1 0 0\n0 0 1 0\n", r"4 x 4 matrix \(4 lines of 4 numbers\), got 3 line"),
+        ("1 0 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n", r"got 4 line\(s\) of \[4, 5\]"),
+        ("1 0 0 a\n0 1 0 0\n0 0 1 0\n0 0 0 1\n", "expected numbers"),
+        ("1 0 0 nan\n0 1 0 0\n0 0 1 0\n0 0 0 1\n", "finite 4 x 4"),
+        ("1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 1 1\n", "last row 0 0 0 1"),
+        ("2 0 0 0\n0 2 0 0\n0 0 2 0\n0 0 0 1\n", r"expected a rotation .* got \|R\^T R - I\| = 3"),
+        ("-1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n", r"det = -1"),
+        ("", "got 0 line"),
+    ],
+)
+def test_read_transform__rejects_bad_files(tmp_path: Path, text: str, match: str) -> None:
+    path = tmp_path / "bad.txt"
+    path.write_text(text)
+    with pytest.raises(ScanFormatError, match=rf"bad\.txt: .*{match}"):
+        read_transform(path)
+
+
+def test_read_transform__binary_file(tmp_path: Path) -> None:
+    path = tmp_path / "bin.txt"
+    path.write_bytes(b"\xff\xfe\x00\x81")
+    with pytest.raises(ScanFormatError, match=r"bin\.txt: not a readable text file"):
+        read_transform(path)
+
+
+def test_validate_transform__shape_and_type() -> None:
+    with pytest.raises(ScanFormatError, match=r"<matrix>: expected a real 4 x 4 .* \(3, 3\)"):
+        validate_transform(np.eye(3))
+    with pytest.raises(ScanFormatError, match="expected a real 4 x 4"):
+        validate_transform(np.array([["a"] * 4] * 4))
+
+
+def test_map_from_input__rep103_is_x_forward_y_left() -> None:
+    m = map_from_input(None, frame="rep103")
+    np.testing.assert_array_equal(m, PAPER_FROM_REP103)
+    forward, left, up = np.eye(3)
+    np.testing.assert_array_equal(m[:3, :3] @ forward, [0.0, 1.0, 0.0])  # Y forward
+    np.testing.assert_array_equal(m[:3, :3] @ left, [-1.0, 0.0, 0.0])  # left = -X
+    np.testing.assert_array_equal(m[:3, :3] @ up, [0.0, 0.0, 1.0])
+
+
+def test_map_from_input__composes_the_robot_transform(tmp_path: Path) -> None:
+    path = tmp_path / "t.txt"
+    path.write_text("1 0 0 2\n0 1 0 0\n0 0 1 0.5\n0 0 0 1\n")
+    m = map_from_input(path, frame="rep103")
+    np.testing.assert_allclose(m @ [0.0, 0.0, 0.0, 1.0], [0.0, 2.0, 0.5, 1.0])  # 2 m forward
+    np.testing.assert_array_equal(map_from_input(np.eye(4)), np.eye(4))
+    np.testing.assert_array_equal(map_from_input(), np.eye(4))
+
+
+def test_map_from_input__unknown_frame_lists_the_choices() -> None:
+    with pytest.raises(ValueError, match=r"frame must be one of \['paper', 'rep103'\], got 'ned'"):
+        map_from_input(None, frame="ned")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("spec", "expected"),
+    [("x", (1, 0, 0)), (" Y ", (0, 1, 0)), ("z", (0, 0, 1)), ("0,0,-2", (0, 0, -1))],
+)
+def test_axis_vector__names_and_vectors(spec: str, expected: tuple[float, ...]) -> None:
+    np.testing.assert_array_equal(axis_vector(spec), expected)
+    np.testing.assert_allclose(axis_vector((3.0, 4.0, 0.0)), [0.6, 0.8, 0.0])
+
+
+@pytest.mark.parametrize("spec", ["w", "1,2", "a,b,c", (0.0, 0.0, 0.0), (1.0, np.nan, 0.0)])
+def test_axis_vector__rejects(spec: object) -> None:
+    with pytest.raises(ValueError, match="rotation_axis must be"):
+        axis_vector(spec)  # type: ignore[arg-type]

@@ -1,0 +1,178 @@
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+
+from fuzzyterrain.pipeline import MapConfig, build_map
+from fuzzyterrain.scan import RangeScan, beam_points
+from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.subsample.cloud import estimate_resolution_rad, spherical_subsample_cloud
+from fuzzyterrain.subsample.spherical import spherical_subsample
+
+
+def _as_cloud(scan: RangeScan) -> PointCloud:
+    """A range image written as an organized cloud: every beam, NaN for no return, axis X."""
+    rows, cols = np.divmod(np.arange(scan.range_m.size), scan.shape[1])
+    return PointCloud(beam_points(scan, rows, cols), grid_shape=scan.shape, rotation_axis=(1, 0, 0))
+
+
+def _fibonacci_sphere(n: int, radius_m: float = 5.0) -> np.ndarray:
+    k = np.arange(n) + 0.5
+    z = 1.0 - 2.0 * k / n
+    lon = math.pi * (1.0 + 5**0.5) * k
+    r = np.sqrt(1.0 - z**2)
+    return radius_m * np.stack([r * np.cos(lon), r * np.sin(lon), z], axis=1)
+
+
+@pytest.mark.parametrize("p", [1.0, 0.5, 0.25, 0.1])
+def test_cloud_method__matches_the_range_image_method_within_2_percent(
+    make_ground_scan: Callable[..., RangeScan], p: float
+) -> None:
+    scan = make_ground_scan(dpsi_deg=0.5)  # phi -135…135° at 0.25°, psi -90…45° at 0.5°
+    cloud = _as_cloud(scan)
+    assert cloud.n_valid == scan.n_returns
+    expected = spherical_subsample(scan, p).n_points
+    sample = spherical_subsample_cloud(cloud, p)
+    assert sample.n_points == pytest.approx(expected, rel=0.02)
+    assert sample.source_shape == scan.shape  # flat indices into the same range image
+    np.testing.assert_array_equal(sample.points_m, cloud.xyz_m[sample.index])
+
+
+def test_cloud_method__count_is_the_solid_angle_over_the_cell_area(
+    make_ground_scan: Callable[..., RangeScan],
+) -> None:
+    """Analytic count: Σ over returns of the beam's solid angle, divided by Δθs²."""
+    scan = make_ground_scan(dpsi_deg=0.5)
+    dphi, dpsi = np.deg2rad(0.25), np.deg2rad(0.5)
+    returns = ~np.isnan(scan.range_m)
+    solid_angle = float(np.sum(np.abs(np.cos(scan.phi_rad))[None, :] * returns)) * dphi * dpsi
+    for p in (1.0, 0.5):
+        cells = solid_angle / (dpsi / p) ** 2
+        assert spherical_subsample_cloud(_as_cloud(scan), p).n_points == pytest.approx(
+            cells, rel=0.03
+        )
+
+
+def test_cloud_method__maps_agree_within_1_mm_rms(
+    make_ground_scan: Callable[..., RangeScan],
+) -> None:
+    scan = make_ground_scan(dpsi_deg=0.5, slope=(0.02, -0.03), noise_m=0.01)
+    a = build_map(scan, MapConfig(p=0.5)).map
+    b = build_map(_as_cloud(scan), MapConfig(p=0.5)).map
+    x, y = np.meshgrid(np.linspace(-9.5, 9.5, 60), np.linspace(0.5, 9.5, 30))
+    za, zb = a.masked_elevation(x, y), b.masked_elevation(x, y)
+    both = np.isfinite(za) & np.isfinite(zb)
+    assert both.mean() > 0.3
+    assert math.sqrt(float(np.mean((za - zb)[both] ** 2))) < 1e-3
+
+
+def test_resolution__inferred_from_rows_and_columns(
+    make_ground_scan: Callable[..., RangeScan],
+) -> None:
+    scan = make_ground_scan(dpsi_deg=0.5)
+    np.testing.assert_allclose(np.rad2deg(estimate_resolution_rad(_as_cloud(scan))), [0.25, 0.5])
+
+
+def test_resolution__staggered_rows_of_a_spinning_lidar() -> None:
+    """Beams 1° apart in elevation, 0.5° in azimuth, each beam offset by up to ±3° in azimuth."""
+    elev = np.deg2rad(np.arange(-15.0, 15.0, 1.0))
+    offset = np.deg2rad(np.tile([-3.0, -1.0, 1.0, 3.0], elev.size // 4 + 1)[: elev.size])
+    az = np.deg2rad(np.arange(0.0, 360.0, 0.5))[None, :] + offset[:, None]
+    el = np.broadcast_to(elev[:, None], az.shape)
+    xyz = 10.0 * np.stack([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)], -1)
+    cloud = PointCloud(xyz.reshape(-1, 3), grid_shape=az.shape)
+    np.testing.assert_allclose(np.rad2deg(estimate_resolution_rad(cloud)), [1.0, 0.5], rtol=1e-6)
+
+
+def test_resolution__unorganized_is_the_equivalent_square_spacing() -> None:
+    step = np.deg2rad(0.5)
+    el, az = np.meshgrid(np.arange(-40, 40) * step, np.arange(-120, 120) * step, indexing="ij")
+    xyz = np.stack([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)], -1)
+    spacing = estimate_resolution_rad(PointCloud(xyz.reshape(-1, 3)))
+    assert spacing[0] == spacing[1] == pytest.approx(step, rel=0.1)
+    with pytest.raises(ValueError, match=r"from 10 points .* pass resolution_rad"):
+        estimate_resolution_rad(PointCloud(xyz.reshape(-1, 3)[:10], source="few"))
+
+
+def test_full_sphere__equal_area_cells() -> None:
+    cloud = PointCloud(_fibonacci_sphere(200_000), origin_m=(0.0, 0.0, 0.0))
+    delta = np.deg2rad(2.0)
+    sample = spherical_subsample_cloud(cloud, 1.0, resolution_rad=(delta, delta))
+    assert sample.n_points == pytest.approx(4 * math.pi / delta**2, rel=0.01)
+    z = sample.points_m[:, 2] / 5.0  # sin(latitude): uniform on a sphere of equal-area cells
+    hist, _ = np.histogram(z, bins=4, range=(-1.0, 1.0))
+    np.testing.assert_allclose(hist / hist.mean(), 1.0, atol=0.03)
+
+
+def test_range_independent_and_deterministic() -> None:
+    rng = np.random.default_rng(3)
+    xyz = _fibonacci_sphere(20_000)
+    scaled = xyz * rng.uniform(0.5, 40.0, size=(xyz.shape[0], 1))
+    res = (np.deg2rad(1.5),) * 2
+    a = spherical_subsample_cloud(PointCloud(xyz), 0.5, resolution_rad=res)
+    b = spherical_subsample_cloud(PointCloud(scaled), 0.5, resolution_rad=res)
+    np.testing.assert_array_equal(a.index, b.index)
+    np.testing.assert_array_equal(a.index, np.unique(a.index))  # sorted, distinct
+    c = spherical_subsample_cloud(PointCloud(scaled), 0.5, resolution_rad=res)
+    np.testing.assert_array_equal(b.index, c.index)
+
+
+def test_only_directions_from_the_origin_matter() -> None:
+    xyz = _fibonacci_sphere(20_000)
+    shift = np.array([100.0, -50.0, 3.0])
+    res = (np.deg2rad(1.5),) * 2
+    a = spherical_subsample_cloud(PointCloud(xyz), 0.5, resolution_rad=res)
+    b = spherical_subsample_cloud(PointCloud(xyz + shift, origin_m=shift), 0.5, resolution_rad=res)
+    assert len(np.intersect1d(a.index, b.index)) >= 0.99 * a.n_points
+
+
+def test_rotating_everything_keeps_the_count() -> None:
+    xyz = _fibonacci_sphere(50_000)
+    angle = 0.7
+    rot = np.array(
+        [[1, 0, 0], [0, math.cos(angle), -math.sin(angle)], [0, math.sin(angle), math.cos(angle)]]
+    )
+    res = (np.deg2rad(2.0),) * 2
+    a = spherical_subsample_cloud(PointCloud(xyz, rotation_axis=(0, 0, 1)), 1.0, resolution_rad=res)
+    b = spherical_subsample_cloud(
+        PointCloud(xyz @ rot.T, rotation_axis=rot @ [0, 0, 1]), 1.0, resolution_rad=res
+    )
+    assert b.n_points == pytest.approx(a.n_points, rel=0.02)
+
+
+def test_points_at_the_poles_and_at_the_origin() -> None:
+    xyz = np.array([[0, 0, 1.0], [0, 0, 2.0], [0, 0, -1.0], [0, 0, 0], [1.0, 0, 0]])
+    sample = spherical_subsample_cloud(PointCloud(xyz), 0.5, resolution_rad=(0.1, 0.1))
+    np.testing.assert_array_equal(sample.index, [0, 2, 4])  # one per pole; the origin has no ray
+
+
+def test_very_fine_cells_fall_back_to_sparse_ids() -> None:
+    xyz = _fibonacci_sphere(1000)
+    sample = spherical_subsample_cloud(PointCloud(xyz), 1.0, resolution_rad=(1e-5, 1e-5))
+    assert sample.n_points == 1000
+
+
+@pytest.mark.parametrize("p", [0.0, 1.5, -0.5, math.nan])
+def test_p_must_be_in_0_1(p: float) -> None:
+    with pytest.raises(ValueError, match=r"p \(equalisation factor\) must be in \(0, 1\]"):
+        spherical_subsample_cloud(PointCloud([[1.0, 0, 0]]), p)
+
+
+@pytest.mark.parametrize("p", ["0.5", True, None])
+def test_p_must_be_a_number(p: object) -> None:
+    with pytest.raises(TypeError, match="must be a number"):
+        spherical_subsample_cloud(PointCloud([[1.0, 0, 0]]), p)  # type: ignore[arg-type]
+    assert (
+        spherical_subsample_cloud(
+            PointCloud([[1.0, 0, 0]]), np.float32(0.5), resolution_rad=(0.1, 0.1)
+        ).n_points
+        == 1
+    )
+
+
+def test_resolution_must_be_positive() -> None:
+    with pytest.raises(ValueError, match="two positive angles"):
+        spherical_subsample_cloud(PointCloud([[1.0, 0, 0]]), 0.5, resolution_rad=(0.1, 0.0))
