@@ -212,3 +212,23 @@ def test_read_point_cloud__suffix_is_case_insensitive(writers: ModuleType, tmp_p
     xyz = writers.sample_xyz()
     _check(read_point_cloud(writers.write_ply(tmp_path / "C.PLY", xyz)), xyz, None, ATOL)
     assert ".pcd" in CLOUD_SUFFIXES and ".bag" in CLOUD_SUFFIXES
+
+
+@pytest.mark.parametrize("encoding", ["ascii", "binary"])
+def test_pcd__multi_count_and_padding_fields(tmp_path: Path, encoding: str) -> None:
+    header = (
+        "VERSION .7\nFIELDS rgb x y z _\nSIZE 1 4 4 8 1\nTYPE U F F F U\nCOUNT 3 1 1 1 2\n"
+        f"WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA {encoding}\n"
+    )
+    xyz = np.array([[1.5, -2.0, 3.25], [4.0, 5.0, -6.5]])
+    if encoding == "ascii":
+        body = b"1 2 3 1.5 -2 3.25 0 0\n\t4 5 6  4 5 -6.5 0 0 \n"
+    else:
+        rec = np.zeros(
+            2, [("rgb", "u1", (3,)), ("x", "<f4"), ("y", "<f4"), ("z", "<f8"), ("_", "u1", (2,))]
+        )
+        rec["x"], rec["y"], rec["z"] = xyz.T
+        body = rec.tobytes()
+    path = tmp_path / "m.pcd"
+    path.write_bytes(header.encode() + body)
+    np.testing.assert_array_equal(read_pcd(path).xyz_m, xyz)

@@ -19,14 +19,16 @@ __all__ = ["findings_markdown", "summary_text", "tables_markdown", "write_report
 logger = logging.getLogger(__name__)
 
 _NOTES = """\
-RMSE: root mean squared difference between the z of the raw points and the model's elevation,
-over *all* raw points inside the 20 m × 10 m universe (the same points for every model; QSlim:
-those inside its mesh footprint, the rest counted). The paper labels it "(m²)"; it is in metres.
-RMSE vs true ground: over the nodes of a {step:g} m grid where the 15 × 8, p = 0.5 map is reliable
-(V ≥ {v_min:g}) and no obstacle stands ({nodes}). Time: ours in s on this machine (proposed:
-sub-sampling + training of H; [23] and QSlim: Cartesian coordinates of all points + grid-max +
-training or meshing); the paper's in MATLAB on a 2.2 GHz Core i7. "paper" columns: the paper's
-Table {table}, for the scene of the same name.
+RMSE: root mean squared difference between the z of the raw points and the model's
+elevation, over *all* raw points inside the {width:g} m × {depth:g} m universe (the same points
+for every model; QSlim: those inside its mesh footprint, the rest counted). The paper labels it
+"(m²)"; it is in metres.
+RMSE vs true ground: over the nodes of a {step:g} m grid where the 15 × 8, p = 0.5 map is
+reliable (V ≥ {v_min:g}) and no obstacle stands ({nodes}).
+Time: ours in s on this machine (proposed: sub-sampling + training of H; [23] and QSlim:
+Cartesian coordinates of all points + grid-max + training or meshing); the paper's in MATLAB on
+a 2.2 GHz Core i7.
+"paper" columns: the paper's Table {table}, for the scene of the same name.
 
 Scans: {sources}.
 """
@@ -36,6 +38,8 @@ def _notes(results: ExperimentResults, table: int) -> str:
     nodes = ", ".join(f"{s.name} {s.truth_nodes}" for s in results.scenes if s.has_truth)
     cfg = results.config
     return _NOTES.format(
+        width=2 * cfg.u_max_m,
+        depth=cfg.u_max_m,
         step=cfg.truth_step_m,
         v_min=cfg.v_min,
         nodes=nodes or "no ground truth",

@@ -145,7 +145,7 @@ def read_point_cloud(
             if rotation_axis is None
             else axis_vector(rotation_axis),
             origin_m=cloud.origin_m if origin_m is None else np.asarray(origin_m),
-            resolution_rad=resolution_rad,
+            resolution_rad=cloud.resolution_rad if resolution_rad is None else resolution_rad,
         )
     if not np.array_equal(to_map, np.eye(4)):
         cloud = cloud.transformed(to_map)

@@ -131,15 +131,15 @@ def _decode(
         except (UnicodeDecodeError, ValueError) as exc:
             msg = f"{src}: ascii PCD data is not a table of numbers ({exc})."
             raise ScanFormatError(msg) from exc
-        width = sum(int(np.prod(dtype[name].shape)) for name in dtype.names or ())
-        if table.shape != (n, width) and not (n == 0 and table.size == 0):
+        first: dict[str, int] = {}  # first column of each field (COUNT columns each)
+        width = 0
+        for name in dtype.names or ():
+            first[name] = width
+            width += int(np.prod(dtype[name].shape))
+        if table.shape != (n, width):
             msg = f"{src}: expected {n} ascii rows of {width} values, got {table.shape}."
             raise ScanFormatError(msg)
-        cols, col = {}, 0
-        for name in dtype.names or ():
-            cols[name] = col
-            col += int(np.prod(dtype[name].shape))
-        return table[:, [cols["x"], cols["y"], cols["z"]]] if n else np.zeros((0, 3))
+        return table[:, [first["x"], first["y"], first["z"]]]
     if encoding == "binary":
         if len(body) < need:
             msg = (

@@ -38,7 +38,7 @@ def read_ply(path: str | os.PathLike[str]) -> PointCloud:
     src = str(p)
     plyfile = require("plyfile", package="plyfile", what="PLY files")
     with decoding(src, "PLY file"):
-        data = plyfile.PlyData.read(str(p), mmap=False)
+        data = plyfile.PlyData.read(str(p))  # binary vertices are memory-mapped, then copied
         names = [element.name for element in data.elements]
         if "vertex" not in names:
             msg = f"{src}: expected a PLY element 'vertex', got elements {names}."
