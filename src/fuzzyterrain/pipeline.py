@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from dataclasses import asdict, dataclass
@@ -20,6 +21,8 @@ from fuzzyterrain.reliability import DEFAULT_CELL_M, fit_reliability
 from fuzzyterrain.scan.range_scan import RangeScan, points_in_box
 from fuzzyterrain.subsample.result import Subsample
 from fuzzyterrain.subsample.spherical import spherical_subsample
+
+log = logging.getLogger(__name__)
 
 __all__ = ["TRAIN_METHODS", "MapConfig", "MapResult", "build_map", "universe_points"]
 
@@ -107,6 +110,8 @@ class MapResult:
     evaluation: Evaluation
     config: MapConfig
     timings_s: dict[str, float]
+    wild_consequents: int = 0
+    """Consequents far outside the training elevations (see :func:`wild_consequents`)."""
 
     def summary(self) -> dict[str, Any]:
         """The paper's figures under self-explaining keys (``summary.json``)."""
@@ -124,9 +129,17 @@ class MapResult:
             "reliable_raw_points": ev.reliable_points,
             "subsample_method": self.sample.method,
             "subsampled_points": self.sample.n_points,
+            "wild_consequents": self.wild_consequents,
             **self.timings_s,
             "config": asdict(self.config),
         }
+
+
+def wild_consequents(consequents: NDArray[np.float64], z_m: NDArray[np.float64]) -> int:
+    """Consequents beyond the training elevations by more than their span (ill-posed rules)."""
+    lo, hi = float(z_m.min()), float(z_m.max())
+    span = max(hi - lo, 0.1)
+    return int(np.count_nonzero((consequents < lo - span) | (consequents > hi + span)))
 
 
 def universe_points(source: Any, partition: UnevenPartition) -> NDArray[np.float64]:
@@ -197,6 +210,16 @@ def build_map(source: Any, config: MapConfig | None = None) -> MapResult:
     else:
         surface = fit_elevation(train, partition, ridge=config.ridge, smoothing=config.smoothing)
     t2 = time.perf_counter()
+    wild = wild_consequents(surface.consequents, train[:, 2])
+    if wild:
+        log.warning(
+            "%d of %d elevation consequents lie far outside the training elevations "
+            "[%.2f, %.2f] m (rules with little data); consider smoothing, e.g. --smoothing 0.001",
+            wild,
+            surface.consequents.size,
+            train[:, 2].min(),
+            train[:, 2].max(),
+        )
     mask = fit_reliability(train, surface.partition, cell_m=config.cell_m, ridge=config.ridge)
     t3 = time.perf_counter()
     fuzzy_map = FuzzyElevationMap(
@@ -211,4 +234,4 @@ def build_map(source: Any, config: MapConfig | None = None) -> MapResult:
         "evaluate_time_s": t4 - t3,
         "total_time_s": t4 - t0,
     }
-    return MapResult(fuzzy_map, sample, evaluation, config, timings)
+    return MapResult(fuzzy_map, sample, evaluation, config, timings, wild)

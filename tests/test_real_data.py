@@ -1,0 +1,116 @@
+"""End-to-end acceptance on the real scans of ``../shared/data`` (skipped where absent)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fuzzyterrain.cli.main import main
+from fuzzyterrain.pipeline import MapConfig, build_map
+from fuzzyterrain.scan import read_scan
+from fuzzyterrain.scan.pose import map_from_input, read_transform
+from fuzzyterrain.scan.range_scan import drop_above
+from fuzzyterrain.scan.readers import read_point_cloud
+
+DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+
+
+def _data(sub: str) -> Path:
+    path = DATA / sub
+    if not path.exists():
+        pytest.skip(f"real data not present at {path}")
+    return path
+
+
+def test_husky__elevation_matches_traversed_ground_within_3cm() -> None:
+    d = _data("ouster-offroad")
+    tf = d / "husky.base_link_from_sensor.txt"
+    cloud = read_point_cloud(d / "husky.pcd", transform=tf, frame="rep103", min_range_m=0.5)
+    fmap = build_map(cloud, MapConfig(p=0.5)).map
+    ground = np.loadtxt(d / "husky.traversed_ground_xyz_sensor.txt")
+    T = map_from_input(read_transform(tf), frame="rep103")
+    g = ground @ T[:3, :3].T + T[:3, 3]
+    z, v = fmap.elevation_and_reliability(g[:, 0], g[:, 1])
+    assert np.all(np.isfinite(z)) and np.all(v >= fmap.v_min)
+    rms = float(np.sqrt(np.mean((z - g[:, 2]) ** 2)))
+    assert rms < 0.03  # measured: 0.0144 m
+
+
+def _floor_plane(pts: np.ndarray, band_m: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
+    """Least-squares plane through the floor points, found by refitting to points within band_m."""
+    sel = pts[:, 2] < -0.3
+    for _ in range(30):
+        A = np.c_[pts[sel, :2], np.ones(sel.sum())]
+        coef = np.linalg.lstsq(A, pts[sel, 2], rcond=None)[0]
+        new = np.abs(pts[:, 2] - np.c_[pts[:, :2], np.ones(len(pts))] @ coef) < band_m
+        if np.array_equal(new, sel):
+            break
+        sel = new
+    return coef, sel
+
+
+@pytest.mark.parametrize("name", ["scan000", "scan001", "scan002"])
+def test_pitching_sick__mapped_floor_is_planar_within_2cm(name: str) -> None:
+    scan = read_scan(_data("pitching-sick-indoor") / f"{name}.npz", max_range_m=80.0)
+    fmap = build_map(drop_above(scan, -0.33), MapConfig(p=0.5)).map  # walls and ceiling removed
+    pts = scan.points()
+    pts = pts[fmap.partition.contains(pts[:, 0], pts[:, 1])]
+    coef, floor = _floor_plane(pts)
+    f = pts[floor]
+    z, v = fmap.elevation_and_reliability(f[:, 0], f[:, 1])
+    reliable = v >= fmap.v_min
+    assert reliable.mean() > 0.9
+    plane = np.c_[f[:, :2], np.ones(len(f))] @ coef
+    rms = float(np.sqrt(np.mean((z - plane)[reliable] ** 2)))
+    assert rms < 0.02  # measured: 0.0173, 0.0122, 0.0142 m
+    assert -0.45 < coef[2] < -0.3  # the floor lies ≈ 0.35–0.4 m below the sensor
+
+
+@pytest.mark.parametrize("name", ["cloud00000.xyz", "cloud00002.ply"])
+def test_rotating_sick__maps_end_to_end(name: str, tmp_path: Path) -> None:
+    src = _data("rotating-sick-outdoor") / name
+    out = tmp_path / "out"
+    assert (
+        main(
+            [
+                "-q",
+                "map",
+                str(src),
+                "--out",
+                str(out),
+                "--smoothing",
+                "0.001",
+                "--format",
+                "json,grid,ply",
+            ]
+        )
+        == 0
+    )
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["training_points"] > 1000 and summary["wild_consequents"] == 0
+
+
+@pytest.mark.parametrize("robot", ["husky", "tradr", "tradr2024"])
+def test_ouster__maps_end_to_end_from_the_cli(robot: str, tmp_path: Path) -> None:
+    d = _data("ouster-offroad")
+    out = tmp_path / robot
+    args = [
+        "-q",
+        "map",
+        str(d / f"{robot}.pcd"),
+        "--transform",
+        str(d / f"{robot}.base_link_from_sensor.txt"),
+        "--frame",
+        "rep103",
+        "--min-range",
+        "0.5",
+        "--out",
+        str(out),
+        "--no-plot",
+    ]
+    assert main(args) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["training_points"] > 1000
