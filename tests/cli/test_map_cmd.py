@@ -223,3 +223,12 @@ def test_map__max_height_filter_on_range_images(tmp_path: Path, scan_file: Path)
         )
         == 0
     )
+
+
+def test_map__max_range_is_refused_for_point_clouds(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    cloud = tmp_path / "c.xyz"
+    cloud.write_text("0 1 -1\n1 2 -1\n")
+    assert main(["map", str(cloud), "--out", str(tmp_path / "o"), "--max-range", "20"]) == 1
+    assert "--max-range applies to range images" in capsys.readouterr().err

@@ -1,13 +1,11 @@
 from __future__ import annotations
 
-import io
 import json
 import time
 from pathlib import Path
 
 import pytest
 
-from fuzzyterrain.cli import reproduce_cmd
 from fuzzyterrain.cli.main import main
 from fuzzyterrain.evaluate.tables import parse_csv
 from fuzzyterrain.simulate import ScannerConfig, SimulationConfig, simulate_scan, write_simulation
@@ -121,28 +119,6 @@ def test_reproduce__qslim_required_but_missing(
     args = ["reproduce", "--out", str(out), "--dpsi-deg", "4.24", "--scenes", "none", "--qslim"]
     assert main(args) == 1
     assert "pip install 'fuzzyterrain[mesh]'" in capsys.readouterr().err and not out.exists()
-
-
-def test_progress_bar__silent_without_a_tty_and_drawn_with_one(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    with reproduce_cmd._progress_bar(True) as update:  # pytest's stderr is not a TTY
-        assert update is None
-    with reproduce_cmd._progress_bar(False) as update:
-        assert update is None
-    pytest.importorskip("tqdm")
-
-    class Tty(io.StringIO):
-        def isatty(self) -> bool:
-            return True
-
-    fake = Tty()
-    monkeypatch.setattr("sys.stderr", fake)
-    with reproduce_cmd._progress_bar(True) as update:
-        assert update is not None
-        update(1, 4, "none: loaded")
-        update(4, 4, "none: QSlim 100")
-    assert "4/4" in fake.getvalue() and "none: QSlim 100" in fake.getvalue()
 
 
 @pytest.mark.slow

@@ -232,3 +232,12 @@ def test_pcd__multi_count_and_padding_fields(tmp_path: Path, encoding: str) -> N
     path = tmp_path / "m.pcd"
     path.write_bytes(header.encode() + body)
     np.testing.assert_array_equal(read_pcd(path).xyz_m, xyz)
+
+
+def test_bag__progress_callback_counts_messages(writers: ModuleType, tmp_path: Path) -> None:
+    clouds = [writers.sample_xyz(seed=s) for s in range(3)]
+    path = writers.write_bag(tmp_path / "p", clouds, ros1=False)
+    calls: list[tuple[int, int, str]] = []
+    read_point_cloud(path, index=2, progress=lambda d, t, label: calls.append((d, t, label)))
+    assert [c[:2] for c in calls] == [(1, 3), (2, 3), (3, 3)]
+    assert calls[0][2] == "reading /points"

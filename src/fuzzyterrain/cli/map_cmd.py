@@ -98,7 +98,12 @@ def add_parser(sub: Any) -> None:
     )
     c.add_argument("--topic", help="bag topic with sensor_msgs/PointCloud2")
     c.add_argument("--index", type=int, help="message index in the topic (default 0)")
-    c.add_argument("--time", type=float, metavar="S", help="message nearest this bag time")
+    c.add_argument(
+        "--time",
+        type=float,
+        metavar="S",
+        help="first message at or after S seconds from the bag start",
+    )
     f = p.add_argument_group("filters")
     f.add_argument(
         "--min-range",
@@ -148,20 +153,26 @@ def _load_source(args: argparse.Namespace) -> Any:
             max_range_m=DEFAULT_MAX_RANGE_M if args.max_range is None else args.max_range,
         )
     else:
+        from fuzzyterrain.cli.progress import progress_bar
         from fuzzyterrain.scan.readers import read_point_cloud
 
-        return read_point_cloud(
-            args.scan,
-            transform=args.transform,
-            frame=args.frame,
-            rotation_axis=args.rotation_axis,
-            resolution_rad=_radians(args.resolution_deg),
-            topic=args.topic,
-            index=args.index,
-            time_s=args.time,
-            min_range_m=args.min_range,
-            max_height_m=args.max_height,
-        )
+        if args.max_range is not None:
+            msg = "--max-range applies to range images; crop point clouds with --max-height."
+            raise ValueError(msg)
+        with progress_bar(not args.quiet, unit="msg") as progress:
+            return read_point_cloud(
+                args.scan,
+                transform=args.transform,
+                frame=args.frame,
+                rotation_axis=args.rotation_axis,
+                resolution_rad=_radians(args.resolution_deg),
+                topic=args.topic,
+                index=args.index,
+                time_s=args.time,
+                min_range_m=args.min_range,
+                max_height_m=args.max_height,
+                progress=progress,
+            )
     cloud_only = {
         "--transform": args.transform,
         "--rotation-axis": args.rotation_axis,

@@ -9,8 +9,6 @@ import argparse
 import os
 import sys
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -114,39 +112,11 @@ def _single_blas_thread() -> None:
             os.environ.setdefault(var, "1")
 
 
-@contextmanager
-def _progress_bar(enabled: bool) -> Iterator[Callable[[int, int, str], None] | None]:
-    """A tqdm progress callback on a terminal; ``None`` if disabled, not a TTY or no tqdm."""
-    if not enabled or not sys.stderr.isatty():
-        yield None
-        return
-    try:
-        from tqdm import tqdm
-        from tqdm.contrib.logging import logging_redirect_tqdm
-    except ImportError:
-        yield None
-        return
-    bar: Any = None
-
-    def update(done: int, total: int, label: str) -> None:
-        nonlocal bar
-        if bar is None:
-            bar = tqdm(total=total, unit="step", file=sys.stderr, dynamic_ncols=True)
-        bar.set_description_str(label[:40])
-        bar.update(done - bar.n)
-
-    try:
-        with logging_redirect_tqdm():  # log lines above the bar, not through it
-            yield update
-    finally:
-        if bar is not None:
-            bar.close()
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``fuzzyterrain reproduce``; returns the exit code."""
     _single_blas_thread()
     t0 = time.perf_counter()
+    from fuzzyterrain.cli.progress import progress_bar
     from fuzzyterrain.evaluate.experiments import ExperimentConfig, run_experiments
     from fuzzyterrain.evaluate.report import summary_text, write_report
     from fuzzyterrain.evaluate.scenes import SceneInput, SimulatedScene, load_scan_scene
@@ -169,7 +139,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.scans:
         extra.update(scenes=[sc.name for sc in scenes], seed=args.seed, dpsi_deg=args.dpsi_deg)
     with staged_output_dir(args.out, force=args.force) as stage:
-        with _progress_bar(not args.quiet) as progress:
+        with progress_bar(not args.quiet) as progress:
             results = run_experiments(scenes, config, progress=progress)
         written, findings = write_report(stage, results, figures=not args.no_figures, extra=extra)
     if not args.quiet:

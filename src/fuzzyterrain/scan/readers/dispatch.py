@@ -44,7 +44,12 @@ CLOUD_SUFFIXES = (*sorted([*_PLAIN, ".e57"]), *BAG_SUFFIXES)
 
 
 def _read_input(
-    p: Path, *, topic: str | None, index: int | None, time_s: float | None
+    p: Path,
+    *,
+    topic: str | None,
+    index: int | None,
+    time_s: float | None,
+    progress: Callable[[int, int, str], None] | None,
 ) -> PointCloud:
     is_bag_dir = p.is_dir() and (p / "metadata.yaml").is_file()
     suffix = p.suffix.lower()
@@ -58,7 +63,7 @@ def _read_input(
         )
         raise ScanFormatError(msg)
     if is_bag_dir or suffix in BAG_SUFFIXES:
-        return read_bag(p, topic=topic, index=index, time_s=time_s)
+        return read_bag(p, topic=topic, index=index, time_s=time_s, progress=progress)
     for name, value in (("topic", topic), ("time_s", time_s)):
         if value is not None:
             msg = f"{name} applies to ROS bags only, got {name}={value!r} for {p}."
@@ -88,6 +93,7 @@ def read_point_cloud(
     time_s: float | None = None,
     min_range_m: float | None = None,
     max_height_m: float | None = None,
+    progress: Callable[[int, int, str], None] | None = None,
 ) -> PointCloud:
     """Read a point cloud, move it to the map frame and filter it.
 
@@ -115,6 +121,8 @@ def read_point_cloud(
         Drop points closer than this to the scanner (robot self-hits).
     max_height_m : float, optional
         Drop points whose map-frame Z is above this (ceilings, canopies).
+    progress : callable ``(done, total, label)``, optional
+        Progress callback while a bag is read (see :func:`read_bag`).
 
     Returns
     -------
@@ -137,7 +145,7 @@ def read_point_cloud(
         msg = f"Point-cloud file {str(p)!r} does not exist."
         raise FileNotFoundError(msg)
     to_map = map_from_input(transform, frame=frame)
-    cloud = _read_input(p, topic=topic, index=index, time_s=time_s)
+    cloud = _read_input(p, topic=topic, index=index, time_s=time_s, progress=progress)
     if rotation_axis is not None or origin_m is not None or resolution_rad is not None:
         cloud = replace(
             cloud,

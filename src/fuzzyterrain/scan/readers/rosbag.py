@@ -10,6 +10,7 @@ from __future__ import annotations
 import logging
 import math
 import os
+from collections.abc import Callable
 from pathlib import Path
 
 from fuzzyterrain.errors import ScanFormatError
@@ -57,6 +58,7 @@ def read_bag(
     topic: str | None = None,
     index: int | None = None,
     time_s: float | None = None,
+    progress: Callable[[int, int, str], None] | None = None,
 ) -> PointCloud:
     """Read one PointCloud2 message of a ROS 1 or ROS 2 bag.
 
@@ -70,6 +72,8 @@ def read_bag(
         0-based message number on the topic (default 0). Exclusive with ``time_s``.
     time_s : float, optional
         Take the first message at or after this many seconds from the bag's start.
+    progress : callable ``(done, total, label)``, optional
+        Called for every message read on the way to the chosen one (for a progress bar).
 
     Returns
     -------
@@ -124,6 +128,8 @@ def read_bag(
         skip = index or 0
         found = None
         for n, (conn, stamp_ns, raw) in enumerate(reader.messages(connections=conns, start=start)):
+            if progress is not None:
+                progress(n + 1, skip + 1, f"reading {topic}")
             if n == skip:
                 found = (conn, stamp_ns, raw)
                 break
