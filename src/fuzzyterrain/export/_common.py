@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
+from fuzzyterrain._files import atomic_file, publish_mode
 from fuzzyterrain.errors import FuzzyTerrainError
 from fuzzyterrain.export.grid import MapGrid
-from fuzzyterrain.export.map_json import current_umask
 
 __all__ = [
     "EXPORT_EXTRA_HINT",
@@ -104,31 +104,6 @@ def check_grid(grid: object) -> MapGrid:
     return grid
 
 
-def _publish_mode(path: Path, mode: int) -> None:
-    os.chmod(path, mode & ~current_umask())
-
-
-@contextmanager
-def atomic_file(path: Path) -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; it replaces ``path`` when the block succeeds and is
-    removed (with any GDAL ``.aux.xml`` sidecar) when it raises.
-
-    The final file gets the permissions of a plain ``open(path, "w")`` (``0o666`` less the umask).
-    """
-    fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.absolute().parent)
-    os.close(fd)
-    tmp = Path(name)
-    try:
-        yield tmp
-        _publish_mode(tmp, 0o666)
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    finally:
-        Path(f"{tmp}.aux.xml").unlink(missing_ok=True)
-
-
 @contextmanager
 def atomic_dir(path: Path) -> Iterator[Path]:
     """Yield a not-yet-existing folder path with the name of ``path`` inside a hidden staging folder
@@ -152,7 +127,7 @@ def atomic_dir(path: Path) -> Iterator[Path]:
         if path.exists() or path.is_symlink():
             msg = f"{str(path)!r} appeared while it was being written; not replacing it."
             raise FileExistsError(msg)
-        _publish_mode(inner, 0o777)
+        publish_mode(inner, 0o777)
         os.rename(inner, path)
     finally:
         shutil.rmtree(stage, ignore_errors=True)

@@ -17,12 +17,12 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from fuzzyterrain._files import atomic_file
 from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.errors import FuzzyTerrainError
 from fuzzyterrain.fuzzy.partition import UnevenPartition
@@ -61,26 +61,12 @@ def map_to_dict(fuzzy_map: FuzzyElevationMap) -> dict[str, Any]:
     }
 
 
-def current_umask() -> int:
-    """The process umask (read without changing it for longer than a call)."""
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
 def write_json_atomic(path: str | os.PathLike[str], payload: dict[str, Any]) -> Path:
     """Write JSON to ``path`` through a temporary file in the same folder, then rename."""
     p = Path(path)
     text = json.dumps(payload, indent=2, allow_nan=False) + "\n"
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.chmod(tmp, 0o666 & ~current_umask())
-        os.replace(tmp, p)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_file(p) as tmp:
+        tmp.write_text(text, encoding="utf-8")
     return p
 
 

@@ -10,6 +10,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from fuzzyterrain._files import publish_mode
 from fuzzyterrain.errors import FuzzyTerrainError
 
 __all__ = ["OutputExistsError", "staged_output_dir"]
@@ -45,9 +46,7 @@ def staged_output_dir(out_dir: str | os.PathLike[str], *, force: bool = False) -
     parent = target.absolute().parent
     parent.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=parent))
-    mask = os.umask(0o022)
-    os.umask(mask)
-    stage.chmod(0o777 & ~mask)
+    publish_mode(stage, 0o777)
     try:
         yield stage
     except BaseException:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 import zipfile
 from collections.abc import Mapping
 from pathlib import Path
@@ -18,6 +17,7 @@ from typing import BinaryIO
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain._files import atomic_file, read_npz_arrays
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.range_scan import DEFAULT_MAX_RANGE_M, DEFAULT_MIN_RANGE_M, RangeScan
 
@@ -52,17 +52,8 @@ def read_scan(
     ScanFormatError
         If the file is not a valid range-image NPZ (the message names the file and the problem).
     """
-    p = Path(path)
-    if not p.is_file():
-        msg = f"Scan file {str(p)!r} does not exist or is not a file."
-        raise FileNotFoundError(msg)
-    src = str(p)
-    try:
-        with open(p, "rb") as fh, np.load(fh, allow_pickle=False) as data:
-            arrays = {key: np.asarray(data[key]) for key in data.files}
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
-        msg = f"{src}: not a readable NPZ archive ({exc})."
-        raise ScanFormatError(msg) from exc
+    arrays = read_npz_arrays(path, "Scan")
+    src = str(Path(path))
     return scan_from_arrays(arrays, source=src, min_range_m=min_range_m, max_range_m=max_range_m)
 
 
@@ -153,16 +144,6 @@ def write_scan(
             msg = f"extra key {key!r} collides with a range-image key."
             raise ValueError(msg)
         payload[key] = np.asarray(value)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            write_npz(fh, payload)
-        mask = os.umask(0o022)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)
-        os.replace(tmp, p)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_file(p) as tmp, open(tmp, "wb") as fh:
+        write_npz(fh, payload)
     return p

@@ -21,8 +21,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
-import zipfile
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -30,6 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._files import atomic_file, read_npz_arrays
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.npz import write_npz
 from fuzzyterrain.simulate.heightfield import HeightField
@@ -218,18 +217,8 @@ def write_ground_truth(path: str | os.PathLike[str], truth: GroundTruth) -> Path
     if p.suffix != ".npz":
         msg = f"ground-truth files must end in '.npz', got {str(p)!r}."
         raise ValueError(msg)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            write_npz(fh, _payload(truth))
-        mask = os.umask(0o022)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)
-        os.replace(tmp, p)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_file(p) as tmp, open(tmp, "wb") as fh:
+        write_npz(fh, _payload(truth))
     return p
 
 
@@ -259,17 +248,8 @@ def read_ground_truth(path: str | os.PathLike[str]) -> GroundTruth:
     ScanFormatError
         If the file is not a valid ground-truth NPZ (the message names the file and the problem).
     """
-    p = Path(path)
-    if not p.is_file():
-        msg = f"ground-truth file {str(p)!r} does not exist or is not a file."
-        raise FileNotFoundError(msg)
-    src = str(p)
-    try:
-        with np.load(p, allow_pickle=False) as npz:
-            data = {key: np.asarray(npz[key]) for key in npz.files}
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
-        msg = f"{src}: not a readable NPZ archive ({exc})."
-        raise ScanFormatError(msg) from exc
+    data = read_npz_arrays(path, "ground-truth")
+    src = str(Path(path))
     keys = list(_payload_keys())
     missing = [k for k in keys if k not in data]
     if missing:
@@ -291,7 +271,7 @@ def read_ground_truth(path: str | os.PathLike[str]) -> GroundTruth:
             x0_m=_scalar(src, data, "grid_x0_m"),
             y0_m=_scalar(src, data, "grid_y0_m"),
             cell_m=_scalar(src, data, "grid_cell_m"),
-            z_m=z,
+            z_m=np.asarray(z, dtype=np.float32),
         )
         raw_obstacles = json.loads(_str(src, data, "obstacles_json"))
         if not isinstance(raw_obstacles, list):
@@ -300,7 +280,10 @@ def read_ground_truth(path: str | os.PathLike[str]) -> GroundTruth:
         obstacles = tuple(obstacle_from_dict(ob) for ob in raw_obstacles)
         info = SimulationInfo.from_dict(json.loads(_str(src, data, "info_json")))
         return GroundTruth(
-            terrain=terrain, obstacles=obstacles, surface_id=data["surface_id"], info=info
+            terrain=terrain,
+            obstacles=obstacles,
+            surface_id=np.asarray(data["surface_id"], dtype=np.int16),
+            info=info,
         )
     except ScanFormatError:
         raise
