@@ -193,7 +193,7 @@ def build_map(source: Any, config: MapConfig | None = None) -> MapResult:
     t1 = time.perf_counter()
     pts = sample.points_m
     inside = partition.contains(pts[:, 0], pts[:, 1])
-    train = pts[inside]
+    train = pts.T[:, inside].T  # (n, 3) with contiguous columns
     if train.shape[0] == 0:
         x0, x1, y0, y1 = partition.bounds_m
         where = f"the universe x in [{x0:g}, {x1:g}] m, y in [{y0:g}, {y1:g}] m"

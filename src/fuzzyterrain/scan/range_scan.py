@@ -205,11 +205,11 @@ def points_in_box(
     inside &= y >= y0
     inside &= y <= y1  # NaN (no return) compares false
     z = rc * sin_psi.astype(np.float32)[:, None]
-    out = np.empty((int(np.count_nonzero(inside)), 3), dtype=np.float64)
-    out[:, 0] = x[inside]
-    out[:, 1] = y[inside]
-    out[:, 2] = z[inside]
-    return out
+    out = np.empty((3, int(np.count_nonzero(inside))), dtype=np.float64)
+    out[0] = x[inside]
+    out[1] = y[inside]
+    out[2] = z[inside]
+    return out.T  # (n, 3) view with contiguous columns (fast per-coordinate passes)
 
 
 def beam_points(
@@ -231,8 +231,8 @@ def beam_points(
     sin_phi, cos_phi, sin_psi, cos_psi = scan._trig
     r = scan.range_m[rows, cols].astype(np.float64)
     rc = r * cos_phi[cols]
-    out = np.empty((r.size, 3), dtype=np.float64)
-    np.multiply(r, sin_phi[cols], out=out[:, 0])
-    np.multiply(rc, cos_psi[rows], out=out[:, 1])
-    np.multiply(rc, sin_psi[rows], out=out[:, 2])
-    return out
+    out = np.empty((3, r.size), dtype=np.float64)
+    np.multiply(r, sin_phi[cols], out=out[0])
+    np.multiply(rc, cos_psi[rows], out=out[1])
+    np.multiply(rc, sin_psi[rows], out=out[2])
+    return out.T  # (n, 3) view with contiguous columns
