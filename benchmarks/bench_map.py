@@ -18,7 +18,7 @@ from typing import Any
 
 from scipy.interpolate import LSQBivariateSpline
 
-from fuzzyterrain.evaluate.metrics import evaluate_inside
+from fuzzyterrain.evaluation.metrics import evaluate_inside
 from fuzzyterrain.fuzzy.training import fit_elevation
 from fuzzyterrain.pipeline import MapConfig, build_map, universe_points
 from fuzzyterrain.reliability import fit_reliability

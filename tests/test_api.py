@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import importlib
 import subprocess
 import sys
 
@@ -8,9 +9,13 @@ import pytest
 import fuzzyterrain
 
 
-@pytest.mark.parametrize("name", fuzzyterrain.__all__)
-def test_public_api__every_name_resolves(name: str) -> None:
-    assert getattr(fuzzyterrain, name) is not None
+@pytest.mark.parametrize("name", sorted(set(fuzzyterrain.__all__) - {"__version__"}))
+def test_public_api__every_name_is_the_documented_object(name: str) -> None:
+    fuzzyterrain.build_map  # noqa: B018  (imports subpackages, which must not shadow names)
+    value = getattr(fuzzyterrain, name)
+    module = importlib.import_module(fuzzyterrain._EXPORTS[name])
+    assert value is getattr(module, name)
+    assert callable(value)  # every export is a class or a function
 
 
 def test_public_api__unknown_name_raises() -> None:

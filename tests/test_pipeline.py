@@ -7,7 +7,7 @@ import pytest
 
 from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.errors import ScanFormatError, TrainingError
-from fuzzyterrain.evaluate.metrics import evaluate
+from fuzzyterrain.evaluation.metrics import evaluate
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.pipeline import MapConfig, build_map
@@ -84,14 +84,15 @@ def test_build_map__tiny_p_without_training_points_says_raise_p(
 @pytest.mark.parametrize(
     ("kw", "exc", "match"),
     [
-        ({"p": 0.0}, ValueError, r"p must be in \(0, 1\] or None"),
-        ({"p": 2.0}, ValueError, "p must be"),
+        ({"p": 0.0}, ValueError, r"p \(0 < p <= 1, or None for all points\) must be a finite"),
+        ({"p": 2.0}, ValueError, "p .* got 2.0"),
         ({"k": 0}, ValueError, "k must be"),
         ({"r": 0.9}, ValueError, "r "),
-        ({"cell_m": 0.0}, ValueError, "cell_m must be finite and > 0"),
-        ({"v_min": 1.5}, ValueError, r"v_min must be in \[0, 1\]"),
+        ({"cell_m": 0.0}, ValueError, r"cell_m .* must be a finite number > 0 and <= 10, got 0.0"),
+        ({"v_min": 1.5}, ValueError, r"v_min must be a finite number >= 0 and <= 1, got 1.5"),
         ({"smoothing": -1.0}, ValueError, "smoothing"),
-        ({"ridge": "x"}, TypeError, "ridge must be a number"),
+        ({"ridge": "x"}, TypeError, r"ridge must be a finite number >= 0, got 'x' \(str\)"),
+        ({"k": 50}, ValueError, "at most 2500 rules"),
     ],
 )
 def test_map_config__validates(kw: dict[str, object], exc: type[Exception], match: str) -> None:

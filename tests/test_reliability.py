@@ -74,9 +74,10 @@ def test_solve_box_qp__matches_bvls_on_random_problems() -> None:
 @pytest.mark.parametrize(
     ("kw", "exc", "match"),
     [
-        ({"cell_m": 0.0}, ValueError, r"cell_m must be in \(0, 10\] m"),
+        ({"cell_m": 0.0}, ValueError, r"cell_m .* must be a finite number > 0 and <= 10, got 0.0"),
         ({"cell_m": 50.0}, ValueError, "cell_m"),
-        ({"cell_m": "fine"}, TypeError, "cell_m must be a number"),
+        ({"cell_m": "fine"}, TypeError, r"cell_m .* got 'fine' \(str\)"),
+        ({"cell_m": 0.001}, ValueError, r"gives 2e\+08 occupancy cells"),
         ({"ridge": -1.0}, ValueError, "ridge"),
     ],
 )

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._checks import integer, real
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface, locate_cells
 
@@ -57,11 +57,11 @@ class FuzzyElevationMap:
         if a.min() < 0 or a.max() > 1:
             msg = f"reliability consequents must lie in [0, 1], got [{a.min():g}, {a.max():g}]."
             raise ValueError(msg)
-        v = float(self.v_min)
-        if not (math.isfinite(v) and 0.0 <= v <= 1.0):
-            msg = f"v_min must be in [0, 1], got {self.v_min!r}."
-            raise ValueError(msg)
-        object.__setattr__(self, "v_min", v)
+        object.__setattr__(self, "v_min", real("v_min", self.v_min, lo=0.0, hi=1.0))
+        object.__setattr__(self, "cell_m", real("cell_m", self.cell_m, lo=0.0, lo_open=True))
+        object.__setattr__(
+            self, "training_points", integer("training_points", self.training_points, lo=0)
+        )
 
     @property
     def partition(self) -> UnevenPartition:

@@ -11,9 +11,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain._checks import integer, real
 from fuzzyterrain.elevation_map import DEFAULT_V_MIN, FuzzyElevationMap
 from fuzzyterrain.errors import ScanFormatError, TrainingError
-from fuzzyterrain.evaluate.metrics import Evaluation, evaluate_inside
+from fuzzyterrain.evaluation.metrics import Evaluation, evaluate_inside
 from fuzzyterrain.fuzzy.hybrid import fit_elevation_hybrid
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, fit_elevation
@@ -74,27 +75,22 @@ class MapConfig:
         if self.train not in TRAIN_METHODS:
             msg = f"train must be one of {list(TRAIN_METHODS)}, got {self.train!r}."
             raise ValueError(msg)
-        if isinstance(self.epochs, bool) or not isinstance(self.epochs, int) or self.epochs < 1:
-            msg = f"epochs must be an integer >= 1, got {self.epochs!r}."
-            raise ValueError(msg)
-        UnevenPartition.geometric(k=self.k, r=self.r, u_max_m=self.u_max_m)  # validates k, r, u_max
-        if self.p is not None and not (
-            isinstance(self.p, int | float) and not isinstance(self.p, bool) and 0 < self.p <= 1
-        ):
-            msg = f"p must be in (0, 1] or None (all points), got {self.p!r}."
-            raise ValueError(msg)
-        for name in ("cell_m", "smoothing", "ridge", "v_min"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                msg = f"{name} must be a number, got {value!r}."
-                raise TypeError(msg)
-            if not math.isfinite(value) or value < 0 or (name == "cell_m" and value == 0):
-                bound = "> 0" if name == "cell_m" else ">= 0"
-                msg = f"{name} must be finite and {bound}, got {value!r}."
-                raise ValueError(msg)
-        if self.v_min > 1:
-            msg = f"v_min must be in [0, 1], got {self.v_min!r}."
-            raise ValueError(msg)
+        integer("epochs", self.epochs, lo=1, hi=10_000)
+        part = self.partition()  # validates k, r, u_max_m
+        if self.p is not None:
+            real("p (0 < p <= 1, or None for all points)", self.p, lo=0.0, lo_open=True, hi=1.0)
+        real("smoothing", self.smoothing, lo=0.0)
+        real("ridge", self.ridge, lo=0.0)
+        real("v_min", self.v_min, lo=0.0, hi=1.0)
+        x0, x1, y0, y1 = part.bounds_m
+        side = min(x1 - x0, y1 - y0)
+        real(
+            "cell_m (at most the universe's shorter side)",
+            self.cell_m,
+            lo=0.0,
+            lo_open=True,
+            hi=side,
+        )
 
     def partition(self) -> UnevenPartition:
         """The rule structure of these settings."""

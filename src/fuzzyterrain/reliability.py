@@ -11,12 +11,12 @@ two tiny 1-D matrices and only the occupied cells enter the right-hand side.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._checks import real
 from fuzzyterrain.fuzzy.box_qp import solve_box_qp
 from fuzzyterrain.fuzzy.partition import TriangularPartition, UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface, activations
@@ -26,6 +26,8 @@ __all__ = ["DEFAULT_CELL_M", "OccupancyGrid", "fit_reliability", "occupancy_grid
 
 DEFAULT_CELL_M = 0.1
 """Occupancy cell size of the paper, metres."""
+MAX_CELLS = 5e7
+"""Largest occupancy grid accepted (a boolean grid of 50 MB)."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -76,12 +78,20 @@ def occupancy_grid(
     -------
     OccupancyGrid
     """
-    if isinstance(cell_m, bool) or not isinstance(cell_m, int | float | np.floating):
-        msg = f"cell_m must be a number > 0, got {cell_m!r}."
-        raise TypeError(msg)
     x0, x1, y0, y1 = partition.bounds_m
-    if not (math.isfinite(cell_m) and 0 < cell_m <= min(x1 - x0, y1 - y0)):
-        msg = f"cell_m must be in (0, {min(x1 - x0, y1 - y0):g}] m (universe side), got {cell_m!r}."
+    cell_m = real(
+        "cell_m (at most the universe's shorter side)",
+        cell_m,
+        lo=0.0,
+        lo_open=True,
+        hi=min(x1 - x0, y1 - y0),
+    )
+    n_cells = (x1 - x0) / cell_m * ((y1 - y0) / cell_m)
+    if n_cells > MAX_CELLS:
+        msg = (
+            f"cell_m = {cell_m:g} m gives {n_cells:.3g} occupancy cells over the universe; "
+            f"at most {MAX_CELLS:.0e} are supported (use a larger cell)."
+        )
         raise ValueError(msg)
     pts = np.asarray(points_m, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
@@ -129,9 +139,7 @@ def fit_reliability(
         ``V`` with consequents in ``[0, 1]``.
     """
     pts = validate_points(points_m)
-    if not (math.isfinite(ridge) and ridge >= 0):
-        msg = f"ridge must be a finite number >= 0, got {ridge!r}."
-        raise ValueError(msg)
+    ridge = real("ridge", ridge, lo=0.0)
     grid = occupancy_grid(pts, partition, cell_m=cell_m)
     gx = _gram_1d(partition.x, grid.x_centres_m)
     gy = _gram_1d(partition.y, grid.y_centres_m)

@@ -184,7 +184,7 @@ def test_map__cloud_options_are_refused_for_range_images(
     tmp_path: Path, scan_file: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     assert main(["map", str(scan_file), "--out", str(tmp_path / "o"), "--topic", "/points"]) == 1
-    assert "--topic apply to point clouds and bags" in capsys.readouterr().err
+    assert "--topic: for point clouds and bags only" in capsys.readouterr().err
 
 
 def test_map__max_height_filter_on_range_images(tmp_path: Path, scan_file: Path) -> None:
@@ -232,3 +232,35 @@ def test_map__max_range_is_refused_for_point_clouds(
     cloud.write_text("0 1 -1\n1 2 -1\n")
     assert main(["map", str(cloud), "--out", str(tmp_path / "o"), "--max-range", "20"]) == 1
     assert "--max-range applies to range images" in capsys.readouterr().err
+
+
+def test_map__default_demo_scene_is_the_main_job(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "demo"
+    assert main(["map", "--out", str(out), "--no-plot"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["source"].startswith("<simulated close-front")
+    assert 180_000 < summary["raw_points_in_universe"] < 210_000
+    assert 0.05 < summary["rmse_m"] < 0.12  # a close person: paper 0.0872 m
+    assert "15x8 rules (143 parameters)" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--epochs", "3"], "--epochs applies to --train hybrid only"),
+        (["--format", "png", "--no-plot"], "--no-plot contradicts --format png"),
+        (["--format", "json,gridmap", "--frame-id", " "], "--frame-id must not be empty"),
+    ],
+)
+def test_map__contradictory_options_exit_1(
+    tmp_path: Path,
+    scan_file: Path,
+    capsys: pytest.CaptureFixture[str],
+    extra: list[str],
+    message: str,
+) -> None:
+    assert main(["map", str(scan_file), "--out", str(tmp_path / "o"), *extra]) == 1
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()

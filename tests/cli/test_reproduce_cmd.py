@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from fuzzyterrain.cli.main import main
-from fuzzyterrain.evaluate.tables import parse_csv
+from fuzzyterrain.evaluation.tables import parse_csv
 from fuzzyterrain.simulate import ScannerConfig, SimulationConfig, simulate_scan, write_simulation
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -84,6 +84,9 @@ def test_reproduce__refuses_to_overwrite_without_force(
     assert main([*base, "--no-figures", "--no-qslim"]) == 1
     assert "already exists; use --force" in capsys.readouterr().err
     assert (out / "keep.txt").read_text() == "mine"
+    assert main([*base, "--no-figures", "--no-qslim", "--force"]) == 1  # not an earlier output
+    assert "not an earlier fuzzyterrain output" in capsys.readouterr().err
+    (out / "results.json").write_text("{}")  # now it looks like an earlier reproduce output
     assert main([*base, "--no-figures", "--no-qslim", "--force"]) == 0
     assert not (out / "keep.txt").exists() and (out / "table1.md").is_file()
 
@@ -112,7 +115,7 @@ def test_reproduce__scan_files_and_scenes_exclude_each_other(
 def test_reproduce__qslim_required_but_missing(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    import fuzzyterrain.evaluate.experiments as experiments
+    import fuzzyterrain.evaluation.experiments as experiments
 
     monkeypatch.setattr(experiments, "qslim_available", lambda: False)
     out = tmp_path / "out"

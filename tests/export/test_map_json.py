@@ -88,3 +88,28 @@ def test_sample_grid__values_and_file(tmp_path: Path) -> None:
         assert set(data.files) >= {"x_m", "y_m", "elevation_m", "reliability", "masked_elevation_m"}
     with pytest.raises(ValueError, match="step_m"):
         sample_grid(m, step_m=0.0)
+
+
+def test_fuzzy_elevation_map__metadata_is_validated_and_normalised() -> None:
+    m = _map()
+    h, v = m.elevation_surface, m.reliability_surface
+    ok = FuzzyElevationMap(
+        h, v, v_min=np.float32(0.25), training_points=np.int64(7), cell_m=np.float32(0.1)
+    )
+    assert type(ok.training_points) is int and type(ok.cell_m) is float
+    with pytest.raises(TypeError, match="training_points must be an integer"):
+        FuzzyElevationMap(h, v, training_points="many")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="cell_m must be a finite number > 0"):
+        FuzzyElevationMap(h, v, cell_m=-1.0)
+
+
+def test_sample_grid__nodes_never_leave_the_universe() -> None:
+    part = UnevenPartition.geometric(k=3, u_max_m=12.1)
+    m = FuzzyElevationMap(
+        SugenoSurface(part, np.zeros(part.shape)), SugenoSurface(part, np.ones(part.shape))
+    )
+    grid = sample_grid(m, step_m=0.1)
+    assert grid.x_m[-1] <= 12.1 and grid.y_m[-1] <= 12.1
+    assert np.all(np.isfinite(grid.elevation_m))
+    with pytest.raises(ValueError, match="grid nodes; at most"):
+        sample_grid(m, step_m=1e-3)

@@ -71,16 +71,22 @@ def test_locate__agrees_with_searchsorted() -> None:
     ("kw", "match"),
     [
         ({"k": 0}, "k must be an integer >= 1"),
-        ({"k": 2.5}, "k must be an integer"),
-        ({"r": 1.0}, "r .* > 1"),
+        ({"k": 2.5}, r"k must be an integer >= 1 and <= 1000, got 2.5 \(float\)"),
+        ({"r": 1.0}, r"r \(expansion ratio\) must be a finite number > 1, got 1.0"),
         ({"r": float("nan")}, "r .* > 1"),
         ({"u_max_m": 0.0}, "u_max_m must be a finite number > 0"),
         ({"u_max_m": -3.0}, "u_max_m"),
+        ({"k": 40}, r"at most 2500 rules are supported, got 81 x 41 = 3321"),
     ],
 )
 def test_uneven_partition__rejects_bad_parameters(kw: dict[str, float], match: str) -> None:
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises((ValueError, TypeError), match=match):
         UnevenPartition.geometric(**kw)  # type: ignore[arg-type]
+
+
+def test_uneven_partition__accepts_numpy_scalars() -> None:
+    part = UnevenPartition.geometric(k=np.int64(3), r=np.float32(1.3), u_max_m=np.float64(10))
+    assert part.shape == (7, 4)
 
 
 def test_uneven_partition__explicit_peaks() -> None:
@@ -95,3 +101,30 @@ def test_uneven_partition__explicit_peaks() -> None:
         UnevenPartition.from_peaks([0.0, np.inf], [0.0, 1.0])
     with pytest.raises(TypeError, match="TriangularPartition"):
         UnevenPartition(x=[0.0, 1.0], y=TriangularPartition(np.array([0.0, 1.0])))  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    "peaks",
+    [
+        uneven_peaks(40, 1.3, 10.0, symmetric=True),  # gaps from 1e-4 m to 2.3 m
+        uneven_peaks(60, 1.3, 10.0, symmetric=True),  # too uneven for a lookup table
+        np.array([0.0, 1e-6, 2e-6, 3e-6, 10.0]),
+    ],
+)
+def test_locate__exact_for_very_uneven_peaks(peaks: np.ndarray) -> None:
+    part = TriangularPartition(peaks)
+    rng = np.random.default_rng(1)
+    u = np.concatenate(
+        [rng.uniform(peaks[0], peaks[-1], 50000), peaks, (peaks[1:] + peaks[:-1]) / 2]
+    )
+    idx, w, inside = part.locate(u)
+    ref = np.clip(np.searchsorted(peaks, u, side="right") - 1, 0, peaks.size - 2)
+    assert inside.all()
+    np.testing.assert_array_equal(idx, ref)
+    np.testing.assert_allclose(w, (u - peaks[ref]) / np.diff(peaks)[ref], atol=1e-9)
+    np.testing.assert_allclose(part.memberships(u).sum(axis=-1), 1.0, atol=1e-12)
+
+
+def test_memberships__tiny_gaps() -> None:
+    part = TriangularPartition(np.array([0.0, 1e-6, 2e-6, 3e-6, 10.0]))
+    np.testing.assert_allclose(part.memberships(2.5e-6), [0.0, 0.0, 0.5, 0.5, 0.0], atol=1e-9)

@@ -120,7 +120,7 @@ def test_fit_elevation__smoothing_reduces_roughness() -> None:
             np.array([[0.0, 1.0, 0.0]]),
             {"smoothing": "a lot"},
             TypeError,
-            "smoothing must be a number",
+            r"smoothing must be a finite number >= 0, got 'a lot' \(str\)",
         ),
     ],
 )

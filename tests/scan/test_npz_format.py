@@ -118,3 +118,19 @@ def test_read__object_arrays_are_refused_without_unpickling(tmp_path: Path) -> N
     np.savez(path, **a)
     with pytest.raises(ScanFormatError, match=r"pickle\.npz"):
         read_scan(path)
+
+
+def test_write_read__range_limits_travel_with_the_file(tmp_path: Path) -> None:
+    rng = np.full((3, 4), 2.0, dtype=np.float32)
+    rng[0, :3] = [45.0, 60.0, 0.3]
+    scan = RangeScan(
+        range_m=rng,
+        phi_rad=np.linspace(-0.5, 0.5, 4),
+        psi_rad=np.linspace(-0.3, 0.1, 3),
+        min_range_m=0.5,
+        max_range_m=80.0,
+    )
+    back = read_scan(write_scan(tmp_path / "far.npz", scan))
+    assert back.n_returns == scan.n_returns == 11
+    assert (back.min_range_m, back.max_range_m) == (0.5, 80.0)
+    assert read_scan(tmp_path / "far.npz", max_range_m=50.0).n_returns == 10  # explicit wins

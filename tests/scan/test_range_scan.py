@@ -104,3 +104,24 @@ def test_drop_above__removes_high_returns(make_ground_scan: Callable[..., RangeS
     assert z.max() <= -0.5 and 0 < low.n_returns < scan.n_returns
     with pytest.raises(ValueError, match="finite"):
         drop_above(scan, float("nan"))
+
+
+def test_points_in_box__is_exact_at_the_edge() -> None:
+    # a return at x = float32(9.3) = 9.30000019 lies outside x <= 9.3 (the universe edge)
+    scan = RangeScan(
+        range_m=np.array([[9.3, 9.2]], dtype=np.float32),
+        phi_rad=np.array([np.pi / 2 - 1e-9, np.pi / 2]),
+        psi_rad=np.array([0.0]),
+    )
+    box = points_in_box(scan, (-9.3, 9.3, -1.0, 9.3))
+    assert box.shape == (1, 3)
+    assert np.all(box[:, 0] <= 9.3)
+
+
+def test_range_scan__angles_must_span_at_most_a_turn() -> None:
+    with pytest.raises(ScanFormatError, match="must span at most 2 pi"):
+        _scan(phi_rad=np.array([-6.0, -2.0, 2.0, 6.0]))
+    with pytest.raises(
+        TypeError, match=r"min_range_m must be a finite number >= 0, got 'x' \(str\)"
+    ):
+        _scan(min_range_m="x")

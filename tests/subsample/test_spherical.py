@@ -85,10 +85,15 @@ def test_spherical__calibration_against_the_papers_table1(full_res_ground_scan: 
 def test_spherical__rejects_bad_p(make_ground_scan: Callable[..., RangeScan]) -> None:
     scan = make_ground_scan(dpsi_deg=2.0)
     for p in (0.0, -0.5, 1.5, float("nan")):
-        with pytest.raises(ValueError, match=r"p \(equalisation factor\) must be in \(0, 1\]"):
+        with pytest.raises(
+            ValueError, match=r"p \(equalisation factor\) must be a finite number > 0 and <= 1"
+        ):
             spherical_subsample(scan, p)
-    with pytest.raises(TypeError, match="must be a number"):
+    with pytest.raises(TypeError, match=r"got 'half' \(str\)"):
         spherical_subsample(scan, "half")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="too small for this scan"):
+        spherical_subsample(scan, 5e-324)
+    assert spherical_subsample(scan, np.int64(1)).n_points > 0
     with pytest.raises(TypeError, match="RangeScan"):
         spherical_subsample(np.zeros((3, 3)), 0.5)  # type: ignore[arg-type]
     assert angular_step_rad(scan, 0.5) == pytest.approx(np.deg2rad(4.0))

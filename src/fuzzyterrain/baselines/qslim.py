@@ -15,7 +15,15 @@ folds, the decimation is repeated on the mesh with ``z`` scaled by ``quadric_z_s
 ×0.01, … (then ``z`` scaled back). Compressing ``z`` makes every normal nearly vertical, so the
 90° normal check becomes an XY orientation check, and the quadric of a face tends to the squared
 *vertical* distance (Garland–Heckbert's height-field error, the error the RMSE measures). The
-scale used is recorded in the result. If no scale gives a valid mesh, :class:`TrainingError`.
+scale used and the number of repeats are recorded in the result (``quadric_z_scale``,
+``retries``): the scale changes the mesh and its RMSE, so report it with every number. If no
+scale gives a valid mesh, :class:`TrainingError`.
+
+``quadric_z_scale=1`` (the default) starts from the plain 3D quadric of QSlim. The reproduction
+(:class:`~fuzzyterrain.evaluation.config.ExperimentConfig`, ``qslim_z_scale``) starts every mesh
+from the same ``0.1`` instead, so that all scenes are decimated by one algorithm: on the
+simulated close-front scene the plain quadric folds over at both face counts, on the other scenes
+it does not.
 
 Elevation at a point is the linear interpolation on the triangle that contains its XY; outside
 the mesh footprint it is NaN and flagged in the returned mask (count them, never drop them).
@@ -69,11 +77,14 @@ class QSlimMesh:
     n_grid_points : int
         Grid-max points (vertices of the initial Delaunay mesh).
     quadric_z_scale : float
-        Scale of ``z`` during decimation (1 = the plain 3D quadric error).
+        Scale of ``z`` during the decimation that was kept (1 = the plain 3D quadric error).
     preprocess_time_s : float
         Grid-max sub-sampling and Delaunay triangulation, seconds.
     decimate_time_s : float
         Edge collapse, including repeats and the fold-over checks, seconds.
+    retries : int, default 0
+        Decimations repeated with a smaller ``z`` scale because the previous result folded
+        over in XY (0: the requested scale gave a valid mesh).
     """
 
     vertices_m: NDArray[np.float64]
@@ -83,6 +94,7 @@ class QSlimMesh:
     quadric_z_scale: float
     preprocess_time_s: float
     decimate_time_s: float
+    retries: int = 0
     _locator: TriangleLocator = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -269,4 +281,5 @@ def fit_qslim(
         quadric_z_scale=scale,
         preprocess_time_s=t1 - t0,
         decimate_time_s=t2 - t1,
+        retries=attempt,
     )

@@ -83,6 +83,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"fuzzyterrain: error: {exc}", file=sys.stderr)
         return 1
+    except MemoryError:
+        if args.debug:
+            raise
+        print(
+            "fuzzyterrain: error: out of memory (the input or the options ask for too much)",
+            file=sys.stderr,
+        )
+        return 1
     except KeyboardInterrupt:
         print("fuzzyterrain: interrupted", file=sys.stderr)
         return 130

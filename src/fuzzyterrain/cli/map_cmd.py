@@ -31,6 +31,17 @@ def _p_value(text: str) -> float | None:
     return value
 
 
+def _triple(text: str) -> tuple[float, float, float]:
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 3:
+        msg = f"expected three comma-separated numbers X,Y,Z, got {text!r}"
+        raise argparse.ArgumentTypeError(msg)
+    return values
+
+
 def _formats(text: str) -> list[str]:
     return [part.strip() for part in text.split(",")]
 
@@ -69,7 +80,7 @@ def add_parser(sub: Any) -> None:
         default="lse",
         help="exact least squares with fixed peaks (default) or ANFIS hybrid learning",
     )
-    m.add_argument("--epochs", type=int, default=10, help="epochs of --train hybrid (default 10)")
+    m.add_argument("--epochs", type=int, default=None, help="epochs of --train hybrid (default 10)")
     c = p.add_argument_group("point clouds and bags")
     c.add_argument(
         "--transform",
@@ -98,6 +109,12 @@ def add_parser(sub: Any) -> None:
     )
     c.add_argument("--topic", help="bag topic with sensor_msgs/PointCloud2")
     c.add_argument("--index", type=int, help="message index in the topic (default 0)")
+    c.add_argument(
+        "--origin",
+        type=_triple,
+        metavar="X,Y,Z",
+        help="scanner origin in the input frame, metres (default: from the file, or 0)",
+    )
     c.add_argument(
         "--time",
         type=float,
@@ -139,7 +156,7 @@ def add_parser(sub: Any) -> None:
 
 
 def _load_source(args: argparse.Namespace) -> Any:
-    from fuzzyterrain.scan import DEFAULT_MAX_RANGE_M, DEFAULT_MIN_RANGE_M, read_scan
+    from fuzzyterrain.scan import read_scan
 
     if args.scan is None:
         from fuzzyterrain.simulate import default_demo_scan
@@ -147,11 +164,7 @@ def _load_source(args: argparse.Namespace) -> Any:
         log.info("no SCAN given: simulating the close-front scene (full resolution)")
         scan = default_demo_scan()
     elif args.scan.suffix.lower() == ".npz":
-        scan = read_scan(
-            args.scan,
-            min_range_m=DEFAULT_MIN_RANGE_M if args.min_range is None else args.min_range,
-            max_range_m=DEFAULT_MAX_RANGE_M if args.max_range is None else args.max_range,
-        )
+        scan = read_scan(args.scan, min_range_m=args.min_range, max_range_m=args.max_range)
     else:
         from fuzzyterrain.cli.progress import progress_bar
         from fuzzyterrain.scan.readers import read_point_cloud
@@ -166,6 +179,7 @@ def _load_source(args: argparse.Namespace) -> Any:
                 frame=args.frame,
                 rotation_axis=args.rotation_axis,
                 resolution_rad=_radians(args.resolution_deg),
+                origin_m=args.origin,
                 topic=args.topic,
                 index=args.index,
                 time_s=args.time,
@@ -178,12 +192,15 @@ def _load_source(args: argparse.Namespace) -> Any:
         "--rotation-axis": args.rotation_axis,
         "--topic": args.topic,
         "--index": args.index,
+        "--origin": args.origin,
         "--time": args.time,
         "--resolution-deg": args.resolution_deg,
     }
     given = [flag for flag, value in cloud_only.items() if value is not None]
-    if given or args.frame != "paper":
-        msg = f"{', '.join(given) or '--frame'} apply to point clouds and bags, not range images."
+    if args.frame != "paper":
+        given.append("--frame")
+    if given:
+        msg = f"{', '.join(given)}: for point clouds and bags only, not range images."
         raise ValueError(msg)
     if args.max_height is not None:
         from fuzzyterrain.scan.range_scan import drop_above
@@ -216,18 +233,29 @@ def run(args: argparse.Namespace) -> int:
     """Execute ``fuzzyterrain map``; returns the exit code."""
     from fuzzyterrain.export.grid import sample_grid
     from fuzzyterrain.export.map_json import write_json_atomic
-    from fuzzyterrain.export.outdir import staged_output_dir
+    from fuzzyterrain.export.outdir import check_output_dir, staged_output_dir
     from fuzzyterrain.export.outputs import DEFAULT_FORMATS, check_formats, write_outputs
     from fuzzyterrain.export.plot import plot_available
     from fuzzyterrain.pipeline import MapConfig, build_map
 
+    # Everything that can be checked without the data is checked before any work is done.
     if args.format is None:
         formats = [
             f for f in DEFAULT_FORMATS if f != "png" or (plot_available() and not args.no_plot)
         ]
+    elif args.no_plot and "png" in args.format:
+        msg = "--no-plot contradicts --format png; drop one of them."
+        raise ValueError(msg)
     else:
-        formats = [f for f in args.format if not (args.no_plot and f == "png")]
-    formats = list(check_formats(formats))  # fail before any work if a library is missing
+        formats = args.format
+    formats = list(check_formats(formats))  # unknown names, missing optional libraries
+    check_output_dir(args.out, force=args.force)
+    if "gridmap" in formats and not args.frame_id.strip():
+        msg = "--frame-id must not be empty."
+        raise ValueError(msg)
+    if args.epochs is not None and args.train != "hybrid":
+        msg = "--epochs applies to --train hybrid only."
+        raise ValueError(msg)
     config = MapConfig(
         k=args.k,
         r=args.r,
@@ -237,7 +265,7 @@ def run(args: argparse.Namespace) -> int:
         v_min=args.v_min,
         smoothing=args.smoothing,
         train=args.train,
-        epochs=args.epochs,
+        epochs=10 if args.epochs is None else args.epochs,
     )
     source = _load_source(args)
     result = build_map(source, config)

@@ -117,9 +117,9 @@ def run(args: argparse.Namespace) -> int:
     _single_blas_thread()
     t0 = time.perf_counter()
     from fuzzyterrain.cli.progress import progress_bar
-    from fuzzyterrain.evaluate.experiments import ExperimentConfig, run_experiments
-    from fuzzyterrain.evaluate.report import summary_text, write_report
-    from fuzzyterrain.evaluate.scenes import SceneInput, SimulatedScene, load_scan_scene
+    from fuzzyterrain.evaluation.experiments import ExperimentConfig, run_experiments
+    from fuzzyterrain.evaluation.report import summary_text, write_report
+    from fuzzyterrain.evaluation.scenes import SceneInput, SimulatedScene, load_scan_scene
     from fuzzyterrain.export.outdir import staged_output_dir
 
     scenes: list[SceneInput | SimulatedScene]

@@ -10,12 +10,16 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain._checks import real
+from fuzzyterrain._files import atomic_file
 from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.scan.npz import write_npz
 
 __all__ = ["DEFAULT_GRID_STEP_M", "MapGrid", "sample_grid", "write_grid"]
 
 DEFAULT_GRID_STEP_M = 0.1
+MAX_NODES = 1e7
+"""Largest sampled grid accepted (five float64 layers of 80 MB each)."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -39,19 +43,27 @@ class MapGrid:
 
 def _axis(lo: float, hi: float, step: float) -> NDArray[np.float64]:
     n = math.floor((hi - lo) / step + 1e-9) + 1
-    return np.asarray(lo + np.arange(n) * step, dtype=np.float64)
+    return np.asarray(np.minimum(lo + np.arange(n) * step, hi), dtype=np.float64)
 
 
 def sample_grid(fuzzy_map: FuzzyElevationMap, *, step_m: float = DEFAULT_GRID_STEP_M) -> MapGrid:
     """Sample the map every ``step_m`` from the universe's lower corner (nodes inside it)."""
-    if isinstance(step_m, bool) or not isinstance(step_m, int | float) or not math.isfinite(step_m):
-        msg = f"step_m must be a finite number > 0, got {step_m!r}."
-        raise ValueError(msg)
     x0, x1, y0, y1 = fuzzy_map.partition.bounds_m
-    if not 0 < step_m <= min(x1 - x0, y1 - y0):
-        msg = f"step_m must be in (0, {min(x1 - x0, y1 - y0):g}] m, got {step_m!r}."
+    step_m = real(
+        "step_m (at most the universe's shorter side)",
+        step_m,
+        lo=0.0,
+        lo_open=True,
+        hi=min(x1 - x0, y1 - y0),
+    )
+    nodes = ((x1 - x0) / step_m + 1) * ((y1 - y0) / step_m + 1)
+    if nodes > MAX_NODES:
+        msg = (
+            f"step_m = {step_m:g} m gives {nodes:.3g} grid nodes; at most {MAX_NODES:.0e} are "
+            "supported (use a larger step)."
+        )
         raise ValueError(msg)
-    xs, ys = _axis(x0, x1, float(step_m)), _axis(y0, y1, float(step_m))
+    xs, ys = _axis(x0, x1, step_m), _axis(y0, y1, step_m)
     X, Y = np.meshgrid(xs, ys, indexing="ij")
     z, v = fuzzy_map.elevation_and_reliability(X, Y)
     masked = np.where(v >= fuzzy_map.v_min, z, np.nan)
@@ -61,7 +73,7 @@ def sample_grid(fuzzy_map: FuzzyElevationMap, *, step_m: float = DEFAULT_GRID_ST
 def write_grid(path: str | os.PathLike[str], grid: MapGrid) -> Path:
     """Write ``grid.npz`` with keys ``x_m, y_m, elevation_m, reliability, masked_elevation_m``."""
     p = Path(path)
-    with open(p, "wb") as fh:
+    with atomic_file(p) as tmp, open(tmp, "wb") as fh:
         write_npz(
             fh,
             {

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fuzzyterrain._files import atomic_file
 from fuzzyterrain.errors import FuzzyTerrainError
 from fuzzyterrain.export.grid import MapGrid
 
@@ -83,7 +84,8 @@ def plot_map(path: str | os.PathLike[str], grid: MapGrid, *, title: str = "") ->
             fig.suptitle(title)
         fig.tight_layout()
         p = Path(path)
-        fig.savefig(p)
+        with atomic_file(p) as tmp:
+            fig.savefig(tmp, format="png")
     finally:
         plt.close(fig)
     return p

@@ -15,9 +15,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["TriangularPartition", "UnevenPartition", "uneven_peaks"]
+from fuzzyterrain._checks import integer, real
 
-_LUT_SIZE_MAX = 1 << 16
+__all__ = ["MAX_RULES", "TriangularPartition", "UnevenPartition", "uneven_peaks"]
+
+_LUT_SIZE_MAX = 1 << 18
+MAX_RULES = 2500
+"""Largest rule grid accepted (the dense normal matrix alone takes 50 MB at this size)."""
 
 
 def uneven_peaks(k: int, r: float, u_max_m: float, *, symmetric: bool) -> NDArray[np.float64]:
@@ -39,18 +43,9 @@ def uneven_peaks(k: int, r: float, u_max_m: float, *, symmetric: bool) -> NDArra
     (2k+1,) or (k+1,) float64
         Strictly increasing peaks.
     """
-    if isinstance(k, bool) or not isinstance(k, int | np.integer) or k < 1:
-        msg = f"k must be an integer >= 1, got {k!r}."
-        raise ValueError(msg)
-    if not (isinstance(r, int | float | np.floating) and math.isfinite(r) and r > 1.0):
-        msg = f"r (expansion ratio) must be a finite number > 1, got {r!r}."
-        raise ValueError(msg)
-    if not (isinstance(u_max_m, int | float | np.floating) and math.isfinite(u_max_m)):
-        msg = f"u_max_m must be a finite number > 0, got {u_max_m!r}."
-        raise ValueError(msg)
-    if u_max_m <= 0:
-        msg = f"u_max_m must be a finite number > 0, got {u_max_m!r}."
-        raise ValueError(msg)
+    k = integer("k", k, lo=1, hi=1000)
+    r = real("r (expansion ratio)", r, lo=1.0, lo_open=True)
+    u_max_m = real("u_max_m", u_max_m, lo=0.0, lo_open=True, hi=1e6)
     i = np.arange(-k if symmetric else 0, k + 1)
     peaks = np.sign(i) * (float(r) ** np.abs(i) - 1.0) / (float(r) ** k - 1.0) * float(u_max_m)
     peaks[0] = -float(u_max_m) if symmetric else 0.0  # exact end points despite rounding
@@ -69,7 +64,7 @@ class TriangularPartition:
     """
 
     peaks_m: NDArray[np.float64]
-    _lut: NDArray[np.intp] = field(init=False, repr=False)
+    _lut: NDArray[np.intp] | None = field(init=False, repr=False)
     _inv_h: float = field(init=False, repr=False)
     _next_peak: NDArray[np.float64] = field(init=False, repr=False)
     _inv_width: NDArray[np.float64] = field(init=False, repr=False)
@@ -90,7 +85,13 @@ class TriangularPartition:
         # Lookup table from a uniform bin to the interval holding the bin's left edge; bins are no
         # wider than the narrowest interval, so one comparison corrects the estimate (O(1)/point).
         span = float(peaks[-1] - peaks[0])
-        n_bins = int(min(_LUT_SIZE_MAX, math.ceil(2 * span / float(np.diff(peaks).min())) + 1))
+        n_bins = math.ceil(2 * span / float(np.diff(peaks).min())) + 1
+        if not n_bins <= _LUT_SIZE_MAX:  # very uneven peaks: exact binary search instead
+            object.__setattr__(self, "_lut", None)
+            object.__setattr__(self, "_inv_h", 0.0)
+            object.__setattr__(self, "_next_peak", np.append(peaks[1:-1], np.inf))
+            object.__setattr__(self, "_inv_width", 1.0 / np.diff(peaks))
+            return
         inv_h = n_bins / span
         edges = peaks[0] + np.arange(n_bins + 1) / inv_h
         lut = np.clip(np.searchsorted(peaks, edges, side="right") - 1, 0, peaks.size - 2)
@@ -139,12 +140,16 @@ class TriangularPartition:
         inside = uu >= peaks[0]
         inside &= uu <= peaks[-1]
         all_inside = bool(inside.all())
-        t = uu - peaks[0]
-        t *= self._inv_h
-        if not all_inside:
-            t[~inside] = 0.0
-        idx = self._lut.take(t.astype(np.intp))
-        idx += self._next_peak.take(idx) <= uu
+        if self._lut is None:
+            idx = np.searchsorted(peaks, np.where(inside, uu, peaks[0]), side="right") - 1
+            np.clip(idx, 0, peaks.size - 2, out=idx)
+        else:
+            t = uu - peaks[0]
+            t *= self._inv_h
+            if not all_inside:
+                t[~inside] = 0.0
+            idx = self._lut.take(t.astype(np.intp))
+            idx += self._next_peak.take(idx) <= uu
         weight = uu - peaks.take(idx)
         weight *= self._inv_width.take(idx)
         if not all_inside:
@@ -196,6 +201,12 @@ class UnevenPartition:
             if not isinstance(value, TriangularPartition):
                 msg = f"{name} must be a TriangularPartition, got {type(value).__name__}."
                 raise TypeError(msg)
+        if self.x.size * self.y.size > MAX_RULES:
+            msg = (
+                f"at most {MAX_RULES} rules are supported, got {self.x.size} x {self.y.size} = "
+                f"{self.x.size * self.y.size}."
+            )
+            raise ValueError(msg)
 
     @classmethod
     def geometric(cls, *, k: int = 7, r: float = 1.3, u_max_m: float = 10.0) -> UnevenPartition:

@@ -19,12 +19,11 @@ mean squared residual and is independent of the number of points.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._checks import real
 from fuzzyterrain.errors import TrainingError
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
@@ -57,13 +56,7 @@ def validate_points(points_m: ArrayLike, *, name: str = "points_m") -> NDArray[n
 
 
 def _check_weight(name: str, value: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
-        msg = f"{name} must be a number >= 0, got {value!r}."
-        raise TypeError(msg)
-    if not (math.isfinite(value) and value >= 0):
-        msg = f"{name} must be a finite number >= 0, got {value!r}."
-        raise ValueError(msg)
-    return float(value)
+    return real(name, value, lo=0.0)
 
 
 def normal_equations(

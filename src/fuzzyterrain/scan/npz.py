@@ -29,8 +29,8 @@ REQUIRED_KEYS = ("range_m", "phi_rad", "psi_rad")
 def read_scan(
     path: str | os.PathLike[str],
     *,
-    min_range_m: float = DEFAULT_MIN_RANGE_M,
-    max_range_m: float = DEFAULT_MAX_RANGE_M,
+    min_range_m: float | None = None,
+    max_range_m: float | None = None,
 ) -> RangeScan:
     """Read a range-image NPZ file.
 
@@ -38,8 +38,10 @@ def read_scan(
     ----------
     path : path-like
         ``.npz`` file with the keys of :data:`REQUIRED_KEYS` (and optionally ``sensor_height_m``).
-    min_range_m, max_range_m : float
-        Returns outside this interval become no-returns.
+    min_range_m, max_range_m : float, optional
+        Returns outside this interval become no-returns. Default: the limits stored in the file
+        (keys ``min_range_m``/``max_range_m``, written by :func:`write_scan`), else 0.1 m and
+        30 m (Hokuyo UTM-30LX).
 
     Returns
     -------
@@ -61,8 +63,8 @@ def scan_from_arrays(
     arrays: Mapping[str, NDArray[np.generic]],
     *,
     source: str = "<arrays>",
-    min_range_m: float = DEFAULT_MIN_RANGE_M,
-    max_range_m: float = DEFAULT_MAX_RANGE_M,
+    min_range_m: float | None = None,
+    max_range_m: float | None = None,
 ) -> RangeScan:
     """Validate the arrays of a range-image NPZ and build a :class:`RangeScan`."""
     missing = [key for key in REQUIRED_KEYS if key not in arrays]
@@ -80,13 +82,26 @@ def scan_from_arrays(
             msg = f"{source}: sensor_height_m must be a numeric scalar, got {h.dtype} {h.shape}."
             raise ScanFormatError(msg)
         height = float(h.reshape(()))
+    limits = {"min_range_m": min_range_m, "max_range_m": max_range_m}
+    defaults = {"min_range_m": DEFAULT_MIN_RANGE_M, "max_range_m": DEFAULT_MAX_RANGE_M}
+    for key, value in limits.items():
+        if value is None and key in arrays:
+            stored = arrays[key]
+            if stored.size != 1 or stored.dtype.kind not in "fiu":
+                msg = (
+                    f"{source}: {key} must be a numeric scalar, got {stored.dtype} {stored.shape}."
+                )
+                raise ScanFormatError(msg)
+            limits[key] = float(stored.reshape(()))
+        elif value is None:
+            limits[key] = defaults[key]
     scan = RangeScan(
         range_m=np.asarray(arrays["range_m"], dtype=np.float32),
         phi_rad=np.asarray(arrays["phi_rad"], dtype=np.float64),
         psi_rad=np.asarray(arrays["psi_rad"], dtype=np.float64),
         sensor_height_m=height,
-        min_range_m=min_range_m,
-        max_range_m=max_range_m,
+        min_range_m=limits["min_range_m"],  # type: ignore[arg-type]
+        max_range_m=limits["max_range_m"],  # type: ignore[arg-type]
         source=source,
     )
     if scan.n_returns == 0:
@@ -138,6 +153,8 @@ def write_scan(
         "phi_rad": np.asarray(scan.phi_rad, dtype=np.float64),
         "psi_rad": np.asarray(scan.psi_rad, dtype=np.float64),
         "sensor_height_m": np.asarray(scan.sensor_height_m, dtype=np.float64),
+        "min_range_m": np.asarray(scan.min_range_m, dtype=np.float64),
+        "max_range_m": np.asarray(scan.max_range_m, dtype=np.float64),
     }
     for key, value in (extra or {}).items():
         if key in payload:

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._checks import real
 from fuzzyterrain.errors import ScanFormatError
 
 __all__ = [
@@ -57,6 +58,9 @@ def _angles(name: str, values: ArrayLike, source: str) -> NDArray[np.float64]:
         msg = (
             f"{source}: {name} must be in radians (|angle| <= 2 pi), got max {np.abs(out).max():g}."
         )
+        raise ScanFormatError(msg)
+    if abs(out[-1] - out[0]) > 2 * math.pi + 1e-9:
+        msg = f"{source}: {name} must span at most 2 pi, got {abs(out[-1] - out[0]):g} rad."
         raise ScanFormatError(msg)
     out.setflags(write=False)
     return out
@@ -109,8 +113,9 @@ class RangeScan:
         if not np.issubdtype(raw.dtype, np.floating):
             msg = f"{src}: range_m must be floating point (NaN = no return), got dtype {raw.dtype}."
             raise ScanFormatError(msg)
-        lo, hi = float(self.min_range_m), float(self.max_range_m)
-        if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo < hi):
+        lo = real("min_range_m", self.min_range_m, lo=0.0)
+        hi = real("max_range_m", self.max_range_m, lo=0.0)
+        if not lo < hi:
             msg = f"{src}: need 0 <= min_range_m < max_range_m (finite), got {lo!r}, {hi!r}."
             raise ScanFormatError(msg)
         rng = np.array(raw, dtype=np.float32)
@@ -155,12 +160,7 @@ def drop_above(scan: RangeScan, max_height_m: float) -> RangeScan:
 
     Removes ceilings, canopies and overhangs before mapping (z is measured from the optical centre).
     """
-    if isinstance(max_height_m, bool) or not isinstance(max_height_m, int | float | np.floating):
-        msg = f"max_height_m must be a number, got {max_height_m!r}."
-        raise TypeError(msg)
-    if not math.isfinite(max_height_m):
-        msg = f"max_height_m must be finite, got {max_height_m!r}."
-        raise ValueError(msg)
+    max_height_m = real("max_height_m", max_height_m)
     _, cos_phi, sin_psi, _ = scan._trig
     z = scan.range_m * (cos_phi[None, :] * sin_psi[:, None])
     rng = np.where(z > max_height_m, np.float32(np.nan), scan.range_m)
@@ -194,7 +194,9 @@ def points_in_box(
     (n, 3) float64
         Points in range-image (row-major) order.
     """
-    x0, x1, y0, y1 = (float(b) for b in bounds_m)
+    # float64 bounds: comparing float32 coordinates with them is exact (no float32 rounding of the
+    # bounds), so every point returned lies in the closed rectangle in float64 too.
+    x0, x1, y0, y1 = (np.float64(b) for b in bounds_m)
     sin_phi, cos_phi, sin_psi, cos_psi = scan._trig
     r = scan.range_m
     x = r * sin_phi.astype(np.float32)

@@ -20,6 +20,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain._checks import real
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.range_scan import RangeScan, beam_points
 from fuzzyterrain.subsample.result import Subsample
@@ -28,13 +29,7 @@ __all__ = ["angular_step_rad", "spherical_subsample", "spherical_targets"]
 
 
 def _check_p(p: float) -> float:
-    if isinstance(p, bool) or not isinstance(p, int | float | np.floating):
-        msg = f"p (equalisation factor) must be a number in (0, 1], got {p!r}."
-        raise TypeError(msg)
-    if not (0.0 < float(p) <= 1.0):
-        msg = f"p (equalisation factor) must be in (0, 1], got {p!r}."
-        raise ValueError(msg)
-    return float(p)
+    return real("p (equalisation factor)", p, lo=0.0, hi=1.0, lo_open=True)
 
 
 def _mean_step(angles_rad: NDArray[np.float64]) -> float:
@@ -49,10 +44,14 @@ def angular_step_rad(scan: RangeScan, p: float) -> float:
     ``Δφ`` and ``Δψ`` are the mean spacings of the scan's angles; a single line or single beam
     contributes a spacing of 0.
     """
-    step = max(_mean_step(scan.phi_rad), _mean_step(scan.psi_rad)) / _check_p(p)
+    p = _check_p(p)
+    step = max(_mean_step(scan.phi_rad), _mean_step(scan.psi_rad)) / p
     if step <= 0:
         msg = f"{scan.source}: a scan of shape {scan.shape} has no angular resolution."
         raise ScanFormatError(msg)
+    if not step <= 2 * math.pi:
+        msg = f"p = {p:g} is too small for this scan: the angular step Δθs would exceed 360°."
+        raise ValueError(msg)
     return step
 
 

@@ -10,10 +10,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain.evaluate.config import RULE_STRUCTURES, ExperimentConfig
-from fuzzyterrain.evaluate.paper import PAPER_P_VALUES
-from fuzzyterrain.evaluate.results import ModelResult, ObstacleShare
-from fuzzyterrain.evaluate.scenes import SceneInput
+from fuzzyterrain.evaluation.config import RULE_STRUCTURES, ExperimentConfig
+from fuzzyterrain.evaluation.paper import PAPER_P_VALUES
+from fuzzyterrain.evaluation.results import ModelResult, ObstacleShare
+from fuzzyterrain.evaluation.scenes import SceneInput
+from fuzzyterrain.scan.range_scan import RangeScan
 
 
 def _rmse(pred: NDArray[np.float64], ref: NDArray[np.float64]) -> float | None:
@@ -45,12 +46,23 @@ def in_universe(pts: NDArray[np.float64], config: ExperimentConfig) -> NDArray[n
     return np.asarray((x >= x0) & (x <= x1) & (y >= y0) & (y <= y1))
 
 
+def n_returns(inp: SceneInput) -> int:
+    """Valid returns of the scene's range image or point cloud."""
+    scan = inp.scan
+    return scan.n_returns if isinstance(scan, RangeScan) else scan.n_valid
+
+
 def prepare(inp: SceneInput, config: ExperimentConfig) -> _Scene:
-    """Cartesian coordinates of every return (timed) and those in the universe."""
+    """Cartesian coordinates of every return (timed) and those in the universe.
+
+    The "beam" of a point is its flat range-image index, or its row in a point cloud.
+    """
+    scan = inp.scan
     t0 = time.perf_counter()
-    all_m = inp.scan.points()
+    all_m = scan.points()
     cartesian_time_s = time.perf_counter() - t0
-    all_beam = np.flatnonzero(~np.isnan(inp.scan.range_m))
+    valid = ~np.isnan(scan.range_m) if isinstance(scan, RangeScan) else scan.valid
+    all_beam = np.flatnonzero(valid)
     inside = in_universe(all_m, config)
     return _Scene(inp, all_m[inside], all_beam[inside], all_m, all_beam, cartesian_time_s)
 
@@ -116,6 +128,7 @@ def fuzzy_rows(s: _Scene, config: ExperimentConfig, step: Callable[[str], None])
                 truth_rmse_m=truth_rmse,
                 truth_nodes=truth_n,
                 time_s=res.timings_s["subsample_time_s"] + res.timings_s["train_time_s"],
+                wild_consequents=res.wild_consequents,
             )
         )
     return results
@@ -161,7 +174,19 @@ def qslim_row(
         return ModelResult(scene=s.inp.name, method="qslim", key=key, status=skip), None
     from fuzzyterrain.baselines.qslim import fit_qslim
 
-    mesh = fit_qslim(s.all_m, n_faces=n_faces, cell_m=config.cell_m, bounds_m=_bounds(config))
+    mesh = fit_qslim(
+        s.all_m,
+        n_faces=n_faces,
+        cell_m=config.cell_m,
+        bounds_m=_bounds(config),
+        quadric_z_scale=config.qslim_z_scale,
+    )
+    retried = (
+        f", after {mesh.retries} fold-over retr{'y' if mesh.retries == 1 else 'ies'} from "
+        f"{config.qslim_z_scale:g}"
+        if mesh.retries
+        else ""
+    )
     x, y, z = s.raw_m.T
     zq, inside = mesh.elevation(x, y)
     truth_rmse, truth_n = _truth_rmse(s, mesh.elevation)
@@ -179,8 +204,10 @@ def qslim_row(
         truth_rmse_m=truth_rmse,
         truth_nodes=truth_n,
         time_s=mesh.fit_time_s + s.cartesian_time_s,
-        note=f"{mesh.n_faces} faces, {mesh.n_vertices} vertices; RMSE over the raw points "
-        f"inside the mesh footprint, {z.size - n_in} outside",
+        quadric_z_scale=mesh.quadric_z_scale,
+        note=f"{mesh.n_faces} faces, {mesh.n_vertices} vertices; quadric z scale "
+        f"{mesh.quadric_z_scale:g}{retried}; RMSE over the raw points inside the mesh "
+        f"footprint, {z.size - n_in} outside",
     )
     return row, mesh
 

@@ -1,11 +1,12 @@
-"""Settings of the reproduction (:func:`~fuzzyterrain.evaluate.experiments.run_experiments`)."""
+"""Settings of the reproduction (:func:`~fuzzyterrain.evaluation.experiments.run_experiments`)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from fuzzyterrain._checks import real
 from fuzzyterrain.errors import FuzzyTerrainError
-from fuzzyterrain.evaluate.paper import PAPER_P_VALUES
+from fuzzyterrain.evaluation.paper import PAPER_P_VALUES
 
 __all__ = [
     "QSLIM_HINT",
@@ -52,6 +53,14 @@ class ExperimentConfig:
         Hybrid-learning epochs of [23].
     qslim_faces : tuple of int, default (1000, 100)
         Face counts of the QSlim meshes.
+    qslim_z_scale : float, default 0.1
+        Scale of ``z`` in the quadric decimation of every QSlim mesh, in ``(0, 1]`` (see
+        :func:`~fuzzyterrain.baselines.qslim.fit_qslim`). One scale for every scene, so that
+        all meshes come from the same algorithm: MeshLab's plain 3D quadric (scale 1) folds the
+        simulated close-front meshes over in XY, 0.1 gives valid meshes on all four scenes and
+        makes the quadric the squared vertical error, the error the RMSE measures. A mesh that
+        still folds is decimated again with ``z`` scaled ×0.1 further; the scale used is
+        recorded in its row.
     qslim : bool or None, default None
         ``True``: build the meshes (:class:`MissingDependencyError` without pymeshlab);
         ``False``: skip them; ``None``: build them if pymeshlab is installed, else mark the
@@ -73,6 +82,7 @@ class ExperimentConfig:
     v_min: float = 0.1
     anfis_epochs: int = 10
     qslim_faces: tuple[int, ...] = (1000, 100)
+    qslim_z_scale: float = 0.1
     qslim: bool | None = None
     truth_step_m: float = 0.1
     truth_margin_m: float = 0.0
@@ -102,6 +112,8 @@ class ExperimentConfig:
             msg = f"qslim_faces must hold integers >= 2, got {self.qslim_faces!r}."
             raise ValueError(msg)
         object.__setattr__(self, "qslim_faces", faces)
+        scale = real("qslim_z_scale", self.qslim_z_scale, lo=0.0, hi=1.0, lo_open=True)
+        object.__setattr__(self, "qslim_z_scale", scale)
         if self.blas_threads is not None and not (
             isinstance(self.blas_threads, int) and self.blas_threads >= 1
         ):

@@ -1,4 +1,4 @@
-"""Values produced by :func:`fuzzyterrain.evaluate.experiments.run_experiments`."""
+"""Values produced by :func:`fuzzyterrain.evaluation.experiments.run_experiments`."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 if TYPE_CHECKING:
     from fuzzyterrain.baselines.qslim import QSlimMesh
     from fuzzyterrain.elevation_map import FuzzyElevationMap
-    from fuzzyterrain.evaluate.experiments import ExperimentConfig
+    from fuzzyterrain.evaluation.experiments import ExperimentConfig
 
 __all__ = ["ExperimentResults", "FigureData", "ModelResult", "ObstacleShare", "SceneResult"]
 
@@ -49,7 +49,13 @@ class ModelResult:
     truth_nodes : int
         Check nodes the true-ground RMSE is over.
     time_s : float or None
-        Wall time of sub-sampling and training (see :mod:`fuzzyterrain.evaluate.experiments`).
+        Wall time of sub-sampling and training (see :mod:`fuzzyterrain.evaluation.experiments`).
+    wild_consequents : int or None
+        Proposed models: elevation consequents far outside the training elevations (rules with
+        little data, see :func:`fuzzyterrain.pipeline.wild_consequents`); ``None`` otherwise.
+    quadric_z_scale : float or None
+        QSlim rows: scale of ``z`` in the quadric decimation that gave the mesh (see
+        :mod:`fuzzyterrain.baselines.qslim`); ``None`` otherwise.
     status : str
         ``"ok"``, or why the model is missing (e.g. pymeshlab not installed).
     note : str
@@ -70,6 +76,8 @@ class ModelResult:
     truth_rmse_m: float | None = None
     truth_nodes: int = 0
     time_s: float | None = None
+    wild_consequents: int | None = None
+    quadric_z_scale: float | None = None
     status: str = "ok"
     note: str = ""
 
@@ -164,7 +172,7 @@ class FigureData:
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
 class ExperimentResults:
-    """Output of :func:`~fuzzyterrain.evaluate.experiments.run_experiments`."""
+    """Output of :func:`~fuzzyterrain.evaluation.experiments.run_experiments`."""
 
     config: ExperimentConfig
     scenes: tuple[SceneResult, ...]

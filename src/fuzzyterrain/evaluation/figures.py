@@ -1,4 +1,4 @@
-"""The paper's Figs. 4–7 from :class:`~fuzzyterrain.evaluate.results.FigureData` (matplotlib, lazy).
+"""The paper's Figs. 4–7 from :class:`~fuzzyterrain.evaluation.results.FigureData` (lazy mpl).
 
 * Fig. 4 ``fig4_training_points.png``: raw scan points (top) and the p = 0.5 training points.
 * Fig. 5 ``fig5_fuzzy_surfaces.png``: fuzzy surfaces 7 × 4, p = 0.1 (top) and 15 × 8, p = 0.5.
@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain.errors import FuzzyTerrainError
-from fuzzyterrain.evaluate.results import FigureData
+from fuzzyterrain.evaluation.results import FigureData
 
 __all__ = [
     "FIGURE_FILES",

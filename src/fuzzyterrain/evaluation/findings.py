@@ -23,8 +23,8 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
-from fuzzyterrain.evaluate.paper import PAPER_OBSTACLE_DISTANCE_M, PAPER_TABLE1, PAPER_TABLE2
-from fuzzyterrain.evaluate.results import ExperimentResults
+from fuzzyterrain.evaluation.paper import PAPER_OBSTACLE_DISTANCE_M, PAPER_TABLE1, PAPER_TABLE2
+from fuzzyterrain.evaluation.results import ExperimentResults
 
 __all__ = [
     "Check",

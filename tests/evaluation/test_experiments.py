@@ -6,15 +6,15 @@ from typing import Any
 import numpy as np
 import pytest
 
-import fuzzyterrain.evaluate.experiments as experiments
+import fuzzyterrain.evaluation.experiments as experiments
 from fuzzyterrain.errors import ScanFormatError
-from fuzzyterrain.evaluate.experiments import (
+from fuzzyterrain.evaluation.experiments import (
     ExperimentConfig,
     MissingDependencyError,
     run_experiments,
 )
-from fuzzyterrain.evaluate.results import ExperimentResults
-from fuzzyterrain.evaluate.scenes import SceneInput, SimulatedScene, load_scan_scene
+from fuzzyterrain.evaluation.results import ExperimentResults
+from fuzzyterrain.evaluation.scenes import SceneInput, SimulatedScene, load_scan_scene
 from fuzzyterrain.simulate import ScannerConfig, SimulationConfig, simulate_scan, write_simulation
 
 

@@ -5,7 +5,7 @@ from typing import Any
 
 import pytest
 
-from fuzzyterrain.evaluate.findings import (
+from fuzzyterrain.evaluation.findings import (
     Check,
     Finding,
     FindingRules,
@@ -19,7 +19,7 @@ from fuzzyterrain.evaluate.findings import (
     numbers_from_paper,
     numbers_from_results,
 )
-from fuzzyterrain.evaluate.results import ExperimentResults
+from fuzzyterrain.evaluation.results import ExperimentResults
 
 RULES = FindingRules()
 

@@ -7,8 +7,8 @@ import io
 from collections.abc import Sequence
 from typing import Any
 
-from fuzzyterrain.evaluate.paper import paper_table1_row, paper_table2_row
-from fuzzyterrain.evaluate.results import ExperimentResults, ModelResult, SceneResult
+from fuzzyterrain.evaluation.paper import paper_table1_row, paper_table2_row
+from fuzzyterrain.evaluation.results import ExperimentResults, ModelResult, SceneResult
 
 __all__ = [
     "TABLE_COLUMNS",

@@ -1,4 +1,5 @@
-"""Inputs of the reproduction: simulated scenes or range-image files, with optional ground truth."""
+"""Inputs of the reproduction: simulated scenes, range-image files (with optional ground truth),
+point-cloud files and ROS bags."""
 
 from __future__ import annotations
 
@@ -9,10 +10,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from fuzzyterrain.errors import ScanFormatError
-from fuzzyterrain.evaluate.paper import PAPER_SCENES
+from fuzzyterrain.evaluation.paper import PAPER_SCENES
+from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.range_scan import RangeScan
 
 if TYPE_CHECKING:
+    from fuzzyterrain.scan.pose import Frame
     from fuzzyterrain.simulate.truth import GroundTruth
 
 __all__ = ["SceneInput", "SimulatedScene", "load_scan_scene"]
@@ -26,27 +29,34 @@ class SceneInput:
     ----------
     name : str
         Label in the tables (the scene name or the file stem).
-    scan : RangeScan
+    scan : RangeScan or PointCloud
+        A range image, or a point cloud in the map frame (X right, Y forward, Z up).
     truth : GroundTruth or None
-        What the scan really saw; enables the true-ground RMSE and the obstacle shares.
+        What the scan really saw (range images only); enables the true-ground RMSE and the
+        obstacle shares.
     source : str
         Where the scan came from (a path or ``"simulated none, seed 0, Δψ 0.278°"``).
     paper_scene : str or None
         The paper's scene whose published numbers go beside ours (one of
-        :data:`~fuzzyterrain.evaluate.paper.PAPER_SCENES`), or ``None``.
+        :data:`~fuzzyterrain.evaluation.paper.PAPER_SCENES`), or ``None``.
     """
 
     name: str
-    scan: RangeScan
+    scan: RangeScan | PointCloud
     truth: GroundTruth | None
     source: str
     paper_scene: str | None
 
     def __post_init__(self) -> None:
-        if not isinstance(self.scan, RangeScan):
-            msg = f"scan must be a RangeScan, got {type(self.scan).__name__}."
+        if not isinstance(self.scan, RangeScan | PointCloud):
+            msg = f"scan must be a RangeScan or PointCloud, got {type(self.scan).__name__}."
             raise TypeError(msg)
-        if self.truth is not None and self.truth.surface_id.shape != self.scan.shape:
+        if self.truth is None:
+            pass
+        elif not isinstance(self.scan, RangeScan):
+            msg = f"{self.source}: a ground truth needs a range-image scan, got a point cloud."
+            raise ScanFormatError(msg)
+        elif self.truth.surface_id.shape != self.scan.shape:
             msg = (
                 f"{self.source}: the ground truth has surface_id of shape "
                 f"{self.truth.surface_id.shape}, but the scan has shape {self.scan.shape}; "
@@ -113,19 +123,38 @@ class SimulatedScene:
         )
 
 
-def load_scan_scene(path: str | os.PathLike[str]) -> SceneInput:
-    """Read a range-image NPZ and, if ``NAME.truth.npz`` lies beside it, its ground truth.
+def load_scan_scene(
+    path: str | os.PathLike[str],
+    *,
+    transform: str | os.PathLike[str] | None = None,
+    frame: Frame = "paper",
+    min_range_m: float | None = None,
+    max_height_m: float | None = None,
+) -> SceneInput:
+    """Read a scan file: a range-image NPZ (with ``NAME.truth.npz`` beside it, if any), a point
+    cloud or a ROS bag.
 
     Parameters
     ----------
     path : path-like
-        A ``.npz`` range image (see :func:`fuzzyterrain.scan.read_scan`).
+        A ``.npz`` range image (see :func:`fuzzyterrain.scan.read_scan`), or anything
+        :func:`fuzzyterrain.scan.readers.read_point_cloud` reads (``.pcd .ply .las .laz .e57
+        .xyz .txt .csv .asc .npy``, ROS bags; first point-cloud topic, first message).
+    transform : path-like, optional
+        Point clouds: 4 × 4 text matrix from the input's frame to the robot frame.
+    frame : {"paper", "rep103"}, default "paper"
+        Point clouds: convention of the robot frame.
+    min_range_m : float, optional
+        Drop returns closer than this (robot self-hits; range images: default the limit stored
+        in the file).
+    max_height_m : float, optional
+        Drop points higher than this above the map origin (ceilings, canopies).
 
     Returns
     -------
     SceneInput
         Named after the file stem; compared with the paper's scene named in the ground truth
-        (simulated scans), if any.
+        (simulated scans), if any. Point clouds have no ground truth.
 
     Raises
     ------
@@ -133,15 +162,31 @@ def load_scan_scene(path: str | os.PathLike[str]) -> SceneInput:
         If the file does not exist.
     ScanFormatError
         If the file (or its ground truth) is not valid, or the truth belongs to another scan.
+    ValueError
+        If ``transform`` or ``frame`` is given for a range image, or an option is invalid.
     """
+    p = Path(path)
+    if p.suffix.lower() != ".npz" or p.is_dir():
+        from fuzzyterrain.scan.readers import read_point_cloud
+
+        cloud = read_point_cloud(
+            p, transform=transform, frame=frame, min_range_m=min_range_m, max_height_m=max_height_m
+        )
+        return SceneInput(
+            name=p.stem or p.name, scan=cloud, truth=None, source=str(p), paper_scene=None
+        )
     from fuzzyterrain.scan.npz import read_scan
+    from fuzzyterrain.scan.range_scan import drop_above
     from fuzzyterrain.simulate.truth import read_ground_truth, truth_path_for
 
-    p = Path(path)
-    if p.suffix.lower() != ".npz":
-        msg = f"{str(p)!r}: reproduce reads range-image .npz files, got {p.suffix or 'no'} suffix."
-        raise ScanFormatError(msg)
-    scan = read_scan(p)
+    if transform is not None or frame != "paper":
+        msg = (
+            f"{str(p)!r}: transform and frame apply to point clouds and bags, not range images."
+        )
+        raise ValueError(msg)
+    scan = read_scan(p, min_range_m=min_range_m)
+    if max_height_m is not None:
+        scan = drop_above(scan, max_height_m)
     truth_file = truth_path_for(p.with_suffix(".npz"))
     truth = read_ground_truth(truth_file) if truth_file.is_file() else None
     scene = truth.info.scene if truth is not None else None

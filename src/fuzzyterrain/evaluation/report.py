@@ -9,10 +9,10 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from fuzzyterrain.evaluate.findings import Finding, FindingRules, evaluate_findings
-from fuzzyterrain.evaluate.paper import PAPER_TABLE1, PAPER_TABLE2
-from fuzzyterrain.evaluate.results import ExperimentResults
-from fuzzyterrain.evaluate.tables import table1_rows, table2_rows, table_csv, table_markdown
+from fuzzyterrain.evaluation.findings import Finding, FindingRules, evaluate_findings
+from fuzzyterrain.evaluation.paper import PAPER_TABLE1, PAPER_TABLE2
+from fuzzyterrain.evaluation.results import ExperimentResults
+from fuzzyterrain.evaluation.tables import table1_rows, table2_rows, table_csv, table_markdown
 
 __all__ = ["findings_markdown", "summary_text", "tables_markdown", "write_report"]
 
@@ -128,7 +128,7 @@ def write_report(
     figure_files: list[str] = []
     if figures and results.figure is not None:
         if plot_available():
-            from fuzzyterrain.evaluate.figures import write_figures
+            from fuzzyterrain.evaluation.figures import write_figures
 
             figure_files = [p.name for p in write_figures(out, results.figure)]
         else:

@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from fuzzyterrain.evaluate.figures import FIGURE_FILES, plot_fig6_qslim, write_figures
-from fuzzyterrain.evaluate.results import ExperimentResults
+from fuzzyterrain.evaluation.figures import FIGURE_FILES, plot_fig6_qslim, write_figures
+from fuzzyterrain.evaluation.results import ExperimentResults
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from fuzzyterrain.evaluate.experiments import ExperimentConfig, run_experiments
-from fuzzyterrain.evaluate.results import ExperimentResults
-from fuzzyterrain.evaluate.scenes import SimulatedScene
+from fuzzyterrain.evaluation.experiments import ExperimentConfig, run_experiments
+from fuzzyterrain.evaluation.results import ExperimentResults
+from fuzzyterrain.evaluation.scenes import SimulatedScene
 
 COARSE_DPSI_DEG = 2.0
 

@@ -2,7 +2,7 @@ from __future__ import annotations
 
 import pytest
 
-from fuzzyterrain.evaluate.paper import (
+from fuzzyterrain.evaluation.paper import (
     PAPER_OBSTACLE_DISTANCE_M,
     PAPER_P_VALUES,
     PAPER_SCENES,

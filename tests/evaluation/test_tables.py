@@ -4,10 +4,10 @@ import math
 
 import pytest
 
-from fuzzyterrain.evaluate.experiments import ExperimentConfig, run_experiments
-from fuzzyterrain.evaluate.results import ExperimentResults
-from fuzzyterrain.evaluate.scenes import SimulatedScene
-from fuzzyterrain.evaluate.tables import (
+from fuzzyterrain.evaluation.experiments import ExperimentConfig, run_experiments
+from fuzzyterrain.evaluation.results import ExperimentResults
+from fuzzyterrain.evaluation.scenes import SimulatedScene
+from fuzzyterrain.evaluation.tables import (
     TABLE_COLUMNS,
     parse_csv,
     table1_rows,

@@ -12,34 +12,39 @@ With a ground truth, each model is also compared with the true ground on the nod
 over the universe where the reference map (15 × 8, p = 0.5) is reliable (``V ≥ v_min``) and no
 obstacle stands, and the obstacle's share of points is counted among the raw points, the
 spherical sample (p = 0.5) and the grid-max sample (by the beam's ``surface_id``).
+
+Warnings of :func:`fuzzyterrain.pipeline.build_map` are silenced while the experiments run (the
+over-fitted 15 × 8, p = 0.1 maps have rules with wild consequents by design); the count of each
+map is in its row instead (``wild_consequents``).
 """
 
 from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Callable, Sequence
-from contextlib import AbstractContextManager, nullcontext
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import AbstractContextManager, contextmanager, nullcontext
 from typing import Any
 
-from fuzzyterrain.evaluate._models import (
+from fuzzyterrain.evaluation._models import (
     anfis_row,
     fuzzy_rows,
     in_universe,
+    n_returns,
     obstacle_share,
     prepare,
     qslim_row,
 )
-from fuzzyterrain.evaluate.config import (
+from fuzzyterrain.evaluation.config import (
     QSLIM_HINT,
     RULE_STRUCTURES,
     ExperimentConfig,
     MissingDependencyError,
     qslim_available,
 )
-from fuzzyterrain.evaluate.paper import PAPER_P_VALUES
-from fuzzyterrain.evaluate.results import ExperimentResults, FigureData, SceneResult
-from fuzzyterrain.evaluate.scenes import SceneInput, SimulatedScene
+from fuzzyterrain.evaluation.paper import PAPER_P_VALUES
+from fuzzyterrain.evaluation.results import ExperimentResults, FigureData, SceneResult
+from fuzzyterrain.evaluation.scenes import SceneInput, SimulatedScene
 
 __all__ = [
     "RULE_STRUCTURES",
@@ -68,6 +73,18 @@ def _blas_limit(threads: int | None) -> AbstractContextManager[Any]:
     return limit
 
 
+@contextmanager
+def _pipeline_warnings_muted() -> Iterator[None]:
+    """Silence the pipeline's logger below ERROR, restoring its level afterwards."""
+    pipeline_log = logging.getLogger("fuzzyterrain.pipeline")
+    level = pipeline_log.level
+    pipeline_log.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        pipeline_log.setLevel(level)
+
+
 def _run_scene(
     inp: SceneInput,
     cfg: ExperimentConfig,
@@ -94,7 +111,7 @@ def _run_scene(
         name=inp.name,
         source=inp.source,
         paper_scene=inp.paper_scene,
-        n_returns=inp.scan.n_returns,
+        n_returns=n_returns(inp),
         raw_points_in_universe=int(s.raw_m.shape[0]),
         nearest_obstacle_m=inp.nearest_obstacle_m,
         has_truth=inp.truth is not None,
@@ -171,7 +188,7 @@ def run_experiments(
     t_start = time.perf_counter()
     out: list[SceneResult] = []
     figure: FigureData | None = None
-    with _blas_limit(cfg.blas_threads):
+    with _blas_limit(cfg.blas_threads), _pipeline_warnings_muted():
         for spec in scenes:
             inp = spec.load() if isinstance(spec, SimulatedScene) else spec
             result, fig = _run_scene(

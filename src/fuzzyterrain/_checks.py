@@ -1,0 +1,59 @@
+"""Validation of scalar options at the public boundary, with messages that say what was expected
+and what came. Accepts any real number type (Python, NumPy) but not ``bool``."""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+__all__ = ["integer", "real"]
+
+
+def _bounds(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool) -> str:
+    parts = []
+    if lo is not None:
+        parts.append(f"{'>' if lo_open else '>='} {lo:g}")
+    if hi is not None:
+        parts.append(f"{'<' if hi_open else '<='} {hi:g}")
+    return " and ".join(parts)
+
+
+def real(
+    name: str,
+    value: object,
+    *,
+    lo: float | None = None,
+    hi: float | None = None,
+    lo_open: bool = False,
+    hi_open: bool = False,
+) -> float:
+    """``value`` as a finite ``float`` within the bounds, or ``TypeError``/``ValueError``."""
+    bounds = _bounds(lo, hi, lo_open, hi_open)
+    expected = f"a finite number{' ' + bounds if bounds else ''}"
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        msg = f"{name} must be {expected}, got {value!r} ({type(value).__name__})."
+        raise TypeError(msg)
+    v = float(value)
+    ok = math.isfinite(v)
+    if ok and lo is not None:
+        ok = v > lo if lo_open else v >= lo
+    if ok and hi is not None:
+        ok = v < hi if hi_open else v <= hi
+    if not ok:
+        msg = f"{name} must be {expected}, got {value!r}."
+        raise ValueError(msg)
+    return v
+
+
+def integer(name: str, value: object, *, lo: int | None = None, hi: int | None = None) -> int:
+    """``value`` as an ``int`` within ``[lo, hi]``, or ``TypeError``/``ValueError``."""
+    bounds = _bounds(lo, hi, False, False)
+    expected = f"an integer{' ' + bounds if bounds else ''}"
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        msg = f"{name} must be {expected}, got {value!r} ({type(value).__name__})."
+        raise TypeError(msg)
+    v = int(value)
+    if (lo is not None and v < lo) or (hi is not None and v > hi):
+        msg = f"{name} must be {expected}, got {value!r}."
+        raise ValueError(msg)
+    return v
