@@ -146,3 +146,33 @@ def test_build_map__hybrid_training_moves_peaks_and_never_fits_worse(
         MapConfig(train="sgd")
     with pytest.raises(ValueError, match="epochs must be an integer >= 1"):
         MapConfig(epochs=0)
+
+
+def test_masked_elevation__hides_values_outside_the_elevation_limits() -> None:
+    part = UnevenPartition.geometric(k=3)
+    a = np.zeros(part.shape)
+    a[3, 2] = -50.0  # a wild consequent
+    h = SugenoSurface(part, a)
+    v = SugenoSurface(part, np.ones(part.shape))
+    loose = FuzzyElevationMap(h, v)
+    guarded = FuzzyElevationMap(h, v, elevation_limits_m=(-2.0, 2.0))
+    x, y = part.x.peaks_m[3], part.y.peaks_m[2]
+    assert loose.masked_elevation(x, y) == -50.0
+    assert np.isnan(guarded.masked_elevation(x, y))
+    assert guarded.masked_elevation(-9.0, 0.5) == 0.0
+    with pytest.raises(ValueError, match="elevation_limits_m"):
+        FuzzyElevationMap(h, v, elevation_limits_m=(2.0, -2.0))
+
+
+def test_build_map__sets_elevation_limits_from_the_training_points(
+    make_ground_scan: Callable[..., RangeScan],
+) -> None:
+    result = build_map(make_ground_scan(dpsi_deg=1.0, slope=(0.0, 0.05)), MapConfig(k=3))
+    low, high = result.map.elevation_limits_m  # type: ignore[misc]
+    z = result.sample.points_m[:, 2]
+    inside = result.map.partition.contains(
+        result.sample.points_m[:, 0], result.sample.points_m[:, 1]
+    )
+    margin = max(0.1 * (z[inside].max() - z[inside].min()), 0.1)
+    assert low == pytest.approx(z[inside].min() - margin)
+    assert high == pytest.approx(z[inside].max() + margin)

@@ -33,6 +33,12 @@ class FuzzyElevationMap:
         Number of training points inside the universe (metadata).
     cell_m : float
         Occupancy cell size used for ``V`` (metadata).
+    elevation_limits_m : (float, float), optional
+        Plausible elevations ``(low, high)``: :meth:`masked_elevation` also hides ``H`` outside
+        them. :func:`~fuzzyterrain.pipeline.build_map` sets them to the training elevations widened
+        by 10 % of their span (at least 0.1 m) on both sides, which hides the wild extrapolation of
+        rules that only a few points touch (an exact but ill-posed least-squares solution).
+        ``None``: no limit.
     """
 
     elevation_surface: SugenoSurface
@@ -40,6 +46,7 @@ class FuzzyElevationMap:
     v_min: float = DEFAULT_V_MIN
     training_points: int = 0
     cell_m: float = 0.1
+    elevation_limits_m: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         for name in ("elevation_surface", "reliability_surface"):
@@ -62,6 +69,22 @@ class FuzzyElevationMap:
         object.__setattr__(
             self, "training_points", integer("training_points", self.training_points, lo=0)
         )
+        if self.elevation_limits_m is not None:
+            limits = self.elevation_limits_m
+            if len(limits) != 2:
+                msg = f"elevation_limits_m must be (low, high), got {limits!r}."
+                raise ValueError(msg)
+            low = real("elevation_limits_m[0]", limits[0])
+            high = real(f"elevation_limits_m[1] (> {low:g})", limits[1], lo=low, lo_open=True)
+            object.__setattr__(self, "elevation_limits_m", (low, high))
+
+    def trusted(self, z: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """Where ``H = z`` may be used: ``V = v >= v_min`` and ``z`` within the elevation limits."""
+        ok = v >= self.v_min
+        if self.elevation_limits_m is not None:
+            low, high = self.elevation_limits_m
+            ok &= (z >= low) & (z <= high)
+        return np.asarray(ok)
 
     @property
     def partition(self) -> UnevenPartition:
@@ -94,9 +117,9 @@ class FuzzyElevationMap:
         return z, v.reshape(xx.shape)
 
     def masked_elevation(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:
-        """``H(x, y)`` where ``V(x, y) >= v_min``, NaN elsewhere and outside the universe."""
+        """``H(x, y)`` where :meth:`trusted`, NaN elsewhere and outside the universe."""
         z, v = self.elevation_and_reliability(x, y)
-        z[~(v >= self.v_min)] = np.nan
+        z[~self.trusted(z, v)] = np.nan
         return z
 
     def gradient(

@@ -131,6 +131,13 @@ class MapResult:
         }
 
 
+def elevation_limits(z_m: NDArray[np.float64]) -> tuple[float, float]:
+    """Trusted elevations: the training elevations widened by 10 % of their span (≥ 0.1 m)."""
+    lo, hi = float(z_m.min()), float(z_m.max())
+    margin = max(0.1 * (hi - lo), 0.1)
+    return (lo - margin, hi + margin)
+
+
 def wild_consequents(consequents: NDArray[np.float64], z_m: NDArray[np.float64]) -> int:
     """Consequents beyond the training elevations by more than their span (ill-posed rules)."""
     lo, hi = float(z_m.min()), float(z_m.max())
@@ -210,16 +217,23 @@ def build_map(source: Any, config: MapConfig | None = None) -> MapResult:
     if wild:
         log.warning(
             "%d of %d elevation consequents lie far outside the training elevations "
-            "[%.2f, %.2f] m (rules with little data); consider smoothing, e.g. --smoothing 0.001",
+            "[%.2f, %.2f] m (rules with little data); the masked elevation hides H outside "
+            "[%.2f, %.2f] m; consider smoothing, e.g. --smoothing 0.001",
             wild,
             surface.consequents.size,
             train[:, 2].min(),
             train[:, 2].max(),
+            *elevation_limits(train[:, 2]),
         )
     mask = fit_reliability(train, surface.partition, cell_m=config.cell_m, ridge=config.ridge)
     t3 = time.perf_counter()
     fuzzy_map = FuzzyElevationMap(
-        surface, mask, v_min=config.v_min, training_points=int(train.shape[0]), cell_m=config.cell_m
+        surface,
+        mask,
+        v_min=config.v_min,
+        training_points=int(train.shape[0]),
+        cell_m=config.cell_m,
+        elevation_limits_m=elevation_limits(train[:, 2]),
     )
     evaluation = evaluate_inside(fuzzy_map, universe_points(source, partition))
     t4 = time.perf_counter()

@@ -18,7 +18,9 @@ def _map() -> FuzzyElevationMap:
     rng = np.random.default_rng(0)
     h = SugenoSurface(part, rng.normal(-1, 0.1, part.shape))
     v = SugenoSurface(part, rng.uniform(0, 1, part.shape))
-    return FuzzyElevationMap(h, v, v_min=0.2, training_points=123, cell_m=0.1)
+    return FuzzyElevationMap(
+        h, v, v_min=0.2, training_points=123, cell_m=0.1, elevation_limits_m=(-1.5, -0.5)
+    )
 
 
 def test_save_load__round_trip_is_exact(tmp_path: Path) -> None:
@@ -32,6 +34,7 @@ def test_save_load__round_trip_is_exact(tmp_path: Path) -> None:
     )
     np.testing.assert_array_equal(back.partition.x.peaks_m, m.partition.x.peaks_m)
     assert back.v_min == 0.2 and back.training_points == 123
+    assert back.elevation_limits_m == (-1.5, -0.5)
 
 
 def test_save__schema_is_the_documented_contract(tmp_path: Path) -> None:

@@ -252,8 +252,8 @@ def fit_qslim(
     vertices = np.array(grid.points_m)
     faces = delaunay_mesh(vertices)
     t1 = time.perf_counter()
-    scale = float(quadric_z_scale)
     for attempt in range(_Z_SCALE_RETRIES):
+        scale = float(quadric_z_scale) / 10.0**attempt  # exact decimals: 0.1 / 10 == 0.01
         v, f = _decimate(vertices, faces, int(n_faces), scale)
         report = xy_fold_overs(v, f)
         if report.ok:
@@ -271,7 +271,6 @@ def fit_qslim(
                 f"{scale:g} ({report.n_inverted} inverted faces)."
             )
             raise TrainingError(msg)
-        scale *= 0.1
     t2 = time.perf_counter()
     return QSlimMesh(
         vertices_m=v,

@@ -65,8 +65,10 @@ def add_parser(subparsers: Any) -> None:
         help="reproduce the paper's Tables 1 and 2 and Figs. 4-7",
         description=(
             "Run the paper's experiments (Table 1: p x rule structure; Table 2: [23] and QSlim) "
-            "on the four simulated scenes or on the given range-image files, and write the "
-            "tables with the paper's numbers beside ours, the findings and the figures to DIR."
+            "on the four simulated scenes or on the given scans, and write the tables with the "
+            "paper's numbers beside ours, the findings and the figures to DIR. A SCAN is a "
+            "range-image .npz (a NAME.truth.npz beside it is used), a point cloud (.pcd .ply "
+            ".las .laz .e57 .xyz .txt .csv .asc .npy) or a ROS bag."
         ),
     )
     p.add_argument(
@@ -74,7 +76,7 @@ def add_parser(subparsers: Any) -> None:
         nargs="*",
         type=Path,
         metavar="SCAN",
-        help="range-image .npz files (a NAME.truth.npz beside one is used); default: simulate",
+        help="range images, point clouds or ROS bags; default: the simulated scenes",
     )
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
     p.add_argument("--seed", type=_seed, default=0, help="simulation seed (default 0)")
@@ -100,6 +102,34 @@ def add_parser(subparsers: Any) -> None:
         help="require the QSlim baseline (error if pymeshlab is missing)",
     )
     q.add_argument("--no-qslim", dest="qslim", action="store_false", help="skip QSlim")
+    c = p.add_argument_group("point clouds and bags")
+    c.add_argument(
+        "--transform",
+        type=Path,
+        metavar="FILE",
+        help="4x4 text matrix from the input's frame to the robot frame",
+    )
+    c.add_argument(
+        "--frame",
+        choices=("paper", "rep103"),
+        default=None,
+        help="robot frame convention: paper (X right, Y forward) or rep103 (x forward, "
+        "y left); default paper",
+    )
+    f = p.add_argument_group("filters (SCAN files)")
+    f.add_argument(
+        "--min-range",
+        type=float,
+        metavar="M",
+        help="drop returns closer than this (robot self-hits; range images: default the "
+        "file's limit)",
+    )
+    f.add_argument(
+        "--max-height",
+        type=float,
+        metavar="M",
+        help="drop points higher than this above the map origin (ceilings, canopies)",
+    )
     p.add_argument("--no-figures", action="store_true", help="do not write the figures")
     p.add_argument("--force", action="store_true", help="replace an existing output folder")
     p.set_defaults(run=run)
@@ -112,8 +142,31 @@ def _single_blas_thread() -> None:
             os.environ.setdefault(var, "1")
 
 
+_READER_FLAGS = (
+    ("--transform", "transform"),
+    ("--frame", "frame"),
+    ("--min-range", "min_range"),
+    ("--max-height", "max_height"),
+)
+
+
+def _usage_error(args: argparse.Namespace) -> str | None:
+    """What is wrong with the combination of arguments, or ``None``."""
+    if args.scans and args.scenes is not None:
+        return "give SCAN files or --scenes, not both"
+    if not args.scans:
+        given = [flag for flag, name in _READER_FLAGS if getattr(args, name) is not None]
+        if given:
+            return f"{', '.join(given)} apply to SCAN files, not to the simulated scenes"
+    return None
+
+
 def run(args: argparse.Namespace) -> int:
-    """Run ``fuzzyterrain reproduce``; returns the exit code."""
+    """Run ``fuzzyterrain reproduce``; returns the exit code (2 for a usage error)."""
+    problem = _usage_error(args)
+    if problem is not None:
+        print(f"fuzzyterrain: error: {problem}", file=sys.stderr)
+        return 2
     _single_blas_thread()
     t0 = time.perf_counter()
     from fuzzyterrain.cli.progress import progress_bar
@@ -124,19 +177,24 @@ def run(args: argparse.Namespace) -> int:
 
     scenes: list[SceneInput | SimulatedScene]
     if args.scans:
-        if args.scenes is not None:
-            print(
-                "fuzzyterrain reproduce: error: give SCAN files or --scenes, not both",
-                file=sys.stderr,
-            )
-            return 2
-        scenes = [load_scan_scene(path) for path in args.scans]  # fail before any output
+        readers: dict[str, Any] = {
+            "transform": args.transform,
+            "frame": args.frame or "paper",
+            "min_range_m": args.min_range,
+            "max_height_m": args.max_height,
+        }
+        # every file is read before any output is written, so a bad one fails early
+        scenes = [load_scan_scene(path, **readers) for path in args.scans]
     else:
         names = DEFAULT_SCENES if args.scenes is None else args.scenes
         scenes = [SimulatedScene(scene=n, seed=args.seed, dpsi_deg=args.dpsi_deg) for n in names]
     config = ExperimentConfig(qslim=args.qslim)
     extra: dict[str, Any] = {"scans": [str(p) for p in args.scans]}
-    if not args.scans:
+    if args.scans:
+        extra["readers"] = {
+            k: None if v is None else str(v) if k == "transform" else v for k, v in readers.items()
+        }
+    else:
         extra.update(scenes=[sc.name for sc in scenes], seed=args.seed, dpsi_deg=args.dpsi_deg)
     with staged_output_dir(args.out, force=args.force) as stage:
         with progress_bar(not args.quiet) as progress:

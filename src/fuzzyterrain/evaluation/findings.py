@@ -68,6 +68,8 @@ class SceneNumbers:
     parameters : mapping of str to int
     qslim_reference_rmse_m : float or None
         RMSE of 15 × 8, p = 0.5 over QSlim-1000's points (``None``: use ``rmse_m``).
+    qslim_z_scale : float or None
+        Quadric z scale of QSlim-1000 (``None``: unknown, as for the paper's numbers).
     obstacle_m : float or None
         Distance to the nearest obstacle (``None``: no obstacle).
     obstacle_share : mapping of str to float or None
@@ -78,6 +80,7 @@ class SceneNumbers:
     rmse_m: Mapping[str, float]
     parameters: Mapping[str, int]
     qslim_reference_rmse_m: float | None = None
+    qslim_z_scale: float | None = None
     obstacle_m: float | None = None
     obstacle_share: Mapping[str, float] | None = None
 
@@ -136,6 +139,7 @@ def numbers_from_results(results: ExperimentResults) -> tuple[SceneNumbers, ...]
                 rmse_m={m.key: m.rmse_m for m in ok if m.rmse_m is not None},
                 parameters={m.key: m.parameters for m in ok if m.parameters is not None},
                 qslim_reference_rmse_m=None if q is None else q.reference_rmse_m,
+                qslim_z_scale=None if q is None else q.quadric_z_scale,
                 obstacle_m=s.nearest_obstacle_m,
                 obstacle_share=None
                 if share is None
@@ -229,11 +233,12 @@ def check_d(numbers: Sequence[SceneNumbers], rules: FindingRules) -> Check:
             s.rmse_m["15x8 p=0.5"] if s.qslim_reference_rmse_m is None else s.qslim_reference_rmse_m
         )
         ratio = s.parameters["qslim 1000"] / s.parameters["15x8 p=0.5"]
+        scale = "" if s.qslim_z_scale is None else f" (quadric z scale {s.qslim_z_scale:g})"
         parts.append(
             (
                 ours < s.rmse_m["qslim 1000"] and ratio >= rules.min_parameter_ratio,
-                f"{s.scene} (obstacle at {s.obstacle_m:.2f} m): {ours:.4f} vs QSlim-1000 "
-                f"{s.rmse_m['qslim 1000']:.4f} m, {ratio:.1f}× fewer parameters "
+                f"{s.scene} (obstacle at {s.obstacle_m:.2f} m): {ours:.4f} vs QSlim-1000"
+                f"{scale} {s.rmse_m['qslim 1000']:.4f} m, {ratio:.1f}× fewer parameters "
                 f"({s.parameters['15x8 p=0.5']} vs {s.parameters['qslim 1000']})",
             )
         )

@@ -25,7 +25,8 @@ class Evaluation:
     raw_points_in_universe : int
     max_abs_error_m : float
     reliable_rmse_m : float
-        RMSE over the raw points where ``V >= v_min`` (NaN if there is none).
+        RMSE over the raw points where the map is trusted (``V >= v_min`` and ``H`` within its
+        elevation limits; NaN if there is none).
     reliable_points : int
     """
 
@@ -65,7 +66,7 @@ def evaluate_inside(fuzzy_map: FuzzyElevationMap, sel: NDArray[np.float64]) -> E
     z, v = fuzzy_map.elevation_and_reliability(sel[:, 0], sel[:, 1])
     err = sel[:, 2] - z
     sq = err * err
-    reliable = v >= fuzzy_map.v_min
+    reliable = fuzzy_map.trusted(z, v)
     n_rel = int(np.count_nonzero(reliable))
     return Evaluation(
         rmse_m=float(np.sqrt(np.mean(sq))),

@@ -9,6 +9,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+from fuzzyterrain.evaluation.config import RULE_STRUCTURES
 from fuzzyterrain.evaluation.findings import Finding, FindingRules, evaluate_findings
 from fuzzyterrain.evaluation.paper import PAPER_TABLE1, PAPER_TABLE2
 from fuzzyterrain.evaluation.results import ExperimentResults
@@ -29,15 +30,78 @@ Time: ours in s on this machine (proposed: sub-sampling + training of H; [23] an
 Cartesian coordinates of all points + grid-max + training or meshing); the paper's in MATLAB on
 a 2.2 GHz Core i7.
 "paper" columns: the paper's Table {table}, for the scene of the same name.
-
+{specific}
 Scans: {sources}.
 """
+
+_WILD_NOTE = """\
+Wild consequents: elevation consequents (of {per_grid}) that lie farther outside
+the training elevations than their span: rules with too few training points, as in the
+over-fitted 15 × 8, p = 0.1 maps. The pipeline's warning about them is silenced during the run
+and counted here instead ({wild}).
+"""
+
+_QSLIM_NOTE = """\
+QSlim: grid-max points (δ = {cell:g} m) → Delaunay triangulation in XY → MeshLab's quadric edge
+collapse (pymeshlab: boundary and topology preserved, optimal placement, normal check), with z
+scaled by {scale:g} during the decimation of every mesh of every scene and scaled back afterwards
+("Quadric z scale"). Why one fixed scale: MeshLab's normal check does not stop a 2.5D mesh with
+steep faces from folding over in XY, and with the plain 3D quadric (scale 1) the simulated
+close-front meshes do fold over while the other scenes' do not; compressing z turns the normal
+check into an XY orientation check and makes the quadric the squared vertical error, the error
+the RMSE measures, so every scene gets the same algorithm. Every mesh is checked exactly for
+fold-over in XY; one that still folds is decimated again with z scaled ×0.1 further ({retried}).
+"""
+
+
+def _wild_maps(results: ExperimentResults) -> list[tuple[str, str, int]]:
+    """``(scene, model key, count)`` of the Table 1 maps with wild consequents."""
+    return [
+        (s.name, m.key, m.wild_consequents)
+        for s in results.scenes
+        for m in s.models
+        if m.method == "fuzzy" and m.wild_consequents
+    ]
+
+
+def _retried_meshes(results: ExperimentResults) -> list[tuple[str, str, float]]:
+    """``(scene, model key, scale used)`` of the QSlim meshes that needed a smaller z scale."""
+    scale = results.config.qslim_z_scale
+    return [
+        (s.name, m.key, m.quadric_z_scale)
+        for s in results.scenes
+        for m in s.models
+        if m.quadric_z_scale is not None and m.quadric_z_scale < scale
+    ]
+
+
+def _specific_note(results: ExperimentResults, table: int) -> str:
+    cfg = results.config
+    if table == 1:
+        wild = _wild_maps(results)
+        listed = ", ".join(f"{scene} {key}: {n}" for scene, key, n in wild)
+        per_grid = ", ".join(
+            f"{(2 * k + 1) * (k + 1)} for {grid.replace('x', ' × ')}" for k, grid in RULE_STRUCTURES
+        )
+        return _WILD_NOTE.format(per_grid=per_grid, wild=listed or "no map has any in this run")
+    if not any(m.quadric_z_scale is not None for s in results.scenes for m in s.models):
+        return "QSlim: no mesh was built (see the rows' status).\n"
+    retried = _retried_meshes(results)
+    listed = ", ".join(
+        f"{scene} {key.replace('qslim ', '')} faces: {z:g}" for scene, key, z in retried
+    )
+    return _QSLIM_NOTE.format(
+        cell=cfg.cell_m,
+        scale=cfg.qslim_z_scale,
+        retried=f"here: {listed}" if listed else "no mesh of this run needed it",
+    )
 
 
 def _notes(results: ExperimentResults, table: int) -> str:
     nodes = ", ".join(f"{s.name} {s.truth_nodes}" for s in results.scenes if s.has_truth)
     cfg = results.config
     return _NOTES.format(
+        specific=_specific_note(results, table),
         width=2 * cfg.u_max_m,
         depth=cfg.u_max_m,
         step=cfg.truth_step_m,
@@ -81,6 +145,25 @@ def summary_text(results: ExperimentResults, findings: tuple[Finding, ...]) -> s
     names = ", ".join(s.name for s in results.scenes)
     lines = [f"reproduced Tables 1 and 2 on {names} in {results.run_time_s:.1f} s"]
     lines += [f"  ({f.key}) {f.claim}: {f.verdict}" for f in findings]
+    n_maps = sum(m.method == "fuzzy" for s in results.scenes for m in s.models)
+    wild = _wild_maps(results)
+    if wild:
+        worst = max(wild, key=lambda w: w[2])
+        lines.append(
+            f"  {len(wild)} of {n_maps} Table 1 maps have wild consequents (most: {worst[0]} "
+            f"{worst[1]}, {worst[2]}); see table1.md"
+        )
+    if any(m.quadric_z_scale is not None for s in results.scenes for m in s.models):
+        retried = _retried_meshes(results)
+        lines.append(
+            f"  QSlim: quadric z scale {results.config.qslim_z_scale:g} for every mesh"
+            + (
+                "; smaller after fold-over: "
+                + ", ".join(f"{sc} {k} ({z:g})" for sc, k, z in retried)
+                if retried
+                else ""
+            )
+        )
     return "\n".join(lines)
 
 

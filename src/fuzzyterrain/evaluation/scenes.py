@@ -180,9 +180,7 @@ def load_scan_scene(
     from fuzzyterrain.simulate.truth import read_ground_truth, truth_path_for
 
     if transform is not None or frame != "paper":
-        msg = (
-            f"{str(p)!r}: transform and frame apply to point clouds and bags, not range images."
-        )
+        msg = f"{str(p)!r}: transform and frame apply to point clouds and bags, not range images."
         raise ValueError(msg)
     scan = read_scan(p, min_range_m=min_range_m)
     if max_height_m is not None:

@@ -31,6 +31,8 @@ TABLE_COLUMNS: tuple[tuple[str, type], ...] = (
     ("rules", int),
     ("parameters", int),
     ("paper_parameters", int),
+    ("wild_consequents", int),
+    ("quadric_z_scale", float),
     ("rmse_m", float),
     ("paper_rmse_m", float),
     ("rmse_points", int),
@@ -128,26 +130,26 @@ def table_markdown(rows: Sequence[dict[str, Any]], table: int) -> str:
     if table == 1:
         head = (
             "| Scene | p | Rules | Training points | paper | RMSE (m) | paper | "
-            "RMSE vs true ground (m) | Time (s) | paper (MATLAB) |"
+            "RMSE vs true ground (m) | Wild consequents | Time (s) | paper (MATLAB) |"
         )
-        lines = [head, "|" + "---|" * 10]
+        lines = [head, "|" + "---|" * 11]
         for r in rows:
             lines.append(
                 f"| {r['scene']} | {_p_text(r['p'])} | {r['rule_grid'].replace('x', ' × ')} | "
                 f"{_fmt(r['training_points'], 'd')} | {_fmt(r['paper_training_points'], 'd')} | "
                 f"{_fmt(r['rmse_m'], '.4f')} | {_fmt(r['paper_rmse_m'], '.4f')} | "
-                f"{_fmt(r['truth_rmse_m'], '.4f')} | {_fmt(r['time_s'], '.3f')} | "
-                f"{_fmt(r['paper_time_s'], '.2f')} |"
+                f"{_fmt(r['truth_rmse_m'], '.4f')} | {_fmt(r['wild_consequents'], 'd')} | "
+                f"{_fmt(r['time_s'], '.3f')} | {_fmt(r['paper_time_s'], '.2f')} |"
             )
         return "\n".join(lines) + "\n"
     if table != 2:
         msg = f"table must be 1 or 2, got {table!r}."
         raise ValueError(msg)
     head = (
-        "| Scene | Method | Model | RMSE (m) | paper | RMSE over raw points | "
+        "| Scene | Method | Model | Quadric z scale | RMSE (m) | paper | RMSE over raw points | "
         "RMSE vs true ground (m) | Time (s) | paper (MATLAB) | Parameters | paper |"
     )
-    lines = [head, "|" + "---|" * 11]
+    lines = [head, "|" + "---|" * 12]
     for r in rows:
         model = r["key"].replace("qslim ", "").replace(" [23]", "")
         if r["method"] == "qslim":
@@ -155,7 +157,8 @@ def table_markdown(rows: Sequence[dict[str, Any]], table: int) -> str:
         model = model.replace("x", " × ").replace("p=", "p = ")
         rmse = _fmt(r["rmse_m"], ".4f") if r["status"] == "ok" else f"n/a ({r['status']})"
         lines.append(
-            f"| {r['scene']} | {_METHOD[r['method']]} | {model} | {rmse} | "
+            f"| {r['scene']} | {_METHOD[r['method']]} | {model} | "
+            f"{_fmt(r['quadric_z_scale'], 'g')} | {rmse} | "
             f"{_fmt(r['paper_rmse_m'], '.4f')} | {_over(r)} | {_fmt(r['truth_rmse_m'], '.4f')} | "
             f"{_fmt(r['time_s'], '.3f')} | {_fmt(r['paper_time_s'], '.2f')} | "
             f"{_fmt(r['parameters'], 'd')} | {_fmt(r['paper_parameters'], 'd')} |"

@@ -66,7 +66,7 @@ def sample_grid(fuzzy_map: FuzzyElevationMap, *, step_m: float = DEFAULT_GRID_ST
     xs, ys = _axis(x0, x1, step_m), _axis(y0, y1, step_m)
     X, Y = np.meshgrid(xs, ys, indexing="ij")
     z, v = fuzzy_map.elevation_and_reliability(X, Y)
-    masked = np.where(v >= fuzzy_map.v_min, z, np.nan)
+    masked = np.where(fuzzy_map.trusted(z, v), z, np.nan)
     return MapGrid(xs, ys, z, v, masked, float(step_m))
 
 

@@ -7,6 +7,7 @@ Schema (version 1)::
      "elevation_consequents_m": [[n_y floats] × n_x],   # row i = x-MF i, column j = y-MF j
      "reliability_consequents": [[n_y floats] × n_x],   # in [0, 1]
      "v_min": float, "cell_m": float, "training_points": int,
+     "elevation_limits_m": [low, high] or null,   # masked elevation also needs low <= H <= high
      "rules": int, "parameters": int, "frame": "X right, Y forward, Z up; origin at the scanner"}
 
 Floats are written with ``repr`` precision, so a save/load round trip is exact.
@@ -54,6 +55,9 @@ def map_to_dict(fuzzy_map: FuzzyElevationMap) -> dict[str, Any]:
         "elevation_consequents_m": fuzzy_map.elevation_surface.consequents.tolist(),
         "reliability_consequents": fuzzy_map.reliability_surface.consequents.tolist(),
         "v_min": fuzzy_map.v_min,
+        "elevation_limits_m": (
+            None if fuzzy_map.elevation_limits_m is None else list(fuzzy_map.elevation_limits_m)
+        ),
         "cell_m": fuzzy_map.cell_m,
         "training_points": fuzzy_map.training_points,
         "rules": part.n_rules,
@@ -132,7 +136,12 @@ def load_map(path: str | os.PathLike[str]) -> FuzzyElevationMap:
         if not math.isfinite(cell) or cell <= 0:
             msg = f"cell_m must be > 0, got {cell!r}"
             raise ValueError(msg)
-        return FuzzyElevationMap(h, v, v_min=v_min, training_points=n_train, cell_m=cell)
+        limits = data.get("elevation_limits_m")
+        if limits is not None:
+            limits = (float(limits[0]), float(limits[1])) if len(limits) == 2 else tuple(limits)
+        return FuzzyElevationMap(
+            h, v, v_min=v_min, training_points=n_train, cell_m=cell, elevation_limits_m=limits
+        )
     except (TypeError, ValueError) as exc:
         if isinstance(exc, MapFormatError):
             raise

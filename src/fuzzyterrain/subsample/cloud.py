@@ -3,29 +3,40 @@
 Each point's direction ``d`` from the scanner origin is expressed about the scanner's rotation axis
 ``a``: latitude ``λ = asin(d·a)`` (cos-factor ``sqrt(1 − (d·a)²)``) and longitude ``ℓ`` around
 ``a``. With ``Δθs = max(raw resolutions) / p`` the sphere is cut into bands of latitude ``Δθs``
-wide, centred on ``λ = k Δθs`` as in the range-image method, and each band into
-``round(2π cos λc / Δθs)`` equal cells, so a cell is about ``Δθs / cos λc`` of longitude long and
-every cell spans about the same solid angle. Each non-empty cell keeps the point nearest its
-centre (ties: the lowest index). The work is O(N): ``np.minimum.at`` over dense cell ids, no
-sort; it depends on directions only, not on ranges.
+wide centred on ``λ_b = b Δθs`` (``b`` integer; a point belongs to the nearest centre), and each
+band into cells ``Δθs / |cos λ_b|`` of longitude long, so every cell spans about the same solid
+angle. Each cell keeps the point nearest its centre (ties: the lowest index). The work is O(N):
+dense cell ids, ``np.minimum.at``/``np.maximum.at`` and ``np.bincount``, no sort of the points;
+it depends on directions only, not on ranges.
+
+Two layouts of the cells, chosen from the data:
+
+- *Partial rotation* (the scan planes ``ℓ mod π`` leave a gap wider than ``2 Δθs``: a pitching or
+  nodding 2D scanner). As in the range-image method, a scan line is continued over the pole: the
+  longitude is kept within ``±90°`` of the centre of the scanned sector and the latitude runs over
+  ``(−180°, 180°]`` (beams behind the pole have ``|λ| > 90°``). In each band the cell centres are
+  ``Δθs / |cos λ_b|`` apart and centred in the band's longitude extent (one cell at the pole).
+  For a pitching 2D scanner (axis X) the latitude is the in-plane angle φ and the longitude the
+  pitch ψ, so a range image written as an organized cloud gets the targets of
+  :func:`fuzzyterrain.subsample.spherical.spherical_targets`.
+- *Full rotation* (spinning lidars, scanners turning 180° or more): each band is a ring of
+  ``round(2π |cos λ_b| / Δθs)`` equal cells starting at ``ℓ = −180°``.
 
 Organized clouds follow the range-image method's rule that a target whose nearest beam has no
-return gives no point: a cell whose nearest point is farther from its centre than half the raw
-grid's diagonal stays empty. Unorganized clouds keep any non-empty cell.
-
-For a pitching 2D scanner (axis X) the latitude is the in-plane angle φ and the longitude the
-pitch ψ, which is the range-image method of :mod:`fuzzyterrain.subsample.spherical`.
+return gives no point: a cell's winner more than half a raw step from the centre (in latitude or
+in longitude) is dropped when a grid neighbour of it has no return, since that beam would have been
+nearer. Unorganized clouds keep any non-empty cell.
 """
 
 from __future__ import annotations
 
 import logging
 import math
-import numbers
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._checks import real
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.subsample.result import Subsample
 
@@ -37,6 +48,9 @@ KNN_NEIGHBOURS = 16
 """Neighbours used to estimate the angular spacing of an unorganized cloud."""
 _KNN_QUERIES = 20_000
 _DENSE_CELLS_PER_POINT = 8
+_GAP_BINS_PER_STEP = 4  # scan-plane histogram bins per Δθs (detection of a partial rotation)
+_MAX_GAP_BINS = 1 << 16
+_HALF_STEP_SLACK = 1.0 + 1e-6  # "nearer than half a raw step", with room for float32 coordinates
 
 
 def _basis(axis: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -66,6 +80,7 @@ def _directions(
 
 
 def _wrap(angle: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Angles in ``[−π, π)``."""
     return np.asarray((angle + math.pi) % (2.0 * math.pi) - math.pi)
 
 
@@ -147,8 +162,114 @@ def estimate_resolution_rad(cloud: PointCloud) -> tuple[float, float]:
     return (spacing, spacing)
 
 
+def _check_resolution(value: object) -> tuple[float, float]:
+    arr = np.asarray(value)
+    if arr.shape != (2,) or arr.dtype.kind not in "fiu":
+        msg = f"resolution_rad must be two angles in radians, shape (2,), got {value!r}."
+        raise ValueError(msg)
+    res = (float(arr[0]), float(arr[1]))
+    if not all(math.isfinite(r) and r > 0.0 for r in res):
+        msg = f"resolution_rad must be two positive finite angles in radians, got {value!r}."
+        raise ValueError(msg)
+    return res
+
+
+def _sector_centre(lon: NDArray[np.float64], delta: float) -> float | None:
+    """Longitude at the centre of the scanned sector of a partial rotation, or None.
+
+    The scan plane of a direction is ``ℓ mod π``. If the planes of all points leave a gap wider
+    than ``2 Δθs`` (histogram of ``Δθs / 4`` bins, O(N + bins)), the scanner turned less than
+    180°: return the centre of the occupied arc, on the side of the axis holding most points.
+    """
+    n_bins = int(min(max(64, math.ceil(_GAP_BINS_PER_STEP * math.pi / delta)), _MAX_GAP_BINS))
+    width = math.pi / n_bins
+    plane = np.minimum((np.mod(lon, math.pi) / width).astype(np.intp), n_bins - 1)
+    occupied = np.flatnonzero(np.bincount(plane, minlength=n_bins))
+    gaps = np.diff(np.append(occupied, occupied[0] + n_bins)) - 1
+    widest = int(np.argmax(gaps))
+    if gaps[widest] * width <= 2.0 * delta:
+        return None
+    start = occupied[(widest + 1) % occupied.size]
+    stop = occupied[widest] + 1 + (n_bins if occupied[widest] < start else 0)
+    centre = 0.5 * (start + stop) * width
+    front = np.count_nonzero(np.abs(_wrap(lon - centre)) < 0.5 * math.pi)
+    return float(centre if 2 * front >= lon.size else centre - math.pi)
+
+
+def _unfold(
+    lat: NDArray[np.float64], lon: NDArray[np.float64], centre: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Latitude continued over the pole, ``(−π, π]``, and longitude from ``centre``,
+    ``[−π/2, π/2)``: beams more than 90° of longitude from the centre are behind the pole."""
+    rel = _wrap(lon - centre)
+    behind = np.abs(rel) >= 0.5 * math.pi
+    rel = np.where(behind, _wrap(rel + math.pi), rel)
+    rel = np.minimum(rel, np.nextafter(0.5 * math.pi, 0.0))  # [−π/2, π/2) after rounding
+    lat = np.where(behind, np.where(lat >= 0.0, math.pi - lat, -math.pi - lat), lat)
+    return lat, rel
+
+
+def _sector_cells(
+    lat: NDArray[np.float64], lon: NDArray[np.float64], delta: float
+) -> tuple[NDArray[np.intp], int, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Cells of a partial rotation: in band ``b`` targets ``Δθs / |cos λ_b|`` apart, centred in
+    the longitude extent of all the points (one target at a pole).
+
+    Returns each point's cell id, the number of cells, the point's latitude and longitude offsets
+    from its cell centre and the cell's cos-factor.
+    """
+    k = np.floor(lat / delta + 0.5).astype(np.intp)
+    k0 = int(k.min())
+    band = k - k0  # only the bands that hold points get cells
+    centre = np.arange(k0, int(k.max()) + 1) * delta
+    cos_c = np.abs(np.cos(centre))
+    pole = cos_c <= 1e-12
+    step = delta / np.where(pole, 1.0, cos_c)
+    lo = float(lon.min())
+    span = float(lon.max()) - lo
+    count = np.where(pole, 0, np.floor(span / step + 1e-9).astype(np.intp)) + 1
+    first = lo + 0.5 * (span - (count - 1) * step)
+    t = np.floor((lon - first[band]) / step[band] + 0.5)
+    t = np.clip(t, 0, count[band] - 1).astype(np.intp)
+    start = np.concatenate([[0], np.cumsum(count)])
+    dlon = lon - (first[band] + t * step[band])
+    return start[band] + t, int(start[-1]), lat - centre[band], dlon, cos_c[band]
+
+
+def _ring_cells(
+    lat: NDArray[np.float64], lon: NDArray[np.float64], delta: float
+) -> tuple[NDArray[np.intp], int, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Cells of a full rotation (rings of equal cells); same returns as :func:`_sector_cells`."""
+    n_half = math.floor(math.pi / 2.0 / delta + 0.5)  # bands centred on λ = k Δθs, |k| <= n_half
+    k = np.clip(np.floor(lat / delta + 0.5).astype(np.intp), -n_half, n_half)
+    k0 = int(k.min())
+    band = k - k0  # only the bands that hold points get cells
+    centre = np.arange(k0, int(k.max()) + 1) * delta
+    lo = np.maximum(centre - 0.5 * delta, -math.pi / 2.0)
+    hi = np.minimum(centre + 0.5 * delta, math.pi / 2.0)
+    lat_c = 0.5 * (lo + hi)
+    cells = np.maximum(1, np.round(2.0 * math.pi * np.cos(lat_c) / delta)).astype(np.intp)
+    length = 2.0 * math.pi / cells
+    col = np.minimum(((lon + math.pi) / length[band]).astype(np.intp), cells[band] - 1)
+    start = np.concatenate([[0], np.cumsum(cells)])
+    dlon = _wrap(lon - (-math.pi + (col + 0.5) * length[band]))
+    return start[band] + col, int(start[-1]), lat - lat_c[band], dlon, np.cos(lat_c[band])
+
+
+def _next_to_no_return(grid_shape: tuple[int, int], valid: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """``(rows * cols,)`` bool: a 4-connected grid neighbour has no return or is off the grid."""
+    hole = ~valid.reshape(grid_shape)
+    near = np.ones(grid_shape, dtype=bool)
+    near[1:-1, 1:-1] = False
+    near[1:, :] |= hole[:-1, :]
+    near[:-1, :] |= hole[1:, :]
+    near[:, 1:] |= hole[:, :-1]
+    near[:, :-1] |= hole[:, 1:]
+    return near.reshape(-1)
+
+
 def spherical_subsample_cloud(
-    cloud: PointCloud, p: float, *, resolution_rad: tuple[float, float] | None = None
+    cloud: PointCloud, p: float, *, resolution_rad: ArrayLike | None = None
 ) -> Subsample:
     """Keep one point per equal-solid-angle cell of directions around the scanner.
 
@@ -158,9 +279,9 @@ def spherical_subsample_cloud(
         Points, scanner origin and rotation axis in the map frame.
     p : float
         Equalisation factor, ``0 < p <= 1``: ``Δθs = max(resolution) / p``.
-    resolution_rad : (float, float), optional
-        Raw angular resolutions; default ``cloud.resolution_rad``, else
-        :func:`estimate_resolution_rad`.
+    resolution_rad : (2,) array_like of float, optional
+        Raw angular resolutions ``(along the 2D scan, of the extra rotation)``, radians; default
+        ``cloud.resolution_rad``, else :func:`estimate_resolution_rad`.
 
     Returns
     -------
@@ -173,54 +294,50 @@ def spherical_subsample_cloud(
     TypeError
         If ``p`` is not a real number.
     ValueError
-        If ``p`` is outside ``(0, 1]`` or a resolution is not positive.
+        If ``p`` is outside ``(0, 1]`` or ``resolution_rad`` is not two positive finite angles.
     """
-    if isinstance(p, bool) or not isinstance(p, numbers.Real):
-        msg = f"p (equalisation factor) must be a number in (0, 1], got {p!r}."
-        raise TypeError(msg)
-    if not (math.isfinite(p) and 0.0 < p <= 1.0):
-        msg = f"p (equalisation factor) must be in (0, 1], got {p!r}."
-        raise ValueError(msg)
-    given = resolution_rad or cloud.resolution_rad or estimate_resolution_rad(cloud)
-    res = tuple(float(r) for r in np.asarray(given, dtype=np.float64).reshape(-1))
-    if len(res) != 2 or not all(math.isfinite(r) and r > 0.0 for r in res):
-        msg = f"resolution_rad must be two positive angles in radians, got {given!r}."
-        raise ValueError(msg)
-    delta = min(max(res) / float(p), math.pi)
+    p = real("p (equalisation factor)", p, lo=0.0, hi=1.0, lo_open=True)
+    if resolution_rad is not None:
+        res = _check_resolution(resolution_rad)
+    elif cloud.resolution_rad is not None:
+        res = _check_resolution(cloud.resolution_rad)
+    else:
+        res = estimate_resolution_rad(cloud)
+    delta = min(max(res) / p, math.pi)
     index, lat, lon = _directions(cloud)
-    n_half = math.floor(math.pi / 2.0 / delta + 0.5)  # bands centred on λ = k Δθs, |k| <= n_half
-    k = np.clip(np.floor(lat / delta + 0.5).astype(np.intp), -n_half, n_half)
-    k0 = int(k.min())
-    band = k - k0  # only the bands that hold points get cells
-    centre = np.arange(k0, int(k.max()) + 1) * delta
-    lo = np.maximum(centre - 0.5 * delta, -math.pi / 2.0)
-    hi = np.minimum(centre + 0.5 * delta, math.pi / 2.0)
-    lat_c = 0.5 * (lo + hi)
-    cells = np.maximum(1, np.round(2.0 * math.pi * np.cos(lat_c) / delta)).astype(np.intp)
-    length = 2.0 * math.pi / cells
-    col = np.minimum(((lon + math.pi) / length[band]).astype(np.intp), cells[band] - 1)
-    offset = np.concatenate([[0], np.cumsum(cells)])
-    cell = offset[band] + col
-    n_cells = int(offset[-1])
+    sector = _sector_centre(lon, delta)
+    if sector is None:
+        cell, n_cells, dlat, dlon, cos_c = _ring_cells(lat, lon, delta)
+    else:
+        lat, lon = _unfold(lat, lon, sector)
+        cell, n_cells, dlat, dlon, cos_c = _sector_cells(lat, lon, delta)
     if n_cells > _DENSE_CELLS_PER_POINT * max(cell.size, 1) + (1 << 20):
-        used, cell = np.unique(cell, return_inverse=True)  # sparse: rare, very fine cells
+        # Far more cells than points (a resolution much finer than the points' spacing): number
+        # the occupied cells by sorting rather than allocating a table of mostly empty cells.
+        used, cell = np.unique(cell, return_inverse=True)
         n_cells = used.size
-    dlat = lat - lat_c[band]
-    dlon = _wrap(lon - (-math.pi + (col + 0.5) * length[band])) * np.cos(lat_c[band])
-    dist = dlat**2 + dlon**2
+    dist = dlat**2 + (cos_c * dlon) ** 2
     best = np.full(n_cells, np.inf)
     np.minimum.at(best, cell, dist)
     winner = dist == best[cell]
-    if cloud.grid_shape is not None:  # a target whose nearest beam has no return stays empty
-        winner &= dist <= 0.25 * (res[0] ** 2 + res[1] ** 2)
     first = np.full(n_cells, cell.size, dtype=np.intp)
     np.minimum.at(first, cell[winner], np.flatnonzero(winner))
     keep = np.zeros(cell.size, dtype=bool)
     keep[first[first < cell.size]] = True
+    if cloud.grid_shape is not None:  # a target whose nearest beam has no return stays empty
+        far = (np.abs(dlat) > 0.5 * res[0] * _HALF_STEP_SLACK) | (
+            np.abs(dlon) > 0.5 * res[1] * _HALF_STEP_SLACK
+        )
+        keep &= ~(far & _next_to_no_return(cloud.grid_shape, cloud.valid)[index])
     chosen = index[keep]
     shape = cloud.grid_shape if cloud.grid_shape is not None else (cloud.n_points,)
     logger.debug(
-        "%s: Δθs = %.4g rad, %d of %d points kept.", cloud.source, delta, chosen.size, index.size
+        "%s: Δθs = %.4g rad (%s), %d of %d points kept.",
+        cloud.source,
+        delta,
+        "full rotation" if sector is None else "partial rotation",
+        chosen.size,
+        index.size,
     )
     return Subsample(
         index=chosen, source_shape=shape, points_m=cloud.xyz_m[chosen], method="spherical"
