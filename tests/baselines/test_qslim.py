@@ -103,8 +103,30 @@ def test_fit_qslim__retries_with_compressed_z_when_the_result_folds(
 
     monkeypatch.setattr(qslim, "_decimate", folding_at_full_scale)
     mesh = fit_qslim(_terrain(30_000, seed=2), n_faces=100)
-    assert scales == [1.0, pytest.approx(0.1)]
-    assert mesh.quadric_z_scale == pytest.approx(0.1)
+    assert scales == [1.0, 0.1]
+    assert mesh.quadric_z_scale == 0.1 and mesh.retries == 1
+
+
+def test_fit_qslim__records_the_requested_scale_when_it_needs_no_retry() -> None:
+    mesh = fit_qslim(_terrain(30_000, seed=2), n_faces=100, quadric_z_scale=0.1)
+    assert mesh.quadric_z_scale == 0.1 and mesh.retries == 0
+
+
+def test_fit_qslim__repeated_scales_are_exact_decimals(monkeypatch: pytest.MonkeyPatch) -> None:
+    real = qslim._decimate
+    scales: list[float] = []
+
+    def folding_above_a_hundredth(
+        v: np.ndarray, f: np.ndarray, n: int, z_scale: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        scales.append(z_scale)
+        out_v, out_f = real(v, f, n, z_scale)
+        return (out_v, out_f) if z_scale <= 0.01 else (out_v, out_f[:, ::-1].copy())
+
+    monkeypatch.setattr(qslim, "_decimate", folding_above_a_hundredth)
+    mesh = fit_qslim(_terrain(30_000, seed=2), n_faces=100, quadric_z_scale=0.1)
+    assert scales == [0.1, 0.01]  # not 0.010000000000000002, which would print as such
+    assert mesh.quadric_z_scale == 0.01 and mesh.retries == 1
 
 
 def test_fit_qslim__raises_when_every_scale_folds(monkeypatch: pytest.MonkeyPatch) -> None:

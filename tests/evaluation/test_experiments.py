@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 from typing import Any
 
@@ -15,6 +16,8 @@ from fuzzyterrain.evaluation.experiments import (
 )
 from fuzzyterrain.evaluation.results import ExperimentResults
 from fuzzyterrain.evaluation.scenes import SceneInput, SimulatedScene, load_scan_scene
+from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.scan.range_scan import RangeScan
 from fuzzyterrain.simulate import ScannerConfig, SimulationConfig, simulate_scan, write_simulation
 
 
@@ -152,12 +155,147 @@ def test_load_scan_scene__uses_the_truth_beside(tmp_path: Path) -> None:
 def test_load_scan_scene__errors(tmp_path: Path) -> None:
     with pytest.raises(FileNotFoundError, match="does not exist"):
         load_scan_scene(tmp_path / "missing.npz")
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        load_scan_scene(tmp_path / "missing.pcd")
     (tmp_path / "scan.ply").write_text("ply\n")
-    with pytest.raises(ScanFormatError, match=r"range-image \.npz files"):
+    with pytest.raises(ScanFormatError, match="not a readable PLY file"):
         load_scan_scene(tmp_path / "scan.ply")
+    (tmp_path / "scan.foo").write_text("1 2 3\n")
+    with pytest.raises(ScanFormatError, match="unknown point-cloud suffix '.foo'; must be one of"):
+        load_scan_scene(tmp_path / "scan.foo")
     (tmp_path / "bad.npz").write_bytes(b"not a zip")
     with pytest.raises(ScanFormatError, match="not a readable NPZ"):
         load_scan_scene(tmp_path / "bad.npz")
+
+
+def test_load_scan_scene__reads_point_clouds_with_transform_and_filters(tmp_path: Path) -> None:
+    scan, _ = simulate_scan(SimulationConfig(scene="none", scanner=ScannerConfig(dpsi_deg=4.24)))
+    xyz = scan.points()
+    rep103 = np.column_stack([xyz[:, 1], -xyz[:, 0], xyz[:, 2]])  # x forward, y left
+    np.savetxt(tmp_path / "cloud.xyz", rep103, fmt="%.6f")
+    plain = load_scan_scene(tmp_path / "cloud.xyz")
+    assert isinstance(plain.scan, PointCloud) and plain.name == "cloud"
+    assert plain.truth is None and plain.paper_scene is None
+    assert plain.source == str(tmp_path / "cloud.xyz")
+    scene = load_scan_scene(tmp_path / "cloud.xyz", frame="rep103", max_height_m=-0.5)
+    pts = scene.scan.points()  # type: ignore[union-attr]
+    np.testing.assert_allclose(pts, xyz[xyz[:, 2] <= -0.5], atol=1e-6)
+    near = load_scan_scene(tmp_path / "cloud.xyz", frame="rep103", min_range_m=5.0)
+    assert np.linalg.norm(near.scan.points(), axis=1).min() >= 5.0  # type: ignore[union-attr]
+
+
+def test_load_scan_scene__range_image_options(tmp_path: Path) -> None:
+    cfg = SimulationConfig(scene="far", scanner=ScannerConfig(dpsi_deg=4.24))
+    path, _ = write_simulation(tmp_path / "far.npz", *simulate_scan(cfg))
+    with pytest.raises(ValueError, match="transform and frame apply to point clouds and bags"):
+        load_scan_scene(path, frame="rep103")
+    with pytest.raises(ValueError, match="transform and frame apply to point clouds and bags"):
+        load_scan_scene(path, transform=tmp_path / "tf.txt")
+    full = load_scan_scene(path)
+    low = load_scan_scene(path, max_height_m=-0.5, min_range_m=2.0)
+    assert isinstance(low.scan, RangeScan) and low.truth is not None
+    pts = low.scan.points()
+    assert 0 < pts.shape[0] < full.scan.points().shape[0]
+    assert pts[:, 2].max() <= -0.5 and np.linalg.norm(pts, axis=1).min() >= 2.0 - 1e-6
+
+
+def test_run_experiments__on_a_point_cloud() -> None:
+    scan, _ = simulate_scan(SimulationConfig(scene="none", scanner=ScannerConfig(dpsi_deg=4.24)))
+    cloud = PointCloud(scan.points(), rotation_axis=[1.0, 0.0, 0.0], source="<cloud>")
+    scene = SceneInput(name="cloud", scan=cloud, truth=None, source="<cloud>", paper_scene=None)
+    results = run_experiments([scene], ExperimentConfig())
+    s = results.scenes[0]
+    assert s.n_returns == cloud.n_valid and s.raw_points_in_universe > 0
+    assert len(s.models) == 13 and all(m.ok for m in s.models), [m.status for m in s.models]
+    for m in s.models:  # every model is scored on the same raw points
+        expected = s.raw_points_in_universe - m.outside_points
+        assert m.rmse_m is not None and 0 < m.rmse_m < 1 and m.rmse_points == expected
+    assert s.model("15x8 [23]").training_points > 1000  # type: ignore[union-attr]
+    assert results.figure is not None and results.figure.raw_points_m.shape[0] == (
+        s.raw_points_in_universe
+    )
+
+
+def _spy_fit_qslim(monkeypatch: pytest.MonkeyPatch) -> list[dict[str, Any]]:
+    from fuzzyterrain.baselines import qslim
+
+    calls: list[dict[str, Any]] = []
+    real = qslim.fit_qslim
+
+    def spy(points: Any, **kwargs: Any) -> Any:
+        calls.append(kwargs)
+        return real(points, **kwargs)
+
+    monkeypatch.setattr(qslim, "fit_qslim", spy)
+    return calls
+
+
+def test_run_experiments__one_quadric_z_scale_for_every_qslim_mesh(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    pytest.importorskip("pymeshlab")
+    calls = _spy_fit_qslim(monkeypatch)
+    scenes = [SimulatedScene(scene=n, dpsi_deg=4.24) for n in ("close-front", "far")]
+    results = run_experiments(scenes, ExperimentConfig(qslim_z_scale=0.5), figure_scene=None)
+    assert [c["quadric_z_scale"] for c in calls] == [0.5] * 4
+    rows = [m for s in results.scenes for m in s.models if m.method == "qslim"]
+    assert len(rows) == 4 and all(m.quadric_z_scale in (0.5, 0.05) for m in rows)
+    for m in rows:  # 0.05: decimated again after a fold-over, and said so
+        retry = "" if m.quadric_z_scale == 0.5 else ", after 1 fold-over retry from 0.5"
+        assert f"quadric z scale {m.quadric_z_scale:g}{retry};" in m.note
+    assert all(m.quadric_z_scale is None for s in results.scenes for m in s.models[:-2])
+    assert ExperimentConfig().qslim_z_scale == 0.1  # the documented protocol
+
+
+def test_run_experiments__a_fold_over_retry_is_disclosed(monkeypatch: pytest.MonkeyPatch) -> None:
+    pytest.importorskip("pymeshlab")
+    from fuzzyterrain.baselines import qslim
+    from fuzzyterrain.evaluation.report import summary_text, tables_markdown
+
+    real = qslim._decimate
+
+    def folding_100_at_a_tenth(
+        v: np.ndarray, f: np.ndarray, n: int, z_scale: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        out_v, out_f = real(v, f, n, z_scale)
+        return (out_v, out_f[:, ::-1].copy()) if n == 100 and z_scale == 0.1 else (out_v, out_f)
+
+    monkeypatch.setattr(qslim, "_decimate", folding_100_at_a_tenth)
+    results = run_experiments([SimulatedScene(scene="far", dpsi_deg=4.24)], figure_scene=None)
+    q1000, q100 = (results.scenes[0].model(f"qslim {n}") for n in (1000, 100))
+    assert q1000 is not None and q100 is not None
+    assert q1000.quadric_z_scale == 0.1 and "retr" not in q1000.note
+    assert q100.quadric_z_scale == 0.01
+    assert "quadric z scale 0.01, after 1 fold-over retry from 0.1;" in q100.note
+    _, t2 = tables_markdown(results)
+    assert "| far | QSlim | 100 faces | 0.01 | " in t2
+    assert "z scaled ×0.1 further (here: far 100 faces: 0.01)" in " ".join(t2.split())
+    summary = summary_text(results, ())
+    assert "QSlim: quadric z scale 0.1 for every mesh; smaller after fold-over: far qslim 100 " in (
+        summary
+    )
+
+
+def test_run_experiments__counts_wild_consequents_instead_of_logging(
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    from fuzzyterrain.pipeline import MapConfig, build_map
+
+    caplog.set_level(logging.WARNING)
+    pipeline_log = logging.getLogger("fuzzyterrain.pipeline")
+    before = pipeline_log.level
+    scene = SimulatedScene(scene="none", dpsi_deg=4.24)
+    results = run_experiments([scene], ExperimentConfig(qslim=False), figure_scene=None)
+    assert not [r for r in caplog.records if r.name == "fuzzyterrain.pipeline"]
+    assert pipeline_log.level == before  # restored
+    rows = {m.key: m for m in results.scenes[0].models if m.method == "fuzzy"}
+    assert all(isinstance(m.wild_consequents, int) for m in rows.values())
+    scan = scene.load().scan
+    direct = build_map(scan, MapConfig(k=7, p=0.1))
+    assert direct.wild_consequents > 0
+    assert rows["15x8 p=0.1"].wild_consequents == direct.wild_consequents
+    assert [r for r in caplog.records if r.name == "fuzzyterrain.pipeline"]  # outside: warns
+    assert all(m.wild_consequents is None for m in results.scenes[0].models if m.method != "fuzzy")
 
 
 def test_scene_input__rejects_a_truth_of_another_scan() -> None:
@@ -167,5 +305,8 @@ def test_scene_input__rejects_a_truth_of_another_scan() -> None:
         SceneInput(name="x", scan=scan, truth=other, source="x", paper_scene=None)
     with pytest.raises(ValueError, match="paper_scene must be in"):
         SceneInput(name="x", scan=scan, truth=None, source="x", paper_scene="moon")
-    with pytest.raises(TypeError, match="scan must be a RangeScan"):
+    with pytest.raises(TypeError, match="scan must be a RangeScan or PointCloud, got NoneType"):
         SceneInput(name="x", scan=None, truth=None, source="x", paper_scene=None)  # type: ignore[arg-type]
+    cloud = PointCloud(scan.points())
+    with pytest.raises(ScanFormatError, match="a ground truth needs a range-image scan"):
+        SceneInput(name="x", scan=cloud, truth=other, source="x", paper_scene=None)

@@ -118,6 +118,12 @@ def test_check_d__close_obstacles_only_same_points_and_parameters() -> None:
     assert check_d([no_qslim], RULES).holds is None
 
 
+def test_check_d__names_the_quadric_z_scale_of_qslim() -> None:
+    assert "quadric" not in check_d([scene()], RULES).detail  # unknown, as for the paper
+    c = check_d([replace(scene(), qslim_z_scale=0.1)], RULES)
+    assert "QSlim-1000 (quadric z scale 0.1) 0.0600 m" in c.detail
+
+
 @pytest.mark.parametrize(
     ("share", "holds"),
     [
@@ -166,3 +172,13 @@ def test_evaluate_findings__on_a_run(coarse_results: ExperimentResults) -> None:
     ].obstacle_m == pytest.approx(2.94, abs=0.01)
     share: Any = numbers["close-front"].obstacle_share
     assert share["raw"] > 0 and findings[4].ours.holds is not None
+
+
+def test_evaluate_findings__qslim_finding_names_the_z_scale(
+    coarse_results: ExperimentResults,
+) -> None:
+    pytest.importorskip("pymeshlab")
+    numbers = {s.scene: s for s in numbers_from_results(coarse_results)}
+    assert numbers["close-front"].qslim_z_scale == 0.1
+    detail = evaluate_findings(coarse_results)[3].ours.detail
+    assert "QSlim-1000 (quadric z scale 0.1) " in detail

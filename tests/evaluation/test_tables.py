@@ -65,10 +65,38 @@ def test_table_markdown__renders_ours_beside_the_paper(coarse_results: Experimen
     t2 = table_markdown(table2_rows(coarse_results), 2)
     assert t1.count("\n") == 22 and "| close-front | 0.5 | 15 × 8 | " in t1
     assert "| 29554 | " in t1 and "| 0.0872 | " in t1
-    assert "| none | ANFIS [23] | 15 × 8 | " in t2 and "| 4590 |" in t2
-    assert all(line.count("|") == 12 for line in t2.splitlines())
+    assert "| none | ANFIS [23] | 15 × 8 | – | " in t2 and "| 4590 |" in t2
+    assert all(line.count("|") == 13 for line in t2.splitlines())
     with pytest.raises(ValueError, match="table must be 1 or 2"):
         table_markdown([], 3)
+
+
+def test_table1__counts_wild_consequents_per_map(coarse_results: ExperimentResults) -> None:
+    rows = table1_rows(coarse_results)
+    assert all(isinstance(r["wild_consequents"], int) for r in rows)
+    assert any(r["wild_consequents"] > 0 for r in rows)  # coarse scans: rules with few points
+    t1 = table_markdown(rows, 1)
+    assert "| Wild consequents |" in t1.splitlines()[0]
+    assert all(line.count("|") == 12 for line in t1.splitlines())
+    r = rows[0]
+    assert f"| {r['truth_rmse_m']:.4f} | {r['wild_consequents']} | {r['time_s']:.3f} |" in t1
+
+
+def test_table2__every_qslim_row_records_its_quadric_z_scale(
+    coarse_results: ExperimentResults,
+) -> None:
+    pytest.importorskip("pymeshlab")
+    rows = table2_rows(coarse_results)
+    qslim = [r for r in rows if r["method"] == "qslim"]
+    assert len(qslim) == 4 and all(r["quadric_z_scale"] == 0.1 for r in qslim)
+    assert all(r["quadric_z_scale"] is None for r in rows if r["method"] != "qslim")
+    assert all("quadric z scale 0.1" in r["note"] for r in qslim)
+    t2 = table_markdown(rows, 2)
+    assert "| Quadric z scale |" in t2.splitlines()[0]
+    assert "| none | QSlim | 1000 faces | 0.1 | " in t2
+    assert [r["quadric_z_scale"] for r in parse_csv(table_csv(rows))] == [
+        r["quadric_z_scale"] for r in rows
+    ]
 
 
 def test_table2__qslim_rows_say_why_they_are_missing() -> None:

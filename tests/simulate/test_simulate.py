@@ -204,3 +204,13 @@ def test_simulate__custom_scene_and_bad_configs() -> None:
         SimulationConfig(obstacles=("tree",))  # type: ignore[arg-type]
     with pytest.raises(TypeError, match="scanner must be a ScannerConfig"):
         SimulationConfig(scanner={"dpsi_deg": 1.0})  # type: ignore[arg-type]
+
+
+def test_simulate__obstacle_on_the_scanner_is_refused() -> None:
+    from fuzzyterrain.simulate import Person, ScannerConfig, SimulationConfig, simulate_scan
+
+    config = SimulationConfig(
+        scene="none", obstacles=(Person(x_m=0.0, y_m=0.0),), scanner=ScannerConfig(dpsi_deg=4.24)
+    )
+    with pytest.raises(ValueError, match=r"stands on the scanner"):
+        simulate_scan(config)

@@ -118,7 +118,7 @@ def add_parser(subparsers: Any) -> None:
 
 
 def _usage(message: str) -> int:
-    print(f"fuzzyterrain simulate: error: {message}", file=sys.stderr)
+    print(f"fuzzyterrain: error: simulate: {message}", file=sys.stderr)
     return 2
 
 

@@ -28,7 +28,14 @@ from fuzzyterrain.scan import RangeScan, write_scan
 from fuzzyterrain.simulate._raycast import TerrainTracer, build_tracer, trace_terrain
 from fuzzyterrain.simulate._solids import Solid, intersect_solids
 from fuzzyterrain.simulate.heightfield import HeightField
-from fuzzyterrain.simulate.obstacles import Obstacle, Person, Rock, TreeTrunk, place_obstacle
+from fuzzyterrain.simulate.obstacles import (
+    Obstacle,
+    Person,
+    Rock,
+    TreeTrunk,
+    footprint_mask,
+    place_obstacle,
+)
 from fuzzyterrain.simulate.scanner import ScannerConfig, beam_directions
 from fuzzyterrain.simulate.scenes import Scene, get_scene
 from fuzzyterrain.simulate.terrain import TerrainConfig, make_terrain
@@ -153,6 +160,10 @@ def simulate_scan(config: SimulationConfig | None = None) -> tuple[RangeScan, Gr
     hf, tracer = _terrain(cfg.terrain, seed, sc.sensor_height_m)
     scene = cfg.scene if isinstance(cfg.scene, Scene) else get_scene(cfg.scene)
     obstacles = tuple(place_obstacle(ob, hf.height_m) for ob in (*scene.obstacles, *cfg.obstacles))
+    for ob in obstacles:
+        if footprint_mask((ob,), 0.0, 0.0, margin_m=0.05):
+            msg = f"obstacle {ob!r} stands on the scanner (its footprint covers XY (0, 0))."
+            raise ValueError(msg)
     solids: list[Solid] = []
     owner: list[int] = []
     for k, ob in enumerate(obstacles):

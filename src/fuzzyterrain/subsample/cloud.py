@@ -50,7 +50,8 @@ _KNN_QUERIES = 20_000
 _DENSE_CELLS_PER_POINT = 8
 _GAP_BINS_PER_STEP = 4  # scan-plane histogram bins per Δθs (detection of a partial rotation)
 _MAX_GAP_BINS = 1 << 16
-_HALF_STEP_SLACK = 1.0 + 1e-6  # "nearer than half a raw step", with room for float32 coordinates
+_HALF_STEP_SLACK = 1.0 + 1e-6
+_TIE_SHIFT = 1e-9  # "nearer than half a raw step", with room for float32 coordinates
 
 
 def _basis(axis: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -74,8 +75,9 @@ def _directions(
     index = np.flatnonzero(ok)
     d = vec[index] / norm[index, None]
     e1, e2 = _basis(cloud.rotation_axis)
-    lat = np.arcsin(np.clip(d @ cloud.rotation_axis, -1.0, 1.0))
-    lon = np.arctan2(d @ e2, d @ e1)
+    c1, c2 = d @ e1, d @ e2
+    lat = np.arctan2(d @ cloud.rotation_axis, np.hypot(c1, c2))  # accurate at the poles too
+    lon = np.arctan2(c2, c1)
     return index, lat, lon
 
 
@@ -218,11 +220,14 @@ def _sector_cells(
     Returns each point's cell id, the number of cells, the point's latitude and longitude offsets
     from its cell centre and the cell's cos-factor.
     """
-    k = np.floor(lat / delta + 0.5).astype(np.intp)
-    k0 = int(k.min())
-    band = k - k0  # only the bands that hold points get cells
-    centre = np.arange(k0, int(k.max()) + 1) * delta
-    cos_c = np.abs(np.cos(centre))
+    # band centres inside the latitude extent (the range-image method's bands lie in its field)
+    lat_lo, lat_hi = float(lat.min()), float(lat.max())
+    k0, k1 = math.ceil(lat_lo / delta - 1e-9), math.floor(lat_hi / delta + 1e-9)
+    if k0 > k1:  # no centre inside: one band
+        k0 = k1 = math.floor(0.5 * (lat_lo + lat_hi) / delta + 0.5)
+    band = np.clip(np.floor(lat / delta + 0.5).astype(np.intp), k0, k1) - k0
+    centre = np.arange(k0, k1 + 1) * delta
+    cos_c = np.sqrt(np.maximum(0.0, 1.0 - np.sin(centre) ** 2))  # as spherical_targets has it
     pole = cos_c <= 1e-12
     step = delta / np.where(pole, 1.0, cos_c)
     lo = float(lon.min())
@@ -316,6 +321,10 @@ def spherical_subsample_cloud(
         # the occupied cells by sorting rather than allocating a table of mostly empty cells.
         used, cell = np.unique(cell, return_inverse=True)
         n_cells = used.size
+    # ties (a centre midway between two beams) go to the greater latitude and longitude, as the
+    # range-image method's index rounding does
+    dlat -= _TIE_SHIFT * delta
+    dlon -= _TIE_SHIFT * delta
     dist = dlat**2 + (cos_c * dlon) ** 2
     best = np.full(n_cells, np.inf)
     np.minimum.at(best, cell, dist)
@@ -325,9 +334,7 @@ def spherical_subsample_cloud(
     keep = np.zeros(cell.size, dtype=bool)
     keep[first[first < cell.size]] = True
     if cloud.grid_shape is not None:  # a target whose nearest beam has no return stays empty
-        far = (np.abs(dlat) > 0.5 * res[0] * _HALF_STEP_SLACK) | (
-            np.abs(dlon) > 0.5 * res[1] * _HALF_STEP_SLACK
-        )
+        far = (np.abs(dlat) > 0.5 * res[0]) | (np.abs(dlon) > 0.5 * res[1])
         keep &= ~(far & _next_to_no_return(cloud.grid_shape, cloud.valid)[index])
     chosen = index[keep]
     shape = cloud.grid_shape if cloud.grid_shape is not None else (cloud.n_points,)
