@@ -50,8 +50,7 @@ _KNN_QUERIES = 20_000
 _DENSE_CELLS_PER_POINT = 8
 _GAP_BINS_PER_STEP = 4  # scan-plane histogram bins per Δθs (detection of a partial rotation)
 _MAX_GAP_BINS = 1 << 16
-_HALF_STEP_SLACK = 1.0 + 1e-6
-_TIE_SHIFT = 1e-9  # "nearer than half a raw step", with room for float32 coordinates
+_TIE_SHIFT = 1e-9  # of Δθs: cell centres are moved by this toward +λ, +ℓ to break ties
 
 
 def _basis(axis: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
