@@ -4,6 +4,7 @@ import json
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from fuzzyterrain.cli.main import main
@@ -11,6 +12,7 @@ from fuzzyterrain.evaluation.tables import parse_csv
 from fuzzyterrain.simulate import ScannerConfig, SimulationConfig, simulate_scan, write_simulation
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data"
 TEXT_FILES = ["findings.md", "results.json", "table1.csv", "table1.md", "table2.csv", "table2.md"]
 
 
@@ -39,9 +41,15 @@ def test_reproduce__writes_tables_findings_and_figures(
     findings = (out / "findings.md").read_text()
     assert findings.count("\n## (") == 5 and "Paper: holds" in findings
     assert "| close-front | 0.5 | 15 × 8 |" in (out / "table1.md").read_text()
-    text = capsys.readouterr().out
+    captured = capsys.readouterr()
+    text = captured.out
     assert "reproduced Tables 1 and 2 on close-front" in text and "(c) " in text
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+    # the coarse scan leaves rules with few points: counted per row, not logged once per map
+    assert "Table 1 maps have wild consequents" in text
+    assert "lie far outside the training elevations" not in captured.err
+    assert any(r["wild_consequents"] for r in t1)
+    assert "| Wild consequents |" in (out / "table1.md").read_text()
 
 
 def test_reproduce__scan_files_with_truth_and_no_qslim(
@@ -109,7 +117,114 @@ def test_reproduce__scan_files_and_scenes_exclude_each_other(
 ) -> None:
     out = tmp_path / "out"
     assert main(["reproduce", str(tmp_path / "a.npz"), "--scenes", "none", "--out", str(out)]) == 2
-    assert "not both" in capsys.readouterr().err and not out.exists()
+    err = capsys.readouterr().err
+    assert err == "fuzzyterrain: error: give SCAN files or --scenes, not both\n"
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("flags", "named"),
+    [
+        (["--transform", "tf.txt"], "--transform"),
+        (["--frame", "rep103", "--min-range", "0.5"], "--frame, --min-range"),
+        (["--max-height", "1"], "--max-height"),
+    ],
+)
+def test_reproduce__reader_options_need_scan_files(
+    tmp_path: Path, flags: list[str], named: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "out"
+    assert main(["reproduce", "--out", str(out), *flags]) == 2
+    err = capsys.readouterr().err
+    assert err == f"fuzzyterrain: error: {named} apply to SCAN files, not to the simulated scenes\n"
+    assert not out.exists()
+
+
+def test_reproduce__point_cloud_with_transform_frame_and_filters(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A synthetic terrain written as an .xyz cloud in a REP-103 sensor frame."""
+    from fuzzyterrain.scan.pose import map_from_input, read_transform
+
+    sim = SimulationConfig(scene="close-side", scanner=ScannerConfig(dpsi_deg=4.24))
+    xyz = simulate_scan(sim)[0].points()  # paper frame: X right, Y forward, Z up
+    t = np.array([0.3, 0.0, 0.2])  # the sensor in base_link (x forward, y left, z up)
+    sensor = np.column_stack([xyz[:, 1], -xyz[:, 0], xyz[:, 2]]) - t
+    np.savetxt(tmp_path / "mine.xyz", sensor, fmt="%.6f", header="x y z", comments="")
+    tf = np.eye(4)
+    tf[:3, 3] = t
+    np.savetxt(tmp_path / "tf.txt", tf)
+    out = tmp_path / "out"
+    args = [
+        *("-q", "reproduce", str(tmp_path / "mine.xyz"), "--out", str(out)),
+        *("--transform", str(tmp_path / "tf.txt"), "--frame", "rep103"),
+        *("--min-range", "1.0", "--max-height", "0.5", "--no-qslim", "--no-figures"),
+    ]
+    assert main(args) == 0
+    assert capsys.readouterr().out == ""
+    # the same points, moved and filtered as the reader does
+    rows = np.loadtxt(tmp_path / "mine.xyz", skiprows=1)
+    m = map_from_input(read_transform(tmp_path / "tf.txt"), frame="rep103")
+    pts = rows @ m[:3, :3].T + m[:3, 3]
+    keep = (np.linalg.norm(rows, axis=1) >= 1.0) & (pts[:, 2] <= 0.5)
+    x, y = pts[keep, 0], pts[keep, 1]
+    in_universe = int(np.count_nonzero((np.abs(x) <= 10) & (y >= 0) & (y <= 10)))
+    results = json.loads((out / "results.json").read_text())
+    (scene,) = results["scenes"]
+    assert scene["name"] == "mine" and scene["has_truth"] is False
+    assert scene["n_returns"] == int(keep.sum()) < rows.shape[0]
+    assert scene["raw_points_in_universe"] == in_universe
+    assert results["run"]["readers"] == {
+        "transform": str(tmp_path / "tf.txt"),
+        "frame": "rep103",
+        "min_range_m": 1.0,
+        "max_height_m": 0.5,
+    }
+    t1 = parse_csv((out / "table1.csv").read_text())
+    assert len(t1) == 10 and all(r["status"] == "ok" and r["paper_scene"] is None for r in t1)
+    assert all(r["rmse_points"] == in_universe and r["rmse_m"] > 0 for r in t1)
+    assert {r["key"]: r for r in t1}["15x8 p=0.5"]["rmse_m"] < 0.15
+    t2 = parse_csv((out / "table2.csv").read_text())
+    assert [r["status"] for r in t2] == ["ok"] * 3 + ["not run (QSlim disabled)"] * 2
+    assert t2[2]["parameters"] == 406 and 0 < t2[2]["rmse_m"] < 1
+    assert main([*args[:-4], "--force", "--no-qslim", "--no-figures"]) == 0  # no filters
+    unfiltered = json.loads((out / "results.json").read_text())["scenes"][0]
+    assert unfiltered["n_returns"] == rows.shape[0]
+
+
+def test_reproduce__point_cloud_options_refused_for_range_images(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    cfg = SimulationConfig(scene="none", scanner=ScannerConfig(dpsi_deg=4.24))
+    scan_path, _ = write_simulation(tmp_path / "s.npz", *simulate_scan(cfg))
+    out = tmp_path / "out"
+    assert main(["reproduce", str(scan_path), "--frame", "rep103", "--out", str(out)]) == 1
+    assert "transform and frame apply to point clouds and bags" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_reproduce__real_ouster_scan(tmp_path: Path) -> None:
+    data = DATA / "ouster-offroad"
+    if not (data / "husky.pcd").is_file():
+        pytest.skip(f"real data not present at {data}")
+    out = tmp_path / "out"
+    args = [
+        *("-q", "reproduce", str(data / "husky.pcd"), "--out", str(out)),
+        *("--transform", str(data / "husky.base_link_from_sensor.txt"), "--frame", "rep103"),
+        *("--min-range", "0.5", "--no-qslim", "--no-figures"),
+    ]
+    assert main(args) == 0
+    results = json.loads((out / "results.json").read_text())
+    (scene,) = results["scenes"]
+    assert scene["name"] == "husky" and scene["raw_points_in_universe"] > 20_000
+    t1 = parse_csv((out / "table1.csv").read_text())
+    assert len(t1) == 10 and all(r["status"] == "ok" for r in t1)
+    by = {r["key"]: r for r in t1}
+    assert by["15x8 p=all"]["rmse_m"] < 0.15  # rough grass with mounds and bushes
+    t2 = {r["key"]: r for r in parse_csv((out / "table2.csv").read_text())}
+    assert t2["15x8 [23]"]["status"] == "ok" and t2["15x8 [23]"]["rmse_m"] < 0.15
+    verdicts = {f["key"]: f["verdict"] for f in results["findings"]}
+    assert verdicts["d"] == verdicts["e"] == "not testable"  # no QSlim, no ground truth
 
 
 def test_reproduce__qslim_required_but_missing(
@@ -124,9 +239,28 @@ def test_reproduce__qslim_required_but_missing(
     assert "pip install 'fuzzyterrain[mesh]'" in capsys.readouterr().err and not out.exists()
 
 
+# Figures of the documented default run (seed 0, Δψ = 0.278°), measured; a regression moves them.
+DEFAULT_RMSE_15X8_P05_M = {
+    "none": 0.0205,
+    "far": 0.0364,
+    "close-side": 0.0952,
+    "close-front": 0.0847,
+}
+DEFAULT_RMSE_23_M = {"none": 0.0225, "far": 0.0391, "close-side": 0.0929, "close-front": 0.0774}
+DEFAULT_RMSE_QSLIM1000_M = {
+    "none": 0.0206,
+    "far": 0.0411,
+    "close-side": 0.1063,
+    "close-front": 0.1044,
+}
+DEFAULT_VERDICTS = {"a": "agrees", "b": "agrees", "c": "disagrees", "d": "agrees", "e": "agrees"}
+
+
 @pytest.mark.slow
 def test_reproduce__default_full_resolution_run(tmp_path: Path) -> None:
     """The documented default run: four scenes at Δψ = 0.278°, well inside 3 minutes."""
+    from fuzzyterrain.evaluation.config import qslim_available
+
     t0 = time.perf_counter()
     assert main(["-q", "reproduce", "--out", str(tmp_path / "out")]) == 0
     assert time.perf_counter() - t0 < 120
@@ -135,3 +269,28 @@ def test_reproduce__default_full_resolution_run(tmp_path: Path) -> None:
     by = {(r["scene"], r["key"]): r for r in rows}
     assert by["close-front", "15x8 p=0.5"]["training_points"] == pytest.approx(29554, rel=0.15)
     assert by["none", "15x8 p=all"]["training_points"] == pytest.approx(186767, rel=0.1)
+    for scene, rmse in DEFAULT_RMSE_15X8_P05_M.items():
+        assert by[scene, "15x8 p=0.5"]["rmse_m"] == pytest.approx(rmse, rel=0.05), scene
+    # wild consequents: only the over-fitted 15 x 8, p = 0.1 maps, in every scene
+    wild = {key for (_, key), r in by.items() if r["wild_consequents"]}
+    assert wild == {"15x8 p=0.1"}
+    t2 = {
+        (r["scene"], r["key"]): r for r in parse_csv((tmp_path / "out" / "table2.csv").read_text())
+    }
+    for scene, rmse in DEFAULT_RMSE_23_M.items():
+        assert t2[scene, "15x8 [23]"]["rmse_m"] == pytest.approx(rmse, rel=0.10), scene
+        assert [t2[scene, k]["parameters"] for k in ("15x8 p=0.5", "7x4 p=0.1", "15x8 [23]")] == [
+            143,
+            39,
+            406,
+        ]
+    results = json.loads((tmp_path / "out" / "results.json").read_text())
+    verdicts = {f["key"]: f["verdict"] for f in results["findings"]}
+    if not qslim_available():
+        assert verdicts == {**DEFAULT_VERDICTS, "d": "not testable"}
+        return
+    assert verdicts == DEFAULT_VERDICTS
+    for scene, rmse in DEFAULT_RMSE_QSLIM1000_M.items():
+        assert t2[scene, "qslim 1000"]["rmse_m"] == pytest.approx(rmse, rel=0.10), scene
+    # one quadric for every mesh: z scale 0.1, no fold-over retry in the default run
+    assert {r["quadric_z_scale"] for r in t2.values() if r["method"] == "qslim"} == {0.1}

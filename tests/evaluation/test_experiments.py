@@ -48,9 +48,10 @@ def test_run_experiments__every_model_of_tables_1_and_2(coarse_results: Experime
         assert s.model("7x4 p=0.1").parameters == 39  # type: ignore[union-attr]
         assert s.model("15x8 [23]").parameters == 406  # type: ignore[union-attr]
         points = [
-            s.model(f"15x8 p={p}").training_points for p in ("all", "1", "0.75", "0.5", "0.1")
-        ]  # type: ignore[union-attr]
-        assert points == sorted(points, reverse=True)
+            s.model(f"15x8 p={p}").training_points  # type: ignore[union-attr]
+            for p in ("all", "1", "0.75", "0.5", "0.1")
+        ]
+        assert points == sorted(points, reverse=True)  # type: ignore[type-var]
 
 
 def test_run_experiments__obstacle_shares(coarse_results: ExperimentResults) -> None:
@@ -161,7 +162,9 @@ def test_load_scan_scene__errors(tmp_path: Path) -> None:
     with pytest.raises(ScanFormatError, match="not a readable PLY file"):
         load_scan_scene(tmp_path / "scan.ply")
     (tmp_path / "scan.foo").write_text("1 2 3\n")
-    with pytest.raises(ScanFormatError, match="unknown point-cloud suffix '.foo'; must be one of"):
+    with pytest.raises(
+        ScanFormatError, match=r"unknown point-cloud suffix '\.foo'; must be one of"
+    ):
         load_scan_scene(tmp_path / "scan.foo")
     (tmp_path / "bad.npz").write_bytes(b"not a zip")
     with pytest.raises(ScanFormatError, match="not a readable NPZ"):
@@ -178,10 +181,10 @@ def test_load_scan_scene__reads_point_clouds_with_transform_and_filters(tmp_path
     assert plain.truth is None and plain.paper_scene is None
     assert plain.source == str(tmp_path / "cloud.xyz")
     scene = load_scan_scene(tmp_path / "cloud.xyz", frame="rep103", max_height_m=-0.5)
-    pts = scene.scan.points()  # type: ignore[union-attr]
+    pts = scene.scan.points()
     np.testing.assert_allclose(pts, xyz[xyz[:, 2] <= -0.5], atol=1e-6)
     near = load_scan_scene(tmp_path / "cloud.xyz", frame="rep103", min_range_m=5.0)
-    assert np.linalg.norm(near.scan.points(), axis=1).min() >= 5.0  # type: ignore[union-attr]
+    assert np.linalg.norm(near.scan.points(), axis=1).min() >= 5.0
 
 
 def test_load_scan_scene__range_image_options(tmp_path: Path) -> None:
@@ -201,7 +204,7 @@ def test_load_scan_scene__range_image_options(tmp_path: Path) -> None:
 
 def test_run_experiments__on_a_point_cloud() -> None:
     scan, _ = simulate_scan(SimulationConfig(scene="none", scanner=ScannerConfig(dpsi_deg=4.24)))
-    cloud = PointCloud(scan.points(), rotation_axis=[1.0, 0.0, 0.0], source="<cloud>")
+    cloud = PointCloud(scan.points(), rotation_axis=np.array([1.0, 0.0, 0.0]), source="<cloud>")
     scene = SceneInput(name="cloud", scan=cloud, truth=None, source="<cloud>", paper_scene=None)
     results = run_experiments([scene], ExperimentConfig())
     s = results.scenes[0]
@@ -210,7 +213,9 @@ def test_run_experiments__on_a_point_cloud() -> None:
     for m in s.models:  # every model is scored on the same raw points
         expected = s.raw_points_in_universe - m.outside_points
         assert m.rmse_m is not None and 0 < m.rmse_m < 1 and m.rmse_points == expected
-    assert s.model("15x8 [23]").training_points > 1000  # type: ignore[union-attr]
+    anfis = s.model("15x8 [23]")
+    assert anfis is not None and anfis.training_points is not None
+    assert anfis.training_points > 1000
     assert results.figure is not None and results.figure.raw_points_m.shape[0] == (
         s.raw_points_in_universe
     )

@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import pytest
 
@@ -122,7 +123,7 @@ def test_parse_csv__rejects_bad_header_and_rows(coarse_results: ExperimentResult
 
 
 def test_table_csv__floats_round_trip_exactly() -> None:
-    row = {name: None for name, _ in TABLE_COLUMNS}
+    row: dict[str, Any] = {name: None for name, _ in TABLE_COLUMNS}
     row.update(scene="s", method="fuzzy", key="k", rmse_m=0.1 + 0.2, p=1 / 3, status="ok")
     (back,) = parse_csv(table_csv([row]))
     assert back["rmse_m"] == 0.1 + 0.2 and back["p"] == 1 / 3

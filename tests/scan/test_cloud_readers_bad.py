@@ -49,10 +49,28 @@ def _raises(path: Path, match: str, **kwargs: object) -> None:
         ("VERSION 0.7", "COLOR 1", "unknown PCD header entry 'COLOR'"),
         ("WIDTH 2", "WIDTH 2\nWIDTH 2", "appears twice"),
         ("VIEWPOINT 0 0 0 1 0 0 0", "VIEWPOINT 0 0 0", "VIEWPOINT must be 7 numbers"),
+        ("VIEWPOINT 0 0 0 1 0 0 0", "VIEWPOINT 0 0 0 2 0 0 0", "VIEWPOINT: expected a unit quat"),
+        ("VIEWPOINT 0 0 0 1 0 0 0", "VIEWPOINT 0 0 0 0 0 0 0", "VIEWPOINT: expected a unit quat"),
+        (
+            "COUNT 1 1 1",
+            "COUNT 1 1 1 100000000000",
+            r"as many SIZE, TYPE and COUNT entries as FIELDS \(3\), got 3, 3 and 4",
+        ),
     ],
 )
 def test_pcd__mislabelled_headers(tmp_path: Path, old: str, new: str, match: str) -> None:
     _raises(_pcd(tmp_path, HEADER.replace(old, new)), match)
+
+
+@pytest.mark.parametrize("count", ["100000000000", "262145", "99999999999999999999999"])
+def test_pcd__huge_count_is_refused_before_allocating(tmp_path: Path, count: str) -> None:
+    header = HEADER.replace("FIELDS x y z", "FIELDS x y z h").replace("SIZE 4 4 4", "SIZE 4 4 4 4")
+    header = header.replace("TYPE F F F", "TYPE F F F F").replace(
+        "COUNT 1 1 1", f"COUNT 1 1 1 {count}"
+    )
+    for data in ("ascii", "binary", "binary_compressed"):
+        path = _pcd(tmp_path, header.replace("DATA ascii", f"DATA {data}"))
+        _raises(path, rf"at most 1048576 bytes per point .* by field 'h' \(COUNT {count}")
 
 
 def test_pcd__bad_data(tmp_path: Path) -> None:
@@ -139,9 +157,13 @@ def test_e57__bad_files(tmp_path: Path, writers: ModuleType) -> None:
 @pytest.mark.parametrize(
     ("text", "match"),
     [
-        ("1 2 3\n4 5\n", "rows of the same number of numeric columns"),
+        ("1 2 3\n4 5\n", r"line 2: expected 3 numbers like the first data line, got '4 5'"),
         ("1 2\n3 4\n", "at least 3 columns"),
-        ("1 2 3\n4 5 x\n", "rows of the same number of numeric columns"),
+        ("1 2 3\n# c\n\n4 5 x\n", r"line 4: expected 3 numbers .*, got '4 5 x'"),
+        ("0x10 1 1\n2 2 2\n", r"line 1: expected numbers or a header of column names, got '0x10"),
+        ("# c\nx 1 z\n2 2 2\n", r"line 2: expected numbers or a header of column names"),
+        ("x,y,2z\n1,2,3\n", "line 1: expected numbers or a header of column names"),
+        ("1,2,3\nx,y,z\n", r"line 2: expected 3 numbers .*, got 'x,y,z'"),
         ("# only a comment\n\n", "expected lines of x y z, got an empty file"),
         ("x y z\n", "expected points after the header line"),
         ("x,y\n1,2,3\n", "header names 2 columns, the rows hold 3"),
@@ -158,6 +180,21 @@ def test_text__binary_file(tmp_path: Path) -> None:
     path = tmp_path / "bad.csv"
     path.write_bytes(b"1 2 3\n\xff\xfe\n")
     _raises(path, "expected UTF-8 text, got undecodable bytes at offset 6")
+
+
+def test_decoders_running_out_of_memory_is_not_a_corrupt_file(
+    tmp_path: Path, writers: ModuleType, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import plyfile
+
+    path = writers.write_ply(tmp_path / "big.ply", writers.sample_xyz())
+
+    def no_memory(*args: object, **kwargs: object) -> None:
+        raise MemoryError
+
+    monkeypatch.setattr(plyfile.PlyData, "read", no_memory)
+    with pytest.raises(MemoryError, match=r"big\.ply: not enough memory to read this PLY file"):
+        read_point_cloud(path)
 
 
 def test_npy__bad_files(tmp_path: Path) -> None:

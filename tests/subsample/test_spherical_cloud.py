@@ -9,8 +9,12 @@ import pytest
 from fuzzyterrain.pipeline import MapConfig, build_map
 from fuzzyterrain.scan import RangeScan, beam_points
 from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.simulate import SimulationConfig, simulate_scan
+from fuzzyterrain.simulate.scanner import ScannerConfig
 from fuzzyterrain.subsample.cloud import estimate_resolution_rad, spherical_subsample_cloud
 from fuzzyterrain.subsample.spherical import spherical_subsample
+
+SCENES = ("none", "far", "close-side", "close-front")
 
 
 def _as_cloud(scan: RangeScan) -> PointCloud:
@@ -27,18 +31,77 @@ def _fibonacci_sphere(n: int, radius_m: float = 5.0) -> np.ndarray:
     return radius_m * np.stack([r * np.cos(lon), r * np.sin(lon), z], axis=1)
 
 
-@pytest.mark.parametrize("p", [1.0, 0.5, 0.25, 0.1])
-def test_cloud_method__matches_the_range_image_method_within_2_percent(
-    make_ground_scan: Callable[..., RangeScan], p: float
-) -> None:
-    scan = make_ground_scan(dpsi_deg=0.5)  # phi -135…135° at 0.25°, psi -90…45° at 0.5°
+def _simulated(scene: str, dpsi_deg: float) -> RangeScan:
+    return simulate_scan(SimulationConfig(scene=scene, scanner=ScannerConfig(dpsi_deg=dpsi_deg)))[0]
+
+
+def _masked_rms_m(scan: RangeScan, cloud: PointCloud, p: float) -> tuple[float, float]:
+    """RMS difference of the two masked maps where both are reliable, and that area's share."""
+    a = build_map(scan, MapConfig(p=p)).map
+    b = build_map(cloud, MapConfig(p=p)).map
+    x, y = np.meshgrid(np.linspace(-9.95, 9.95, 200), np.linspace(0.05, 9.95, 100))
+    za, zb = a.masked_elevation(x, y), b.masked_elevation(x, y)
+    both = np.isfinite(za) & np.isfinite(zb)
+    assert both.any()
+    assert np.mean(np.isfinite(za) != np.isfinite(zb)) < 0.005  # the masks agree
+    return math.sqrt(float(np.mean((za - zb)[both] ** 2))), float(both.mean())
+
+
+def _check_equivalence(scan: RangeScan) -> None:
+    """Issue 5: counts within 2 % and masked maps within 1 mm RMS, p = 1, 0.5, 0.1."""
     cloud = _as_cloud(scan)
-    assert cloud.n_valid == scan.n_returns
-    expected = spherical_subsample(scan, p).n_points
-    sample = spherical_subsample_cloud(cloud, p)
-    assert sample.n_points == pytest.approx(expected, rel=0.02)
-    assert sample.source_shape == scan.shape  # flat indices into the same range image
-    np.testing.assert_array_equal(sample.points_m, cloud.xyz_m[sample.index])
+    for p in (1.0, 0.5, 0.1):
+        image = spherical_subsample(scan, p)
+        sample = spherical_subsample_cloud(cloud, p)
+        assert sample.n_points == pytest.approx(image.n_points, rel=0.02), p
+        assert sample.source_shape == scan.shape  # flat indices into the same range image
+        common = np.intersect1d(sample.index, image.index).size
+        assert common >= 0.99 * image.n_points, p  # the same beams, not just as many
+        rms_m, _ = _masked_rms_m(scan, cloud, p)
+        assert rms_m <= 1e-3, p
+
+
+@pytest.mark.parametrize("scene", SCENES)
+def test_cloud_method__simulated_scene_gives_the_range_image_map(scene: str) -> None:
+    # 151 pitch lines 0.9° apart: no target midway between two lines (an exact tie, which the
+    # range-image method resolves by floating-point rounding)
+    _check_equivalence(_simulated(scene, 0.9))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scene", SCENES)
+def test_cloud_method__full_resolution_scene_gives_the_range_image_map(scene: str) -> None:
+    _check_equivalence(_simulated(scene, 0.278))  # 486 x 1081 beams
+
+
+def test_cloud_method__same_beams_as_the_range_image_around_holes() -> None:
+    """A target whose nearest beam has no return gives no point, in the cloud method too."""
+    phi = np.deg2rad(np.arange(-540, 541) * 0.25)  # ±135°: beams behind the pole
+    psi = np.deg2rad(-90.0 + np.arange(121) * 1.1)
+    rng = np.random.default_rng(7)
+    ranges = rng.uniform(2.0, 20.0, (psi.size, phi.size)).astype(np.float32)
+    ranges[rng.random(ranges.shape) < 0.2] = np.nan  # scattered no-returns
+    ranges[:, :3] = ranges[-2:, :] = ranges[40:50, 500:600] = np.nan  # edges and a shadow
+    scan = RangeScan(range_m=ranges, phi_rad=phi, psi_rad=psi)
+    for p in (1.0, 0.7, 0.5, 0.2):
+        np.testing.assert_array_equal(
+            spherical_subsample_cloud(_as_cloud(scan), p).index,
+            np.sort(spherical_subsample(scan, p).index),
+        )
+
+
+def test_cloud_method__a_rigid_motion_of_a_pitching_scan_keeps_the_beams() -> None:
+    scan = _simulated("close-front", 1.2)
+    cloud = _as_cloud(scan)
+    angle = 0.6
+    c, s = math.cos(angle), math.sin(angle)
+    tf = np.array([[c, 0, s, 1.0], [0, 1, 0, -2.0], [-s, 0, c, 0.5], [0, 0, 0, 1]])
+    moved = cloud.transformed(tf)
+    assert not np.allclose(moved.rotation_axis, [1.0, 0.0, 0.0])
+    for p in (1.0, 0.5):
+        a = spherical_subsample_cloud(cloud, p).index
+        b = spherical_subsample_cloud(moved, p).index
+        assert np.intersect1d(a, b).size >= 0.999 * a.size
 
 
 def test_cloud_method__count_is_the_solid_angle_over_the_cell_area(
@@ -54,19 +117,6 @@ def test_cloud_method__count_is_the_solid_angle_over_the_cell_area(
         assert spherical_subsample_cloud(_as_cloud(scan), p).n_points == pytest.approx(
             cells, rel=0.03
         )
-
-
-def test_cloud_method__maps_agree_within_1_mm_rms(
-    make_ground_scan: Callable[..., RangeScan],
-) -> None:
-    scan = make_ground_scan(dpsi_deg=0.5, slope=(0.02, -0.03), noise_m=0.01)
-    a = build_map(scan, MapConfig(p=0.5)).map
-    b = build_map(_as_cloud(scan), MapConfig(p=0.5)).map
-    x, y = np.meshgrid(np.linspace(-9.5, 9.5, 60), np.linspace(0.5, 9.5, 30))
-    za, zb = a.masked_elevation(x, y), b.masked_elevation(x, y)
-    both = np.isfinite(za) & np.isfinite(zb)
-    assert both.mean() > 0.3
-    assert math.sqrt(float(np.mean((za - zb)[both] ** 2))) < 1e-3
 
 
 def test_resolution__inferred_from_rows_and_columns(
@@ -157,13 +207,13 @@ def test_very_fine_cells_fall_back_to_sparse_ids() -> None:
 
 @pytest.mark.parametrize("p", [0.0, 1.5, -0.5, math.nan])
 def test_p_must_be_in_0_1(p: float) -> None:
-    with pytest.raises(ValueError, match=r"p \(equalisation factor\) must be in \(0, 1\]"):
+    with pytest.raises(ValueError, match=r"p \(equalisation factor\) must be a finite number > 0"):
         spherical_subsample_cloud(PointCloud([[1.0, 0, 0]]), p)
 
 
 @pytest.mark.parametrize("p", ["0.5", True, None])
 def test_p_must_be_a_number(p: object) -> None:
-    with pytest.raises(TypeError, match="must be a number"):
+    with pytest.raises(TypeError, match=r"p \(equalisation factor\) must be a finite number"):
         spherical_subsample_cloud(PointCloud([[1.0, 0, 0]]), p)  # type: ignore[arg-type]
     assert (
         spherical_subsample_cloud(
@@ -173,6 +223,40 @@ def test_p_must_be_a_number(p: object) -> None:
     )
 
 
-def test_resolution_must_be_positive() -> None:
-    with pytest.raises(ValueError, match="two positive angles"):
-        spherical_subsample_cloud(PointCloud([[1.0, 0, 0]]), 0.5, resolution_rad=(0.1, 0.0))
+def test_resolution__an_array_is_accepted() -> None:
+    xyz = _fibonacci_sphere(5000)
+    as_tuple = spherical_subsample_cloud(PointCloud(xyz), 0.5, resolution_rad=(0.05, 0.05))
+    as_array = spherical_subsample_cloud(
+        PointCloud(xyz), 0.5, resolution_rad=np.array([0.05, 0.05])
+    )
+    np.testing.assert_array_equal(as_array.index, as_tuple.index)
+    one = PointCloud(xyz, resolution_rad=np.array([0.05, 0.05]))  # stored on the cloud
+    np.testing.assert_array_equal(spherical_subsample_cloud(one, 0.5).index, as_tuple.index)
+
+
+@pytest.mark.parametrize(
+    ("resolution", "match"),
+    [
+        ((0.1, 0.0), "two positive finite angles"),
+        ((0.1, -0.2), "two positive finite angles"),
+        (np.array([0.1, np.nan]), "two positive finite angles"),
+        ((0.1, math.inf), "two positive finite angles"),
+        ((0.1, 0.1, 0.1), r"shape \(2,\)"),
+        (np.full((2, 1), 0.1), r"shape \(2,\)"),
+        (0.1, r"shape \(2,\)"),
+        (("a", "b"), r"shape \(2,\)"),
+    ],
+)
+def test_resolution_must_be_two_positive_finite_angles(resolution: object, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        spherical_subsample_cloud(PointCloud([[1.0, 0, 0]]), 0.5, resolution_rad=resolution)  # type: ignore[arg-type]
+
+
+def test_points_only_at_the_origin_give_an_empty_sample() -> None:
+    sample = spherical_subsample_cloud(PointCloud([[0.0, 0, 0]]), 0.5, resolution_rad=(0.1, 0.1))
+    assert sample.n_points == 0 and sample.source_shape == (1,)
+
+
+def test_cloud_must_be_a_point_cloud() -> None:
+    with pytest.raises(TypeError, match="cloud must be a PointCloud, got ndarray"):
+        spherical_subsample_cloud(np.zeros((3, 3)), 0.5)  # type: ignore[arg-type]

@@ -145,7 +145,11 @@ def plot_fig6_qslim(path: str | os.PathLike[str], data: FigureData) -> Path:
             linewidth=0.2,
             edgecolor="k",
         )
-        _label(ax, f"{mesh.n_faces} faces ({n} requested), {mesh.n_parameters} parameters")
+        _label(
+            ax,
+            f"{mesh.n_faces} faces ({n} requested), {mesh.n_parameters} parameters, "
+            f"quadric z scale {mesh.quadric_z_scale:g}",
+        )
     return _save(plt, fig, path)
 
 

@@ -11,6 +11,7 @@ A point cloud is read in its *input* frame (the sensor's, as the file stores it)
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 from typing import Literal
@@ -29,6 +30,7 @@ __all__ = [
     "axis_vector",
     "map_from_input",
     "read_transform",
+    "rotation_from_quaternion",
     "validate_transform",
 ]
 
@@ -97,6 +99,49 @@ def validate_transform(matrix: ArrayLike, *, source: str = "<matrix>") -> NDArra
     m[:3, :3] = u @ vt
     m.setflags(write=False)
     return m
+
+
+def rotation_from_quaternion(
+    q_wxyz: ArrayLike, *, source: str = "<quaternion>"
+) -> NDArray[np.float64]:
+    """The rotation matrix of a unit quaternion ``(w, x, y, z)``.
+
+    Parameters
+    ----------
+    q_wxyz : (4,) array_like of float
+        Scalar first, as in PCD's VIEWPOINT; ``|q|`` within ``1e-3`` of 1 (it is normalised).
+    source : str
+        Named in error messages.
+
+    Returns
+    -------
+    (3, 3) float64
+        ``R`` with ``v_rotated = R @ v``.
+
+    Raises
+    ------
+    ScanFormatError
+        If ``q`` is not 4 finite numbers of unit norm.
+    """
+    try:
+        q = np.asarray(q_wxyz, dtype=np.float64)
+    except (TypeError, ValueError):
+        q = np.zeros(0)
+    norm = float(np.linalg.norm(q)) if q.shape == (4,) else math.nan
+    if not (math.isfinite(norm) and abs(norm - 1.0) <= ROTATION_TOLERANCE):
+        msg = (
+            f"{source}: expected a unit quaternion w x y z (norm within {ROTATION_TOLERANCE} of "
+            f"1), got {q_wxyz!r}."
+        )
+        raise ScanFormatError(msg)
+    w, x, y, z = q / norm
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def read_transform(path: str | os.PathLike[str]) -> NDArray[np.float64]:

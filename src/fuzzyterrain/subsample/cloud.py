@@ -5,27 +5,33 @@ Each point's direction ``d`` from the scanner origin is expressed about the scan
 ``a``. With ``Δθs = max(raw resolutions) / p`` the sphere is cut into bands of latitude ``Δθs``
 wide centred on ``λ_b = b Δθs`` (``b`` integer; a point belongs to the nearest centre), and each
 band into cells ``Δθs / |cos λ_b|`` of longitude long, so every cell spans about the same solid
-angle. Each cell keeps the point nearest its centre (ties: the lowest index). The work is O(N):
-dense cell ids, ``np.minimum.at``/``np.maximum.at`` and ``np.bincount``, no sort of the points;
-it depends on directions only, not on ranges.
+angle. Each cell keeps the point nearest its centre (ties: the greater latitude, then the greater
+longitude, then the lowest index). The work is O(N): dense cell ids, ``np.minimum.at`` and
+``np.bincount``, no sort of the points (except when the cells outnumber the points many times
+over, see :func:`spherical_subsample_cloud`); it depends on directions only, not on ranges.
 
 Two layouts of the cells, chosen from the data:
 
 - *Partial rotation* (the scan planes ``ℓ mod π`` leave a gap wider than ``2 Δθs``: a pitching or
   nodding 2D scanner). As in the range-image method, a scan line is continued over the pole: the
   longitude is kept within ``±90°`` of the centre of the scanned sector and the latitude runs over
-  ``(−180°, 180°]`` (beams behind the pole have ``|λ| > 90°``). In each band the cell centres are
-  ``Δθs / |cos λ_b|`` apart and centred in the band's longitude extent (one cell at the pole).
+  ``(−180°, 180°]`` (beams behind the pole have ``|λ| > 90°``). Band centres lie inside the
+  latitude extent; in each band the cell centres are ``Δθs / |cos λ_b|`` apart and centred in the
+  longitude extent (one cell at a pole), as the range-image method centres its targets in the
+  pitch range. The extents are those of the points, or of the whole grid for an organized cloud
+  whose angles are linear in its rows and columns (a range image).
   For a pitching 2D scanner (axis X) the latitude is the in-plane angle φ and the longitude the
   pitch ψ, so a range image written as an organized cloud gets the targets of
-  :func:`fuzzyterrain.subsample.spherical.spherical_targets`.
+  :func:`fuzzyterrain.subsample.spherical.spherical_targets` and the same beams, except where a
+  target lies exactly midway between two beams: the range-image method then picks one by
+  floating-point rounding.
 - *Full rotation* (spinning lidars, scanners turning 180° or more): each band is a ring of
   ``round(2π |cos λ_b| / Δθs)`` equal cells starting at ``ℓ = −180°``.
 
 Organized clouds follow the range-image method's rule that a target whose nearest beam has no
 return gives no point: a cell's winner more than half a raw step from the centre (in latitude or
-in longitude) is dropped when a grid neighbour of it has no return, since that beam would have been
-nearer. Unorganized clouds keep any non-empty cell.
+in longitude) is dropped when a grid neighbour of it has no return or lies off the grid, since that
+beam would have been nearer. Unorganized clouds keep any non-empty cell.
 """
 
 from __future__ import annotations
@@ -92,8 +98,10 @@ def _median_steps(
     n = lat.shape[axis]
     if n < 2:
         return None
-    a, b = np.take(lat, range(1, n), axis), np.take(lat, range(n - 1), axis)
-    la, lb = np.take(lon, range(1, n), axis), np.take(lon, range(n - 1), axis)
+    later = (slice(1, None), slice(None)) if axis == 0 else (slice(None), slice(1, None))
+    earlier = (slice(None, -1), slice(None)) if axis == 0 else (slice(None), slice(None, -1))
+    a, b = lat[later], lat[earlier]
+    la, lb = lon[later], lon[earlier]
     ok = np.isfinite(a) & np.isfinite(b)
     dlat = np.abs(a - b)[ok]
     dlon = np.abs(_wrap(la - lb))[ok]
@@ -144,7 +152,12 @@ def estimate_resolution_rad(cloud: PointCloud) -> tuple[float, float]:
     (float, float)
         Radians.
     """
-    index, lat, lon = _directions(cloud)
+    return _estimate(cloud, *_directions(cloud))
+
+
+def _estimate(
+    cloud: PointCloud, index: NDArray[np.intp], lat: NDArray[np.float64], lon: NDArray[np.float64]
+) -> tuple[float, float]:
     if cloud.grid_shape is not None:
         glat = np.full(cloud.n_points, np.nan)
         glon = np.full(cloud.n_points, np.nan)
@@ -210,17 +223,69 @@ def _unfold(
     return lat, rel
 
 
+def _sector_extent(
+    cloud: PointCloud,
+    index: NDArray[np.intp],
+    lat: NDArray[np.float64],
+    lon: NDArray[np.float64],
+    res: tuple[float, float],
+) -> tuple[float, float, float, float]:
+    """Latitude and longitude extent ``(lat_lo, lat_hi, lon_lo, lon_hi)`` of a partial rotation.
+
+    That of the points; for an organized cloud whose angles are linear in the row and column
+    (within a quarter of a raw step: a range image), that of the whole grid, so no-return rows
+    and columns at its edges count as in the range-image method. Least squares, O(N).
+    """
+    lo = [float(lat.min()), float(lon.min())]
+    hi = [float(lat.max()), float(lon.max())]
+    if cloud.grid_shape is None or index.size < 3:
+        return lo[0], hi[0], lo[1], hi[1]
+    n_rows, n_cols = cloud.grid_shape
+    has = np.zeros(cloud.n_points, dtype=bool)
+    has[index] = True
+    has = has.reshape(cloud.grid_shape)
+    if has[0].any() and has[-1].any() and has[:, 0].any() and has[:, -1].any():
+        return lo[0], hi[0], lo[1], hi[1]  # the points reach every edge of the grid
+    rows = index // n_cols
+    r = rows - 0.5 * n_rows  # centred: a well-conditioned 3 x 3 system
+    c = index - rows * n_cols - 0.5 * n_cols
+    gram = np.array(
+        [
+            [index.size, r.sum(), c.sum()],
+            [r.sum(), r @ r, r @ c],
+            [c.sum(), r @ c, c @ c],
+        ]
+    )
+    if np.linalg.cond(gram) > 1e12:  # a single row or column
+        return lo[0], hi[0], lo[1], hi[1]
+    corner_r = np.array([-0.5 * n_rows, 0.5 * n_rows - 1.0])
+    corner_c = np.array([-0.5 * n_cols, 0.5 * n_cols - 1.0])
+    for i, angle in enumerate((lat, lon)):
+        a0, ar, ac = np.linalg.solve(gram, [angle.sum(), r @ angle, c @ angle])
+        resid = ar * r
+        resid += ac * c
+        resid += a0 - angle
+        if np.abs(resid).max() > 0.25 * min(res):
+            return lo[0], hi[0], lo[1], hi[1]
+        fitted = a0 + ar * corner_r[:, None] + ac * corner_c[None, :]
+        lo[i], hi[i] = min(lo[i], float(fitted.min())), max(hi[i], float(fitted.max()))
+    return lo[0], hi[0], lo[1], hi[1]
+
+
 def _sector_cells(
-    lat: NDArray[np.float64], lon: NDArray[np.float64], delta: float
+    lat: NDArray[np.float64],
+    lon: NDArray[np.float64],
+    delta: float,
+    extent: tuple[float, float, float, float],
 ) -> tuple[NDArray[np.intp], int, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Cells of a partial rotation: in band ``b`` targets ``Δθs / |cos λ_b|`` apart, centred in
-    the longitude extent of all the points (one target at a pole).
+    """Cells of a partial rotation: band centres inside the latitude extent (the range-image
+    method's bands lie in its field), in band ``b`` targets ``Δθs / |cos λ_b|`` apart, centred in
+    the longitude extent (one target at a pole).
 
     Returns each point's cell id, the number of cells, the point's latitude and longitude offsets
     from its cell centre and the cell's cos-factor.
     """
-    # band centres inside the latitude extent (the range-image method's bands lie in its field)
-    lat_lo, lat_hi = float(lat.min()), float(lat.max())
+    lat_lo, lat_hi, lo, hi = extent
     k0, k1 = math.ceil(lat_lo / delta - 1e-9), math.floor(lat_hi / delta + 1e-9)
     if k0 > k1:  # no centre inside: one band
         k0 = k1 = math.floor(0.5 * (lat_lo + lat_hi) / delta + 0.5)
@@ -229,8 +294,7 @@ def _sector_cells(
     cos_c = np.sqrt(np.maximum(0.0, 1.0 - np.sin(centre) ** 2))  # as spherical_targets has it
     pole = cos_c <= 1e-12
     step = delta / np.where(pole, 1.0, cos_c)
-    lo = float(lon.min())
-    span = float(lon.max()) - lo
+    span = hi - lo
     count = np.where(pole, 0, np.floor(span / step + 1e-9).astype(np.intp)) + 1
     first = lo + 0.5 * (span - (count - 1) * step)
     t = np.floor((lon - first[band]) / step[band] + 0.5)
@@ -301,20 +365,27 @@ def spherical_subsample_cloud(
         If ``p`` is outside ``(0, 1]`` or ``resolution_rad`` is not two positive finite angles.
     """
     p = real("p (equalisation factor)", p, lo=0.0, hi=1.0, lo_open=True)
+    if not isinstance(cloud, PointCloud):
+        msg = f"cloud must be a PointCloud, got {type(cloud).__name__}."
+        raise TypeError(msg)
+    index, lat, lon = _directions(cloud)
     if resolution_rad is not None:
         res = _check_resolution(resolution_rad)
     elif cloud.resolution_rad is not None:
         res = _check_resolution(cloud.resolution_rad)
     else:
-        res = estimate_resolution_rad(cloud)
+        res = _estimate(cloud, index, lat, lon)
+    shape = cloud.grid_shape if cloud.grid_shape is not None else (cloud.n_points,)
+    if not index.size:  # every point at the scanner origin: no direction
+        return Subsample(np.zeros(0, np.intp), shape, np.zeros((0, 3)), "spherical")
     delta = min(max(res) / p, math.pi)
-    index, lat, lon = _directions(cloud)
     sector = _sector_centre(lon, delta)
     if sector is None:
         cell, n_cells, dlat, dlon, cos_c = _ring_cells(lat, lon, delta)
     else:
         lat, lon = _unfold(lat, lon, sector)
-        cell, n_cells, dlat, dlon, cos_c = _sector_cells(lat, lon, delta)
+        extent = _sector_extent(cloud, index, lat, lon, res)
+        cell, n_cells, dlat, dlon, cos_c = _sector_cells(lat, lon, delta, extent)
     if n_cells > _DENSE_CELLS_PER_POINT * max(cell.size, 1) + (1 << 20):
         # Far more cells than points (a resolution much finer than the points' spacing): number
         # the occupied cells by sorting rather than allocating a table of mostly empty cells.
@@ -334,9 +405,10 @@ def spherical_subsample_cloud(
     keep[first[first < cell.size]] = True
     if cloud.grid_shape is not None:  # a target whose nearest beam has no return stays empty
         far = (np.abs(dlat) > 0.5 * res[0]) | (np.abs(dlon) > 0.5 * res[1])
-        keep &= ~(far & _next_to_no_return(cloud.grid_shape, cloud.valid)[index])
+        has_direction = np.zeros(cloud.n_points, dtype=bool)
+        has_direction[index] = True
+        keep &= ~(far & _next_to_no_return(cloud.grid_shape, has_direction)[index])
     chosen = index[keep]
-    shape = cloud.grid_shape if cloud.grid_shape is not None else (cloud.n_points,)
     logger.debug(
         "%s: Δθs = %.4g rad (%s), %d of %d points kept.",
         cloud.source,

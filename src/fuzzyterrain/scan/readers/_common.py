@@ -52,7 +52,8 @@ def decoding(source: str, what: str) -> Iterator[None]:
     Parsers of binary formats raise a wide, undocumented range of exceptions on corrupt input
     (struct.error, IndexError, KeyError, UnicodeDecodeError, RuntimeError from C++, even pyo3's
     ``PanicException``, a BaseException, from Rust), so this wraps only the library calls that
-    parse the file; our own errors and interrupts pass through unchanged.
+    parse the file; our own errors and interrupts pass through unchanged. Running out of memory
+    says nothing about the file, so it stays a MemoryError, whose message names the file.
     """
     try:
         yield
@@ -60,6 +61,9 @@ def decoding(source: str, what: str) -> Iterator[None]:
         raise
     except (KeyboardInterrupt, SystemExit, GeneratorExit):
         raise
+    except MemoryError as exc:
+        msg = f"{source}: not enough memory to read this {what}."
+        raise MemoryError(msg) from exc
     except BaseException as exc:  # also pyo3's PanicException (a Rust panic in lazrs)
         detail = (str(exc).strip().splitlines() or [""])[0][:200]
         msg = f"{source}: not a readable {what} ({type(exc).__name__}: {detail})."
@@ -100,10 +104,17 @@ def make_cloud(
     source: str,
     grid_shape: tuple[int, int] | None = None,
     origin_m: ArrayLike = (0.0, 0.0, 0.0),
+    rotation_axis: ArrayLike = (0.0, 0.0, 1.0),
 ) -> PointCloud:
-    """Build the input-frame :class:`PointCloud` of a reader (rotation axis z, the default)."""
+    """Build the input-frame :class:`PointCloud` of a reader (rotation axis z by default)."""
     arr = np.asarray(xyz_m, dtype=np.float64)
     if arr.shape[0] == 0:
         msg = f"{source}: expected at least one point, got an empty cloud."
         raise ScanFormatError(msg)
-    return PointCloud(arr, grid_shape=grid_shape, origin_m=np.asarray(origin_m), source=source)
+    return PointCloud(
+        arr,
+        grid_shape=grid_shape,
+        origin_m=np.asarray(origin_m),
+        rotation_axis=np.asarray(rotation_axis),
+        source=source,
+    )

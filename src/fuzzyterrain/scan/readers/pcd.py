@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.scan.pose import rotation_from_quaternion
 from fuzzyterrain.scan.readers._common import check_file, make_cloud, require
 
 __all__ = ["PCD_ENCODINGS", "read_pcd"]
@@ -31,6 +32,7 @@ _KEYS = ("VERSION", "FIELDS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT", "VIEWP
 _SIZES = {"F": (4, 8), "I": (1, 2, 4, 8), "U": (1, 2, 4, 8)}
 _MAX_HEADER_BYTES = 64 * 1024
 _MAX_LZF_RATIO = 100  # an LZF back-reference codes at most 264 bytes in 3: ratio < 90
+_MAX_POINT_BYTES = 1 << 20  # SIZE x COUNT summed over the fields (PCL descriptors: < 3 KiB)
 
 
 def _header(data: bytes, src: str) -> tuple[dict[str, list[str]], int]:
@@ -92,6 +94,7 @@ def _dtype(entries: dict[str, list[str]], src: str) -> np.dtype[np.void]:
         )
         raise ScanFormatError(msg)
     parts: list[tuple[str, str, tuple[int, ...]]] = []
+    point_bytes = 0
     for i, (name, kind, size, count) in enumerate(zip(fields, types, sizes, counts, strict=True)):
         if size not in _SIZES.get(kind, ()):
             msg = (
@@ -101,6 +104,13 @@ def _dtype(entries: dict[str, list[str]], src: str) -> np.dtype[np.void]:
             raise ScanFormatError(msg)
         if count < 1:
             msg = f"{src}: field {name!r} must have COUNT >= 1, got {count}."
+            raise ScanFormatError(msg)
+        point_bytes += size * count
+        if point_bytes > _MAX_POINT_BYTES:
+            msg = (
+                f"{src}: expected at most {_MAX_POINT_BYTES} bytes per point (SIZE x COUNT over "
+                f"the fields), got {point_bytes} by field {name!r} (COUNT {count}; corrupted?)."
+            )
             raise ScanFormatError(msg)
         label = f"_pad{i}" if name == "_" else name
         if any(label == p[0] for p in parts):
@@ -183,6 +193,29 @@ def _decode(
     return out
 
 
+def _viewpoint(
+    entries: dict[str, list[str]], src: str
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Scanner origin and rotation axis (the sensor's z) in the file's frame from VIEWPOINT.
+
+    VIEWPOINT ``tx ty tz qw qx qy qz`` is the sensor's pose in the cloud's frame (PCL's
+    ``sensor_origin_`` and ``sensor_orientation_``): the origin is ``t``, the sensor's z axis
+    ``R(q) e_z``.
+    """
+    if "VIEWPOINT" not in entries:
+        return np.zeros(3), np.array([0.0, 0.0, 1.0])
+    try:
+        view = [float(v) for v in entries["VIEWPOINT"]]
+    except ValueError:
+        view = []
+    if len(view) != 7 or not np.all(np.isfinite(view)):
+        got = entries["VIEWPOINT"]
+        msg = f"{src}: VIEWPOINT must be 7 numbers tx ty tz qw qx qy qz, got {got}."
+        raise ScanFormatError(msg)
+    rot = rotation_from_quaternion(view[3:], source=f"{src}: VIEWPOINT")
+    return np.array(view[:3]), rot[:, 2]
+
+
 def read_pcd(path: str | os.PathLike[str]) -> PointCloud:
     """Read a PCD file in its own (sensor) frame.
 
@@ -196,7 +229,9 @@ def read_pcd(path: str | os.PathLike[str]) -> PointCloud:
     -------
     PointCloud
         ``(HEIGHT * WIDTH, 3)`` points, organized with ``grid_shape = (HEIGHT, WIDTH)`` when
-        ``HEIGHT > 1``; the scanner origin is VIEWPOINT's translation; rotation axis z.
+        ``HEIGHT > 1``, in the file's frame. VIEWPOINT (the sensor's pose in that frame) gives
+        the scanner origin (its translation) and the rotation axis (the sensor's z axis, turned
+        by its quaternion); without VIEWPOINT the origin is 0 and the axis z.
 
     Raises
     ------
@@ -230,17 +265,7 @@ def read_pcd(path: str | os.PathLike[str]) -> PointCloud:
     if encoding != "ascii" and n * dtype.itemsize > _MAX_LZF_RATIO * len(data):
         msg = f"{src}: header claims {n} points, far more than the file can hold (corrupted?)."
         raise ScanFormatError(msg)
-    origin = np.zeros(3)
-    if "VIEWPOINT" in entries:
-        try:
-            view = [float(v) for v in entries["VIEWPOINT"]]
-        except ValueError:
-            view = []
-        if len(view) != 7 or not np.all(np.isfinite(view)):
-            got = entries["VIEWPOINT"]
-            msg = f"{src}: VIEWPOINT must be 7 numbers tx ty tz qw qx qy qz, got {got}."
-            raise ScanFormatError(msg)
-        origin = np.array(view[:3])
+    origin, axis = _viewpoint(entries, src)
     xyz = _decode(data, start, dtype, n, encoding, src)
     grid = (height[0], width[0]) if height[0] > 1 else None
-    return make_cloud(xyz, source=src, grid_shape=grid, origin_m=origin)
+    return make_cloud(xyz, source=src, grid_shape=grid, origin_m=origin, rotation_axis=axis)
