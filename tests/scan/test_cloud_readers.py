@@ -55,6 +55,30 @@ def test_pcd__files_written_by_pypcd4(writers: ModuleType, tmp_path: Path, encod
 def test_pcd__viewpoint_is_the_scanner_origin(writers: ModuleType, tmp_path: Path) -> None:
     path = writers.write_pcd(tmp_path / "v.pcd", writers.sample_xyz(), viewpoint="1 2 3 1 0 0 0")
     np.testing.assert_array_equal(read_pcd(path).origin_m, [1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(read_pcd(path).rotation_axis, [0.0, 0.0, 1.0])
+
+
+@pytest.mark.parametrize(
+    ("quaternion", "axis"),
+    [
+        ("0.7071068 0.7071068 0 0", [0.0, -1.0, 0.0]),  # +90° about x: sensor z -> -y
+        ("0.7071068 0 0.7071068 0", [1.0, 0.0, 0.0]),  # +90° about y: sensor z -> +x
+        ("0 0 0 1", [0.0, 0.0, 1.0]),  # 180° about z
+        ("-1 0 0 0", [0.0, 0.0, 1.0]),  # -q is the same rotation
+    ],
+)
+def test_pcd__viewpoint_rotation_turns_the_rotation_axis(
+    writers: ModuleType, tmp_path: Path, quaternion: str, axis: list[float]
+) -> None:
+    """VIEWPOINT is the sensor pose in the cloud frame: the sensor's z axis is R(q) e_z."""
+    xyz = writers.sample_xyz()
+    path = writers.write_pcd(tmp_path / "v.pcd", xyz, viewpoint=f"1 2 3 {quaternion}")
+    cloud = read_point_cloud(path)
+    np.testing.assert_array_equal(cloud.origin_m, [1.0, 2.0, 3.0])  # the translation as it is
+    np.testing.assert_allclose(cloud.rotation_axis, axis, atol=1e-6)
+    np.testing.assert_allclose(cloud.xyz_m, xyz, atol=ATOL)  # points stay in the cloud frame
+    moved = read_point_cloud(path, rotation_axis="x")  # an explicit axis (input frame) wins
+    np.testing.assert_array_equal(moved.rotation_axis, [1.0, 0.0, 0.0])
 
 
 @pytest.mark.parametrize("text", [True, False])
@@ -93,6 +117,26 @@ def test_text__named_columns_in_any_order(tmp_path: Path) -> None:
     path = tmp_path / "c.csv"
     path.write_text("intensity;Z;x;y\n7;3;1;2\n8;6;4;5\n")
     np.testing.assert_array_equal(read_point_cloud(path).xyz_m, [[1, 2, 3], [4, 5, 6]])
+
+
+@pytest.mark.parametrize("header", ["intensity,Z,x,y", '"intensity","Z","x","y"', "_i,Z,x,y"])
+def test_text__byte_order_mark_before_the_header(tmp_path: Path, header: str) -> None:
+    path = tmp_path / "c.csv"
+    path.write_text(f"{header}\n7,3,1,2\n8,6,4,5\n", encoding="utf-8-sig")  # Excel's CSV UTF-8
+    assert path.read_bytes().startswith(b"\xef\xbb\xbf")
+    np.testing.assert_array_equal(read_point_cloud(path).xyz_m, [[1, 2, 3], [4, 5, 6]])
+
+
+def test_text__byte_order_mark_before_numbers(tmp_path: Path) -> None:
+    path = tmp_path / "c.xyz"
+    path.write_text("1 2 3\n4 5 6\n", encoding="utf-8-sig")
+    np.testing.assert_array_equal(read_point_cloud(path).xyz_m, [[1, 2, 3], [4, 5, 6]])
+
+
+def test_text__first_line_of_numbers_is_a_point(tmp_path: Path) -> None:
+    path = tmp_path / "c.xyz"
+    path.write_text("1e3 -2 +.5\n4 5 6\n")
+    np.testing.assert_array_equal(read_point_cloud(path).xyz_m, [[1000, -2, 0.5], [4, 5, 6]])
 
 
 def test_npy__shapes(writers: ModuleType, tmp_path: Path) -> None:

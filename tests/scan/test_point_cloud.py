@@ -109,6 +109,12 @@ def test_filtered__rejects_bad_limits(kwargs: dict[str, float], match: str) -> N
         PointCloud([[1.0, 0.0, 0.0]]).filtered(**kwargs)
 
 
+@pytest.mark.parametrize("kwargs", [{"min_range_m": "0.5"}, {"max_height_m": True}])
+def test_filtered__rejects_limits_that_are_not_numbers(kwargs: dict[str, object]) -> None:
+    with pytest.raises(TypeError, match=r"_m must be a finite number.*\((str|bool)\)"):
+        PointCloud([[1.0, 0.0, 0.0]]).filtered(**kwargs)  # type: ignore[arg-type]
+
+
 def test_filtered__nothing_left_is_a_scan_format_error() -> None:
     cloud = PointCloud([[1.0, 0.0, 2.0]], source="s.ply")
     with pytest.raises(ScanFormatError, match=r"s\.ply: expected points left after the filters"):

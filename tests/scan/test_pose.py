@@ -12,6 +12,7 @@ from fuzzyterrain.scan.pose import (
     axis_vector,
     map_from_input,
     read_transform,
+    rotation_from_quaternion,
     validate_transform,
 )
 
@@ -109,3 +110,36 @@ def test_axis_vector__names_and_vectors(spec: str, expected: tuple[float, ...]) 
 def test_axis_vector__rejects(spec: object) -> None:
     with pytest.raises(ValueError, match="rotation_axis must be"):
         axis_vector(spec)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("q", "angle", "axis"),
+    [
+        ((1.0, 0.0, 0.0, 0.0), 0.0, (0.0, 0.0, 1.0)),
+        ((np.cos(0.3), np.sin(0.3), 0.0, 0.0), 0.6, (1.0, 0.0, 0.0)),
+        ((np.cos(0.4), 0.0, np.sin(0.4), 0.0), 0.8, (0.0, 1.0, 0.0)),
+        ((np.cos(1.0), 0.0, 0.0, -np.sin(1.0)), -2.0, (0.0, 0.0, 1.0)),
+    ],
+)
+def test_rotation_from_quaternion__is_the_rotation_about_its_axis(
+    q: tuple[float, ...], angle: float, axis: tuple[float, ...]
+) -> None:
+    c, s = np.cos(angle), np.sin(angle)
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    expected = np.eye(3) + s * k + (1 - c) * k @ k  # Rodrigues
+    np.testing.assert_allclose(rotation_from_quaternion(q), expected, atol=1e-12)
+    np.testing.assert_allclose(rotation_from_quaternion(-np.asarray(q)), expected, atol=1e-12)
+
+
+def test_rotation_from_quaternion__normalises_rounded_values() -> None:
+    r = rotation_from_quaternion((0.7071, 0.7071, 0.0, 0.0))
+    np.testing.assert_allclose(r.T @ r, np.eye(3), atol=1e-12)
+    np.testing.assert_allclose(r @ [0.0, 0.0, 1.0], [0.0, -1.0, 0.0], atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "q", [(0, 0, 0, 0), (2, 0, 0, 0), (1, 0, 0), (np.nan, 0, 0, 1), ("a",) * 4]
+)
+def test_rotation_from_quaternion__rejects_non_unit(q: tuple[object, ...]) -> None:
+    with pytest.raises(ScanFormatError, match=r"src: expected a unit quaternion w x y z"):
+        rotation_from_quaternion(q, source="src")  # type: ignore[arg-type]

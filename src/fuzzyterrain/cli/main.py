@@ -83,11 +83,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"fuzzyterrain: error: {exc}", file=sys.stderr)
         return 1
-    except MemoryError:
+    except MemoryError as exc:
         if args.debug:
             raise
+        detail = f" ({exc})" if str(exc) else ""
         print(
-            "fuzzyterrain: error: out of memory (the input or the options ask for too much)",
+            f"fuzzyterrain: error: out of memory{detail}; the input or options ask for too much",
             file=sys.stderr,
         )
         return 1

@@ -18,6 +18,7 @@ from dataclasses import KW_ONLY, dataclass, field, replace
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._checks import real
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.pose import validate_transform
 
@@ -215,24 +216,20 @@ class PointCloud:
 
         Raises
         ------
+        TypeError
+            If a limit is not a real number.
         ValueError
-            If a limit is not a finite number (or ``min_range_m`` is negative).
+            If a limit is not finite (or ``min_range_m`` is negative).
         ScanFormatError
             If no point is left.
         """
         keep = self.valid.copy()
         if min_range_m is not None:
-            lo = float(min_range_m)
-            if not (math.isfinite(lo) and lo >= 0.0):
-                msg = f"min_range_m must be a finite number >= 0, got {min_range_m!r}."
-                raise ValueError(msg)
+            lo = real("min_range_m", min_range_m, lo=0.0)
             with np.errstate(invalid="ignore"):
                 keep &= self.ranges_m() >= lo
         if max_height_m is not None:
-            hi = float(max_height_m)
-            if not math.isfinite(hi):
-                msg = f"max_height_m must be a finite number, got {max_height_m!r}."
-                raise ValueError(msg)
+            hi = real("max_height_m", max_height_m)
             with np.errstate(invalid="ignore"):
                 keep &= self.xyz_m[:, 2] <= hi
         if not keep.any():

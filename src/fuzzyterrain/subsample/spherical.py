@@ -69,7 +69,9 @@ def _nearest_index(
         frac = np.interp(targets_rad, angles_rad, np.arange(n, dtype=np.float64))
     else:
         frac = np.interp(targets_rad, angles_rad[::-1], np.arange(n - 1, -1, -1, dtype=np.float64))
-    return np.asarray(np.minimum(np.floor(frac + 0.5).astype(np.intp), n - 1), dtype=np.intp)
+    # exact ties (a target midway between two beams) go to the greater index, also after rounding
+    nearest = np.floor(frac + (0.5 + 1e-9)).astype(np.intp)
+    return np.asarray(np.minimum(nearest, n - 1), dtype=np.intp)
 
 
 def spherical_targets(scan: RangeScan, p: float) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
