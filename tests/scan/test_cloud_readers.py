@@ -285,3 +285,12 @@ def test_bag__progress_callback_counts_messages(writers: ModuleType, tmp_path: P
     read_point_cloud(path, index=2, progress=lambda d, t, label: calls.append((d, t, label)))
     assert [c[:2] for c in calls] == [(1, 3), (2, 3), (3, 3)]
     assert calls[0][2] == "reading /points"
+
+
+def test_las__progress_callback_reports_points(writers: ModuleType, tmp_path: Path) -> None:
+    xyz = writers.sample_xyz()
+    path = writers.write_las(tmp_path / "p.las", xyz)
+    calls: list[tuple[int, int, str]] = []
+    cloud = read_point_cloud(path, progress=lambda d, t, label: calls.append((d, t, label)))
+    assert calls[-1][:2] == (len(xyz), len(xyz)) == (cloud.n_points, cloud.n_points)
+    assert calls[-1][2] == "reading p.las"

@@ -73,6 +73,8 @@ def _read_input(
     if index is not None:
         msg = f"index applies to ROS bags and E57 files only, got index={index!r} for {p}."
         raise ValueError(msg)
+    if suffix in (".las", ".laz"):
+        return read_las(p, progress=progress)  # chunked: reports progress
     reader = _PLAIN.get(suffix)
     if reader is None:
         msg = f"{p}: unknown point-cloud suffix {suffix!r}; must be one of {list(CLOUD_SUFFIXES)}."
@@ -122,7 +124,7 @@ def read_point_cloud(
     max_height_m : float, optional
         Drop points whose map-frame Z is above this (ceilings, canopies).
     progress : callable ``(done, total, label)``, optional
-        Progress callback while a bag is read (see :func:`read_bag`).
+        Progress callback while a bag or a LAS/LAZ file is read (messages or points).
 
     Returns
     -------

@@ -5,6 +5,7 @@ from __future__ import annotations
 import mmap
 import os
 import struct
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -60,13 +61,19 @@ def _check_header(p: Path, size: int, src: str) -> None:
         check_laz_structure(data, n, struct.unpack_from("<H", head, 105)[0], src)
 
 
-def read_las(path: str | os.PathLike[str]) -> PointCloud:
+def read_las(
+    path: str | os.PathLike[str],
+    *,
+    progress: Callable[[int, int, str], None] | None = None,
+) -> PointCloud:
     """Read the scaled ``X Y Z`` of a LAS or LAZ file.
 
     Parameters
     ----------
     path : path-like
         LAS 1.0-1.4 file, any point format; ``.laz`` needs the lazrs backend.
+    progress : callable ``(points_done, points_total, label)``, optional
+        Called after every chunk of :data:`LAS_CHUNK_POINTS` points (for a progress bar).
 
     Returns
     -------
@@ -115,9 +122,13 @@ def read_las(path: str | os.PathLike[str]) -> PointCloud:
                 f"the file holds after its header ({size - header.offset_to_point_data} bytes)."
             )
             raise ScanFormatError(msg)
+        done = 0
         for chunk in reader.chunk_iterator(LAS_CHUNK_POINTS):
             xyz = np.stack([np.asarray(chunk.x), np.asarray(chunk.y), np.asarray(chunk.z)], axis=1)
             chunks.append(xyz.astype(np.float64))
+            done += xyz.shape[0]
+            if progress is not None:
+                progress(done, n, f"reading {p.name}")
     got = sum(c.shape[0] for c in chunks)
     if got != n:
         msg = f"{src}: expected {n} points (header), got {got} (truncated?)."
