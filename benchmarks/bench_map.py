@@ -18,8 +18,8 @@ from typing import Any
 
 from scipy.interpolate import LSQBivariateSpline
 
-from fuzzyterrain.evaluation.metrics import evaluate_inside
 from fuzzyterrain.fuzzy.training import fit_elevation
+from fuzzyterrain.metrics import evaluate_inside
 from fuzzyterrain.pipeline import MapConfig, build_map, universe_points
 from fuzzyterrain.reliability import fit_reliability
 from fuzzyterrain.simulate import SimulationConfig, simulate_scan

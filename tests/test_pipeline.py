@@ -7,9 +7,9 @@ import pytest
 
 from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.errors import ScanFormatError, TrainingError
-from fuzzyterrain.evaluation.metrics import evaluate
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
+from fuzzyterrain.metrics import evaluate
 from fuzzyterrain.pipeline import MapConfig, build_map
 from fuzzyterrain.scan import RangeScan
 

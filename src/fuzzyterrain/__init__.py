@@ -32,7 +32,7 @@ _EXPORTS = {
     "TriangularPartition": "fuzzyterrain.fuzzy.partition",
     "UnevenPartition": "fuzzyterrain.fuzzy.partition",
     "build_map": "fuzzyterrain.pipeline",
-    "evaluate": "fuzzyterrain.evaluation.metrics",
+    "evaluate": "fuzzyterrain.metrics",
     "fit_elevation": "fuzzyterrain.fuzzy.training",
     "fit_reliability": "fuzzyterrain.reliability",
     "load_map": "fuzzyterrain.export.map_json",

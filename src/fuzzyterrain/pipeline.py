@@ -14,10 +14,10 @@ from numpy.typing import NDArray
 from fuzzyterrain._checks import integer, real
 from fuzzyterrain.elevation_map import DEFAULT_V_MIN, FuzzyElevationMap
 from fuzzyterrain.errors import ScanFormatError, TrainingError
-from fuzzyterrain.evaluation.metrics import Evaluation, evaluate_inside
 from fuzzyterrain.fuzzy.hybrid import fit_elevation_hybrid
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, fit_elevation
+from fuzzyterrain.metrics import Evaluation, evaluate_inside
 from fuzzyterrain.reliability import DEFAULT_CELL_M, fit_reliability
 from fuzzyterrain.scan.range_scan import RangeScan, points_in_box
 from fuzzyterrain.subsample.result import Subsample
