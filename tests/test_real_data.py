@@ -36,7 +36,7 @@ def test_husky__elevation_matches_traversed_ground_within_3cm() -> None:
     z, v = fmap.elevation_and_reliability(g[:, 0], g[:, 1])
     assert np.all(np.isfinite(z)) and np.all(v >= fmap.v_min)
     rms = float(np.sqrt(np.mean((z - g[:, 2]) ** 2)))
-    assert rms < 0.03  # measured: 0.0144 m
+    assert rms < 0.03  # measured: 0.0142 m
 
 
 def _floor_plane(pts: np.ndarray, band_m: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
