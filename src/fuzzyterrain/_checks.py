@@ -1,10 +1,12 @@
 """Validation of scalar options at the public boundary, with messages that say what was expected
-and what came. Accepts any real number type (Python, NumPy) but not ``bool``."""
+and what came. Accepts Python and NumPy real scalars (and 0-d NumPy arrays), not ``bool``."""
 
 from __future__ import annotations
 
 import math
 import numbers
+
+import numpy as np
 
 __all__ = ["integer", "real"]
 
@@ -30,10 +32,15 @@ def real(
     """``value`` as a finite ``float`` within the bounds, or ``TypeError``/``ValueError``."""
     bounds = _bounds(lo, hi, lo_open, hi_open)
     expected = f"a finite number{' ' + bounds if bounds else ''}"
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value.item()
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
         msg = f"{name} must be {expected}, got {value!r} ({type(value).__name__})."
         raise TypeError(msg)
-    v = float(value)
+    try:
+        v = float(value)
+    except OverflowError:
+        v = math.inf
     ok = math.isfinite(v)
     if ok and lo is not None:
         ok = v > lo if lo_open else v >= lo

@@ -18,7 +18,7 @@ from fuzzyterrain.fuzzy.hybrid import fit_elevation_hybrid
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, fit_elevation
 from fuzzyterrain.metrics import Evaluation, evaluate_inside
-from fuzzyterrain.reliability import DEFAULT_CELL_M, fit_reliability
+from fuzzyterrain.reliability import DEFAULT_CELL_M, check_cell_m, fit_reliability
 from fuzzyterrain.scan.range_scan import RangeScan, points_in_box
 from fuzzyterrain.subsample.result import Subsample
 from fuzzyterrain.subsample.spherical import spherical_subsample
@@ -82,15 +82,7 @@ class MapConfig:
         real("smoothing", self.smoothing, lo=0.0)
         real("ridge", self.ridge, lo=0.0)
         real("v_min", self.v_min, lo=0.0, hi=1.0)
-        x0, x1, y0, y1 = part.bounds_m
-        side = min(x1 - x0, y1 - y0)
-        real(
-            "cell_m (at most the universe's shorter side)",
-            self.cell_m,
-            lo=0.0,
-            lo_open=True,
-            hi=side,
-        )
+        check_cell_m(part, self.cell_m)
 
     def partition(self) -> UnevenPartition:
         """The rule structure of these settings."""

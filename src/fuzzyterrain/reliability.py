@@ -22,7 +22,7 @@ from fuzzyterrain.fuzzy.partition import TriangularPartition, UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface, activations
 from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, validate_points
 
-__all__ = ["DEFAULT_CELL_M", "OccupancyGrid", "fit_reliability", "occupancy_grid"]
+__all__ = ["DEFAULT_CELL_M", "OccupancyGrid", "check_cell_m", "fit_reliability", "occupancy_grid"]
 
 DEFAULT_CELL_M = 0.1
 """Occupancy cell size of the paper, metres."""
@@ -60,6 +60,26 @@ def _centres(part: TriangularPartition, cell_m: float) -> tuple[NDArray[np.float
     return np.asarray(part.lower_m + (np.arange(n) + 0.5) * size, dtype=np.float64), size
 
 
+def check_cell_m(partition: UnevenPartition, cell_m: float) -> float:
+    """Validate an occupancy cell size for the universe of ``partition``; returns it as float."""
+    x0, x1, y0, y1 = partition.bounds_m
+    cell_m = real(
+        "cell_m (at most the universe's shorter side)",
+        cell_m,
+        lo=0.0,
+        lo_open=True,
+        hi=min(x1 - x0, y1 - y0),
+    )
+    n_cells = (x1 - x0) / cell_m * ((y1 - y0) / cell_m)
+    if n_cells > MAX_CELLS:
+        msg = (
+            f"cell_m = {cell_m:g} m gives {n_cells:.3g} occupancy cells over the universe; "
+            f"at most {MAX_CELLS:.0e} are supported (use a larger cell)."
+        )
+        raise ValueError(msg)
+    return cell_m
+
+
 def occupancy_grid(
     points_m: ArrayLike, partition: UnevenPartition, *, cell_m: float = DEFAULT_CELL_M
 ) -> OccupancyGrid:
@@ -78,21 +98,8 @@ def occupancy_grid(
     -------
     OccupancyGrid
     """
-    x0, x1, y0, y1 = partition.bounds_m
-    cell_m = real(
-        "cell_m (at most the universe's shorter side)",
-        cell_m,
-        lo=0.0,
-        lo_open=True,
-        hi=min(x1 - x0, y1 - y0),
-    )
-    n_cells = (x1 - x0) / cell_m * ((y1 - y0) / cell_m)
-    if n_cells > MAX_CELLS:
-        msg = (
-            f"cell_m = {cell_m:g} m gives {n_cells:.3g} occupancy cells over the universe; "
-            f"at most {MAX_CELLS:.0e} are supported (use a larger cell)."
-        )
-        raise ValueError(msg)
+    cell_m = check_cell_m(partition, cell_m)
+    x0, _, y0, _ = partition.bounds_m
     pts = np.asarray(points_m, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
         msg = f"points_m must have shape (n, 2) or (n, 3), got {pts.shape}."

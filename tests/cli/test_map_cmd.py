@@ -251,16 +251,44 @@ def test_map__default_demo_scene_is_the_main_job(
     [
         (["--epochs", "3"], "--epochs applies to --train hybrid only"),
         (["--format", "png", "--no-plot"], "--no-plot contradicts --format png"),
+        (["--format", "json, PNG", "--no-plot"], "--no-plot contradicts --format png"),
         (["--format", "json,gridmap", "--frame-id", " "], "--frame-id must not be empty"),
     ],
 )
-def test_map__contradictory_options_exit_1(
+def test_map__contradictory_options_are_usage_errors(
     tmp_path: Path,
     scan_file: Path,
     capsys: pytest.CaptureFixture[str],
     extra: list[str],
     message: str,
 ) -> None:
-    assert main(["map", str(scan_file), "--out", str(tmp_path / "o"), *extra]) == 1
+    assert main(["map", str(scan_file), "--out", str(tmp_path / "o"), *extra]) == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_map__range_options_without_scan_are_usage_errors(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["map", "--out", str(tmp_path / "o"), "--min-range", "-1"]) == 2
+    assert "apply to a SCAN" in capsys.readouterr().err
+
+
+def test_map__impossible_grid_is_refused_before_reading(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    missing = tmp_path / "missing.npz"  # would fail on reading; the grid check must come first
+    assert main(["map", str(missing), "--out", str(tmp_path / "o"), "--grid-step", "1e-4"]) == 1
+    assert "grid nodes; at most" in capsys.readouterr().err
+    assert main(["map", str(missing), "--out", str(tmp_path / "o"), "--cell", "0.001"]) == 1
+    assert "occupancy cells" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_map__symlinked_output_is_refused(
+    tmp_path: Path, scan_file: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    (tmp_path / "real").mkdir()
+    (tmp_path / "link").symlink_to(tmp_path / "real")
+    assert main(["map", str(scan_file), "--out", str(tmp_path / "link"), "--force"]) == 1
+    assert "symbolic link" in capsys.readouterr().err

@@ -116,3 +116,21 @@ def test_sample_grid__nodes_never_leave_the_universe() -> None:
     assert np.all(np.isfinite(grid.elevation_m))
     with pytest.raises(ValueError, match="grid nodes; at most"):
         sample_grid(m, step_m=1e-3)
+
+
+@pytest.mark.parametrize("limits", [["0", "1"], [True, 2], [1.0], "wide"])
+def test_load__rejects_malformed_elevation_limits(tmp_path: Path, limits: object) -> None:
+    p = save_map(tmp_path / "map.json", _map())
+    data = json.loads(p.read_text())
+    data["elevation_limits_m"] = limits
+    p.write_text(json.dumps(data))
+    with pytest.raises(MapFormatError, match="elevation_limits_m"):
+        load_map(p)
+
+
+def test_load__older_files_without_limits_load_without_limits(tmp_path: Path) -> None:
+    p = save_map(tmp_path / "map.json", _map())
+    data = json.loads(p.read_text())
+    del data["elevation_limits_m"]
+    p.write_text(json.dumps(data))
+    assert load_map(p).elevation_limits_m is None

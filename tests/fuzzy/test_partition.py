@@ -106,8 +106,9 @@ def test_uneven_partition__explicit_peaks() -> None:
 @pytest.mark.parametrize(
     "peaks",
     [
-        uneven_peaks(40, 1.3, 10.0, symmetric=True),  # gaps from 1e-4 m to 2.3 m
-        uneven_peaks(60, 1.3, 10.0, symmetric=True),  # too uneven for a lookup table
+        uneven_peaks(25, 1.3, 10.0, symmetric=True),  # lookup table close to its size cap
+        uneven_peaks(40, 1.3, 10.0, symmetric=True),  # too uneven: binary search
+        uneven_peaks(60, 1.3, 10.0, symmetric=True),
         np.array([0.0, 1e-6, 2e-6, 3e-6, 10.0]),
     ],
 )
@@ -123,6 +124,11 @@ def test_locate__exact_for_very_uneven_peaks(peaks: np.ndarray) -> None:
     np.testing.assert_array_equal(idx, ref)
     np.testing.assert_allclose(w, (u - peaks[ref]) / np.diff(peaks)[ref], atol=1e-9)
     np.testing.assert_allclose(part.memberships(u).sum(axis=-1), 1.0, atol=1e-12)
+
+
+def test_locate__both_paths_are_exercised() -> None:
+    assert TriangularPartition(uneven_peaks(25, 1.3, 10.0, symmetric=True))._lut is not None
+    assert TriangularPartition(uneven_peaks(40, 1.3, 10.0, symmetric=True))._lut is None
 
 
 def test_memberships__tiny_gaps() -> None:

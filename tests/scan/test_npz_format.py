@@ -134,3 +134,13 @@ def test_write_read__range_limits_travel_with_the_file(tmp_path: Path) -> None:
     assert back.n_returns == scan.n_returns == 11
     assert (back.min_range_m, back.max_range_m) == (0.5, 80.0)
     assert read_scan(tmp_path / "far.npz", max_range_m=50.0).n_returns == 10  # explicit wins
+
+
+def test_read__bad_stored_range_limits_name_the_file(tmp_path: Path) -> None:
+    a = _arrays()
+    a["min_range_m"] = np.array(np.nan)
+    path = _write(tmp_path / "limits.npz", a)
+    with pytest.raises(
+        ScanFormatError, match=r"limits\.npz: stored min_range_m must be a finite number"
+    ):
+        read_scan(path)

@@ -74,10 +74,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         format="%(message)s",
         stream=sys.stderr,
     )
+    from fuzzyterrain.cli.usage import UsageError
     from fuzzyterrain.errors import FuzzyTerrainError
 
     try:
         code: int = args.run(args)
+    except UsageError as exc:
+        print(f"fuzzyterrain: error: {exc}", file=sys.stderr)
+        return 2
     except (FuzzyTerrainError, OSError, ValueError) as exc:
         if args.debug:
             raise

@@ -231,7 +231,8 @@ def _report(summary: dict[str, Any], out: Path, written: list[str]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``fuzzyterrain map``; returns the exit code."""
-    from fuzzyterrain.export.grid import sample_grid
+    from fuzzyterrain.cli.usage import UsageError
+    from fuzzyterrain.export.grid import check_grid_step, sample_grid
     from fuzzyterrain.export.map_json import write_json_atomic
     from fuzzyterrain.export.outdir import check_output_dir, staged_output_dir
     from fuzzyterrain.export.outputs import DEFAULT_FORMATS, check_formats, write_outputs
@@ -243,19 +244,22 @@ def run(args: argparse.Namespace) -> int:
         formats = [
             f for f in DEFAULT_FORMATS if f != "png" or (plot_available() and not args.no_plot)
         ]
-    elif args.no_plot and "png" in args.format:
-        msg = "--no-plot contradicts --format png; drop one of them."
-        raise ValueError(msg)
     else:
         formats = args.format
     formats = list(check_formats(formats))  # unknown names, missing optional libraries
-    check_output_dir(args.out, force=args.force)
+    if args.no_plot and "png" in formats:
+        msg = "--no-plot contradicts --format png; drop one of them."
+        raise UsageError(msg)
     if "gridmap" in formats and not args.frame_id.strip():
         msg = "--frame-id must not be empty."
-        raise ValueError(msg)
+        raise UsageError(msg)
     if args.epochs is not None and args.train != "hybrid":
         msg = "--epochs applies to --train hybrid only."
-        raise ValueError(msg)
+        raise UsageError(msg)
+    if args.scan is None and (args.min_range is not None or args.max_range is not None):
+        msg = "--min-range/--max-range apply to a SCAN, not to the built-in demo scene."
+        raise UsageError(msg)
+    check_output_dir(args.out, force=args.force)
     config = MapConfig(
         k=args.k,
         r=args.r,
@@ -267,6 +271,7 @@ def run(args: argparse.Namespace) -> int:
         train=args.train,
         epochs=10 if args.epochs is None else args.epochs,
     )
+    check_grid_step(config.partition(), args.grid_step)
     source = _load_source(args)
     result = build_map(source, config)
     grid = sample_grid(result.map, step_m=args.grid_step)

@@ -13,9 +13,10 @@ from numpy.typing import NDArray
 from fuzzyterrain._checks import real
 from fuzzyterrain._files import atomic_file
 from fuzzyterrain.elevation_map import FuzzyElevationMap
+from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.scan.npz import write_npz
 
-__all__ = ["DEFAULT_GRID_STEP_M", "MapGrid", "sample_grid", "write_grid"]
+__all__ = ["DEFAULT_GRID_STEP_M", "MapGrid", "check_grid_step", "sample_grid", "write_grid"]
 
 DEFAULT_GRID_STEP_M = 0.1
 MAX_NODES = 1e7
@@ -46,9 +47,9 @@ def _axis(lo: float, hi: float, step: float) -> NDArray[np.float64]:
     return np.asarray(np.minimum(lo + np.arange(n) * step, hi), dtype=np.float64)
 
 
-def sample_grid(fuzzy_map: FuzzyElevationMap, *, step_m: float = DEFAULT_GRID_STEP_M) -> MapGrid:
-    """Sample the map every ``step_m`` from the universe's lower corner (nodes inside it)."""
-    x0, x1, y0, y1 = fuzzy_map.partition.bounds_m
+def check_grid_step(partition: UnevenPartition, step_m: float) -> float:
+    """Validate a sampling step for the universe of ``partition`` (before any work is done)."""
+    x0, x1, y0, y1 = partition.bounds_m
     step_m = real(
         "step_m (at most the universe's shorter side)",
         step_m,
@@ -63,6 +64,13 @@ def sample_grid(fuzzy_map: FuzzyElevationMap, *, step_m: float = DEFAULT_GRID_ST
             "supported (use a larger step)."
         )
         raise ValueError(msg)
+    return step_m
+
+
+def sample_grid(fuzzy_map: FuzzyElevationMap, *, step_m: float = DEFAULT_GRID_STEP_M) -> MapGrid:
+    """Sample the map every ``step_m`` from the universe's lower corner (nodes inside it)."""
+    step_m = check_grid_step(fuzzy_map.partition, step_m)
+    x0, x1, y0, y1 = fuzzy_map.partition.bounds_m
     xs, ys = _axis(x0, x1, step_m), _axis(y0, y1, step_m)
     X, Y = np.meshgrid(xs, ys, indexing="ij")
     z, v = fuzzy_map.elevation_and_reliability(X, Y)

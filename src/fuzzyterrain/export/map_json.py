@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from fuzzyterrain._checks import real
 from fuzzyterrain._files import atomic_file
 from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.errors import FuzzyTerrainError
@@ -138,7 +139,13 @@ def load_map(path: str | os.PathLike[str]) -> FuzzyElevationMap:
             raise ValueError(msg)
         limits = data.get("elevation_limits_m")
         if limits is not None:
-            limits = (float(limits[0]), float(limits[1])) if len(limits) == 2 else tuple(limits)
+            if not isinstance(limits, list) or len(limits) != 2:
+                msg = f"elevation_limits_m must be null or [low, high], got {limits!r}"
+                raise ValueError(msg)
+            limits = (
+                real("elevation_limits_m[0]", limits[0]),
+                real("elevation_limits_m[1]", limits[1]),
+            )
         return FuzzyElevationMap(
             h, v, v_min=v_min, training_points=n_train, cell_m=cell, elevation_limits_m=limits
         )

@@ -37,7 +37,10 @@ def check_output_dir(out_dir: str | os.PathLike[str], *, force: bool = False) ->
     if target == target.parent or target == Path.cwd() or target in Path.cwd().parents:
         msg = f"refusing to write into {str(target)!r}: choose a new folder for the output."
         raise OutputExistsError(msg)
-    if target.exists() or target.is_symlink():
+    if target.is_symlink():
+        msg = f"output {str(out_dir)!r} is a symbolic link; give the folder it points to."
+        raise OutputExistsError(msg)
+    if target.exists():
         if not target.is_dir():
             msg = f"output {str(out_dir)!r} exists and is not a folder."
             raise OutputExistsError(msg)

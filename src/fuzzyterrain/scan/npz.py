@@ -17,6 +17,7 @@ from typing import BinaryIO
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain._checks import real
 from fuzzyterrain._files import atomic_file, read_npz_arrays
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.range_scan import DEFAULT_MAX_RANGE_M, DEFAULT_MIN_RANGE_M, RangeScan
@@ -92,7 +93,11 @@ def scan_from_arrays(
                     f"{source}: {key} must be a numeric scalar, got {stored.dtype} {stored.shape}."
                 )
                 raise ScanFormatError(msg)
-            limits[key] = float(stored.reshape(()))
+            try:
+                limits[key] = real(key, stored.reshape(()).item(), lo=0.0)
+            except (TypeError, ValueError) as exc:
+                msg = f"{source}: stored {exc}"
+                raise ScanFormatError(msg) from exc
         elif value is None:
             limits[key] = defaults[key]
     scan = RangeScan(
