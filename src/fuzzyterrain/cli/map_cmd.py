@@ -7,6 +7,8 @@ import logging
 from pathlib import Path
 from typing import Any
 
+from fuzzyterrain.cli.options import add_filter_arguments, add_pose_arguments
+
 __all__ = ["add_parser", "run"]
 
 log = logging.getLogger(__name__)
@@ -82,19 +84,7 @@ def add_parser(sub: Any) -> None:
     )
     m.add_argument("--epochs", type=int, default=None, help="epochs of --train hybrid (default 10)")
     c = p.add_argument_group("point clouds and bags")
-    c.add_argument(
-        "--transform",
-        type=Path,
-        metavar="FILE",
-        help="4x4 text matrix from the input's frame to the robot frame",
-    )
-    c.add_argument(
-        "--frame",
-        choices=("paper", "rep103"),
-        default="paper",
-        help="robot frame convention: paper (X right, Y forward) or rep103 (x forward, "
-        "y left); default paper",
-    )
+    add_pose_arguments(c, frame_default="paper")
     c.add_argument(
         "--rotation-axis",
         metavar="x|y|z|AX,AY,AZ",
@@ -123,23 +113,12 @@ def add_parser(sub: Any) -> None:
     )
     f = p.add_argument_group("filters")
     f.add_argument(
-        "--min-range",
-        type=float,
-        metavar="M",
-        help="drop returns closer than this (robot self-hits; range images: 0.1)",
-    )
-    f.add_argument(
         "--max-range",
         type=float,
         metavar="M",
-        help="range images: drop returns farther than this (default 30)",
+        help="range images: drop returns farther than this (default: the file's limit, else 30)",
     )
-    f.add_argument(
-        "--max-height",
-        type=float,
-        metavar="M",
-        help="drop points higher than this above the map origin (ceilings, canopies)",
-    )
+    add_filter_arguments(f)
     o = p.add_argument_group("output")
     o.add_argument("--format", type=_formats, default=None, metavar="LIST", help=_FORMAT_HELP)
     o.add_argument(

@@ -12,6 +12,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from fuzzyterrain.cli.options import add_filter_arguments, add_pose_arguments
+
 __all__ = ["DEFAULT_SCENES", "add_parser", "run"]
 
 DEFAULT_SCENES = ("none", "far", "close-side", "close-front")
@@ -102,34 +104,8 @@ def add_parser(subparsers: Any) -> None:
         help="require the QSlim baseline (error if pymeshlab is missing)",
     )
     q.add_argument("--no-qslim", dest="qslim", action="store_false", help="skip QSlim")
-    c = p.add_argument_group("point clouds and bags")
-    c.add_argument(
-        "--transform",
-        type=Path,
-        metavar="FILE",
-        help="4x4 text matrix from the input's frame to the robot frame",
-    )
-    c.add_argument(
-        "--frame",
-        choices=("paper", "rep103"),
-        default=None,
-        help="robot frame convention: paper (X right, Y forward) or rep103 (x forward, "
-        "y left); default paper",
-    )
-    f = p.add_argument_group("filters (SCAN files)")
-    f.add_argument(
-        "--min-range",
-        type=float,
-        metavar="M",
-        help="drop returns closer than this (robot self-hits; range images: default the "
-        "file's limit)",
-    )
-    f.add_argument(
-        "--max-height",
-        type=float,
-        metavar="M",
-        help="drop points higher than this above the map origin (ceilings, canopies)",
-    )
+    add_pose_arguments(p.add_argument_group("point clouds and bags"), frame_default=None)
+    add_filter_arguments(p.add_argument_group("filters (SCAN files)"))
     p.add_argument("--no-figures", action="store_true", help="do not write the figures")
     p.add_argument("--force", action="store_true", help="replace an existing output folder")
     p.set_defaults(run=run)
