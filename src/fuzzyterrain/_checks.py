@@ -8,7 +8,7 @@ import numbers
 
 import numpy as np
 
-__all__ = ["integer", "real"]
+__all__ = ["integer", "real", "spacing"]
 
 
 def _bounds(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool) -> str:
@@ -64,3 +64,33 @@ def integer(name: str, value: object, *, lo: int | None = None, hi: int | None =
         msg = f"{name} must be {expected}, got {value!r}."
         raise ValueError(msg)
     return v
+
+
+def spacing(
+    name: str,
+    value: object,
+    bounds_m: tuple[float, float, float, float],
+    *,
+    max_count: float,
+    what: str,
+    nodes: bool,
+) -> float:
+    """A grid spacing over the rectangle ``bounds_m``: in ``(0, shorter side]`` and giving at most
+    ``max_count`` cells (``nodes=False``) or nodes (``nodes=True``, one more per axis)."""
+    x0, x1, y0, y1 = bounds_m
+    step = real(
+        f"{name} (at most the universe's shorter side)",
+        value,
+        lo=0.0,
+        lo_open=True,
+        hi=min(x1 - x0, y1 - y0),
+    )
+    extra = 1.0 if nodes else 0.0
+    count = ((x1 - x0) / step + extra) * ((y1 - y0) / step + extra)
+    if count > max_count:
+        msg = (
+            f"{name} = {step:g} m gives {count:.3g} {what}; at most {max_count:.0e} are "
+            "supported (use a larger value)."
+        )
+        raise ValueError(msg)
+    return step

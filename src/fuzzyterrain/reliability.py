@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._checks import real
+from fuzzyterrain._checks import real, spacing
 from fuzzyterrain.fuzzy.box_qp import solve_box_qp
 from fuzzyterrain.fuzzy.partition import TriangularPartition, UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface, activations
@@ -62,22 +62,14 @@ def _centres(part: TriangularPartition, cell_m: float) -> tuple[NDArray[np.float
 
 def check_cell_m(partition: UnevenPartition, cell_m: float) -> float:
     """Validate an occupancy cell size for the universe of ``partition``; returns it as float."""
-    x0, x1, y0, y1 = partition.bounds_m
-    cell_m = real(
-        "cell_m (at most the universe's shorter side)",
+    return spacing(
+        "cell_m",
         cell_m,
-        lo=0.0,
-        lo_open=True,
-        hi=min(x1 - x0, y1 - y0),
+        partition.bounds_m,
+        max_count=MAX_CELLS,
+        what="occupancy cells over the universe",
+        nodes=False,
     )
-    n_cells = (x1 - x0) / cell_m * ((y1 - y0) / cell_m)
-    if n_cells > MAX_CELLS:
-        msg = (
-            f"cell_m = {cell_m:g} m gives {n_cells:.3g} occupancy cells over the universe; "
-            f"at most {MAX_CELLS:.0e} are supported (use a larger cell)."
-        )
-        raise ValueError(msg)
-    return cell_m
 
 
 def occupancy_grid(

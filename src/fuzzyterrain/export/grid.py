@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain._checks import real
+from fuzzyterrain._checks import spacing
 from fuzzyterrain._files import atomic_file
 from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.fuzzy.partition import UnevenPartition
@@ -49,22 +49,9 @@ def _axis(lo: float, hi: float, step: float) -> NDArray[np.float64]:
 
 def check_grid_step(partition: UnevenPartition, step_m: float) -> float:
     """Validate a sampling step for the universe of ``partition`` (before any work is done)."""
-    x0, x1, y0, y1 = partition.bounds_m
-    step_m = real(
-        "step_m (at most the universe's shorter side)",
-        step_m,
-        lo=0.0,
-        lo_open=True,
-        hi=min(x1 - x0, y1 - y0),
+    return spacing(
+        "step_m", step_m, partition.bounds_m, max_count=MAX_NODES, what="grid nodes", nodes=True
     )
-    nodes = ((x1 - x0) / step_m + 1) * ((y1 - y0) / step_m + 1)
-    if nodes > MAX_NODES:
-        msg = (
-            f"step_m = {step_m:g} m gives {nodes:.3g} grid nodes; at most {MAX_NODES:.0e} are "
-            "supported (use a larger step)."
-        )
-        raise ValueError(msg)
-    return step_m
 
 
 def sample_grid(fuzzy_map: FuzzyElevationMap, *, step_m: float = DEFAULT_GRID_STEP_M) -> MapGrid:

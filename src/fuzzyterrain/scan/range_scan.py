@@ -11,6 +11,7 @@ Range images are stored with one row per pitch line (``psi``) and one column per
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -164,15 +165,7 @@ def drop_above(scan: RangeScan, max_height_m: float) -> RangeScan:
     _, cos_phi, sin_psi, _ = scan._trig
     z = scan.range_m * (cos_phi[None, :] * sin_psi[:, None])
     rng = np.where(z > max_height_m, np.float32(np.nan), scan.range_m)
-    return RangeScan(
-        range_m=rng,
-        phi_rad=scan.phi_rad,
-        psi_rad=scan.psi_rad,
-        sensor_height_m=scan.sensor_height_m,
-        min_range_m=scan.min_range_m,
-        max_range_m=scan.max_range_m,
-        source=scan.source,
-    )
+    return dataclasses.replace(scan, range_m=rng)
 
 
 def points_in_box(
