@@ -6,7 +6,7 @@ Every error the library raises on purpose derives from :class:`FuzzyTerrainError
 
 from __future__ import annotations
 
-__all__ = ["FuzzyTerrainError", "ScanFormatError", "TrainingError"]
+__all__ = ["FuzzyTerrainError", "OutputWriteError", "ScanFormatError", "TrainingError"]
 
 
 class FuzzyTerrainError(Exception):
@@ -19,3 +19,8 @@ class ScanFormatError(FuzzyTerrainError, ValueError):
 
 class TrainingError(FuzzyTerrainError, ValueError):
     """A model cannot be identified from the given data (e.g. no point in the universe)."""
+
+
+class OutputWriteError(FuzzyTerrainError, OSError):
+    """An output could not be written (disk full, file too large, no permission); names the file
+    under its final name."""

@@ -94,9 +94,16 @@ def test_reproduce__refuses_to_overwrite_without_force(
     assert (out / "keep.txt").read_text() == "mine"
     assert main([*base, "--no-figures", "--no-qslim", "--force"]) == 1  # not an earlier output
     assert "not an earlier fuzzyterrain output" in capsys.readouterr().err
-    (out / "results.json").write_text("{}")  # now it looks like an earlier reproduce output
-    assert main([*base, "--no-figures", "--no-qslim", "--force"]) == 0
-    assert not (out / "keep.txt").exists() and (out / "table1.md").is_file()
+    (out / "results.json").write_text("{}")  # a results.json does not make it an earlier output
+    assert main([*base, "--no-figures", "--no-qslim", "--force"]) == 1
+    assert "it holds 'keep.txt'" in capsys.readouterr().err
+    (out / "keep.txt").unlink()  # nor does an untagged one alone
+    assert main([*base, "--no-figures", "--no-qslim", "--force"]) == 1
+    assert 'results.json has no "format": "fuzzyterrain-results/1"' in capsys.readouterr().err
+    (out / "results.json").unlink()
+    assert main([*base, "--no-figures", "--no-qslim", "--force"]) == 0  # empty folder
+    assert main([*base, "--no-figures", "--no-qslim", "--force", "--seed", "1"]) == 0  # earlier
+    assert json.loads((out / "results.json").read_text())["run"]["seed"] == 1
 
 
 @pytest.mark.parametrize(

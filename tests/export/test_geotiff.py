@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import sys
@@ -11,7 +12,7 @@ import numpy as np
 import pytest
 
 from fuzzyterrain.elevation_map import FuzzyElevationMap
-from fuzzyterrain.errors import FuzzyTerrainError
+from fuzzyterrain.errors import FuzzyTerrainError, OutputWriteError
 from fuzzyterrain.export.geotiff import (
     BAND_NAMES,
     GEOTIFF_FORMAT,
@@ -186,15 +187,16 @@ def test_write_geotiff__failure_leaves_no_partial_file(
 ) -> None:
     path = tmp_path / "map.tif"
     path.write_bytes(b"previous content")
-    real_open = rasterio.open
+    real_write_bytes = Path.write_bytes
 
-    def failing_open(fp: object, mode: str = "r", **kwargs: object) -> object:
-        ds = real_open(fp, mode, **kwargs)  # creates the temporary file, then the "disk" fails
-        ds.close()
-        raise OSError("simulated disk full")
+    def full_disk(self: Path, data: bytes) -> int:
+        real_write_bytes(
+            self, data[:100]
+        )  # the temporary file is half written, then the disk fails
+        raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr(rasterio, "open", failing_open)
-    with pytest.raises(OSError, match="simulated disk full"):
+    monkeypatch.setattr(Path, "write_bytes", full_disk)
+    with pytest.raises(OutputWriteError, match=r"could not write '.*map\.tif': No space left"):
         write_geotiff(path, crafted_grid())
     assert [p.name for p in tmp_path.iterdir()] == ["map.tif"]
     assert path.read_bytes() == b"previous content"

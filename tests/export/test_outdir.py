@@ -1,44 +1,126 @@
 from __future__ import annotations
 
+import errno
+import json
+import logging
 import os
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from fuzzyterrain.export.outdir import OutputExistsError, staged_output_dir
+from fuzzyterrain.errors import FuzzyTerrainError, OutputWriteError
+from fuzzyterrain.export.grid import MapGrid
+from fuzzyterrain.export.mesh import write_mesh
+from fuzzyterrain.export.outdir import (
+    OutputExistsError,
+    OutputLayout,
+    OutputOverlapError,
+    check_inputs_outside,
+    check_output_files,
+    staged_output_dir,
+)
+
+TAG = "fuzzyterrain-test/1"
+LAYOUT = OutputLayout(
+    marker="summary.json", tag=TAG, files=frozenset({"summary.json", "a.txt", "bag/b.db3"})
+)
+
+
+def write_marker(folder: Path, content: object = None) -> None:
+    text = json.dumps({"format": TAG} if content is None else content)
+    (folder / "summary.json").write_text(text)
+
+
+def earlier_output(folder: Path) -> Path:
+    (folder / "bag").mkdir(parents=True)
+    (folder / "bag" / "b.db3").write_text("old bag")
+    (folder / "a.txt").write_text("old")
+    write_marker(folder)
+    return folder
 
 
 def test_staged_output_dir__appears_only_on_success(tmp_path: Path) -> None:
     out = tmp_path / "a" / "b" / "out"
-    with pytest.raises(RuntimeError, match="boom"), staged_output_dir(out) as stage:
-        (stage / "x.txt").write_text("half")
+    with pytest.raises(RuntimeError, match="boom"), staged_output_dir(out, layout=LAYOUT) as stage:
+        (stage / "a.txt").write_text("half")
         raise RuntimeError("boom")
     assert not out.exists()
     assert not (tmp_path / "a").exists()  # parents created for the output are removed again
-    with staged_output_dir(out) as stage:
-        (stage / "summary.json").write_text("{}")
+    with staged_output_dir(out, layout=LAYOUT) as stage:
+        write_marker(stage)
     assert (out / "summary.json").is_file()
     assert sorted(p.name for p in out.parent.iterdir()) == ["out"]  # no staging leftovers
 
 
-def test_staged_output_dir__force_replaces_only_earlier_outputs(tmp_path: Path) -> None:
-    mine = tmp_path / "thesis"
-    mine.mkdir()
-    (mine / "thesis.tex").write_text("years of work")
-    with pytest.raises(OutputExistsError, match="use --force"), staged_output_dir(mine):
-        pass
+def test_staged_output_dir__force_replaces_an_earlier_output(tmp_path: Path) -> None:
+    out = earlier_output(tmp_path / "run")
+    with staged_output_dir(out, layout=LAYOUT, force=True) as stage:
+        write_marker(stage, {"format": TAG, "new": 1})
+    assert json.loads((out / "summary.json").read_text())["new"] == 1
+    assert sorted(p.name for p in out.iterdir()) == ["summary.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+@pytest.mark.parametrize(
+    ("change", "reason"),
+    [
+        (lambda d: (d / "thesis.tex").write_text("years of work"), "it holds 'thesis.tex'"),
+        (lambda d: (d / "raw").mkdir(), "it holds 'raw'"),
+        (lambda d: (d / "bag" / "notes.txt").write_text("mine"), "it holds 'bag/notes.txt'"),
+        (lambda d: (d / "a.txt").unlink() or (d / "a.txt").mkdir(), "it holds 'a.txt'"),
+        (
+            lambda d: (d / "a.txt").unlink() or (d / "a.txt").symlink_to(d.parent / "elsewhere"),
+            "it holds 'a.txt'",
+        ),
+        (lambda d: (d / "summary.json").unlink(), "it has no summary.json"),
+        (lambda d: write_marker(d, {}), 'its summary.json has no "format": "fuzzyterrain-test/1"'),
+        (lambda d: write_marker(d, {"format": "x/1"}), 'has no "format"'),
+        (lambda d: write_marker(d, [TAG]), 'has no "format"'),
+        (lambda d: (d / "summary.json").write_bytes(b"\xff{"), 'has no "format"'),
+    ],
+)
+def test_staged_output_dir__force_refuses_anything_but_an_earlier_output(
+    tmp_path: Path, change: object, reason: str
+) -> None:
+    out = earlier_output(tmp_path / "run")
+    (tmp_path / "elsewhere").write_text("precious")
+    change(out)  # type: ignore[operator]
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file() and not p.is_symlink()}
     with (
-        pytest.raises(OutputExistsError, match="not an earlier fuzzyterrain output"),
-        staged_output_dir(mine, force=True),
+        pytest.raises(OutputExistsError, match=f"{reason}.*not replacing it even with --force"),
+        staged_output_dir(out, layout=LAYOUT, force=True),
     ):
         pass
-    assert (mine / "thesis.tex").read_text() == "years of work"
-    earlier = tmp_path / "run"
-    earlier.mkdir()
-    (earlier / "summary.json").write_text("{}")
-    with staged_output_dir(earlier, force=True) as stage:
-        (stage / "summary.json").write_text('{"new": 1}')
-    assert (earlier / "summary.json").read_text() == '{"new": 1}'
+    assert {p: p.read_bytes() for p in before} == before
+    assert (tmp_path / "elsewhere").read_text() == "precious"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["elsewhere", "run"]
+
+
+def test_staged_output_dir__without_force_refuses_any_content(tmp_path: Path) -> None:
+    out = earlier_output(tmp_path / "run")
+    with (
+        pytest.raises(OutputExistsError, match="use --force"),
+        staged_output_dir(out, layout=LAYOUT),
+    ):
+        pass
+
+
+def test_staged_output_dir__output_outside_the_layout_is_not_published(tmp_path: Path) -> None:
+    out = earlier_output(tmp_path / "run")
+    for extra, problem in (("c.txt", "holds 'c.txt'"), (None, "has no summary.json")):
+        with (
+            pytest.raises(
+                FuzzyTerrainError,
+                match=f"internal error: the new output does not fit its layout: it {problem}",
+            ),
+            staged_output_dir(out, layout=LAYOUT, force=True) as stage,
+        ):
+            if extra is not None:
+                write_marker(stage)
+                (stage / extra).write_text("?")
+        assert (out / "a.txt").read_text() == "old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
 
 
 def test_staged_output_dir__refuses_cwd_root_and_files(
@@ -48,13 +130,13 @@ def test_staged_output_dir__refuses_cwd_root_and_files(
     for bad in (".", "/", ".."):
         with (
             pytest.raises(OutputExistsError, match="refusing to write into"),
-            staged_output_dir(bad, force=True),
+            staged_output_dir(bad, layout=LAYOUT, force=True),
         ):
             pass
     (tmp_path / "file").write_text("x")
     with (
         pytest.raises(OutputExistsError, match="not a folder"),
-        staged_output_dir("file", force=True),
+        staged_output_dir("file", layout=LAYOUT, force=True),
     ):
         pass
 
@@ -62,21 +144,72 @@ def test_staged_output_dir__refuses_cwd_root_and_files(
 def test_staged_output_dir__failed_commit_rolls_back(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    out = tmp_path / "run"
-    out.mkdir()
-    (out / "summary.json").write_text("old")
+    out = earlier_output(tmp_path / "run")
     real_replace = os.replace
     calls = []
 
     def flaky(src: str | os.PathLike[str], dst: str | os.PathLike[str]) -> None:
         calls.append(dst)
         if len(calls) == 2:  # moving the new output into place fails
-            raise OSError("disk full")
+            raise OSError(errno.ENOSPC, "No space left on device")
         real_replace(src, dst)
 
     monkeypatch.setattr(os, "replace", flaky)
-    with pytest.raises(OSError, match="disk full"), staged_output_dir(out, force=True) as stage:
-        (stage / "summary.json").write_text("new")
+    with (
+        pytest.raises(OutputWriteError, match=r"could not write '.*run': No space left on device"),
+        staged_output_dir(out, layout=LAYOUT, force=True) as stage,
+    ):
+        write_marker(stage, {"format": TAG, "new": 1})
     monkeypatch.setattr(os, "replace", real_replace)
-    assert (out / "summary.json").read_text() == "old"
+    assert (out / "a.txt").read_text() == "old" and "new" not in (out / "summary.json").read_text()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+def test_staged_output_dir__messages_name_the_final_path(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    layout = OutputLayout(
+        marker="summary.json", tag=TAG, files=frozenset({"summary.json", "m.ply"})
+    )
+    nan = np.full((2, 2), np.nan)
+    grid = MapGrid(np.array([0.0, 1.0]), np.array([0.0, 1.0]), nan, nan, nan, 1.0)
+    out = tmp_path / "o1"
+    with caplog.at_level(logging.WARNING), staged_output_dir(out, layout=layout) as stage:
+        write_mesh(stage / "m.ply", grid)
+        write_marker(stage)
+    assert caplog.messages == [f"{out / 'm.ply'}: no grid cell is reliable; writing an empty mesh."]
+
+
+def test_check_inputs_outside__refuses_inputs_in_the_folder_also_through_symlinks(
+    tmp_path: Path,
+) -> None:
+    out = tmp_path / "prev"
+    (out / "sub").mkdir(parents=True)
+    (tmp_path / "link").symlink_to(out)
+    inside = [out / "scan.npz", out / "sub" / "scan.npz", out, tmp_path / "link" / "T.txt"]
+    for path in inside:
+        with pytest.raises(OutputOverlapError, match="lies inside the output folder"):
+            check_inputs_outside(out, [tmp_path / "other.npz", path])
+    with pytest.raises(OutputOverlapError, match="lies inside"):  # the output given via a link
+        check_inputs_outside(tmp_path / "link", [out / "scan.npz"])
+    (tmp_path / "scan.npz").symlink_to(out / "sub" / "scan.npz")  # a link to a file inside
+    with pytest.raises(OutputOverlapError, match="lies inside"):
+        check_inputs_outside(out, [tmp_path / "scan.npz"])
+    check_inputs_outside(out, [tmp_path / "prev2" / "scan.npz", tmp_path / "scan.txt"])
+
+
+def test_check_output_files__never_an_input_and_force_replaces_files_only(tmp_path: Path) -> None:
+    scan = tmp_path / "s.npz"
+    scan.write_text("input")
+    (tmp_path / "alias.npz").symlink_to(scan)
+    for out in (scan, tmp_path / "alias.npz"):
+        with pytest.raises(OutputOverlapError, match="is the input"):
+            check_output_files([tmp_path / "new.npz", out], [scan], force=True)
+    with pytest.raises(OutputExistsError, match="already exists; pass --force"):
+        check_output_files([tmp_path / "new.npz", scan], [])
+    (tmp_path / "d.npz").mkdir()
+    with pytest.raises(
+        OutputExistsError, match="is not a file; not replacing it even with --force"
+    ):
+        check_output_files([tmp_path / "d.npz"], [], force=True)
+    check_output_files([scan, tmp_path / "new.npz"], [tmp_path / "other.npz"], force=True)

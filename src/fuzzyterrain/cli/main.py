@@ -2,6 +2,9 @@
 
 Subcommand modules are imported when the parser is built, but they import numpy, scipy and the
 library itself only inside their ``run`` function, so ``fuzzyterrain --help`` stays fast.
+
+SIGTERM and SIGHUP stop a run like Ctrl-C does: partial outputs are removed, one line goes to
+stderr and the exit code is 128 + the signal number (143, 129); Ctrl-C exits with 130.
 """
 
 from __future__ import annotations
@@ -9,8 +12,12 @@ from __future__ import annotations
 import argparse
 import importlib
 import logging
+import signal
 import sys
-from collections.abc import Sequence
+import threading
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from types import FrameType
 
 __all__ = ["main"]
 
@@ -20,6 +27,42 @@ SUBCOMMANDS = {
     "simulate": "fuzzyterrain.cli.simulate_cmd",
     "reproduce": "fuzzyterrain.cli.reproduce_cmd",
 }
+
+
+_STOP_SIGNALS = tuple(
+    getattr(signal, name) for name in ("SIGTERM", "SIGHUP") if hasattr(signal, name)
+)
+
+
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP arrived; raised like ``KeyboardInterrupt`` so that cleanup code runs."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _stop(signum: int, frame: FrameType | None) -> None:
+    for sig in _STOP_SIGNALS:  # a second signal must not interrupt the cleanup
+        signal.signal(sig, signal.SIG_IGN)
+    raise Terminated(signum)
+
+
+@contextmanager
+def _stop_signals_raise() -> Iterator[None]:
+    """Turn SIGTERM/SIGHUP into :class:`Terminated` (not where they are ignored, as by nohup)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {sig: signal.getsignal(sig) for sig in _STOP_SIGNALS}
+    for sig, handler in previous.items():
+        if handler is not signal.SIG_IGN:
+            signal.signal(sig, _stop)
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, signal.SIG_DFL if handler is None else handler)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -63,7 +106,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; returns the exit code (0 ok, 1 error, 2 usage error)."""
+    """Run the CLI; returns the exit code (0 ok, 1 error, 2 usage error, 128 + N signal N)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
@@ -78,7 +121,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     from fuzzyterrain.errors import FuzzyTerrainError
 
     try:
-        code: int = args.run(args)
+        with _stop_signals_raise():
+            code: int = args.run(args)
     except UsageError as exc:
         print(f"fuzzyterrain: error: {exc}", file=sys.stderr)
         return 2
@@ -99,6 +143,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("fuzzyterrain: interrupted", file=sys.stderr)
         return 130
+    except Terminated as exc:
+        print(f"fuzzyterrain: stopped by {signal.Signals(exc.signum).name}", file=sys.stderr)
+        return 128 + exc.signum
     return code
 
 

@@ -210,11 +210,17 @@ def _report(summary: dict[str, Any], out: Path, written: list[str]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``fuzzyterrain map``; returns the exit code."""
+    from fuzzyterrain.cli.safety import check_output_args
     from fuzzyterrain.cli.usage import UsageError
     from fuzzyterrain.export.grid import check_grid_step, sample_grid
-    from fuzzyterrain.export.map_json import write_json_atomic
-    from fuzzyterrain.export.outdir import check_output_dir, staged_output_dir
-    from fuzzyterrain.export.outputs import DEFAULT_FORMATS, check_formats, write_outputs
+    from fuzzyterrain.export.outdir import staged_output_dir
+    from fuzzyterrain.export.outputs import (
+        DEFAULT_FORMATS,
+        MAP_LAYOUT,
+        check_formats,
+        write_outputs,
+        write_summary,
+    )
     from fuzzyterrain.export.plot import plot_available
     from fuzzyterrain.pipeline import MapConfig, build_map
 
@@ -238,7 +244,7 @@ def run(args: argparse.Namespace) -> int:
     if args.scan is None and (args.min_range is not None or args.max_range is not None):
         msg = "--min-range/--max-range apply to a SCAN, not to the built-in demo scene."
         raise UsageError(msg)
-    check_output_dir(args.out, force=args.force)
+    check_output_args(args, MAP_LAYOUT)
     config = MapConfig(
         k=args.k,
         r=args.r,
@@ -256,11 +262,11 @@ def run(args: argparse.Namespace) -> int:
     grid = sample_grid(result.map, step_m=args.grid_step)
     summary = result.summary()
     summary["source"] = str(getattr(source, "source", args.scan))
-    with staged_output_dir(args.out, force=args.force) as stage:
+    with staged_output_dir(args.out, layout=MAP_LAYOUT, force=args.force) as stage:
         written = write_outputs(
             stage, result.map, grid, formats, title=summary["source"], frame_id=args.frame_id
         )
-        write_json_atomic(stage / "summary.json", summary)
+        written.append(write_summary(stage, summary))
     if not args.quiet:
-        print(_report(summary, args.out, [*written, "summary.json"]))
+        print(_report(summary, args.out, written))
     return 0

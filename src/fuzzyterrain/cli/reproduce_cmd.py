@@ -144,6 +144,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"fuzzyterrain: error: {problem}", file=sys.stderr)
         return 2
     _single_blas_thread()
+    from fuzzyterrain.cli.safety import check_output_args
+    from fuzzyterrain.evaluation.report import REPORT_LAYOUT
+
+    check_output_args(args, REPORT_LAYOUT)
     t0 = time.perf_counter()
     from fuzzyterrain.cli.progress import progress_bar
     from fuzzyterrain.evaluation.experiments import ExperimentConfig, run_experiments
@@ -172,7 +176,7 @@ def run(args: argparse.Namespace) -> int:
         }
     else:
         extra.update(scenes=[sc.name for sc in scenes], seed=args.seed, dpsi_deg=args.dpsi_deg)
-    with staged_output_dir(args.out, force=args.force) as stage:
+    with staged_output_dir(args.out, layout=REPORT_LAYOUT, force=args.force) as stage:
         with progress_bar(not args.quiet) as progress:
             results = run_experiments(scenes, config, progress=progress)
         written, findings = write_report(stage, results, figures=not args.no_figures, extra=extra)

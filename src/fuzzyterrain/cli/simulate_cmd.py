@@ -141,12 +141,9 @@ def run(args: argparse.Namespace) -> int:
         return _usage(
             f"--psi-min-deg {args.psi_min_deg:g} exceeds --psi-max-deg {args.psi_max_deg:g}"
         )
-    truth_out = sim.truth_path_for(out)
-    if not args.force:
-        for p in (out, truth_out):
-            if p.exists():
-                msg = f"{str(p)!r} already exists; pass --force to overwrite it"
-                raise FileExistsError(msg)
+    from fuzzyterrain.cli.safety import check_output_file_args
+
+    check_output_file_args(args, (out, sim.truth_path_for(out)))
     extra: list[sim.Obstacle] = [sim.Person(x_m=x, y_m=y) for x, y in args.person]
     extra += [sim.Rock(x_m=x, y_m=y, radius_m=r, height_m=h) for x, y, r, h in args.rock]
     extra += [sim.TreeTrunk(x_m=x, y_m=y) for x, y in args.tree]

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain._files import atomic_file
 from fuzzyterrain.errors import FuzzyTerrainError
 from fuzzyterrain.evaluation.results import FigureData
 
@@ -67,7 +68,8 @@ def _save(plt: Any, fig: Any, path: str | os.PathLike[str]) -> Path:
     p = Path(path)
     try:
         fig.tight_layout()
-        fig.savefig(p)
+        with atomic_file(p) as tmp:
+            fig.savefig(tmp, format="png")
     finally:
         plt.close(fig)
     return p

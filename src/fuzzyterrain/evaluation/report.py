@@ -9,13 +9,33 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+from fuzzyterrain._files import atomic_file
 from fuzzyterrain.evaluation.config import RULE_STRUCTURES
+from fuzzyterrain.evaluation.figures import FIGURE_FILES
 from fuzzyterrain.evaluation.findings import Finding, FindingRules, evaluate_findings
 from fuzzyterrain.evaluation.paper import PAPER_TABLE1, PAPER_TABLE2
 from fuzzyterrain.evaluation.results import ExperimentResults
 from fuzzyterrain.evaluation.tables import table1_rows, table2_rows, table_csv, table_markdown
+from fuzzyterrain.export.outdir import OutputLayout
 
-__all__ = ["findings_markdown", "summary_text", "tables_markdown", "write_report"]
+__all__ = [
+    "REPORT_LAYOUT",
+    "RESULTS_FORMAT",
+    "findings_markdown",
+    "summary_text",
+    "tables_markdown",
+    "write_report",
+]
+
+RESULTS_FORMAT = "fuzzyterrain-results/1"
+"""The ``"format"`` of ``results.json``: what makes a folder an earlier ``reproduce`` output."""
+_TEXT_FILES = ("table1.md", "table2.md", "table1.csv", "table2.csv", "findings.md")
+REPORT_LAYOUT = OutputLayout(
+    marker="results.json",
+    tag=RESULTS_FORMAT,
+    files=frozenset({*_TEXT_FILES, *FIGURE_FILES, "results.json"}),
+)
+"""Everything :func:`write_report` (``fuzzyterrain reproduce``) writes into its output folder."""
 
 logger = logging.getLogger(__name__)
 
@@ -199,15 +219,17 @@ def write_report(
     out = Path(out_dir)
     findings = evaluate_findings(results, rules)
     t1, t2 = tables_markdown(results)
-    texts = {
-        "table1.md": t1,
-        "table2.md": t2,
-        "table1.csv": table_csv(table1_rows(results)),
-        "table2.csv": table_csv(table2_rows(results)),
-        "findings.md": findings_markdown(findings),
-    }
+    contents = (
+        t1,
+        t2,
+        table_csv(table1_rows(results)),
+        table_csv(table2_rows(results)),
+        findings_markdown(findings),
+    )
+    texts = dict(zip(_TEXT_FILES, contents, strict=True))
     for name, text in texts.items():
-        (out / name).write_text(text, encoding="utf-8")
+        with atomic_file(out / name) as tmp:
+            tmp.write_text(text, encoding="utf-8")
     figure_files: list[str] = []
     if figures and results.figure is not None:
         if plot_available():
@@ -216,7 +238,7 @@ def write_report(
             figure_files = [p.name for p in write_figures(out, results.figure)]
         else:
             logger.warning("matplotlib missing: no figures (pip install 'fuzzyterrain[plot]')")
-    payload = results.to_dict()
+    payload = {"format": RESULTS_FORMAT, **results.to_dict()}
     payload["findings"] = [{**asdict(f), "verdict": f.verdict} for f in findings]
     payload["paper"] = {
         "table1": [asdict(r) for r in PAPER_TABLE1],
@@ -224,5 +246,5 @@ def write_report(
     }
     payload["figures"] = figure_files
     payload["run"] = {"python": platform.python_version(), **(extra or {})}
-    write_json_atomic(out / "results.json", payload)
-    return sorted([*texts, *figure_files, "results.json"]), findings
+    write_json_atomic(out / REPORT_LAYOUT.marker, payload)
+    return sorted([*texts, *figure_files, REPORT_LAYOUT.marker]), findings

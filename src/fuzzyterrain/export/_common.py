@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from fuzzyterrain._files import atomic_file, publish_mode
-from fuzzyterrain.errors import FuzzyTerrainError
+from fuzzyterrain._files import atomic_file, publish_mode, write_error
+from fuzzyterrain.errors import FuzzyTerrainError, OutputWriteError
 from fuzzyterrain.export.grid import MapGrid
 
 __all__ = [
@@ -114,13 +114,18 @@ def atomic_dir(path: Path) -> Iterator[Path]:
     ------
     FileExistsError
         If ``path`` exists (before or after the block); a folder output is never overwritten.
+    OutputWriteError
+        For another ``OSError`` while creating, writing or renaming (disk full, ...).
     """
     if path.exists() or path.is_symlink():
         msg = f"{str(path)!r} already exists; choose a new name or remove it first."
         raise FileExistsError(msg)
-    stage = Path(
-        tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".partial", dir=path.absolute().parent)
-    )
+    try:
+        stage = Path(
+            tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".partial", dir=path.absolute().parent)
+        )
+    except OSError as exc:
+        raise write_error(path, exc) from exc
     try:
         inner = stage / path.name
         yield inner
@@ -129,5 +134,9 @@ def atomic_dir(path: Path) -> Iterator[Path]:
             raise FileExistsError(msg)
         publish_mode(inner, 0o777)
         os.rename(inner, path)
+    except OSError as exc:
+        if isinstance(exc, FileExistsError | OutputWriteError):
+            raise
+        raise write_error(path, exc) from exc
     finally:
         shutil.rmtree(stage, ignore_errors=True)

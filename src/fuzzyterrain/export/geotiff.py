@@ -139,6 +139,8 @@ def write_geotiff(
         If the destination folder does not exist.
     FuzzyTerrainError
         If rasterio is not installed.
+    OutputWriteError
+        If the disk is full or another I/O error stops the write (nothing is left behind).
     """
     p = check_path(path, _SUFFIXES, "GeoTIFF")
     check_grid(grid)
@@ -147,8 +149,8 @@ def write_geotiff(
         model = map_to_dict(_check_map_covers(grid, fuzzy_map))
         tags["FUZZYTERRAIN_MAP"] = json.dumps(model, allow_nan=False)
     try:
-        import rasterio
         from affine import Affine
+        from rasterio.io import MemoryFile
     except ImportError as exc:
         raise missing_library("rasterio", "GeoTIFF export", exc) from exc
 
@@ -170,11 +172,17 @@ def write_geotiff(
         "compress": "deflate",
         "predictor": 3,
     }
-    with atomic_file(p) as tmp, rasterio.open(tmp, "w", **profile) as dst:
-        dst.write(bands)
-        for band, (name, unit) in enumerate(zip(BAND_NAMES, _BAND_UNITS, strict=True), start=1):
-            dst.set_band_description(band, name)
-            if unit:
-                dst.set_band_unit(band, unit)
-        dst.update_tags(AREA_OR_POINT="Area", **tags)
+    # Encoded in memory and written by Python: GDAL reports a failed write to disk (full, file
+    # size limit) on stderr only, when the file is closed, and rasterio raises nothing.
+    with MemoryFile() as memory:
+        with memory.open(**profile) as dst:
+            dst.write(bands)
+            for band, (name, unit) in enumerate(zip(BAND_NAMES, _BAND_UNITS, strict=True), 1):
+                dst.set_band_description(band, name)
+                if unit:
+                    dst.set_band_unit(band, unit)
+            dst.update_tags(AREA_OR_POINT="Area", **tags)
+        encoded = memory.read()
+    with atomic_file(p) as tmp:
+        tmp.write_bytes(encoded)
     return p

@@ -34,12 +34,14 @@ from __future__ import annotations
 import functools
 import os
 import re
+import sqlite3
 from pathlib import Path
 from typing import TYPE_CHECKING, Final, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain._files import write_error
 from fuzzyterrain.export._common import atomic_dir, check_grid, check_path, missing_library
 from fuzzyterrain.export.grid import MapGrid
 
@@ -54,6 +56,7 @@ __all__ = [
     "GRID_MAP_MSG",
     "GRID_MAP_MSGTYPE",
     "LAYERS",
+    "bag_files",
     "gridmap_available",
     "gridmap_typestore",
     "write_gridmap_bag",
@@ -88,6 +91,11 @@ _MAX_STAMP_NS = (2**31) * 10**9  # builtin_interfaces/Time.sec is an int32
 _TOPIC_RE = re.compile(r"(/[A-Za-z_][A-Za-z0-9_]*)+")
 _BAG_FILE_SUFFIXES = (".bag", ".db3", ".mcap", ".yaml")
 _MAX_CELLS_PER_AXIS = 2**16 - 1  # start indices are uint16
+
+
+def bag_files(name: str) -> tuple[str, str]:
+    """The files :func:`write_gridmap_bag` writes into a bag folder named ``name``."""
+    return ("metadata.yaml", f"{name}.db3")
 
 
 def gridmap_available() -> bool:
@@ -230,6 +238,8 @@ def write_gridmap_bag(
         If the parent folder does not exist.
     FuzzyTerrainError
         If rosbags is not installed.
+    OutputWriteError
+        If the disk is full or another I/O error stops the write (nothing is left behind).
     """
     p = check_path(path, (), "GridMap bag")
     if p.suffix.lower() in _BAG_FILE_SUFFIXES:
@@ -253,7 +263,7 @@ def write_gridmap_bag(
             QosReliability,
             QosTime,
         )
-        from rosbags.rosbag2 import StoragePlugin, Writer
+        from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
     except ImportError as exc:  # pragma: no cover - gridmap_typestore imported rosbags already
         raise missing_library("rosbags", "GridMap bag export", exc) from exc
 
@@ -270,12 +280,13 @@ def write_gridmap_bag(
         avoid_ros_namespace_conventions=False,
     )
     raw = store.serialize_cdr(_message(grid, frame_id, int(stamp_ns), store), GRID_MAP_MSGTYPE)
-    with (
-        atomic_dir(p) as inner,
-        Writer(inner, version=BAG_VERSION, storage_plugin=StoragePlugin.SQLITE3) as writer,
-    ):
-        conn = writer.add_connection(
-            topic, GRID_MAP_MSGTYPE, typestore=store, offered_qos_profiles=[latched]
-        )
-        writer.write(conn, int(stamp_ns), raw)
+    with atomic_dir(p) as inner:
+        try:
+            with Writer(inner, version=BAG_VERSION, storage_plugin=StoragePlugin.SQLITE3) as writer:
+                conn = writer.add_connection(
+                    topic, GRID_MAP_MSGTYPE, typestore=store, offered_qos_profiles=[latched]
+                )
+                writer.write(conn, int(stamp_ns), raw)
+        except (sqlite3.Error, WriterError) as exc:  # a full disk surfaces as sqlite3's error
+            raise write_error(p, exc) from exc
     return p

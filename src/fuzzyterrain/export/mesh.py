@@ -25,6 +25,7 @@ from typing import BinaryIO
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain._files import shown_path
 from fuzzyterrain.export._common import atomic_file, check_grid, check_path
 from fuzzyterrain.export.grid import MapGrid
 from fuzzyterrain.export.map_json import FRAME
@@ -171,12 +172,14 @@ def write_mesh(path: str | os.PathLike[str], grid: MapGrid, *, masked: bool = Tr
         If the suffix is not ``.ply``/``.obj`` or the grid is irregular.
     FileNotFoundError
         If the destination folder does not exist.
+    OutputWriteError
+        If the disk is full or another I/O error stops the write (nothing is left behind).
     """
     p = check_path(path, MESH_SUFFIXES, "mesh")
     mesh = grid_mesh(grid, masked=masked)
     if mesh.faces.shape[0] == 0:
         kept = "reliable" if masked else "defined"
-        logger.warning("%s: no grid cell is %s; writing an empty mesh.", p, kept)
+        logger.warning("%s: no grid cell is %s; writing an empty mesh.", shown_path(p), kept)
     writer = _write_ply if p.suffix.lower() == ".ply" else _write_obj
     with atomic_file(p) as tmp, open(tmp, "wb") as fh:
         writer(fh, mesh, masked)

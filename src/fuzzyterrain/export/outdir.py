@@ -1,37 +1,173 @@
-"""All-or-nothing output folders: files are written to a hidden staging folder beside the target,
-which replaces the target only when everything succeeded."""
+"""Output safety: all-or-nothing output folders, and what ``--force`` may replace.
+
+A command's outputs are written to a hidden staging folder beside the target, which replaces the
+target only when everything succeeded (:func:`staged_output_dir`). ``--force`` replaces only an
+*earlier output of the same command*: a folder holding nothing but the files that command writes
+(its :class:`OutputLayout`) and a marker file carrying the command's format tag. No input may lie
+inside the output folder (:func:`check_inputs_outside`).
+"""
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
-from pathlib import Path
+from dataclasses import dataclass
+from pathlib import Path, PurePosixPath
 
-from fuzzyterrain._files import publish_mode
+from fuzzyterrain._files import publish_mode, shown_as, write_error
 from fuzzyterrain.errors import FuzzyTerrainError
 
-__all__ = ["OUTPUT_MARKERS", "OutputExistsError", "check_output_dir", "staged_output_dir"]
+__all__ = [
+    "OutputExistsError",
+    "OutputLayout",
+    "OutputOverlapError",
+    "check_inputs_outside",
+    "check_output_dir",
+    "check_output_files",
+    "staged_output_dir",
+]
 
-OUTPUT_MARKERS = ("summary.json", "results.json")
-"""Files that mark a folder as an earlier fuzzyterrain output (``--force`` replaces only those)."""
+PathArg = str | os.PathLike[str]
 
 
 class OutputExistsError(FuzzyTerrainError, FileExistsError):
     """The output exists and overwriting was not allowed."""
 
 
-def check_output_dir(out_dir: str | os.PathLike[str], *, force: bool = False) -> Path:
+class OutputOverlapError(FuzzyTerrainError, ValueError):
+    """An input lies inside the output folder, or is one of the output files."""
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class OutputLayout:
+    """Everything one command may write into its output folder.
+
+    Attributes
+    ----------
+    marker : str
+        The JSON file every output of the command holds; its ``"format"`` key is ``tag``.
+    tag : str
+        Format tag of the marker, e.g. ``"fuzzyterrain-summary/1"``.
+    files : frozenset of str
+        Every file the command may write, as POSIX paths relative to the folder (``marker`` and,
+        e.g., ``map_gridmap/metadata.yaml``); folders are the parents of these.
+    """
+
+    marker: str
+    tag: str
+    files: frozenset[str]
+
+    def __post_init__(self) -> None:
+        if self.marker not in self.files:
+            msg = f"marker {self.marker!r} must be one of the files, got {sorted(self.files)}."
+            raise ValueError(msg)
+
+    def _folders(self) -> frozenset[str]:
+        return frozenset(str(p) for f in self.files for p in PurePosixPath(f).parents) - {"."}
+
+
+def _first_foreign(folder: Path, layout: OutputLayout, prefix: str = "") -> str | None:
+    """The first entry (sorted, depth first) under ``folder`` that ``layout`` does not list."""
+    folders = layout._folders()
+    for entry in sorted(os.scandir(folder), key=lambda e: e.name):
+        rel = prefix + entry.name
+        if entry.is_dir(follow_symlinks=False) and rel in folders:
+            inner = _first_foreign(Path(entry.path), layout, rel + "/")
+            if inner is not None:
+                return inner
+        elif not (entry.is_file(follow_symlinks=False) and rel in layout.files):
+            return rel
+    return None
+
+
+def _has_tag(marker: Path, tag: str) -> bool:
+    try:
+        data = json.loads(marker.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return False
+    return isinstance(data, dict) and data.get("format") == tag
+
+
+def _not_replaceable(folder: Path, layout: OutputLayout) -> str | None:
+    """Why ``folder`` is not an earlier output of ``layout``'s command, or ``None`` if it is."""
+    foreign = _first_foreign(folder, layout)
+    if foreign is not None:
+        return f"it holds {foreign!r}"
+    if not (folder / layout.marker).is_file():
+        return f"it has no {layout.marker}"
+    if not _has_tag(folder / layout.marker, layout.tag):
+        return (
+            f'its {layout.marker} has no "format": "{layout.tag}" (older versions of '
+            "fuzzyterrain wrote none)"
+        )
+    return None
+
+
+def _inside(path: PathArg, folder: PathArg) -> bool:
+    """Whether ``path`` is ``folder`` or lies inside it, as given or with symlinks resolved."""
+    paths = {Path(os.path.abspath(path)), Path(os.path.realpath(path))}
+    folders = {Path(os.path.abspath(folder)), Path(os.path.realpath(folder))}
+    return any(f == p or f in p.parents for f in folders for p in paths)
+
+
+def check_inputs_outside(out_dir: PathArg, inputs: Iterable[PathArg]) -> None:
+    """Refuse inputs inside the output folder (``--force`` would delete them with it).
+
+    Raises
+    ------
+    OutputOverlapError
+        If an input is ``out_dir`` or lies inside it, as given or with symlinks resolved.
+    """
+    for given in inputs:
+        if _inside(given, out_dir):
+            msg = (
+                f"the input {str(given)!r} lies inside the output folder {str(out_dir)!r}; "
+                "write the output to another folder."
+            )
+            raise OutputOverlapError(msg)
+
+
+def check_output_files(
+    outputs: Iterable[PathArg], inputs: Iterable[PathArg], *, force: bool = False
+) -> None:
+    """Validate output *files* (not a folder) before any work.
+
+    Raises
+    ------
+    OutputOverlapError
+        If an output is one of the ``inputs`` (as given or with symlinks resolved).
+    OutputExistsError
+        If an output exists and ``force`` is false, or it exists and is not a file.
+    """
+    outs, given_inputs = list(outputs), list(inputs)
+    for out in outs:
+        for given in given_inputs:
+            if os.path.realpath(out) == os.path.realpath(given):
+                msg = f"the output {str(out)!r} is the input {str(given)!r}; choose another name."
+                raise OutputOverlapError(msg)
+    for out in outs:
+        if os.path.lexists(out):
+            if not force:
+                msg = f"{str(out)!r} already exists; pass --force to overwrite it."
+                raise OutputExistsError(msg)
+            if not os.path.isfile(out):
+                msg = f"{str(out)!r} exists and is not a file; not replacing it even with --force."
+                raise OutputExistsError(msg)
+
+
+def check_output_dir(out_dir: PathArg, *, layout: OutputLayout, force: bool = False) -> Path:
     """Validate an output folder before any work; returns its absolute path.
 
     Raises
     ------
     OutputExistsError
-        If it exists and is not empty while ``force`` is false, if it is not a folder, if it is
-        ``/`` or the current folder, or if ``force`` would replace a folder that is not an earlier
-        fuzzyterrain output (no :data:`OUTPUT_MARKERS` file in it).
+        If it exists and is not empty while ``force`` is false, if it is not a folder, a symbolic
+        link, ``/`` or the current folder (or one above it), or if ``force`` would replace a
+        folder that is not an earlier output of ``layout`` (the message says why).
     """
     target = Path(os.path.abspath(out_dir))
     if target == target.parent or target == Path.cwd() or target in Path.cwd().parents:
@@ -48,10 +184,11 @@ def check_output_dir(out_dir: str | os.PathLike[str], *, force: bool = False) ->
             if not force:
                 msg = f"output {str(out_dir)!r} already exists; use --force to replace it."
                 raise OutputExistsError(msg)
-            if not any((target / name).is_file() for name in OUTPUT_MARKERS):
+            reason = _not_replaceable(target, layout)
+            if reason is not None:
                 msg = (
-                    f"output {str(out_dir)!r} is not an earlier fuzzyterrain output (no "
-                    f"{' or '.join(OUTPUT_MARKERS)}); refusing to replace it even with --force."
+                    f"output {str(out_dir)!r} is not an earlier fuzzyterrain output: {reason}; "
+                    "not replacing it even with --force (delete it yourself if it may go)."
                 )
                 raise OutputExistsError(msg)
     return target
@@ -74,33 +211,8 @@ def _remove_empty(folders: list[Path]) -> None:
             return
 
 
-@contextmanager
-def staged_output_dir(out_dir: str | os.PathLike[str], *, force: bool = False) -> Iterator[Path]:
-    """Yield a fresh staging folder; on success it becomes ``out_dir``, on error it vanishes.
-
-    Parameters
-    ----------
-    out_dir : path-like
-        The folder to produce.
-    force : bool
-        Replace an existing earlier output (only after the new content is complete).
-
-    Raises
-    ------
-    OutputExistsError
-        See :func:`check_output_dir`.
-    """
-    target = check_output_dir(out_dir, force=force)
-    created = _missing_parents(target)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent))
-    publish_mode(stage, 0o777)
-    try:
-        yield stage
-    except BaseException:
-        shutil.rmtree(stage, ignore_errors=True)
-        _remove_empty(created)
-        raise
+def _commit(stage: Path, target: Path) -> None:
+    """Move ``stage`` to ``target``, the earlier ``target`` (if any) out of the way and away."""
     old = None
     try:
         if target.exists():
@@ -112,10 +224,60 @@ def staged_output_dir(out_dir: str | os.PathLike[str], *, force: bool = False) -
     except BaseException:
         if old is not None and not target.exists() and (old / "content").exists():
             os.replace(old / "content", target)  # roll back to the earlier output
-        shutil.rmtree(stage, ignore_errors=True)
+        raise
+    finally:
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
+
+
+@contextmanager
+def staged_output_dir(
+    out_dir: PathArg, *, layout: OutputLayout, force: bool = False
+) -> Iterator[Path]:
+    """Yield a fresh staging folder; on success it becomes ``out_dir``, on error it vanishes.
+
+    While the block runs, messages name files in the staging folder under ``out_dir``
+    (:func:`fuzzyterrain._files.shown_path`).
+
+    Parameters
+    ----------
+    out_dir : path-like
+        The folder to produce.
+    layout : OutputLayout
+        What the block may write; anything else is an internal error and nothing is published.
+    force : bool
+        Replace an existing earlier output (only after the new content is complete).
+
+    Raises
+    ------
+    OutputExistsError
+        See :func:`check_output_dir`.
+    OutputWriteError
+        If the staging folder cannot be created or moved into place (the earlier output stays).
+    """
+    target = check_output_dir(out_dir, layout=layout, force=force)
+    created = _missing_parents(target)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        stage = Path(
+            tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
+        )
+        publish_mode(stage, 0o777)
+    except OSError as exc:
+        _remove_empty(created)
+        raise write_error(out_dir, exc) from exc
+    try:
+        with shown_as(stage, Path(out_dir)):
+            yield stage
+        problem = _not_replaceable(stage, layout)
+        if problem is not None:
+            msg = f"internal error: the new output does not fit its layout: {problem}."
+            raise FuzzyTerrainError(msg)
+        try:
+            _commit(stage, target)
+        except OSError as exc:
+            raise write_error(out_dir, exc) from exc
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
         _remove_empty(created)
         raise
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)

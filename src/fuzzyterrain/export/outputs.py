@@ -4,13 +4,26 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.errors import FuzzyTerrainError
 from fuzzyterrain.export.grid import MapGrid, write_grid
-from fuzzyterrain.export.map_json import save_map
+from fuzzyterrain.export.gridmap import bag_files
+from fuzzyterrain.export.map_json import save_map, write_json_atomic
+from fuzzyterrain.export.outdir import OutputLayout
 
-__all__ = ["DEFAULT_FORMATS", "FORMATS", "check_formats", "describe_formats", "write_outputs"]
+__all__ = [
+    "DEFAULT_FORMATS",
+    "FORMATS",
+    "MAP_LAYOUT",
+    "SUMMARY_FILE",
+    "SUMMARY_FORMAT",
+    "check_formats",
+    "describe_formats",
+    "write_outputs",
+    "write_summary",
+]
 
 #: format name -> (file or folder written in the output folder, what it is)
 FORMATS: dict[str, tuple[str, str]] = {
@@ -23,6 +36,22 @@ FORMATS: dict[str, tuple[str, str]] = {
     "obj": ("map.obj", "mesh of the reliable surface"),
 }
 DEFAULT_FORMATS = ("json", "grid", "png")
+SUMMARY_FILE = "summary.json"
+SUMMARY_FORMAT = "fuzzyterrain-summary/1"
+"""The ``"format"`` of ``summary.json``: what makes a folder an earlier ``map`` output."""
+
+MAP_LAYOUT = OutputLayout(
+    marker=SUMMARY_FILE,
+    tag=SUMMARY_FORMAT,
+    files=frozenset(
+        {
+            SUMMARY_FILE,
+            *(entry for name, (entry, _) in FORMATS.items() if name != "gridmap"),
+            *(f"{FORMATS['gridmap'][0]}/{f}" for f in bag_files(FORMATS["gridmap"][0])),
+        }
+    ),
+)
+"""Everything ``fuzzyterrain map`` writes into its folder (``--force`` replaces only that)."""
 
 
 def check_formats(formats: Sequence[str]) -> tuple[str, ...]:
@@ -92,6 +121,12 @@ def write_outputs(
             write_mesh(target, grid)
         written.append(target.name)
     return written
+
+
+def write_summary(folder: Path, summary: dict[str, Any]) -> str:
+    """Write ``summary.json``, tagged :data:`SUMMARY_FORMAT`, into ``folder``; returns its name."""
+    write_json_atomic(folder / SUMMARY_FILE, {"format": SUMMARY_FORMAT, **summary})
+    return SUMMARY_FILE
 
 
 def describe_formats() -> str:

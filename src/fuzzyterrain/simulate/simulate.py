@@ -24,6 +24,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain._files import shown_as, write_error
+from fuzzyterrain.errors import OutputWriteError
 from fuzzyterrain.scan import RangeScan, write_scan
 from fuzzyterrain.simulate._raycast import TerrainTracer, build_tracer, trace_terrain
 from fuzzyterrain.simulate._solids import Solid, intersect_solids
@@ -245,7 +247,7 @@ def write_simulation(
     """Write the scan NPZ (with :func:`simulation_extras`) and its ground truth beside it.
 
     Both files are written under temporary names and renamed at the end, so an error never leaves
-    a partial file.
+    a partial file (nor replaces an existing one).
 
     Parameters
     ----------
@@ -260,6 +262,13 @@ def write_simulation(
     -------
     (Path, Path)
         The scan and truth files.
+
+    Raises
+    ------
+    FileExistsError
+        If a file exists and ``overwrite`` is false.
+    OutputWriteError
+        If the disk is full or another I/O error stops the write.
     """
     scan_path = Path(path)
     truth_path = truth_path_for(scan_path)
@@ -268,20 +277,25 @@ def write_simulation(
             if p.exists():
                 msg = f"{str(p)!r} already exists (pass overwrite=True to replace it)."
                 raise FileExistsError(msg)
-    scan_path.parent.mkdir(parents=True, exist_ok=True)
     extras = simulation_extras(truth, truth_file=truth_path.name)
     tmp_files: list[Path] = []
     try:
+        scan_path.parent.mkdir(parents=True, exist_ok=True)
         for _ in range(2):
             fd, tmp = tempfile.mkstemp(
                 prefix=f".{scan_path.name}.", suffix=".tmp.npz", dir=scan_path.parent
             )
             os.close(fd)
             tmp_files.append(Path(tmp))
-        write_ground_truth(tmp_files[1], truth)
-        write_scan(tmp_files[0], scan, extra=extras)
+        with shown_as(tmp_files[1], truth_path), shown_as(tmp_files[0], scan_path):
+            write_ground_truth(tmp_files[1], truth)
+            write_scan(tmp_files[0], scan, extra=extras)
         os.replace(tmp_files[1], truth_path)
         os.replace(tmp_files[0], scan_path)
+    except OSError as exc:
+        if isinstance(exc, OutputWriteError):
+            raise
+        raise write_error(scan_path, exc) from exc
     finally:
         for tmp_path in tmp_files:
             tmp_path.unlink(missing_ok=True)
