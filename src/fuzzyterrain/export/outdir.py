@@ -257,16 +257,16 @@ def staged_output_dir(
     """
     target = check_output_dir(out_dir, layout=layout, force=force)
     created = _missing_parents(target)
+    stage: Path | None = None
     try:
-        target.parent.mkdir(parents=True, exist_ok=True)
-        stage = Path(
-            tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
-        )
-        publish_mode(stage, 0o777)
-    except OSError as exc:
-        _remove_empty(created)
-        raise write_error(out_dir, exc) from exc
-    try:
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            stage = Path(
+                tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
+            )
+            publish_mode(stage, 0o777)
+        except OSError as exc:
+            raise write_error(out_dir, exc) from exc
         with shown_as(stage, Path(out_dir)):
             yield stage
         problem = _not_replaceable(stage, layout)
@@ -277,7 +277,8 @@ def staged_output_dir(
             _commit(stage, target)
         except OSError as exc:
             raise write_error(out_dir, exc) from exc
-    except BaseException:
-        shutil.rmtree(stage, ignore_errors=True)
+    except BaseException:  # also KeyboardInterrupt and the CLI's SIGTERM/SIGHUP exception
+        if stage is not None:
+            shutil.rmtree(stage, ignore_errors=True)
         _remove_empty(created)
         raise
