@@ -137,3 +137,11 @@ def test_simulate_force__replaces_only_files(
     assert f"'{which}' exists and is not a file" in error_line(done.stderr)
     assert hashes(tmp_path) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == [which]
+
+
+def test_map__warnings_name_the_final_path_not_the_staging_folder(
+    tmp_path: Path, small_scan: Path, run_cli: RunCli
+) -> None:
+    done = run_cli(["-q", *MAP, "scan.npz", "--out", "o1", "--format", "ply", "--v-min", "1"])
+    assert done.returncode == 0
+    assert done.stderr == "o1/map.ply: no grid cell is reliable; writing an empty mesh.\n"
