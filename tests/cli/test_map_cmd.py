@@ -183,7 +183,7 @@ def test_map__unknown_format_is_refused_before_any_work(
 def test_map__cloud_options_are_refused_for_range_images(
     tmp_path: Path, scan_file: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    assert main(["map", str(scan_file), "--out", str(tmp_path / "o"), "--topic", "/points"]) == 1
+    assert main(["map", str(scan_file), "--out", str(tmp_path / "o"), "--topic", "/points"]) == 2
     assert "--topic: for point clouds and bags only" in capsys.readouterr().err
 
 
@@ -230,7 +230,7 @@ def test_map__max_range_is_refused_for_point_clouds(
 ) -> None:
     cloud = tmp_path / "c.xyz"
     cloud.write_text("0 1 -1\n1 2 -1\n")
-    assert main(["map", str(cloud), "--out", str(tmp_path / "o"), "--max-range", "20"]) == 1
+    assert main(["map", str(cloud), "--out", str(tmp_path / "o"), "--max-range", "20"]) == 2
     assert "--max-range applies to range images" in capsys.readouterr().err
 
 
@@ -252,7 +252,7 @@ def test_map__default_demo_scene_is_the_main_job(
         (["--epochs", "3"], "--epochs applies to --train hybrid only"),
         (["--format", "png", "--no-plot"], "--no-plot contradicts --format png"),
         (["--format", "json, PNG", "--no-plot"], "--no-plot contradicts --format png"),
-        (["--format", "json,gridmap", "--frame-id", " "], "--frame-id must not be empty"),
+        (["--format", "json,gridmap", "--frame-id", " "], "--frame-id: frame_id must not start"),
     ],
 )
 def test_map__contradictory_options_are_usage_errors(
@@ -270,7 +270,7 @@ def test_map__contradictory_options_are_usage_errors(
 def test_map__range_options_without_scan_are_usage_errors(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    assert main(["map", "--out", str(tmp_path / "o"), "--min-range", "-1"]) == 2
+    assert main(["map", "--out", str(tmp_path / "o"), "--min-range", "1"]) == 2
     assert "apply to a SCAN" in capsys.readouterr().err
 
 

@@ -198,8 +198,8 @@ def test_reproduce__point_cloud_options_refused_for_range_images(
     cfg = SimulationConfig(scene="none", scanner=ScannerConfig(dpsi_deg=4.24))
     scan_path, _ = write_simulation(tmp_path / "s.npz", *simulate_scan(cfg))
     out = tmp_path / "out"
-    assert main(["reproduce", str(scan_path), "--frame", "rep103", "--out", str(out)]) == 1
-    assert "transform and frame apply to point clouds and bags" in capsys.readouterr().err
+    assert main(["reproduce", str(scan_path), "--frame", "rep103", "--out", str(out)]) == 2
+    assert "--frame apply to point clouds and bags, not range images" in capsys.readouterr().err
     assert not out.exists()
 
 

@@ -7,10 +7,12 @@ library itself only inside their ``run`` function, so ``fuzzyterrain --help`` st
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import logging
 import sys
-from collections.abc import Sequence
+import warnings
+from collections.abc import Iterator, Sequence
 
 __all__ = ["main"]
 
@@ -62,6 +64,53 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _Formatter(logging.Formatter):
+    """Info as is; warnings and errors as one ``fuzzyterrain: warning: ...`` line."""
+
+    def format(self, record: logging.LogRecord) -> str:
+        text = super().format(record)
+        if record.levelno < logging.WARNING:
+            return text
+        return f"fuzzyterrain: {record.levelname.lower()}: {' '.join(text.split())}"
+
+
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: object = None,
+    line: str | None = None,
+) -> None:
+    print(f"fuzzyterrain: warning: {' '.join(str(message).split())}", file=sys.stderr)
+
+
+@contextlib.contextmanager
+def _console(*, quiet: bool, debug: bool) -> Iterator[None]:
+    """Log records and Python warnings to stderr for one run, then restore the previous state.
+
+    ``quiet`` keeps errors only (no info, no warnings); ``debug`` leaves Python warnings in their
+    standard form (with file and line).
+    """
+    root = logging.getLogger()
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(_Formatter("%(message)s"))
+    handler.setLevel(logging.ERROR if quiet else logging.INFO)
+    old_level = root.level
+    root.addHandler(handler)
+    root.setLevel(min(old_level or logging.WARNING, handler.level))
+    try:
+        with warnings.catch_warnings():
+            if quiet:
+                warnings.simplefilter("ignore")
+            elif not debug:
+                warnings.showwarning = _show_warning
+            yield
+    finally:
+        root.removeHandler(handler)
+        root.setLevel(old_level)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit code (0 ok, 1 error, 2 usage error)."""
     parser = build_parser()
@@ -69,11 +118,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help(sys.stderr)
         return 2
-    logging.basicConfig(
-        level=logging.WARNING if args.quiet else logging.INFO,
-        format="%(message)s",
-        stream=sys.stderr,
-    )
+    with _console(quiet=args.quiet, debug=args.debug):
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
+    """Run the chosen subcommand; its errors become one line on stderr and the exit code."""
     from fuzzyterrain.cli.usage import UsageError
     from fuzzyterrain.errors import FuzzyTerrainError
 

@@ -4,10 +4,16 @@ from __future__ import annotations
 
 import argparse
 import logging
+import math
 from pathlib import Path
 from typing import Any
 
-from fuzzyterrain.cli.options import add_filter_arguments, add_pose_arguments
+from fuzzyterrain.cli.options import (
+    MAX_RANGE_M,
+    add_filter_arguments,
+    add_pose_arguments,
+    real_type,
+)
 
 __all__ = ["add_parser", "run"]
 
@@ -38,10 +44,21 @@ def _triple(text: str) -> tuple[float, float, float]:
         values = tuple(float(v) for v in text.split(","))
     except ValueError:
         values = ()
-    if len(values) != 3:
-        msg = f"expected three comma-separated numbers X,Y,Z, got {text!r}"
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        msg = f"expected three comma-separated finite numbers X,Y,Z, got {text!r}"
         raise argparse.ArgumentTypeError(msg)
     return values
+
+
+def _index(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        msg = f"expected an integer >= 0, got {text!r}"
+        raise argparse.ArgumentTypeError(msg)
+    return value
 
 
 def _formats(text: str) -> list[str]:
@@ -84,7 +101,7 @@ def add_parser(sub: Any) -> None:
     )
     m.add_argument("--epochs", type=int, default=None, help="epochs of --train hybrid (default 10)")
     c = p.add_argument_group("point clouds and bags")
-    add_pose_arguments(c, frame_default="paper")
+    add_pose_arguments(c)
     c.add_argument(
         "--rotation-axis",
         metavar="x|y|z|AX,AY,AZ",
@@ -92,13 +109,13 @@ def add_parser(sub: Any) -> None:
     )
     c.add_argument(
         "--resolution-deg",
-        type=float,
+        type=real_type(0.0, 180.0, lo_open=True),
         nargs=2,
         metavar=("A", "B"),
         help="raw angular resolutions (default: inferred)",
     )
     c.add_argument("--topic", help="bag topic with sensor_msgs/PointCloud2")
-    c.add_argument("--index", type=int, help="message index in the topic (default 0)")
+    c.add_argument("--index", type=_index, help="message index in the topic (default 0)")
     c.add_argument(
         "--origin",
         type=_triple,
@@ -107,14 +124,14 @@ def add_parser(sub: Any) -> None:
     )
     c.add_argument(
         "--time",
-        type=float,
+        type=real_type(0.0),
         metavar="S",
         help="first message at or after S seconds from the bag start",
     )
     f = p.add_argument_group("filters")
     f.add_argument(
         "--max-range",
-        type=float,
+        type=real_type(0.0, MAX_RANGE_M, lo_open=True),
         metavar="M",
         help="range images: drop returns farther than this (default: the file's limit, else 30)",
     )
@@ -148,14 +165,11 @@ def _load_source(args: argparse.Namespace) -> Any:
         from fuzzyterrain.cli.progress import progress_bar
         from fuzzyterrain.scan.readers import read_point_cloud
 
-        if args.max_range is not None:
-            msg = "--max-range applies to range images; crop point clouds with --max-height."
-            raise ValueError(msg)
         with progress_bar(not args.quiet, unit="msg") as progress:
             return read_point_cloud(
                 args.scan,
                 transform=args.transform,
-                frame=args.frame,
+                frame=args.frame or "paper",
                 rotation_axis=args.rotation_axis,
                 resolution_rad=_radians(args.resolution_deg),
                 origin_m=args.origin,
@@ -166,21 +180,6 @@ def _load_source(args: argparse.Namespace) -> Any:
                 max_height_m=args.max_height,
                 progress=progress,
             )
-    cloud_only = {
-        "--transform": args.transform,
-        "--rotation-axis": args.rotation_axis,
-        "--topic": args.topic,
-        "--index": args.index,
-        "--origin": args.origin,
-        "--time": args.time,
-        "--resolution-deg": args.resolution_deg,
-    }
-    given = [flag for flag, value in cloud_only.items() if value is not None]
-    if args.frame != "paper":
-        given.append("--frame")
-    if given:
-        msg = f"{', '.join(given)}: for point clouds and bags only, not range images."
-        raise ValueError(msg)
     if args.max_height is not None:
         from fuzzyterrain.scan.range_scan import drop_above
 
@@ -188,9 +187,48 @@ def _load_source(args: argparse.Namespace) -> Any:
     return scan
 
 
-def _radians(pair: list[float] | None) -> tuple[float, float] | None:
-    import math
+_CLOUD_ONLY = (
+    ("--transform", "transform"),
+    ("--frame", "frame"),
+    ("--rotation-axis", "rotation_axis"),
+    ("--resolution-deg", "resolution_deg"),
+    ("--topic", "topic"),
+    ("--index", "index"),
+    ("--origin", "origin"),
+    ("--time", "time"),
+)
 
+
+def _source_problem(args: argparse.Namespace) -> str | None:
+    """What contradicts the kind of SCAN (known from its name, before it is read), or ``None``."""
+    from fuzzyterrain.scan.pose import axis_vector
+    from fuzzyterrain.scan.readers import BAG_SUFFIXES
+
+    scan: Path | None = args.scan
+    given = [flag for flag, name in _CLOUD_ONLY if getattr(args, name) is not None]
+    if scan is None or scan.suffix.lower() == ".npz":
+        if scan is None and (args.min_range is not None or args.max_range is not None):
+            return "--min-range/--max-range apply to a SCAN, not to the built-in demo scene."
+        what = "the built-in demo scene" if scan is None else "range images (.npz)"
+        return f"{', '.join(given)}: for point clouds and bags only, not {what}." if given else None
+    if args.max_range is not None:
+        return "--max-range applies to range images; crop point clouds with --max-height."
+    is_bag = scan.suffix.lower() in BAG_SUFFIXES or scan.is_dir()  # a ROS 2 bag folder
+    if not is_bag and (args.topic is not None or args.time is not None):
+        return f"--topic/--time apply to ROS bags ({', '.join(BAG_SUFFIXES)}, a folder) only."
+    if args.index is not None and args.time is not None:
+        return "give --index or --time, not both."
+    if args.index is not None and not is_bag and scan.suffix.lower() != ".e57":
+        return "--index applies to ROS bags and E57 files only."
+    if args.rotation_axis is not None:
+        try:
+            axis_vector(args.rotation_axis)
+        except ValueError as exc:
+            return f"--rotation-axis: {exc}"
+    return None
+
+
+def _radians(pair: list[float] | None) -> tuple[float, float] | None:
     return None if pair is None else (math.radians(pair[0]), math.radians(pair[1]))
 
 
@@ -212,6 +250,7 @@ def run(args: argparse.Namespace) -> int:
     """Execute ``fuzzyterrain map``; returns the exit code."""
     from fuzzyterrain.cli.usage import UsageError
     from fuzzyterrain.export.grid import check_grid_step, sample_grid
+    from fuzzyterrain.export.gridmap import check_frame_id
     from fuzzyterrain.export.map_json import write_json_atomic
     from fuzzyterrain.export.outdir import check_output_dir, staged_output_dir
     from fuzzyterrain.export.outputs import DEFAULT_FORMATS, check_formats, write_outputs
@@ -229,15 +268,21 @@ def run(args: argparse.Namespace) -> int:
     if args.no_plot and "png" in formats:
         msg = "--no-plot contradicts --format png; drop one of them."
         raise UsageError(msg)
-    if "gridmap" in formats and not args.frame_id.strip():
-        msg = "--frame-id must not be empty."
-        raise UsageError(msg)
+    try:
+        check_frame_id(args.frame_id)
+    except ValueError as exc:
+        msg = f"--frame-id: {exc}"
+        raise UsageError(msg) from None
     if args.epochs is not None and args.train != "hybrid":
         msg = "--epochs applies to --train hybrid only."
         raise UsageError(msg)
-    if args.scan is None and (args.min_range is not None or args.max_range is not None):
-        msg = "--min-range/--max-range apply to a SCAN, not to the built-in demo scene."
-        raise UsageError(msg)
+    if args.min_range is not None and args.max_range is not None:
+        if args.min_range >= args.max_range:
+            msg = f"--min-range {args.min_range:g} must be below --max-range {args.max_range:g}."
+            raise UsageError(msg)
+    problem = _source_problem(args)
+    if problem is not None:
+        raise UsageError(problem)
     check_output_dir(args.out, force=args.force)
     config = MapConfig(
         k=args.k,

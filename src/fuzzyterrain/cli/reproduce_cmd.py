@@ -20,6 +20,7 @@ DEFAULT_SCENES = ("none", "far", "close-side", "close-front")
 """The paper's four scenes, in the order of its Table 2."""
 
 _DPSI_MIN_DEG, _DPSI_MAX_DEG = 0.067, 4.24  # the scanner's range (paper section 3.1)
+_DEFAULT_SEED, _DEFAULT_DPSI_DEG = 0, 0.278
 
 
 def _scene_list(text: str) -> tuple[str, ...]:
@@ -81,12 +82,13 @@ def add_parser(subparsers: Any) -> None:
         help="range images, point clouds or ROS bags; default: the simulated scenes",
     )
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
-    p.add_argument("--seed", type=_seed, default=0, help="simulation seed (default 0)")
+    p.add_argument(
+        "--seed", type=_seed, help=f"simulation seed (default {_DEFAULT_SEED})"
+    )
     p.add_argument(
         "--dpsi-deg",
         type=_dpsi_deg,
-        default=0.278,
-        help="pitch step of the simulated scans in degrees (default 0.278)",
+        help=f"pitch step of the simulated scans in degrees (default {_DEFAULT_DPSI_DEG})",
     )
     p.add_argument(
         "--scenes",
@@ -104,7 +106,7 @@ def add_parser(subparsers: Any) -> None:
         help="require the QSlim baseline (error if pymeshlab is missing)",
     )
     q.add_argument("--no-qslim", dest="qslim", action="store_false", help="skip QSlim")
-    add_pose_arguments(p.add_argument_group("point clouds and bags"), frame_default=None)
+    add_pose_arguments(p.add_argument_group("point clouds and bags"))
     add_filter_arguments(p.add_argument_group("filters (SCAN files)"))
     p.add_argument("--no-figures", action="store_true", help="do not write the figures")
     p.add_argument("--force", action="store_true", help="replace an existing output folder")
@@ -118,19 +120,27 @@ def _single_blas_thread() -> None:
             os.environ.setdefault(var, "1")
 
 
-_READER_FLAGS = (
-    ("--transform", "transform"),
-    ("--frame", "frame"),
-    ("--min-range", "min_range"),
-    ("--max-height", "max_height"),
-)
+_SIMULATION_FLAGS = (("--seed", "seed"), ("--dpsi-deg", "dpsi_deg"))
+_POSE_FLAGS = (("--transform", "transform"), ("--frame", "frame"))
+_READER_FLAGS = (*_POSE_FLAGS, ("--min-range", "min_range"), ("--max-height", "max_height"))
 
 
 def _usage_error(args: argparse.Namespace) -> str | None:
-    """What is wrong with the combination of arguments, or ``None``."""
+    """What is wrong with the combination of arguments (known before any read), or ``None``."""
     if args.scans and args.scenes is not None:
         return "give SCAN files or --scenes, not both"
-    if not args.scans:
+    if args.scans:
+        given = [f for f, name in _SIMULATION_FLAGS if getattr(args, name) is not None]
+        if given:
+            return f"{', '.join(given)} apply to the simulated scenes, not to SCAN files"
+        pose = [f for f, name in _POSE_FLAGS if getattr(args, name) is not None]
+        images = [str(p) for p in args.scans if p.suffix.lower() == ".npz" and not p.is_dir()]
+        if pose and images:
+            return (
+                f"{', '.join(pose)} apply to point clouds and bags, not range images "
+                f"({', '.join(images)})"
+            )
+    else:
         given = [flag for flag, name in _READER_FLAGS if getattr(args, name) is not None]
         if given:
             return f"{', '.join(given)} apply to SCAN files, not to the simulated scenes"
@@ -163,7 +173,9 @@ def run(args: argparse.Namespace) -> int:
         scenes = [load_scan_scene(path, **readers) for path in args.scans]
     else:
         names = DEFAULT_SCENES if args.scenes is None else args.scenes
-        scenes = [SimulatedScene(scene=n, seed=args.seed, dpsi_deg=args.dpsi_deg) for n in names]
+        seed = _DEFAULT_SEED if args.seed is None else args.seed
+        dpsi_deg = _DEFAULT_DPSI_DEG if args.dpsi_deg is None else args.dpsi_deg
+        scenes = [SimulatedScene(scene=n, seed=seed, dpsi_deg=dpsi_deg) for n in names]
     config = ExperimentConfig(qslim=args.qslim)
     extra: dict[str, Any] = {"scans": [str(p) for p in args.scans]}
     if args.scans:
@@ -171,7 +183,7 @@ def run(args: argparse.Namespace) -> int:
             k: None if v is None else str(v) if k == "transform" else v for k, v in readers.items()
         }
     else:
-        extra.update(scenes=[sc.name for sc in scenes], seed=args.seed, dpsi_deg=args.dpsi_deg)
+        extra.update(scenes=[sc.name for sc in scenes], seed=seed, dpsi_deg=dpsi_deg)
     with staged_output_dir(args.out, force=args.force) as stage:
         with progress_bar(not args.quiet) as progress:
             results = run_experiments(scenes, config, progress=progress)

@@ -135,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out is None:
         return _usage("--out SCAN.npz is required")
     out = Path(args.out)
-    if out.suffix != ".npz":
+    if out.suffix.lower() != ".npz":
         return _usage(f"--out must end in '.npz', got {args.out!r}")
     if args.psi_min_deg > args.psi_max_deg:
         return _usage(

@@ -54,6 +54,7 @@ __all__ = [
     "GRID_MAP_MSG",
     "GRID_MAP_MSGTYPE",
     "LAYERS",
+    "check_frame_id",
     "gridmap_available",
     "gridmap_typestore",
     "write_gridmap_bag",
@@ -115,13 +116,20 @@ def gridmap_typestore() -> Typestore:
     return store
 
 
-def _check_options(frame_id: object, stamp_ns: object, topic: object) -> None:
+def check_frame_id(frame_id: object) -> str:
+    """``frame_id`` if tf2 accepts it as a frame name: a non-empty str, no leading '/', no
+    whitespace; else ``ValueError``."""
     if not isinstance(frame_id, str) or not frame_id:
         msg = f"frame_id must be a non-empty str, got {frame_id!r}."
         raise ValueError(msg)
     if frame_id.startswith("/") or any(ch.isspace() for ch in frame_id):
         msg = f"frame_id must not start with '/' nor contain whitespace (tf2), got {frame_id!r}."
         raise ValueError(msg)
+    return frame_id
+
+
+def _check_options(frame_id: object, stamp_ns: object, topic: object) -> None:
+    check_frame_id(frame_id)
     if isinstance(stamp_ns, bool) or not isinstance(stamp_ns, int | np.integer):
         msg = f"stamp_ns must be an int (nanoseconds since the epoch), got {stamp_ns!r}."
         raise TypeError(msg)

@@ -22,7 +22,11 @@ from fuzzyterrain._checks import real
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.pose import validate_transform
 
-__all__ = ["PointCloud"]
+__all__ = ["MAX_COORDINATE_M", "PointCloud"]
+
+MAX_COORDINATE_M = 1e9
+"""Largest ``|coordinate|`` of a point or origin (far beyond Earth-centred coordinates, ~6.4e6 m;
+squared distances stay far from float64 overflow)."""
 
 
 def _vector3(name: str, value: ArrayLike, source: str) -> NDArray[np.float64]:
@@ -79,13 +83,14 @@ class PointCloud:
     ----------
     xyz_m : (n, 3) array_like of float
         Points in metres in the map frame (X right, Y forward, Z up). A row with any non-finite
-        coordinate is a no-return: it becomes an all-NaN row in an organized cloud and is dropped
-        from an unorganized one.
+        coordinate, or one beyond ``MAX_COORDINATE_M``, is a no-return: it becomes an all-NaN row
+        in an organized cloud and is dropped from an unorganized one.
     grid_shape : (rows, cols) or None
         Shape of an organized cloud, ``rows * cols == n``, rows stored row-major; None when
         unorganized.
     origin_m : (3,) array_like of float
-        Scanner origin (optical centre) in the map frame, metres.
+        Scanner origin (optical centre) in the map frame, metres, each ``|coordinate|`` at most
+        ``MAX_COORDINATE_M``.
     rotation_axis : (3,) array_like of float
         Axis of the scanner's extra rotation in the map frame (normalised here): X for a pitching
         2D scanner, Z for a spinning lidar or a yawing 2D scanner.
@@ -121,7 +126,7 @@ class PointCloud:
         with np.errstate(invalid="ignore"):  # float32 signalling NaNs from damaged files
             xyz = np.array(raw, dtype=np.float64)
         shape = _grid_shape(self.grid_shape, xyz.shape[0], src)
-        bad = ~np.all(np.isfinite(xyz), axis=1)
+        bad = ~np.all(np.abs(xyz) <= MAX_COORDINATE_M, axis=1)  # NaN compares False
         if shape is None:
             xyz = xyz[~bad]
         else:
@@ -130,12 +135,15 @@ class PointCloud:
             msg = f"{src}: expected at least one finite point, got none of {raw.shape[0]}."
             raise ScanFormatError(msg)
         axis = _vector3("rotation_axis", self.rotation_axis, src)
-        norm = float(np.linalg.norm(axis))
+        norm = math.hypot(*axis.tolist())  # no overflow for finite components
         if norm < 1e-9:
             msg = f"{src}: rotation_axis must be a non-zero vector, got {axis.tolist()}."
             raise ScanFormatError(msg)
         axis /= norm
         origin = _vector3("origin_m", self.origin_m, src)
+        if np.abs(origin).max() > MAX_COORDINATE_M:
+            msg = f"{src}: origin_m must lie within +-{MAX_COORDINATE_M:g} m, got {origin.tolist()}."
+            raise ScanFormatError(msg)
         for arr in (xyz, origin, axis):
             arr.setflags(write=False)
         object.__setattr__(self, "xyz_m", xyz)

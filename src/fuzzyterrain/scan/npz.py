@@ -20,7 +20,12 @@ from numpy.typing import NDArray
 from fuzzyterrain._checks import real
 from fuzzyterrain._files import atomic_file, read_npz_arrays
 from fuzzyterrain.errors import ScanFormatError
-from fuzzyterrain.scan.range_scan import DEFAULT_MAX_RANGE_M, DEFAULT_MIN_RANGE_M, RangeScan
+from fuzzyterrain.scan.range_scan import (
+    DEFAULT_MAX_RANGE_M,
+    DEFAULT_MIN_RANGE_M,
+    MAX_RANGE_LIMIT_M,
+    RangeScan,
+)
 
 __all__ = ["REQUIRED_KEYS", "read_scan", "scan_from_arrays", "write_npz", "write_scan"]
 
@@ -94,14 +99,14 @@ def scan_from_arrays(
                 )
                 raise ScanFormatError(msg)
             try:
-                limits[key] = real(key, stored.reshape(()).item(), lo=0.0)
+                limits[key] = real(key, stored.reshape(()).item(), lo=0.0, hi=MAX_RANGE_LIMIT_M)
             except (TypeError, ValueError) as exc:
                 msg = f"{source}: stored {exc}"
                 raise ScanFormatError(msg) from exc
         elif value is None:
             limits[key] = defaults[key]
     scan = RangeScan(
-        range_m=np.asarray(arrays["range_m"], dtype=np.float32),
+        range_m=arrays["range_m"],  # any float dtype: RangeScan masks before casting to float32
         phi_rad=np.asarray(arrays["phi_rad"], dtype=np.float64),
         psi_rad=np.asarray(arrays["psi_rad"], dtype=np.float64),
         sensor_height_m=height,
@@ -150,7 +155,7 @@ def write_scan(
         The written file.
     """
     p = Path(path)
-    if p.suffix != ".npz":
+    if p.suffix.lower() != ".npz":
         msg = f"Range-image files must end in '.npz', got {str(p)!r}."
         raise ValueError(msg)
     payload: dict[str, NDArray[np.generic]] = {

@@ -251,8 +251,9 @@ def axis_vector(spec: str | ArrayLike) -> NDArray[np.float64]:
             raise ValueError(msg)
     else:
         vec = np.asarray(spec, dtype=np.float64)
-    norm = float(np.linalg.norm(vec)) if vec.shape == (3,) else 0.0
-    if vec.shape != (3,) or not np.isfinite(norm) or norm < 1e-9:
+    finite = vec.shape == (3,) and bool(np.all(np.isfinite(vec)))
+    norm = math.hypot(*vec.tolist()) if finite else 0.0  # no overflow for finite components
+    if not finite or norm < 1e-9:
         msg = f"rotation_axis must be a finite non-zero 3-vector, got {spec!r}."
         raise ValueError(msg)
     return np.asarray(vec / norm)

@@ -24,6 +24,7 @@ from fuzzyterrain.errors import ScanFormatError
 __all__ = [
     "DEFAULT_MAX_RANGE_M",
     "DEFAULT_MIN_RANGE_M",
+    "MAX_RANGE_LIMIT_M",
     "RangeScan",
     "beam_points",
     "drop_above",
@@ -34,6 +35,8 @@ DEFAULT_MIN_RANGE_M = 0.1
 """Returns closer than this are no-returns (Hokuyo UTM-30LX minimum range)."""
 DEFAULT_MAX_RANGE_M = 30.0
 """Returns farther than this are no-returns (Hokuyo UTM-30LX maximum range)."""
+MAX_RANGE_LIMIT_M = 1e6
+"""Largest ``max_range_m`` accepted (every valid range then fits float32 with room to square)."""
 
 
 def _angles(name: str, values: ArrayLike, source: str) -> NDArray[np.float64]:
@@ -83,7 +86,8 @@ class RangeScan:
     sensor_height_m : float, optional
         Height of the optical centre above the ground under it (NaN = unknown). Metadata only.
     min_range_m, max_range_m : float
-        Valid range interval; returns outside it become no-returns.
+        Valid range interval, ``0 <= min_range_m < max_range_m <= MAX_RANGE_LIMIT_M``; returns
+        outside it become no-returns.
     source : str
         Where the scan came from, used in error messages.
     """
@@ -115,14 +119,13 @@ class RangeScan:
             msg = f"{src}: range_m must be floating point (NaN = no return), got dtype {raw.dtype}."
             raise ScanFormatError(msg)
         lo = real("min_range_m", self.min_range_m, lo=0.0)
-        hi = real("max_range_m", self.max_range_m, lo=0.0)
+        hi = real("max_range_m", self.max_range_m, lo=0.0, hi=MAX_RANGE_LIMIT_M)
         if not lo < hi:
             msg = f"{src}: need 0 <= min_range_m < max_range_m (finite), got {lo!r}, {hi!r}."
             raise ScanFormatError(msg)
-        rng = np.array(raw, dtype=np.float32)
-        with np.errstate(invalid="ignore"):
-            bad = ~((rng >= lo) & (rng <= hi) & (rng > 0))
-        rng[bad] = np.nan
+        with np.errstate(invalid="ignore"):  # masked in the file's dtype: no float32 overflow
+            valid = (raw >= lo) & (raw <= hi) & (raw > 0)
+        rng = np.where(valid, raw, np.nan).astype(np.float32)
         rng.setflags(write=False)
         height = float(self.sensor_height_m)
         object.__setattr__(self, "range_m", rng)

@@ -189,7 +189,7 @@ class GroundTruth:
 def truth_path_for(scan_path: str | os.PathLike[str]) -> Path:
     """``dir/name.npz`` -> ``dir/name.truth.npz``."""
     p = Path(scan_path)
-    if p.suffix != ".npz":
+    if p.suffix.lower() != ".npz":
         msg = f"scan files must end in '.npz', got {str(p)!r}."
         raise ValueError(msg)
     return p.with_name(p.stem + ".truth.npz")
@@ -214,7 +214,7 @@ def _payload(truth: GroundTruth) -> dict[str, NDArray[np.generic]]:
 def write_ground_truth(path: str | os.PathLike[str], truth: GroundTruth) -> Path:
     """Write ``truth`` atomically (temporary file, then rename); returns the path."""
     p = Path(path)
-    if p.suffix != ".npz":
+    if p.suffix.lower() != ".npz":
         msg = f"ground-truth files must end in '.npz', got {str(p)!r}."
         raise ValueError(msg)
     with atomic_file(p) as tmp, open(tmp, "wb") as fh:
