@@ -144,3 +144,19 @@ def test_read__bad_stored_range_limits_name_the_file(tmp_path: Path) -> None:
         ScanFormatError, match=r"limits\.npz: stored min_range_m must be a finite number"
     ):
         read_scan(path)
+
+
+def test_read__stored_max_range_above_the_bound_names_the_file(tmp_path: Path) -> None:
+    a = _arrays()
+    a["max_range_m"] = np.array(1e300)
+    path = _write(tmp_path / "limits.npz", a)
+    with pytest.raises(
+        ScanFormatError, match=r"limits\.npz: stored max_range_m must be a finite number >= 0 and"
+    ):
+        read_scan(path)
+
+
+def test_write_read__upper_case_suffix(tmp_path: Path) -> None:
+    scan = read_scan(_write(tmp_path / "a.npz", _arrays()))
+    back = read_scan(write_scan(tmp_path / "S.NPZ", scan))
+    np.testing.assert_array_equal(back.range_m, scan.range_m)

@@ -119,3 +119,18 @@ def test_filtered__nothing_left_is_a_scan_format_error() -> None:
     cloud = PointCloud([[1.0, 0.0, 2.0]], source="s.ply")
     with pytest.raises(ScanFormatError, match=r"s\.ply: expected points left after the filters"):
         cloud.filtered(max_height_m=0.0)
+
+
+def test_point_cloud__rows_beyond_the_coordinate_limit_are_no_returns() -> None:
+    xyz = np.array([[1.0, 2.0, 0.0], [1e300, 0.0, 0.0], [0.0, -1e10, 0.0], [0.0, 1e9, 0.0]])
+    cloud = PointCloud(xyz, rotation_axis=(1e308, 1e308, 0.0))
+    np.testing.assert_array_equal(cloud.points(), xyz[[0, 3]])
+    np.testing.assert_array_equal(cloud.ranges_m(), [math.sqrt(5.0), 1e9])
+    np.testing.assert_allclose(cloud.rotation_axis, [2**-0.5, 2**-0.5, 0.0], rtol=1e-15)
+    organized = PointCloud(xyz, grid_shape=(2, 2))
+    np.testing.assert_array_equal(organized.valid, [True, False, False, True])
+
+
+def test_point_cloud__origin_beyond_the_coordinate_limit_is_refused() -> None:
+    with pytest.raises(ScanFormatError, match=r"c: origin_m must lie within \+-1e\+09 m"):
+        PointCloud([[1.0, 2.0, 0.0]], origin_m=(1e308, 0.0, 0.0), source="c")

@@ -143,3 +143,9 @@ def test_rotation_from_quaternion__normalises_rounded_values() -> None:
 def test_rotation_from_quaternion__rejects_non_unit(q: tuple[object, ...]) -> None:
     with pytest.raises(ScanFormatError, match=r"src: expected a unit quaternion w x y z"):
         rotation_from_quaternion(q, source="src")  # type: ignore[arg-type]
+
+
+def test_axis_vector__huge_finite_components_normalise_without_overflow() -> None:
+    np.testing.assert_allclose(axis_vector("1e308,1e308,0"), [2**-0.5, 2**-0.5, 0.0], rtol=1e-15)
+    with pytest.raises(ValueError, match="rotation_axis must be a finite non-zero 3-vector"):
+        axis_vector("1e308,inf,0")

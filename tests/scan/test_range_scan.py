@@ -125,3 +125,19 @@ def test_range_scan__angles_must_span_at_most_a_turn() -> None:
         TypeError, match=r"min_range_m must be a finite number >= 0, got 'x' \(str\)"
     ):
         _scan(min_range_m="x")
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.longdouble])
+def test_range_scan__ranges_beyond_float32_are_no_returns_without_overflow(dtype: type) -> None:
+    rng = np.full((3, 4), 2.0, dtype=dtype)
+    rng[1, 2] = 1e300  # cast to float32 first, this overflowed with a RuntimeWarning
+    scan = _scan(range_m=rng)
+    assert scan.range_m.dtype == np.float32 and scan.n_returns == 11
+    assert np.isnan(scan.range_m[1, 2])
+
+
+def test_range_scan__max_range_is_bounded() -> None:
+    rng = np.full((3, 4), 2.0, dtype=np.float32)
+    assert _scan(range_m=rng, max_range_m=1e6).max_range_m == 1e6
+    with pytest.raises(ValueError, match=r"max_range_m must be a finite number >= 0 and <= 1e\+06"):
+        _scan(range_m=rng, max_range_m=1e300)

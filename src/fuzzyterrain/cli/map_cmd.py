@@ -205,6 +205,9 @@ def _source_problem(args: argparse.Namespace) -> str | None:
     from fuzzyterrain.scan.readers import BAG_SUFFIXES
 
     scan: Path | None = args.scan
+    lo, hi = args.min_range, args.max_range
+    if lo is not None and hi is not None and lo >= hi:
+        return f"--min-range {lo:g} must be below --max-range {hi:g}."
     given = [flag for flag, name in _CLOUD_ONLY if getattr(args, name) is not None]
     if scan is None or scan.suffix.lower() == ".npz":
         if scan is None and (args.min_range is not None or args.max_range is not None):
@@ -276,10 +279,6 @@ def run(args: argparse.Namespace) -> int:
     if args.epochs is not None and args.train != "hybrid":
         msg = "--epochs applies to --train hybrid only."
         raise UsageError(msg)
-    if args.min_range is not None and args.max_range is not None:
-        if args.min_range >= args.max_range:
-            msg = f"--min-range {args.min_range:g} must be below --max-range {args.max_range:g}."
-            raise UsageError(msg)
     problem = _source_problem(args)
     if problem is not None:
         raise UsageError(problem)

@@ -82,9 +82,7 @@ def add_parser(subparsers: Any) -> None:
         help="range images, point clouds or ROS bags; default: the simulated scenes",
     )
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
-    p.add_argument(
-        "--seed", type=_seed, help=f"simulation seed (default {_DEFAULT_SEED})"
-    )
+    p.add_argument("--seed", type=_seed, help=f"simulation seed (default {_DEFAULT_SEED})")
     p.add_argument(
         "--dpsi-deg",
         type=_dpsi_deg,

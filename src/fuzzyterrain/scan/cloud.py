@@ -142,7 +142,9 @@ class PointCloud:
         axis /= norm
         origin = _vector3("origin_m", self.origin_m, src)
         if np.abs(origin).max() > MAX_COORDINATE_M:
-            msg = f"{src}: origin_m must lie within +-{MAX_COORDINATE_M:g} m, got {origin.tolist()}."
+            msg = (
+                f"{src}: origin_m must lie within +-{MAX_COORDINATE_M:g} m, got {origin.tolist()}."
+            )
             raise ScanFormatError(msg)
         for arr in (xyz, origin, axis):
             arr.setflags(write=False)
