@@ -15,9 +15,7 @@ import pytest
 
 import fuzzyterrain
 from fuzzyterrain.cli.main import main
-from fuzzyterrain.cli.options import MAX_RANGE_M
 from fuzzyterrain.scan import RangeScan, write_scan
-from fuzzyterrain.scan.range_scan import MAX_RANGE_LIMIT_M
 
 
 def _garbage(tmp_path: Path, name: str) -> Path:
@@ -154,6 +152,9 @@ def test_reproduce__negative_min_range_is_refused_while_parsing(
 
 
 def test_range_limit__cli_and_library_agree() -> None:
+    from fuzzyterrain.cli.options import MAX_RANGE_M
+    from fuzzyterrain.scan.range_scan import MAX_RANGE_LIMIT_M
+
     assert MAX_RANGE_M == MAX_RANGE_LIMIT_M
 
 
