@@ -85,13 +85,16 @@ def write_ply(path: Path, xyz: NDArray[np.float64], *, text: bool = False) -> Pa
     return path
 
 
-def write_las(path: Path, xyz: NDArray[np.float64]) -> Path:
-    """LAS 1.4 point format 6 (or LAZ when ``path`` ends in .laz), scale 1 mm."""
+def write_las(
+    path: Path, xyz: NDArray[np.float64], *, offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+) -> Path:
+    """LAS 1.4 point format 6 (or LAZ when ``path`` ends in .laz), scale 1 mm; ``offset`` as
+    georeferenced (UTM) files have one."""
     import laspy
 
     header = laspy.LasHeader(point_format=6, version="1.4")
     header.scales = np.array([0.001, 0.001, 0.001])
-    header.offsets = np.array([0.0, 0.0, 0.0])
+    header.offsets = np.asarray(offset, dtype=np.float64)
     las = laspy.LasData(header)
     las.x, las.y, las.z = xyz[:, 0], xyz[:, 1], xyz[:, 2]
     las.write(str(path))

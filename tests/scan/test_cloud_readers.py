@@ -73,10 +73,14 @@ def test_pcd__viewpoint_rotation_turns_the_rotation_axis(
     """VIEWPOINT is the sensor pose in the cloud frame: the sensor's z axis is R(q) e_z."""
     xyz = writers.sample_xyz()
     path = writers.write_pcd(tmp_path / "v.pcd", xyz, viewpoint=f"1 2 3 {quaternion}")
-    cloud = read_point_cloud(path)
-    np.testing.assert_array_equal(cloud.origin_m, [1.0, 2.0, 3.0])  # the translation as it is
-    np.testing.assert_allclose(cloud.rotation_axis, axis, atol=1e-6)
-    np.testing.assert_allclose(cloud.xyz_m, xyz, atol=ATOL)  # points stay in the cloud frame
+    raw = read_pcd(path)
+    np.testing.assert_array_equal(raw.origin_m, [1.0, 2.0, 3.0])  # the translation as it is
+    np.testing.assert_allclose(raw.rotation_axis, axis, atol=1e-6)
+    np.testing.assert_allclose(raw.xyz_m, xyz, atol=ATOL)  # points stay in the cloud frame
+    cloud = read_point_cloud(path)  # the map frame: centred at the scanner, axes of the file
+    np.testing.assert_array_equal(cloud.origin_m, 0.0)
+    np.testing.assert_array_equal(cloud.xyz_m, raw.xyz_m - [1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(cloud.rotation_axis, raw.rotation_axis)
     moved = read_point_cloud(path, rotation_axis="x")  # an explicit axis (input frame) wins
     np.testing.assert_array_equal(moved.rotation_axis, [1.0, 0.0, 0.0])
 
@@ -248,7 +252,8 @@ def test_read_point_cloud__transform_frame_axis_and_filters(tmp_path: Path) -> N
 def test_read_point_cloud__origin_override(writers: ModuleType, tmp_path: Path) -> None:
     np.save(tmp_path / "c.npy", writers.sample_xyz())
     cloud = read_point_cloud(tmp_path / "c.npy", origin_m=(1, 2, 3), rotation_axis=(0, 1, 1))
-    np.testing.assert_array_equal(cloud.origin_m, [1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(cloud.origin_m, 0.0)  # the map frame is centred at it
+    np.testing.assert_array_equal(cloud.xyz_m, writers.sample_xyz() - [1.0, 2.0, 3.0])
     np.testing.assert_allclose(cloud.rotation_axis, [0.0, 2**-0.5, 2**-0.5])
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -73,3 +74,24 @@ def test_rotating_sick__text_and_ply(real_data: Path, name: str, n: int) -> None
     assert spacing[0] == spacing[1] and 0.1 < math.degrees(spacing[0]) < 3.0
     sample = spherical_subsample_cloud(cloud, 0.5)
     assert sample.source_shape == (n,) and 0.1 * n < sample.n_points < 0.5 * n
+
+
+def test_rotating_sick__every_point_written_three_times_gives_the_same_map(
+    real_data: Path, tmp_path: Path
+) -> None:
+    """Was: 4,806 instead of 2,121 training points and another map (issue 8, item 10)."""
+    from fuzzyterrain.cli.main import main
+
+    source = real_data / "rotating-sick-outdoor" / "cloud00000.xyz"
+    lines = source.read_text().splitlines(keepends=True)
+    thrice = tmp_path / "thrice.xyz"
+    thrice.write_text("".join(line * 3 for line in lines))
+    for path, out in ((source, "once"), (thrice, "thrice")):
+        assert main(["map", str(path), "--no-plot", "--out", str(tmp_path / out)]) == 0
+    once_json = json.loads((tmp_path / "once" / "summary.json").read_text())
+    thrice_json = json.loads((tmp_path / "thrice" / "summary.json").read_text())
+    assert once_json["training_points"] == thrice_json["training_points"] == 2121
+    assert thrice_json["rmse_m"] == pytest.approx(once_json["rmse_m"], rel=1e-12)
+    assert (tmp_path / "thrice" / "map.json").read_bytes() == (
+        tmp_path / "once" / "map.json"
+    ).read_bytes()

@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 
@@ -260,3 +261,66 @@ def test_points_only_at_the_origin_give_an_empty_sample() -> None:
 def test_cloud_must_be_a_point_cloud() -> None:
     with pytest.raises(TypeError, match="cloud must be a PointCloud, got ndarray"):
         spherical_subsample_cloud(np.zeros((3, 3)), 0.5)  # type: ignore[arg-type]
+
+
+@functools.cache
+def _scene_returns() -> np.ndarray:
+    scan = _simulated("close-front", 0.9)
+    rows, cols = np.divmod(np.arange(scan.range_m.size), scan.shape[1])
+    xyz = beam_points(scan, rows, cols)
+    return xyz[np.isfinite(xyz[:, 0])]
+
+
+def _unorganized_scene(n: int = 15_000) -> np.ndarray:
+    """Distinct returns of the close-front scene, a random subset in random order."""
+    xyz = _scene_returns()
+    return xyz[np.random.default_rng(5).choice(xyz.shape[0], n, replace=False)]
+
+
+def _copies(xyz: np.ndarray, how: str) -> np.ndarray:
+    if how == "tiled":  # the whole cloud written three times
+        return np.tile(xyz, (3, 1))
+    if how == "repeated":  # every point written three times in a row
+        return np.repeat(xyz, 3, axis=0)
+    return np.tile(xyz, (3, 1))[np.random.default_rng(9).permutation(3 * xyz.shape[0])]
+
+
+@pytest.mark.parametrize("how", ["tiled", "repeated", "permuted"])
+@pytest.mark.parametrize("p", [1.0, 0.5])
+def test_repeated_points__same_resolution_and_same_coordinates(how: str, p: float) -> None:
+    """Was: the k-NN resolution counted the copies (a finer Δθs, about twice the points)."""
+    xyz = _unorganized_scene()
+    once = PointCloud(xyz, rotation_axis=(1, 0, 0))
+    thrice = PointCloud(_copies(xyz, how), rotation_axis=(1, 0, 0))
+    assert estimate_resolution_rad(thrice) == estimate_resolution_rad(once)
+    a, b = spherical_subsample_cloud(once, p), spherical_subsample_cloud(thrice, p)
+    assert b.n_points == a.n_points
+    np.testing.assert_array_equal(np.unique(b.points_m, axis=0), np.unique(a.points_m, axis=0))
+    np.testing.assert_array_equal(b.index, np.unique(b.index))  # sorted, distinct
+    if how != "permuted":  # the first copy of each point, in the original order
+        np.testing.assert_array_equal(b.points_m, a.points_m)
+
+
+def test_repeated_points__negative_zero_equals_zero() -> None:
+    xyz = _unorganized_scene(2000)
+    xyz[:, 0] = np.where(np.abs(xyz[:, 0]) < 1.0, 0.0, xyz[:, 0])  # many exact zeros
+    flipped = np.array(xyz)
+    flipped[flipped == 0.0] = -0.0
+    both = PointCloud(np.concatenate([xyz, flipped]), rotation_axis=(1, 0, 0))
+    once = PointCloud(xyz, rotation_axis=(1, 0, 0))
+    np.testing.assert_array_equal(
+        spherical_subsample_cloud(both, 0.5).index, spherical_subsample_cloud(once, 0.5).index
+    )
+
+
+@pytest.mark.parametrize("how", ["tiled", "repeated"])
+def test_build_map__repeated_points_give_the_same_map(how: str) -> None:
+    xyz = _unorganized_scene()
+    a = build_map(PointCloud(xyz, rotation_axis=(1, 0, 0)))
+    b = build_map(PointCloud(_copies(xyz, how), rotation_axis=(1, 0, 0)))
+    assert b.map.training_points == a.map.training_points
+    for surface in ("elevation_surface", "reliability_surface"):
+        np.testing.assert_array_equal(
+            getattr(b.map, surface).consequents, getattr(a.map, surface).consequents
+        )
+    assert b.evaluation.rmse_m == pytest.approx(a.evaluation.rmse_m, rel=1e-12)

@@ -9,6 +9,9 @@ angle. Each cell keeps the point nearest its centre (ties: the greater latitude,
 longitude, then the lowest index). The work is O(N): dense cell ids, ``np.minimum.at`` and
 ``np.bincount``, no sort of the points (except when the cells outnumber the points many times
 over, see :func:`spherical_subsample_cloud`); it depends on directions only, not on ranges.
+Exactly equal points of an unorganized cloud count once (the first of them; found by one
+``np.lexsort``, O(N log N)), so repeating points changes neither the inferred resolution nor the
+selected coordinates.
 
 Two layouts of the cells, chosen from the data:
 
@@ -44,6 +47,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import real
 from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.scan.origin import check_origin
 from fuzzyterrain.subsample.result import Subsample
 
 __all__ = ["KNN_NEIGHBOURS", "estimate_resolution_rad", "spherical_subsample_cloud"]
@@ -69,14 +73,27 @@ def _basis(axis: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.f
     return e1, np.cross(axis, e1)
 
 
+def _first_copies(xyz: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """``(n,)`` bool: True at the first row of each set of exactly equal rows (O(N log N))."""
+    order = np.lexsort(xyz.T[::-1])  # stable: equal rows keep their order
+    rows = xyz[order]
+    first = np.ones(xyz.shape[0], dtype=bool)
+    first[order[1:]] = np.any(rows[1:] != rows[:-1], axis=1)
+    return first
+
+
 def _directions(
     cloud: PointCloud,
 ) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64]]:
-    """Flat index, latitude and longitude (radians) of every point with a direction."""
+    """Flat index, latitude and longitude (radians) of every point with a direction; of an
+    unorganized cloud's exactly equal points only the first counts."""
+    check_origin(cloud)
     vec = cloud.xyz_m - cloud.origin_m
     norm = np.linalg.norm(vec, axis=1)
     with np.errstate(invalid="ignore"):
         ok = norm > 0.0
+    if cloud.grid_shape is None:
+        ok &= _first_copies(cloud.xyz_m)
     index = np.flatnonzero(ok)
     d = vec[index] / norm[index, None]
     e1, e2 = _basis(cloud.rotation_axis)
@@ -146,6 +163,7 @@ def estimate_resolution_rad(cloud: PointCloud) -> tuple[float, float]:
     grid with the same local solid angle per point, ``median sqrt(π θk² / (k − 1))`` over the
     angular distance ``θk`` to the k-th nearest direction (``k = 16``, a k-d tree over up to 20,000
     query points), for both entries; anisotropic scanners should pass ``resolution_rad``.
+    Exactly equal points of an unorganized cloud count once.
 
     Returns
     -------
@@ -363,6 +381,9 @@ def spherical_subsample_cloud(
         If ``p`` is not a real number.
     ValueError
         If ``p`` is outside ``(0, 1]`` or ``resolution_rad`` is not two positive finite angles.
+    ScanFormatError
+        If the scanner origin lies too far from the points to resolve their directions
+        (:func:`fuzzyterrain.scan.origin.check_origin`).
     """
     p = real("p (equalisation factor)", p, lo=0.0, hi=1.0, lo_open=True)
     if not isinstance(cloud, PointCloud):

@@ -13,6 +13,7 @@ from numpy.typing import ArrayLike
 
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.scan.origin import check_origin
 from fuzzyterrain.scan.pose import Frame, axis_vector, map_from_input
 from fuzzyterrain.scan.readers.e57 import read_e57
 from fuzzyterrain.scan.readers.las import read_las
@@ -99,6 +100,12 @@ def read_point_cloud(
 ) -> PointCloud:
     """Read a point cloud, move it to the map frame and filter it.
 
+    The map frame (X right, Y forward, Z up) has its origin at the scanner: without
+    ``transform`` the points are expressed relative to the scanner origin (so a georeferenced
+    cloud read with its scanner's ``origin_m`` lands around 0), axes as in the input frame
+    (turned by ``frame``); with ``transform`` its origin is the robot's, and the scanner origin is
+    moved into the robot frame like the points.
+
     Parameters
     ----------
     path : path-like
@@ -113,7 +120,8 @@ def read_point_cloud(
         The scanner's extra-rotation axis in the input frame; default z (spinning lidars, yawing
         scanners; use x for a pitching scanner, y for a rolling one).
     origin_m : (3,) array_like, optional
-        Scanner origin in the input frame; default the file's (PCD VIEWPOINT) or 0.
+        Scanner origin in the input frame (for a georeferenced cloud: in the file's coordinates);
+        default the file's (PCD VIEWPOINT) or 0.
     resolution_rad : (float, float), optional
         Raw angular resolutions for spherical sub-sampling; default: inferred.
     topic, index, time_s
@@ -138,9 +146,17 @@ def read_point_cloud(
         If ``path`` does not exist (a missing transform file raises
         :class:`~fuzzyterrain.scan.pose.TransformNotFoundError`, which is both).
     ScanFormatError
-        If the file, the transform or the selection is invalid, or no point is left.
+        If the file, the transform or the selection is invalid, the scanner origin lies more than
+        :data:`~fuzzyterrain.scan.origin.MAX_ORIGIN_DISTANCE_RATIO` bounding-box diagonals from
+        the points (:func:`~fuzzyterrain.scan.origin.check_origin`), or no point is left.
     ValueError
         If an option is invalid or does not apply to the format.
+
+    Warns
+    -----
+    InputWarning
+        If the scanner origin lies farther from the points' bounding box than its diagonal (a
+        georeferenced cloud without ``origin_m``, a transform that translates only the points).
     """
     p = Path(path)
     if not p.exists():
@@ -157,6 +173,9 @@ def read_point_cloud(
             origin_m=cloud.origin_m if origin_m is None else np.asarray(origin_m),
             resolution_rad=cloud.resolution_rad if resolution_rad is None else resolution_rad,
         )
+    check_origin(cloud, warn=True)
+    if transform is None:  # the map frame is centred at the scanner
+        cloud = replace(cloud, xyz_m=cloud.xyz_m - cloud.origin_m, origin_m=np.zeros(3))
     if not np.array_equal(to_map, np.eye(4)):
         cloud = cloud.transformed(to_map)
     if min_range_m is not None or max_height_m is not None:
