@@ -7,6 +7,7 @@ bounded so that the whole module runs in well under 30 s.
 from __future__ import annotations
 
 import time
+import warnings
 from pathlib import Path
 from types import ModuleType
 
@@ -17,6 +18,7 @@ from hypothesis import strategies as st
 
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.scan.origin import InputWarning
 from fuzzyterrain.scan.readers import read_point_cloud
 
 FORMATS = (
@@ -102,11 +104,15 @@ def test_damaged_file__clear_error_or_valid_cloud(
     start = time.perf_counter()
     cloud: PointCloud | None = None
     error = ""
-    try:
-        cloud = read_point_cloud(path)
-    except (ScanFormatError, FileNotFoundError) as exc:
-        error = str(exc)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            cloud = read_point_cloud(path)
+        except (ScanFormatError, FileNotFoundError) as exc:
+            error = str(exc)
     assert time.perf_counter() - start < MAX_SECONDS
+    for w in caught:  # damaged coordinates may lie far from the scanner: said, not hidden
+        assert w.category is InputWarning and path.name in str(w.message), w
     if cloud is None:
         assert path.name in error  # the message names the file
     else:
