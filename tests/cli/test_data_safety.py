@@ -100,11 +100,11 @@ def test_reproduce_force__refuses_a_folder_with_foreign_files(
         ["map", "prev/myscan.npz", "--out", "prev", "--force"],  # the scan in the folder
         ["map", "par/sub/myscan.npz", "--out", "par", "--force"],  # ... in a sub-folder
         ["map", "link/myscan.npz", "--out", "prev", "--force"],  # ... through a symlink
-        ["map", "myscan.npz", "--out", "prev", "--force", "--transform", "prev/T.txt"],
-        ["map", "myscan.npz", "--out", "prev", "--transform", "prev/T.txt"],  # without --force
+        ["map", "cloud.xyz", "--out", "prev", "--force", "--transform", "prev/T.txt"],
+        ["map", "cloud.xyz", "--out", "prev", "--transform", "prev/T.txt"],  # without --force
         ["reproduce", "prev/myscan.npz", "--out", "prev", "--force"],
         ["reproduce", "myscan.npz", "par/sub/myscan.npz", "--out", "par", "--force"],
-        ["reproduce", "myscan.npz", "--out", "prev", "--force", "--transform", "prev/T.txt"],
+        ["reproduce", "cloud.xyz", "--out", "prev", "--force", "--transform", "prev/T.txt"],
     ],
 )
 def test_force__refuses_inputs_inside_the_output_before_reading(
@@ -114,6 +114,7 @@ def test_force__refuses_inputs_inside_the_output_before_reading(
         (tmp_path / folder).mkdir(parents=True)
         (tmp_path / folder / "myscan.npz").write_bytes(b"not read: refused before reading")
     (tmp_path / "myscan.npz").write_bytes(b"not read either")
+    (tmp_path / "cloud.xyz").write_text("not read either")
     (tmp_path / "prev" / "T.txt").write_text("not a matrix")
     (tmp_path / "prev" / "summary.json").write_text('{"format": "fuzzyterrain-summary/1"}')
     (tmp_path / "link").symlink_to("prev")
@@ -122,7 +123,7 @@ def test_force__refuses_inputs_inside_the_output_before_reading(
     assert done.returncode == 2
     assert "lies inside the output folder" in error_line(done.stderr)
     assert hashes(tmp_path) == before
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["link", "myscan.npz", "par", "prev"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cloud.xyz", "link", "myscan.npz", "par", "prev"]
 
 
 @pytest.mark.parametrize("which", ["s.npz", "s.truth.npz"])
@@ -142,6 +143,8 @@ def test_simulate_force__replaces_only_files(
 def test_map__warnings_name_the_final_path_not_the_staging_folder(
     tmp_path: Path, small_scan: Path, run_cli: RunCli
 ) -> None:
-    done = run_cli(["-q", *MAP, "scan.npz", "--out", "o1", "--format", "ply", "--v-min", "1"])
+    done = run_cli([*MAP, "scan.npz", "--out", "o1", "--format", "ply", "--v-min", "1"])
     assert done.returncode == 0
-    assert done.stderr == "o1/map.ply: no grid cell is reliable; writing an empty mesh.\n"
+    warning = "fuzzyterrain: warning: o1/map.ply: no grid cell is reliable; writing an empty mesh."
+    assert warning in done.stderr.splitlines()
+    assert ".partial" not in done.stderr

@@ -131,6 +131,3 @@ def test_point_cloud__rows_beyond_the_coordinate_limit_are_no_returns() -> None:
     np.testing.assert_array_equal(organized.valid, [True, False, False, True])
 
 
-def test_point_cloud__origin_beyond_the_coordinate_limit_is_refused() -> None:
-    with pytest.raises(ScanFormatError, match=r"c: origin_m must lie within \+-1e\+09 m"):
-        PointCloud([[1.0, 2.0, 0.0]], origin_m=(1e308, 0.0, 0.0), source="c")

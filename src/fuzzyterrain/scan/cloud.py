@@ -89,8 +89,8 @@ class PointCloud:
         Shape of an organized cloud, ``rows * cols == n``, rows stored row-major; None when
         unorganized.
     origin_m : (3,) array_like of float
-        Scanner origin (optical centre) in the map frame, metres, each ``|coordinate|`` at most
-        ``MAX_COORDINATE_M``.
+        Scanner origin (optical centre) in the map frame, metres, finite; its distance from the
+        points is checked where it is used (:func:`fuzzyterrain.scan.origin.check_origin`).
     rotation_axis : (3,) array_like of float
         Axis of the scanner's extra rotation in the map frame (normalised here): X for a pitching
         2D scanner, Z for a spinning lidar or a yawing 2D scanner.
@@ -140,12 +140,7 @@ class PointCloud:
             msg = f"{src}: rotation_axis must be a non-zero vector, got {axis.tolist()}."
             raise ScanFormatError(msg)
         axis /= norm
-        origin = _vector3("origin_m", self.origin_m, src)
-        if np.abs(origin).max() > MAX_COORDINATE_M:
-            msg = (
-                f"{src}: origin_m must lie within +-{MAX_COORDINATE_M:g} m, got {origin.tolist()}."
-            )
-            raise ScanFormatError(msg)
+        origin = _vector3("origin_m", self.origin_m, src)  # its distance: scan.origin
         for arr in (xyz, origin, axis):
             arr.setflags(write=False)
         object.__setattr__(self, "xyz_m", xyz)
