@@ -11,7 +11,8 @@ from __future__ import annotations
 import os
 import tempfile
 import zipfile
-from collections.abc import Iterator
+import zlib
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -20,7 +21,18 @@ from numpy.typing import NDArray
 
 from fuzzyterrain.errors import ScanFormatError
 
-__all__ = ["atomic_file", "current_umask", "publish_mode", "read_npz_arrays"]
+__all__ = ["atomic_file", "checked_path", "current_umask", "publish_mode", "read_npz_arrays"]
+
+_NPY_MAGIC = b"\x93NUMPY"
+_ZIP_MAGICS = (b"PK\x03\x04", b"PK\x05\x06")  # a member first, or an empty archive
+
+
+def checked_path(name: str, value: object) -> Path:
+    """``value`` as a :class:`~pathlib.Path`, or ``TypeError`` naming the parameter ``name``."""
+    if not isinstance(value, str | os.PathLike):
+        msg = f"{name} must be a path (str or os.PathLike), got {type(value).__name__}."
+        raise TypeError(msg)
+    return Path(value)
 
 
 def current_umask() -> int:
@@ -57,23 +69,52 @@ def atomic_file(path: Path) -> Iterator[Path]:
         Path(f"{tmp}.aux.xml").unlink(missing_ok=True)
 
 
-def read_npz_arrays(path: str | os.PathLike[str], what: str) -> dict[str, NDArray[np.generic]]:
-    """All arrays of an NPZ file, without unpickling anything.
+def read_npz_arrays(
+    path: str | os.PathLike[str], what: str, keys: Iterable[str]
+) -> dict[str, NDArray[np.generic]]:
+    """The arrays stored under ``keys`` in an NPZ file (absent keys are left out), unpickling
+    nothing.
+
+    Members under other keys are never decoded, so extra keys of any kind (even object arrays)
+    are ignored.
 
     Raises
     ------
+    TypeError
+        If ``path`` is not a str or path-like.
     FileNotFoundError
         If ``path`` is not a file (the message says which ``what`` was expected).
     ScanFormatError
-        If it is not a readable NPZ archive.
+        If it is not a readable NPZ archive, or an array under ``keys`` cannot be read.
     """
-    p = Path(path)
+    p = checked_path("path", path)
     if not p.is_file():
         msg = f"{what} file {str(p)!r} does not exist or is not a file."
         raise FileNotFoundError(msg)
     try:
-        with open(p, "rb") as fh, np.load(fh, allow_pickle=False) as data:
-            return {key: np.asarray(data[key]) for key in data.files}
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
+        with open(p, "rb") as fh:
+            magic = fh.read(len(_NPY_MAGIC))
+            if magic == _NPY_MAGIC:
+                msg = f"{p}: not an NPZ archive (it is a single .npy array)."
+                raise ScanFormatError(msg)
+            if not magic.startswith(_ZIP_MAGICS):
+                msg = f"{p}: not a readable NPZ archive (it does not start with a ZIP signature)."
+                raise ScanFormatError(msg)
+            fh.seek(0)
+            with np.load(fh, allow_pickle=False) as data:
+                wanted = [key for key in keys if key in data.files]
+                return {key: np.asarray(data[key]) for key in wanted}
+    except (
+        OSError,
+        ValueError,
+        EOFError,
+        zipfile.BadZipFile,
+        KeyError,
+        NotImplementedError,  # unsupported ZIP compression method
+        RuntimeError,  # encrypted member
+        zlib.error,
+    ) as exc:
+        if isinstance(exc, ScanFormatError):
+            raise
         msg = f"{p}: not a readable NPZ archive ({exc})."
         raise ScanFormatError(msg) from exc

@@ -71,7 +71,7 @@ class FuzzyElevationMap:
         )
         if self.elevation_limits_m is not None:
             limits = self.elevation_limits_m
-            if len(limits) != 2:
+            if not isinstance(limits, tuple | list) or len(limits) != 2:
                 msg = f"elevation_limits_m must be (low, high), got {limits!r}."
                 raise ValueError(msg)
             low = real("elevation_limits_m[0]", limits[0])

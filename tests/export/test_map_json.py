@@ -72,7 +72,10 @@ def test_load__rejects_inconsistent_arrays(tmp_path: Path) -> None:
     data = json.loads(p.read_text())
     data["elevation_consequents_m"] = data["elevation_consequents_m"][:-1]
     p.write_text(json.dumps(data))
-    with pytest.raises(MapFormatError, match=r"invalid map content .*\(15, 8\), got \(14, 8\)"):
+    with pytest.raises(
+        MapFormatError,
+        match=r"map\.json: 'elevation_consequents_m' must be a list of 15 rows .*length 14\.",
+    ):
         load_map(p)
     with pytest.raises(FileNotFoundError):
         load_map(tmp_path / "nope.json")

@@ -11,7 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._checks import spacing
-from fuzzyterrain._files import atomic_file
+from fuzzyterrain._files import atomic_file, checked_path
 from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.scan.npz import write_npz
@@ -48,14 +48,36 @@ def _axis(lo: float, hi: float, step: float) -> NDArray[np.float64]:
 
 
 def check_grid_step(partition: UnevenPartition, step_m: float) -> float:
-    """Validate a sampling step for the universe of ``partition`` (before any work is done)."""
+    """Validate a sampling step for the universe of ``partition`` (before any work is done).
+
+    Raises
+    ------
+    TypeError
+        If ``partition`` is not an :class:`UnevenPartition` or ``step_m`` not a number.
+    ValueError
+        If ``step_m`` is not in ``(0, shorter side]`` or gives more than ``MAX_NODES`` nodes.
+    """
+    if not isinstance(partition, UnevenPartition):
+        msg = f"partition must be an UnevenPartition, got {type(partition).__name__}."
+        raise TypeError(msg)
     return spacing(
         "step_m", step_m, partition.bounds_m, max_count=MAX_NODES, what="grid nodes", nodes=True
     )
 
 
 def sample_grid(fuzzy_map: FuzzyElevationMap, *, step_m: float = DEFAULT_GRID_STEP_M) -> MapGrid:
-    """Sample the map every ``step_m`` from the universe's lower corner (nodes inside it)."""
+    """Sample the map every ``step_m`` from the universe's lower corner (nodes inside it).
+
+    Raises
+    ------
+    TypeError
+        If ``fuzzy_map`` is not a :class:`FuzzyElevationMap` or ``step_m`` not a number.
+    ValueError
+        As :func:`check_grid_step`.
+    """
+    if not isinstance(fuzzy_map, FuzzyElevationMap):
+        msg = f"fuzzy_map must be a FuzzyElevationMap, got {type(fuzzy_map).__name__}."
+        raise TypeError(msg)
     step_m = check_grid_step(fuzzy_map.partition, step_m)
     x0, x1, y0, y1 = fuzzy_map.partition.bounds_m
     xs, ys = _axis(x0, x1, step_m), _axis(y0, y1, step_m)
@@ -66,8 +88,20 @@ def sample_grid(fuzzy_map: FuzzyElevationMap, *, step_m: float = DEFAULT_GRID_ST
 
 
 def write_grid(path: str | os.PathLike[str], grid: MapGrid) -> Path:
-    """Write ``grid.npz`` with keys ``x_m, y_m, elevation_m, reliability, masked_elevation_m``."""
-    p = Path(path)
+    """Write ``grid.npz`` with keys ``x_m, y_m, elevation_m, reliability, masked_elevation_m``
+    and ``step_m`` (atomically). Returns the path.
+
+    Raises
+    ------
+    TypeError
+        If ``path`` is not a path or ``grid`` not a :class:`MapGrid`.
+    ValueError
+        If the arrays of ``grid`` do not fit together (see ``export._common.check_grid``).
+    """
+    from fuzzyterrain.export._common import check_grid  # _common imports this module
+
+    p = checked_path("path", path)
+    check_grid(grid)
     with atomic_file(p) as tmp, open(tmp, "wb") as fh:
         write_npz(
             fh,

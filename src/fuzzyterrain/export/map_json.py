@@ -8,33 +8,55 @@ Schema (version 1)::
      "reliability_consequents": [[n_y floats] × n_x],   # in [0, 1]
      "v_min": float, "cell_m": float, "training_points": int,
      "elevation_limits_m": [low, high] or null,   # masked elevation also needs low <= H <= high
-     "rules": int, "parameters": int, "frame": "X right, Y forward, Z up; origin at the scanner"}
+     "rules": int, "parameters": int,
+     "frame": "X right, Y forward, Z up; origin at the scanner's optical centre; metres"}
 
 Floats are written with ``repr`` precision, so a save/load round trip is exact.
+
+:func:`load_map` is strict: numbers are JSON numbers (not strings or booleans) and finite;
+``version``, ``sugeno_order`` and ``training_points`` are JSON integers; peaks are strictly
+increasing (steps of at least ``MIN_PEAK_GAP_M``) within ``±MAX_PEAK_M``; the matrices are
+``n_x`` rows of ``n_y`` numbers. ``cell_m`` (default 0.1), ``training_points`` (default 0) and
+``elevation_limits_m`` (default null) may be absent; ``frame``, ``u_max_m``, ``rules`` and
+``parameters`` may be absent but, if present, must agree with the peaks; other keys are ignored;
+duplicate keys are refused. Every problem raises :class:`MapFormatError` naming the file and key.
 """
 
 from __future__ import annotations
 
 import json
-import math
 import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
-from fuzzyterrain._checks import real
-from fuzzyterrain._files import atomic_file
+from fuzzyterrain._files import atomic_file, checked_path
 from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.errors import FuzzyTerrainError
+from fuzzyterrain.export._json_fields import describe, integer, list_of, number, numbers, read_json
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 
-__all__ = ["MAP_FORMAT", "MAP_VERSION", "MapFormatError", "load_map", "map_to_dict", "save_map"]
+__all__ = [
+    "MAP_FORMAT",
+    "MAP_VERSION",
+    "MAX_PEAK_M",
+    "MIN_PEAK_GAP_M",
+    "MapFormatError",
+    "load_map",
+    "map_to_dict",
+    "save_map",
+]
 
 MAP_FORMAT = "fuzzyterrain.map"
 MAP_VERSION = 1
 FRAME = "X right, Y forward, Z up; origin at the scanner's optical centre; metres"
+MAX_PEAK_M = 1e6
+"""Largest ``|peak|`` accepted in a file (the limit of ``u_max_m`` elsewhere)."""
+MIN_PEAK_GAP_M = 1e-9
+"""Smallest distance between adjacent peaks accepted in a file."""
 
 
 class MapFormatError(FuzzyTerrainError, ValueError):
@@ -43,6 +65,9 @@ class MapFormatError(FuzzyTerrainError, ValueError):
 
 def map_to_dict(fuzzy_map: FuzzyElevationMap) -> dict[str, Any]:
     """The ``map.json`` content of a map (JSON-serialisable)."""
+    if not isinstance(fuzzy_map, FuzzyElevationMap):
+        msg = f"fuzzy_map must be a FuzzyElevationMap, got {type(fuzzy_map).__name__}."
+        raise TypeError(msg)
     part = fuzzy_map.partition
     x0, x1, y0, y1 = part.bounds_m
     return {
@@ -76,81 +101,135 @@ def write_json_atomic(path: str | os.PathLike[str], payload: dict[str, Any]) -> 
 
 
 def save_map(path: str | os.PathLike[str], fuzzy_map: FuzzyElevationMap) -> Path:
-    """Write ``map.json`` (atomically). Returns the path."""
-    if not isinstance(fuzzy_map, FuzzyElevationMap):
-        msg = f"fuzzy_map must be a FuzzyElevationMap, got {type(fuzzy_map).__name__}."
-        raise TypeError(msg)
-    return write_json_atomic(path, map_to_dict(fuzzy_map))
-
-
-def _field(data: dict[str, Any], key: str, src: str) -> Any:
-    if key not in data:
-        msg = f"{src}: missing key {key!r} in a {MAP_FORMAT} file."
-        raise MapFormatError(msg)
-    return data[key]
-
-
-def load_map(path: str | os.PathLike[str]) -> FuzzyElevationMap:
-    """Read a ``map.json`` written by :func:`save_map`.
+    """Write ``map.json`` (atomically). Returns the path.
 
     Raises
     ------
+    TypeError
+        If ``path`` is not a path or ``fuzzy_map`` not a :class:`FuzzyElevationMap`.
+    """
+    payload = map_to_dict(fuzzy_map)
+    return write_json_atomic(checked_path("path", path), payload)
+
+
+def _peaks(data: dict[str, Any], key: str) -> NDArray[np.float64]:
+    peaks = numbers(repr(key), data[key], None, "numbers")
+    if peaks.size < 2:
+        msg = f"{key!r} must hold at least 2 peaks, got {peaks.size}."
+        raise ValueError(msg)
+    if np.abs(peaks).max() > MAX_PEAK_M:
+        msg = f"{key!r} must lie within ±{MAX_PEAK_M:g} m, got {np.abs(peaks).max():g}."
+        raise ValueError(msg)
+    bad = np.flatnonzero(np.diff(peaks) < MIN_PEAK_GAP_M)
+    if bad.size:
+        i = int(bad[0]) + 1
+        msg = (
+            f"{key!r} must be strictly increasing in steps of at least {MIN_PEAK_GAP_M:g} m, "
+            f"got {peaks[i]!r} after {peaks[i - 1]!r}."
+        )
+        raise ValueError(msg)
+    return peaks
+
+
+def _matrix(data: dict[str, Any], key: str, shape: tuple[int, int]) -> NDArray[np.float64]:
+    rows = list_of(repr(key), data[key], shape[0], "rows (one per x peak)")
+    return np.array(
+        [
+            numbers(f"{key!r}[{i}]", r, shape[1], "numbers (one per y peak)")
+            for i, r in enumerate(rows)
+        ],
+        dtype=np.float64,
+    ).reshape(shape)
+
+
+def _agrees(data: dict[str, Any], key: str, want: object, types: tuple[type, ...]) -> None:
+    """An informative key, if present, must equal what the model implies."""
+    if key in data and not (type(data[key]) in types and data[key] == want):
+        msg = f"{key!r} must be {want!r} (it follows from the peaks), got {describe(data[key])}."
+        raise ValueError(msg)
+
+
+def _read_json(p: Path) -> object:
+    try:
+        return read_json(p)
+    except ValueError as exc:
+        msg = f"{p}: {exc}"
+        raise MapFormatError(msg) from exc
+
+
+_REQUIRED = (
+    "version",
+    "sugeno_order",
+    "x_peaks_m",
+    "y_peaks_m",
+    "elevation_consequents_m",
+    "reliability_consequents",
+    "v_min",
+)
+
+
+def _header(data: object, src: str) -> dict[str, Any]:
+    """The top-level object, checked for format, version and required keys."""
+    if not isinstance(data, dict):
+        msg = f"{src}: not a {MAP_FORMAT} file (the top level is {describe(data)}, not an object)."
+        raise MapFormatError(msg)
+    if data.get("format") != MAP_FORMAT:
+        found = f"'format' is {describe(data['format'])}" if "format" in data else "no 'format'"
+        msg = f"{src}: not a {MAP_FORMAT} file ({found})."
+        raise MapFormatError(msg)
+    for key in _REQUIRED:
+        if key not in data:
+            msg = f"{src}: missing key {key!r} in a {MAP_FORMAT} file."
+            raise MapFormatError(msg)
+        want = {"version": MAP_VERSION, "sugeno_order": 0}.get(key)
+        got = data[key]
+        if want is not None and (isinstance(got, bool) or not isinstance(got, int) or got != want):
+            msg = f"{src}: unsupported {key} ({key!r} is {describe(got)}); expected {want}."
+            raise MapFormatError(msg)
+    return data
+
+
+def load_map(path: str | os.PathLike[str]) -> FuzzyElevationMap:
+    """Read a ``map.json`` written by :func:`save_map` (the rules are in the module docstring).
+
+    Raises
+    ------
+    TypeError
+        If ``path`` is not a str or path-like.
     FileNotFoundError
         If the file does not exist.
     MapFormatError
-        If it is not valid JSON of format ``fuzzyterrain.map`` version 1, or its arrays do not fit.
+        If it is not valid JSON of format ``fuzzyterrain.map`` version 1, or a key has the wrong
+        type or value, or the arrays do not fit (the message names the file and the key).
     """
-    p = Path(path)
+    p = checked_path("path", path)
     src = str(p)
     if not p.is_file():
         msg = f"Map file {src!r} does not exist or is not a file."
         raise FileNotFoundError(msg)
+    data = _header(_read_json(p), src)
     try:
-        data = json.loads(p.read_text(encoding="utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        msg = f"{src}: not valid JSON ({exc})."
-        raise MapFormatError(msg) from exc
-    if not isinstance(data, dict) or data.get("format") != MAP_FORMAT:
-        found = data.get("format") if isinstance(data, dict) else type(data).__name__
-        msg = f"{src}: not a {MAP_FORMAT} file (format = {found!r})."
-        raise MapFormatError(msg)
-    if _field(data, "version", src) != MAP_VERSION or _field(data, "sugeno_order", src) != 0:
-        msg = (
-            f"{src}: unsupported version/sugeno_order {data['version']!r}/"
-            f"{data['sugeno_order']!r}; expected {MAP_VERSION}/0."
-        )
-        raise MapFormatError(msg)
-    try:
-        part = UnevenPartition.from_peaks(
-            np.asarray(_field(data, "x_peaks_m", src), dtype=np.float64),
-            np.asarray(_field(data, "y_peaks_m", src), dtype=np.float64),
-        )
-        h = SugenoSurface(
-            part, np.asarray(_field(data, "elevation_consequents_m", src), dtype=np.float64)
-        )
-        v = SugenoSurface(
-            part, np.asarray(_field(data, "reliability_consequents", src), dtype=np.float64)
-        )
-        v_min = float(_field(data, "v_min", src))
-        cell = float(data.get("cell_m", 0.1))
-        n_train = int(data.get("training_points", 0))
-        if not math.isfinite(cell) or cell <= 0:
-            msg = f"cell_m must be > 0, got {cell!r}"
-            raise ValueError(msg)
+        part = UnevenPartition.from_peaks(_peaks(data, "x_peaks_m"), _peaks(data, "y_peaks_m"))
+        h = SugenoSurface(part, _matrix(data, "elevation_consequents_m", part.shape))
+        v = SugenoSurface(part, _matrix(data, "reliability_consequents", part.shape))
         limits = data.get("elevation_limits_m")
         if limits is not None:
-            if not isinstance(limits, list) or len(limits) != 2:
-                msg = f"elevation_limits_m must be null or [low, high], got {limits!r}"
-                raise ValueError(msg)
-            limits = (
-                real("elevation_limits_m[0]", limits[0]),
-                real("elevation_limits_m[1]", limits[1]),
-            )
-        return FuzzyElevationMap(
-            h, v, v_min=v_min, training_points=n_train, cell_m=cell, elevation_limits_m=limits
+            low, high = numbers("'elevation_limits_m'", limits, 2, "numbers [low, high] or null")
+            limits = (float(low), float(high))
+        fuzzy_map = FuzzyElevationMap(
+            h,
+            v,
+            v_min=number("'v_min'", data["v_min"]),
+            training_points=integer("'training_points'", data.get("training_points", 0)),
+            cell_m=number("'cell_m'", data.get("cell_m", 0.1)),
+            elevation_limits_m=limits,
         )
+        x0, x1, y0, y1 = part.bounds_m
+        _agrees(data, "frame", FRAME, (str,))
+        _agrees(data, "u_max_m", max(abs(x0), abs(x1), abs(y0), abs(y1)), (int, float))
+        _agrees(data, "rules", part.n_rules, (int,))
+        _agrees(data, "parameters", part.n_parameters, (int,))
     except (TypeError, ValueError) as exc:
-        if isinstance(exc, MapFormatError):
-            raise
-        msg = f"{src}: invalid map content ({exc})."
+        msg = f"{src}: {exc}"
         raise MapFormatError(msg) from exc
+    return fuzzy_map

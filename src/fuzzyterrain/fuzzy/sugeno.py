@@ -18,7 +18,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 
+MAX_ABS_CONSEQUENT = 1e300
+"""Largest ``|a_ij|`` accepted (the cell coefficients, sums of four consequents, stay finite)."""
+
 __all__ = [
+    "MAX_ABS_CONSEQUENT",
     "CellLocation",
     "RuleActivations",
     "SugenoSurface",
@@ -118,7 +122,8 @@ class SugenoSurface:
     partition : UnevenPartition
         Rule structure (MFs of x and y).
     consequents : (n_x, n_y) array_like of float
-        ``a_ij``: the output of the rule "x is F_i and y is G_j" (row i = x-MF, column j = y-MF).
+        ``a_ij``: the output of the rule "x is F_i and y is G_j" (row i = x-MF, column j = y-MF);
+        real numbers (not bool or str), finite, ``|a_ij| <= MAX_ABS_CONSEQUENT``.
     """
 
     partition: UnevenPartition
@@ -129,12 +134,16 @@ class SugenoSurface:
         if not isinstance(self.partition, UnevenPartition):
             msg = f"partition must be an UnevenPartition, got {type(self.partition).__name__}."
             raise TypeError(msg)
-        a = np.array(self.consequents, dtype=np.float64)
+        raw = np.asarray(self.consequents)
+        if raw.dtype.kind not in "fiu":
+            msg = f"consequents must be a real (int or float) array, got dtype {raw.dtype}."
+            raise TypeError(msg)
+        a = np.array(raw, dtype=np.float64)
         if a.shape != self.partition.shape:
             msg = f"consequents must have shape (n_x, n_y) = {self.partition.shape}, got {a.shape}."
             raise ValueError(msg)
-        if not np.all(np.isfinite(a)):
-            msg = "consequents must be finite."
+        if not np.all(np.abs(a) <= MAX_ABS_CONSEQUENT):  # also false for NaN
+            msg = f"consequents must be finite with |a_ij| <= {MAX_ABS_CONSEQUENT:g}."
             raise ValueError(msg)
         a.setflags(write=False)
         object.__setattr__(self, "consequents", a)

@@ -1,8 +1,10 @@
 """The range-image NPZ format: ``range_m``, ``phi_rad``, ``psi_rad``, optional ``sensor_height_m``.
 
 ``range_m`` is ``(n_psi, n_phi)`` float32 with NaN for no return; ``phi_rad`` and ``psi_rad`` are
-strictly monotonic float64 radians; ``sensor_height_m`` is a float64 scalar (NaN = unknown).
-Extra keys (a simulator's metadata, for instance) are allowed and ignored by :func:`read_scan`.
+strictly monotonic float64 radians; ``sensor_height_m`` is a float64 scalar (NaN = unknown);
+``min_range_m``/``max_range_m`` are the valid range interval written by :func:`write_scan`.
+Extra keys (a simulator's metadata, for instance) are allowed and ignored by :func:`read_scan`:
+their arrays are never decoded, so they may hold anything, even pickled objects.
 """
 
 from __future__ import annotations
@@ -18,13 +20,21 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._checks import real
-from fuzzyterrain._files import atomic_file, read_npz_arrays
+from fuzzyterrain._files import atomic_file, checked_path, read_npz_arrays
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.range_scan import DEFAULT_MAX_RANGE_M, DEFAULT_MIN_RANGE_M, RangeScan
 
-__all__ = ["REQUIRED_KEYS", "read_scan", "scan_from_arrays", "write_npz", "write_scan"]
+__all__ = [
+    "OPTIONAL_KEYS",
+    "REQUIRED_KEYS",
+    "read_scan",
+    "scan_from_arrays",
+    "write_npz",
+    "write_scan",
+]
 
 REQUIRED_KEYS = ("range_m", "phi_rad", "psi_rad")
+OPTIONAL_KEYS = ("sensor_height_m", "min_range_m", "max_range_m")
 
 
 def read_scan(
@@ -50,12 +60,14 @@ def read_scan(
 
     Raises
     ------
+    TypeError
+        If ``path`` is not a str or path-like, or a range limit is not a number.
     FileNotFoundError
         If ``path`` does not exist.
     ScanFormatError
         If the file is not a valid range-image NPZ (the message names the file and the problem).
     """
-    arrays = read_npz_arrays(path, "Scan")
+    arrays = read_npz_arrays(path, "Scan", (*REQUIRED_KEYS, *OPTIONAL_KEYS))
     src = str(Path(path))
     return scan_from_arrays(arrays, source=src, min_range_m=min_range_m, max_range_m=max_range_m)
 
@@ -67,7 +79,17 @@ def scan_from_arrays(
     min_range_m: float | None = None,
     max_range_m: float | None = None,
 ) -> RangeScan:
-    """Validate the arrays of a range-image NPZ and build a :class:`RangeScan`."""
+    """Validate the arrays of a range-image NPZ and build a :class:`RangeScan`.
+
+    Keys other than :data:`REQUIRED_KEYS` and :data:`OPTIONAL_KEYS` are ignored (not accessed).
+    """
+    if not isinstance(arrays, Mapping):
+        msg = f"arrays must be a mapping of str to array, got {type(arrays).__name__}."
+        raise TypeError(msg)
+    if not isinstance(source, str):
+        msg = f"source must be a str, got {type(source).__name__}."
+        raise TypeError(msg)
+    arrays = {k: np.asarray(arrays[k]) for k in (*REQUIRED_KEYS, *OPTIONAL_KEYS) if k in arrays}
     missing = [key for key in REQUIRED_KEYS if key not in arrays]
     if missing:
         msg = f"{source}: missing key(s) {missing}; a range-image NPZ needs {list(REQUIRED_KEYS)}."
@@ -142,14 +164,29 @@ def write_scan(
         Destination; ``.npz`` is appended by numpy if missing, so pass a name ending in ``.npz``.
     scan : RangeScan
     extra : mapping of str to array, optional
-        Additional arrays stored beside the required keys (must not reuse their names).
+        Additional numeric or string arrays stored beside the range-image keys (must not reuse
+        their names).
 
     Returns
     -------
     Path
         The written file.
+
+    Raises
+    ------
+    TypeError
+        If ``path`` is not a path, ``scan`` not a :class:`RangeScan` or ``extra`` not a mapping
+        of str to array.
+    ValueError
+        If ``path`` does not end in ``.npz``, or an extra key collides or holds objects.
     """
-    p = Path(path)
+    p = checked_path("path", path)
+    if not isinstance(scan, RangeScan):
+        msg = f"scan must be a RangeScan, got {type(scan).__name__}."
+        raise TypeError(msg)
+    if extra is not None and not isinstance(extra, Mapping):
+        msg = f"extra must be None or a mapping of str to array, got {type(extra).__name__}."
+        raise TypeError(msg)
     if p.suffix != ".npz":
         msg = f"Range-image files must end in '.npz', got {str(p)!r}."
         raise ValueError(msg)
@@ -162,10 +199,16 @@ def write_scan(
         "max_range_m": np.asarray(scan.max_range_m, dtype=np.float64),
     }
     for key, value in (extra or {}).items():
+        if not isinstance(key, str):
+            msg = f"extra keys must be str, got {type(key).__name__} {key!r}."
+            raise TypeError(msg)
         if key in payload:
             msg = f"extra key {key!r} collides with a range-image key."
             raise ValueError(msg)
         payload[key] = np.asarray(value)
+        if payload[key].dtype.hasobject:
+            msg = f"extra[{key!r}] must be a numeric or string array, got dtype object."
+            raise ValueError(msg)
     with atomic_file(p) as tmp, open(tmp, "wb") as fh:
         write_npz(fh, payload)
     return p
