@@ -25,6 +25,16 @@ __all__ = ["atomic_file", "checked_path", "current_umask", "publish_mode", "read
 
 _NPY_MAGIC = b"\x93NUMPY"
 _ZIP_MAGICS = (b"PK\x03\x04", b"PK\x05\x06")  # a member first, or an empty archive
+_NPZ_ERRORS = (
+    OSError,
+    ValueError,  # bad member header, object array, truncated data
+    EOFError,
+    zipfile.BadZipFile,
+    KeyError,
+    NotImplementedError,  # unsupported ZIP compression method
+    RuntimeError,  # encrypted member
+    zlib.error,
+)
 
 
 def checked_path(name: str, value: object) -> Path:
@@ -94,27 +104,18 @@ def read_npz_arrays(
     try:
         with open(p, "rb") as fh:
             magic = fh.read(len(_NPY_MAGIC))
-            if magic == _NPY_MAGIC:
-                msg = f"{p}: not an NPZ archive (it is a single .npy array)."
-                raise ScanFormatError(msg)
-            if not magic.startswith(_ZIP_MAGICS):
-                msg = f"{p}: not a readable NPZ archive (it does not start with a ZIP signature)."
-                raise ScanFormatError(msg)
-            fh.seek(0)
-            with np.load(fh, allow_pickle=False) as data:
-                wanted = [key for key in keys if key in data.files]
-                return {key: np.asarray(data[key]) for key in wanted}
-    except (
-        OSError,
-        ValueError,
-        EOFError,
-        zipfile.BadZipFile,
-        KeyError,
-        NotImplementedError,  # unsupported ZIP compression method
-        RuntimeError,  # encrypted member
-        zlib.error,
-    ) as exc:
-        if isinstance(exc, ScanFormatError):
-            raise
+            if magic.startswith(_ZIP_MAGICS):
+                fh.seek(0)
+                with np.load(fh, allow_pickle=False) as data:
+                    return {key: np.asarray(data[key]) for key in keys if key in data.files}
+    except _NPZ_ERRORS as exc:
         msg = f"{p}: not a readable NPZ archive ({exc})."
         raise ScanFormatError(msg) from exc
+    except MemoryError as exc:  # a member header claiming more memory than there is
+        msg = f"{p}: an array header claims more memory than is available ({exc})."
+        raise ScanFormatError(msg) from exc
+    if magic == _NPY_MAGIC:
+        msg = f"{p}: not an NPZ archive (it is a single .npy array)."
+    else:
+        msg = f"{p}: not a readable NPZ archive (it does not start with a ZIP signature)."
+    raise ScanFormatError(msg)

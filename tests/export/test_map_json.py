@@ -1,14 +1,21 @@
 from __future__ import annotations
 
+import dataclasses
 import json
+import re
+import tempfile
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.export.grid import sample_grid, write_grid
-from fuzzyterrain.export.map_json import MapFormatError, load_map, save_map
+from fuzzyterrain.export.map_json import MapFormatError, load_map, map_to_dict, save_map
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 
@@ -137,3 +144,272 @@ def test_load__older_files_without_limits_load_without_limits(tmp_path: Path) ->
     del data["elevation_limits_m"]
     p.write_text(json.dumps(data))
     assert load_map(p).elevation_limits_m is None
+
+
+def _doc(tmp_path: Path) -> tuple[Path, dict[str, Any]]:
+    p = save_map(tmp_path / "map.json", _map())
+    return p, json.loads(p.read_text())
+
+
+def _set(data: dict[str, Any], path: tuple[str | int, ...], value: object) -> None:
+    target: Any = data
+    for step in path[:-1]:
+        target = target[step]
+    target[path[-1]] = value
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "match"),
+    [
+        (("v_min",), "0.1", r"'v_min' must be a number, got a string '0\.1'\."),
+        (("v_min",), True, r"'v_min' must be a number, got the boolean true\."),
+        (("v_min",), None, r"'v_min' must be a number, got null\."),
+        (("v_min",), [0.1], r"'v_min' must be a number, got a list of length 1\."),
+        (("v_min",), 10**400, r"'v_min' must be a finite number, got 1000.*000\."),
+        (("v_min",), 1.5, r"v_min must be a finite number >= 0 and <= 1, got 1\.5\."),
+        (("cell_m",), "0.1", r"'cell_m' must be a number, got a string"),
+        (("cell_m",), 0, r"cell_m must be a finite number > 0, got 0"),
+        (("training_points",), 3.5, r"'training_points' must be an integer, got 3\.5\."),
+        (("training_points",), 3.0, r"'training_points' must be an integer, got 3\.0\."),
+        (("training_points",), False, r"'training_points' must be an integer, got the boolean"),
+        (("training_points",), -1, r"training_points must be an integer >= 0, got -1\."),
+        (("version",), True, r"unsupported version \('version' is the boolean true\); expected 1"),
+        (("version",), 1.0, r"unsupported version \('version' is 1\.0\); expected 1"),
+        (("sugeno_order",), False, r"unsupported sugeno_order \('sugeno_order' is the boolean"),
+        (("elevation_consequents_m", 2, 3), "1.0", r"'elevation_consequents_m'\[2\]\[3\] must be"),
+        (("elevation_consequents_m", 2, 3), True, r"'elevation_consequents_m'\[2\]\[3\] must be"),
+        (
+            ("elevation_consequents_m", 2, 3),
+            10**400,
+            r"'elevation_consequents_m'\[2\]\[3\] must be a finite number, got 10.*0\.",
+        ),
+        (
+            ("elevation_consequents_m", 2, 3),
+            1e308,
+            r"'elevation_consequents_m': consequents must be finite with \|a_ij\| <= 1e\+300\.",
+        ),
+        (("elevation_consequents_m", 2), [1.0] * 7, r"'elevation_consequents_m'\[2\] must be a "),
+        (("elevation_consequents_m", 2), 1.0, r"'elevation_consequents_m'\[2\] must be a list"),
+        (("reliability_consequents", 0, 0), 1.5, r"reliability consequents must lie in \[0, 1\]"),
+        (("reliability_consequents", 0, 0), None, r"'reliability_consequents'\[0\]\[0\] must be"),
+        (("x_peaks_m", 3), "0.5", r"'x_peaks_m'\[3\] must be a number, got a string"),
+        (("x_peaks_m", 3), -20.0, r"'x_peaks_m' must be strictly increasing .* after"),
+        (("x_peaks_m", 3), [0.5], r"'x_peaks_m'\[3\] must be a number, got a list"),
+        (("x_peaks_m",), [0.0], r"'x_peaks_m' must hold at least 2 peaks, got 1\."),
+        (("x_peaks_m",), "-10..10", r"'x_peaks_m' must be a list of numbers, got a string"),
+        (("y_peaks_m", 0), -2e6, r"'y_peaks_m' must lie within ±1e\+06 m"),
+        (("y_peaks_m", 1), 1e-12, r"'y_peaks_m' must be strictly increasing in steps of at least"),
+        (("elevation_limits_m",), [1.0, 0.0], r"elevation_limits_m\[1\] \(> 1\) must be"),
+        (("elevation_limits_m",), ["0", "1"], r"'elevation_limits_m'\[0\] must be a number"),
+        (("elevation_limits_m",), 2.0, r"'elevation_limits_m' must be a list of numbers"),
+        (("rules",), 99, r"'rules' must be 120 \(it follows from the peaks\), got 99\."),
+        (("rules",), 120.0, r"'rules' must be 120 \(it follows from the peaks\), got 120\.0\."),
+        (("parameters",), "143", r"'parameters' must be 143 .* got a string '143'\."),
+        (("u_max_m",), 12.0, r"'u_max_m' must be 10\.0 .* got 12\.0\."),
+        (("frame",), "Z down", r"'frame' must be \"X right, Y forward.* got a string 'Z down'\."),
+        (("format",), ["fuzzyterrain.map"], r"not a fuzzyterrain\.map file \('format' is a list"),
+    ],
+)
+def test_load__every_key_is_type_and_value_checked(
+    tmp_path: Path, path: tuple[str | int, ...], value: object, match: str
+) -> None:
+    p, data = _doc(tmp_path)
+    _set(data, path, value)
+    p.write_text(json.dumps(data))
+    with pytest.raises(MapFormatError, match=rf"^{re.escape(str(p))}: {match}"):
+        load_map(p)
+
+
+@pytest.mark.parametrize(
+    ("edit", "match"),
+    [
+        (
+            lambda t: t.replace('"v_min": 0.2', '"v_min": NaN'),
+            r"not valid JSON \(NaN is not allowed",
+        ),
+        (
+            lambda t: t.replace('"v_min": 0.2', '"v_min": -Infinity'),
+            r"not valid JSON \(-Infinity is not allowed: numbers must be finite\)\.",
+        ),
+        (lambda t: t.replace('"v_min": 0.2', '"v_min": 1e400'), r"'v_min' must be a finite number"),
+        (
+            lambda t: t.replace('"v_min": 0.2', '"v_min": 0.2, "v_min": 0.9'),
+            r"not valid JSON \(duplicate key 'v_min'\)\.",
+        ),
+        (
+            lambda t: t[:-2] + ', "x": ' + "[" * 100_000 + "]" * 100_000 + "}",
+            r"not valid JSON \(nested too deeply\)\.",
+        ),
+        (lambda t: "[" + t + "]", r"not a fuzzyterrain\.map file \(the top level is a list"),
+        (
+            lambda t: t.replace('"format": "fuzzyterrain.map", ', ""),
+            r"not a fuzzyterrain\.map file \(no 'format'\)\.",
+        ),
+        (lambda t: t.replace('"v_min": 0.2', '"v_min": 1' + "0" * 5000), r"not valid JSON \("),
+    ],
+)
+def test_load__json_level_problems_are_format_errors(
+    tmp_path: Path, edit: Callable[[str], str], match: str
+) -> None:
+    p, data = _doc(tmp_path)
+    text = json.dumps(data)
+    p.write_text(edit(text))
+    assert p.read_text() != text
+    with pytest.raises(MapFormatError, match=rf"^{re.escape(str(p))}: {match}"):
+        load_map(p)
+
+
+def test_load__undecodable_bytes_are_a_format_error(tmp_path: Path) -> None:
+    p = tmp_path / "map.json"
+    p.write_bytes(b'{"format": "\xff"}')
+    with pytest.raises(MapFormatError, match=r"map\.json: not valid JSON \('utf-8' codec"):
+        load_map(p)
+
+
+def test_load__integers_for_floats_and_absent_descriptive_keys_are_accepted(
+    tmp_path: Path,
+) -> None:
+    """Other writers (JavaScript: ``JSON.stringify(10.0) == "10"``) may drop the ``.0``."""
+    p, data = _doc(tmp_path)
+    data["u_max_m"] = 10
+    data["x_peaks_m"][0] = -10
+    data["elevation_consequents_m"][0][0] = -1
+    for key in ("frame", "rules", "parameters"):
+        del data[key]
+    p.write_text(json.dumps(data))
+    back = load_map(p)
+    assert back.partition.x.peaks_m[0] == -10.0 and back.elevation_surface.consequents[0, 0] == -1.0
+
+
+def test_map_json__wrong_argument_types_name_the_parameter(tmp_path: Path) -> None:
+    with pytest.raises(
+        TypeError, match=r"path must be a path \(str or os\.PathLike\), got NoneType"
+    ):
+        load_map(None)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match=r"path must be a path \(str or os\.PathLike\), got int"):
+        save_map(3, _map())  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="fuzzy_map must be a FuzzyElevationMap, got NoneType"):
+        save_map(tmp_path / "map.json", None)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="fuzzy_map must be a FuzzyElevationMap, got str"):
+        map_to_dict("map.json")  # type: ignore[arg-type]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_fuzzy_elevation_map__elevation_limits_must_be_a_pair() -> None:
+    m = _map()
+    with pytest.raises(ValueError, match=r"elevation_limits_m must be \(low, high\), got 1\.0"):
+        FuzzyElevationMap(m.elevation_surface, m.reliability_surface, elevation_limits_m=1.0)  # type: ignore[arg-type]
+
+
+_P1 = UnevenPartition.geometric(k=1, u_max_m=10.0)  # x peaks -10, 0, 10; y peaks 0, 10
+_SMALL = FuzzyElevationMap(
+    SugenoSurface(_P1, np.array([[-1.0, -0.5], [0.25, 0.0], [1.0, 2.0]])),
+    SugenoSurface(_P1, np.array([[0.0, 0.5], [1.0, 0.25], [0.75, 1.0]])),
+    v_min=0.2,
+    training_points=7,
+    cell_m=0.25,
+    elevation_limits_m=(-1.0, 2.0),
+)
+_BASE = map_to_dict(_SMALL)
+_REQUIRED = {"format", "version", "sugeno_order", "x_peaks_m", "y_peaks_m", "v_min"}
+_REQUIRED |= {"elevation_consequents_m", "reliability_consequents"}
+_DEFAULTS = {"cell_m": 0.1, "training_points": 0, "elevation_limits_m": None}
+
+
+def _paths(value: object, path: tuple[str | int, ...]) -> list[tuple[str | int, ...]]:
+    inner = [] if not isinstance(value, list) else list(enumerate(value))
+    return [path, *[p for i, v in inner for p in _paths(v, (*path, i))]]
+
+
+_PATHS = [p for key, value in _BASE.items() for p in _paths(value, (key,))]
+
+
+def _get(data: Any, path: tuple[str | int, ...]) -> Any:
+    for step in path:
+        data = data[step]
+    return data
+
+
+def _wrong_type(original: object) -> st.SearchStrategy[object]:
+    """JSON values that can never stand in for ``original`` (a number, str or list)."""
+    kinds: list[st.SearchStrategy[object]] = [
+        st.none(),
+        st.booleans(),
+        st.just(10**400),  # an integer beyond the float range
+        st.sampled_from([float("nan"), float("inf"), -float("inf")]),  # NaN / Infinity tokens
+        st.dictionaries(st.text(max_size=3), st.integers(), max_size=2),
+    ]
+    if not isinstance(original, str):
+        kinds.append(st.text(max_size=6))
+    if not isinstance(original, list):
+        kinds.append(st.lists(st.floats(-1, 1), max_size=3))
+    if isinstance(original, int):  # version, sugeno_order, training_points, rules, parameters
+        kinds.append(st.floats(allow_nan=False, allow_infinity=False))
+    return st.one_of(kinds)
+
+
+@st.composite
+def _mutations(draw: st.DrawFn) -> tuple[object, dict[str, object] | None, str | None]:
+    """A mutated document, the expected changes of the loaded map (None: an error) and the key
+    the error message must name."""
+    data = json.loads(json.dumps(_BASE))
+    kind = draw(st.sampled_from(["delete", "swap", "int_for_float", "nest", "add", "wrap"]))
+    if kind == "wrap":
+        return [data], None, None
+    if kind == "add":
+        key = draw(st.text(min_size=1, max_size=8).filter(lambda k: k not in _BASE))
+        data[key] = draw(st.one_of(st.none(), st.integers(), st.text(), st.lists(st.booleans())))
+        return data, {}, None
+    if kind == "delete":
+        key = draw(st.sampled_from(sorted(_BASE)))
+        del data[key]
+        if key in _REQUIRED:
+            return data, None, key
+        return data, ({key: _DEFAULTS[key]} if key in _DEFAULTS else {}), None
+    path = draw(st.sampled_from(_PATHS))
+    original = _get(data, path)
+    if kind == "int_for_float":
+        if not (isinstance(original, float) and original.is_integer()):
+            return data, {}, None  # nothing to change: still the same map
+        _set(data, path, int(original))
+        return data, {}, None
+    new = [original] if kind == "nest" else draw(_wrong_type(original))
+    _set(data, path, new)
+    if path == ("elevation_limits_m",) and new is None:
+        return data, {"elevation_limits_m": None}, None
+    named = not (isinstance(new, float) and not np.isfinite(new))  # NaN: rejected by the parser
+    return data, None, str(path[0]) if named else None
+
+
+def _same_map(a: FuzzyElevationMap, b: FuzzyElevationMap) -> bool:
+    arrays = [
+        (a.elevation_surface.consequents, b.elevation_surface.consequents),
+        (a.reliability_surface.consequents, b.reliability_surface.consequents),
+        (a.partition.x.peaks_m, b.partition.x.peaks_m),
+        (a.partition.y.peaks_m, b.partition.y.peaks_m),
+    ]
+    meta = ("v_min", "cell_m", "training_points", "elevation_limits_m")
+    return all(np.array_equal(x, y) for x, y in arrays) and all(
+        getattr(a, k) == getattr(b, k) for k in meta
+    )
+
+
+@settings(max_examples=400, deadline=None, derandomize=True, database=None)
+@given(mutation=_mutations())
+def test_load__mutated_files_load_the_same_map_or_raise_map_format_error(
+    mutation: tuple[object, dict[str, object] | None, str | None],
+) -> None:
+    doc, changes, key = mutation
+    with tempfile.TemporaryDirectory() as tmp:
+        p = Path(tmp) / "map.json"
+        p.write_text(json.dumps(doc))
+        if changes is None:
+            with pytest.raises(MapFormatError) as info:
+                load_map(p)
+            message = str(info.value)
+            assert message.startswith(f"{p}: ")
+            assert key is None or key in message
+            return
+        loaded = load_map(p)
+    expected = dataclasses.replace(_SMALL, **changes)  # type: ignore[arg-type]
+    assert _same_map(loaded, expected)

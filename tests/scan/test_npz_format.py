@@ -1,13 +1,21 @@
 from __future__ import annotations
 
+import io
+import tempfile
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+from fuzzyterrain.cli.main import main
 from fuzzyterrain.errors import ScanFormatError
-from fuzzyterrain.scan import RangeScan, read_scan, write_scan
+from fuzzyterrain.evaluation.scenes import load_scan_scene
+from fuzzyterrain.scan import RangeScan, read_scan, scan_from_arrays, write_scan
+from fuzzyterrain.simulate.truth import read_ground_truth
 
 
 def _arrays() -> dict[str, np.ndarray]:
@@ -144,3 +152,119 @@ def test_read__bad_stored_range_limits_name_the_file(tmp_path: Path) -> None:
         ScanFormatError, match=r"limits\.npz: stored min_range_m must be a finite number"
     ):
         read_scan(path)
+
+
+def _scan() -> RangeScan:
+    a = _arrays()
+    return RangeScan(range_m=a["range_m"], phi_rad=a["phi_rad"], psi_rad=a["psi_rad"])
+
+
+def _npy_named_npz(tmp_path: Path) -> Path:
+    np.save(tmp_path / "scan.npy", np.zeros((3, 4), dtype=np.float32))
+    return (tmp_path / "scan.npy").rename(tmp_path / "scan.npz")
+
+
+@pytest.mark.parametrize(
+    "reader",
+    [read_scan, read_ground_truth, load_scan_scene],
+    ids=["read_scan", "read_ground_truth", "load_scan_scene"],
+)
+def test_read__npy_renamed_npz_says_so(tmp_path: Path, reader: Callable[[Path], object]) -> None:
+    path = _npy_named_npz(tmp_path)
+    with pytest.raises(
+        ScanFormatError, match=r"scan\.npz: not an NPZ archive \(it is a single \.npy array\)\."
+    ):
+        reader(path)
+
+
+@pytest.mark.parametrize("command", ["map", "reproduce"])
+def test_cli__npy_renamed_npz_is_one_error_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], command: str
+) -> None:
+    path = _npy_named_npz(tmp_path)
+    assert main([command, str(path), "--out", str(tmp_path / "out")]) == 1
+    err = capsys.readouterr().err
+    assert err == f"fuzzyterrain: error: {path}: not an NPZ archive (it is a single .npy array).\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["scan.npz"]
+
+
+def test_read__unused_keys_are_never_decoded(tmp_path: Path) -> None:
+    a = _arrays()
+    a["metadata"] = np.array([{"robot": "husky"}], dtype=object)  # needs unpickling to read
+    path = tmp_path / "extra.npz"
+    np.savez(path, **a)
+    scan = read_scan(path)
+    np.testing.assert_array_equal(scan.range_m, a["range_m"])
+    assert scan.sensor_height_m == 1.0
+
+
+def test_read__member_claiming_a_huge_array_is_a_format_error(tmp_path: Path) -> None:
+    header = io.BytesIO()
+    huge = {"descr": "<f4", "fortran_order": False, "shape": (200_000, 1_000_000)}  # 745 GiB
+    np.lib.format.write_array_header_1_0(header, huge)
+    path = tmp_path / "huge.npz"
+    with zipfile.ZipFile(path, "w") as zf:
+        zf.writestr("range_m.npy", header.getvalue() + bytes(16))
+    with pytest.raises(ScanFormatError, match=r"huge\.npz: "):
+        read_scan(path)
+
+
+@settings(max_examples=200, deadline=None, derandomize=True, database=None)
+@given(data=st.data())
+def test_read__damaged_files_give_only_format_errors(data: st.DataObject) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        path = write_scan(Path(tmp) / "s.npz", _scan())
+        raw = bytearray(path.read_bytes())
+        for _ in range(data.draw(st.integers(1, 4))):
+            raw[data.draw(st.integers(0, len(raw) - 1))] = data.draw(st.integers(0, 255))
+        path.write_bytes(bytes(raw[: data.draw(st.integers(0, len(raw)))]))
+        try:
+            read_scan(path)
+        except ScanFormatError as exc:
+            message = str(exc)
+        else:  # the damage missed everything that is checked
+            message = str(path)
+        assert str(path) in message
+
+
+def test_read__path_of_wrong_type_is_a_type_error() -> None:
+    with pytest.raises(
+        TypeError, match=r"path must be a path \(str or os\.PathLike\), got NoneType"
+    ):
+        read_scan(None)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"scan": None}, TypeError, "scan must be a RangeScan, got NoneType"),
+        ({"scan": _arrays()}, TypeError, "scan must be a RangeScan, got dict"),
+        ({"path": None}, TypeError, r"path must be a path \(str or os\.PathLike\), got NoneType"),
+        ({"extra": [1, 2]}, TypeError, "extra must be None or a mapping of str to array, got list"),
+        ({"extra": {3: np.zeros(1)}}, TypeError, "extra keys must be str, got int 3"),
+        (
+            {"extra": {"meta": np.array([{}], dtype=object)}},
+            ValueError,
+            r"extra\['meta'\] must be a numeric or string array, got dtype object",
+        ),
+    ],
+)
+def test_write__rejects_wrong_types_and_leaves_no_file(
+    tmp_path: Path, kwargs: dict[str, object], error: type[Exception], match: str
+) -> None:
+    args: dict[str, object] = {"path": tmp_path / "s.npz", "scan": _scan(), "extra": None}
+    args.update(kwargs)
+    with pytest.raises(error, match=match):
+        write_scan(args["path"], args["scan"], extra=args["extra"])  # type: ignore[arg-type]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_scan_from_arrays__converts_array_likes_and_checks_types() -> None:
+    a = {key: value.tolist() for key, value in _arrays().items()}
+    scan = scan_from_arrays(a)
+    np.testing.assert_array_equal(scan.range_m, _arrays()["range_m"])
+    assert scan.sensor_height_m == 1.0
+    with pytest.raises(TypeError, match="arrays must be a mapping of str to array, got NoneType"):
+        scan_from_arrays(None)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="source must be a str, got int"):
+        scan_from_arrays(_arrays(), source=3)  # type: ignore[arg-type]

@@ -110,3 +110,14 @@ def test_read_ground_truth__missing_and_unreadable_files(tmp_path: Path) -> None
         pass
     with pytest.raises(ScanFormatError, match="missing key"):
         read_ground_truth(tmp_path / "empty.npz")
+
+
+def test_read_ground_truth__unused_keys_are_never_decoded(
+    tmp_path: Path, small_close_front: Sim
+) -> None:
+    truth = small_close_front[1]
+    path = tmp_path / "extra.npz"
+    np.savez(path, **_payload(truth), notes=np.array([{"by": "hand"}], dtype=object))
+    back = read_ground_truth(path)
+    np.testing.assert_array_equal(back.terrain.z_m, truth.terrain.z_m)
+    assert back.obstacles == truth.obstacles

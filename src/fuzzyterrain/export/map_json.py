@@ -142,6 +142,15 @@ def _matrix(data: dict[str, Any], key: str, shape: tuple[int, int]) -> NDArray[n
     ).reshape(shape)
 
 
+def _surface(part: UnevenPartition, data: dict[str, Any], key: str) -> SugenoSurface:
+    consequents = _matrix(data, key, part.shape)
+    try:
+        return SugenoSurface(part, consequents)
+    except ValueError as exc:  # magnitude; the surface's message does not name the key
+        msg = f"{key!r}: {exc}"
+        raise ValueError(msg) from exc
+
+
 def _agrees(data: dict[str, Any], key: str, want: object, types: tuple[type, ...]) -> None:
     """An informative key, if present, must equal what the model implies."""
     if key in data and not (type(data[key]) in types and data[key] == want):
@@ -210,8 +219,8 @@ def load_map(path: str | os.PathLike[str]) -> FuzzyElevationMap:
     data = _header(_read_json(p), src)
     try:
         part = UnevenPartition.from_peaks(_peaks(data, "x_peaks_m"), _peaks(data, "y_peaks_m"))
-        h = SugenoSurface(part, _matrix(data, "elevation_consequents_m", part.shape))
-        v = SugenoSurface(part, _matrix(data, "reliability_consequents", part.shape))
+        h = _surface(part, data, "elevation_consequents_m")
+        v = _surface(part, data, "reliability_consequents")
         limits = data.get("elevation_limits_m")
         if limits is not None:
             low, high = numbers("'elevation_limits_m'", limits, 2, "numbers [low, high] or null")
