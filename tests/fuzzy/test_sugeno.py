@@ -69,3 +69,25 @@ def test_surface__validates() -> None:
     s = _surface()
     with pytest.raises(ValueError, match="read-only"):
         s.consequents[0, 0] = 1.0
+
+
+@pytest.mark.parametrize(
+    ("consequents", "error", "match"),
+    [
+        (np.full(PART.shape, "1.0"), TypeError, r"real \(int or float\) array, got dtype <U3"),
+        (np.ones(PART.shape, dtype=bool), TypeError, "got dtype bool"),
+        (np.full(PART.shape, None), TypeError, "got dtype object"),
+        (np.full(PART.shape, 1e308), ValueError, r"finite with \|a_ij\| <= 1e\+300"),
+        (np.full(PART.shape, np.nan), ValueError, r"finite with \|a_ij\| <= 1e\+300"),
+    ],
+)
+def test_surface__consequents_must_be_real_and_bounded(
+    consequents: np.ndarray, error: type[Exception], match: str
+) -> None:
+    with pytest.raises(error, match=match):
+        SugenoSurface(PART, consequents)
+
+
+def test_surface__integer_consequents_are_accepted_as_float() -> None:
+    s = SugenoSurface(PART, np.arange(PART.n_rules).reshape(PART.shape))
+    assert s.consequents.dtype == np.float64 and s.consequents[0, 1] == 1.0
