@@ -206,7 +206,11 @@ def _set(data: dict[str, Any], path: tuple[str | int, ...], value: object) -> No
         (("rules",), 120.0, r"'rules' must be 120 \(it follows from the peaks\), got 120\.0\."),
         (("parameters",), "143", r"'parameters' must be 143 .* got a string '143'\."),
         (("u_max_m",), 12.0, r"'u_max_m' must be 10\.0 .* got 12\.0\."),
-        (("frame",), "Z down", r"'frame' must be \"X right, Y forward.* got a string 'Z down'\."),
+        (
+            ("frame",),
+            "Z down",
+            r"'frame' must be \"X right, .*\" \(the frame of fuzzyterrain\.map version 1\), got a string 'Z down'\.",
+        ),
         (("format",), ["fuzzyterrain.map"], r"not a fuzzyterrain\.map file \('format' is a list"),
     ],
 )
@@ -237,7 +241,7 @@ def test_load__every_key_is_type_and_value_checked(
             r"not valid JSON \(duplicate key 'v_min'\)\.",
         ),
         (
-            lambda t: t[:-2] + ', "x": ' + "[" * 100_000 + "]" * 100_000 + "}",
+            lambda t: t[:-1] + ', "x": ' + "[" * 100_000 + "]" * 100_000 + "}",
             r"not valid JSON \(nested too deeply\)\.",
         ),
         (lambda t: "[" + t + "]", r"not a fuzzyterrain\.map file \(the top level is a list"),
@@ -335,10 +339,11 @@ def _wrong_type(original: object) -> st.SearchStrategy[object]:
     kinds: list[st.SearchStrategy[object]] = [
         st.none(),
         st.booleans(),
-        st.just(10**400),  # an integer beyond the float range
         st.sampled_from([float("nan"), float("inf"), -float("inf")]),  # NaN / Infinity tokens
         st.dictionaries(st.text(max_size=3), st.integers(), max_size=2),
     ]
+    if isinstance(original, float):
+        kinds.append(st.just(10**400))  # an integer beyond the float range
     if not isinstance(original, str):
         kinds.append(st.text(max_size=6))
     if not isinstance(original, list):

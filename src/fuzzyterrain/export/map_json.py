@@ -151,10 +151,12 @@ def _surface(part: UnevenPartition, data: dict[str, Any], key: str) -> SugenoSur
         raise ValueError(msg) from exc
 
 
-def _agrees(data: dict[str, Any], key: str, want: object, types: tuple[type, ...]) -> None:
+def _agrees(
+    data: dict[str, Any], key: str, want: object, types: tuple[type, ...], why: str
+) -> None:
     """An informative key, if present, must equal what the model implies."""
     if key in data and not (type(data[key]) in types and data[key] == want):
-        msg = f"{key!r} must be {want!r} (it follows from the peaks), got {describe(data[key])}."
+        msg = f"{key!r} must be {want!r} ({why}), got {describe(data[key])}."
         raise ValueError(msg)
 
 
@@ -234,10 +236,11 @@ def load_map(path: str | os.PathLike[str]) -> FuzzyElevationMap:
             elevation_limits_m=limits,
         )
         x0, x1, y0, y1 = part.bounds_m
-        _agrees(data, "frame", FRAME, (str,))
-        _agrees(data, "u_max_m", max(abs(x0), abs(x1), abs(y0), abs(y1)), (int, float))
-        _agrees(data, "rules", part.n_rules, (int,))
-        _agrees(data, "parameters", part.n_parameters, (int,))
+        peaks = "it follows from the peaks"
+        _agrees(data, "frame", FRAME, (str,), f"the frame of {MAP_FORMAT} version {MAP_VERSION}")
+        _agrees(data, "u_max_m", max(abs(x0), abs(x1), abs(y0), abs(y1)), (int, float), peaks)
+        _agrees(data, "rules", part.n_rules, (int,), peaks)
+        _agrees(data, "parameters", part.n_parameters, (int,), peaks)
     except (TypeError, ValueError) as exc:
         msg = f"{src}: {exc}"
         raise MapFormatError(msg) from exc
