@@ -13,7 +13,8 @@ from __future__ import annotations
 import os
 import tempfile
 import zipfile
-from collections.abc import Iterator
+import zlib
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
 from pathlib import Path
@@ -25,6 +26,7 @@ from fuzzyterrain.errors import OutputWriteError, ScanFormatError
 
 __all__ = [
     "atomic_file",
+    "checked_path",
     "current_umask",
     "publish_mode",
     "read_npz_arrays",
@@ -34,6 +36,26 @@ __all__ = [
 ]
 
 _SHOWN_AS: ContextVar[tuple[tuple[Path, Path], ...]] = ContextVar("_SHOWN_AS", default=())
+_NPY_MAGIC = b"\x93NUMPY"
+_ZIP_MAGICS = (b"PK\x03\x04", b"PK\x05\x06")  # a member first, or an empty archive
+_NPZ_ERRORS = (
+    OSError,
+    ValueError,  # bad member header, object array, truncated data
+    EOFError,
+    zipfile.BadZipFile,
+    KeyError,
+    NotImplementedError,  # unsupported ZIP compression method
+    RuntimeError,  # encrypted member
+    zlib.error,
+)
+
+
+def checked_path(name: str, value: object) -> Path:
+    """``value`` as a :class:`~pathlib.Path`, or ``TypeError`` naming the parameter ``name``."""
+    if not isinstance(value, str | os.PathLike):
+        msg = f"{name} must be a path (str or os.PathLike), got {type(value).__name__}."
+        raise TypeError(msg)
+    return Path(value)
 
 
 def current_umask() -> int:
@@ -107,23 +129,43 @@ def atomic_file(path: Path) -> Iterator[Path]:
         raise
 
 
-def read_npz_arrays(path: str | os.PathLike[str], what: str) -> dict[str, NDArray[np.generic]]:
-    """All arrays of an NPZ file, without unpickling anything.
+def read_npz_arrays(
+    path: str | os.PathLike[str], what: str, keys: Iterable[str]
+) -> dict[str, NDArray[np.generic]]:
+    """The arrays stored under ``keys`` in an NPZ file (absent keys are left out), unpickling
+    nothing.
+
+    Members under other keys are never decoded, so extra keys of any kind (even object arrays)
+    are ignored.
 
     Raises
     ------
+    TypeError
+        If ``path`` is not a str or path-like.
     FileNotFoundError
         If ``path`` is not a file (the message says which ``what`` was expected).
     ScanFormatError
-        If it is not a readable NPZ archive.
+        If it is not a readable NPZ archive, or an array under ``keys`` cannot be read.
     """
-    p = Path(path)
+    p = checked_path("path", path)
     if not p.is_file():
         msg = f"{what} file {str(p)!r} does not exist or is not a file."
         raise FileNotFoundError(msg)
     try:
-        with open(p, "rb") as fh, np.load(fh, allow_pickle=False) as data:
-            return {key: np.asarray(data[key]) for key in data.files}
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
+        with open(p, "rb") as fh:
+            magic = fh.read(len(_NPY_MAGIC))
+            if magic.startswith(_ZIP_MAGICS):
+                fh.seek(0)
+                with np.load(fh, allow_pickle=False) as data:
+                    return {key: np.asarray(data[key]) for key in keys if key in data.files}
+    except _NPZ_ERRORS as exc:
         msg = f"{p}: not a readable NPZ archive ({exc})."
         raise ScanFormatError(msg) from exc
+    except MemoryError as exc:  # a member header claiming more memory than there is
+        msg = f"{p}: an array header claims more memory than is available ({exc})."
+        raise ScanFormatError(msg) from exc
+    if magic == _NPY_MAGIC:
+        msg = f"{p}: not an NPZ archive (it is a single .npy array)."
+    else:
+        msg = f"{p}: not a readable NPZ archive (it does not start with a ZIP signature)."
+    raise ScanFormatError(msg)

@@ -123,7 +123,13 @@ def test_force__refuses_inputs_inside_the_output_before_reading(
     assert done.returncode == 2
     assert "lies inside the output folder" in error_line(done.stderr)
     assert hashes(tmp_path) == before
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["cloud.xyz", "link", "myscan.npz", "par", "prev"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "cloud.xyz",
+        "link",
+        "myscan.npz",
+        "par",
+        "prev",
+    ]
 
 
 @pytest.mark.parametrize("which", ["s.npz", "s.truth.npz"])

@@ -129,5 +129,3 @@ def test_point_cloud__rows_beyond_the_coordinate_limit_are_no_returns() -> None:
     np.testing.assert_allclose(cloud.rotation_axis, [2**-0.5, 2**-0.5, 0.0], rtol=1e-15)
     organized = PointCloud(xyz, grid_shape=(2, 2))
     np.testing.assert_array_equal(organized.valid, [True, False, False, True])
-
-
