@@ -6,12 +6,14 @@ import numpy as np
 import pytest
 
 from fuzzyterrain.elevation_map import FuzzyElevationMap
-from fuzzyterrain.errors import ScanFormatError, TrainingError
+from fuzzyterrain.errors import FitWarning, ScanFormatError, TrainingError
+from fuzzyterrain.export.grid import sample_grid
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.metrics import evaluate
 from fuzzyterrain.pipeline import MapConfig, build_map
 from fuzzyterrain.scan import RangeScan
+from fuzzyterrain.scan.cloud import PointCloud
 
 
 def test_build_map__flat_ground_is_recovered(make_ground_scan: Callable[..., RangeScan]) -> None:
@@ -77,7 +79,11 @@ def test_build_map__tiny_p_without_training_points_says_raise_p(
     scan = make_ground_scan(
         dphi_deg=1.0, dpsi_deg=1.0, phi_deg=(-60.0, -20.0), psi_deg=(-60.0, -50.0)
     )
-    with pytest.raises(TrainingError, match=r"sub-sampled points lies in .*; raise p"):
+    with pytest.raises(
+        TrainingError,
+        match=r"0 of the 1 sub-sampled points lie in the universe .*, which holds \d+ of the "
+        r"\d+ valid returns; at least 4 training points are needed: raise p",
+    ):
         build_map(scan, MapConfig(p=0.02, k=1, u_max_m=1.0))
 
 
@@ -88,6 +94,9 @@ def test_build_map__tiny_p_without_training_points_says_raise_p(
         ({"p": 2.0}, ValueError, "p .* got 2.0"),
         ({"k": 0}, ValueError, "k must be"),
         ({"r": 0.9}, ValueError, "r "),
+        ({"r": 1e45}, ValueError, r"r \(expansion ratio\) must be in \(1, 31.6228\] for k = 7"),
+        ({"k": 2, "r": 1e200}, ValueError, r"must be in \(1, 1e\+09\] for k = 2 .*got 1e\+200"),
+        ({"u_max_m": 1e-300}, ValueError, r"u_max_m must be .* >= 0.001 and <= 1e\+06"),
         ({"cell_m": 0.0}, ValueError, r"cell_m .* must be a finite number > 0 and <= 10, got 0.0"),
         ({"v_min": 1.5}, ValueError, r"v_min must be a finite number >= 0 and <= 1, got 1.5"),
         ({"smoothing": -1.0}, ValueError, "smoothing"),
@@ -176,3 +185,82 @@ def test_build_map__sets_elevation_limits_from_the_training_points(
     margin = max(0.1 * (z[inside].max() - z[inside].min()), 0.1)
     assert low == pytest.approx(z[inside].min() - margin)
     assert high == pytest.approx(z[inside].max() + margin)
+
+
+def _coarse_cloud(scan: RangeScan, resolution_deg: float) -> PointCloud:
+    """The scan as an unorganized cloud whose stated angular resolution is ``resolution_deg``."""
+    res = float(np.deg2rad(resolution_deg))
+    return PointCloud(scan.points(), rotation_axis=[1.0, 0.0, 0.0], resolution_rad=(res, res))
+
+
+@pytest.fixture
+def fan_scan(make_ground_scan: Callable[..., RangeScan]) -> RangeScan:
+    """1° beams over ground 1 m below, ±60° in plane: 10219 of its 10663 returns in the universe."""
+    return make_ground_scan(dphi_deg=1.0, dpsi_deg=1.0, phi_deg=(-60.0, 60.0), noise_m=0.01)
+
+
+def test_build_map__fewer_than_four_training_points_is_an_error(fan_scan: RangeScan) -> None:
+    with pytest.raises(
+        TrainingError,
+        match=r"3 of the 3 sub-sampled points lie in the universe x in \[-10, 10\] m, y in "
+        r"\[0, 10\] m, which holds 10219 of the 10663 valid returns; at least 4 training points",
+    ):
+        build_map(_coarse_cloud(fan_scan, 40.0), MapConfig(k=1, p=0.5))
+
+
+def test_build_map__warns_when_sub_sampling_keeps_almost_nothing(fan_scan: RangeScan) -> None:
+    with pytest.warns(FitWarning) as record:
+        result = build_map(_coarse_cloud(fan_scan, 15.0), MapConfig(k=1, p=0.5))
+    assert [str(w.message) for w in record] == [
+        "<array>: 13 of the 13 sub-sampled points lie in the universe x in [-10, 10] m, y in "
+        "[0, 10] m, which holds 10219 of the 10663 valid returns: only 0.127% of the raw points "
+        "there are training points, less than 0.01 x p² = 0.250%; sub-sampling kept almost none "
+        "of them (gross outliers far from the scanner or a wrong angular resolution do this): "
+        "check the input, or use all points (p = None)."
+    ]
+    assert record[0].filename == __file__  # points at the caller of build_map
+    assert result.map.training_points == 13
+
+
+def test_build_map__warns_when_training_points_are_fewer_than_rules(fan_scan: RangeScan) -> None:
+    with pytest.warns(FitWarning) as record:
+        build_map(_coarse_cloud(fan_scan, 15.0), MapConfig(k=3, p=0.5))
+    assert len(record) == 2
+    assert str(record[1].message) == (
+        "<array>: 13 training points cannot determine 28 rules (those without data take the mean "
+        "elevation); use fewer rules (smaller k) or a larger p."
+    )
+
+
+def test_build_map__wild_consequents_are_a_fit_warning(fan_scan: RangeScan) -> None:
+    with pytest.warns(FitWarning, match=r"8 of 28 elevation consequents lie far outside") as rec:
+        result = build_map(_coarse_cloud(fan_scan, 8.0), MapConfig(k=3, p=0.5))
+    assert len(rec) == 1 and rec[0].filename == __file__
+    assert result.wild_consequents == 8
+
+
+@pytest.mark.parametrize("dz_m", [10.0, 1000.0])
+def test_build_map__z_translation_of_the_cloud_translates_every_grid_node(
+    make_ground_scan: Callable[..., RangeScan], dz_m: float
+) -> None:
+    # rough ground seen ±50° in plane: many rules have no data
+    scan = make_ground_scan(dpsi_deg=0.5, phi_deg=(-50.0, 50.0), slope=(0.05, -0.1), noise_m=0.02)
+    pts = scan.points()
+    shift = np.array([0.0, 0.0, dz_m])
+    base = build_map(PointCloud(pts, rotation_axis=[1.0, 0.0, 0.0]), MapConfig(k=3))
+    moved = build_map(
+        PointCloud(pts + shift, origin_m=shift, rotation_axis=[1.0, 0.0, 0.0]), MapConfig(k=3)
+    )
+    assert moved.map.training_points == base.map.training_points
+    assert moved.wild_consequents == base.wild_consequents
+    np.testing.assert_allclose(
+        np.subtract(moved.map.elevation_limits_m, base.map.elevation_limits_m), dz_m, atol=1e-9
+    )
+    g0, g1 = sample_grid(base.map), sample_grid(moved.map)
+    np.testing.assert_array_equal(g1.x_m, g0.x_m)
+    np.testing.assert_array_equal(g1.y_m, g0.y_m)
+    np.testing.assert_allclose(g1.elevation_m - dz_m, g0.elevation_m, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(g1.reliability, g0.reliability, rtol=0, atol=1e-12)
+    assert np.isnan(g0.masked_elevation_m).any() and not np.isnan(g0.masked_elevation_m).all()
+    np.testing.assert_allclose(g1.masked_elevation_m - dz_m, g0.masked_elevation_m, atol=1e-6)
+    assert moved.evaluation.rmse_m == pytest.approx(base.evaluation.rmse_m, rel=1e-6)

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from fuzzyterrain.cli.main import main
+from fuzzyterrain.errors import FitWarning
 from fuzzyterrain.pipeline import MapConfig, build_map
 from fuzzyterrain.scan import read_scan
 from fuzzyterrain.scan.pose import map_from_input, read_transform
@@ -29,7 +30,8 @@ def test_husky__elevation_matches_traversed_ground_within_3cm() -> None:
     d = _data("ouster-offroad")
     tf = d / "husky.base_link_from_sensor.txt"
     cloud = read_point_cloud(d / "husky.pcd", transform=tf, frame="rep103", min_range_m=0.5)
-    fmap = build_map(cloud, MapConfig(p=0.5)).map
+    with pytest.warns(FitWarning, match=r"^4 of 120 elevation consequents lie far outside"):
+        fmap = build_map(cloud, MapConfig(p=0.5)).map  # wild rules at the edges, hidden by the mask
     ground = np.loadtxt(d / "husky.traversed_ground_xyz_sensor.txt")
     T = map_from_input(read_transform(tf), frame="rep103")
     g = ground @ T[:3, :3].T + T[:3, 3]
@@ -55,7 +57,8 @@ def _floor_plane(pts: np.ndarray, band_m: float = 0.05) -> tuple[np.ndarray, np.
 @pytest.mark.parametrize("name", ["scan000", "scan001", "scan002"])
 def test_pitching_sick__mapped_floor_is_planar_within_2cm(name: str) -> None:
     scan = read_scan(_data("pitching-sick-indoor") / f"{name}.npz", max_range_m=80.0)
-    fmap = build_map(drop_above(scan, -0.33), MapConfig(p=0.5)).map  # walls and ceiling removed
+    with pytest.warns(FitWarning, match=r"^1[013] of 120 elevation consequents lie far outside"):
+        fmap = build_map(drop_above(scan, -0.33), MapConfig(p=0.5)).map  # walls, ceiling removed
     pts = scan.points()
     pts = pts[fmap.partition.contains(pts[:, 0], pts[:, 1])]
     coef, floor = _floor_plane(pts)

@@ -86,3 +86,19 @@ def test_fit_reliability__rejects_bad_options(
 ) -> None:
     with pytest.raises(exc, match=match):
         fit_reliability(_fan(100), PART, **kw)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("d", [10.0, 1000.0])
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_fit_reliability__translation_translates_the_mask(d: float, axis: int) -> None:
+    pts = _fan(20000, seed=2)
+    shift = np.zeros(3)
+    shift[axis] = d
+    moved_part = UnevenPartition.from_peaks(PART.x.peaks_m + shift[0], PART.y.peaks_m + shift[1])
+    base = fit_reliability(pts, PART)
+    moved = fit_reliability(pts + shift, moved_part)
+    np.testing.assert_array_equal(
+        occupancy_grid(pts + shift, moved_part).occupied, occupancy_grid(pts, PART).occupied
+    )
+    X, Y = np.meshgrid(np.linspace(-10, 10, 201), np.linspace(0, 10, 101), indexing="ij")
+    np.testing.assert_allclose(moved(X + shift[0], Y + shift[1]), base(X, Y), rtol=0, atol=1e-9)

@@ -1,10 +1,17 @@
-"""The whole method in one call: sub-sample, fit ``H``, fit ``V``, evaluate — with stage timings."""
+"""The whole method in one call: sub-sample, fit ``H``, fit ``V``, evaluate — with stage timings.
+
+:func:`build_map` checks the training set against the raw data: fewer than
+:data:`MIN_TRAINING_POINTS` training points raise :class:`~fuzzyterrain.errors.TrainingError`;
+fewer training points than rules, training points below :data:`MIN_KEPT_FRACTION` · p² of the raw
+points in the universe (sub-sampling that lost nearly everything, typically through gross
+outliers) and wild consequents are reported as :class:`~fuzzyterrain.errors.FitWarning`.
+"""
 
 from __future__ import annotations
 
-import logging
 import math
 import time
+import warnings
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -13,7 +20,7 @@ from numpy.typing import NDArray
 
 from fuzzyterrain._checks import integer, real
 from fuzzyterrain.elevation_map import DEFAULT_V_MIN, FuzzyElevationMap
-from fuzzyterrain.errors import ScanFormatError, TrainingError
+from fuzzyterrain.errors import FitWarning, ScanFormatError, TrainingError
 from fuzzyterrain.fuzzy.hybrid import fit_elevation_hybrid
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, fit_elevation
@@ -23,11 +30,24 @@ from fuzzyterrain.scan.range_scan import RangeScan, points_in_box
 from fuzzyterrain.subsample.result import Subsample
 from fuzzyterrain.subsample.spherical import spherical_subsample
 
-log = logging.getLogger(__name__)
-
-__all__ = ["TRAIN_METHODS", "MapConfig", "MapResult", "build_map", "universe_points"]
+__all__ = [
+    "MIN_KEPT_FRACTION",
+    "MIN_TRAINING_POINTS",
+    "TRAIN_METHODS",
+    "MapConfig",
+    "MapResult",
+    "build_map",
+    "universe_points",
+]
 
 TRAIN_METHODS = ("lse", "hybrid")
+MIN_TRAINING_POINTS = 4
+"""Fewest training points in the universe :func:`build_map` fits (one cell's four consequents)."""
+MIN_KEPT_FRACTION = 0.01
+""":func:`build_map` warns when fewer than ``MIN_KEPT_FRACTION · p²`` of the raw points in the
+universe are training points. Spherical sub-sampling keeps about ``p² / a`` of them for a scanner
+whose angular steps differ ``a``-fold (measured: 4 %–110 % of p² on the simulated and real scans);
+far less means it lost nearly everything, e.g. to returns hundreds of metres away (outliers)."""
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -145,6 +165,54 @@ def universe_points(source: Any, partition: UnevenPartition) -> NDArray[np.float
     return pts[partition.contains(pts[:, 0], pts[:, 1])]
 
 
+def _valid_returns(source: RangeScan | Any) -> int:
+    return source.n_returns if isinstance(source, RangeScan) else int(source.n_valid)
+
+
+def _training_problems(
+    source: Any,
+    partition: UnevenPartition,
+    p: float | None,
+    n_sampled: int,
+    train: NDArray[np.float64],
+    raw: NDArray[np.float64],
+    n_valid: int,
+) -> list[str]:
+    """Raise for a training set that cannot determine the map; messages of suspicious ones."""
+    name = getattr(source, "source", "scan")
+    x0, x1, y0, y1 = partition.bounds_m
+    where = f"the universe x in [{x0:g}, {x1:g}] m, y in [{y0:g}, {y1:g}] m"
+    if raw.shape[0] == 0:
+        msg = f"{name}: the scan has no return inside {where}."
+        raise ScanFormatError(msg)
+    n, n_raw = train.shape[0], raw.shape[0]
+    counts = (
+        f"{n} of the {n_sampled} sub-sampled points lie in {where}, which holds {n_raw} of the "
+        f"{n_valid} valid returns"
+    )
+    if n < MIN_TRAINING_POINTS:
+        msg = (
+            f"{name}: {counts}; at least {MIN_TRAINING_POINTS} training points are needed: raise "
+            "p (or use all points), or check the input for gross outliers."
+        )
+        raise TrainingError(msg)
+    problems = []
+    share = 1.0 if p is None else p**2
+    if n < MIN_KEPT_FRACTION * share * n_raw:
+        problems.append(
+            f"{name}: {counts}: only {n / n_raw:.3%} of the raw points there are training "
+            f"points, less than {MIN_KEPT_FRACTION:g} x p² = {MIN_KEPT_FRACTION * share:.3%}; "
+            "sub-sampling kept almost none of them (gross outliers far from the scanner or a "
+            "wrong angular resolution do this): check the input, or use all points (p = None)."
+        )
+    if n < partition.n_rules:
+        problems.append(
+            f"{name}: {n} training points cannot determine {partition.n_rules} rules (those "
+            "without data take the mean elevation); use fewer rules (smaller k) or a larger p."
+        )
+    return problems
+
+
 def _subsample(source: Any, p: float | None) -> Subsample:
     if p is None:
         pts = source.points()
@@ -186,18 +254,16 @@ def build_map(source: Any, config: MapConfig | None = None) -> MapResult:
     t0 = time.perf_counter()
     sample = _subsample(source, config.p)
     t1 = time.perf_counter()
+    raw = universe_points(source, partition)
+    t1_fit = time.perf_counter()
     pts = sample.points_m
     inside = partition.contains(pts[:, 0], pts[:, 1])
     train = pts.T[:, inside].T  # (n, 3) with contiguous columns
-    if train.shape[0] == 0:
-        x0, x1, y0, y1 = partition.bounds_m
-        where = f"the universe x in [{x0:g}, {x1:g}] m, y in [{y0:g}, {y1:g}] m"
-        name = getattr(source, "source", "scan")
-        if universe_points(source, partition).shape[0] == 0:
-            msg = f"{name}: the scan has no return inside {where}."
-            raise ScanFormatError(msg)
-        msg = f"{name}: none of the {sample.n_points} sub-sampled points lies in {where}; raise p."
-        raise TrainingError(msg)
+    n_valid = sample.n_points if config.p is None else _valid_returns(source)
+    for problem in _training_problems(
+        source, partition, config.p, sample.n_points, train, raw, n_valid
+    ):
+        warnings.warn(problem, FitWarning, stacklevel=2)
     if config.train == "hybrid":
         surface = fit_elevation_hybrid(
             train, partition, epochs=config.epochs, ridge=config.ridge, smoothing=config.smoothing
@@ -207,16 +273,14 @@ def build_map(source: Any, config: MapConfig | None = None) -> MapResult:
     t2 = time.perf_counter()
     wild = wild_consequents(surface.consequents, train[:, 2])
     if wild:
-        log.warning(
-            "%d of %d elevation consequents lie far outside the training elevations "
-            "[%.2f, %.2f] m (rules with little data); the masked elevation hides H outside "
-            "[%.2f, %.2f] m; consider smoothing, e.g. --smoothing 0.001",
-            wild,
-            surface.consequents.size,
-            train[:, 2].min(),
-            train[:, 2].max(),
-            *elevation_limits(train[:, 2]),
+        low, high = elevation_limits(train[:, 2])
+        msg = (
+            f"{wild} of {surface.consequents.size} elevation consequents lie far outside the "
+            f"training elevations [{train[:, 2].min():.2f}, {train[:, 2].max():.2f}] m (rules "
+            f"with little data); the masked elevation hides H outside [{low:.2f}, {high:.2f}] m; "
+            "consider smoothing, e.g. --smoothing 0.001"
         )
+        warnings.warn(msg, FitWarning, stacklevel=2)
     mask = fit_reliability(train, surface.partition, cell_m=config.cell_m, ridge=config.ridge)
     t3 = time.perf_counter()
     fuzzy_map = FuzzyElevationMap(
@@ -227,13 +291,13 @@ def build_map(source: Any, config: MapConfig | None = None) -> MapResult:
         cell_m=config.cell_m,
         elevation_limits_m=elevation_limits(train[:, 2]),
     )
-    evaluation = evaluate_inside(fuzzy_map, universe_points(source, partition))
+    evaluation = evaluate_inside(fuzzy_map, raw)
     t4 = time.perf_counter()
     timings = {
         "subsample_time_s": t1 - t0,
-        "train_time_s": t2 - t1,
+        "train_time_s": t2 - t1_fit,
         "mask_time_s": t3 - t2,
-        "evaluate_time_s": t4 - t3,
+        "evaluate_time_s": t4 - t3 + t1_fit - t1,  # with the crop of the raw points
         "total_time_s": t4 - t0,
     }
     return MapResult(fuzzy_map, sample, evaluation, config, timings, wild)

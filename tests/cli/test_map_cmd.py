@@ -96,12 +96,46 @@ def test_map__usage_errors_exit_2(args: list[str], capsys: pytest.CaptureFixture
     assert code == 2
 
 
-def test_map__invalid_option_values_exit_1(
+def test_map__invalid_option_values_exit_2(
     tmp_path: Path, scan_file: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    assert main(["map", str(scan_file), "--out", str(tmp_path / "o"), "--r", "0.5"]) == 1
+    assert main(["map", str(scan_file), "--out", str(tmp_path / "o"), "--r", "0.5"]) == 2
     assert "r (expansion ratio) must be a finite number > 1" in capsys.readouterr().err
-    assert main(["map", str(scan_file), "--out", str(tmp_path / "o"), "--cell", "-1"]) == 1
+    assert main(["map", str(scan_file), "--out", str(tmp_path / "o"), "--cell", "-1"]) == 2
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--r", "1e45"], "r (expansion ratio) must be in (1, 31.6228] for k = 7 (the widest"),
+        (["--k", "2", "--r", "1e200"], "must be in (1, 1e+09] for k = 2 (the widest peak"),
+    ],
+)
+def test_map__huge_expansion_ratio_is_one_line_usage_error_before_reading(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], args: list[str], message: str
+) -> None:
+    missing = tmp_path / "missing.npz"  # would fail on reading; the option check must come first
+    for scan in ([], [str(missing)]):
+        assert main(["map", *scan, *args, "--out", str(tmp_path / "o")]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("fuzzyterrain: error: r (expansion ratio) must be in (1, ")
+        assert message in err and err.count("\n") == 1
+    assert not (tmp_path / "o").exists()
+
+
+def test_map__fit_warnings_are_one_line_on_stderr(
+    tmp_path: Path, make_ground_scan: Callable[..., RangeScan], capsys: pytest.CaptureFixture[str]
+) -> None:
+    scan = make_ground_scan(dphi_deg=1.0, dpsi_deg=1.0, phi_deg=(-60.0, 60.0), noise_m=0.01)
+    cloud = tmp_path / "fan.xyz"
+    np.savetxt(cloud, scan.points())
+    args = ["map", str(cloud), "--rotation-axis", "x", "--resolution-deg", "15", "15"]
+    assert main([*args, "--k", "1", "--out", str(tmp_path / "o"), "--no-plot"]) == 0
+    err = capsys.readouterr().err
+    warned = [line for line in err.splitlines() if "warning" in line.lower()]
+    assert len(warned) == 1
+    assert warned[0].startswith(f"fuzzyterrain: warning: {cloud}: 13 of the 13 sub-sampled points")
+    assert "FitWarning" not in err
 
 
 def test_cli__help_is_fast_and_imports_no_numpy() -> None:
@@ -278,9 +312,9 @@ def test_map__impossible_grid_is_refused_before_reading(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     missing = tmp_path / "missing.npz"  # would fail on reading; the grid check must come first
-    assert main(["map", str(missing), "--out", str(tmp_path / "o"), "--grid-step", "1e-4"]) == 1
+    assert main(["map", str(missing), "--out", str(tmp_path / "o"), "--grid-step", "1e-4"]) == 2
     assert "grid nodes; at most" in capsys.readouterr().err
-    assert main(["map", str(missing), "--out", str(tmp_path / "o"), "--cell", "0.001"]) == 1
+    assert main(["map", str(missing), "--out", str(tmp_path / "o"), "--cell", "0.001"]) == 2
     assert "occupancy cells" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
 

@@ -1,6 +1,6 @@
 from __future__ import annotations
 
-import logging
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -281,25 +281,21 @@ def test_run_experiments__a_fold_over_retry_is_disclosed(monkeypatch: pytest.Mon
     )
 
 
-def test_run_experiments__counts_wild_consequents_instead_of_logging(
-    caplog: pytest.LogCaptureFixture,
-) -> None:
+def test_run_experiments__counts_wild_consequents_instead_of_warning() -> None:
+    from fuzzyterrain.errors import FitWarning
     from fuzzyterrain.pipeline import MapConfig, build_map
 
-    caplog.set_level(logging.WARNING)
-    pipeline_log = logging.getLogger("fuzzyterrain.pipeline")
-    before = pipeline_log.level
     scene = SimulatedScene(scene="none", dpsi_deg=4.24)
+    filters = list(warnings.filters)
     results = run_experiments([scene], ExperimentConfig(qslim=False), figure_scene=None)
-    assert not [r for r in caplog.records if r.name == "fuzzyterrain.pipeline"]
-    assert pipeline_log.level == before  # restored
+    assert warnings.filters == filters  # restored; a FitWarning would have failed the run
     rows = {m.key: m for m in results.scenes[0].models if m.method == "fuzzy"}
     assert all(isinstance(m.wild_consequents, int) for m in rows.values())
     scan = scene.load().scan
-    direct = build_map(scan, MapConfig(k=7, p=0.1))
+    with pytest.warns(FitWarning, match="elevation consequents lie far outside"):
+        direct = build_map(scan, MapConfig(k=7, p=0.5))  # outside the experiments: warns
     assert direct.wild_consequents > 0
-    assert rows["15x8 p=0.1"].wild_consequents == direct.wild_consequents
-    assert [r for r in caplog.records if r.name == "fuzzyterrain.pipeline"]  # outside: warns
+    assert rows["15x8 p=0.5"].wild_consequents == direct.wild_consequents
     assert all(m.wild_consequents is None for m in results.scenes[0].models if m.method != "fuzzy")
 
 

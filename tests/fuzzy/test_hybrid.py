@@ -153,3 +153,30 @@ def test_fit_elevation_hybrid__rejects_bad_inputs() -> None:
         fit_elevation_hybrid(np.zeros(3), part)
     with pytest.raises(TrainingError, match="no training point inside the universe"):
         fit_elevation_hybrid([[0.0, 20.0, 1.0]], part)
+
+
+@pytest.mark.parametrize("d", [10.0, 1000.0])
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_fit_elevation_hybrid__translation_translates_surface_and_peaks(
+    d: float, axis: int
+) -> None:
+    pts = _terrain(3000, seed=4)
+    pts = pts[pts[:, 0] < 2.0]  # x > 2 m has no data: rules set by the ridge alone
+    part = UnevenPartition.geometric(k=3)
+    shift = np.zeros(3)
+    shift[axis] = d
+    moved_part = UnevenPartition.from_peaks(part.x.peaks_m + shift[0], part.y.peaks_m + shift[1])
+    base = fit_elevation_hybrid(pts, part, epochs=4)
+    moved = fit_elevation_hybrid(pts + shift, moved_part, epochs=4)
+    assert moved.history.best_epoch == base.history.best_epoch > 0
+    np.testing.assert_allclose(moved.history.rmse_m, base.history.rmse_m, rtol=1e-9)
+    b, m = base.surface.partition, moved.surface.partition
+    np.testing.assert_allclose(m.x.peaks_m - shift[0], b.x.peaks_m, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(m.y.peaks_m - shift[1], b.y.peaks_m, rtol=0, atol=1e-9)
+    X, Y = np.meshgrid(np.linspace(-10, 10, 201), np.linspace(0, 10, 101), indexing="ij")
+    np.testing.assert_allclose(
+        moved.surface(X + shift[0], Y + shift[1]) - shift[2],
+        base.surface(X, Y),
+        rtol=0,
+        atol=1e-6,
+    )

@@ -74,7 +74,12 @@ def test_locate__agrees_with_searchsorted() -> None:
         ({"k": 2.5}, r"k must be an integer >= 1 and <= 1000, got 2.5 \(float\)"),
         ({"r": 1.0}, r"r \(expansion ratio\) must be a finite number > 1, got 1.0"),
         ({"r": float("nan")}, "r .* > 1"),
-        ({"u_max_m": 0.0}, "u_max_m must be a finite number > 0"),
+        ({"u_max_m": 0.0}, r"u_max_m must be a finite number >= 0.001 and <= 1e\+06, got 0.0"),
+        ({"u_max_m": 1e-300}, r"u_max_m must be .*, got 1e-300"),
+        ({"r": 1e45}, r"r \(expansion ratio\) must be in \(1, 31.6228\] for k = 7 .*got 1e\+45\."),
+        ({"k": 2, "r": 1e200}, r"must be in \(1, 1e\+09\] for k = 2 .*got 1e\+200\."),
+        ({"k": 34, "r": 1.9}, r"must be in \(1, 1.87382\] for k = 34 .* r\*\*\(k-1\) <= 1e\+09"),
+        ({"r": float("inf")}, r"r \(expansion ratio\) must be a finite number > 1, got inf"),
         ({"u_max_m": -3.0}, "u_max_m"),
         ({"k": 40}, r"at most 2500 rules are supported, got 81 x 41 = 3321"),
     ],
@@ -82,6 +87,22 @@ def test_locate__agrees_with_searchsorted() -> None:
 def test_uneven_partition__rejects_bad_parameters(kw: dict[str, float], match: str) -> None:
     with pytest.raises((ValueError, TypeError), match=match):
         UnevenPartition.geometric(**kw)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("k", "r", "u_max_m"),
+    [(1, 1e9, 10.0), (2, 1e9, 10.0), (7, 10 ** (9 / 6), 10.0), (34, 10 ** (9 / 33), 1e-3)],
+)
+def test_uneven_peaks__largest_accepted_ratio_gives_finite_distinct_peaks(
+    k: int, r: float, u_max_m: float
+) -> None:
+    for symmetric in (True, False):
+        peaks = uneven_peaks(k, r, u_max_m, symmetric=symmetric)
+        gaps = np.diff(peaks)
+        assert np.all(np.isfinite(peaks)) and np.all(gaps > 0)
+        assert gaps.max() / gaps.min() <= 1e9 * (1 + 1e-9)
+        assert np.all(np.isfinite(TriangularPartition(peaks).memberships(peaks)))
+    UnevenPartition.geometric(k=k, r=r, u_max_m=u_max_m)  # validates as a whole, too
 
 
 def test_uneven_partition__accepts_numpy_scalars() -> None:

@@ -74,7 +74,8 @@ def test_fit_elevation__rules_without_data_do_not_break_the_solve() -> None:
     surf = fit_elevation(pts, PART)
     assert np.all(np.isfinite(surf.consequents))
     np.testing.assert_allclose(surf(-5.0, 5.0), -1.0, atol=1e-6)
-    np.testing.assert_allclose(surf.consequents[-1], 0.0, atol=1e-12)  # no data: ridge → 0
+    # no data: the ridge pulls toward the mean elevation, not toward z = 0
+    np.testing.assert_allclose(surf.consequents[-1], -1.0, atol=1e-12)
     with pytest.raises(TrainingError, match=r"singular \(\d+ rules without data\)"):
         fit_elevation(pts, PART, ridge=0.0)
 
@@ -134,3 +135,41 @@ def test_fit_elevation__rejects_bad_input(
 def test_fit_elevation__rejects_non_partition() -> None:
     with pytest.raises(TypeError, match="UnevenPartition"):
         fit_elevation(np.zeros((3, 3)), "15x8")  # type: ignore[arg-type]
+
+
+def _wedge_terrain(n: int, seed: int = 0) -> np.ndarray:
+    """Rough ground seen from a scanner: a 60° wedge ahead, so many rules have no data."""
+    rng = np.random.default_rng(seed)
+    r = 10 * np.sqrt(rng.uniform(0.01, 1, n))
+    th = rng.uniform(np.deg2rad(60), np.deg2rad(120), n)
+    x, y = r * np.cos(th), r * np.sin(th)
+    return np.c_[x, y, -0.7 + 0.3 * np.sin(x) * np.cos(0.5 * y) + rng.normal(0, 0.02, n)]
+
+
+def _nodes(part: UnevenPartition, step_m: float = 0.1) -> tuple[np.ndarray, np.ndarray]:
+    x0, x1, y0, y1 = part.bounds_m
+    xs = x0 + np.arange(round((x1 - x0) / step_m) + 1) * step_m
+    ys = y0 + np.arange(round((y1 - y0) / step_m) + 1) * step_m
+    return np.meshgrid(np.minimum(xs, x1), np.minimum(ys, y1), indexing="ij")
+
+
+def _shifted(part: UnevenPartition, dx: float, dy: float) -> UnevenPartition:
+    return UnevenPartition.from_peaks(part.x.peaks_m + dx, part.y.peaks_m + dy)
+
+
+@pytest.mark.parametrize("d", [10.0, 1000.0])
+@pytest.mark.parametrize("axis", [0, 1, 2])
+@pytest.mark.parametrize("smoothing", [0.0, 1e-3])
+def test_fit_elevation__translation_translates_the_surface(
+    d: float, axis: int, smoothing: float
+) -> None:
+    pts = _wedge_terrain(3000)
+    shift = np.zeros(3)
+    shift[axis] = d
+    base = fit_elevation(pts, PART, smoothing=smoothing)
+    moved = fit_elevation(pts + shift, _shifted(PART, *shift[:2]), smoothing=smoothing)
+    X, Y = _nodes(PART)
+    np.testing.assert_allclose(
+        moved(X + shift[0], Y + shift[1]) - shift[2], base(X, Y), rtol=0, atol=1e-6
+    )
+    np.testing.assert_allclose(moved.consequents - shift[2], base.consequents, rtol=0, atol=1e-6)

@@ -61,6 +61,7 @@ def _check_equivalence(scan: RangeScan) -> None:
         assert rms_m <= 1e-3, p
 
 
+@pytest.mark.filterwarnings("ignore::fuzzyterrain.errors.FitWarning")  # wild rules of both maps
 @pytest.mark.parametrize("scene", SCENES)
 def test_cloud_method__simulated_scene_gives_the_range_image_map(scene: str) -> None:
     # 151 pitch lines 0.9° apart: no target midway between two lines (an exact tie, which the
@@ -69,6 +70,7 @@ def test_cloud_method__simulated_scene_gives_the_range_image_map(scene: str) -> 
 
 
 @pytest.mark.slow
+@pytest.mark.filterwarnings("ignore::fuzzyterrain.errors.FitWarning")  # wild rules of both maps
 @pytest.mark.parametrize("scene", SCENES)
 def test_cloud_method__full_resolution_scene_gives_the_range_image_map(scene: str) -> None:
     _check_equivalence(_simulated(scene, 0.278))  # 486 x 1081 beams

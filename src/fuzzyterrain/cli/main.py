@@ -10,6 +10,7 @@ import argparse
 import importlib
 import logging
 import sys
+import warnings
 from collections.abc import Sequence
 
 __all__ = ["main"]
@@ -75,10 +76,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         stream=sys.stderr,
     )
     from fuzzyterrain.cli.usage import UsageError
-    from fuzzyterrain.errors import FuzzyTerrainError
+    from fuzzyterrain.errors import FitWarning, FuzzyTerrainError
 
     try:
-        code: int = args.run(args)
+        with warnings.catch_warnings():  # one line each on stderr; fit warnings never raise
+            warnings.simplefilter("default", FitWarning)
+            warnings.showwarning = lambda message, *_: print(
+                f"fuzzyterrain: warning: {message}", file=sys.stderr
+            )
+            code: int = args.run(args)
     except UsageError as exc:
         print(f"fuzzyterrain: error: {exc}", file=sys.stderr)
         return 2

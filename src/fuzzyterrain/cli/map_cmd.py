@@ -239,18 +239,21 @@ def run(args: argparse.Namespace) -> int:
         msg = "--min-range/--max-range apply to a SCAN, not to the built-in demo scene."
         raise UsageError(msg)
     check_output_dir(args.out, force=args.force)
-    config = MapConfig(
-        k=args.k,
-        r=args.r,
-        u_max_m=args.u_max,
-        p=args.p,
-        cell_m=args.cell,
-        v_min=args.v_min,
-        smoothing=args.smoothing,
-        train=args.train,
-        epochs=10 if args.epochs is None else args.epochs,
-    )
-    check_grid_step(config.partition(), args.grid_step)
+    try:  # option values: usage errors, found before any data is read
+        config = MapConfig(
+            k=args.k,
+            r=args.r,
+            u_max_m=args.u_max,
+            p=args.p,
+            cell_m=args.cell,
+            v_min=args.v_min,
+            smoothing=args.smoothing,
+            train=args.train,
+            epochs=10 if args.epochs is None else args.epochs,
+        )
+        check_grid_step(config.partition(), args.grid_step)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from exc
     source = _load_source(args)
     result = build_map(source, config)
     grid = sample_grid(result.map, step_m=args.grid_step)

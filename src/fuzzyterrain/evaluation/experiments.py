@@ -13,15 +13,16 @@ over the universe where the reference map (15 × 8, p = 0.5) is reliable (``V �
 obstacle stands, and the obstacle's share of points is counted among the raw points, the
 spherical sample (p = 0.5) and the grid-max sample (by the beam's ``surface_id``).
 
-Warnings of :func:`fuzzyterrain.pipeline.build_map` are silenced while the experiments run (the
-over-fitted 15 × 8, p = 0.1 maps have rules with wild consequents by design); the count of each
-map is in its row instead (``wild_consequents``).
+The :class:`~fuzzyterrain.errors.FitWarning` of :func:`fuzzyterrain.pipeline.build_map` is
+silenced while the experiments run (the over-fitted 15 × 8, p = 0.1 maps have rules with wild
+consequents by design); the count of each map is in its row instead (``wild_consequents``).
 """
 
 from __future__ import annotations
 
 import logging
 import time
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import AbstractContextManager, contextmanager, nullcontext
 from typing import Any
@@ -74,15 +75,13 @@ def _blas_limit(threads: int | None) -> AbstractContextManager[Any]:
 
 
 @contextmanager
-def _pipeline_warnings_muted() -> Iterator[None]:
-    """Silence the pipeline's logger below ERROR, restoring its level afterwards."""
-    pipeline_log = logging.getLogger("fuzzyterrain.pipeline")
-    level = pipeline_log.level
-    pipeline_log.setLevel(logging.ERROR)
-    try:
+def _fit_warnings_muted() -> Iterator[None]:
+    """Ignore :class:`~fuzzyterrain.errors.FitWarning`, restoring the filters afterwards."""
+    from fuzzyterrain.errors import FitWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FitWarning)
         yield
-    finally:
-        pipeline_log.setLevel(level)
 
 
 def _run_scene(
@@ -188,7 +187,7 @@ def run_experiments(
     t_start = time.perf_counter()
     out: list[SceneResult] = []
     figure: FigureData | None = None
-    with _blas_limit(cfg.blas_threads), _pipeline_warnings_muted():
+    with _blas_limit(cfg.blas_threads), _fit_warnings_muted():
         for spec in scenes:
             inp = spec.load() if isinstance(spec, SimulatedScene) else spec
             result, fig = _run_scene(

@@ -17,11 +17,24 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import integer, real
 
-__all__ = ["MAX_RULES", "TriangularPartition", "UnevenPartition", "uneven_peaks"]
+__all__ = [
+    "MAX_RULES",
+    "MAX_SPACING_RATIO",
+    "MIN_U_MAX_M",
+    "TriangularPartition",
+    "UnevenPartition",
+    "uneven_peaks",
+]
 
 _LUT_SIZE_MAX = 1 << 18
 MAX_RULES = 2500
 """Largest rule grid accepted (the dense normal matrix alone takes 50 MB at this size)."""
+MAX_SPACING_RATIO = 1e9
+"""Largest ratio ``r^(k-1)`` of the widest to the narrowest peak spacing of eq. 3, so the peaks
+stay finite and distinct: ``r <= MAX_SPACING_RATIO ** (1 / (k - 1))`` (``<= 1e9`` for ``k = 1``)."""
+MIN_U_MAX_M = 1e-3
+"""Smallest universe half-width, metres; with :data:`MAX_SPACING_RATIO` and ``k <= 1000`` the
+peaks of eq. 3 lie at least ``u_max / (k · MAX_SPACING_RATIO) >= 1e-15`` m apart."""
 
 
 def uneven_peaks(k: int, r: float, u_max_m: float, *, symmetric: bool) -> NDArray[np.float64]:
@@ -30,11 +43,13 @@ def uneven_peaks(k: int, r: float, u_max_m: float, *, symmetric: bool) -> NDArra
     Parameters
     ----------
     k : int
-        Number of MFs on each side of 0 (``k >= 1``).
+        Number of MFs on each side of 0 (``1 <= k <= 1000``).
     r : float
-        Expansion ratio (``r > 1``); larger ``r`` concentrates MFs near the sensor.
+        Expansion ratio, ``1 < r <= 1e9 ** (1 / (k - 1))`` (see :data:`MAX_SPACING_RATIO`);
+        larger ``r`` concentrates MFs near the sensor.
     u_max_m : float
-        Half-width of the x universe and depth of the y universe, metres (``> 0``).
+        Half-width of the x universe and depth of the y universe, metres (``1e-3 <= u_max_m <=
+        1e6``).
     symmetric : bool
         ``True`` for ``i = -k..k`` (x), ``False`` for ``i = 0..k`` (y).
 
@@ -45,7 +60,15 @@ def uneven_peaks(k: int, r: float, u_max_m: float, *, symmetric: bool) -> NDArra
     """
     k = integer("k", k, lo=1, hi=1000)
     r = real("r (expansion ratio)", r, lo=1.0, lo_open=True)
-    u_max_m = real("u_max_m", u_max_m, lo=0.0, lo_open=True, hi=1e6)
+    r_max = 10.0 ** (math.log10(MAX_SPACING_RATIO) / max(k - 1, 1))
+    if r > r_max:
+        msg = (
+            f"r (expansion ratio) must be in (1, {r_max:g}] for k = {k} (the widest peak spacing "
+            f"may be at most {MAX_SPACING_RATIO:g} times the narrowest: r**(k-1) <= "
+            f"{MAX_SPACING_RATIO:g}), got {r:g}."
+        )
+        raise ValueError(msg)
+    u_max_m = real("u_max_m", u_max_m, lo=MIN_U_MAX_M, hi=1e6)
     i = np.arange(-k if symmetric else 0, k + 1)
     peaks = np.sign(i) * (float(r) ** np.abs(i) - 1.0) / (float(r) ** k - 1.0) * float(u_max_m)
     peaks[0] = -float(u_max_m) if symmetric else 0.0  # exact end points despite rounding

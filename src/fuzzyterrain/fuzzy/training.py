@@ -7,10 +7,14 @@ matrix ``G = AᵀA`` (rules × rules) is accumulated from per-cell moments with 
 
 Objective, for points ``(x_n, y_n, z_n)`` in the universe (points outside it are ignored)::
 
-    ‖A a − z‖²  +  ridge · ‖a‖²  +  smoothing · (N / M) · ‖L a‖²
+    ‖A a − z‖²  +  ridge · ‖a − z̄‖²  +  smoothing · (N / M) · ‖L a‖²
 
 ``ridge`` (default 1e-6) is the regularisation implied by MATLAB's recursive LSE in ``anfis``
-(initial covariance 1e6 · I); it keeps rules without data solvable (their consequent is 0).
+(initial covariance 1e6 · I); it keeps rules without data solvable. It pulls the consequents
+toward the mean ``z̄`` of the targets used (the system is solved for ``z − z̄``), not toward 0, so
+rules without data take the mean elevation and translating the points and peaks in x, y or z
+translates the fitted surface (up to rounding); MATLAB's ridge toward 0 is not translation-
+invariant.
 ``L`` stacks the discrete Laplacians along x and y of the consequent grid (second divided
 differences scaled by the local spacings, so a plane has ``L a = 0`` and smoothing never bends
 it); ``M`` is its number of rows, so ``smoothing`` weighs the mean squared Laplacian against the
@@ -161,10 +165,13 @@ def fit_consequents(
 
     Returns the consequents and the number of points used; raises :class:`TrainingError` when no
     point lies in the universe or the system is singular (``ridge = 0`` with data-less rules).
+    The ridge pulls toward the mean target of the points used (see the module docstring).
     """
     ridge = _check_weight("ridge", ridge)
     smoothing = _check_weight("smoothing", smoothing)
-    G, b, n_used = normal_equations(partition, x_m, y_m, target)
+    inside = partition.contains(x_m, y_m)
+    mean = float(target[inside].mean()) if inside.any() else 0.0
+    G, b, n_used = normal_equations(partition, x_m, y_m, target - mean)
     if n_used == 0:
         x0, x1, y0, y1 = partition.bounds_m
         msg = (
@@ -185,7 +192,7 @@ def fit_consequents(
             "use ridge > 0 or smoothing > 0."
         )
         raise TrainingError(msg) from exc
-    a = scipy.linalg.cho_solve(factor, b, check_finite=False)
+    a = scipy.linalg.cho_solve(factor, b, check_finite=False) + mean
     return a.reshape(partition.shape), n_used
 
 
@@ -206,13 +213,16 @@ def fit_elevation(
     partition : UnevenPartition
         Rule structure (fixed premises).
     ridge : float, default 1e-6
-        Ridge weight (MATLAB ``anfis`` LSE); 0 for the plain least-squares solution.
+        Ridge weight (MATLAB ``anfis`` LSE), toward the mean elevation of the points in the
+        universe; 0 for the plain least-squares solution.
     smoothing : float, default 0
         Weight of the Laplacian smoothness penalty on the consequent grid.
 
     Returns
     -------
     SugenoSurface
+        Translating the points and the partition's peaks together in x, y or z translates the
+        surface (equal up to rounding); rules without data take the mean elevation.
     """
     if not isinstance(partition, UnevenPartition):
         msg = f"partition must be an UnevenPartition, got {type(partition).__name__}."
