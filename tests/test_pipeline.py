@@ -10,8 +10,10 @@ from fuzzyterrain.errors import FitWarning, ScanFormatError, TrainingError
 from fuzzyterrain.export.grid import sample_grid
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
+from fuzzyterrain.fuzzy.training import fit_elevation
 from fuzzyterrain.metrics import evaluate
-from fuzzyterrain.pipeline import MapConfig, build_map
+from fuzzyterrain.pipeline import MapConfig, build_map, elevation_limits
+from fuzzyterrain.reliability import fit_reliability
 from fuzzyterrain.scan import RangeScan
 from fuzzyterrain.scan.cloud import PointCloud
 
@@ -239,17 +241,19 @@ def test_build_map__wild_consequents_are_a_fit_warning(fan_scan: RangeScan) -> N
     assert result.wild_consequents == 8
 
 
+@pytest.mark.parametrize("train", ["lse", "hybrid"])
 @pytest.mark.parametrize("dz_m", [10.0, 1000.0])
 def test_build_map__z_translation_of_the_cloud_translates_every_grid_node(
-    make_ground_scan: Callable[..., RangeScan], dz_m: float
+    make_ground_scan: Callable[..., RangeScan], dz_m: float, train: str
 ) -> None:
     # rough ground seen ±50° in plane: many rules have no data
     scan = make_ground_scan(dpsi_deg=0.5, phi_deg=(-50.0, 50.0), slope=(0.05, -0.1), noise_m=0.02)
     pts = scan.points()
     shift = np.array([0.0, 0.0, dz_m])
-    base = build_map(PointCloud(pts, rotation_axis=[1.0, 0.0, 0.0]), MapConfig(k=3))
+    config = MapConfig(k=3, train=train, epochs=3)
+    base = build_map(PointCloud(pts, rotation_axis=[1.0, 0.0, 0.0]), config)
     moved = build_map(
-        PointCloud(pts + shift, origin_m=shift, rotation_axis=[1.0, 0.0, 0.0]), MapConfig(k=3)
+        PointCloud(pts + shift, origin_m=shift, rotation_axis=[1.0, 0.0, 0.0]), config
     )
     assert moved.map.training_points == base.map.training_points
     assert moved.wild_consequents == base.wild_consequents
@@ -260,7 +264,38 @@ def test_build_map__z_translation_of_the_cloud_translates_every_grid_node(
     np.testing.assert_array_equal(g1.x_m, g0.x_m)
     np.testing.assert_array_equal(g1.y_m, g0.y_m)
     np.testing.assert_allclose(g1.elevation_m - dz_m, g0.elevation_m, rtol=0, atol=1e-6)
-    np.testing.assert_allclose(g1.reliability, g0.reliability, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(g1.reliability, g0.reliability, rtol=0, atol=1e-9)
     assert np.isnan(g0.masked_elevation_m).any() and not np.isnan(g0.masked_elevation_m).all()
     np.testing.assert_allclose(g1.masked_elevation_m - dz_m, g0.masked_elevation_m, atol=1e-6)
     assert moved.evaluation.rmse_m == pytest.approx(base.evaluation.rmse_m, rel=1e-6)
+
+
+def _fitted_map(pts: np.ndarray, part: UnevenPartition) -> FuzzyElevationMap:
+    return FuzzyElevationMap(
+        fit_elevation(pts, part),
+        fit_reliability(pts, part),
+        elevation_limits_m=elevation_limits(pts[:, 2]),
+    )
+
+
+@pytest.mark.parametrize("d_m", [10.0, 1000.0])
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_fitted_map__translation_translates_every_grid_node(
+    make_ground_scan: Callable[..., RangeScan], d_m: float, axis: int
+) -> None:
+    scan = make_ground_scan(dpsi_deg=0.5, phi_deg=(-50.0, 50.0), slope=(0.05, -0.1), noise_m=0.02)
+    pts = scan.points()
+    part = UnevenPartition.geometric(k=3)
+    shift = np.zeros(3)
+    shift[axis] = d_m
+    moved_part = UnevenPartition.from_peaks(part.x.peaks_m + shift[0], part.y.peaks_m + shift[1])
+    g0 = sample_grid(_fitted_map(pts, part))
+    g1 = sample_grid(_fitted_map(pts + shift, moved_part))
+    np.testing.assert_allclose(g1.x_m - shift[0], g0.x_m, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(g1.y_m - shift[1], g0.y_m, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(g1.elevation_m - shift[2], g0.elevation_m, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(g1.reliability, g0.reliability, rtol=0, atol=1e-9)
+    assert 0 < np.isnan(g0.masked_elevation_m).sum() < g0.masked_elevation_m.size
+    np.testing.assert_allclose(
+        g1.masked_elevation_m - shift[2], g0.masked_elevation_m, rtol=0, atol=1e-6
+    )
