@@ -59,9 +59,10 @@ class MapConfig:
     k : int, default 7
         MFs on each side of 0: ``(2k+1) × (k+1)`` rules.
     r : float, default 1.3
-        Expansion ratio of the uneven partition (> 1).
+        Expansion ratio of the uneven partition, ``1 < r <= 1e9 ** (1 / (k - 1))`` (so the peaks
+        stay finite and distinct, see :func:`~fuzzyterrain.fuzzy.partition.uneven_peaks`).
     u_max_m : float, default 10
-        Universe ``x ∈ [-u_max, u_max]``, ``y ∈ [0, u_max]``, metres.
+        Universe ``x ∈ [-u_max, u_max]``, ``y ∈ [0, u_max]``, metres (``1e-3 <= u_max_m <= 1e6``).
     p : float or None, default 0.5
         Spherical sub-sampling factor in ``(0, 1]``; ``None`` trains on all raw points.
     cell_m : float, default 0.1

@@ -8,7 +8,9 @@ of the squared error ``E = Σ (z − H)²`` with respect to the *interior* peaks
 fixed and the peaks are projected back (Euclidean projection, pool-adjacent-violators) onto
 ``f_{i+1} − f_i ≥ min_gap``, so the partition stays a standard fuzzy partition of the same
 universe. The surface of the epoch with the lowest training RMSE is returned; epoch 0 is the
-fixed-peak least-squares fit, so hybrid learning never returns a worse training RMSE.
+fixed-peak least-squares fit, so hybrid learning never returns a worse training RMSE. The LSE step
+centres the elevations (ridge toward their mean) and the gradient depends on differences of
+consequents and peaks only, so translating points and peaks translates the result.
 
 Gradient (points in interval ``[f_k, f_{k+1}]`` of x with weight ``w = (x − f_k) / Δ``, and
 ``h_i = Σ_j ν_j(y) a_ij``)::
