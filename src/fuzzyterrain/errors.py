@@ -2,11 +2,23 @@
 
 Every error the library raises on purpose derives from :class:`FuzzyTerrainError`, so a caller
 (the CLI among them) can catch the library's errors without catching programming errors.
+Problems that do not stop a run are issued through :func:`warnings.warn` as a
+:class:`FuzzyTerrainWarning`: a :class:`FitWarning` (an ill-posed rule, suspiciously few training
+points) or an :class:`InputWarning` (an input that is probably not what was meant); filter them
+with the :mod:`warnings` machinery.
 """
 
 from __future__ import annotations
 
-__all__ = ["FuzzyTerrainError", "OutputWriteError", "ScanFormatError", "TrainingError"]
+__all__ = [
+    "FitWarning",
+    "FuzzyTerrainError",
+    "FuzzyTerrainWarning",
+    "InputWarning",
+    "OutputWriteError",
+    "ScanFormatError",
+    "TrainingError",
+]
 
 
 class FuzzyTerrainError(Exception):
@@ -24,3 +36,15 @@ class TrainingError(FuzzyTerrainError, ValueError):
 class OutputWriteError(FuzzyTerrainError, OSError):
     """An output could not be written (disk full, file too large, no permission); names the file
     under its final name."""
+
+
+class FuzzyTerrainWarning(UserWarning):
+    """Root of the warnings this package issues (the CLI shows each as one line)."""
+
+
+class FitWarning(FuzzyTerrainWarning):
+    """A map was fitted but may be unreliable (the message gives the numbers and a remedy)."""
+
+
+class InputWarning(FuzzyTerrainWarning):
+    """An input was read but looks inconsistent (e.g. a scanner origin far from its points)."""

@@ -16,9 +16,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.errors import InputWarning, ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
-from fuzzyterrain.scan.origin import InputWarning
 from fuzzyterrain.scan.readers import read_point_cloud
 
 FORMATS = (

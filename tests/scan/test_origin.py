@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from fuzzyterrain.cli.main import main
-from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.errors import InputWarning, ScanFormatError
 from fuzzyterrain.pipeline import build_map
 from fuzzyterrain.scan.cloud import PointCloud
-from fuzzyterrain.scan.origin import InputWarning, check_origin, origin_distance_m
+from fuzzyterrain.scan.origin import check_origin, origin_distance_m
 from fuzzyterrain.scan.readers import read_point_cloud
 from fuzzyterrain.subsample.cloud import estimate_resolution_rad, spherical_subsample_cloud
 

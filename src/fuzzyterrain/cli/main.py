@@ -146,8 +146,12 @@ def _console(*, quiet: bool, debug: bool) -> Iterator[None]:
         with warnings.catch_warnings():
             if quiet:
                 warnings.simplefilter("ignore")
-            elif not debug:
-                warnings.showwarning = _show_warning
+            else:  # the package's own warnings are shown, never raised (even under -W error)
+                from fuzzyterrain.errors import FuzzyTerrainWarning
+
+                warnings.simplefilter("default", FuzzyTerrainWarning)
+                if not debug:
+                    warnings.showwarning = _show_warning
             yield
     finally:
         root.removeHandler(handler)

@@ -16,18 +16,14 @@ import warnings
 
 import numpy as np
 
-from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.errors import InputWarning, ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
 
-__all__ = ["MAX_ORIGIN_DISTANCE_RATIO", "InputWarning", "check_origin", "origin_distance_m"]
+__all__ = ["MAX_ORIGIN_DISTANCE_RATIO", "check_origin", "origin_distance_m"]
 
 MAX_ORIGIN_DISTANCE_RATIO = 1e6
 """Largest accepted distance of the origin from the points' bounding box, in box diagonals."""
 _MIN_SCALE_M = 1.0  # the diagonal used for a cloud smaller than this (a single point: 0)
-
-
-class InputWarning(UserWarning):
-    """An input is accepted but is probably not what was meant (the message says why)."""
 
 
 def origin_distance_m(cloud: PointCloud) -> tuple[float, float]:
