@@ -132,7 +132,8 @@ def test_map__fit_warnings_are_one_line_on_stderr(
     args = ["map", str(cloud), "--rotation-axis", "x", "--resolution-deg", "15", "15"]
     assert main([*args, "--k", "1", "--out", str(tmp_path / "o"), "--no-plot"]) == 0
     err = capsys.readouterr().err
-    warned = [line for line in err.splitlines() if "warning" in line.lower()]
+    lines = err.splitlines()
+    warned = [line for line in lines if line.startswith("fuzzyterrain: warning: ")]
     assert len(warned) == 1
     assert warned[0].startswith(f"fuzzyterrain: warning: {cloud}: 13 of the 13 sub-sampled points")
     assert "FitWarning" not in err

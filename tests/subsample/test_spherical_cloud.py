@@ -315,6 +315,7 @@ def test_repeated_points__negative_zero_equals_zero() -> None:
     )
 
 
+@pytest.mark.filterwarnings("ignore::fuzzyterrain.errors.FitWarning")  # one wild rule, both maps
 @pytest.mark.parametrize("how", ["tiled", "repeated"])
 def test_build_map__repeated_points_give_the_same_map(how: str) -> None:
     xyz = _unorganized_scene()
