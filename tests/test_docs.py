@@ -44,7 +44,8 @@ def test_cli_reference__lists_every_option_of_every_command() -> None:
         assert f"## `fuzzyterrain {name}`" in page
         for action in sub._actions:  # type: ignore[attr-defined]
             for option in action.option_strings:
-                assert re.search(rf"`[^`]*{re.escape(option)}\b", page), (name, option)
+                row = rf"^\| `([^`]*, )?{re.escape(option)}[ ,`]"  # a row of an options table
+                assert re.search(row, page, flags=re.MULTILINE), (name, option)
 
 
 def test_cli_reference__help_text_is_escaped() -> None:
