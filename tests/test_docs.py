@@ -175,6 +175,7 @@ def test_docs_results_render__dated_pages_with_command_and_machine(tmp_path: Pat
     for name in docs_results.FIGURES:
         assert f"![{name}](generated/reproduce/{name})" in page
         assert (out / "reproduce" / name).read_bytes() == b"png " + name.encode()
+    assert "Busy machine" not in page
     bench = (out / "benchmarks.md").read_text()
     assert header in bench and "$ python benchmarks/run_all.py\nfast\n" in bench
     assert (out / "demo_map.png").read_bytes() == b"demo png"
@@ -198,3 +199,14 @@ def test_readme__small_with_the_ci_test_command() -> None:
     for target in re.findall(r"\]\(([^)#]+)(?:#[^)]*)?\)", readme):
         if not target.startswith("http"):
             assert (ROOT / target).exists(), target
+
+
+def test_docs_results_render__warns_about_a_busy_machine(tmp_path: Path) -> None:
+    results = fake_results(tmp_path / "results")
+    info = json.loads((results / "machine.json").read_text())
+    (results / "machine.json").write_text(json.dumps(info | {"load_1min": 3.5}))
+    out = tmp_path / "generated"
+    out.mkdir()
+    docs_results.render(results, out)
+    for name in ("reproduce.md", "benchmarks.md"):
+        assert "The load average was 3.5 on 2 cores" in (out / name).read_text()

@@ -36,6 +36,8 @@ FIGURES = (
     "fig7_reliability.png",
 )
 CLI = [sys.executable, "-m", "fuzzyterrain.cli.main"]
+BUSY_LOAD = 1.0
+"""A 1-minute load average from which the pages warn that the times are inflated."""
 
 
 def _cpu_model() -> str:
@@ -124,6 +126,17 @@ def _header(info: dict[str, Any], what: str) -> list[str]:
         f"{info['python']}, numpy {info['numpy']}, scipy {info['scipy']}, commit "
         f"`{info['commit']}`.",
         "",
+        *(
+            [
+                '!!! warning "Busy machine"',
+                f"    The load average was {info['load_1min']} on {info['cores']} cores when the "
+                "run started: other work shared the CPUs, so the times are too long. Regenerate "
+                "on an idle machine.",
+                "",
+            ]
+            if info.get("load_1min", 0.0) >= BUSY_LOAD
+            else []
+        ),
     ]
 
 
