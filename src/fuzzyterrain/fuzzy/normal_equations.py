@@ -1,0 +1,432 @@
+"""The normal equations of the zero-order Sugeno model as a value: sums, reweighting, solves.
+
+For points ``(x_n, y_n, z_n)`` with weights ``w_n`` inside the universe of a partition, the design
+row ``φ_n`` holds the (at most four) rule strengths ``μ_i(x_n) ν_j(y_n)``, which sum to 1 (SFP).
+:class:`NormalEquations` keeps the sufficient statistics of the weighted least-squares problem ::
+
+    G = Σ w_n φ_n φ_nᵀ,   b = Σ w_n φ_n (z_n − s),   Σ w_n,   Σ w_n (z_n − s),   Σ w_n (z_n − s)²
+
+about a shift ``s`` (for precision), so that sums over scans, tiles or chunks are exact (``+``),
+a robust fit re-weights the same located points (:meth:`NormalEquations.reweighted`), and one
+factorisation serves a whole smoothing search (:class:`SmoothingPath`).
+
+Objective of :meth:`NormalEquations.solve`, with ``m`` the weighted mean elevation::
+
+    Σ w_n (φ_nᵀ a − z_n)²  +  ridge · ‖a − m‖²  +  smoothing · (W / M) · ‖L a‖²
+
+The ridge pulls rules without data toward the data's mean, not toward ``z = 0``: because the rows
+``φ_n`` sum to 1, translating every ``z_n`` by ``t`` translates every consequent by exactly ``t``.
+``L`` is the consequent grid's Laplacian (:func:`laplacian_matrix`; zero on planes, ``M`` rows) and
+``W = Σ w_n``, so ``smoothing`` weighs the mean squared Laplacian against the mean squared residual.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import ArrayLike, NDArray
+
+from fuzzyterrain._checks import real
+from fuzzyterrain.errors import TrainingError
+from fuzzyterrain.fuzzy.partition import UnevenPartition
+
+__all__ = ["DEFAULT_RIDGE", "Design", "NormalEquations", "SmoothingPath", "laplacian_matrix"]
+
+DEFAULT_RIDGE = 1e-6
+"""Ridge of MATLAB ``anfis``'s recursive least squares (initial covariance 1e6 · I)."""
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Design:
+    """Points located on a partition: what a re-weighting needs to rebuild the equations.
+
+    Attributes
+    ----------
+    cell : (n,) intp
+        Flat cell index ``ix * (n_y - 1) + iy`` of each point inside the universe.
+    wx, wy : (n,) float64
+        Membership of the upper peak of the cell along x and y (``1 - w`` for the lower one).
+    z_m : (n,) float64
+        Target values.
+    """
+
+    cell: NDArray[np.intp]
+    wx: NDArray[np.float64]
+    wy: NDArray[np.float64]
+    z_m: NDArray[np.float64]
+
+
+def _as_vector(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim != 1:
+        msg = f"{name} must be a 1-D array, got shape {arr.shape}."
+        raise ValueError(msg)
+    return arr
+
+
+def _locate(
+    partition: UnevenPartition, x_m: ArrayLike, y_m: ArrayLike, z_m: ArrayLike
+) -> tuple[Design, NDArray[np.bool_]]:
+    x, y, z = _as_vector("x_m", x_m), _as_vector("y_m", y_m), _as_vector("z_m", z_m)
+    if not x.shape == y.shape == z.shape:
+        msg = f"x_m, y_m and z_m must have one length, got {x.size}, {y.size} and {z.size}."
+        raise ValueError(msg)
+    if not np.isfinite(z).all():
+        msg = f"z_m must be finite; {int(np.count_nonzero(~np.isfinite(z)))} values are not."
+        raise ValueError(msg)
+    ix, wx, in_x = partition.x.locate(x)
+    iy, wy, in_y = partition.y.locate(y)
+    inside = in_x & in_y
+    if not inside.all():
+        ix, wx, iy, wy, z = ix[inside], wx[inside], iy[inside], wy[inside], z[inside]
+    cell = np.asarray(ix * (partition.shape[1] - 1) + iy, dtype=np.intp)
+    return Design(cell, wx, wy, z), inside
+
+
+def _accumulate(
+    partition: UnevenPartition, design: Design, weights: NDArray[np.float64] | None, shift: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """``G``, ``b`` and ``(Σw, Σw(z-s), Σw(z-s)²)`` from per-cell moments (no dense design)."""
+    nx, ny = partition.shape
+    n_cells = (nx - 1) * (ny - 1)
+    cell, wx, wy = design.cell, design.wx, design.wy
+    z = design.z_m - shift
+    w = np.ones_like(z) if weights is None else weights
+    ux, uy = 1.0 - wx, 1.0 - wy
+    xs = (ux * ux, ux * wx, wx * wx)  # X_a X_c for (a, c) = (0,0), (0,1), (1,1)
+    ys = (uy * uy * w, uy * wy * w, wy * wy * w)
+    moments = np.empty((3, 3, n_cells))
+    for p, xp in enumerate(xs):
+        for q, yq in enumerate(ys):
+            moments[p, q] = np.bincount(cell, weights=xp * yq, minlength=n_cells)
+    zx = (ux * z * w, wx * z * w)
+    rhs_cells = np.empty((2, 2, n_cells))
+    for a, xa in enumerate(zx):
+        rhs_cells[a, 0] = np.bincount(cell, weights=xa * uy, minlength=n_cells)
+        rhs_cells[a, 1] = np.bincount(cell, weights=xa * wy, minlength=n_cells)
+    # Corner (a, b) of cell (i, j) is rule (i + a, j + b); flat rule index i * n_y + j.
+    ci, cj = np.divmod(np.arange(n_cells), ny - 1)
+    pair = ((0, 1), (1, 2))  # index of X_a X_c in xs (and of Y_b Y_d in ys)
+    rows, cols, vals, rhs_rows, rhs_vals = [], [], [], [], []
+    for a in (0, 1):
+        for b in (0, 1):
+            ra = (ci + a) * ny + (cj + b)
+            rhs_rows.append(ra)
+            rhs_vals.append(rhs_cells[a, b])
+            for c in (0, 1):
+                for d in (0, 1):
+                    rows.append(ra)
+                    cols.append((ci + c) * ny + (cj + d))
+                    vals.append(moments[pair[a][c], pair[b][d]])
+    n_rules = nx * ny
+    flat = np.concatenate(rows) * n_rules + np.concatenate(cols)
+    gram = np.bincount(flat, weights=np.concatenate(vals), minlength=n_rules * n_rules)
+    rhs = np.bincount(np.concatenate(rhs_rows), weights=np.concatenate(rhs_vals), minlength=n_rules)
+    sums = np.array([w.sum(), (w * z).sum(), (w * z * z).sum()])
+    return gram.reshape(n_rules, n_rules), np.asarray(rhs, dtype=np.float64), sums
+
+
+def _second_difference(peaks: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(n-2, n) scaled second divided differences; zero on linear sequences, [1 -2 1] if uniform."""
+    n = peaks.size
+    out = np.zeros((max(n - 2, 0), n))
+    for r in range(n - 2):
+        h_lo, h_hi = peaks[r + 1] - peaks[r], peaks[r + 2] - peaks[r + 1]
+        s = 2.0 / (h_lo + h_hi)
+        out[r, r] = s * h_hi
+        out[r, r + 1] = -s * (h_lo + h_hi)
+        out[r, r + 2] = s * h_lo
+    return out
+
+
+def laplacian_matrix(partition: UnevenPartition) -> NDArray[np.float64]:
+    """Discrete Laplacian ``L`` of the consequent grid: ``(M, R)``, rows for x then y."""
+    nx, ny = partition.shape
+    dx = np.kron(_second_difference(partition.x.peaks_m), np.eye(ny))
+    dy = np.kron(np.eye(nx), _second_difference(partition.y.peaks_m))
+    return np.vstack([dx, dy])
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class NormalEquations:
+    """Sufficient statistics of the weighted zero-order least-squares problem on one partition.
+
+    Build with :meth:`from_points`; combine with ``+`` (same partition), which is exact.
+
+    Attributes
+    ----------
+    partition : UnevenPartition
+    gram : (R, R) float64
+        ``G = Σ w φ φᵀ``, flat rule index ``i * n_y + j``.
+    rhs : (R,) float64
+        ``b = Σ w φ (z − shift_m)``.
+    n_points : int
+        Points inside the universe.
+    weight_sum, wz_sum, wzz_sum : float
+        ``Σ w``, ``Σ w (z − shift_m)``, ``Σ w (z − shift_m)²``.
+    shift_m : float
+        Reference elevation of the sums (a number near the data, for precision only).
+    design : Design or None
+        The located points, kept for :meth:`reweighted` (``None`` after ``+`` of values that
+        dropped theirs, or when built with ``keep_design=False``).
+    """
+
+    partition: UnevenPartition
+    gram: NDArray[np.float64]
+    rhs: NDArray[np.float64]
+    n_points: int
+    weight_sum: float
+    wz_sum: float
+    wzz_sum: float
+    shift_m: float
+    design: Design | None = None
+
+    @classmethod
+    def from_points(
+        cls,
+        partition: UnevenPartition,
+        x_m: ArrayLike,
+        y_m: ArrayLike,
+        z_m: ArrayLike,
+        *,
+        weights: ArrayLike | None = None,
+        keep_design: bool = True,
+    ) -> NormalEquations:
+        """Accumulate the equations of points (those outside the universe are ignored).
+
+        Parameters
+        ----------
+        partition : UnevenPartition
+        x_m, y_m, z_m : (n,) array_like of float
+            Inputs and targets; ``z_m`` must be finite.
+        weights : (n,) array_like of float, optional
+            Finite weights ``>= 0`` (default 1).
+        keep_design : bool, default True
+            Keep the located points so that :meth:`reweighted` can be used.
+        """
+        if not isinstance(partition, UnevenPartition):
+            msg = f"partition must be an UnevenPartition, got {type(partition).__name__}."
+            raise TypeError(msg)
+        design, inside = _locate(partition, x_m, y_m, z_m)
+        w = None
+        if weights is not None:
+            w = _as_vector("weights", weights)
+            if w.shape != inside.shape:
+                msg = f"weights must have one value per point ({inside.size}), got {w.size}."
+                raise ValueError(msg)
+            if not (np.isfinite(w).all() and (w >= 0).all()):
+                msg = "weights must be finite and >= 0."
+                raise ValueError(msg)
+            w = w[inside]
+        return cls._build(partition, design, w, keep_design=keep_design)
+
+    @classmethod
+    def _build(
+        cls,
+        partition: UnevenPartition,
+        design: Design,
+        weights: NDArray[np.float64] | None,
+        *,
+        keep_design: bool,
+    ) -> NormalEquations:
+        shift = float(np.median(design.z_m)) if design.z_m.size else 0.0
+        gram, rhs, sums = _accumulate(partition, design, weights, shift)
+        return cls(
+            partition,
+            gram,
+            rhs,
+            int(design.z_m.size),
+            float(sums[0]),
+            float(sums[1]),
+            float(sums[2]),
+            shift,
+            design if keep_design else None,
+        )
+
+    def reweighted(self, weights: ArrayLike) -> NormalEquations:
+        """The same located points with new weights, ``(n_points,)`` finite and ``>= 0``."""
+        if self.design is None:
+            msg = "these normal equations keep no design (built with keep_design=False or summed)."
+            raise ValueError(msg)
+        w = _as_vector("weights", weights)
+        if w.size != self.n_points or not (np.isfinite(w).all() and (w >= 0).all()):
+            msg = f"weights must be {self.n_points} finite values >= 0, got {w.size} values."
+            raise ValueError(msg)
+        return self._build(self.partition, self.design, w, keep_design=True)
+
+    def shifted_to(self, shift_m: float) -> NormalEquations:
+        """The same equations about another reference elevation (exact; drops nothing)."""
+        d = self.shift_m - real("shift_m", shift_m)
+        g1 = self.gram.sum(axis=1)  # Σ w φ, because the rows φ sum to 1
+        return NormalEquations(
+            self.partition,
+            self.gram,
+            self.rhs + d * g1,
+            self.n_points,
+            self.weight_sum,
+            self.wz_sum + d * self.weight_sum,
+            self.wzz_sum + 2 * d * self.wz_sum + d * d * self.weight_sum,
+            float(shift_m),
+            self.design,
+        )
+
+    def __add__(self, other: object) -> NormalEquations:
+        if not isinstance(other, NormalEquations):
+            return NotImplemented
+        a, b = self.partition, other.partition
+        if not (
+            np.array_equal(a.x.peaks_m, b.x.peaks_m) and np.array_equal(a.y.peaks_m, b.y.peaks_m)
+        ):
+            msg = "normal equations can only be added on the same partition."
+            raise ValueError(msg)
+        o = other.shifted_to(self.shift_m)
+        design = None
+        if self.design is not None and o.design is not None:
+            d1, d2 = self.design, o.design
+            design = Design(
+                np.concatenate([d1.cell, d2.cell]),
+                np.concatenate([d1.wx, d2.wx]),
+                np.concatenate([d1.wy, d2.wy]),
+                np.concatenate([d1.z_m, d2.z_m]),
+            )
+        return NormalEquations(
+            self.partition,
+            self.gram + o.gram,
+            self.rhs + o.rhs,
+            self.n_points + o.n_points,
+            self.weight_sum + o.weight_sum,
+            self.wz_sum + o.wz_sum,
+            self.wzz_sum + o.wzz_sum,
+            self.shift_m,
+            design,
+        )
+
+    @property
+    def mean_m(self) -> float:
+        """Weighted mean target (``shift_m`` when there is no weight)."""
+        if self.weight_sum <= 0:
+            return self.shift_m
+        return self.shift_m + self.wz_sum / self.weight_sum
+
+    def smoothing_path(self, *, ridge: float = DEFAULT_RIDGE) -> SmoothingPath:
+        """One factorisation for every smoothing weight at this ridge (:class:`SmoothingPath`)."""
+        return SmoothingPath(self, real("ridge", ridge, lo=0.0))
+
+    def solve(self, *, ridge: float = DEFAULT_RIDGE, smoothing: float = 0.0) -> NDArray[np.float64]:
+        """The ``(n_x, n_y)`` consequents minimising the objective of the module docstring.
+
+        Raises
+        ------
+        TrainingError
+            When no point (or no weight) lies in the universe, or the system is singular
+            (``ridge = 0`` and ``smoothing = 0`` with rules that no point touches).
+        """
+        ridge = real("ridge", ridge, lo=0.0)
+        smoothing = real("smoothing", smoothing, lo=0.0)
+        self._check_data()
+        system = self.gram.copy()
+        system[np.diag_indices_from(system)] += ridge
+        if smoothing > 0:
+            L = laplacian_matrix(self.partition)
+            system += smoothing * (self.weight_sum / L.shape[0]) * (L.T @ L)
+        mean = self.mean_m
+        rhs = self.rhs - (mean - self.shift_m) * self.gram.sum(axis=1)  # centred on the mean
+        try:
+            factor = scipy.linalg.cho_factor(system, check_finite=False)
+        except np.linalg.LinAlgError as exc:
+            empty = int(np.count_nonzero(np.diag(system) <= 0))
+            msg = (
+                f"the least-squares system is singular ({empty} rules without data); "
+                "use a ridge or smoothing weight > 0."
+            )
+            raise TrainingError(msg) from exc
+        a = scipy.linalg.cho_solve(factor, rhs, check_finite=False) + mean
+        return np.asarray(a, dtype=np.float64).reshape(self.partition.shape)
+
+    def _check_data(self) -> None:
+        if self.n_points == 0 or self.weight_sum <= 0:
+            x0, x1, y0, y1 = self.partition.bounds_m
+            msg = (
+                f"no training point (with weight > 0) inside the universe x in [{x0:g}, {x1:g}] m,"
+                f" y in [{y0:g}, {y1:g}] m."
+            )
+            raise TrainingError(msg)
+
+
+class SmoothingPath:
+    """Solutions, fit statistics and posterior covariance for any smoothing weight ``λ``.
+
+    With ``S = G + ridge·I`` and ``P = (W / M) LᵀL``, the generalised eigendecomposition
+    ``P V = S V Λ`` with ``Vᵀ S V = I`` gives ``(S + λ P)⁻¹ = V (I + λ Λ)⁻¹ Vᵀ`` for every ``λ``
+    from one ``O(R³)`` factorisation; each solve is then ``O(R²)``.
+
+    Parameters
+    ----------
+    equations : NormalEquations
+    ridge : float
+        Ridge weight ``>= 0`` (``S`` must be positive definite).
+    """
+
+    __slots__ = ("_eigval", "_eigvec", "_gram_eig", "_rhs_eig", "equations", "ridge")
+
+    def __init__(self, equations: NormalEquations, ridge: float) -> None:
+        equations._check_data()
+        self.equations = equations
+        self.ridge = ridge
+        S = equations.gram.copy()
+        S[np.diag_indices_from(S)] += ridge
+        L = laplacian_matrix(equations.partition)
+        P = (equations.weight_sum / max(L.shape[0], 1)) * (L.T @ L)
+        try:
+            eigval, eigvec = scipy.linalg.eigh(P, S, check_finite=False)
+        except np.linalg.LinAlgError as exc:
+            msg = "the least-squares system is singular; use a ridge weight > 0."
+            raise TrainingError(msg) from exc
+        self._eigval = np.maximum(eigval, 0.0)
+        self._eigvec = eigvec
+        mean = equations.mean_m
+        rhs = equations.rhs - (mean - equations.shift_m) * equations.gram.sum(axis=1)
+        self._rhs_eig = eigvec.T @ rhs
+        self._gram_eig = np.einsum("ri,rs,si->i", eigvec, equations.gram, eigvec)
+
+    def _damping(self, smoothing: float) -> NDArray[np.float64]:
+        return np.asarray(1.0 / (1.0 + real("smoothing", smoothing, lo=0.0) * self._eigval))
+
+    def centred_consequents(self, smoothing: float) -> NDArray[np.float64]:
+        """Consequents minus the data's mean, flat ``(R,)``."""
+        return np.asarray(self._eigvec @ (self._damping(smoothing) * self._rhs_eig))
+
+    def consequents(self, smoothing: float) -> NDArray[np.float64]:
+        """The ``(n_x, n_y)`` consequents (equal to ``NormalEquations.solve``)."""
+        a = self.centred_consequents(smoothing) + self.equations.mean_m
+        return np.asarray(a.reshape(self.equations.partition.shape))
+
+    def effective_parameters(self, smoothing: float) -> float:
+        """Trace of the (weighted) hat matrix, ``tr((S + λP)⁻¹ G)``."""
+        return float(np.sum(self._damping(smoothing) * self._gram_eig))
+
+    def residual_sum(self, smoothing: float) -> float:
+        """Weighted residual sum of squares ``Σ w (φᵀa − z)²`` of the solution."""
+        eq = self.equations
+        c = self.centred_consequents(smoothing)
+        mean_off = eq.mean_m - eq.shift_m
+        g1 = eq.gram.sum(axis=1)
+        rhs = eq.rhs - mean_off * g1
+        zz = eq.wzz_sum - 2 * mean_off * eq.wz_sum + mean_off**2 * eq.weight_sum
+        return float(max(zz - 2 * c @ rhs + c @ eq.gram @ c, 0.0))
+
+    def gcv(self, smoothing: float) -> float:
+        """Generalised cross-validation score ``W · RSS / (W − tr)²`` (lower is better)."""
+        w = self.equations.weight_sum
+        dof = w - self.effective_parameters(smoothing)
+        if dof <= 0:
+            return float("inf")
+        return w * self.residual_sum(smoothing) / dof**2
+
+    def covariance(self, smoothing: float, *, sigma2: float) -> NDArray[np.float64]:
+        """Posterior covariance of the flat consequents, ``σ² (S + λP)⁻¹``, ``(R, R)``."""
+        sigma2 = real("sigma2", sigma2, lo=0.0)
+        V = self._eigvec * self._damping(smoothing)
+        return np.asarray(sigma2 * (V @ self._eigvec.T))
