@@ -125,7 +125,8 @@ def _accumulate(
     gram = np.bincount(flat, weights=np.concatenate(vals), minlength=n_rules * n_rules)
     rhs = np.bincount(np.concatenate(rhs_rows), weights=np.concatenate(rhs_vals), minlength=n_rules)
     sums = np.array([w.sum(), (w * z).sum(), (w * z * z).sum()])
-    return gram.reshape(n_rules, n_rules), np.asarray(rhs, dtype=np.float64), sums
+    G = np.asarray(gram, dtype=np.float64).reshape(n_rules, n_rules)
+    return G, np.asarray(rhs, dtype=np.float64), np.asarray(sums, dtype=np.float64)
 
 
 def _second_difference(peaks: NDArray[np.float64]) -> NDArray[np.float64]:
