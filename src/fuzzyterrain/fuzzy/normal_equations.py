@@ -22,7 +22,8 @@ The ridge pulls rules without data toward the data's mean, not toward ``z = 0``:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import functools
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
@@ -56,6 +57,63 @@ class Design:
     wx: NDArray[np.float64]
     wy: NDArray[np.float64]
     z_m: NDArray[np.float64]
+    _order: NDArray[np.intp] = field(init=False, repr=False)
+    _starts: NDArray[np.intp] = field(init=False, repr=False)
+    _present: NDArray[np.intp] = field(init=False, repr=False)
+    _basis: NDArray[np.float64] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        small = self.cell.size == 0 or int(self.cell.max()) < 2**16
+        order = np.argsort(self.cell.astype(np.uint16) if small else self.cell, kind="stable")
+        cell = self.cell[order]
+        starts = (
+            np.flatnonzero(np.concatenate([[True], cell[1:] != cell[:-1]])) if cell.size else cell
+        )
+        wx, wy = self.wx[order], self.wy[order]
+        ux, uy = 1.0 - wx, 1.0 - wy
+        xs, ys = (ux * ux, ux * wx, wx * wx), (uy * uy, uy * wy, wy * wy)
+        basis = np.empty((13, cell.size))
+        for p in range(3):
+            for q in range(3):
+                np.multiply(xs[p], ys[q], out=basis[3 * p + q])  # moment X_a X_c Y_b Y_d
+        for k, (xa, yb) in enumerate(((ux, uy), (ux, wy), (wx, uy), (wx, wy))):
+            np.multiply(xa, yb, out=basis[9 + k])  # corner membership (a, b)
+        object.__setattr__(self, "_order", order)
+        object.__setattr__(self, "_starts", np.asarray(starts, dtype=np.intp))
+        object.__setattr__(self, "_present", np.asarray(cell[starts], dtype=np.intp))
+        object.__setattr__(self, "_basis", basis)
+
+    def cell_sums(self, weights: NDArray[np.float64] | None, shift: float) -> NDArray[np.float64]:
+        """Per-cell weighted moments ``(13, n_cells_present)``: 9 membership products, then the
+        4 corner memberships times ``w (z − shift)`` (cells in ``_present`` order)."""
+        zw = self.z_m[self._order] - shift
+        if self._starts.size == 0:
+            return np.zeros((13, 0))
+        products = self._basis[:9]
+        if weights is not None:
+            w = weights[self._order]
+            products = products * w
+            zw *= w
+        moments = np.add.reduceat(products, self._starts, axis=1)
+        rhs = np.add.reduceat(self._basis[9:] * zw, self._starts, axis=1)
+        return np.concatenate([moments, rhs])
+
+
+@functools.lru_cache(maxsize=32)
+def _scatter_index(nx: int, ny: int) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]]:
+    """Where each cell moment lands: flat ``G`` index ``(n_cells, 16)``, the moment column of each
+    of the 16 corner pairs ``(16,)``, and the rule of each corner ``(n_cells, 4)``."""
+    n_cells = (nx - 1) * (ny - 1)
+    ci, cj = np.divmod(np.arange(n_cells), ny - 1)
+    corners = [(0, 0), (0, 1), (1, 0), (1, 1)]  # (a, b): rule (i + a, j + b), basis 9 + k
+    rule = np.stack([(ci + a) * ny + (cj + b) for a, b in corners], axis=1)
+    pair = ((0, 1), (1, 2))  # index of X_a X_c (and Y_b Y_d) among the 3 products
+    flat, column = [], []
+    for k, (a, b) in enumerate(corners):
+        for m, (c, d) in enumerate(corners):
+            flat.append(rule[:, k] * (nx * ny) + rule[:, m])
+            column.append(3 * pair[a][c] + pair[b][d])
+    return np.stack(flat, axis=1), np.asarray(column, dtype=np.intp), rule
 
 
 def _as_vector(name: str, value: ArrayLike) -> NDArray[np.float64]:
@@ -90,43 +148,19 @@ def _accumulate(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """``G``, ``b`` and ``(Σw, Σw(z-s), Σw(z-s)²)`` from per-cell moments (no dense design)."""
     nx, ny = partition.shape
-    n_cells = (nx - 1) * (ny - 1)
-    cell, wx, wy = design.cell, design.wx, design.wy
+    n_rules = nx * ny
+    flat, column, rule = _scatter_index(nx, ny)
+    sums = design.cell_sums(weights, shift)
+    present = design._present
+    gram = np.bincount(
+        flat[present].ravel(), weights=sums[column].T.ravel(), minlength=n_rules * n_rules
+    )
+    rhs = np.bincount(rule[present].ravel(), weights=sums[9:].T.ravel(), minlength=n_rules)
     z = design.z_m - shift
     w = np.ones_like(z) if weights is None else weights
-    ux, uy = 1.0 - wx, 1.0 - wy
-    xs = (ux * ux, ux * wx, wx * wx)  # X_a X_c for (a, c) = (0,0), (0,1), (1,1)
-    ys = (uy * uy * w, uy * wy * w, wy * wy * w)
-    moments = np.empty((3, 3, n_cells))
-    for p, xp in enumerate(xs):
-        for q, yq in enumerate(ys):
-            moments[p, q] = np.bincount(cell, weights=xp * yq, minlength=n_cells)
-    zx = (ux * z * w, wx * z * w)
-    rhs_cells = np.empty((2, 2, n_cells))
-    for a, xa in enumerate(zx):
-        rhs_cells[a, 0] = np.bincount(cell, weights=xa * uy, minlength=n_cells)
-        rhs_cells[a, 1] = np.bincount(cell, weights=xa * wy, minlength=n_cells)
-    # Corner (a, b) of cell (i, j) is rule (i + a, j + b); flat rule index i * n_y + j.
-    ci, cj = np.divmod(np.arange(n_cells), ny - 1)
-    pair = ((0, 1), (1, 2))  # index of X_a X_c in xs (and of Y_b Y_d in ys)
-    rows, cols, vals, rhs_rows, rhs_vals = [], [], [], [], []
-    for a in (0, 1):
-        for b in (0, 1):
-            ra = (ci + a) * ny + (cj + b)
-            rhs_rows.append(ra)
-            rhs_vals.append(rhs_cells[a, b])
-            for c in (0, 1):
-                for d in (0, 1):
-                    rows.append(ra)
-                    cols.append((ci + c) * ny + (cj + d))
-                    vals.append(moments[pair[a][c], pair[b][d]])
-    n_rules = nx * ny
-    flat = np.concatenate(rows) * n_rules + np.concatenate(cols)
-    gram = np.bincount(flat, weights=np.concatenate(vals), minlength=n_rules * n_rules)
-    rhs = np.bincount(np.concatenate(rhs_rows), weights=np.concatenate(rhs_vals), minlength=n_rules)
-    sums = np.array([w.sum(), (w * z).sum(), (w * z * z).sum()])
+    totals = np.array([w.sum(), (w * z).sum(), (w * z * z).sum()])
     G = np.asarray(gram, dtype=np.float64).reshape(n_rules, n_rules)
-    return G, np.asarray(rhs, dtype=np.float64), np.asarray(sums, dtype=np.float64)
+    return G, np.asarray(rhs, dtype=np.float64), np.asarray(totals, dtype=np.float64)
 
 
 def _second_difference(peaks: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -231,8 +265,11 @@ class NormalEquations:
         weights: NDArray[np.float64] | None,
         *,
         keep_design: bool,
+        shift_m: float | None = None,
     ) -> NormalEquations:
-        shift = float(np.median(design.z_m)) if design.z_m.size else 0.0
+        shift = shift_m
+        if shift is None:
+            shift = float(np.median(design.z_m)) if design.z_m.size else 0.0
         gram, rhs, sums = _accumulate(partition, design, weights, shift)
         return cls(
             partition,
@@ -255,7 +292,7 @@ class NormalEquations:
         if w.size != self.n_points or not (np.isfinite(w).all() and (w >= 0).all()):
             msg = f"weights must be {self.n_points} finite values >= 0, got {w.size} values."
             raise ValueError(msg)
-        return self._build(self.partition, self.design, w, keep_design=True)
+        return self._build(self.partition, self.design, w, keep_design=True, shift_m=self.shift_m)
 
     def shifted_to(self, shift_m: float) -> NormalEquations:
         """The same equations about another reference elevation (exact; drops nothing)."""

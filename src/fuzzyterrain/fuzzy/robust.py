@@ -1,0 +1,184 @@
+"""Robust ground surface: an asymmetric M-estimator by iteratively reweighted least squares.
+
+Model. Ground returns scatter symmetrically about the terrain (sensor noise, roughness); returns of
+persons, trunks, bushes and walls lie *above* it. With residuals ``r = z − H(x, y)`` against the
+current surface and a robust scale ``σ``, each point gets the weight ::
+
+    w(r) = 1                                   for −c·σ ≤ r ≤ c·σ      (ground band, c = 2)
+    w(r) = (1 − ((r − cσ) / (t·σ))²)²           for cσ < r < (c + t)·σ  (taper, t = 2)
+    w(r) = 0                                   for r ≥ (c + t)·σ       (above ground: no pull)
+    w(r) = c·σ / |r|                           for r < −c·σ            (Huber: below-ground outliers)
+
+so ground points keep full weight inside the band, points high above the surface lose all pull,
+and gross returns below it keep a bounded pull. ``σ`` is estimated from the points *below* the
+surface only, which obstacles never reach: for a symmetric noise distribution the median of
+``−r`` over ``r < 0`` is ``0.6745 σ`` (Gaussian), hence ``σ = median(−r | r < 0) / 0.6745`` (at
+least ``min_scale_m``). The weighted normal equations are re-solved with the same located points
+(:meth:`~fuzzyterrain.fuzzy.normal_equations.NormalEquations.reweighted`) until no consequent
+moves by more than ``tol_m`` or ``max_iterations`` is reached; the start is the plain least-squares
+fit. A point is labelled an *obstacle* when ``r > (c + t)·σ`` at the end (zero weight).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzyterrain._checks import integer, real
+from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, Design, NormalEquations
+from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.sugeno import CellLocation, SugenoSurface
+
+__all__ = ["GroundFit", "RobustSettings", "fit_ground"]
+
+_MAD_GAUSS = 0.6744897501960817  # median of |N(0, 1)|
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class RobustSettings:
+    """Constants of the asymmetric weight function (see the module docstring).
+
+    Parameters
+    ----------
+    band : float, default 2
+        Half-width ``c`` of the full-weight band, in units of ``σ``.
+    taper : float, default 2
+        Width ``t`` of the taper above the band, in units of ``σ``; obstacles lie above ``c + t``.
+    max_iterations : int, default 30
+    tol_m : float, default 1e-4
+        Convergence: largest change of a consequent between iterations, metres.
+    min_scale_m : float, default 1e-3
+        Lower bound of ``σ`` (a noise-free scan would otherwise give ``σ = 0``).
+    """
+
+    band: float = 2.0
+    taper: float = 2.0
+    max_iterations: int = 30
+    tol_m: float = 1e-4
+    min_scale_m: float = 1e-3
+
+    def __post_init__(self) -> None:
+        real("band", self.band, lo=0.5, hi=10.0)
+        real("taper", self.taper, lo=0.5, hi=20.0)
+        integer("max_iterations", self.max_iterations, lo=1, hi=1000)
+        real("tol_m", self.tol_m, lo=0.0, lo_open=True)
+        real("min_scale_m", self.min_scale_m, lo=0.0, lo_open=True)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class GroundFit:
+    """Result of :func:`fit_ground`.
+
+    Attributes
+    ----------
+    consequents : (n_x, n_y) float64
+        Ground surface consequents, metres.
+    weights : (n,) float64
+        Final weight of each point inside the universe (order of the equations' design).
+    residuals_m : (n,) float64
+        ``z − H`` of each point against the final surface.
+    obstacle : (n,) bool
+        Points more than ``(band + taper)·σ`` above the surface.
+    scale_m : float
+        Robust scale ``σ`` of the ground residuals.
+    iterations : int
+        Reweighted solves done.
+    converged : bool
+        Whether the consequents moved by less than ``tol_m`` in the last iteration.
+    equations : NormalEquations
+        The final weighted equations (for smoothing searches and the posterior variance).
+    """
+
+    consequents: NDArray[np.float64]
+    weights: NDArray[np.float64]
+    residuals_m: NDArray[np.float64]
+    obstacle: NDArray[np.bool_]
+    scale_m: float
+    iterations: int
+    converged: bool
+    equations: NormalEquations
+
+
+def _residuals(
+    d: Design, partition: UnevenPartition, a: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    loc = CellLocation(d.cell, d.wx, d.wy, np.ones(d.cell.size, dtype=bool))
+    return np.asarray(d.z_m - SugenoSurface(partition, a).at_cells(loc))
+
+
+def _scale(r: NDArray[np.float64], floor: float) -> float:
+    below = -r[r < 0]
+    if below.size == 0:
+        return floor
+    return max(float(np.median(below)) / _MAD_GAUSS, floor)
+
+
+def _weights(r: NDArray[np.float64], sigma: float, s: RobustSettings) -> NDArray[np.float64]:
+    c, t = s.band * sigma, s.taper * sigma
+    w = np.ones_like(r)
+    up = r > c
+    u = np.minimum((r[up] - c) / t, 1.0)
+    w[up] = (1.0 - u * u) ** 2
+    low = r < -c
+    w[low] = c / -r[low]
+    return w
+
+
+def fit_ground(
+    equations: NormalEquations,
+    *,
+    ridge: float = DEFAULT_RIDGE,
+    smoothing: float = 0.0,
+    settings: RobustSettings | None = None,
+) -> GroundFit:
+    """Fit the ground surface of the module docstring to the points of ``equations``.
+
+    Parameters
+    ----------
+    equations : NormalEquations
+        Unweighted equations of the training points, built with ``keep_design=True``.
+    ridge, smoothing : float
+        As for :meth:`NormalEquations.solve`.
+    settings : RobustSettings, optional
+
+    Returns
+    -------
+    GroundFit
+
+    Raises
+    ------
+    TrainingError
+        As :meth:`NormalEquations.solve`.
+    """
+    if not isinstance(equations, NormalEquations):
+        msg = f"equations must be NormalEquations, got {type(equations).__name__}."
+        raise TypeError(msg)
+    if equations.design is None:
+        msg = "equations must keep their design (NormalEquations.from_points(keep_design=True))."
+        raise ValueError(msg)
+    s = RobustSettings() if settings is None else settings
+    if not isinstance(s, RobustSettings):
+        msg = f"settings must be RobustSettings, got {type(s).__name__}."
+        raise TypeError(msg)
+    design, part = equations.design, equations.partition
+    eq = equations
+    a = eq.solve(ridge=ridge, smoothing=smoothing)
+    converged = False
+    iterations = 0
+    for iterations in range(1, s.max_iterations + 1):  # noqa: B007 (reported)
+        r = _residuals(design, part, a)
+        sigma = _scale(r, s.min_scale_m)
+        eq = equations.reweighted(_weights(r, sigma, s))
+        a_new = eq.solve(ridge=ridge, smoothing=smoothing)
+        step = float(np.abs(a_new - a).max())
+        a = a_new
+        if step < s.tol_m:
+            converged = True
+            break
+    r = _residuals(design, part, a)
+    sigma = _scale(r, s.min_scale_m)
+    w = _weights(r, sigma, s)
+    obstacle = r > (s.band + s.taper) * sigma
+    return GroundFit(a, w, r, obstacle, sigma, iterations, converged, eq)
