@@ -7,7 +7,7 @@ current surface and a robust scale ``σ``, each point gets the weight ::
     w(r) = 1                                   for −c·σ ≤ r ≤ c·σ      (ground band, c = 2)
     w(r) = (1 − ((r − cσ) / (t·σ))²)²           for cσ < r < (c + t)·σ  (taper, t = 2)
     w(r) = 0                                   for r ≥ (c + t)·σ       (above ground: no pull)
-    w(r) = c·σ / |r|                           for r < −c·σ            (Huber: below-ground outliers)
+    w(r) = c·σ / |r|                           for r < −c·σ            (Huber: below ground)
 
 so ground points keep full weight inside the band, points high above the surface lose all pull,
 and gross returns below it keep a bounded pull. ``σ`` is estimated from the points *below* the
