@@ -23,6 +23,7 @@ The ridge pulls rules without data toward the data's mean, not toward ``z = 0``:
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -418,7 +419,7 @@ class SmoothingPath:
         L = laplacian_matrix(equations.partition)
         P = (equations.weight_sum / max(L.shape[0], 1)) * (L.T @ L)
         try:
-            eigval, eigvec = scipy.linalg.eigh(P, S, check_finite=False)
+            eigval, eigvec = scipy.linalg.eigh(P, S, driver="gvd", check_finite=False)
         except np.linalg.LinAlgError as exc:
             msg = "the least-squares system is singular; use a ridge weight > 0."
             raise TrainingError(msg) from exc
@@ -427,7 +428,7 @@ class SmoothingPath:
         mean = equations.mean_m
         rhs = equations.rhs - (mean - equations.shift_m) * equations.gram.sum(axis=1)
         self._rhs_eig = eigvec.T @ rhs
-        self._gram_eig = np.einsum("ri,rs,si->i", eigvec, equations.gram, eigvec)
+        self._gram_eig = np.sum(eigvec * (equations.gram @ eigvec), axis=0)
 
     def _damping(self, smoothing: float) -> NDArray[np.float64]:
         return np.asarray(1.0 / (1.0 + real("smoothing", smoothing, lo=0.0) * self._eigval))
@@ -462,6 +463,35 @@ class SmoothingPath:
         if dof <= 0:
             return float("inf")
         return w * self.residual_sum(smoothing) / dof**2
+
+    def penalty(self, smoothing: float) -> float:
+        """``aᵀ P a`` of the solution (its roughness; zero on planes)."""
+        d = self._damping(smoothing)
+        return float(np.sum(self._eigval * (d * self._rhs_eig) ** 2))
+
+    def reml(self, smoothing: float) -> float:
+        """Restricted marginal likelihood criterion (``−2 log``, up to a constant; lower is better).
+
+        Gaussian model ``z = φᵀa + ε``, ``ε ~ N(0, σ²/w)``, with the improper smoothness prior
+        ``a ~ N(·, σ² (λP)⁺)`` and ``σ²`` profiled out (Wood 2011)::
+
+            (W − M₀) log(RSS + λ aᵀPa) + Σ log(1 + λΛᵢ) − rank(P) log λ
+
+        ``M₀`` is the dimension of the prior's null space (bilinear surfaces). ``λ = 0`` gives
+        ``inf`` (the improper limit).
+        """
+        lam = real("smoothing", smoothing, lo=0.0)
+        positive = self._eigval > 1e-12 * max(float(self._eigval.max(initial=0.0)), 1e-300)
+        rank = int(np.count_nonzero(positive))
+        dof = self.equations.weight_sum - (self._eigval.size - rank)
+        if lam == 0 or dof <= 0:
+            return float("inf")
+        fit = self.residual_sum(lam) + lam * self.penalty(lam)
+        return float(
+            dof * math.log(max(fit, 1e-300))
+            + np.sum(np.log1p(lam * self._eigval[positive]))
+            - rank * math.log(lam)
+        )
 
     def covariance(self, smoothing: float, *, sigma2: float) -> NDArray[np.float64]:
         """Posterior covariance of the flat consequents, ``σ² (S + λP)⁻¹``, ``(R, R)``."""
