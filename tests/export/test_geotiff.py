@@ -11,7 +11,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.errors import FuzzyTerrainError, OutputWriteError
 from fuzzyterrain.export.geotiff import (
     BAND_NAMES,
@@ -23,6 +22,7 @@ from fuzzyterrain.export.grid import MapGrid, sample_grid
 from fuzzyterrain.export.map_json import map_to_dict
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
+from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 
 rasterio = pytest.importorskip("rasterio", reason="GeoTIFF export needs rasterio ([export] extra)")
 

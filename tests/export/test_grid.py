@@ -5,10 +5,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.export.grid import MapGrid, check_grid_step, sample_grid, write_grid
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
+from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 
 PART = UnevenPartition.geometric(k=2, u_max_m=4.0)
 

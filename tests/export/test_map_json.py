@@ -13,11 +13,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.export.grid import sample_grid, write_grid
 from fuzzyterrain.export.map_json import MapFormatError, load_map, map_to_dict, save_map
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
+from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 
 
 def _map() -> FuzzyElevationMap:

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.export.grid import MapGrid, sample_grid
 from fuzzyterrain.export.mesh import grid_mesh, write_mesh
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
+from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 
 
 def crafted_grid(n_x: int = 6, n_y: int = 5, step_m: float = 0.5) -> MapGrid:

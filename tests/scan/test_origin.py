@@ -10,7 +10,7 @@ import pytest
 
 from fuzzyterrain.cli.main import main
 from fuzzyterrain.errors import InputWarning, ScanFormatError
-from fuzzyterrain.pipeline import build_map
+from fuzzyterrain.mapping.pipeline import build_map
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.origin import check_origin, origin_distance_m
 from fuzzyterrain.scan.readers import read_point_cloud

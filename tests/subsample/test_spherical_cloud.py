@@ -7,7 +7,7 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from fuzzyterrain.pipeline import MapConfig, build_map
+from fuzzyterrain.mapping.pipeline import MapConfig, build_map
 from fuzzyterrain.scan import RangeScan, beam_points
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.simulate import SimulationConfig, simulate_scan

@@ -13,7 +13,7 @@ over the universe where the reference map (15 × 8, p = 0.5) is reliable (``V �
 obstacle stands, and the obstacle's share of points is counted among the raw points, the
 spherical sample (p = 0.5) and the grid-max sample (by the beam's ``surface_id``).
 
-The :class:`~fuzzyterrain.errors.FitWarning` of :func:`fuzzyterrain.pipeline.build_map` is
+The :class:`~fuzzyterrain.errors.FitWarning` of :func:`fuzzyterrain.mapping.pipeline.build_map` is
 silenced while the experiments run (the over-fitted 15 × 8, p = 0.1 maps have rules with wild
 consequents by design); the count of each map is in its row instead (``wild_consequents``).
 """

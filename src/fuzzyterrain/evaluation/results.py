@@ -10,8 +10,8 @@ from numpy.typing import NDArray
 
 if TYPE_CHECKING:
     from fuzzyterrain.baselines.qslim import QSlimMesh
-    from fuzzyterrain.elevation_map import FuzzyElevationMap
     from fuzzyterrain.evaluation.experiments import ExperimentConfig
+    from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 
 __all__ = ["ExperimentResults", "FigureData", "ModelResult", "ObstacleShare", "SceneResult"]
 
@@ -52,7 +52,7 @@ class ModelResult:
         Wall time of sub-sampling and training (see :mod:`fuzzyterrain.evaluation.experiments`).
     wild_consequents : int or None
         Proposed models: elevation consequents far outside the training elevations (rules with
-        little data, see :func:`fuzzyterrain.pipeline.wild_consequents`); ``None`` otherwise.
+        little data, see :func:`fuzzyterrain.mapping.pipeline.wild_consequents`); else ``None``.
     quadric_z_scale : float or None
         QSlim rows: scale of ``z`` in the quadric decimation that gave the mesh (see
         :mod:`fuzzyterrain.baselines.qslim`); ``None`` otherwise.

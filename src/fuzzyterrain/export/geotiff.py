@@ -30,10 +30,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.export._common import atomic_file, check_grid, check_path, missing_library
 from fuzzyterrain.export.grid import MapGrid
 from fuzzyterrain.export.map_json import FRAME, map_to_dict
+from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 
 __all__ = [
     "BAND_NAMES",

@@ -12,8 +12,8 @@ from numpy.typing import NDArray
 
 from fuzzyterrain._checks import spacing
 from fuzzyterrain._files import atomic_file, checked_path
-from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.scan.npz import write_npz
 
 __all__ = ["DEFAULT_GRID_STEP_M", "MapGrid", "check_grid_step", "sample_grid", "write_grid"]

@@ -33,11 +33,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._files import atomic_file, checked_path
-from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.errors import FuzzyTerrainError
 from fuzzyterrain.export._json_fields import describe, integer, list_of, number, numbers, read_json
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
+from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 
 __all__ = [
     "MAP_FORMAT",

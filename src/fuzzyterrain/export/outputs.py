@@ -6,12 +6,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.errors import FuzzyTerrainError
 from fuzzyterrain.export.grid import MapGrid, write_grid
 from fuzzyterrain.export.gridmap import bag_files
 from fuzzyterrain.export.map_json import save_map, write_json_atomic
 from fuzzyterrain.export.outdir import OutputLayout
+from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 
 __all__ = [
     "DEFAULT_FORMATS",

@@ -6,7 +6,7 @@ import scipy.optimize
 
 from fuzzyterrain.fuzzy.box_qp import solve_box_qp
 from fuzzyterrain.fuzzy.partition import UnevenPartition
-from fuzzyterrain.reliability import fit_reliability, occupancy_grid
+from fuzzyterrain.mapping.reliability import fit_reliability, occupancy_grid
 
 PART = UnevenPartition.geometric()
 

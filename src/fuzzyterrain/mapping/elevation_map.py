@@ -35,9 +35,10 @@ class FuzzyElevationMap:
         Occupancy cell size used for ``V`` (metadata).
     elevation_limits_m : (float, float), optional
         Plausible elevations ``(low, high)``: :meth:`masked_elevation` also hides ``H`` outside
-        them. :func:`~fuzzyterrain.pipeline.build_map` sets them to the training elevations widened
-        by 10 % of their span (at least 0.1 m) on both sides, which hides the wild extrapolation of
-        rules that only a few points touch (an exact but ill-posed least-squares solution).
+        them. :func:`~fuzzyterrain.mapping.pipeline.build_map` sets them to the training
+        elevations widened by 10 % of their span (at least 0.1 m) on both sides, which hides the
+        wild extrapolation of rules that only a few points touch (an exact but ill-posed
+        least-squares solution).
         ``None``: no limit.
     """
 

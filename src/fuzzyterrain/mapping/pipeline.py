@@ -19,13 +19,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._checks import integer, real
-from fuzzyterrain.elevation_map import DEFAULT_V_MIN, FuzzyElevationMap
 from fuzzyterrain.errors import FitWarning, ScanFormatError, TrainingError
 from fuzzyterrain.fuzzy.hybrid import fit_elevation_hybrid
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, fit_elevation
-from fuzzyterrain.metrics import Evaluation, evaluate_inside
-from fuzzyterrain.reliability import DEFAULT_CELL_M, check_cell_m, fit_reliability
+from fuzzyterrain.mapping.elevation_map import DEFAULT_V_MIN, FuzzyElevationMap
+from fuzzyterrain.mapping.metrics import Evaluation, evaluate_inside
+from fuzzyterrain.mapping.reliability import DEFAULT_CELL_M, check_cell_m, fit_reliability
 from fuzzyterrain.scan.range_scan import RangeScan, points_in_box
 from fuzzyterrain.subsample.result import Subsample
 from fuzzyterrain.subsample.spherical import spherical_subsample

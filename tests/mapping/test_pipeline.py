@@ -5,15 +5,15 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.errors import FitWarning, ScanFormatError, TrainingError
 from fuzzyterrain.export.grid import sample_grid
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.fuzzy.training import fit_elevation
-from fuzzyterrain.metrics import evaluate
-from fuzzyterrain.pipeline import MapConfig, build_map, elevation_limits
-from fuzzyterrain.reliability import fit_reliability
+from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
+from fuzzyterrain.mapping.metrics import evaluate
+from fuzzyterrain.mapping.pipeline import MapConfig, build_map, elevation_limits
+from fuzzyterrain.mapping.reliability import fit_reliability
 from fuzzyterrain.scan import RangeScan
 from fuzzyterrain.scan.cloud import PointCloud
 

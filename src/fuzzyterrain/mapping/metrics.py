@@ -7,9 +7,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain.elevation_map import FuzzyElevationMap
 from fuzzyterrain.errors import TrainingError
 from fuzzyterrain.fuzzy.training import validate_points
+from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 
 __all__ = ["Evaluation", "evaluate", "evaluate_inside"]
 
