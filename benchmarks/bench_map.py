@@ -19,8 +19,9 @@ from typing import Any
 from scipy.interpolate import LSQBivariateSpline
 
 from fuzzyterrain.fuzzy.training import fit_elevation
+from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.metrics import evaluate_inside
-from fuzzyterrain.mapping.pipeline import MapConfig, build_map, universe_points
+from fuzzyterrain.mapping.pipeline import build_map, universe_points
 from fuzzyterrain.mapping.reliability import fit_reliability
 from fuzzyterrain.simulate import SimulationConfig, simulate_scan
 from fuzzyterrain.subsample.spherical import spherical_subsample

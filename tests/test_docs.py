@@ -138,7 +138,9 @@ def test_architecture__imports_follow_the_layers() -> None:
 
 def test_layer_of__finds_an_upward_import() -> None:
     layers = layer_table()
-    assert layer_of(SRC / "mapping" / "pipeline.py", layers) > layer_of(SRC / "fuzzy" / "sugeno.py", layers)
+    assert layer_of(SRC / "mapping" / "pipeline.py", layers) > layer_of(
+        SRC / "fuzzy" / "sugeno.py", layers
+    )
     assert layer_of(module_file("fuzzyterrain.cli.main"), layers) == max(layers.values())
 
 

@@ -10,7 +10,8 @@ import pytest
 
 from fuzzyterrain.cli.main import main
 from fuzzyterrain.errors import FitWarning
-from fuzzyterrain.mapping.pipeline import MapConfig, build_map
+from fuzzyterrain.mapping.config import MapConfig
+from fuzzyterrain.mapping.pipeline import build_map
 from fuzzyterrain.scan import read_scan
 from fuzzyterrain.scan.pose import map_from_input, read_transform
 from fuzzyterrain.scan.range_scan import drop_above

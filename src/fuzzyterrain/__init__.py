@@ -23,7 +23,7 @@ logging.getLogger(__name__).addHandler(logging.NullHandler())
 _EXPORTS = {
     "FuzzyElevationMap": "fuzzyterrain.mapping.elevation_map",
     "FuzzyTerrainError": "fuzzyterrain.errors",
-    "MapConfig": "fuzzyterrain.mapping.pipeline",
+    "MapConfig": "fuzzyterrain.mapping.config",
     "MapResult": "fuzzyterrain.mapping.pipeline",
     "RangeScan": "fuzzyterrain.scan.range_scan",
     "ScanFormatError": "fuzzyterrain.errors",

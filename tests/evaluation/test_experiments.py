@@ -283,7 +283,8 @@ def test_run_experiments__a_fold_over_retry_is_disclosed(monkeypatch: pytest.Mon
 
 def test_run_experiments__counts_wild_consequents_instead_of_warning() -> None:
     from fuzzyterrain.errors import FitWarning
-    from fuzzyterrain.mapping.pipeline import MapConfig, build_map
+    from fuzzyterrain.mapping.config import MapConfig
+    from fuzzyterrain.mapping.pipeline import build_map
 
     scene = SimulatedScene(scene="none", dpsi_deg=4.24)
     filters = list(warnings.filters)

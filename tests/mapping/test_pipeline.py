@@ -10,9 +10,10 @@ from fuzzyterrain.export.grid import sample_grid
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.fuzzy.training import fit_elevation
+from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.metrics import evaluate
-from fuzzyterrain.mapping.pipeline import MapConfig, build_map, elevation_limits
+from fuzzyterrain.mapping.pipeline import build_map, elevation_limits
 from fuzzyterrain.mapping.reliability import fit_reliability
 from fuzzyterrain.scan import RangeScan
 from fuzzyterrain.scan.cloud import PointCloud

@@ -36,7 +36,8 @@ def test_realism__raw_points_in_universe_match_the_paper(paper_scans: dict[str, 
 def test_realism__fuzzy_map_rmse_is_centimetres_without_and_more_with_a_close_person(
     paper_scans: dict[str, RangeScan],
 ) -> None:
-    from fuzzyterrain.mapping.pipeline import MapConfig, build_map
+    from fuzzyterrain.mapping.config import MapConfig
+    from fuzzyterrain.mapping.pipeline import build_map
 
     rmse = {
         name: build_map(scan, MapConfig(p=0.5)).summary()["rmse_m"]

@@ -7,7 +7,8 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from fuzzyterrain.mapping.pipeline import MapConfig, build_map
+from fuzzyterrain.mapping.config import MapConfig
+from fuzzyterrain.mapping.pipeline import build_map
 from fuzzyterrain.scan import RangeScan, beam_points
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.simulate import SimulationConfig, simulate_scan

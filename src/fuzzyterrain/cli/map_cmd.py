@@ -264,7 +264,8 @@ def run(args: argparse.Namespace) -> int:
         write_summary,
     )
     from fuzzyterrain.export.plot import plot_available
-    from fuzzyterrain.mapping.pipeline import MapConfig, build_map
+    from fuzzyterrain.mapping.config import MapConfig
+    from fuzzyterrain.mapping.pipeline import build_map
 
     # Everything that can be checked without the data is checked before any work is done.
     if args.format is None:

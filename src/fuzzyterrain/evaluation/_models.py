@@ -99,7 +99,8 @@ def _with_ok(f: Callable[[Any, Any], NDArray[np.float64]]) -> Callable[[Any, Any
 
 def fuzzy_rows(s: _Scene, config: ExperimentConfig, step: Callable[[str], None]) -> dict[Any, Any]:
     """Table 1's maps ``{(rule grid, p): MapResult}``; appends their rows to ``s.rows``."""
-    from fuzzyterrain.mapping.pipeline import MapConfig, build_map
+    from fuzzyterrain.mapping.config import MapConfig
+    from fuzzyterrain.mapping.pipeline import build_map
 
     results: dict[tuple[str, float | None], Any] = {}
     for k, grid in RULE_STRUCTURES:
