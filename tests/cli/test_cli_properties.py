@@ -53,7 +53,7 @@ TRANSFORMS: dict[str, str] = {
     "empty": "",
 }
 MEMORY_HEADROOM = 4 << 30
-SETTINGS = settings(max_examples=40, deadline=None, derandomize=True, database=None)
+SETTINGS = settings(max_examples=150, deadline=None, derandomize=True, database=None)
 
 
 class Damage(NamedTuple):
@@ -117,16 +117,20 @@ def valid(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
 # --------------------------------------------------------------------------- strategies
 
 
-def number(*good: str) -> st.SearchStrategy[str]:
-    return st.sampled_from(good) | st.sampled_from(NASTY)
-
-
-def integer(*good: str) -> st.SearchStrategy[str]:
-    return st.sampled_from(good) | st.sampled_from(NASTY_INT)
+Opt = tuple[st.SearchStrategy[str], st.SearchStrategy[str]]
+"""Good values (valid or on the boundary) and bad values of one option."""
 
 
 def choice(*values: str) -> st.SearchStrategy[str]:
     return st.sampled_from(values)
+
+
+def number(*good: str) -> Opt:
+    return choice(*good), choice(*NASTY)
+
+
+def integer(*good: str) -> Opt:
+    return choice(*good), choice(*NASTY_INT)
 
 
 def damage(sources: tuple[str, ...]) -> st.SearchStrategy[Damage]:
@@ -149,7 +153,7 @@ def damage(sources: tuple[str, ...]) -> st.SearchStrategy[Damage]:
 
 
 OUTS = choice("out", "nested/deeper/out", "out.d", "\u00fc out", "-", "scan.npz/out", "keep.txt/o")
-MAP_OPTIONS: dict[str, st.SearchStrategy[str]] = {
+MAP_OPTIONS: dict[str, Opt] = {
     "--k": integer("3", "1", "2", "7"),
     "--r": number("1.3", "1.05", "2", "1.0000001", "1"),
     "--u-max": number("10", "5", "3", "1e6"),
@@ -157,24 +161,36 @@ MAP_OPTIONS: dict[str, st.SearchStrategy[str]] = {
     "--cell": number("0.1", "0.25", "0.5"),
     "--v-min": number("0.1", "0", "1", "0.5"),
     "--smoothing": number("0", "0.1", "10", "1e-3"),
-    "--train": choice("lse", "hybrid", "LSE", ""),
-    "--epochs": integer("1", "2").filter(lambda v: v != "1000"),  # 1000 epochs take seconds
+    "--train": (choice("lse", "hybrid"), choice("LSE", "")),
+    "--epochs": (choice("1", "2"), choice(*(v for v in NASTY_INT if v != "1000"))),  # slow
     "--grid-step": number("0.1", "0.25", "0.5", "1"),
     "--min-range": number("0.1", "0.5", "2"),
     "--max-range": number("30", "10", "5"),
     "--max-height": number("0", "1", "-0.5", "10"),
-    "--origin": choice("0,0,0", "0,0,1", "1,-2,0.5") | choice(*NASTY_TRIPLE),
-    "--rotation-axis": choice("x", "y", "z", "0,0,1", "1,0,0", "0,1,1")
-    | choice("1e308,1e308,0", "0,0,0", "nan,0,1", "inf,0,0", "w", "", "1,2", "X", "1e-300,0,0"),
+    "--origin": (choice("0,0,0", "0,0,1", "1,-2,0.5"), choice(*NASTY_TRIPLE)),
+    "--rotation-axis": (
+        choice("x", "y", "z", "0,0,1", "1,0,0", "0,1,1"),
+        choice("1e308,1e308,0", "0,0,0", "nan,0,1", "inf,0,0", "w", "", "1,2", "X", "1e-300,0,0"),
+    ),
+    "--resolution-deg": (
+        choice("1 1", "4.24 0.25", "0.5 2"),
+        choice("1e-300 1e-300", "1e308 1e308", "0 0", "nan 1", "-1 1", "180 180", "5e-324 1"),
+    ),
     "--index": integer("0", "1"),
     "--time": number("0", "0.5", "1", "100"),
-    "--topic": choice("/points", "/chatter", "/nope", ""),
-    "--frame": choice("paper", "rep103", "REP103"),
-    "--transform": choice(*TRANSFORMS, "missing"),
-    "--format": choice("json", "grid", "json,grid", "png", "geotiff", "gridmap", "ply", "obj")
-    | choice("json,grid,geotiff,gridmap,ply,obj", "", ",", "shp", "json,json", "JSON", " json "),
-    "--frame-id": choice("map", "odom", "", " ", "a b", "\u00fc", "x" * 300, "a\nb", "/map"),
+    "--topic": (choice("/points"), choice("/chatter", "/nope", "")),
+    "--frame": (choice("paper", "rep103"), choice("REP103")),
+    "--transform": (choice("identity", "turned"), choice(*list(TRANSFORMS)[2:], "missing")),
+    "--format": (
+        choice("json", "grid", "json,grid", "png", "geotiff", "gridmap", "ply", "obj"),
+        choice("json,grid,geotiff,gridmap,ply,obj", "", ",", "shp", "json,json", "JSON", " json "),
+    ),
+    "--frame-id": (
+        choice("map", "odom", "/map", "a b", "\u00fc"),
+        choice("", " ", "x" * 300, "a\nb"),
+    ),
 }
+SPREAD = ("--resolution-deg", "--person", "--rock", "--tree")  # options with several values
 FLAGS = ("--no-plot", "--force", "-q")
 
 
@@ -190,9 +206,19 @@ def _scan_name(d: Damage) -> str:
     return "scan" + (Path(d.source).suffix if d.suffix is None else d.suffix)
 
 
-def _options(draw: st.DrawFn, options: dict[str, st.SearchStrategy[str]]) -> dict[str, str]:
+def _options(draw: st.DrawFn, options: dict[str, Opt]) -> dict[str, str]:
+    """Up to four options with good values, one of which may get a bad value instead."""
     names = draw(st.lists(st.sampled_from(sorted(options)), max_size=4, unique=True))
-    return {name: draw(options[name]) for name in names}
+    bad = draw(st.none() | st.sampled_from(names)) if names else None
+    return {name: draw(options[name][1 if name == bad else 0]) for name in names}
+
+
+def _arguments(opts: dict[str, str]) -> list[str]:
+    """``--name=value``, or ``--name v1 v2`` for options with several values."""
+    args: list[str] = []
+    for name, value in opts.items():
+        args += [name, *value.split(" ")] if name in SPREAD else [f"{name}={value}"]
+    return args
 
 
 def _pose(opts: dict[str, str]) -> str | None:
@@ -210,22 +236,25 @@ def map_case(draw: st.DrawFn, sources: tuple[str, ...], *, intact: bool = False)
         opts.setdefault("--train", "hybrid")
     pose = _pose(opts)
     argv = ["map", _scan_name(scan), "--out", draw(OUTS)]
-    argv += [f"{name}={value}" for name, value in opts.items()]
-    if draw(st.booleans()):
-        argv += ["--resolution-deg", draw(number("1", "4.24")), draw(number("1", "0.25"))]
+    argv += _arguments(opts)
     argv += draw(st.lists(st.sampled_from(FLAGS), max_size=2, unique=True))
     if "--format" not in opts:
         argv.append("--no-plot")  # map.png takes seconds: only when --format asks for it
     return Case(argv, ((argv[1], scan),), pose)
 
 
-SIM_OPTIONS: dict[str, st.SearchStrategy[str]] = {
+SIM_OPTIONS: dict[str, Opt] = {
     "--seed": integer("0", "1", "123"),
     "--dpsi-deg": number("4.24", "4", "3"),
     "--psi-min-deg": number("-90", "-80", "-70"),
     "--psi-max-deg": number("-60", "-45", "-89"),
+    "--person": (choice("3 4", "-2 5"), choice("1e308 0", "nan 0", "0 0", "1e30 1e30", "1")),
+    "--rock": (
+        choice("1 5 0.3 0.2"),
+        choice("0 5 1e308 1", "1e308 5 1 1", "0 5 -1 -1", "0 5 0 0", "0 5 inf 1", "0 5 1 nan"),
+    ),
+    "--tree": (choice("2 6"), choice("0 0", "0 1e30", "1e308 1", "-inf 0")),
 }
-OBSTACLES = {"--person": 2, "--rock": 4, "--tree": 2}
 
 
 @st.composite
@@ -240,20 +269,18 @@ def simulate_case(draw: st.DrawFn) -> Case:
     argv += [] if out is None else ["--out", out]
     opts = {"--dpsi-deg": "4.24", "--psi-min-deg": "-90", "--psi-max-deg": "-60"}  # 8 lines
     opts.update(_options(draw, SIM_OPTIONS))
-    argv += [f"{name}={value}" for name, value in opts.items()]
-    for flag in draw(st.lists(st.sampled_from(sorted(OBSTACLES)), max_size=2)):
-        argv += [flag, *(draw(number("1", "2", "0.3", "-1")) for _ in range(OBSTACLES[flag]))]
+    argv += _arguments(opts)
     flags = ("--no-noise", "--flat", "--force", "-q", "--list")
     argv += draw(st.lists(st.sampled_from(flags), max_size=2, unique=True))
     return Case(argv)
 
 
-REPRODUCE_OPTIONS: dict[str, st.SearchStrategy[str]] = {
+REPRODUCE_OPTIONS: dict[str, Opt] = {
     "--seed": integer("0", "1"),
     "--dpsi-deg": number("4.24", "4"),
-    "--scenes": choice("none", "far", "none,far") | choice("", "none,none", "moon", ",", "NONE"),
-    "--transform": choice(*TRANSFORMS, "missing"),
-    "--frame": choice("paper", "rep103", "x"),
+    "--scenes": (choice("none", "far"), choice("", "none,none", "moon", ",", "NONE")),
+    "--transform": MAP_OPTIONS["--transform"],
+    "--frame": (choice("paper", "rep103"), choice("x")),
     "--min-range": number("0.1", "0.5"),
     "--max-height": number("1", "0"),
 }
@@ -271,7 +298,7 @@ def reproduce_case(draw: st.DrawFn, sources: tuple[str, ...], *, figures: bool =
     if not scans:
         opts = {"--dpsi-deg": "4.24", "--scenes": "none", **opts}
     argv = ["reproduce", *dict(inputs), "--out", draw(OUTS)]
-    argv += [f"{name}={value}" for name, value in opts.items()]
+    argv += _arguments(opts)
     argv += draw(st.lists(choice("--no-qslim", "--qslim"), min_size=1, max_size=2))
     argv += [] if figures and draw(st.booleans()) else ["--no-figures"]
     argv += draw(st.lists(st.sampled_from(("--force", "-q")), max_size=1))
@@ -473,17 +500,19 @@ def _within(path: str, output: str) -> bool:
     return path == output or path.startswith(output + os.sep) or output.startswith(path + os.sep)
 
 
+def describe(case: Case) -> str:
+    return f"cd RUN && fuzzyterrain {shlex.join(case.argv)}  # inputs {list(case.inputs)}, pose.tf {case.pose}"
+
+
 def check(case: Case, valid: dict[str, Path]) -> None:
-    """Assert every property for one case (the command line is noted for hypothesis' report)."""
+    """Assert every property for one case, in a fresh folder."""
     with example_folder(valid) as folder:
         for name, d in case.inputs:
             _make_input(d, valid, folder / name)
         if case.pose is not None:
             (folder / "pose.tf").write_text(TRANSFORMS[case.pose])
-        note(f"inputs: {list(case.inputs)}; pose.tf: {case.pose}")
-        note(f"command: cd RUN && fuzzyterrain {shlex.join(case.argv)}")
         found = problems(case.argv, folder)
-        assert not found, "\n".join(found)
+    assert not found, "\n".join([describe(case), *found])
 
 
 # --------------------------------------------------------------------------- the properties
@@ -496,32 +525,90 @@ SOURCES = ("scan.npz", "ascii.pcd", "binary.pcd", "binary_compressed.pcd", "text
 @SETTINGS
 @given(case=map_case(SOURCES, intact=True))
 def test_map__random_options_on_valid_inputs(valid: dict[str, Path], case: Case) -> None:
+    note(describe(case))
     check(case, valid)
 
 
 @SETTINGS
 @given(case=map_case(SOURCES))
 def test_map__damaged_inputs(valid: dict[str, Path], case: Case) -> None:
+    note(describe(case))
     check(case, valid)
 
 
-@settings(SETTINGS, max_examples=20)
+@settings(SETTINGS, max_examples=60)
 @given(case=simulate_case())
 def test_simulate__random_options(valid: dict[str, Path], case: Case) -> None:
+    note(describe(case))
     check(case, valid)
 
 
-@settings(SETTINGS, max_examples=15)
+@settings(SETTINGS, max_examples=25)
 @given(case=reproduce_case(SOURCES))
 def test_reproduce__random_options_and_inputs(valid: dict[str, Path], case: Case) -> None:
+    note(describe(case))
     check(case, valid)
 
 
 @pytest.mark.slow
-@settings(SETTINGS, max_examples=100)
+@settings(SETTINGS, max_examples=150)
 @given(case=map_case(SOURCES) | simulate_case() | reproduce_case(SOURCES, figures=True))
 def test_cli__larger_sweep(valid: dict[str, Path], case: Case) -> None:
+    note(describe(case))
     check(case, valid)
+
+
+def _case(line: str, source: str | None = None, kind: str = "intact", *detail: Any) -> Case:
+    """``line`` reading ``source`` (made as its second word) damaged by ``kind``."""
+    argv = shlex.split(line)
+    if source is None:
+        return Case(argv)
+    d = Damage(source, kind, detail or None, Path(argv[1]).suffix)
+    return Case(argv, ((argv[1], d),), "huge" if "--transform=pose.tf" in argv else None)
+
+
+FOUND = [  # failures the sweeps found (issue 8), each kept as an explicit case
+    _case("map scan.npz --out o --r=1e45 --no-plot", "scan.npz"),
+    _case("map scan.pcd --out o --origin=1e30,0,0 --no-plot", "binary.pcd"),
+    _case("map scan.pcd --out o --origin=1e308,0,0 --no-plot", "binary.pcd"),
+    _case("map scan.npz --out o --no-plot", "cloud.npy"),  # an .npy file named .npz
+    _case("map scan.pcd --out o --no-plot", "ascii.pcd", "number", 12, "1e30"),  # VIEWPOINT 1e30
+    _case("map scan.ply --out o --rotation-axis=1e308,1e308,0 --no-plot", "text.ply"),
+    _case("map scan.las --out o --resolution-deg 1e-300 1e-300 --no-plot", "cloud.las"),
+    _case("map scan.ply --out o --transform=pose.tf --no-plot", "text.ply"),  # x + 1e308
+    _case("map scan.npz --out o --max-range=1e45 --no-plot", "scan.npz"),
+    _case("map scan.npz --out o --smoothing=1e308 --no-plot", "scan.npz"),
+    _case("map scan.npz --out o --no-plot", "scan.npz", "array", "range_m", "huge"),  # 1e300 m
+    _case("map scan.xyz --out o --no-plot", "cloud.xyz", "number", 0, "1e308"),  # x = 1e308
+    _case("map scan.mcap --out o --no-plot", "ros2.mcap", "number", 13, "1e-300"),  # INT8=1e-300
+    _case("simulate none --out s.npz --dpsi-deg=4.24 --psi-max-deg=-60 --person 1e308 0"),
+    _case("simulate none --out s.npz --dpsi-deg=4.24 --psi-max-deg=-60 --rock 1e308 5 1 1"),
+    _case("reproduce scan.ply --out r --transform=pose.tf --no-qslim --no-figures", "text.ply"),
+]
+
+
+@pytest.mark.parametrize("case", FOUND, ids=lambda case: " ".join(case.argv))
+def test_cli__cases_found_by_the_sweeps(valid: dict[str, Path], case: Case) -> None:
+    check(case, valid)
+
+
+@pytest.mark.parametrize(
+    "line",
+    [
+        "map scan.npz --out o --topic=/points",
+        "map scan.npz --out o --origin=0,0,0",
+        "map scan.npz --out o --transform=keep.txt",
+        "map scan.pcd --out o --max-range=5",
+    ],
+)
+def test_map__contradictory_options_are_usage_errors_before_reading(
+    valid: dict[str, Path], line: str
+) -> None:
+    """The scan is garbage: exit 2 (not 1) shows the options were refused before reading it."""
+    with example_folder(valid) as folder:
+        (folder / shlex.split(line)[1]).write_bytes(b"garbage")
+        code, stderr, _, _ = run_in_process(shlex.split(line), folder)
+    assert code == 2, f"fuzzyterrain {line}: exit {code}, {stderr.strip()!r}"
 
 
 def _cap_child() -> None:
