@@ -182,10 +182,14 @@ def test_text__binary_file(tmp_path: Path) -> None:
     _raises(path, "expected UTF-8 text, got undecodable bytes at offset 6")
 
 
-def test_decoders_running_out_of_memory_is_not_a_corrupt_file(
+def test_decoders_running_out_of_memory__large_input_is_memory_small_input_is_damage(
     tmp_path: Path, writers: ModuleType, monkeypatch: pytest.MonkeyPatch
 ) -> None:
+    """A small file that exhausts memory has a damaged size field (ScanFormatError); a large one
+    may simply be too large (MemoryError). Swapping the two branches fails one of the raises."""
     import plyfile
+
+    from fuzzyterrain.scan.readers import _common
 
     path = writers.write_ply(tmp_path / "big.ply", writers.sample_xyz())
 
@@ -193,6 +197,9 @@ def test_decoders_running_out_of_memory_is_not_a_corrupt_file(
         raise MemoryError
 
     monkeypatch.setattr(plyfile.PlyData, "read", no_memory)
+    with pytest.raises(ScanFormatError, match=r"big\.ply: not a readable PLY file \(a size field"):
+        read_point_cloud(path)
+    monkeypatch.setattr(_common, "SMALL_INPUT_BYTES", 10)
     with pytest.raises(MemoryError, match=r"big\.ply: not enough memory to read this PLY file"):
         read_point_cloud(path)
 

@@ -328,3 +328,14 @@ def test_build_map__repeated_points_give_the_same_map(how: str) -> None:
             getattr(b.map, surface).consequents, getattr(a.map, surface).consequents
         )
     assert b.evaluation.rmse_m == pytest.approx(a.evaluation.rmse_m, rel=1e-12)
+
+
+@pytest.mark.parametrize("res", [(1e-300, 1e-300), (1e-7, 5e-7)])
+def test_spherical_subsample_cloud__cells_finer_than_any_scanner_are_refused(
+    res: tuple[float, float],
+) -> None:
+    """1e-300 rad overflowed the cell count (OverflowError); 5e-7 rad would allocate millions of
+    bands. Both are clear ValueErrors naming the limit."""
+    cloud = PointCloud(_unorganized_scene(), rotation_axis=(1, 0, 0))
+    with pytest.raises(ValueError, match=r"finer than 1e-06 rad"):
+        spherical_subsample_cloud(cloud, 1.0, resolution_rad=res)

@@ -50,7 +50,15 @@ from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.origin import check_origin
 from fuzzyterrain.subsample.result import Subsample
 
-__all__ = ["KNN_NEIGHBOURS", "estimate_resolution_rad", "spherical_subsample_cloud"]
+__all__ = [
+    "KNN_NEIGHBOURS",
+    "MIN_CELL_RAD",
+    "estimate_resolution_rad",
+    "spherical_subsample_cloud",
+]
+
+MIN_CELL_RAD = 1e-6
+"""Finest sub-sampling cell accepted, radians (0.2″; the finest laser scanners step ≈ 9e-6 rad)."""
 
 logger = logging.getLogger(__name__)
 
@@ -400,6 +408,13 @@ def spherical_subsample_cloud(
     if not index.size:  # every point at the scanner origin: no direction
         return Subsample(np.zeros(0, np.intp), shape, np.zeros((0, 3)), "spherical")
     delta = min(max(res) / p, math.pi)
+    if delta < MIN_CELL_RAD:
+        msg = (
+            f"{cloud.source}: the sub-sampling cells max(resolution_rad) / p = {delta:.3g} rad are "
+            f"finer than {MIN_CELL_RAD:g} rad, which no scanner resolves (resolution_rad {res}, "
+            f"p {p:g}); give the scanner's real angular resolution."
+        )
+        raise ValueError(msg)
     sector = _sector_centre(lon, delta)
     if sector is None:
         cell, n_cells, dlat, dlon, cos_c = _ring_cells(lat, lon, delta)

@@ -45,6 +45,21 @@ def require(module: str, *, package: str, what: str) -> ModuleType:
         raise ImportError(msg) from exc
 
 
+SMALL_INPUT_BYTES = 64 * 2**20
+"""Inputs below this size (64 MiB) that exhaust memory while parsed are reported as damaged."""
+
+
+def _input_bytes(source: str) -> int | None:
+    """Size of a file, or of the files of a folder (a ROS 2 bag); None if it cannot be read."""
+    try:
+        path = Path(source)
+        if path.is_dir():
+            return sum(p.stat().st_size for p in path.rglob("*") if p.is_file())
+        return path.stat().st_size
+    except (OSError, ValueError):
+        return None
+
+
 @contextmanager
 def decoding(source: str, what: str) -> Iterator[None]:
     """Turn any error a third-party decoder raises on a damaged file into ScanFormatError.
@@ -53,7 +68,9 @@ def decoding(source: str, what: str) -> Iterator[None]:
     (struct.error, IndexError, KeyError, UnicodeDecodeError, RuntimeError from C++, even pyo3's
     ``PanicException``, a BaseException, from Rust), so this wraps only the library calls that
     parse the file; our own errors and interrupts pass through unchanged. Running out of memory
-    says nothing about the file, so it stays a MemoryError, whose message names the file.
+    while parsing a file (or bag folder) smaller than :data:`SMALL_INPUT_BYTES` means a damaged
+    size field asked for it (no reader needs gigabytes for such a file): a ScanFormatError; on a
+    larger input it stays a MemoryError, whose message names the file.
     """
     try:
         yield
@@ -62,6 +79,13 @@ def decoding(source: str, what: str) -> Iterator[None]:
     except (KeyboardInterrupt, SystemExit, GeneratorExit):
         raise
     except MemoryError as exc:
+        size = _input_bytes(source)
+        if size is not None and size < SMALL_INPUT_BYTES:
+            msg = (
+                f"{source}: not a readable {what} (a size field asks for more memory than the "
+                f"machine has, which a {size:,}-byte input cannot need: the file is damaged)."
+            )
+            raise ScanFormatError(msg) from exc
         msg = f"{source}: not enough memory to read this {what}."
         raise MemoryError(msg) from exc
     except BaseException as exc:  # also pyo3's PanicException (a Rust panic in lazrs)
