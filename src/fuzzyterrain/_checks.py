@@ -1,14 +1,55 @@
-"""Validation of scalar options at the public boundary, with messages that say what was expected
-and what came. Accepts Python and NumPy real scalars (and 0-d NumPy arrays), not ``bool``."""
+"""One validation vocabulary: declarative constraints, checked at the public boundary.
+
+A constraint (:class:`Real`, :class:`Integer`, :class:`OneOf`, :class:`Optional`,
+:class:`InstanceOf`, :class:`TupleOf`, :class:`Seed`) checks one value with
+``check(name, value)``, which returns the value normalised (a ``float``, an ``int``, a ``tuple``) or
+raises ``TypeError`` (wrong type) / ``ValueError`` (out of bounds) with a message that says what was
+expected and what came: ``"MapConfig.r must be a finite number > 1, got 0.5."``. ``describe()`` is
+the expected part of that message and ``parse(text)`` reads a command-line value.
+
+A frozen config dataclass declares each field's constraint next to the field::
+
+    r: float = field(default=1.3, metadata=constraint(Real(lo=1, lo_open=True), cli="--r",
+                                                      help="expansion ratio"))
+
+and calls :func:`validate_fields` first in ``__post_init__``; rules that relate several fields
+follow it as explicit code. Numbers accept Python and NumPy real scalars (and 0-d NumPy arrays), not
+``bool``.
+"""
 
 from __future__ import annotations
 
 import math
 import numbers
+from abc import ABC, abstractmethod
+from collections.abc import Mapping
+from dataclasses import Field, dataclass, fields, is_dataclass
+from typing import Any
 
 import numpy as np
 
-__all__ = ["integer", "real", "spacing"]
+__all__ = [
+    "SEED_MAX",
+    "Constraint",
+    "InstanceOf",
+    "Integer",
+    "OneOf",
+    "Option",
+    "Optional",
+    "Real",
+    "Seed",
+    "TupleOf",
+    "constraint",
+    "field_option",
+    "integer",
+    "real",
+    "spacing",
+    "validate_fields",
+]
+
+_KEY = "fuzzyterrain.option"
+SEED_MAX = 2**63 - 1
+"""Largest integer seed (NumPy seeds are unsigned 64-bit; this one also fits a signed int64)."""
 
 
 def _bounds(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool) -> str:
@@ -20,6 +61,240 @@ def _bounds(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool) ->
     return " and ".join(parts)
 
 
+def _type_error(name: str, expected: str, value: object) -> TypeError:
+    return TypeError(f"{name} must be {expected}, got {value!r} ({type(value).__name__}).")
+
+
+def _value_error(name: str, expected: str, value: object) -> ValueError:
+    return ValueError(f"{name} must be {expected}, got {value!r}.")
+
+
+def _scalar(value: object) -> object:
+    return value.item() if isinstance(value, np.ndarray) and value.ndim == 0 else value
+
+
+class Constraint(ABC):
+    """What one value must be."""
+
+    __slots__ = ()
+
+    @abstractmethod
+    def describe(self) -> str:
+        """The expectation, as it reads after "must be"."""
+
+    @abstractmethod
+    def check(self, name: str, value: object) -> Any:
+        """``value`` normalised, or ``TypeError``/``ValueError`` naming ``name``."""
+
+    def parse(self, text: str) -> Any:
+        """A command-line value (``ValueError`` if it cannot be read); not yet checked."""
+        return text
+
+
+@dataclass(frozen=True, slots=True)
+class Real(Constraint):
+    """A finite real number within the bounds, as ``float``."""
+
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+    hi_open: bool = False
+
+    def describe(self) -> str:
+        bounds = _bounds(self.lo, self.hi, self.lo_open, self.hi_open)
+        return f"a finite number{' ' + bounds if bounds else ''}"
+
+    def check(self, name: str, value: object) -> float:
+        value = _scalar(value)
+        if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+            raise _type_error(name, self.describe(), value)
+        try:
+            v = float(value)
+        except OverflowError:
+            v = math.inf
+        ok = math.isfinite(v)
+        if ok and self.lo is not None:
+            ok = v > self.lo if self.lo_open else v >= self.lo
+        if ok and self.hi is not None:
+            ok = v < self.hi if self.hi_open else v <= self.hi
+        if not ok:
+            raise _value_error(name, self.describe(), value)
+        return v
+
+    def parse(self, text: str) -> float:
+        return float(text)
+
+
+@dataclass(frozen=True, slots=True)
+class Integer(Constraint):
+    """An integer (Python or NumPy, not ``bool``) within ``[lo, hi]``, as ``int``."""
+
+    lo: int | None = None
+    hi: int | None = None
+
+    def describe(self) -> str:
+        bounds = _bounds(self.lo, self.hi, False, False)
+        return f"an integer{' ' + bounds if bounds else ''}"
+
+    def check(self, name: str, value: object) -> int:
+        value = _scalar(value)
+        if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral):
+            raise _type_error(name, self.describe(), value)
+        v = int(value)
+        if (self.lo is not None and v < self.lo) or (self.hi is not None and v > self.hi):
+            raise _value_error(name, self.describe(), value)
+        return v
+
+    def parse(self, text: str) -> int:
+        return int(text)
+
+
+@dataclass(frozen=True, slots=True)
+class OneOf(Constraint):
+    """One of ``choices`` (all strings, or all numbers), returned as the matching choice."""
+
+    choices: tuple[str, ...] | tuple[float, ...]
+
+    def describe(self) -> str:
+        return f"one of {list(self.choices)}"
+
+    def _numeric(self) -> bool:
+        return not all(isinstance(c, str) for c in self.choices)
+
+    def check(self, name: str, value: object) -> Any:
+        value = _scalar(value)
+        kind = numbers.Real if self._numeric() else str
+        if isinstance(value, bool | np.bool_) or not isinstance(value, kind):
+            raise _type_error(name, self.describe(), value)
+        if value not in self.choices:
+            raise _value_error(name, self.describe(), value)
+        return self.choices[self.choices.index(value)]
+
+    def parse(self, text: str) -> Any:
+        return float(text) if self._numeric() else text
+
+
+@dataclass(frozen=True, slots=True)
+class Optional(Constraint):
+    """``None`` (``none`` on the command line) or a value of ``inner``."""
+
+    inner: Constraint
+
+    def describe(self) -> str:
+        return f"{self.inner.describe()}, or None"
+
+    def check(self, name: str, value: object) -> Any:
+        return None if value is None else self.inner.check(name, value)
+
+    def parse(self, text: str) -> Any:
+        return None if text.strip().lower() == "none" else self.inner.parse(text)
+
+
+@dataclass(frozen=True, slots=True)
+class InstanceOf(Constraint):
+    """An instance of ``types`` (``bool`` only if asked for), returned as it is."""
+
+    types: type | tuple[type, ...]
+
+    def describe(self) -> str:
+        types = self.types if isinstance(self.types, tuple) else (self.types,)
+        return f"a {' or '.join(t.__name__ for t in types)}"
+
+    def check(self, name: str, value: object) -> Any:
+        wants_bool = self.types is bool or (isinstance(self.types, tuple) and bool in self.types)
+        if not isinstance(value, self.types) or (isinstance(value, bool) and not wants_bool):
+            raise _type_error(name, self.describe(), value)
+        return value
+
+
+@dataclass(frozen=True, slots=True)
+class TupleOf(Constraint):
+    """A sequence (tuple, list or 1-D array) of ``length`` items (any number if ``None``), each
+    checked by ``item`` as ``name[i]``; returned as a tuple."""
+
+    item: Constraint
+    length: int | None = None
+
+    def describe(self) -> str:
+        n = "" if self.length is None else f" of {self.length}"
+        return f"a tuple{n} (each {self.item.describe()})"
+
+    def check(self, name: str, value: object) -> tuple[Any, ...]:
+        if (isinstance(value, np.ndarray) and value.ndim == 1) or isinstance(value, tuple | list):
+            items = list(value)
+        else:
+            raise _type_error(name, self.describe(), value)
+        if self.length is not None and len(items) != self.length:
+            raise _value_error(name, self.describe(), value)
+        return tuple(self.item.check(f"{name}[{i}]", v) for i, v in enumerate(items))
+
+
+@dataclass(frozen=True, slots=True)
+class Seed(Constraint):
+    """A source of randomness: an integer in ``[0, 2**63 - 1]``, a NumPy ``Generator`` or
+    ``None`` (fresh entropy)."""
+
+    def describe(self) -> str:
+        return "an int in [0, 2**63 - 1], a numpy Generator or None"
+
+    def check(self, name: str, value: object) -> Any:
+        if value is None or isinstance(value, np.random.Generator):
+            return value
+        value = _scalar(value)
+        if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral):
+            raise _type_error(name, self.describe(), value)
+        if not 0 <= int(value) <= SEED_MAX:
+            raise _value_error(name, self.describe(), value)
+        return int(value)
+
+    def parse(self, text: str) -> Any:
+        return None if text.strip().lower() == "none" else int(text)
+
+
+@dataclass(frozen=True, slots=True)
+class Option:
+    """What a config field declares: its constraint and, for a command-line option, its flag,
+    help text (the default is added from the field) and metavar."""
+
+    constraint: Constraint
+    help: str | None = None
+    cli: str | None = None
+    metavar: str | None = None
+
+
+def constraint(
+    c: Constraint, *, help: str | None = None, cli: str | None = None, metavar: str | None = None
+) -> Mapping[str, Option]:
+    """Field metadata declaring ``c`` (``field(default=..., metadata=constraint(...))``)."""
+    if cli is not None and help is None:
+        msg = f"the command-line option {cli} needs a help text."
+        raise TypeError(msg)
+    return {_KEY: Option(c, help, cli, metavar)}
+
+
+def field_option(f: Field[Any]) -> Option | None:
+    """The :class:`Option` a dataclass field declares, or ``None``."""
+    option = f.metadata.get(_KEY)
+    return option if isinstance(option, Option) else None
+
+
+def validate_fields(obj: object) -> None:
+    """Check every field of the dataclass instance ``obj`` with its constraint (named
+    ``Class.field`` in messages) and store the normalised values; a field without a constraint is
+    a programming error (``TypeError``)."""
+    if not is_dataclass(obj) or isinstance(obj, type):
+        msg = f"validate_fields needs a dataclass instance, got {type(obj).__name__}."
+        raise TypeError(msg)
+    owner = type(obj).__name__
+    for f in fields(obj):
+        option = field_option(f)
+        if option is None:
+            msg = f"{owner}.{f.name} declares no constraint."
+            raise TypeError(msg)
+        value = option.constraint.check(f"{owner}.{f.name}", getattr(obj, f.name))
+        object.__setattr__(obj, f.name, value)
+
+
 def real(
     name: str,
     value: object,
@@ -29,41 +304,13 @@ def real(
     lo_open: bool = False,
     hi_open: bool = False,
 ) -> float:
-    """``value`` as a finite ``float`` within the bounds, or ``TypeError``/``ValueError``."""
-    bounds = _bounds(lo, hi, lo_open, hi_open)
-    expected = f"a finite number{' ' + bounds if bounds else ''}"
-    if isinstance(value, np.ndarray) and value.ndim == 0:
-        value = value.item()
-    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
-        msg = f"{name} must be {expected}, got {value!r} ({type(value).__name__})."
-        raise TypeError(msg)
-    try:
-        v = float(value)
-    except OverflowError:
-        v = math.inf
-    ok = math.isfinite(v)
-    if ok and lo is not None:
-        ok = v > lo if lo_open else v >= lo
-    if ok and hi is not None:
-        ok = v < hi if hi_open else v <= hi
-    if not ok:
-        msg = f"{name} must be {expected}, got {value!r}."
-        raise ValueError(msg)
-    return v
+    """``Real(lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open).check(name, value)``."""
+    return Real(lo, hi, lo_open, hi_open).check(name, value)
 
 
 def integer(name: str, value: object, *, lo: int | None = None, hi: int | None = None) -> int:
-    """``value`` as an ``int`` within ``[lo, hi]``, or ``TypeError``/``ValueError``."""
-    bounds = _bounds(lo, hi, False, False)
-    expected = f"an integer{' ' + bounds if bounds else ''}"
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        msg = f"{name} must be {expected}, got {value!r} ({type(value).__name__})."
-        raise TypeError(msg)
-    v = int(value)
-    if (lo is not None and v < lo) or (hi is not None and v > hi):
-        msg = f"{name} must be {expected}, got {value!r}."
-        raise ValueError(msg)
-    return v
+    """``Integer(lo=lo, hi=hi).check(name, value)``."""
+    return Integer(lo, hi).check(name, value)
 
 
 def spacing(
