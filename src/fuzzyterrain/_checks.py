@@ -21,12 +21,11 @@ from __future__ import annotations
 
 import math
 import numbers
+import sys
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import Field, dataclass, fields, is_dataclass
 from typing import Any
-
-import numpy as np
 
 __all__ = [
     "SEED_MAX",
@@ -69,8 +68,15 @@ def _value_error(name: str, expected: str, value: object) -> ValueError:
     return ValueError(f"{name} must be {expected}, got {value!r}.")
 
 
+def _ndarray_dims(value: object) -> int | None:
+    """``value.ndim`` of a NumPy array, else ``None`` (NumPy is not imported here: a value can only
+    be an array if NumPy is loaded already, which keeps ``fuzzyterrain --help`` fast)."""
+    np = sys.modules.get("numpy")
+    return value.ndim if np is not None and isinstance(value, np.ndarray) else None
+
+
 def _scalar(value: object) -> object:
-    return value.item() if isinstance(value, np.ndarray) and value.ndim == 0 else value
+    return value.item() if _ndarray_dims(value) == 0 else value  # type: ignore[attr-defined]
 
 
 class Constraint(ABC):
@@ -106,7 +112,7 @@ class Real(Constraint):
 
     def check(self, name: str, value: object) -> float:
         value = _scalar(value)
-        if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
             raise _type_error(name, self.describe(), value)
         try:
             v = float(value)
@@ -138,7 +144,7 @@ class Integer(Constraint):
 
     def check(self, name: str, value: object) -> int:
         value = _scalar(value)
-        if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral):
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
             raise _type_error(name, self.describe(), value)
         v = int(value)
         if (self.lo is not None and v < self.lo) or (self.hi is not None and v > self.hi):
@@ -164,7 +170,7 @@ class OneOf(Constraint):
     def check(self, name: str, value: object) -> Any:
         value = _scalar(value)
         kind = numbers.Real if self._numeric() else str
-        if isinstance(value, bool | np.bool_) or not isinstance(value, kind):
+        if isinstance(value, bool) or not isinstance(value, kind):
             raise _type_error(name, self.describe(), value)
         if value not in self.choices:
             raise _value_error(name, self.describe(), value)
@@ -184,7 +190,14 @@ class Optional(Constraint):
         return f"{self.inner.describe()}, or None"
 
     def check(self, name: str, value: object) -> Any:
-        return None if value is None else self.inner.check(name, value)
+        if value is None:
+            return None
+        try:
+            return self.inner.check(name, value)
+        except TypeError:
+            raise _type_error(name, self.describe(), value) from None
+        except ValueError:
+            raise _value_error(name, self.describe(), value) from None
 
     def parse(self, text: str) -> Any:
         return None if text.strip().lower() == "none" else self.inner.parse(text)
@@ -220,8 +233,10 @@ class TupleOf(Constraint):
         return f"a tuple{n} (each {self.item.describe()})"
 
     def check(self, name: str, value: object) -> tuple[Any, ...]:
-        if (isinstance(value, np.ndarray) and value.ndim == 1) or isinstance(value, tuple | list):
+        if isinstance(value, tuple | list):
             items = list(value)
+        elif _ndarray_dims(value) == 1:
+            items = value.tolist()  # type: ignore[attr-defined]
         else:
             raise _type_error(name, self.describe(), value)
         if self.length is not None and len(items) != self.length:
@@ -238,10 +253,11 @@ class Seed(Constraint):
         return "an int in [0, 2**63 - 1], a numpy Generator or None"
 
     def check(self, name: str, value: object) -> Any:
-        if value is None or isinstance(value, np.random.Generator):
+        np = sys.modules.get("numpy")
+        if value is None or (np is not None and isinstance(value, np.random.Generator)):
             return value
         value = _scalar(value)
-        if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral):
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
             raise _type_error(name, self.describe(), value)
         if not 0 <= int(value) <= SEED_MAX:
             raise _value_error(name, self.describe(), value)

@@ -102,11 +102,11 @@ def test_map__cloud_options_without_scan_are_usage_errors(
 @pytest.mark.parametrize(
     ("flags", "message"),
     [
-        (["--min-range", "-1"], "argument --min-range: expected a finite number in [0, 1e+06]"),
+        (["--min-range", "-1"], "argument --min-range: expected a finite number >= 0 and <= 1e+06"),
         (["--min-range", "nan"], "argument --min-range: expected a finite number"),
         (["--max-height", "inf"], "argument --max-height: expected a finite number, got 'inf'"),
-        (["--max-range", "0"], "argument --max-range: expected a finite number in (0, 1e+06]"),
-        (["--max-range", "1e300"], "argument --max-range: expected a finite number in (0,"),
+        (["--max-range", "0"], "argument --max-range: expected a finite number > 0 and <= 1e+06"),
+        (["--max-range", "1e300"], "argument --max-range: expected a finite number > 0 and"),
         (["--time", "-1"], "argument --time: expected a finite number >= 0, got '-1'"),
         (["--index", "-1"], "argument --index: expected an integer >= 0, got '-1'"),
         (["--resolution-deg", "0", "1"], "argument --resolution-deg: expected a finite number"),

@@ -93,14 +93,15 @@ def test_build_map__tiny_p_without_training_points_says_raise_p(
 @pytest.mark.parametrize(
     ("kw", "exc", "match"),
     [
-        ({"p": 0.0}, ValueError, r"p \(0 < p <= 1, or None for all points\) must be a finite"),
+        ({"p": 0.0}, ValueError, r"MapConfig\.p must be a finite number > 0 and <= 1, or None"),
         ({"p": 2.0}, ValueError, "p .* got 2.0"),
         ({"k": 0}, ValueError, "k must be"),
         ({"r": 0.9}, ValueError, "r "),
         ({"r": 1e45}, ValueError, r"r \(expansion ratio\) must be in \(1, 31.6228\] for k = 7"),
         ({"k": 2, "r": 1e200}, ValueError, r"must be in \(1, 1e\+09\] for k = 2 .*got 1e\+200"),
         ({"u_max_m": 1e-300}, ValueError, r"u_max_m must be .* >= 0.001 and <= 1e\+06"),
-        ({"cell_m": 0.0}, ValueError, r"cell_m .* must be a finite number > 0 and <= 10, got 0.0"),
+        ({"cell_m": 0.0}, ValueError, r"MapConfig\.cell_m must be a finite number > 0, got 0.0"),
+        ({"cell_m": 20.0}, ValueError, r"cell_m .* must be a finite number > 0 and <= 10, got 20"),
         ({"v_min": 1.5}, ValueError, r"v_min must be a finite number >= 0 and <= 1, got 1.5"),
         ({"smoothing": -1.0}, ValueError, "smoothing"),
         ({"ridge": "x"}, TypeError, r"ridge must be a finite number >= 0, got 'x' \(str\)"),

@@ -8,12 +8,15 @@ import math
 from pathlib import Path
 from typing import Any
 
+from fuzzyterrain._checks import Integer, Real
 from fuzzyterrain.cli.options import (
     MAX_RANGE_M,
+    add_config_options,
     add_filter_arguments,
     add_pose_arguments,
-    real_type,
+    argument_type,
 )
+from fuzzyterrain.mapping.config import MapConfig
 
 __all__ = ["add_parser", "run"]
 
@@ -26,19 +29,6 @@ _FORMAT_HELP = (
 )
 
 
-def _p_value(text: str) -> float | None:
-    if text.lower() in {"none", "all"}:
-        return None
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not 0 < value <= 1:
-        msg = f"expected a number in (0, 1] or 'none', got {text!r}"
-        raise argparse.ArgumentTypeError(msg)
-    return value
-
-
 def _triple(text: str) -> tuple[float, float, float]:
     try:
         values = tuple(float(v) for v in text.split(","))
@@ -48,17 +38,6 @@ def _triple(text: str) -> tuple[float, float, float]:
         msg = f"expected three comma-separated finite numbers X,Y,Z, got {text!r}"
         raise argparse.ArgumentTypeError(msg)
     return values
-
-
-def _index(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = -1
-    if value < 0:
-        msg = f"expected an integer >= 0, got {text!r}"
-        raise argparse.ArgumentTypeError(msg)
-    return value
 
 
 def _formats(text: str) -> list[str]:
@@ -78,28 +57,7 @@ def add_parser(sub: Any) -> None:
     )
     p.add_argument("scan", nargs="?", type=Path, metavar="SCAN", help="input scan (default: demo)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
-    m = p.add_argument_group("model")
-    m.add_argument("--k", type=int, default=7, help="MFs per side: (2k+1)x(k+1) rules (default 7)")
-    m.add_argument("--r", type=float, default=1.3, help="expansion ratio > 1 (default 1.3)")
-    m.add_argument(
-        "--u-max", type=float, default=10.0, metavar="M", help="universe half-width (10)"
-    )
-    m.add_argument(
-        "--p",
-        type=_p_value,
-        default=0.5,
-        help="spherical sub-sampling factor (0, 1], or 'none' for all points (default 0.5)",
-    )
-    m.add_argument("--cell", type=float, default=0.1, metavar="M", help="mask cell (default 0.1)")
-    m.add_argument("--v-min", type=float, default=0.1, help="reliability threshold (default 0.1)")
-    m.add_argument("--smoothing", type=float, default=0.0, help="Laplacian weight (default 0)")
-    m.add_argument(
-        "--train",
-        choices=("lse", "hybrid"),
-        default="lse",
-        help="exact least squares with fixed peaks (default) or ANFIS hybrid learning",
-    )
-    m.add_argument("--epochs", type=int, default=None, help="epochs of --train hybrid (default 10)")
+    add_config_options(p.add_argument_group("model"), MapConfig)
     c = p.add_argument_group("point clouds and bags")
     add_pose_arguments(c)
     c.add_argument(
@@ -109,13 +67,15 @@ def add_parser(sub: Any) -> None:
     )
     c.add_argument(
         "--resolution-deg",
-        type=real_type(0.0, 180.0, lo_open=True),
+        type=argument_type(Real(lo=0.0, lo_open=True, hi=180.0)),
         nargs=2,
         metavar=("A", "B"),
         help="raw angular resolutions (default: inferred)",
     )
     c.add_argument("--topic", help="bag topic with sensor_msgs/PointCloud2")
-    c.add_argument("--index", type=_index, help="message index in the topic (default 0)")
+    c.add_argument(
+        "--index", type=argument_type(Integer(lo=0)), help="message index in the topic (default 0)"
+    )
     c.add_argument(
         "--origin",
         type=_triple,
@@ -124,14 +84,14 @@ def add_parser(sub: Any) -> None:
     )
     c.add_argument(
         "--time",
-        type=real_type(0.0),
+        type=argument_type(Real(lo=0.0)),
         metavar="S",
         help="first message at or after S seconds from the bag start",
     )
     f = p.add_argument_group("filters")
     f.add_argument(
         "--max-range",
-        type=real_type(0.0, MAX_RANGE_M, lo_open=True),
+        type=argument_type(Real(lo=0.0, lo_open=True, hi=MAX_RANGE_M)),
         metavar="M",
         help="range images: drop returns farther than this (default: the file's limit, else 30)",
     )
@@ -251,6 +211,7 @@ def _report(summary: dict[str, Any], out: Path, written: list[str]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``fuzzyterrain map``; returns the exit code."""
+    from fuzzyterrain.cli.options import config_options
     from fuzzyterrain.cli.safety import check_output_args
     from fuzzyterrain.cli.usage import UsageError
     from fuzzyterrain.export.grid import check_grid_step, sample_grid
@@ -264,7 +225,6 @@ def run(args: argparse.Namespace) -> int:
         write_summary,
     )
     from fuzzyterrain.export.plot import plot_available
-    from fuzzyterrain.mapping.config import MapConfig
     from fuzzyterrain.mapping.pipeline import build_map
 
     # Everything that can be checked without the data is checked before any work is done.
@@ -283,27 +243,18 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as exc:
         msg = f"--frame-id: {exc}"
         raise UsageError(msg) from None
-    if args.epochs is not None and args.train != "hybrid":
-        msg = "--epochs applies to --train hybrid only."
-        raise UsageError(msg)
     problem = _source_problem(args)
     if problem is not None:
         raise UsageError(problem)
     check_output_args(args, MAP_LAYOUT)
     try:  # option values: usage errors, found before any data is read
-        config = MapConfig(
-            k=args.k,
-            r=args.r,
-            u_max_m=args.u_max,
-            p=args.p,
-            cell_m=args.cell,
-            v_min=args.v_min,
-            smoothing=args.smoothing,
-            train=args.train,
-            epochs=10 if args.epochs is None else args.epochs,
-        )
+        given = config_options(args, MapConfig)
+        if "epochs" in given and given.get("train") != "hybrid":
+            msg = "--epochs applies to --train hybrid only."
+            raise UsageError(msg)
+        config = MapConfig(**given)
         check_grid_step(config.partition(), args.grid_step)
-    except ValueError as exc:
+    except (TypeError, ValueError) as exc:
         raise UsageError(str(exc)) from exc
     source = _load_source(args)
     result = build_map(source, config)

@@ -6,43 +6,77 @@ Value types reject a bad number while the arguments are parsed (exit 2, before a
 from __future__ import annotations
 
 import argparse
-import math
 from collections.abc import Callable
+from dataclasses import MISSING, fields
 from pathlib import Path
+from typing import Any
 
-__all__ = ["MAX_RANGE_M", "add_filter_arguments", "add_pose_arguments", "real_type"]
+from fuzzyterrain._checks import Constraint, OneOf, Real, field_option
+
+__all__ = [
+    "MAX_RANGE_M",
+    "add_config_options",
+    "add_filter_arguments",
+    "add_pose_arguments",
+    "argument_type",
+    "config_options",
+]
 
 MAX_RANGE_M = 1e6
 """Largest range limit accepted (equal to ``fuzzyterrain.scan.range_scan.MAX_RANGE_LIMIT_M``)."""
 
 
-def real_type(
-    lo: float | None = None, hi: float | None = None, *, lo_open: bool = False
-) -> Callable[[str], float]:
-    """An argparse ``type``: a finite float in ``[lo, hi]`` (``(lo, hi]`` if ``lo_open``)."""
-    if lo is not None and hi is not None:
-        expected = f"in {'(' if lo_open else '['}{lo:g}, {hi:g}]"
-    elif lo is not None:
-        expected = f"{'>' if lo_open else '>='} {lo:g}"
-    else:
-        expected = "" if hi is None else f"<= {hi:g}"
+def argument_type(constraint: Constraint, *, check: bool = True) -> Callable[[str], Any]:
+    """An argparse ``type`` reading a value of ``constraint`` (and checking it, if ``check``)."""
 
-    def parse(text: str) -> float:
+    def parse(text: str) -> Any:
         try:
-            value = float(text)
-        except ValueError:
-            value = math.nan
-        ok = math.isfinite(value)
-        if ok and lo is not None:
-            ok = value > lo if lo_open else value >= lo
-        if ok and hi is not None:
-            ok = value <= hi
-        if not ok:
-            msg = f"expected a finite number{' ' + expected if expected else ''}, got {text!r}"
-            raise argparse.ArgumentTypeError(msg)
-        return value
+            value = constraint.parse(text)
+            return constraint.check("value", value) if check else value
+        except (TypeError, ValueError):
+            msg = f"expected {constraint.describe()}, got {text!r}"
+            raise argparse.ArgumentTypeError(msg) from None
 
     return parse
+
+
+def _shown(default: object) -> str:
+    if default is None:
+        return "none"
+    return f"{default:g}" if isinstance(default, float) else str(default)
+
+
+def add_config_options(group: argparse._ArgumentGroup, config: type) -> None:
+    """One option per field of the dataclass ``config`` that declares a flag (``cli``): its
+    help, the field's default and the value type come from the field; the value is stored under
+    the field's name, which is absent when the option is not given."""
+    for f in fields(config):
+        option = field_option(f)
+        if option is None or option.cli is None:
+            continue
+        c = option.constraint
+        default = f.default if f.default is not MISSING else f.default_factory()  # type: ignore[misc]
+        group.add_argument(
+            option.cli,
+            dest=f.name,
+            type=argument_type(c, check=False),  # checked with the config (usage errors)
+            choices=c.choices if isinstance(c, OneOf) else None,
+            default=argparse.SUPPRESS,
+            metavar=option.metavar,
+            help=f"{option.help} (default {_shown(default)})",
+        )
+
+
+def config_options(args: argparse.Namespace, config: type) -> dict[str, Any]:
+    """The options of :func:`add_config_options` that were given, each checked by its field's
+    constraint under its flag's name (``ValueError``/``TypeError``), as ``{field: value}``."""
+    given: dict[str, Any] = {}
+    for f in fields(config):
+        option = field_option(f)
+        if option is None or option.cli is None or not hasattr(args, f.name):
+            continue
+        given[f.name] = option.constraint.check(option.cli, getattr(args, f.name))
+    return given
 
 
 def add_pose_arguments(group: argparse._ArgumentGroup) -> None:
@@ -65,14 +99,14 @@ def add_filter_arguments(group: argparse._ArgumentGroup) -> None:
     """``--min-range M`` and ``--max-height M``."""
     group.add_argument(
         "--min-range",
-        type=real_type(0.0, MAX_RANGE_M),
+        type=argument_type(Real(lo=0.0, hi=MAX_RANGE_M)),
         metavar="M",
         help="drop returns closer than this (robot self-hits; range images: default the "
         "file's limit, else 0.1)",
     )
     group.add_argument(
         "--max-height",
-        type=real_type(),
+        type=argument_type(Real()),
         metavar="M",
         help="drop points higher than this above the map origin (ceilings, canopies)",
     )

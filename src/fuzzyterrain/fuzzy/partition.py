@@ -20,6 +20,7 @@ from fuzzyterrain._checks import integer, real
 __all__ = [
     "MAX_RULES",
     "MAX_SPACING_RATIO",
+    "MAX_U_MAX_M",
     "MIN_U_MAX_M",
     "TriangularPartition",
     "UnevenPartition",
@@ -32,6 +33,8 @@ MAX_RULES = 2500
 MAX_SPACING_RATIO = 1e9
 """Largest ratio ``r^(k-1)`` of the widest to the narrowest peak spacing of eq. 3, so the peaks
 stay finite and distinct: ``r <= MAX_SPACING_RATIO ** (1 / (k - 1))`` (``<= 1e9`` for ``k = 1``)."""
+MAX_U_MAX_M = 1e6
+"""Largest universe half-width, metres."""
 MIN_U_MAX_M = 1e-3
 """Smallest universe half-width, metres; with :data:`MAX_SPACING_RATIO` and ``k <= 1000`` the
 peaks of eq. 3 lie at least ``u_max / (k · MAX_SPACING_RATIO) >= 1e-15`` m apart."""
@@ -68,7 +71,7 @@ def uneven_peaks(k: int, r: float, u_max_m: float, *, symmetric: bool) -> NDArra
             f"{MAX_SPACING_RATIO:g}), got {r:g}."
         )
         raise ValueError(msg)
-    u_max_m = real("u_max_m", u_max_m, lo=MIN_U_MAX_M, hi=1e6)
+    u_max_m = real("u_max_m", u_max_m, lo=MIN_U_MAX_M, hi=MAX_U_MAX_M)
     i = np.arange(-k if symmetric else 0, k + 1)
     peaks = np.sign(i) * (float(r) ** np.abs(i) - 1.0) / (float(r) ** k - 1.0) * float(u_max_m)
     peaks[0] = -float(u_max_m) if symmetric else 0.0  # exact end points despite rounding

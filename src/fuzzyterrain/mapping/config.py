@@ -2,17 +2,23 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-from fuzzyterrain._checks import integer, real
-from fuzzyterrain.fuzzy.partition import UnevenPartition
-from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE
-from fuzzyterrain.mapping.elevation_map import DEFAULT_V_MIN
-from fuzzyterrain.mapping.reliability import DEFAULT_CELL_M, check_cell_m
+from fuzzyterrain._checks import Integer, OneOf, Optional, Real, constraint, validate_fields
+
+if TYPE_CHECKING:
+    from fuzzyterrain.fuzzy.partition import UnevenPartition
 
 __all__ = ["TRAIN_METHODS", "MapConfig"]
 
 TRAIN_METHODS = ("lse", "hybrid")
+
+# This module imports neither NumPy nor the fitting code, so the CLI can build its options from
+# the fields below without slowing down ``--help``; tests/mapping/test_config.py checks that these
+# values are the library's (fuzzy.partition, fuzzy.training, mapping.reliability, .elevation_map).
+_MIN_U_MAX_M, _MAX_U_MAX_M = 1e-3, 1e6
+_DEFAULT_CELL_M, _DEFAULT_V_MIN, _DEFAULT_RIDGE = 0.1, 0.1, 1e-6
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -46,30 +52,71 @@ class MapConfig:
         Epochs of hybrid learning.
     """
 
-    k: int = 7
-    r: float = 1.3
-    u_max_m: float = 10.0
-    p: float | None = 0.5
-    cell_m: float = DEFAULT_CELL_M
-    v_min: float = DEFAULT_V_MIN
-    smoothing: float = 0.0
-    ridge: float = DEFAULT_RIDGE
-    train: str = "lse"
-    epochs: int = 10
+    k: int = field(
+        default=7,
+        metadata=constraint(
+            Integer(lo=1, hi=1000), cli="--k", help="MFs per side: (2k+1)x(k+1) rules"
+        ),
+    )
+    r: float = field(
+        default=1.3,
+        metadata=constraint(Real(lo=1.0, lo_open=True), cli="--r", help="expansion ratio > 1"),
+    )
+    u_max_m: float = field(
+        default=10.0,
+        metadata=constraint(
+            Real(lo=_MIN_U_MAX_M, hi=_MAX_U_MAX_M),
+            cli="--u-max",
+            metavar="M",
+            help="universe half-width, metres",
+        ),
+    )
+    p: float | None = field(
+        default=0.5,
+        metadata=constraint(
+            Optional(Real(lo=0.0, lo_open=True, hi=1.0)),
+            cli="--p",
+            help="spherical sub-sampling factor (0, 1], or 'none' for all points",
+        ),
+    )
+    cell_m: float = field(
+        default=_DEFAULT_CELL_M,
+        metadata=constraint(
+            Real(lo=0.0, lo_open=True), cli="--cell", metavar="M", help="mask cell, metres"
+        ),
+    )
+    v_min: float = field(
+        default=_DEFAULT_V_MIN,
+        metadata=constraint(Real(lo=0.0, hi=1.0), cli="--v-min", help="reliability threshold"),
+    )
+    smoothing: float = field(
+        default=0.0,
+        metadata=constraint(Real(lo=0.0), cli="--smoothing", help="Laplacian weight"),
+    )
+    ridge: float = field(default=_DEFAULT_RIDGE, metadata=constraint(Real(lo=0.0)))
+    train: str = field(
+        default="lse",
+        metadata=constraint(
+            OneOf(TRAIN_METHODS),
+            cli="--train",
+            help="exact least squares with fixed peaks (lse) or ANFIS hybrid learning (hybrid)",
+        ),
+    )
+    epochs: int = field(
+        default=10,
+        metadata=constraint(
+            Integer(lo=1, hi=10_000), cli="--epochs", help="epochs of --train hybrid"
+        ),
+    )
 
     def __post_init__(self) -> None:
-        if self.train not in TRAIN_METHODS:
-            msg = f"train must be one of {list(TRAIN_METHODS)}, got {self.train!r}."
-            raise ValueError(msg)
-        integer("epochs", self.epochs, lo=1, hi=10_000)
-        part = self.partition()  # validates k, r, u_max_m
-        if self.p is not None:
-            real("p (0 < p <= 1, or None for all points)", self.p, lo=0.0, lo_open=True, hi=1.0)
-        real("smoothing", self.smoothing, lo=0.0)
-        real("ridge", self.ridge, lo=0.0)
-        real("v_min", self.v_min, lo=0.0, hi=1.0)
-        check_cell_m(part, self.cell_m)
+        from fuzzyterrain.mapping.reliability import check_cell_m
+
+        validate_fields(self)
+        check_cell_m(self.partition(), self.cell_m)  # r with k (see uneven_peaks), cells in all
 
     def partition(self) -> UnevenPartition:
         """The rule structure of these settings."""
+        from fuzzyterrain.fuzzy.partition import UnevenPartition
+
         return UnevenPartition.geometric(k=self.k, r=self.r, u_max_m=self.u_max_m)
