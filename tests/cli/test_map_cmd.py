@@ -100,7 +100,9 @@ def test_map__invalid_option_values_exit_2(
     tmp_path: Path, scan_file: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     assert main(["map", str(scan_file), "--out", str(tmp_path / "o"), "--r", "0.5"]) == 2
-    assert "fuzzyterrain: error: --r must be a finite number > 1, got 0.5." in capsys.readouterr().err
+    assert (
+        "fuzzyterrain: error: --r must be a finite number > 1, got 0.5." in capsys.readouterr().err
+    )
     assert main(["map", str(scan_file), "--out", str(tmp_path / "o"), "--cell", "-1"]) == 2
 
 

@@ -16,6 +16,7 @@ from fuzzyterrain.evaluation.experiments import (
 )
 from fuzzyterrain.evaluation.results import ExperimentResults
 from fuzzyterrain.evaluation.scenes import SceneInput, SimulatedScene, load_scan_scene
+from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.range_scan import RangeScan
 from fuzzyterrain.simulate import ScannerConfig, SimulationConfig, simulate_scan, write_simulation
@@ -117,21 +118,30 @@ def test_run_experiments__rejects_no_or_repeated_scenes() -> None:
 
 
 @pytest.mark.parametrize(
-    ("kwargs", "match"),
+    ("kwargs", "exc", "match"),
     [
-        ({"r": 0}, "r must be a number > 0"),
-        ({"cell_m": "0.1"}, "cell_m must be a number > 0"),
-        ({"share_p": 0.3}, "share_p must be one of"),
-        ({"v_min": 2.0}, r"v_min must be in \[0, 1\]"),
-        ({"truth_margin_m": -1.0}, "truth_margin_m must be >= 0"),
-        ({"anfis_epochs": 0}, "anfis_epochs must be an integer >= 1"),
-        ({"qslim_faces": (1000, 1)}, "qslim_faces must hold integers >= 2"),
-        ({"blas_threads": 0}, "blas_threads must be an integer >= 1 or None"),
+        ({"map": {"r": 1.3}}, TypeError, r"ExperimentConfig\.map must be a MapConfig, got"),
+        ({"share_p": 0.3}, ValueError, "share_p must be one of"),
+        ({"truth_margin_m": -1.0}, ValueError, "truth_margin_m must be a finite number >= 0"),
+        ({"anfis_epochs": 0}, ValueError, "anfis_epochs must be an integer >= 1"),
+        ({"qslim_faces": (1000, 1)}, ValueError, r"qslim_faces\[1\] must be an integer >= 2"),
+        ({"blas_threads": 0}, ValueError, "blas_threads must be an integer >= 1, or None"),
+        ({"qslim": "yes"}, TypeError, "qslim must be a bool, or None"),
     ],
 )
-def test_experiment_config__rejects_bad_values(kwargs: dict[str, Any], match: str) -> None:
-    with pytest.raises(ValueError, match=match):
+def test_experiment_config__rejects_bad_values(
+    kwargs: dict[str, Any], exc: type[Exception], match: str
+) -> None:
+    with pytest.raises(exc, match=match):
         ExperimentConfig(**kwargs)
+
+
+def test_experiment_config__map_settings_are_a_map_config() -> None:
+    # the maps' settings are MapConfig's, with its bounds (a copy of r once accepted r <= 1)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'r'"):
+        ExperimentConfig(r=0.5)  # type: ignore[call-arg]
+    assert ExperimentConfig().map == MapConfig()
+    assert ExperimentConfig(map=MapConfig(v_min=0.3)).map.v_min == 0.3
 
 
 def test_simulated_scene__validates() -> None:

@@ -2,11 +2,21 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
-from fuzzyterrain._checks import real
+from fuzzyterrain._checks import (
+    InstanceOf,
+    Integer,
+    OneOf,
+    Optional,
+    Real,
+    TupleOf,
+    constraint,
+    validate_fields,
+)
 from fuzzyterrain.errors import FuzzyTerrainError
 from fuzzyterrain.evaluation.paper import PAPER_P_VALUES
+from fuzzyterrain.mapping.config import MapConfig
 
 __all__ = [
     "QSLIM_HINT",
@@ -18,6 +28,8 @@ __all__ = [
 
 RULE_STRUCTURES: tuple[tuple[int, str], ...] = ((7, "15x8"), (3, "7x4"))
 """``(k, label)`` of the paper's two rule structures."""
+
+_SHARE_P_VALUES = tuple(p for p in PAPER_P_VALUES if p is not None)
 
 QSLIM_HINT = "pymeshlab missing: pip install 'fuzzyterrain[mesh]'"
 
@@ -41,14 +53,11 @@ class ExperimentConfig:
 
     Parameters
     ----------
-    r : float, default 1.3
-        Expansion ratio of the uneven partitions.
-    u_max_m : float, default 10
-        Universe ``[-u_max, u_max] × [0, u_max]``, metres.
-    cell_m : float, default 0.1
-        Reliability cell δ and grid-max cell of [23] and QSlim, metres.
-    v_min : float, default 0.1
-        Reliability threshold.
+    map : MapConfig, default MapConfig()
+        Settings of every fuzzy map of Table 1, whose ``k`` and ``p`` are replaced by Table 1's
+        rule structures and sub-sampling factors; its ``r`` and ``u_max_m`` also give the
+        partition of [23], its ``cell_m`` the reliability cell δ and the grid-max cell of [23] and
+        QSlim, its ``v_min`` the reliability threshold.
     anfis_epochs : int, default 10
         Hybrid-learning epochs of [23].
     qslim_faces : tuple of int, default (1000, 100)
@@ -76,46 +85,19 @@ class ExperimentConfig:
         limit). One thread is much faster for the small solves here on a 2-core machine.
     """
 
-    r: float = 1.3
-    u_max_m: float = 10.0
-    cell_m: float = 0.1
-    v_min: float = 0.1
-    anfis_epochs: int = 10
-    qslim_faces: tuple[int, ...] = (1000, 100)
-    qslim_z_scale: float = 0.1
-    qslim: bool | None = None
-    truth_step_m: float = 0.1
-    truth_margin_m: float = 0.0
-    share_p: float = 0.5
-    blas_threads: int | None = 1
+    map: MapConfig = field(default_factory=MapConfig, metadata=constraint(InstanceOf(MapConfig)))
+    anfis_epochs: int = field(default=10, metadata=constraint(Integer(lo=1)))
+    qslim_faces: tuple[int, ...] = field(
+        default=(1000, 100), metadata=constraint(TupleOf(Integer(lo=2)))
+    )
+    qslim_z_scale: float = field(
+        default=0.1, metadata=constraint(Real(lo=0.0, lo_open=True, hi=1.0))
+    )
+    qslim: bool | None = field(default=None, metadata=constraint(Optional(InstanceOf(bool))))
+    truth_step_m: float = field(default=0.1, metadata=constraint(Real(lo=0.0, lo_open=True)))
+    truth_margin_m: float = field(default=0.0, metadata=constraint(Real(lo=0.0)))
+    share_p: float = field(default=0.5, metadata=constraint(OneOf(_SHARE_P_VALUES)))
+    blas_threads: int | None = field(default=1, metadata=constraint(Optional(Integer(lo=1))))
 
     def __post_init__(self) -> None:
-        for name in ("r", "u_max_m", "cell_m", "truth_step_m", "share_p"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | float) or value <= 0:
-                msg = f"{name} must be a number > 0, got {value!r}."
-                raise ValueError(msg)
-        if self.share_p > 1 or self.share_p not in PAPER_P_VALUES:
-            msg = f"share_p must be one of Table 1's p {PAPER_P_VALUES[1:]}, got {self.share_p!r}."
-            raise ValueError(msg)
-        if not 0 <= self.v_min <= 1:
-            msg = f"v_min must be in [0, 1], got {self.v_min!r}."
-            raise ValueError(msg)
-        if not self.truth_margin_m >= 0:
-            msg = f"truth_margin_m must be >= 0, got {self.truth_margin_m!r}."
-            raise ValueError(msg)
-        if not isinstance(self.anfis_epochs, int) or self.anfis_epochs < 1:
-            msg = f"anfis_epochs must be an integer >= 1, got {self.anfis_epochs!r}."
-            raise ValueError(msg)
-        faces = tuple(self.qslim_faces)
-        if not all(isinstance(n, int) and n >= 2 for n in faces):
-            msg = f"qslim_faces must hold integers >= 2, got {self.qslim_faces!r}."
-            raise ValueError(msg)
-        object.__setattr__(self, "qslim_faces", faces)
-        scale = real("qslim_z_scale", self.qslim_z_scale, lo=0.0, hi=1.0, lo_open=True)
-        object.__setattr__(self, "qslim_z_scale", scale)
-        if self.blas_threads is not None and not (
-            isinstance(self.blas_threads, int) and self.blas_threads >= 1
-        ):
-            msg = f"blas_threads must be an integer >= 1 or None, got {self.blas_threads!r}."
-            raise ValueError(msg)
+        validate_fields(self)
