@@ -24,8 +24,8 @@ import numbers
 import sys
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
-from dataclasses import Field, dataclass, fields, is_dataclass
-from typing import Any
+from dataclasses import Field, dataclass, field, fields, is_dataclass
+from typing import Any, TypeVar
 
 __all__ = [
     "SEED_MAX",
@@ -38,6 +38,7 @@ __all__ = [
     "Real",
     "Seed",
     "TupleOf",
+    "checked_field",
     "constraint",
     "field_option",
     "integer",
@@ -47,6 +48,7 @@ __all__ = [
 ]
 
 _KEY = "fuzzyterrain.option"
+_T = TypeVar("_T")
 SEED_MAX = 2**63 - 1
 """Largest integer seed (NumPy seeds are unsigned 64-bit; this one also fits a signed int64)."""
 
@@ -210,8 +212,10 @@ class InstanceOf(Constraint):
     types: type | tuple[type, ...]
 
     def describe(self) -> str:
-        types = self.types if isinstance(self.types, tuple) else (self.types,)
-        return f"a {' or '.join(t.__name__ for t in types)}"
+        names = [
+            t.__name__ for t in (self.types if isinstance(self.types, tuple) else (self.types,))
+        ]
+        return f"a {', '.join(names[:-1])} or {names[-1]}" if len(names) > 1 else f"a {names[0]}"
 
     def check(self, name: str, value: object) -> Any:
         wants_bool = self.types is bool or (isinstance(self.types, tuple) and bool in self.types)
@@ -286,6 +290,12 @@ def constraint(
         msg = f"the command-line option {cli} needs a help text."
         raise TypeError(msg)
     return {_KEY: Option(c, help, cli, metavar)}
+
+
+def checked_field(default: _T, c: Constraint) -> _T:
+    """``field(default=default, metadata=constraint(c))``: a field with a default and a
+    constraint (use :func:`constraint` for a command-line option)."""
+    return field(default=default, metadata=constraint(c))
 
 
 def field_option(f: Field[Any]) -> Option | None:

@@ -107,7 +107,10 @@ def test_obstacles__dict_round_trip(obstacle: Person | Rock | TreeTrunk) -> None
         ({"kind": "rock", "x_m": 0.0, "y_m": 1.0, "colour": "grey"}, r"unknown field\(s\)"),
         ({"kind": "rock", "x_m": 0.0}, "bad fields for obstacle kind 'rock'"),
         ({"kind": "person", "x_m": "a", "y_m": 1.0}, "Person.x_m must be a finite number"),
-        ({"kind": "person", "x_m": 0.0, "y_m": 1.0, "height_m": 5.0}, "height_m must be > 0.5"),
+        (
+            {"kind": "person", "x_m": 0.0, "y_m": 1.0, "height_m": 5.0},
+            "height_m must be a finite number > 0.5",
+        ),
     ],
 )
 def test_obstacles__bad_dicts_are_rejected(data: dict[str, object], match: str) -> None:
@@ -116,7 +119,7 @@ def test_obstacles__bad_dicts_are_rejected(data: dict[str, object], match: str) 
 
 
 def test_obstacles__invalid_values() -> None:
-    with pytest.raises(ValueError, match=r"Rock\.radius_m must be > 0"):
+    with pytest.raises(ValueError, match=r"Rock\.radius_m must be a finite number > 0"):
         Rock(x_m=0.0, y_m=1.0, radius_m=-0.1)
     with pytest.raises(ValueError, match=r"TreeTrunk\.y_m must be a finite number"):
         TreeTrunk(x_m=0.0, y_m=math.inf)

@@ -63,15 +63,16 @@ def test_beam_directions__are_unit_and_follow_the_frame() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"dpsi_deg": 0.05}, r"dpsi_deg must be in \[0.067, 4.24\]"),
-        ({"dpsi_deg": 5.0}, r"dpsi_deg must be in \[0.067, 4.24\]"),
+        ({"dpsi_deg": 0.05}, r"dpsi_deg must be a finite number >= 0.067 and <= 4.24"),
+        ({"dpsi_deg": 5.0}, r"dpsi_deg must be a finite number >= 0.067 and <= 4.24"),
         ({"psi_min_deg": 10.0, "psi_max_deg": 0.0}, "need -90 <= psi_min_deg <= psi_max_deg"),
-        ({"phi_min_deg": -200.0}, "need -180 <= phi_min_deg"),
-        ({"dphi_deg": 0.0}, r"dphi_deg must be in \(0, 10\]"),
-        ({"sensor_height_m": 0.0}, "sensor_height_m must be > 0"),
+        ({"phi_min_deg": -200.0}, "phi_min_deg must be a finite number >= -180 and <= 180"),
+        ({"phi_min_deg": 10.0, "phi_max_deg": 0.0}, "need -180 <= phi_min_deg <= phi_max_deg"),
+        ({"dphi_deg": 0.0}, "dphi_deg must be a finite number > 0 and <= 10"),
+        ({"sensor_height_m": 0.0}, "sensor_height_m must be a finite number > 0"),
         ({"min_range_m": 40.0}, "need 0 < min_range_m < max_range_m"),
-        ({"noise_sigma_near_m": -0.01}, r"noise_sigma_near_m must be in \[0, 1\]"),
-        ({"noise_switch_range_m": 0.0}, "noise_switch_range_m must be > 0"),
+        ({"noise_sigma_near_m": -0.01}, "noise_sigma_near_m must be a finite number >= 0 and <= 1"),
+        ({"noise_switch_range_m": 0.0}, "noise_switch_range_m must be a finite number > 0"),
         ({"dpsi_deg": float("nan")}, "dpsi_deg must be a finite number"),
     ],
 )

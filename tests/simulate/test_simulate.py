@@ -196,11 +196,13 @@ def test_simulate__custom_scene_and_bad_configs() -> None:
     assert truth.info.scene == "mine" and truth.obstacles[0].base_z_m == -1.0
     with pytest.raises(ValueError, match=r"unknown scene 'nowhere'. Must be one of: \['none'"):
         SimulationConfig(scene="nowhere")
-    with pytest.raises(TypeError, match="seed must be an int, a numpy Generator or None"):
+    with pytest.raises(
+        TypeError, match=r"seed must be an int in \[0, 2\*\*63 - 1\], a numpy Generator or None"
+    ):
         SimulationConfig(seed=1.5)  # type: ignore[arg-type]
-    with pytest.raises(ValueError, match=r"seed must be in \[0, 2\*\*63 - 1\]"):
+    with pytest.raises(ValueError, match=r"seed must be an int in \[0, 2\*\*63 - 1\], .*got -1"):
         SimulationConfig(seed=-1)
-    with pytest.raises(TypeError, match="obstacles must be Person, Rock or TreeTrunk"):
+    with pytest.raises(TypeError, match=r"obstacles\[0\] must be a Person, Rock or TreeTrunk"):
         SimulationConfig(obstacles=("tree",))  # type: ignore[arg-type]
     with pytest.raises(TypeError, match="scanner must be a ScannerConfig"):
         SimulationConfig(scanner={"dpsi_deg": 1.0})  # type: ignore[arg-type]

@@ -69,15 +69,15 @@ def test_height_field__nan_outside_and_bilinear_inside() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"cell_m": 0.0}, "cell_m must be finite, > 0"),
+        ({"cell_m": 0.0}, r"TerrainConfig\.cell_m must be a finite number > 0"),
         ({"half_extent_m": 10.03}, "multiple of cell_m"),
-        ({"relief_std_m": -1.0}, "relief_std_m must be finite, >= 0"),
-        ({"relief_waves": 0}, "relief_waves must be an int >= 1"),
-        ({"roughness_length_m": 0.01}, "roughness_length_m must be finite, >= 0.05"),
-        ({"n_rocks": -1}, "n_rocks must be an int >= 0"),
+        ({"relief_std_m": -1.0}, "relief_std_m must be a finite number >= 0"),
+        ({"relief_waves": 0}, "relief_waves must be an integer >= 1"),
+        ({"roughness_length_m": 0.01}, "roughness_length_m must be >= cell_m = 0.05"),
+        ({"n_rocks": -1}, "n_rocks must be an integer >= 0"),
         ({"rock_height_m": (0.3, 0.1)}, r"rock_height_m must be a \(min, max\) pair"),
         ({"rock_region_m": (1.0, 0.0, 1.0, 2.0)}, "rock_region_m must be"),
-        ({"slope_y": 2.0}, r"slope_y must be finite, >= -1.0 and <= 1.0"),
+        ({"slope_y": 2.0}, "slope_y must be a finite number >= -1 and <= 1"),
         ({"keep_clear": ((0.0, 0.0, -1.0),)}, "keep_clear entries"),
     ],
 )

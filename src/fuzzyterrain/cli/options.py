@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
-from dataclasses import MISSING, fields
+from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
@@ -55,7 +55,6 @@ def add_config_options(group: argparse._ArgumentGroup, config: type) -> None:
         if option is None or option.cli is None:
             continue
         c = option.constraint
-        default = f.default if f.default is not MISSING else f.default_factory()  # type: ignore[misc]
         group.add_argument(
             option.cli,
             dest=f.name,
@@ -63,7 +62,7 @@ def add_config_options(group: argparse._ArgumentGroup, config: type) -> None:
             choices=c.choices if isinstance(c, OneOf) else None,
             default=argparse.SUPPRESS,
             metavar=option.metavar,
-            help=f"{option.help} (default {_shown(default)})",
+            help=f"{option.help} (default {_shown(f.default)})",
         )
 
 

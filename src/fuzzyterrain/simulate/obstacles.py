@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, field, fields, replace
 from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._checks import Optional, Real, checked_field, constraint, validate_fields
 from fuzzyterrain.simulate._solids import Ellipsoid, EllipticCylinder, Solid
 
 __all__ = [
@@ -35,23 +36,15 @@ BURY_M = 0.3
 """How far legs and trunks extend below ``base_z_m`` (metres)."""
 
 
-def _finite(owner: str, name: str, value: object) -> float:
-    if not isinstance(value, int | float) or isinstance(value, bool) or not math.isfinite(value):
-        msg = f"{owner}.{name} must be a finite number, got {value!r}."
-        raise ValueError(msg)
-    return float(value)
+def _coordinate() -> Any:
+    return field(metadata=constraint(Real()))  # required
 
 
-def _positive(owner: str, name: str, value: object, lo: float = 0.0, hi: float = math.inf) -> None:
-    if not lo < _finite(owner, name, value) <= hi:
-        upper = "" if math.isinf(hi) else f" and <= {hi}"
-        msg = f"{owner}.{name} must be > {lo}{upper}, got {value!r}."
-        raise ValueError(msg)
+def _positive(default: float, *, lo: float = 0.0, hi: float) -> Any:
+    return checked_field(default, Real(lo=lo, lo_open=True, hi=hi))
 
 
-def _optional(owner: str, name: str, value: object) -> None:
-    if value is not None:
-        _finite(owner, name, value)
+_OPTIONAL_REAL = Optional(Real())
 
 
 def _need_base(owner: str, base_z_m: float | None) -> float:
@@ -80,20 +73,15 @@ class Person:
     """
 
     kind: ClassVar[str] = "person"
-    x_m: float
-    y_m: float
-    height_m: float = 1.75
-    width_m: float = 0.45
-    yaw_rad: float | None = None
-    base_z_m: float | None = None
+    x_m: float = _coordinate()
+    y_m: float = _coordinate()
+    height_m: float = _positive(1.75, lo=0.5, hi=2.5)
+    width_m: float = _positive(0.45, lo=0.2, hi=1.0)
+    yaw_rad: float | None = checked_field(None, _OPTIONAL_REAL)
+    base_z_m: float | None = checked_field(None, _OPTIONAL_REAL)
 
     def __post_init__(self) -> None:
-        _finite("Person", "x_m", self.x_m)
-        _finite("Person", "y_m", self.y_m)
-        _positive("Person", "height_m", self.height_m, lo=0.5, hi=2.5)
-        _positive("Person", "width_m", self.width_m, lo=0.2, hi=1.0)
-        _optional("Person", "yaw_rad", self.yaw_rad)
-        _optional("Person", "base_z_m", self.base_z_m)
+        validate_fields(self)
 
     def solids(self) -> tuple[Solid, ...]:
         """Legs, torso and head as solids (requires ``base_z_m``)."""
@@ -155,23 +143,16 @@ class Rock:
     """
 
     kind: ClassVar[str] = "rock"
-    x_m: float
-    y_m: float
-    radius_m: float = 0.3
-    height_m: float = 0.25
-    radius_y_m: float | None = None
-    yaw_rad: float = 0.0
-    base_z_m: float | None = None
+    x_m: float = _coordinate()
+    y_m: float = _coordinate()
+    radius_m: float = _positive(0.3, hi=10.0)
+    height_m: float = _positive(0.25, hi=10.0)
+    radius_y_m: float | None = checked_field(None, Optional(Real(lo=0.0, lo_open=True, hi=10.0)))
+    yaw_rad: float = checked_field(0.0, Real())
+    base_z_m: float | None = checked_field(None, _OPTIONAL_REAL)
 
     def __post_init__(self) -> None:
-        _finite("Rock", "x_m", self.x_m)
-        _finite("Rock", "y_m", self.y_m)
-        _positive("Rock", "radius_m", self.radius_m, hi=10.0)
-        _positive("Rock", "height_m", self.height_m, hi=10.0)
-        if self.radius_y_m is not None:
-            _positive("Rock", "radius_y_m", self.radius_y_m, hi=10.0)
-        _finite("Rock", "yaw_rad", self.yaw_rad)
-        _optional("Rock", "base_z_m", self.base_z_m)
+        validate_fields(self)
 
     def solids(self) -> tuple[Solid, ...]:
         """The ellipsoid (requires ``base_z_m``)."""
@@ -207,18 +188,14 @@ class TreeTrunk:
     """
 
     kind: ClassVar[str] = "tree-trunk"
-    x_m: float
-    y_m: float
-    radius_m: float = 0.15
-    height_m: float = 4.0
-    base_z_m: float | None = None
+    x_m: float = _coordinate()
+    y_m: float = _coordinate()
+    radius_m: float = _positive(0.15, hi=5.0)
+    height_m: float = _positive(4.0, hi=100.0)
+    base_z_m: float | None = checked_field(None, _OPTIONAL_REAL)
 
     def __post_init__(self) -> None:
-        _finite("TreeTrunk", "x_m", self.x_m)
-        _finite("TreeTrunk", "y_m", self.y_m)
-        _positive("TreeTrunk", "radius_m", self.radius_m, hi=5.0)
-        _positive("TreeTrunk", "height_m", self.height_m, hi=100.0)
-        _optional("TreeTrunk", "base_z_m", self.base_z_m)
+        validate_fields(self)
 
     def solids(self) -> tuple[Solid, ...]:
         """The cylinder (requires ``base_z_m``)."""
@@ -308,7 +285,7 @@ def obstacle_from_dict(data: Mapping[str, Any]) -> Obstacle:
     try:
         return cls(**{k: v for k, v in data.items() if k != "kind"})
     except TypeError as exc:
-        msg = f"bad fields for obstacle kind {kind!r}: {exc}."
+        msg = f"bad fields for obstacle kind {kind!r}: {str(exc).rstrip('.')}."
         raise ValueError(msg) from exc
 
 

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._checks import Real, checked_field, validate_fields
+
 __all__ = [
     "DPSI_MAX_DEG",
     "DPSI_MIN_DEG",
@@ -85,13 +87,6 @@ def scan_time_s(dpsi_deg: float, n_lines: int | None = None) -> float:
     return t_full * lines / n_full
 
 
-def _finite(name: str, value: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        msg = f"{name} must be a finite number, got {value!r}."
-        raise ValueError(msg)
-    return float(value)
-
-
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ScannerConfig:
     """The pitching rangefinder (angles in degrees, lengths in metres).
@@ -115,58 +110,38 @@ class ScannerConfig:
         Range where the sigma changes (default 10 m).
     """
 
-    dphi_deg: float = 0.25
-    phi_min_deg: float = -135.0
-    phi_max_deg: float = 135.0
-    dpsi_deg: float = 0.278
-    psi_min_deg: float = -90.0
-    psi_max_deg: float = 45.0
-    sensor_height_m: float = 1.0
-    min_range_m: float = 0.1
-    max_range_m: float = 30.0
-    noise_sigma_near_m: float = 0.010
-    noise_sigma_far_m: float = 0.050 / 3.0
-    noise_switch_range_m: float = 10.0
+    dphi_deg: float = checked_field(0.25, Real(lo=0.0, lo_open=True, hi=10.0))
+    phi_min_deg: float = checked_field(-135.0, Real(lo=-180.0, hi=180.0))
+    phi_max_deg: float = checked_field(135.0, Real(lo=-180.0, hi=180.0))
+    dpsi_deg: float = checked_field(0.278, Real(lo=DPSI_MIN_DEG - 1e-12, hi=DPSI_MAX_DEG + 1e-12))
+    psi_min_deg: float = checked_field(-90.0, Real(lo=-90.0, hi=90.0))
+    psi_max_deg: float = checked_field(45.0, Real(lo=-90.0, hi=90.0))
+    sensor_height_m: float = checked_field(1.0, Real(lo=0.0, lo_open=True))
+    min_range_m: float = checked_field(0.1, Real(lo=0.0, lo_open=True))
+    max_range_m: float = checked_field(30.0, Real(lo=0.0, lo_open=True))
+    noise_sigma_near_m: float = checked_field(0.010, Real(lo=0.0, hi=1.0))
+    noise_sigma_far_m: float = checked_field(0.050 / 3.0, Real(lo=0.0, hi=1.0))
+    noise_switch_range_m: float = checked_field(10.0, Real(lo=0.0, lo_open=True))
 
     def __post_init__(self) -> None:
-        for f in self.__dataclass_fields__:
-            object.__setattr__(self, f, _finite(f, getattr(self, f)))
-        if not 0.0 < self.dphi_deg <= 10.0:
-            msg = f"dphi_deg must be in (0, 10] degrees, got {self.dphi_deg!r}."
-            raise ValueError(msg)
-        if not -180.0 <= self.phi_min_deg <= self.phi_max_deg <= 180.0:
+        validate_fields(self)
+        if self.phi_min_deg > self.phi_max_deg:
             msg = (
                 "need -180 <= phi_min_deg <= phi_max_deg <= 180, got "
                 f"{self.phi_min_deg!r}, {self.phi_max_deg!r}."
             )
             raise ValueError(msg)
-        if not DPSI_MIN_DEG - 1e-12 <= self.dpsi_deg <= DPSI_MAX_DEG + 1e-12:
-            msg = (
-                f"dpsi_deg must be in [{DPSI_MIN_DEG}, {DPSI_MAX_DEG}] degrees (the scanner's "
-                f"range), got {self.dpsi_deg!r}."
-            )
-            raise ValueError(msg)
-        if not -90.0 <= self.psi_min_deg <= self.psi_max_deg <= 90.0:
+        if self.psi_min_deg > self.psi_max_deg:
             msg = (
                 "need -90 <= psi_min_deg <= psi_max_deg <= 90, got "
                 f"{self.psi_min_deg!r}, {self.psi_max_deg!r}."
             )
             raise ValueError(msg)
-        if not self.sensor_height_m > 0:
-            msg = f"sensor_height_m must be > 0, got {self.sensor_height_m!r}."
-            raise ValueError(msg)
-        if not 0.0 < self.min_range_m < self.max_range_m:
+        if not self.min_range_m < self.max_range_m:
             msg = (
                 "need 0 < min_range_m < max_range_m, got "
                 f"{self.min_range_m!r}, {self.max_range_m!r}."
             )
-            raise ValueError(msg)
-        for name in ("noise_sigma_near_m", "noise_sigma_far_m"):
-            if not 0.0 <= getattr(self, name) <= 1.0:
-                msg = f"{name} must be in [0, 1] m, got {getattr(self, name)!r}."
-                raise ValueError(msg)
-        if not self.noise_switch_range_m > 0:
-            msg = f"noise_switch_range_m must be > 0, got {self.noise_switch_range_m!r}."
             raise ValueError(msg)
 
     @property

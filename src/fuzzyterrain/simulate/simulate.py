@@ -24,6 +24,14 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain._checks import (
+    SEED_MAX,
+    InstanceOf,
+    Seed,
+    TupleOf,
+    constraint,
+    validate_fields,
+)
 from fuzzyterrain._files import shown_as, write_error
 from fuzzyterrain.errors import OutputWriteError
 from fuzzyterrain.scan import RangeScan, write_scan
@@ -62,8 +70,6 @@ logger = logging.getLogger(__name__)
 CHUNK_BEAMS = 65536
 """Beams traced at once (bounds the working memory to a few tens of MB)."""
 
-_SEED_MAX = 2**63 - 1
-
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class SimulationConfig:
@@ -84,39 +90,22 @@ class SimulationConfig:
         the terrain for a given seed.
     """
 
-    scene: str | Scene = "close-front"
-    obstacles: tuple[Obstacle, ...] = ()
-    terrain: TerrainConfig = field(default_factory=TerrainConfig)
-    scanner: ScannerConfig = field(default_factory=ScannerConfig)
-    seed: int | np.random.Generator | None = 0
+    scene: str | Scene = field(default="close-front", metadata=constraint(InstanceOf((str, Scene))))
+    obstacles: tuple[Obstacle, ...] = field(
+        default=(), metadata=constraint(TupleOf(InstanceOf((Person, Rock, TreeTrunk))))
+    )
+    terrain: TerrainConfig = field(
+        default_factory=TerrainConfig, metadata=constraint(InstanceOf(TerrainConfig))
+    )
+    scanner: ScannerConfig = field(
+        default_factory=ScannerConfig, metadata=constraint(InstanceOf(ScannerConfig))
+    )
+    seed: int | np.random.Generator | None = field(default=0, metadata=constraint(Seed()))
 
     def __post_init__(self) -> None:
-        scene = get_scene(self.scene) if isinstance(self.scene, str) else self.scene
-        if not isinstance(scene, Scene):
-            msg = f"scene must be a scene name or a Scene, got {type(self.scene).__name__}."
-            raise TypeError(msg)
-        obstacles = tuple(self.obstacles)
-        for ob in obstacles:
-            if not isinstance(ob, Person | Rock | TreeTrunk):
-                msg = f"obstacles must be Person, Rock or TreeTrunk values, got {ob!r}."
-                raise TypeError(msg)
-        if not isinstance(self.terrain, TerrainConfig):
-            msg = f"terrain must be a TerrainConfig, got {type(self.terrain).__name__}."
-            raise TypeError(msg)
-        if not isinstance(self.scanner, ScannerConfig):
-            msg = f"scanner must be a ScannerConfig, got {type(self.scanner).__name__}."
-            raise TypeError(msg)
-        seed = self.seed
-        if isinstance(seed, bool) or not (
-            seed is None or isinstance(seed, int | np.random.Generator)
-        ):
-            msg = f"seed must be an int, a numpy Generator or None, got {type(seed).__name__}."
-            raise TypeError(msg)
-        if isinstance(seed, int) and not 0 <= seed <= _SEED_MAX:
-            msg = f"seed must be in [0, 2**63 - 1], got {seed}."
-            raise ValueError(msg)
-        object.__setattr__(self, "scene", scene)
-        object.__setattr__(self, "obstacles", obstacles)
+        validate_fields(self)
+        if isinstance(self.scene, str):
+            object.__setattr__(self, "scene", get_scene(self.scene))
 
     @property
     def scene_name(self) -> str:
@@ -129,7 +118,7 @@ def _resolve_seed(seed: int | np.random.Generator | None) -> int:
     if isinstance(seed, int):
         return seed
     gen = seed if seed is not None else np.random.default_rng()
-    return int(gen.integers(0, _SEED_MAX, endpoint=True))
+    return int(gen.integers(0, SEED_MAX, endpoint=True))
 
 
 @functools.lru_cache(maxsize=2)

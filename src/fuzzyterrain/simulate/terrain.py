@@ -20,11 +20,12 @@ the ground truth, so evaluation against it is exact.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain._checks import Integer, Real, TupleOf, checked_field, validate_fields
 from fuzzyterrain.simulate.heightfield import HeightField
 
 __all__ = ["TerrainConfig", "make_terrain"]
@@ -38,20 +39,19 @@ DEFAULT_KEEP_CLEAR: tuple[tuple[float, float, float], ...] = (
 )
 
 
-def _check(
-    name: str, value: float, *, lo: float, hi: float = math.inf, open_lo: bool = False
-) -> None:
-    ok = (value > lo if open_lo else value >= lo) and value <= hi and math.isfinite(value)
-    if not ok:
-        bound = f"> {lo}" if open_lo else f">= {lo}"
-        upper = "" if math.isinf(hi) else f" and <= {hi}"
-        msg = f"{name} must be finite, {bound}{upper}, got {value!r}."
+_POSITIVE = Real(lo=0.0, lo_open=True)
+_PAIR = TupleOf(_POSITIVE, length=2)
+
+
+def _check_pair(name: str, pair: tuple[float, float]) -> None:
+    if not pair[0] <= pair[1]:
+        msg = f"{name} must be a (min, max) pair with 0 < min <= max, got {pair!r}."
         raise ValueError(msg)
 
 
-def _check_range(name: str, pair: tuple[float, float], *, lo: float) -> None:
-    if len(pair) != 2 or not all(math.isfinite(v) for v in pair) or not lo < pair[0] <= pair[1]:
-        msg = f"{name} must be a (min, max) pair with {lo} < min <= max, got {pair!r}."
+def _at_least(name: str, value: float, other: str, lo: float) -> None:
+    if not value >= lo:
+        msg = f"{name} must be >= {other} = {lo:g}, got {value!r}."
         raise ValueError(msg)
 
 
@@ -89,25 +89,29 @@ class TerrainConfig:
         Discs no rock footprint may touch (default: the sensor and the paper's person positions).
     """
 
-    half_extent_m: float = 31.0
-    cell_m: float = 0.05
-    slope_x: float = 0.005
-    slope_y: float = 0.02
-    relief_std_m: float = 0.07
-    relief_wavelength_min_m: float = 3.0
-    relief_wavelength_max_m: float = 25.0
-    relief_waves: int = 24
-    roughness_std_m: float = 0.025
-    roughness_length_m: float = 0.15
-    n_rocks: int = 5
-    rock_radius_m: tuple[float, float] = (0.25, 0.5)
-    rock_height_m: tuple[float, float] = (0.08, 0.25)
-    rock_region_m: tuple[float, float, float, float] = (-8.0, 8.0, 1.5, 9.5)
-    keep_clear: tuple[tuple[float, float, float], ...] = field(default=DEFAULT_KEEP_CLEAR)
+    half_extent_m: float = checked_field(31.0, _POSITIVE)
+    cell_m: float = checked_field(0.05, _POSITIVE)
+    slope_x: float = checked_field(0.005, Real(lo=-1.0, hi=1.0))
+    slope_y: float = checked_field(0.02, Real(lo=-1.0, hi=1.0))
+    relief_std_m: float = checked_field(0.07, Real(lo=0.0))
+    relief_wavelength_min_m: float = checked_field(3.0, _POSITIVE)
+    relief_wavelength_max_m: float = checked_field(25.0, _POSITIVE)
+    relief_waves: int = checked_field(24, Integer(lo=1))
+    roughness_std_m: float = checked_field(0.025, Real(lo=0.0))
+    roughness_length_m: float = checked_field(0.15, _POSITIVE)
+    n_rocks: int = checked_field(5, Integer(lo=0))
+    rock_radius_m: tuple[float, float] = checked_field((0.25, 0.5), _PAIR)
+    rock_height_m: tuple[float, float] = checked_field((0.08, 0.25), _PAIR)
+    rock_region_m: tuple[float, float, float, float] = checked_field(
+        (-8.0, 8.0, 1.5, 9.5), TupleOf(Real(), length=4)
+    )
+    keep_clear: tuple[tuple[float, float, float], ...] = checked_field(
+        DEFAULT_KEEP_CLEAR, TupleOf(TupleOf(Real(), length=3))
+    )
 
     def __post_init__(self) -> None:
-        _check("cell_m", self.cell_m, lo=0.0, open_lo=True)
-        _check("half_extent_m", self.half_extent_m, lo=self.cell_m)
+        validate_fields(self)
+        _at_least("half_extent_m", self.half_extent_m, "cell_m", self.cell_m)
         ratio = self.half_extent_m / self.cell_m
         if abs(ratio - round(ratio)) > 1e-9 * ratio:
             msg = (
@@ -115,23 +119,15 @@ class TerrainConfig:
                 f"{self.half_extent_m!r} / {self.cell_m!r} = {ratio:.6g}."
             )
             raise ValueError(msg)
-        for name in ("slope_x", "slope_y"):
-            _check(name, getattr(self, name), lo=-1.0, hi=1.0)
-        _check("relief_std_m", self.relief_std_m, lo=0.0)
-        _check("relief_wavelength_min_m", self.relief_wavelength_min_m, lo=0.0, open_lo=True)
-        _check(
-            "relief_wavelength_max_m", self.relief_wavelength_max_m, lo=self.relief_wavelength_min_m
+        _at_least(
+            "relief_wavelength_max_m",
+            self.relief_wavelength_max_m,
+            "relief_wavelength_min_m",
+            self.relief_wavelength_min_m,
         )
-        if not isinstance(self.relief_waves, int) or self.relief_waves < 1:
-            msg = f"relief_waves must be an int >= 1, got {self.relief_waves!r}."
-            raise ValueError(msg)
-        _check("roughness_std_m", self.roughness_std_m, lo=0.0)
-        _check("roughness_length_m", self.roughness_length_m, lo=self.cell_m)
-        if not isinstance(self.n_rocks, int) or self.n_rocks < 0:
-            msg = f"n_rocks must be an int >= 0, got {self.n_rocks!r}."
-            raise ValueError(msg)
-        _check_range("rock_radius_m", self.rock_radius_m, lo=0.0)
-        _check_range("rock_height_m", self.rock_height_m, lo=0.0)
+        _at_least("roughness_length_m", self.roughness_length_m, "cell_m", self.cell_m)
+        _check_pair("rock_radius_m", self.rock_radius_m)
+        _check_pair("rock_height_m", self.rock_height_m)
         x0, x1, y0, y1 = self.rock_region_m
         limit = self.half_extent_m - self.rock_radius_m[1] - self.cell_m
         if not (x0 < x1 and y0 < y1) or (
@@ -144,7 +140,7 @@ class TerrainConfig:
             )
             raise ValueError(msg)
         for disc in self.keep_clear:
-            if len(disc) != 3 or not disc[2] >= 0:
+            if not disc[2] >= 0:
                 msg = f"keep_clear entries must be (x_m, y_m, radius_m >= 0), got {disc!r}."
                 raise ValueError(msg)
 
@@ -260,7 +256,7 @@ def make_terrain(
         ``(n, n)`` nodes with ``n = 2 half_extent_m / cell_m + 1``.
     """
     cfg = config if config is not None else TerrainConfig()
-    _check("sensor_height_m", sensor_height_m, lo=0.0, open_lo=True)
+    _POSITIVE.check("sensor_height_m", sensor_height_m)
     rng = np.random.default_rng(seed)
     relief_rng, rough_rng, rock_rng = rng.spawn(3)
     half = round(cfg.half_extent_m / cfg.cell_m)
