@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._checks import Integer, Real
 from fuzzyterrain.errors import TrainingError
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.step_rule import (
@@ -198,13 +199,11 @@ def fit_elevation_hybrid(
     if not isinstance(partition, UnevenPartition):
         msg = f"partition must be an UnevenPartition, got {type(partition).__name__}."
         raise TypeError(msg)
-    if isinstance(epochs, bool) or not isinstance(epochs, int | np.integer) or epochs < 1:
-        msg = f"epochs must be an integer >= 1, got {epochs!r}."
-        raise ValueError(msg)
+    epochs = Integer(lo=1).check("epochs", epochs)
     check_step_rates(initial_step, increase_rate, decrease_rate)
-    if not (isinstance(min_gap_fraction, int | float) and 0 < min_gap_fraction <= 1):
-        msg = f"min_gap_fraction must be a number in (0, 1], got {min_gap_fraction!r}."
-        raise ValueError(msg)
+    min_gap_fraction = Real(lo=0.0, lo_open=True, hi=1.0).check(
+        "min_gap_fraction", min_gap_fraction
+    )
     pts = validate_points(points_m)
     pts = pts[partition.contains(pts[:, 0], pts[:, 1])]
     if pts.shape[0] == 0:

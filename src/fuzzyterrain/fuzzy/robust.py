@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain._checks import integer, real
+from fuzzyterrain._checks import Integer, Real, checked_field, validate_fields
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, Design, NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import CellLocation, SugenoSurface
@@ -53,18 +53,14 @@ class RobustSettings:
         Lower bound of ``σ`` (a noise-free scan would otherwise give ``σ = 0``).
     """
 
-    band: float = 2.0
-    taper: float = 2.0
-    max_iterations: int = 30
-    tol_m: float = 1e-4
-    min_scale_m: float = 1e-3
+    band: float = checked_field(2.0, Real(lo=0.5, hi=10.0))
+    taper: float = checked_field(2.0, Real(lo=0.5, hi=20.0))
+    max_iterations: int = checked_field(30, Integer(lo=1, hi=1000))
+    tol_m: float = checked_field(1e-4, Real(lo=0.0, lo_open=True))
+    min_scale_m: float = checked_field(1e-3, Real(lo=0.0, lo_open=True))
 
     def __post_init__(self) -> None:
-        real("band", self.band, lo=0.5, hi=10.0)
-        real("taper", self.taper, lo=0.5, hi=20.0)
-        integer("max_iterations", self.max_iterations, lo=1, hi=1000)
-        real("tol_m", self.tol_m, lo=0.0, lo_open=True)
-        real("min_scale_m", self.min_scale_m, lo=0.0, lo_open=True)
+        validate_fields(self)
 
 
 @dataclass(frozen=True, slots=True, eq=False)

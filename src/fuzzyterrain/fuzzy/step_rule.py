@@ -17,12 +17,13 @@ exactly 1 disables its rule. The step used in epoch ``i`` is recorded before the
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from fuzzyterrain._checks import Real
 
 __all__ = [
     "DEFAULT_DECREASE_RATE",
@@ -43,6 +44,9 @@ DEFAULT_DECREASE_RATE = 0.9
 """MATLAB ``anfis`` step-size decrease rate."""
 
 _MIN_GAP = 4  # epochs between two changes by the same rule
+_INITIAL_STEP = Real(lo=0.0, lo_open=True)
+_INCREASE_RATE = Real(lo=1.0)
+_DECREASE_RATE = Real(lo=0.0, lo_open=True, hi=1.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -69,19 +73,9 @@ def check_step_rates(initial_step: float, increase_rate: float, decrease_rate: f
 
     ``TypeError`` for a non-number, ``ValueError`` for a number out of range.
     """
-    for name, value, lo, hi, expected in (
-        ("initial_step", initial_step, 0.0, math.inf, "a finite number > 0"),
-        ("increase_rate", increase_rate, 1.0, math.inf, "a finite number >= 1"),
-        ("decrease_rate", decrease_rate, 0.0, 1.0, "a number in (0, 1]"),
-    ):
-        if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-            msg = f"{name} must be {expected}, got {value!r}."
-            raise TypeError(msg)
-        v = float(value)
-        in_range = v > lo if name != "increase_rate" else v >= lo
-        if not (math.isfinite(v) and in_range and v <= hi):
-            msg = f"{name} must be {expected}, got {value!r}."
-            raise ValueError(msg)
+    _INITIAL_STEP.check("initial_step", initial_step)
+    _INCREASE_RATE.check("increase_rate", increase_rate)
+    _DECREASE_RATE.check("decrease_rate", decrease_rate)
 
 
 def update_step(

@@ -18,6 +18,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
+from fuzzyterrain._checks import Real
 from fuzzyterrain.subsample.result import Subsample
 
 __all__ = ["DEFAULT_BOUNDS_M", "grid_cell_counts", "grid_max_subsample"]
@@ -27,6 +28,7 @@ logger = logging.getLogger(__name__)
 DEFAULT_BOUNDS_M: tuple[float, float, float, float] = (-10.0, 10.0, 0.0, 10.0)
 """The paper's universe ``(x_min, x_max, y_min, y_max)``: 20 m × 10 m ahead of the sensor."""
 
+_CELL = Real(lo=0.0, lo_open=True)
 _CELL_ROUNDING = 1e-9  # a span within this fraction of a whole number of cells is that number
 
 
@@ -44,16 +46,6 @@ def _check_bounds(bounds_m: object) -> tuple[float, float, float, float]:
         msg = f"bounds_m must have x_min < x_max and y_min < y_max, got {(x0, x1, y0, y1)}."
         raise ValueError(msg)
     return (x0, x1, y0, y1)
-
-
-def _check_cell(cell_m: object) -> float:
-    if isinstance(cell_m, bool) or not isinstance(cell_m, int | float | np.integer | np.floating):
-        msg = f"cell_m must be a number > 0, got {cell_m!r}."
-        raise TypeError(msg)
-    if not (math.isfinite(float(cell_m)) and float(cell_m) > 0):
-        msg = f"cell_m must be a finite number > 0, got {cell_m!r}."
-        raise ValueError(msg)
-    return float(cell_m)
 
 
 def grid_cell_counts(
@@ -74,7 +66,7 @@ def grid_cell_counts(
         ``ceil(span / cell_m)`` per axis, where a span within 1e-9 cells of a whole number counts
         as that number (so 20 m / 0.1 m gives 200, not 201).
     """
-    cell = _check_cell(cell_m)
+    cell = _CELL.check("cell_m", cell_m)
     x0, x1, y0, y1 = _check_bounds(bounds_m)
     counts = []
     for span in (x1 - x0, y1 - y0):
@@ -112,7 +104,7 @@ def grid_max_subsample(
     ValueError
         If ``points_m`` does not end in an axis of 3, or ``cell_m`` / ``bounds_m`` are invalid.
     """
-    cell = _check_cell(cell_m)
+    cell = _CELL.check("cell_m", cell_m)
     x0, x1, y0, y1 = _check_bounds(bounds_m)
     n_x, n_y = grid_cell_counts(cell, (x0, x1, y0, y1))
     pts = np.asarray(points_m, dtype=np.float64)
