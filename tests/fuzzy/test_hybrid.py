@@ -132,7 +132,11 @@ def test_fit_elevation_hybrid__one_epoch_is_the_least_squares_fit() -> None:
     ("kwargs", "error", "match"),
     [
         ({"epochs": 0}, ValueError, "epochs must be an integer >= 1, got 0"),
-        ({"min_gap_fraction": 0.0}, ValueError, "min_gap_fraction must be a finite number > 0 and <= 1"),
+        (
+            {"min_gap_fraction": 0.0},
+            ValueError,
+            "min_gap_fraction must be a finite number > 0 and <= 1",
+        ),
         ({"min_gap_fraction": 1.5}, ValueError, "> 0 and <= 1, got 1.5"),
         ({"decrease_rate": 2.0}, ValueError, "decrease_rate must be a finite number > 0 and <= 1"),
         ({"ridge": -1.0}, ValueError, "ridge must be a finite number >= 0"),

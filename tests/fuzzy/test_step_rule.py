@@ -78,7 +78,11 @@ def test_training_history__best_and_validation() -> None:
         ((0.0, 1.1, 0.9), ValueError, "initial_step must be a finite number > 0, got 0.0"),
         ((np.inf, 1.1, 0.9), ValueError, "initial_step must be a finite number > 0"),
         ((0.01, 0.9, 0.9), ValueError, "increase_rate must be a finite number >= 1, got 0.9"),
-        ((0.01, 1.1, 1.5), ValueError, "decrease_rate must be a finite number > 0 and <= 1, got 1.5"),
+        (
+            (0.01, 1.1, 1.5),
+            ValueError,
+            "decrease_rate must be a finite number > 0 and <= 1, got 1.5",
+        ),
         ((0.01, 1.1, 0.0), ValueError, "decrease_rate must be a finite number > 0 and <= 1"),
         ((0.01, True, 0.9), TypeError, "increase_rate must be a finite number >= 1, got True"),
         (("0.01", 1.1, 0.9), TypeError, "initial_step must be"),

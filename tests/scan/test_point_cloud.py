@@ -54,8 +54,11 @@ def test_point_cloud__defaults() -> None:
         ({"origin_m": (0.0, np.nan, 0.0)}, "origin_m must be finite"),
         ({"origin_m": (0.0, 0.0)}, r"origin_m must be a real \(3,\) vector"),
         ({"rotation_axis": (0.0, 0.0, 0.0)}, "non-zero vector"),
-        ({"resolution_rad": (0.01, -0.01)}, r"resolution_rad must lie in \(0, pi\]"),
-        ({"resolution_rad": (0.01,)}, "two angles"),
+        (
+            {"resolution_rad": (0.01, -0.01)},
+            r"resolution_rad\[1\] must be a finite number > 0 and <= 3.14159",
+        ),
+        ({"resolution_rad": (0.01,)}, r"resolution_rad must be a tuple of 2"),
     ],
 )
 def test_point_cloud__rejects_bad_values(kwargs: dict[str, object], match: str) -> None:

@@ -239,20 +239,24 @@ def test_resolution__an_array_is_accepted() -> None:
 
 
 @pytest.mark.parametrize(
-    ("resolution", "match"),
+    ("resolution", "exc", "match"),
     [
-        ((0.1, 0.0), "two positive finite angles"),
-        ((0.1, -0.2), "two positive finite angles"),
-        (np.array([0.1, np.nan]), "two positive finite angles"),
-        ((0.1, math.inf), "two positive finite angles"),
-        ((0.1, 0.1, 0.1), r"shape \(2,\)"),
-        (np.full((2, 1), 0.1), r"shape \(2,\)"),
-        (0.1, r"shape \(2,\)"),
-        (("a", "b"), r"shape \(2,\)"),
+        ((0.1, 0.0), ValueError, r"resolution_rad\[1\] must be a finite number > 0 and <= 3.14159"),
+        ((0.1, -0.2), ValueError, r"resolution_rad\[1\] must be a finite number > 0"),
+        (np.array([0.1, np.nan]), ValueError, r"resolution_rad\[1\] must be a finite number"),
+        ((0.1, math.inf), ValueError, r"resolution_rad\[1\] must be a finite number"),
+        ((0.1, 4.0), ValueError, r"resolution_rad\[1\] must be .* <= 3.14159, got 4.0"),
+        ((0.1, 0.1, 0.1), ValueError, r"resolution_rad must be a tuple of 2"),
+        (np.full((2, 1), 0.1), TypeError, r"resolution_rad must be a tuple of 2"),
+        (0.1, TypeError, r"resolution_rad must be a tuple of 2"),
+        (("a", "b"), TypeError, r"resolution_rad\[0\] must be a finite number"),
     ],
 )
-def test_resolution_must_be_two_positive_finite_angles(resolution: object, match: str) -> None:
-    with pytest.raises(ValueError, match=match):
+def test_resolution_must_be_two_angles_up_to_pi(
+    resolution: object, exc: type[Exception], match: str
+) -> None:
+    # one validator with PointCloud's bounds: more than pi was once accepted here
+    with pytest.raises(exc, match=match):
         spherical_subsample_cloud(PointCloud([[1.0, 0, 0]]), 0.5, resolution_rad=resolution)  # type: ignore[arg-type]
 
 

@@ -18,15 +18,18 @@ from dataclasses import KW_ONLY, dataclass, field, replace
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._checks import real
+from fuzzyterrain._checks import Real, TupleOf, real
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.pose import validate_transform
 
-__all__ = ["MAX_COORDINATE_M", "PointCloud"]
+__all__ = ["MAX_COORDINATE_M", "RESOLUTION_RAD", "PointCloud"]
 
 MAX_COORDINATE_M = 1e9
 """Largest ``|coordinate|`` of a point or origin (far beyond Earth-centred coordinates, ~6.4e6 m;
 squared distances stay far from float64 overflow)."""
+RESOLUTION_RAD = TupleOf(Real(lo=0.0, lo_open=True, hi=math.pi), length=2)
+"""Raw angular resolutions ``(along the 2D scan, of the extra rotation)``: two angles in
+``(0, pi]`` radians (of a cloud, or given to spherical sub-sampling)."""
 
 
 def _vector3(name: str, value: ArrayLike, source: str) -> NDArray[np.float64]:
@@ -62,17 +65,11 @@ def _grid_shape(value: object, n: int, source: str) -> tuple[int, int] | None:
 
 
 def _resolution(value: object, source: str) -> tuple[float, float] | None:
-    if value is None:
-        return None
-    arr = np.asarray(value)
-    if arr.shape != (2,) or arr.dtype.kind not in "fiu":
-        msg = f"{source}: resolution_rad must be two angles in radians or None, got {value!r}."
-        raise ScanFormatError(msg)
-    res = (float(arr[0]), float(arr[1]))
-    if not all(math.isfinite(r) and 0.0 < r <= math.pi for r in res):
-        msg = f"{source}: resolution_rad must lie in (0, pi] radians, got {res}."
-        raise ScanFormatError(msg)
-    return res
+    try:
+        return None if value is None else RESOLUTION_RAD.check("resolution_rad", value)
+    except (TypeError, ValueError) as exc:
+        msg = f"{source}: {exc}"
+        raise ScanFormatError(msg) from None
 
 
 @dataclass(frozen=True, slots=True, eq=False)

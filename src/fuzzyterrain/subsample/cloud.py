@@ -46,7 +46,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import real
-from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.scan.cloud import RESOLUTION_RAD, PointCloud
 from fuzzyterrain.scan.origin import check_origin
 from fuzzyterrain.subsample.result import Subsample
 
@@ -192,18 +192,6 @@ def _estimate(
         logger.info("%s: grid steps inconclusive, estimating resolution by k-NN.", cloud.source)
     spacing = _knn_spacing(lat, lon, cloud.source)
     return (spacing, spacing)
-
-
-def _check_resolution(value: object) -> tuple[float, float]:
-    arr = np.asarray(value)
-    if arr.shape != (2,) or arr.dtype.kind not in "fiu":
-        msg = f"resolution_rad must be two angles in radians, shape (2,), got {value!r}."
-        raise ValueError(msg)
-    res = (float(arr[0]), float(arr[1]))
-    if not all(math.isfinite(r) and r > 0.0 for r in res):
-        msg = f"resolution_rad must be two positive finite angles in radians, got {value!r}."
-        raise ValueError(msg)
-    return res
 
 
 def _sector_centre(lon: NDArray[np.float64], delta: float) -> float | None:
@@ -378,9 +366,9 @@ def spherical_subsample_cloud(
     Raises
     ------
     TypeError
-        If ``p`` is not a real number.
+        If ``p`` is not a real number or ``resolution_rad`` not a sequence of numbers.
     ValueError
-        If ``p`` is outside ``(0, 1]`` or ``resolution_rad`` is not two positive finite angles.
+        If ``p`` is outside ``(0, 1]`` or ``resolution_rad`` is not two angles in ``(0, pi]``.
     ScanFormatError
         If the scanner origin lies too far from the points to resolve their directions
         (:func:`fuzzyterrain.scan.origin.check_origin`).
@@ -391,9 +379,9 @@ def spherical_subsample_cloud(
         raise TypeError(msg)
     index, lat, lon = _directions(cloud)
     if resolution_rad is not None:
-        res = _check_resolution(resolution_rad)
+        res = RESOLUTION_RAD.check("resolution_rad", resolution_rad)
     elif cloud.resolution_rad is not None:
-        res = _check_resolution(cloud.resolution_rad)
+        res = cloud.resolution_rad
     else:
         res = _estimate(cloud, index, lat, lon)
     shape = cloud.grid_shape if cloud.grid_shape is not None else (cloud.n_points,)
