@@ -1,11 +1,25 @@
 from __future__ import annotations
 
+import subprocess
+import sys
+from dataclasses import dataclass, field
 from fractions import Fraction
 
 import numpy as np
 import pytest
 
-from fuzzyterrain._checks import integer, real
+from fuzzyterrain._checks import (
+    Integer,
+    OneOf,
+    Optional,
+    Real,
+    Seed,
+    TupleOf,
+    constraint,
+    integer,
+    real,
+    validate_fields,
+)
 
 
 def test_real__accepts_python_and_numpy_scalars() -> None:
@@ -40,3 +54,42 @@ def test_integer__bounds_and_types() -> None:
         integer("k", 2.5)
     with pytest.raises(ValueError, match="k must be an integer >= 1, got 0"):
         integer("k", 0, lo=1)
+
+
+def test_one_of__returns_the_choice_and_refuses_bool_and_other_types() -> None:
+    assert OneOf((1.0, 0.5)).check("p", np.float32(0.5)) == 0.5
+    with pytest.raises(TypeError, match=r"p must be one of \[1.0, 0.5\], got True \(bool\)"):
+        OneOf((1.0, 0.5)).check("p", True)  # True == 1.0
+    with pytest.raises(ValueError, match=r"train must be one of \['lse'\], got 'x'"):
+        OneOf(("lse",)).check("train", "x")
+
+
+def test_optional_tuple_and_seed__messages_name_the_whole_expectation() -> None:
+    with pytest.raises(ValueError, match=r"p must be a finite number > 0, or None, got 0"):
+        Optional(Real(lo=0, lo_open=True)).check("p", 0)
+    assert TupleOf(Integer(lo=2)).check("faces", np.array([3, 4])) == (3, 4)
+    with pytest.raises(ValueError, match=r"faces\[1\] must be an integer >= 2, got 1"):
+        TupleOf(Integer(lo=2)).check("faces", [3, 1])
+    assert Seed().check("seed", np.int64(3)) == 3
+    with pytest.raises(ValueError, match=r"seed must be an int in \[0, 2\*\*63 - 1\]"):
+        Seed().check("seed", 2**63)
+
+
+@dataclass(frozen=True)
+class _Undeclared:
+    a: int = field(default=1, metadata=constraint(Integer(lo=0)))
+    b: int = 2
+
+    def __post_init__(self) -> None:
+        validate_fields(self)
+
+
+def test_validate_fields__a_field_without_constraint_is_a_programming_error() -> None:
+    with pytest.raises(TypeError, match=r"_Undeclared\.b declares no constraint"):
+        _Undeclared()
+
+
+def test_checks__import_no_numpy() -> None:
+    code = "import sys, fuzzyterrain._checks, fuzzyterrain.mapping.config; print('numpy' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
