@@ -18,6 +18,19 @@ from fuzzyterrain.export.map_json import MapFormatError, load_map, map_to_dict, 
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
+from fuzzyterrain.mapping.frame import MapFrame
+from fuzzyterrain.mapping.layers import SurfaceLayer
+
+DATA = Path(__file__).parent / "data"
+_TURN = [[0.0, -1.0, 0.0, 1.5], [1.0, 0.0, 0.0, -2.0], [0.0, 0.0, 1.0, 0.25], [0.0, 0.0, 0.0, 1.0]]
+_FRAME = MapFrame(
+    convention="rep103",
+    frame_id="base_link",
+    origin="transform",
+    scanner_origin_m=[0.5, 1.0, 0.75],
+    map_from_input=_TURN,
+    universe="fixed: u_max_m = 10 m",
+)
 
 
 def _map() -> FuzzyElevationMap:
@@ -25,8 +38,12 @@ def _map() -> FuzzyElevationMap:
     rng = np.random.default_rng(0)
     h = SugenoSurface(part, rng.normal(-1, 0.1, part.shape))
     v = SugenoSurface(part, rng.uniform(0, 1, part.shape))
-    return FuzzyElevationMap(
+    m = FuzzyElevationMap(
         h, v, v_min=0.2, training_points=123, cell_m=0.1, elevation_limits_m=(-1.5, -0.5)
+    )
+    rough = SugenoSurface(part, rng.uniform(0, 0.1, part.shape))
+    return m.with_layer("roughness_m", rough, unit="m", description="a test layer").with_frame(
+        _FRAME
     )
 
 
@@ -42,17 +59,62 @@ def test_save_load__round_trip_is_exact(tmp_path: Path) -> None:
     np.testing.assert_array_equal(back.partition.x.peaks_m, m.partition.x.peaks_m)
     assert back.v_min == 0.2 and back.training_points == 123
     assert back.elevation_limits_m == (-1.5, -0.5)
+    assert back.frame.same_as(_FRAME) and list(back.layers) == list(m.layers)
+    layer, original = back.layers["roughness_m"], m.layers["roughness_m"]
+    assert isinstance(layer, SurfaceLayer) and isinstance(original, SurfaceLayer)
+    assert (layer.unit, layer.description) == ("m", "a test layer")
+    np.testing.assert_array_equal(layer.surface.consequents, original.surface.consequents)
 
 
 def test_save__schema_is_the_documented_contract(tmp_path: Path) -> None:
     data = json.loads(save_map(tmp_path / "map.json", _map()).read_text())
-    assert data["format"] == "fuzzyterrain.map" and data["version"] == 1
+    assert data["format"] == "fuzzyterrain.map" and data["version"] == 2
     assert data["sugeno_order"] == 0 and data["u_max_m"] == 10.0
     assert len(data["x_peaks_m"]) == 15 and len(data["y_peaks_m"]) == 8
     a = np.array(data["elevation_consequents_m"])
     assert a.shape == (15, 8)  # row i = x-MF i, column j = y-MF j
     assert np.array(data["reliability_consequents"]).shape == (15, 8)
     assert data["rules"] == 120 and data["parameters"] == 143
+    assert data["frame"] == {
+        "description": "X right, Y forward, Z up; origin at the origin of the REP-103 (x forward, "
+        "y left, z up) frame of the transform (the scanner at X, Y, Z = 0.5, 1, 0.75 m); metres",
+        "axes": "X right, Y forward, Z up",
+        "convention": "rep103",
+        "frame_id": "base_link",
+        "origin": "transform",
+        "scanner_origin_m": [0.5, 1.0, 0.75],
+        "scanner_origin_input_m": [3.0, 1.0, 0.5],  # R^T (o - t), by hand
+        "map_from_input": _TURN,
+    }
+    assert data["universe_m"] == {
+        "x": [-10.0, 10.0],
+        "y": [0.0, 10.0],
+        "chosen": "fixed: u_max_m = 10 m",
+    }
+    assert list(data["layers"]) == ["roughness_m"]
+    entry = data["layers"]["roughness_m"]
+    assert (entry["unit"], entry["description"]) == ("m", "a test layer")
+    assert np.array(entry["consequents"]).shape == (15, 8)
+
+
+def test_load__version_1_golden_file_loads_in_the_default_frame() -> None:
+    """``data/map_v1.json``: ``save_map`` of version 1 (main at 851a3e8) applied to ``_SMALL``."""
+    back = load_map(DATA / "map_v1.json")
+    assert _same_map(back, _SMALL)
+    assert back.frame.same_as(MapFrame()) and back.extra_layers == ()
+
+
+def test_load__version_1_frame_must_be_its_string(tmp_path: Path) -> None:
+    data = json.loads((DATA / "map_v1.json").read_text())
+    data["frame"] = "Z down"
+    p = tmp_path / "map.json"
+    p.write_text(json.dumps(data))
+    match = (
+        r"'frame' must be \"X right, .*\" \(the frame of fuzzyterrain\.map version 1\), got a "
+        r"string 'Z down'\."
+    )
+    with pytest.raises(MapFormatError, match=rf"^{re.escape(str(p))}: {match}"):
+        load_map(p)
 
 
 @pytest.mark.parametrize(
@@ -60,7 +122,10 @@ def test_save__schema_is_the_documented_contract(tmp_path: Path) -> None:
     [
         ("{not json", "not valid JSON"),
         ('{"format": "other"}', "not a fuzzyterrain.map file"),
-        ('{"format": "fuzzyterrain.map", "version": 2, "sugeno_order": 0}', "unsupported version"),
+        (
+            '{"format": "fuzzyterrain.map", "version": 3, "sugeno_order": 0}',
+            r"unsupported version \('version' is 3\); expected 1 or 2\.",
+        ),
         (
             '{"format": "fuzzyterrain.map", "version": 1, "sugeno_order": 0}',
             "missing key 'x_peaks_m'",
@@ -174,7 +239,7 @@ def _set(data: dict[str, Any], path: tuple[str | int, ...], value: object) -> No
         (("training_points",), False, r"'training_points' must be an integer, got the boolean"),
         (("training_points",), -1, r"training_points must be an integer >= 0, got -1\."),
         (("version",), True, r"unsupported version \('version' is the boolean true\); expected 1"),
-        (("version",), 1.0, r"unsupported version \('version' is 1\.0\); expected 1"),
+        (("version",), 2.0, r"unsupported version \('version' is 2\.0\); expected 1 or 2"),
         (("sugeno_order",), False, r"unsupported sugeno_order \('sugeno_order' is the boolean"),
         (("elevation_consequents_m", 2, 3), "1.0", r"'elevation_consequents_m'\[2\]\[3\] must be"),
         (("elevation_consequents_m", 2, 3), True, r"'elevation_consequents_m'\[2\]\[3\] must be"),
@@ -206,11 +271,38 @@ def _set(data: dict[str, Any], path: tuple[str | int, ...], value: object) -> No
         (("rules",), 120.0, r"'rules' must be 120 \(it follows from the peaks\), got 120\.0\."),
         (("parameters",), "143", r"'parameters' must be 143 .* got a string '143'\."),
         (("u_max_m",), 12.0, r"'u_max_m' must be 10\.0 .* got 12\.0\."),
+        (("frame",), "Z down", r"'frame' must be an object, got a string 'Z down'\."),
+        (("frame", "frame_id"), 3, r"'frame'\['frame_id'\] must be a string, got 3\."),
+        (("frame", "frame_id"), "", r"'frame': frame_id must be a non-empty str"),
+        (("frame", "origin"), "robot", r"'frame': origin must be one of \['scanner', "),
+        (("frame", "convention"), None, r"'frame'\['convention'\] must be a string, got null"),
+        (("frame", "map_from_input", 0, 0), 2.0, r"'frame': map_from_input must be a rigid"),
+        (("frame", "map_from_input", 3), [0, 0, 0], r"'frame'\['map_from_input'\]\[3\] must be"),
+        (("frame", "scanner_origin_m"), [0.0, 1.0], r"'frame'\['scanner_origin_m'\] must be a "),
         (
-            ("frame",),
-            "Z down",
-            r"'frame' must be \"X right, .*\" \(the frame of fuzzyterrain\.map version 1\), got a string 'Z down'\.",
+            ("frame", "scanner_origin_input_m"),
+            [3.0, 1.0, 0.51],
+            r"'frame'\['scanner_origin_input_m'\] must be \[3\.0, 1\.0, 0\.5\] \(it follows",
         ),
+        (("frame", "description"), "Z down", r"'frame'\['description'\] must be 'X right, "),
+        (("frame", "axes"), "Z down", r"'frame'\['axes'\] must be 'X right, Y forward, Z up'"),
+        (("universe_m",), [], r"'universe_m' must be an object, got a list of length 0\."),
+        (("universe_m", "chosen"), 10, r"'universe_m'\['chosen'\] must be a string, got 10\."),
+        (("universe_m", "x"), [-10.0, 9.0], r"'universe_m'\['x'\] must be \[-10\.0, 10\.0\]"),
+        (("layers",), ["roughness_m"], r"'layers' must be an object, got a list of length 1\."),
+        (("layers", "roughness_m", "unit"), None, r"'layers'\['roughness_m'\]\['unit'\] must be"),
+        (
+            ("layers", "roughness_m", "consequents", 14),
+            [0.0],
+            r"'layers'\['roughness_m'\]\['consequents'\]\[14\] must be a list of 8 numbers",
+        ),
+        (
+            ("layers", "roughness_m", "consequents", 0, 0),
+            1e308,
+            r"'layers'\['roughness_m'\]: consequents must be finite",
+        ),
+        (("layers", "Rough"), {}, r"'layers': layer name must be 1 to 64 lower-case"),
+        (("layers", "x_m"), {}, r"'layers': layer name 'x_m' is reserved"),
         (("format",), ["fuzzyterrain.map"], r"not a fuzzyterrain\.map file \('format' is a list"),
     ],
 )
@@ -314,18 +406,32 @@ _SMALL = FuzzyElevationMap(
     cell_m=0.25,
     elevation_limits_m=(-1.0, 2.0),
 )
-_BASE = map_to_dict(_SMALL)
+_SMALL_V2 = _SMALL.with_layer(
+    "roughness_m", SugenoSurface(_P1, np.array([[0.0, 0.5], [0.25, 0.125], [1.0, 3.0]])), unit="m"
+).with_frame(_FRAME)
+_BASES = {1: json.loads((DATA / "map_v1.json").read_text()), 2: map_to_dict(_SMALL_V2)}
+_MAPS = {1: _SMALL, 2: _SMALL_V2}
 _REQUIRED = {"format", "version", "sugeno_order", "x_peaks_m", "y_peaks_m", "v_min"}
 _REQUIRED |= {"elevation_consequents_m", "reliability_consequents"}
 _DEFAULTS = {"cell_m": 0.1, "training_points": 0, "elevation_limits_m": None}
+_V2_DEFAULTS: dict[str, tuple[str, object]] = {  # deleted key -> (changed field, its value)
+    "layers": ("extra_layers", ()),
+    "frame": ("frame", MapFrame(universe=_FRAME.universe)),
+    "universe_m": ("frame", dataclasses.replace(_FRAME, universe="not recorded")),
+}
+_INFORMATIVE = {("frame", "description"), ("frame", "axes"), ("frame", "scanner_origin_input_m")}
 
 
 def _paths(value: object, path: tuple[str | int, ...]) -> list[tuple[str | int, ...]]:
-    inner = [] if not isinstance(value, list) else list(enumerate(value))
+    inner: list[tuple[str | int, object]] = []
+    if isinstance(value, dict):
+        inner = list(value.items())
+    elif isinstance(value, list):
+        inner = list(enumerate(value))
     return [path, *[p for i, v in inner for p in _paths(v, (*path, i))]]
 
 
-_PATHS = [p for key, value in _BASE.items() for p in _paths(value, (key,))]
+_PATHS = {v: [p for k, value in b.items() for p in _paths(value, (k,))] for v, b in _BASES.items()}
 
 
 def _get(data: Any, path: tuple[str | int, ...]) -> Any:
@@ -340,8 +446,9 @@ def _wrong_type(original: object) -> st.SearchStrategy[object]:
         st.none(),
         st.booleans(),
         st.sampled_from([float("nan"), float("inf"), -float("inf")]),  # NaN / Infinity tokens
-        st.dictionaries(st.text(max_size=3), st.integers(), max_size=2),
     ]
+    if not isinstance(original, dict):  # {} is a valid "layers"
+        kinds.append(st.dictionaries(st.text(max_size=3), st.integers(), max_size=2))
     if isinstance(original, float):
         kinds.append(st.just(10**400))  # an integer beyond the float range
     if not isinstance(original, str):
@@ -353,37 +460,56 @@ def _wrong_type(original: object) -> st.SearchStrategy[object]:
     return st.one_of(kinds)
 
 
+def _deleted(version: int, path: tuple[str | int, ...]) -> dict[str, object] | None:
+    """The expected changes of the map when the key at ``path`` is deleted (None: an error)."""
+    top = str(path[0])
+    if path == ("layers", "roughness_m"):
+        return {"extra_layers": ()}
+    if path in _INFORMATIVE:
+        return {}
+    if len(path) > 1 or top in _REQUIRED:
+        return None
+    if version == 2 and top in _V2_DEFAULTS:
+        field, value = _V2_DEFAULTS[top]
+        return {field: value}
+    return {top: _DEFAULTS[top]} if top in _DEFAULTS else {}
+
+
 @st.composite
-def _mutations(draw: st.DrawFn) -> tuple[object, dict[str, object] | None, str | None]:
-    """A mutated document, the expected changes of the loaded map (None: an error) and the key
-    the error message must name."""
-    data = json.loads(json.dumps(_BASE))
+def _mutations(
+    draw: st.DrawFn,
+) -> tuple[int, object, dict[str, object] | None, str | None]:
+    """The version, a mutated document, the expected changes of the loaded map (None: an error)
+    and the key the error message must name."""
+    version = draw(st.sampled_from(sorted(_BASES)))
+    base = _BASES[version]
+    data = json.loads(json.dumps(base))
     kind = draw(st.sampled_from(["delete", "swap", "int_for_float", "nest", "add", "wrap"]))
     if kind == "wrap":
-        return [data], None, None
+        return version, [data], None, None
     if kind == "add":
-        key = draw(st.text(min_size=1, max_size=8).filter(lambda k: k not in _BASE))
+        key = draw(st.text(min_size=1, max_size=8).filter(lambda k: k not in base))
         data[key] = draw(st.one_of(st.none(), st.integers(), st.text(), st.lists(st.booleans())))
-        return data, {}, None
+        return version, data, {}, None
     if kind == "delete":
-        key = draw(st.sampled_from(sorted(_BASE)))
-        del data[key]
-        if key in _REQUIRED:
-            return data, None, key
-        return data, ({key: _DEFAULTS[key]} if key in _DEFAULTS else {}), None
-    path = draw(st.sampled_from(_PATHS))
+        keys = [p for p in _PATHS[version] if isinstance(_get(base, p[:-1]), dict)]
+        path = draw(st.sampled_from(keys))
+        del _get(data, path[:-1])[path[-1]]
+        changes = _deleted(version, path)
+        return version, data, changes, None if changes is not None else str(path[0])
+    path = draw(st.sampled_from(_PATHS[version]))
     original = _get(data, path)
     if kind == "int_for_float":
         if not (isinstance(original, float) and original.is_integer()):
-            return data, {}, None  # nothing to change: still the same map
+            return version, data, {}, None  # nothing to change: still the same map
         _set(data, path, int(original))
-        return data, {}, None
+        return version, data, {}, None
     new = [original] if kind == "nest" else draw(_wrong_type(original))
     _set(data, path, new)
     if path == ("elevation_limits_m",) and new is None:
-        return data, {"elevation_limits_m": None}, None
+        return version, data, {"elevation_limits_m": None}, None
     named = not (isinstance(new, float) and not np.isfinite(new))  # NaN: rejected by the parser
-    return data, None, str(path[0]) if named else None
+    return version, data, None, str(path[0]) if named else None
 
 
 def _same_map(a: FuzzyElevationMap, b: FuzzyElevationMap) -> bool:
@@ -394,6 +520,13 @@ def _same_map(a: FuzzyElevationMap, b: FuzzyElevationMap) -> bool:
         (a.partition.y.peaks_m, b.partition.y.peaks_m),
     ]
     meta = ("v_min", "cell_m", "training_points", "elevation_limits_m")
+    if len(a.extra_layers) != len(b.extra_layers) or not a.frame.same_as(b.frame):
+        return False
+    for la, lb in zip(a.extra_layers, b.extra_layers, strict=True):
+        assert isinstance(la, SurfaceLayer) and isinstance(lb, SurfaceLayer)
+        same = (la.name, la.unit, la.description) == (lb.name, lb.unit, lb.description)
+        if not (same and np.array_equal(la.surface.consequents, lb.surface.consequents)):
+            return False
     return all(np.array_equal(x, y) for x, y in arrays) and all(
         getattr(a, k) == getattr(b, k) for k in meta
     )
@@ -402,9 +535,9 @@ def _same_map(a: FuzzyElevationMap, b: FuzzyElevationMap) -> bool:
 @settings(max_examples=400, deadline=None, derandomize=True, database=None)
 @given(mutation=_mutations())
 def test_load__mutated_files_load_the_same_map_or_raise_map_format_error(
-    mutation: tuple[object, dict[str, object] | None, str | None],
+    mutation: tuple[int, object, dict[str, object] | None, str | None],
 ) -> None:
-    doc, changes, key = mutation
+    version, doc, changes, key = mutation
     with tempfile.TemporaryDirectory() as tmp:
         p = Path(tmp) / "map.json"
         p.write_text(json.dumps(doc))
@@ -416,5 +549,5 @@ def test_load__mutated_files_load_the_same_map_or_raise_map_format_error(
             assert key is None or key in message
             return
         loaded = load_map(p)
-    expected = dataclasses.replace(_SMALL, **changes)  # type: ignore[arg-type]
+    expected = dataclasses.replace(_MAPS[version], **changes)  # type: ignore[arg-type]
     assert _same_map(loaded, expected)

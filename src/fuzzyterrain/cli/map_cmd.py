@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import logging
 import math
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -307,13 +308,12 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(str(exc)) from exc
     source = _load_source(args)
     result = build_map(source, config)
-    grid = sample_grid(result.map, step_m=args.grid_step)
+    fuzzy_map = result.map.with_frame(replace(result.map.frame, frame_id=args.frame_id))
+    grid = sample_grid(fuzzy_map, step_m=args.grid_step)
     summary = result.summary()
     summary["source"] = str(getattr(source, "source", args.scan))
     with staged_output_dir(args.out, layout=MAP_LAYOUT, force=args.force) as stage:
-        written = write_outputs(
-            stage, result.map, grid, formats, title=summary["source"], frame_id=args.frame_id
-        )
+        written = write_outputs(stage, fuzzy_map, grid, formats, title=summary["source"])
         written.append(write_summary(stage, summary))
     if not args.quiet:
         print(_report(summary, args.out, written))

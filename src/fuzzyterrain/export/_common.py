@@ -15,7 +15,9 @@ import numpy as np
 
 from fuzzyterrain._files import atomic_file, publish_mode, write_error
 from fuzzyterrain.errors import FuzzyTerrainError, OutputWriteError
-from fuzzyterrain.export.grid import MapGrid
+from fuzzyterrain.export.grid import GridValues, MapGrid
+from fuzzyterrain.mapping.frame import MapFrame
+from fuzzyterrain.mapping.layers import check_layer_name
 
 __all__ = [
     "EXPORT_EXTRA_HINT",
@@ -74,10 +76,12 @@ def check_grid(grid: object) -> MapGrid:
     Raises
     ------
     TypeError
-        If ``grid`` is not a :class:`MapGrid`.
+        If ``grid`` is not a :class:`MapGrid`, its extra layers not ``GridValues`` or its frame
+        not a ``MapFrame``.
     ValueError
         If its arrays do not have shapes ``(n_x,)``, ``(n_y,)`` and ``(n_x, n_y)``, its axes are not
-        finite and equally spaced by ``step_m``, or it has fewer than 2 nodes along an axis.
+        finite and equally spaced by ``step_m``, it has fewer than 2 nodes along an axis, or an
+        extra layer's name is invalid or taken.
     """
     if not isinstance(grid, MapGrid):
         msg = f"grid must be a MapGrid (see sample_grid), got {type(grid).__name__}."
@@ -101,6 +105,21 @@ def check_grid(grid: object) -> MapGrid:
         if got != shape:
             msg = f"grid.{name} must have shape (n_x, n_y) = {shape}, got {got}."
             raise ValueError(msg)
+    if not isinstance(grid.extra, tuple) or not all(isinstance(g, GridValues) for g in grid.extra):
+        msg = f"grid.extra must be a tuple of GridValues, got {grid.extra!r}."
+        raise TypeError(msg)
+    if len(grid.layers) != 3 + len(grid.extra):
+        msg = f"grid.extra must have distinct names, got {[g.name for g in grid.extra]}."
+        raise ValueError(msg)
+    for g in grid.extra:
+        check_layer_name(g.name)
+        if np.shape(g.values) != shape:
+            got = np.shape(g.values)
+            msg = f"grid layer {g.name!r} must have shape (n_x, n_y) = {shape}, got {got}."
+            raise ValueError(msg)
+    if not isinstance(grid.frame, MapFrame):
+        msg = f"grid.frame must be a MapFrame, got {type(grid.frame).__name__}."
+        raise TypeError(msg)
     return grid
 
 

@@ -1,16 +1,18 @@
-"""``map.tif``: the sampled map as a three-band float32 GeoTIFF, written through rasterio.
+"""``map.tif``: the sampled map as a float32 GeoTIFF, one band per layer, written through rasterio.
 
 Layout (format ``fuzzyterrain.geotiff``, version 1)
 -------------------------------------------------
 - Bands: 1 ``elevation`` (m), 2 ``reliability`` (``[0, 1]``), 3 ``masked_elevation`` (m; the
-  elevation where ``V >= v_min``). Each band's description is its name; units ``m`` on bands 1, 3.
+  elevation where ``V >= v_min``), then one band per extra layer of the grid, named as the layer.
+  Each band's description is its name; its unit, if any, is set (``m`` on bands 1, 3).
 - nodata: NaN on every band (masked cells, and nodes outside the universe if any).
 - Axes: the raster's "east" (columns, left to right) is the map's +X (right) and its "north" (rows,
   bottom to top) the map's +Y (forward), so row 0 is the largest ``y``. Pixel centres are the grid
   nodes: pixel ``(row, col)`` holds node ``(ix, iy) = (col, n_y - 1 - row)``; the affine transform
   is ``(step, 0, x_0 - step/2, 0, -step, y_last + step/2)``; the georeferencing is pixel-is-area.
-- CRS: none. The raster lives in the map frame (metres; origin at the scanner; Z up), which is not
-  on the Earth. A local engineering CRS (``LOCAL_CS``) was tried and dropped: rasterio 1.4's
+- CRS: none. The raster lives in the map frame (metres; Z up; origin as ``frame`` in the
+  ``FUZZYTERRAIN_RASTER`` tag says), which is not on the Earth. A local engineering CRS
+  (``LOCAL_CS``) was tried and dropped: rasterio 1.4's
   ``rio info`` fails on it (it computes lon/lat bounds). Without a CRS GDAL tools still read the
   transform (the raster's unit is the metre); the transform is never the identity, so rasterio
   raises no ``NotGeoreferencedWarning``.
@@ -32,13 +34,14 @@ from numpy.typing import NDArray
 
 from fuzzyterrain.export._common import atomic_file, check_grid, check_path, missing_library
 from fuzzyterrain.export.grid import MapGrid
-from fuzzyterrain.export.map_json import FRAME, map_to_dict
+from fuzzyterrain.export.map_json import map_to_dict
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 
 __all__ = [
     "BAND_NAMES",
     "GEOTIFF_FORMAT",
     "GEOTIFF_VERSION",
+    "band_names",
     "geotiff_available",
     "raster_bands",
     "write_geotiff",
@@ -47,7 +50,7 @@ __all__ = [
 GEOTIFF_FORMAT = "fuzzyterrain.geotiff"
 GEOTIFF_VERSION = 1
 BAND_NAMES = ("elevation", "reliability", "masked_elevation")
-_BAND_UNITS = ("m", "", "m")
+"""The first three bands; the extra layers follow under their own names."""
 _SUFFIXES = (".tif", ".tiff")
 _MAP_BOUNDS_TOL_M = 1e-9
 
@@ -61,9 +64,14 @@ def geotiff_available() -> bool:
     return True
 
 
+def band_names(grid: MapGrid) -> tuple[str, ...]:
+    """The band descriptions: :data:`BAND_NAMES`, then the grid's extra layers by name."""
+    return (*BAND_NAMES, *(g.name for g in grid.extra))
+
+
 def raster_bands(grid: MapGrid) -> NDArray[np.float32]:
-    """The three bands as a ``(3, n_y, n_x)`` float32 array, row 0 = largest ``y``."""
-    layers = (grid.elevation_m, grid.reliability, grid.masked_elevation_m)
+    """Every layer as a ``(n_layers, n_y, n_x)`` float32 array, row 0 = largest ``y``."""
+    layers = [g.values for g in grid.layers.values()]
     return np.stack([np.asarray(a, dtype=np.float32).T[::-1, :] for a in layers])
 
 
@@ -71,12 +79,13 @@ def _raster_header(grid: MapGrid) -> dict[str, Any]:
     return {
         "format": GEOTIFF_FORMAT,
         "version": GEOTIFF_VERSION,
-        "bands": list(BAND_NAMES),
+        "bands": list(band_names(grid)),
+        "units": [g.unit for g in grid.layers.values()],
         "step_m": grid.step_m,
         "x_first_m": float(grid.x_m[0]),
         "y_first_m": float(grid.y_m[0]),
         "shape_xy": [int(grid.x_m.size), int(grid.y_m.size)],
-        "frame": FRAME,
+        "frame": grid.frame.description,
         "crs": "none (local map frame, metres)",
         "east": "+X (right)",
         "north": "+Y (forward)",
@@ -110,7 +119,8 @@ def _check_map_covers(grid: MapGrid, fuzzy_map: object) -> FuzzyElevationMap:
 def write_geotiff(
     path: str | os.PathLike[str], grid: MapGrid, fuzzy_map: FuzzyElevationMap | None = None
 ) -> Path:
-    """Write the sampled map as a three-band float32 GeoTIFF (layout in the module docstring).
+    """Write the sampled map as a float32 GeoTIFF, one band per layer (layout in the module
+    docstring).
 
     The file is written to a temporary name in the same folder and renamed into place, so a failed
     call leaves no partial file; an existing file at ``path`` is replaced.
@@ -177,7 +187,8 @@ def write_geotiff(
     with MemoryFile() as memory:
         with memory.open(**profile) as dst:
             dst.write(bands)
-            for band, (name, unit) in enumerate(zip(BAND_NAMES, _BAND_UNITS, strict=True), 1):
+            units = (g.unit for g in grid.layers.values())
+            for band, (name, unit) in enumerate(zip(band_names(grid), units, strict=True), 1):
                 dst.set_band_description(band, name)
                 if unit:
                     dst.set_band_unit(band, unit)

@@ -1,11 +1,14 @@
-"""Gridded samples of a map (``grid.npz``): elevation, reliability and masked elevation."""
+"""Gridded samples of a map (``grid.npz``): elevation, reliability, masked elevation and every
+extra layer of the map."""
 
 from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 from numpy.typing import NDArray
@@ -14,13 +17,38 @@ from fuzzyterrain._checks import spacing
 from fuzzyterrain._files import atomic_file, checked_path
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
+from fuzzyterrain.mapping.frame import MapFrame
 from fuzzyterrain.scan.npz import write_npz
 
-__all__ = ["DEFAULT_GRID_STEP_M", "MapGrid", "check_grid_step", "sample_grid", "write_grid"]
+__all__ = [
+    "DEFAULT_GRID_STEP_M",
+    "GridValues",
+    "MapGrid",
+    "check_grid_step",
+    "sample_grid",
+    "write_grid",
+]
 
 DEFAULT_GRID_STEP_M = 0.1
 MAX_NODES = 1e7
 """Largest sampled grid accepted (five float64 layers of 80 MB each)."""
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class GridValues:
+    """One sampled layer: ``values`` ``(n_x, n_y)`` float64 in ``unit``, with a description."""
+
+    name: str
+    values: NDArray[np.float64]
+    unit: str = ""
+    description: str = ""
+
+
+_MAIN = (
+    ("elevation_m", "m", "fuzzy elevation H"),
+    ("reliability", "", "reliability V in [0, 1]"),
+    ("masked_elevation_m", "m", "H where trusted (V >= v_min, within the limits), else NaN"),
+)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -32,6 +60,11 @@ class MapGrid:
     x_m : (n_x,) float64
     y_m : (n_y,) float64
     elevation_m, reliability, masked_elevation_m : (n_x, n_y) float64
+    step_m : float
+    extra : tuple of GridValues
+        The map's extra layers, ``(n_x, n_y)`` each (see :attr:`layers`).
+    frame : MapFrame
+        The map's frame.
     """
 
     x_m: NDArray[np.float64]
@@ -40,6 +73,15 @@ class MapGrid:
     reliability: NDArray[np.float64]
     masked_elevation_m: NDArray[np.float64]
     step_m: float
+    extra: tuple[GridValues, ...] = ()
+    frame: MapFrame = field(default_factory=MapFrame)
+
+    @property
+    def layers(self) -> Mapping[str, GridValues]:
+        """Every layer by name: ``elevation_m``, ``reliability``, ``masked_elevation_m``, then the
+        extra ones."""
+        main = [GridValues(n, getattr(self, n), unit, text) for n, unit, text in _MAIN]
+        return MappingProxyType({g.name: g for g in (*main, *self.extra)})
 
 
 def _axis(lo: float, hi: float, step: float) -> NDArray[np.float64]:
@@ -82,14 +124,19 @@ def sample_grid(fuzzy_map: FuzzyElevationMap, *, step_m: float = DEFAULT_GRID_ST
     x0, x1, y0, y1 = fuzzy_map.partition.bounds_m
     xs, ys = _axis(x0, x1, step_m), _axis(y0, y1, step_m)
     X, Y = np.meshgrid(xs, ys, indexing="ij")
-    z, v = fuzzy_map.elevation_and_reliability(X, Y)
-    masked = np.where(fuzzy_map.trusted(z, v), z, np.nan)
-    return MapGrid(xs, ys, z, v, masked, float(step_m))
+    values = fuzzy_map.sample(X, Y)
+    extra = tuple(
+        GridValues(layer.name, values[layer.name], layer.unit, layer.description)
+        for layer in fuzzy_map.extra_layers
+    )
+    z, v, masked = (values[name] for name, _, _ in _MAIN)
+    return MapGrid(xs, ys, z, v, masked, float(step_m), extra=extra, frame=fuzzy_map.frame)
 
 
 def write_grid(path: str | os.PathLike[str], grid: MapGrid) -> Path:
-    """Write ``grid.npz`` with keys ``x_m, y_m, elevation_m, reliability, masked_elevation_m``
-    and ``step_m`` (atomically). Returns the path.
+    """Write ``grid.npz`` with keys ``x_m, y_m, step_m`` and one per layer, named as the layer
+    (``elevation_m, reliability, masked_elevation_m``, then the extra ones), atomically.
+    Returns the path.
 
     Raises
     ------
@@ -103,15 +150,8 @@ def write_grid(path: str | os.PathLike[str], grid: MapGrid) -> Path:
     p = checked_path("path", path)
     check_grid(grid)
     with atomic_file(p) as tmp, open(tmp, "wb") as fh:
+        layers = {name: g.values for name, g in grid.layers.items()}
         write_npz(
-            fh,
-            {
-                "x_m": grid.x_m,
-                "y_m": grid.y_m,
-                "elevation_m": grid.elevation_m,
-                "reliability": grid.reliability,
-                "masked_elevation_m": grid.masked_elevation_m,
-                "step_m": np.asarray(grid.step_m),
-            },
+            fh, {"x_m": grid.x_m, "y_m": grid.y_m, **layers, "step_m": np.asarray(grid.step_m)}
         )
     return p

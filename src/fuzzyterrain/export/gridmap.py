@@ -11,16 +11,18 @@ keep-last 1, like a latched map publisher, so late subscribers (RViz) receive it
 Frames
 ------
 grid_map uses REP-103 axes (x forward, y left, z up); our map frame has X right, Y forward, Z up
-(origin at the scanner). The message is expressed in ``frame_id`` = the REP-103 frame with the same
-origin: grid_map ``x = Y``, ``y = -X``, ``z = Z`` (a rotation by +90° about Z).
+(origin as the map's frame records it: the scanner, or the transform's target). The message is
+expressed in ``frame_id`` (default: the grid's ``frame.frame_id``) = the REP-103 frame with the
+same origin: grid_map ``x = Y``, ``y = -X``, ``z = Z`` (a rotation by +90° about Z).
 
 Message (grid_map's conventions)
 --------------------------------
 - ``info.resolution`` = grid step; cells are centred on the grid nodes, so ``info.length_x`` =
   ``n_y · step`` (rows, along grid_map x = our Y) and ``info.length_y`` = ``n_x · step`` (columns,
   along grid_map y = −X); ``info.pose`` = the centre of the node rectangle, identity orientation.
-- ``layers`` = ``elevation``, ``reliability``, ``masked_elevation`` (float32, NaN = no data);
-  ``basic_layers`` = ``masked_elevation``, so grid_map's ``isValid(index)`` means "reliable".
+- ``layers`` = ``elevation``, ``reliability``, ``masked_elevation``, then every extra layer of the
+  grid under its own name (float32, NaN = no data); ``basic_layers`` = ``masked_elevation``, so
+  grid_map's ``isValid(index)`` means "reliable".
 - ``data[k]`` is a ``std_msgs/Float32MultiArray`` in column-major order (Eigen's default):
   ``layout.dim[0]`` = (``column_index``, size ``cols``, stride ``rows · cols``), ``layout.dim[1]`` =
   (``row_index``, size ``rows``, stride ``rows``), element ``(r, c)`` at ``c · rows + r``.
@@ -60,6 +62,7 @@ __all__ = [
     "check_frame_id",
     "gridmap_available",
     "gridmap_typestore",
+    "layer_names",
     "write_gridmap_bag",
 ]
 
@@ -92,6 +95,11 @@ _MAX_STAMP_NS = (2**31) * 10**9  # builtin_interfaces/Time.sec is an int32
 _TOPIC_RE = re.compile(r"(/[A-Za-z_][A-Za-z0-9_]*)+")
 _BAG_FILE_SUFFIXES = (".bag", ".db3", ".mcap", ".yaml")
 _MAX_CELLS_PER_AXIS = 2**16 - 1  # start indices are uint16
+
+
+def layer_names(grid: MapGrid) -> tuple[str, ...]:
+    """The message's layer names: :data:`LAYERS`, then the grid's extra layers by name."""
+    return (*LAYERS, *(g.name for g in grid.extra))
 
 
 def bag_files(name: str) -> tuple[str, str]:
@@ -172,9 +180,10 @@ def _message(grid: MapGrid, frame_id: str, stamp_ns: int, store: Typestore) -> o
         ],
         data_offset=0,
     )
-    layers = (grid.elevation_m, grid.reliability, grid.masked_elevation_m)
+    names = layer_names(grid)
     data = [
-        t["std_msgs/msg/Float32MultiArray"](layout=layout, data=_column_major(a)) for a in layers
+        t["std_msgs/msg/Float32MultiArray"](layout=layout, data=_column_major(g.values))
+        for g in grid.layers.values()
     ]
     pose = t["geometry_msgs/msg/Pose"](
         position=t["geometry_msgs/msg/Point"](
@@ -194,7 +203,7 @@ def _message(grid: MapGrid, frame_id: str, stamp_ns: int, store: Typestore) -> o
     return t[GRID_MAP_MSGTYPE](
         header=header,
         info=info,
-        layers=list(LAYERS),
+        layers=list(names),
         basic_layers=list(BASIC_LAYERS),
         data=data,
         outer_start_index=0,
@@ -206,7 +215,7 @@ def write_gridmap_bag(
     path: str | os.PathLike[str],
     grid: MapGrid,
     *,
-    frame_id: str = "map",
+    frame_id: str | None = None,
     stamp_ns: int = 0,
     topic: str = "/fuzzy_elevation_map",
 ) -> Path:
@@ -221,8 +230,9 @@ def write_gridmap_bag(
         The bag folder to create (e.g. ``out/map_gridmap``); it must not exist, its parent must.
     grid : MapGrid
         The sampled map; arrays ``(n_x, n_y)``, stored as ``rows × cols = n_y × n_x`` float32.
-    frame_id : str
-        ``header.frame_id``: the REP-103 frame (x forward, y left, z up) at the scanner.
+    frame_id : str, optional
+        ``header.frame_id``: the REP-103 frame (x forward, y left, z up) at the map's origin;
+        default ``grid.frame.frame_id``.
     stamp_ns : int
         ``header.stamp`` and the bag's record time, nanoseconds since the epoch.
     topic : str
@@ -257,6 +267,7 @@ def write_gridmap_bag(
         )
         raise ValueError(msg)
     check_grid(grid)
+    frame_id = grid.frame.frame_id if frame_id is None else frame_id
     if max(grid.x_m.size, grid.y_m.size) > _MAX_CELLS_PER_AXIS:
         msg = f"grid_map holds at most {_MAX_CELLS_PER_AXIS} cells per axis; use a larger step."
         raise ValueError(msg)

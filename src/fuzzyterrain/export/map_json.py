@@ -1,25 +1,43 @@
 """``map.json``: the fitted model as a small JSON contract other tools read.
 
-Schema (version 1)::
+Schema (version 2; the keys of version 1 keep their place and meaning, except ``frame``)::
 
-    {"format": "fuzzyterrain.map", "version": 1, "sugeno_order": 0,
+    {"format": "fuzzyterrain.map", "version": 2, "sugeno_order": 0,
+     "frame": {"description": str,                  # the frame in words
+               "axes": "X right, Y forward, Z up",
+               "convention": "paper" | "rep103",    # of the input's (robot) frame
+               "frame_id": str,                     # for ROS tools
+               "origin": "scanner" | "transform" | "input",
+               "scanner_origin_m": [x, y, z],       # the scanner in the map frame
+               "scanner_origin_input_m": [x, y, z], # the scanner in the input's coordinates
+               "map_from_input": [[4 floats] × 4]}, # input coordinates -> map, rigid
+     "universe_m": {"x": [low, high], "y": [low, high], "chosen": str},
      "u_max_m": float, "x_peaks_m": [n_x floats], "y_peaks_m": [n_y floats],
      "elevation_consequents_m": [[n_y floats] × n_x],   # row i = x-MF i, column j = y-MF j
      "reliability_consequents": [[n_y floats] × n_x],   # in [0, 1]
      "v_min": float, "cell_m": float, "training_points": int,
      "elevation_limits_m": [low, high] or null,   # masked elevation also needs low <= H <= high
      "rules": int, "parameters": int,
-     "frame": "X right, Y forward, Z up; origin at the scanner's optical centre; metres"}
+     "layers": {name: {"unit": str, "description": str,
+                       "consequents": [[n_y floats] × n_x]}}}   # extra surface layers
 
+Version 1 has the same keys without ``universe_m`` and ``layers``, and ``frame`` is the string
+``"X right, Y forward, Z up; origin at the scanner's optical centre; metres"``.
 Floats are written with ``repr`` precision, so a save/load round trip is exact.
 
-:func:`load_map` is strict: numbers are JSON numbers (not strings or booleans) and finite;
-``version``, ``sugeno_order`` and ``training_points`` are JSON integers; peaks are strictly
-increasing (steps of at least ``MIN_PEAK_GAP_M``) within ``±MAX_PEAK_M``; the matrices are
-``n_x`` rows of ``n_y`` numbers. ``cell_m`` (default 0.1), ``training_points`` (default 0) and
-``elevation_limits_m`` (default null) may be absent; ``frame``, ``u_max_m``, ``rules`` and
-``parameters`` may be absent but, if present, must agree with the peaks; other keys are ignored;
-duplicate keys are refused. Every problem raises :class:`MapFormatError` naming the file and key.
+:func:`load_map` reads versions 1 and 2 and is strict: numbers are JSON numbers (not strings or
+booleans) and finite; ``version``, ``sugeno_order`` and ``training_points`` are JSON integers;
+peaks are strictly increasing (steps of at least ``MIN_PEAK_GAP_M``) within ``±MAX_PEAK_M``; the
+matrices are ``n_x`` rows of ``n_y`` numbers. ``cell_m`` (default 0.1), ``training_points``
+(default 0) and ``elevation_limits_m`` (default null) may be absent; ``u_max_m``, ``rules`` and
+``parameters`` may be absent but, if present, must agree with the peaks. Version 1: ``frame`` may
+be absent but, if present, must be its string. Version 2: ``frame``, ``universe_m`` and
+``layers`` may be absent (the default frame, no extra layer); if present, every key listed above
+is required except the informative ``frame`` keys ``description``, ``axes`` and
+``scanner_origin_input_m``, which must agree with the others (the last within
+``SCANNER_ORIGIN_TOL_M``), and ``universe_m``'s bounds must agree with the peaks. Other keys are
+ignored; duplicate keys are refused. Every problem raises :class:`MapFormatError` naming the file
+and the key.
 """
 
 from __future__ import annotations
@@ -35,13 +53,21 @@ from numpy.typing import NDArray
 from fuzzyterrain._files import atomic_file, checked_path
 from fuzzyterrain.errors import FuzzyTerrainError
 from fuzzyterrain.export._json_fields import describe, integer, list_of, number, numbers, read_json
+from fuzzyterrain.export._map_v2 import (
+    frame_from_json,
+    frame_to_json,
+    layers_from_json,
+    layers_to_json,
+)
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
+from fuzzyterrain.mapping.frame import MapFrame
 
 __all__ = [
     "MAP_FORMAT",
     "MAP_VERSION",
+    "MAP_VERSIONS",
     "MAX_PEAK_M",
     "MIN_PEAK_GAP_M",
     "MapFormatError",
@@ -51,8 +77,11 @@ __all__ = [
 ]
 
 MAP_FORMAT = "fuzzyterrain.map"
-MAP_VERSION = 1
-FRAME = "X right, Y forward, Z up; origin at the scanner's optical centre; metres"
+MAP_VERSION = 2
+"""The version :func:`save_map` writes."""
+MAP_VERSIONS = (1, 2)
+"""The versions :func:`load_map` reads."""
+FRAME_V1 = "X right, Y forward, Z up; origin at the scanner's optical centre; metres"
 MAX_PEAK_M = 1e6
 """Largest ``|peak|`` accepted in a file (the limit of ``u_max_m`` elsewhere)."""
 MIN_PEAK_GAP_M = 1e-9
@@ -74,7 +103,7 @@ def map_to_dict(fuzzy_map: FuzzyElevationMap) -> dict[str, Any]:
         "format": MAP_FORMAT,
         "version": MAP_VERSION,
         "sugeno_order": 0,
-        "frame": FRAME,
+        **frame_to_json(fuzzy_map),
         "u_max_m": max(abs(x0), abs(x1), abs(y0), abs(y1)),
         "x_peaks_m": part.x.peaks_m.tolist(),
         "y_peaks_m": part.y.peaks_m.tolist(),
@@ -88,6 +117,7 @@ def map_to_dict(fuzzy_map: FuzzyElevationMap) -> dict[str, Any]:
         "training_points": fuzzy_map.training_points,
         "rules": part.n_rules,
         "parameters": part.n_parameters,
+        "layers": layers_to_json(fuzzy_map),
     }
 
 
@@ -192,10 +222,13 @@ def _header(data: object, src: str) -> dict[str, Any]:
         if key not in data:
             msg = f"{src}: missing key {key!r} in a {MAP_FORMAT} file."
             raise MapFormatError(msg)
-        want = {"version": MAP_VERSION, "sugeno_order": 0}.get(key)
+        wants = {"version": MAP_VERSIONS, "sugeno_order": (0,)}.get(key)
         got = data[key]
-        if want is not None and (isinstance(got, bool) or not isinstance(got, int) or got != want):
-            msg = f"{src}: unsupported {key} ({key!r} is {describe(got)}); expected {want}."
+        if wants is not None and (
+            isinstance(got, bool) or not isinstance(got, int) or got not in wants
+        ):
+            expected = " or ".join(map(str, wants))
+            msg = f"{src}: unsupported {key} ({key!r} is {describe(got)}); expected {expected}."
             raise MapFormatError(msg)
     return data
 
@@ -210,8 +243,8 @@ def load_map(path: str | os.PathLike[str]) -> FuzzyElevationMap:
     FileNotFoundError
         If the file does not exist.
     MapFormatError
-        If it is not valid JSON of format ``fuzzyterrain.map`` version 1, or a key has the wrong
-        type or value, or the arrays do not fit (the message names the file and the key).
+        If it is not valid JSON of format ``fuzzyterrain.map`` version 1 or 2, or a key has the
+        wrong type or value, or the arrays do not fit (the message names the file and the key).
     """
     p = checked_path("path", path)
     src = str(p)
@@ -227,6 +260,7 @@ def load_map(path: str | os.PathLike[str]) -> FuzzyElevationMap:
         if limits is not None:
             low, high = numbers("'elevation_limits_m'", limits, 2, "numbers [low, high] or null")
             limits = (float(low), float(high))
+        v2 = data["version"] == 2
         fuzzy_map = FuzzyElevationMap(
             h,
             v,
@@ -234,10 +268,13 @@ def load_map(path: str | os.PathLike[str]) -> FuzzyElevationMap:
             training_points=integer("'training_points'", data.get("training_points", 0)),
             cell_m=number("'cell_m'", data.get("cell_m", 0.1)),
             elevation_limits_m=limits,
+            extra_layers=layers_from_json(data, part) if v2 else (),
+            frame=frame_from_json(data, part) if v2 else MapFrame(),
         )
         x0, x1, y0, y1 = part.bounds_m
         peaks = "it follows from the peaks"
-        _agrees(data, "frame", FRAME, (str,), f"the frame of {MAP_FORMAT} version {MAP_VERSION}")
+        if not v2:
+            _agrees(data, "frame", FRAME_V1, (str,), f"the frame of {MAP_FORMAT} version 1")
         _agrees(data, "u_max_m", max(abs(x0), abs(x1), abs(y0), abs(y1)), (int, float), peaks)
         _agrees(data, "rules", part.n_rules, (int,), peaks)
         _agrees(data, "parameters", part.n_parameters, (int,), peaks)

@@ -1,15 +1,16 @@
 """``map.ply`` / ``map.obj``: the (masked) fuzzy surface as a triangle mesh on the grid nodes.
 
-- Vertices: the grid nodes ``(x, y, H(x, y))`` in the map frame (X right, Y forward, Z up; origin
-  at the scanner; metres) that some face uses; nodes used by no face are dropped.
+- Vertices: the grid nodes ``(x, y, H(x, y))`` in the map frame (X right, Y forward, Z up; metres;
+  the origin is in the ``frame`` comment) that some face uses; nodes used by no face are dropped.
 - Faces: two triangles per grid cell whose four corners have a finite masked elevation (reliable,
   ``V >= v_min``; with ``masked=False``: a finite elevation). Cell ``(ix, iy)`` with corners
   ``a = (ix, iy)``, ``b = (ix+1, iy)``, ``c = (ix+1, iy+1)``, ``d = (ix, iy+1)`` gives ``(a, b, c)``
   and ``(a, c, d)``: counter-clockwise seen from +Z, so every face normal points up.
 - PLY: ``binary_little_endian 1.0``; vertex properties ``float x, y, z, reliability, quality``
-  (``quality`` repeats the reliability under the name MeshLab colours by); faces
-  ``list uchar int vertex_indices``. OBJ: text ``v x y z`` and 1-based ``f i j k`` lines (OBJ has no
-  per-vertex scalar, so it carries no reliability).
+  (``quality`` repeats the reliability under the name MeshLab colours by), then one ``float``
+  property per extra layer of the grid, named as the layer (a ``comment layer`` line gives its
+  unit); faces ``list uchar int vertex_indices``. OBJ: text ``v x y z`` and 1-based ``f i j k``
+  lines (OBJ has no per-vertex scalar, so it carries no reliability).
 
 Both writers are our own (a few lines of numpy); no mesh library is needed.
 """
@@ -28,7 +29,6 @@ from numpy.typing import NDArray
 from fuzzyterrain._files import shown_path
 from fuzzyterrain.export._common import atomic_file, check_grid, check_path
 from fuzzyterrain.export.grid import MapGrid
-from fuzzyterrain.export.map_json import FRAME
 
 __all__ = ["MESH_SUFFIXES", "GridMesh", "grid_mesh", "write_mesh"]
 
@@ -37,7 +37,6 @@ logger = logging.getLogger(__name__)
 MESH_SUFFIXES = (".ply", ".obj")
 
 _PLY_VERTEX_NAMES = ("x", "y", "z", "reliability", "quality")
-_PLY_VERTEX = np.dtype([(name, "<f4") for name in _PLY_VERTEX_NAMES])
 _PLY_FACE = np.dtype([("n", "u1"), ("vertex_indices", "<i4", (3,))])
 
 
@@ -53,11 +52,17 @@ class GridMesh:
         ``V`` at each vertex, in ``[0, 1]``.
     faces : (n_faces, 3) int64
         Vertex indices (0-based), counter-clockwise seen from +Z.
+    extra : tuple of (name, unit, (n_vertices,) float64)
+        The grid's extra layers at each vertex.
+    frame : str
+        The map frame in words.
     """
 
     vertices_m: NDArray[np.float64]
     reliability: NDArray[np.float64]
     faces: NDArray[np.int64]
+    extra: tuple[tuple[str, str, NDArray[np.float64]], ...] = ()
+    frame: str = ""
 
 
 def grid_mesh(grid: MapGrid, *, masked: bool = True) -> GridMesh:
@@ -94,21 +99,33 @@ def grid_mesh(grid: MapGrid, *, masked: bool = True) -> GridMesh:
     remap[used] = np.arange(used.size, dtype=np.int64)
     ix, iy = np.divmod(used, n_y)
     vertices = np.column_stack([grid.x_m[ix], grid.y_m[iy], z.ravel()[used]])
-    reliability = np.asarray(grid.reliability, dtype=np.float64).ravel()[used]
-    return GridMesh(vertices.astype(np.float64), reliability, remap[faces])
+
+    def at_vertices(values: NDArray[np.float64]) -> NDArray[np.float64]:
+        out: NDArray[np.float64] = np.asarray(values, dtype=np.float64).ravel()[used]
+        return out
+
+    extra = tuple((g.name, g.unit, at_vertices(g.values)) for g in grid.extra)
+    return GridMesh(
+        vertices.astype(np.float64),
+        at_vertices(grid.reliability),
+        remap[faces],
+        extra,
+        grid.frame.description,
+    )
 
 
-def _ply_header(n_vertices: int, n_faces: int, masked: bool) -> bytes:
+def _ply_header(mesh: GridMesh, names: tuple[str, ...], n_faces: int, masked: bool) -> bytes:
     kept = "reliable (masked elevation finite)" if masked else "with a finite elevation"
     lines = [
         "ply",
         "format binary_little_endian 1.0",
         "comment fuzzyterrain fuzzy elevation map mesh",
-        f"comment frame: {FRAME}",
+        f"comment frame: {mesh.frame}",
         f"comment faces: grid cells whose four corners are {kept}",
         "comment reliability: V in [0, 1]; quality: the same values (for MeshLab)",
-        f"element vertex {n_vertices}",
-        *(f"property float {name}" for name in _PLY_VERTEX_NAMES),
+        *(f"comment layer {name}: unit {unit or '1'}" for name, unit, _ in mesh.extra),
+        f"element vertex {mesh.vertices_m.shape[0]}",
+        *(f"property float {name}" for name in names),
         f"element face {n_faces}",
         "property list uchar int vertex_indices",
         "end_header",
@@ -117,15 +134,18 @@ def _ply_header(n_vertices: int, n_faces: int, masked: bool) -> bytes:
 
 
 def _write_ply(fh: BinaryIO, mesh: GridMesh, masked: bool) -> None:
-    vertices = np.empty(mesh.vertices_m.shape[0], dtype=_PLY_VERTEX)
+    names = (*_PLY_VERTEX_NAMES, *(name for name, _, _ in mesh.extra))
+    vertices = np.empty(mesh.vertices_m.shape[0], dtype=[(name, "<f4") for name in names])
     for k, name in enumerate(("x", "y", "z")):
         vertices[name] = mesh.vertices_m[:, k]
     vertices["reliability"] = mesh.reliability
     vertices["quality"] = mesh.reliability
+    for name, _, values in mesh.extra:
+        vertices[name] = values
     faces = np.empty(mesh.faces.shape[0], dtype=_PLY_FACE)
     faces["n"] = 3
     faces["vertex_indices"] = mesh.faces
-    fh.write(_ply_header(vertices.size, faces.size, masked))
+    fh.write(_ply_header(mesh, names, faces.size, masked))
     fh.write(vertices.tobytes())
     fh.write(faces.tobytes())
 
@@ -134,7 +154,7 @@ def _write_obj(fh: BinaryIO, mesh: GridMesh, masked: bool) -> None:
     kept = "reliable (masked elevation finite)" if masked else "with a finite elevation"
     head = (
         "# fuzzyterrain fuzzy elevation map mesh\n"
-        f"# frame: {FRAME}\n"
+        f"# frame: {mesh.frame}\n"
         f"# faces: grid cells whose four corners are {kept}\n"
         f"# {mesh.vertices_m.shape[0]} vertices, {mesh.faces.shape[0]} faces\n"
     )

@@ -1,8 +1,14 @@
-"""The output formats of ``fuzzyterrain map --format …`` and the one function that writes them."""
+"""The output formats of ``fuzzyterrain map --format …``: a registry and the function that writes
+them.
+
+Each :class:`Export` names its file, its writer and the optional extra it needs; every writer takes
+the map and its grid and writes all their layers, so a new layer needs no change here.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -15,26 +21,129 @@ from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 
 __all__ = [
     "DEFAULT_FORMATS",
+    "EXPORTS",
     "FORMATS",
     "MAP_LAYOUT",
     "SUMMARY_FILE",
     "SUMMARY_FORMAT",
+    "Export",
     "check_formats",
     "describe_formats",
     "write_outputs",
     "write_summary",
 ]
 
-#: format name -> (file or folder written in the output folder, what it is)
-FORMATS: dict[str, tuple[str, str]] = {
-    "json": ("map.json", "the model (peaks and consequents), the contract other tools read"),
-    "grid": ("grid.npz", "elevation, reliability, masked elevation on a regular grid"),
-    "png": ("map.png", "3D fuzzy surface, reliability mask and masked map (needs matplotlib)"),
-    "geotiff": ("map.tif", "three float32 bands, north = +Y (needs rasterio)"),
-    "gridmap": ("map_gridmap", "ROS 2 bag with one grid_map_msgs/GridMap (needs rosbags)"),
-    "ply": ("map.ply", "mesh of the reliable surface, reliability per vertex"),
-    "obj": ("map.obj", "mesh of the reliable surface"),
+Writer = Callable[[Path, FuzzyElevationMap, MapGrid, str], object]
+"""``writer(target, fuzzy_map, grid, title)``."""
+
+
+@dataclass(frozen=True, slots=True)
+class Export:
+    """One output format.
+
+    Attributes
+    ----------
+    file : str
+        File (or folder) written in the output folder.
+    write : callable ``(target, fuzzy_map, grid, title)``
+        Writes ``target``.
+    description : str
+        What it is, for ``--help``.
+    extra : str or None
+        The pip extra whose library it needs (``pip install 'fuzzyterrain[extra]'``).
+    available : callable ``() -> bool`` or None
+        Whether that library imports (None: always).
+    """
+
+    file: str
+    write: Writer
+    description: str
+    extra: str | None = None
+    available: Callable[[], bool] | None = None
+
+
+def _json(target: Path, fuzzy_map: FuzzyElevationMap, grid: MapGrid, title: str) -> None:
+    save_map(target, fuzzy_map)
+
+
+def _grid(target: Path, fuzzy_map: FuzzyElevationMap, grid: MapGrid, title: str) -> None:
+    write_grid(target, grid)
+
+
+def _png(target: Path, fuzzy_map: FuzzyElevationMap, grid: MapGrid, title: str) -> None:
+    from fuzzyterrain.export.plot import plot_map
+
+    plot_map(target, grid, title=title)
+
+
+def _geotiff(target: Path, fuzzy_map: FuzzyElevationMap, grid: MapGrid, title: str) -> None:
+    from fuzzyterrain.export.geotiff import write_geotiff
+
+    write_geotiff(target, grid, fuzzy_map)
+
+
+def _gridmap(target: Path, fuzzy_map: FuzzyElevationMap, grid: MapGrid, title: str) -> None:
+    from fuzzyterrain.export.gridmap import write_gridmap_bag
+
+    write_gridmap_bag(target, grid)
+
+
+def _mesh(target: Path, fuzzy_map: FuzzyElevationMap, grid: MapGrid, title: str) -> None:
+    from fuzzyterrain.export.mesh import write_mesh
+
+    write_mesh(target, grid)
+
+
+def _plot_available() -> bool:
+    from fuzzyterrain.export.plot import plot_available
+
+    return plot_available()
+
+
+def _geotiff_available() -> bool:
+    from fuzzyterrain.export.geotiff import geotiff_available
+
+    return geotiff_available()
+
+
+def _gridmap_available() -> bool:
+    from fuzzyterrain.export.gridmap import gridmap_available
+
+    return gridmap_available()
+
+
+EXPORTS: dict[str, Export] = {
+    "json": Export(
+        "map.json", _json, "the model (peaks, consequents, frame), the contract other tools read"
+    ),
+    "grid": Export("grid.npz", _grid, "every layer and the masked elevation on a regular grid"),
+    "png": Export(
+        "map.png",
+        _png,
+        "3D fuzzy surface, reliability mask and masked map (needs matplotlib)",
+        "plot",
+        _plot_available,
+    ),
+    "geotiff": Export(
+        "map.tif",
+        _geotiff,
+        "one float32 band per layer, north = +Y (needs rasterio)",
+        "export",
+        _geotiff_available,
+    ),
+    "gridmap": Export(
+        "map_gridmap",
+        _gridmap,
+        "ROS 2 bag with one grid_map_msgs/GridMap, one layer per layer (needs rosbags)",
+        "export",
+        _gridmap_available,
+    ),
+    "ply": Export("map.ply", _mesh, "mesh of the reliable surface, every layer per vertex"),
+    "obj": Export("map.obj", _mesh, "mesh of the reliable surface"),
 }
+"""Format name → :class:`Export`."""
+FORMATS: dict[str, tuple[str, str]] = {k: (e.file, e.description) for k, e in EXPORTS.items()}
+"""Format name → (file or folder written in the output folder, what it is)."""
 DEFAULT_FORMATS = ("json", "grid", "png")
 SUMMARY_FILE = "summary.json"
 SUMMARY_FORMAT = "fuzzyterrain-summary/1"
@@ -46,8 +155,8 @@ MAP_LAYOUT = OutputLayout(
     files=frozenset(
         {
             SUMMARY_FILE,
-            *(entry for name, (entry, _) in FORMATS.items() if name != "gridmap"),
-            *(f"{FORMATS['gridmap'][0]}/{f}" for f in bag_files(FORMATS["gridmap"][0])),
+            *(e.file for name, e in EXPORTS.items() if name != "gridmap"),
+            *(f"{EXPORTS['gridmap'].file}/{f}" for f in bag_files(EXPORTS["gridmap"].file)),
         }
     ),
 )
@@ -65,23 +174,17 @@ def check_formats(formats: Sequence[str]) -> tuple[str, ...]:
         When a format's library is missing (with the ``pip install`` hint).
     """
     chosen = tuple(dict.fromkeys(f.strip().lower() for f in formats if f.strip()))
-    unknown = [f for f in chosen if f not in FORMATS]
+    unknown = [f for f in chosen if f not in EXPORTS]
     if unknown or not chosen:
-        msg = f"unknown output format(s) {unknown or list(formats)}; choose from {list(FORMATS)}."
+        msg = f"unknown output format(s) {unknown or list(formats)}; choose from {list(EXPORTS)}."
         raise ValueError(msg)
-    from fuzzyterrain.export.geotiff import geotiff_available
-    from fuzzyterrain.export.gridmap import gridmap_available
-    from fuzzyterrain.export.plot import plot_available
-
-    needs = {
-        "png": (plot_available, "plot"),
-        "geotiff": (geotiff_available, "export"),
-        "gridmap": (gridmap_available, "export"),
-    }
     for name in chosen:
-        if name in needs and not needs[name][0]():
-            extra = needs[name][1]
-            msg = f"format {name!r} needs an optional library: pip install 'fuzzyterrain[{extra}]'."
+        export = EXPORTS[name]
+        if export.available is not None and not export.available():
+            msg = (
+                f"format {name!r} needs an optional library: "
+                f"pip install 'fuzzyterrain[{export.extra}]'."
+            )
             raise FuzzyTerrainError(msg)
     return chosen
 
@@ -93,32 +196,16 @@ def write_outputs(
     formats: Sequence[str],
     *,
     title: str = "",
-    frame_id: str = "map",
 ) -> list[str]:
-    """Write the chosen formats into ``folder`` (names from :data:`FORMATS`); returns the names."""
+    """Write the chosen formats into ``folder`` (names from :data:`EXPORTS`); returns the names.
+
+    The GridMap message's ``frame_id`` is the grid's (``grid.frame.frame_id``).
+    """
     written = []
     for name in check_formats(formats):
-        target = folder / FORMATS[name][0]
-        if name == "json":
-            save_map(target, fuzzy_map)
-        elif name == "grid":
-            write_grid(target, grid)
-        elif name == "png":
-            from fuzzyterrain.export.plot import plot_map
-
-            plot_map(target, grid, title=title)
-        elif name == "geotiff":
-            from fuzzyterrain.export.geotiff import write_geotiff
-
-            write_geotiff(target, grid, fuzzy_map)
-        elif name == "gridmap":
-            from fuzzyterrain.export.gridmap import write_gridmap_bag
-
-            write_gridmap_bag(target, grid, frame_id=frame_id)
-        else:
-            from fuzzyterrain.export.mesh import write_mesh
-
-            write_mesh(target, grid)
+        export = EXPORTS[name]
+        target = folder / export.file
+        export.write(target, fuzzy_map, grid, title)
         written.append(target.name)
     return written
 
@@ -131,4 +218,4 @@ def write_summary(folder: Path, summary: dict[str, Any]) -> str:
 
 def describe_formats() -> str:
     """One line per format, for ``--help``."""
-    return "; ".join(f"{k} ({v[0]})" for k, v in FORMATS.items())
+    return "; ".join(f"{k} ({e.file})" for k, e in EXPORTS.items())

@@ -1,8 +1,11 @@
-"""The fuzzy elevation map: elevation ``H``, reliability ``V`` and the masked elevation."""
+"""The fuzzy elevation map: elevation ``H``, reliability ``V``, the masked elevation and any extra
+layers (see :mod:`fuzzyterrain.mapping.layers`), in a declared frame."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -10,6 +13,8 @@ from numpy.typing import ArrayLike, NDArray
 from fuzzyterrain._checks import integer, real
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface, locate_cells
+from fuzzyterrain.mapping.frame import MapFrame
+from fuzzyterrain.mapping.layers import FunctionLayer, Layer, SurfaceLayer, check_layer_name
 
 __all__ = ["DEFAULT_V_MIN", "FuzzyElevationMap"]
 
@@ -40,6 +45,11 @@ class FuzzyElevationMap:
         wild extrapolation of rules that only a few points touch (an exact but ill-posed
         least-squares solution).
         ``None``: no limit.
+    extra_layers : tuple of SurfaceLayer or FunctionLayer, optional
+        Layers after ``"elevation_m"`` and ``"reliability"`` (distinct names; surfaces on the same
+        partition); see :meth:`with_layer`.
+    frame : MapFrame, optional
+        The map's frame; default: the paper's axes with the origin at the scanner.
     """
 
     elevation_surface: SugenoSurface
@@ -48,19 +58,21 @@ class FuzzyElevationMap:
     training_points: int = 0
     cell_m: float = 0.1
     elevation_limits_m: tuple[float, float] | None = None
+    extra_layers: tuple[Layer, ...] = ()
+    frame: MapFrame = field(default_factory=MapFrame)
 
     def __post_init__(self) -> None:
         for name in ("elevation_surface", "reliability_surface"):
             if not isinstance(getattr(self, name), SugenoSurface):
                 msg = f"{name} must be a SugenoSurface, got {type(getattr(self, name)).__name__}."
                 raise TypeError(msg)
-        ph, pv = self.elevation_surface.partition, self.reliability_surface.partition
-        same = np.array_equal(ph.x.peaks_m, pv.x.peaks_m) and np.array_equal(
-            ph.y.peaks_m, pv.y.peaks_m
-        )
-        if not same:
+        if not _same_partition(self.elevation_surface, self.reliability_surface):
             msg = "elevation and reliability surfaces must share one partition."
             raise ValueError(msg)
+        self._check_extra_layers()
+        if not isinstance(self.frame, MapFrame):
+            msg = f"frame must be a MapFrame, got {type(self.frame).__name__}."
+            raise TypeError(msg)
         a = self.reliability_surface.consequents
         if a.min() < 0 or a.max() > 1:
             msg = f"reliability consequents must lie in [0, 1], got [{a.min():g}, {a.max():g}]."
@@ -78,6 +90,91 @@ class FuzzyElevationMap:
             low = real("elevation_limits_m[0]", limits[0])
             high = real(f"elevation_limits_m[1] (> {low:g})", limits[1], lo=low, lo_open=True)
             object.__setattr__(self, "elevation_limits_m", (low, high))
+
+    def _check_extra_layers(self) -> None:
+        if not isinstance(self.extra_layers, tuple):
+            msg = f"extra_layers must be a tuple of layers, got {type(self.extra_layers).__name__}."
+            raise TypeError(msg)
+        names = set()
+        for layer in self.extra_layers:
+            if not isinstance(layer, SurfaceLayer | FunctionLayer):
+                msg = f"extra layers must be SurfaceLayer or FunctionLayer, got {layer!r}."
+                raise TypeError(msg)
+            check_layer_name(layer.name)
+            if layer.name in names:
+                msg = f"layer names must be distinct, got {layer.name!r} twice."
+                raise ValueError(msg)
+            names.add(layer.name)
+            if isinstance(layer, SurfaceLayer) and not _same_partition(
+                self.elevation_surface, layer.surface
+            ):
+                msg = f"layer {layer.name!r} must be on the partition of the map."
+                raise ValueError(msg)
+
+    @property
+    def layers(self) -> Mapping[str, Layer]:
+        """All layers by name, in order: ``"elevation_m"``, ``"reliability"``, the extra ones."""
+        main = (
+            SurfaceLayer("elevation_m", self.elevation_surface, "m", "fuzzy elevation H"),
+            SurfaceLayer("reliability", self.reliability_surface, "", "reliability V in [0, 1]"),
+        )
+        return MappingProxyType({layer.name: layer for layer in (*main, *self.extra_layers)})
+
+    def with_layer(
+        self,
+        name: str,
+        values: SugenoSurface | Callable[[NDArray[np.float64], NDArray[np.float64]], ArrayLike],
+        *,
+        unit: str,
+        description: str = "",
+    ) -> FuzzyElevationMap:
+        """This map with one more layer (after the others).
+
+        Parameters
+        ----------
+        name : str
+            A new name (see :func:`~fuzzyterrain.mapping.layers.check_layer_name`).
+        values : SugenoSurface or callable ``(x, y) -> values``
+            A surface on this map's partition (a :class:`SurfaceLayer`, saved in ``map.json``) or
+            a function evaluated where the map is sampled (a :class:`FunctionLayer`).
+        unit : str
+            Unit of the values (``"m"``, ``"deg"``, ``""``).
+        description : str
+            One line, for file metadata.
+
+        Raises
+        ------
+        TypeError, ValueError
+            For a bad or taken name, a surface on another partition, a bad unit.
+        """
+        layer: Layer = (
+            SurfaceLayer(name, values, unit, description)
+            if isinstance(values, SugenoSurface)
+            else FunctionLayer(name, values, unit, description)
+        )
+        return replace(self, extra_layers=(*self.extra_layers, layer))
+
+    def with_frame(self, frame: MapFrame) -> FuzzyElevationMap:
+        """This map in ``frame`` (the same values; only the record of the frame changes)."""
+        return replace(self, frame=frame)
+
+    def sample(self, x: ArrayLike, y: ArrayLike) -> dict[str, NDArray[np.float64]]:
+        """Every layer at ``(x, y)`` and ``"masked_elevation_m"`` after ``"reliability"``
+        (broadcast shape; surfaces share one membership evaluation)."""
+        xx, yy = np.broadcast_arrays(
+            np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+        )
+        loc = locate_cells(self.partition, xx, yy)
+        z = self.elevation_surface.at_cells(loc).reshape(xx.shape)
+        v = np.clip(self.reliability_surface.at_cells(loc), 0.0, 1.0).reshape(xx.shape)
+        out = {"elevation_m": z, "reliability": v}
+        out["masked_elevation_m"] = np.where(self.trusted(z, v), z, np.nan)
+        for layer in self.extra_layers:
+            if isinstance(layer, SurfaceLayer):
+                out[layer.name] = layer.surface.at_cells(loc).reshape(xx.shape)
+            else:
+                out[layer.name] = layer(xx, yy)
+        return out
 
     def trusted(self, z: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.bool_]:
         """Where ``H = z`` may be used: ``V = v >= v_min`` and ``z`` within the elevation limits."""
@@ -128,3 +225,8 @@ class FuzzyElevationMap:
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Analytic ``(∂H/∂x, ∂H/∂y)`` (dimensionless slopes; NaN outside the universe)."""
         return self.elevation_surface.gradient(x, y)
+
+
+def _same_partition(a: SugenoSurface, b: SugenoSurface) -> bool:
+    pa, pb = a.partition, b.partition
+    return np.array_equal(pa.x.peaks_m, pb.x.peaks_m) and np.array_equal(pa.y.peaks_m, pb.y.peaks_m)

@@ -24,6 +24,7 @@ from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.training import fit_elevation
 from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
+from fuzzyterrain.mapping.frame import frame_of
 from fuzzyterrain.mapping.metrics import Evaluation, evaluate_inside
 from fuzzyterrain.mapping.reliability import fit_reliability
 from fuzzyterrain.scan.range_scan import RangeScan, points_in_box
@@ -228,6 +229,7 @@ def build_map(source: Any, config: MapConfig | None = None) -> MapResult:
         training_points=int(train.shape[0]),
         cell_m=config.cell_m,
         elevation_limits_m=elevation_limits(train[:, 2]),
+        frame=frame_of(source, u_max_m=config.u_max_m),
     )
     evaluation = evaluate_inside(fuzzy_map, raw)
     t4 = time.perf_counter()

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import KW_ONLY, dataclass, field, replace
+from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -22,7 +23,7 @@ from fuzzyterrain._checks import real
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.pose import validate_transform
 
-__all__ = ["MAX_COORDINATE_M", "PointCloud"]
+__all__ = ["MAX_COORDINATE_M", "CloudPose", "PointCloud"]
 
 MAX_COORDINATE_M = 1e9
 """Largest ``|coordinate|`` of a point or origin (far beyond Earth-centred coordinates, ~6.4e6 m;
@@ -75,6 +76,31 @@ def _resolution(value: object, source: str) -> tuple[float, float] | None:
     return res
 
 
+@dataclass(frozen=True, slots=True, kw_only=True, eq=False)
+class CloudPose:
+    """How a reader moved a cloud from its file's coordinates to the map frame.
+
+    Parameters
+    ----------
+    map_from_input : (4, 4) array_like of float
+        Rigid transform from the file's coordinates to the cloud's (checked by
+        :func:`~fuzzyterrain.scan.pose.validate_transform`).
+    convention : {"paper", "rep103"}
+        Convention of the robot frame (``--frame``).
+    transformed : bool
+        True when a transform (``--transform``) set the origin, False when the points were moved
+        to the scanner origin.
+    """
+
+    map_from_input: NDArray[np.float64]
+    convention: Literal["paper", "rep103"] = "paper"
+    transformed: bool = False
+
+    def __post_init__(self) -> None:
+        matrix = validate_transform(self.map_from_input, source="map_from_input")
+        object.__setattr__(self, "map_from_input", matrix)
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class PointCloud:
     """One scan as 3D points in the map frame.
@@ -99,6 +125,8 @@ class PointCloud:
         let sub-sampling infer them.
     source : str
         Where the cloud came from, used in messages.
+    pose : CloudPose or None
+        How the reader moved the points from the file's coordinates (None: not recorded).
 
     Raises
     ------
@@ -113,6 +141,7 @@ class PointCloud:
     rotation_axis: NDArray[np.float64] = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
     resolution_rad: tuple[float, float] | None = None
     source: str = "<array>"
+    pose: CloudPose | None = None
 
     def __post_init__(self) -> None:
         src = str(self.source)
@@ -149,6 +178,9 @@ class PointCloud:
         object.__setattr__(self, "rotation_axis", axis)
         object.__setattr__(self, "resolution_rad", _resolution(self.resolution_rad, src))
         object.__setattr__(self, "source", src)
+        if self.pose is not None and not isinstance(self.pose, CloudPose):
+            msg = f"{src}: pose must be a CloudPose or None, got {type(self.pose).__name__}."
+            raise TypeError(msg)
 
     @property
     def n_points(self) -> int:
@@ -191,15 +223,20 @@ class PointCloud:
         Returns
         -------
         PointCloud
-            Points and origin moved by ``R, t``, rotation axis turned by ``R``.
+            Points and origin moved by ``R, t``, rotation axis turned by ``R``; a ``pose`` gets
+            ``R, t`` composed into its ``map_from_input`` and counts as ``transformed``.
         """
         m = validate_transform(matrix, source=self.source)
         rot, trans = m[:3, :3], m[:3, 3]
+        pose = self.pose
+        if pose is not None:
+            pose = replace(pose, map_from_input=m @ pose.map_from_input, transformed=True)
         return replace(
             self,
             xyz_m=self.xyz_m @ rot.T + trans,
             origin_m=rot @ self.origin_m + trans,
             rotation_axis=rot @ self.rotation_axis,
+            pose=pose,
         )
 
     def filtered(

@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from fuzzyterrain.errors import ScanFormatError
-from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.scan.cloud import CloudPose, PointCloud
 from fuzzyterrain.scan.origin import check_origin
 from fuzzyterrain.scan.pose import Frame, axis_vector, map_from_input
 from fuzzyterrain.scan.readers.e57 import read_e57
@@ -138,7 +138,8 @@ def read_point_cloud(
     -------
     PointCloud
         Points, origin and axis in the map frame (X right, Y forward, Z up), filters applied
-        (organized clouds keep their shape with NaN rows).
+        (organized clouds keep their shape with NaN rows); its ``pose`` records the transform
+        from the file's coordinates.
 
     Raises
     ------
@@ -174,10 +175,16 @@ def read_point_cloud(
             resolution_rad=cloud.resolution_rad if resolution_rad is None else resolution_rad,
         )
     check_origin(cloud, warn=True)
+    shift = np.eye(4)
     if transform is None:  # the map frame is centred at the scanner
+        shift[:3, 3] = -cloud.origin_m
         cloud = replace(cloud, xyz_m=cloud.xyz_m - cloud.origin_m, origin_m=np.zeros(3))
     if not np.array_equal(to_map, np.eye(4)):
         cloud = cloud.transformed(to_map)
+    pose = CloudPose(
+        map_from_input=to_map @ shift, convention=frame, transformed=transform is not None
+    )
+    cloud = replace(cloud, pose=pose)
     if min_range_m is not None or max_height_m is not None:
         cloud = cloud.filtered(min_range_m=min_range_m, max_height_m=max_height_m)
     logger.info(
