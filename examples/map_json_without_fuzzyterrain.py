@@ -26,8 +26,9 @@ def elevation(doc: dict, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
 
 with open(sys.argv[1] if len(sys.argv) > 1 else "map.json") as fh:
     doc = json.load(fh)
-if (doc.get("format"), doc.get("version")) != ("fuzzyterrain.map", 1):
-    msg = f"expected a fuzzyterrain.map version 1, got {doc.get('format')!r} {doc.get('version')!r}"
+if doc.get("format") != "fuzzyterrain.map" or doc.get("version") not in (1, 2):
+    got = f"{doc.get('format')!r} {doc.get('version')!r}"
+    msg = f"expected fuzzyterrain.map version 1 or 2, got {got}"
     raise ValueError(msg)
 
 x_m, y_m = np.meshgrid(np.linspace(-10, 10, 81), np.linspace(0, 10, 41), indexing="ij")

@@ -1,0 +1,95 @@
+"""The map's frame: recorded from the reader's pose, validated, written to map.json version 2."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fuzzyterrain.cli.main import main
+from fuzzyterrain.mapping.config import MapConfig
+from fuzzyterrain.mapping.frame import MapFrame, frame_of
+from fuzzyterrain.mapping.pipeline import build_map
+from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.scan.readers import read_point_cloud
+
+_SHIFT = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 1.25], [0.0, 0.0, 0.0, 1.0]]
+
+
+def _cloud_file(tmp_path: Path, dx: float = 0.0, dy: float = 0.0) -> Path:
+    """A plane z = -1 m, 0.25 m apart, in front of a scanner at (dx, dy, 0) in the file."""
+    x, y = np.meshgrid(np.arange(-5, 5.01, 0.25), np.arange(0.5, 8.01, 0.25), indexing="ij")
+    pts = np.column_stack([x.ravel() + dx, y.ravel() + dy, np.full(x.size, -1.0)])
+    p = tmp_path / "cloud.xyz"
+    np.savetxt(p, pts)
+    return p
+
+
+def test_frame_of__without_transform_the_origin_is_the_scanner(tmp_path: Path) -> None:
+    cloud = read_point_cloud(_cloud_file(tmp_path, 100.0, 200.0), origin_m=(100.0, 200.0, 0.0))
+    frame = frame_of(cloud, u_max_m=10.0)
+    assert (frame.origin, frame.convention) == ("scanner", "paper")
+    expected = np.eye(4)
+    expected[:3, 3] = (-100.0, -200.0, 0.0)
+    np.testing.assert_array_equal(frame.map_from_input, expected)
+    np.testing.assert_array_equal(frame.scanner_origin_input_m, [100.0, 200.0, 0.0])
+    assert frame.description.endswith("origin at the scanner's optical centre; metres")
+
+
+def test_frame_of__a_transform_sets_the_origin_and_is_recorded(tmp_path: Path) -> None:
+    """The case map.json version 1 got wrong: it said "origin at the scanner" after a transform."""
+    cloud = read_point_cloud(_cloud_file(tmp_path), transform=_SHIFT, frame="rep103")
+    result = build_map(cloud, MapConfig(k=2, u_max_m=10.0, p=None))
+    frame = result.map.frame
+    assert (frame.origin, frame.convention) == ("transform", "rep103")
+    # REP-103 -> paper: X = -y, Y = x; the scanner (file origin) lands at (0, 0, 1.25).
+    np.testing.assert_array_equal(frame.scanner_origin_m, [0.0, 0.0, 1.25])
+    np.testing.assert_array_equal(
+        frame.map_from_input[:3], [[0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 1, 1.25]]
+    )
+    assert "REP-103" in frame.description and "X, Y, Z = 0, 0, 1.25 m" in frame.description
+    assert frame.universe == ("fixed: x in [-u_max_m, u_max_m], y in [0, u_max_m], u_max_m = 10 m")
+
+
+def test_frame_of__an_array_cloud_is_in_its_own_coordinates() -> None:
+    cloud = PointCloud(np.array([[0.0, 1.0, -1.0], [1.0, 2.0, -1.0]]), origin_m=[0.0, 0.0, 0.5])
+    frame = frame_of(cloud, u_max_m=10.0)
+    assert frame.origin == "input" and frame.scanner_origin_m.tolist() == [0.0, 0.0, 0.5]
+    assert frame_of(PointCloud(np.ones((1, 3))), u_max_m=10.0).origin == "scanner"
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"convention": "enu"}, ValueError, r"convention must be one of \['paper', 'rep103'\]"),
+        ({"origin": "robot"}, ValueError, r"origin must be one of \['scanner', 'transform'"),
+        ({"frame_id": 3}, TypeError, "frame_id must be a str, got int"),
+        ({"frame_id": ""}, ValueError, "frame_id must be a non-empty str"),
+        ({"scanner_origin_m": [1.0, 0, 0]}, ValueError, "must be 0 when origin is 'scanner'"),
+        ({"scanner_origin_m": [np.nan, 0, 0]}, ValueError, "scanner_origin_m must be finite"),
+        ({"map_from_input": np.eye(3)}, ValueError, r"map_from_input must be a real \(4, 4\)"),
+        ({"map_from_input": 2 * np.eye(4)}, ValueError, "map_from_input must be a rigid"),
+    ],
+)
+def test_map_frame__bad_values_are_refused(
+    kwargs: dict[str, object], error: type[Exception], match: str
+) -> None:
+    with pytest.raises(error, match=match):
+        MapFrame(**kwargs)  # type: ignore[arg-type]
+
+
+def test_map_cmd__frame_id_and_transform_end_up_in_map_json(tmp_path: Path) -> None:
+    cloud = _cloud_file(tmp_path)
+    tf = tmp_path / "tf.txt"
+    tf.write_text("\n".join(" ".join(map(str, row)) for row in _SHIFT) + "\n")
+    argv = ["map", str(cloud), "--out", str(tmp_path / "out"), "--format", "json", "--quiet"]
+    argv += ["--transform", str(tf), "--frame-id", "odom", "--p", "none", "--k", "2"]
+    assert main(argv) == 0
+    data = json.loads((tmp_path / "out" / "map.json").read_text())
+    assert data["version"] == 2
+    assert data["frame"]["frame_id"] == "odom" and data["frame"]["origin"] == "transform"
+    assert data["frame"]["scanner_origin_input_m"] == [0.0, 0.0, 0.0]
+    assert data["frame"]["scanner_origin_m"] == [0.0, 0.0, 1.25]
+    assert data["frame"]["map_from_input"] == _SHIFT
