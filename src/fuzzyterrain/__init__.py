@@ -21,14 +21,23 @@ __version__ = "0.1.0"
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 
 _EXPORTS = {
+    "FitWarning": "fuzzyterrain.errors",
     "FuzzyElevationMap": "fuzzyterrain.mapping.elevation_map",
     "FuzzyTerrainError": "fuzzyterrain.errors",
+    "FuzzyTerrainWarning": "fuzzyterrain.errors",
+    "InputWarning": "fuzzyterrain.errors",
     "MapConfig": "fuzzyterrain.mapping.config",
+    "MapFormatError": "fuzzyterrain.errors",
     "MapResult": "fuzzyterrain.mapping.pipeline",
+    "MissingDependencyError": "fuzzyterrain.errors",
+    "OutputExistsError": "fuzzyterrain.errors",
+    "OutputOverlapError": "fuzzyterrain.errors",
+    "OutputWriteError": "fuzzyterrain.errors",
     "RangeScan": "fuzzyterrain.scan.range_scan",
     "ScanFormatError": "fuzzyterrain.errors",
     "SugenoSurface": "fuzzyterrain.fuzzy.sugeno",
     "TrainingError": "fuzzyterrain.errors",
+    "TransformNotFoundError": "fuzzyterrain.errors",
     "TriangularPartition": "fuzzyterrain.fuzzy.partition",
     "UnevenPartition": "fuzzyterrain.fuzzy.partition",
     "build_map": "fuzzyterrain.mapping.pipeline",

@@ -8,12 +8,8 @@ import numpy as np
 import pytest
 
 import fuzzyterrain.evaluation.experiments as experiments
-from fuzzyterrain.errors import ScanFormatError
-from fuzzyterrain.evaluation.experiments import (
-    ExperimentConfig,
-    MissingDependencyError,
-    run_experiments,
-)
+from fuzzyterrain.errors import MissingDependencyError, ScanFormatError
+from fuzzyterrain.evaluation.experiments import ExperimentConfig, run_experiments
 from fuzzyterrain.evaluation.results import ExperimentResults
 from fuzzyterrain.evaluation.scenes import SceneInput, SimulatedScene, load_scan_scene
 from fuzzyterrain.scan.cloud import PointCloud

@@ -13,8 +13,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from fuzzyterrain.errors import MapFormatError
 from fuzzyterrain.export.grid import sample_grid, write_grid
-from fuzzyterrain.export.map_json import MapFormatError, load_map, map_to_dict, save_map
+from fuzzyterrain.export.map_json import load_map, map_to_dict, save_map
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap

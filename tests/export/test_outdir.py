@@ -9,13 +9,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyterrain.errors import FuzzyTerrainError, OutputWriteError
+from fuzzyterrain.errors import (
+    FuzzyTerrainError,
+    OutputExistsError,
+    OutputOverlapError,
+    OutputWriteError,
+)
 from fuzzyterrain.export.grid import MapGrid
 from fuzzyterrain.export.mesh import write_mesh
 from fuzzyterrain.export.outdir import (
-    OutputExistsError,
     OutputLayout,
-    OutputOverlapError,
     check_inputs_outside,
     check_output_files,
     staged_output_dir,

@@ -9,8 +9,7 @@ from types import ModuleType
 import numpy as np
 import pytest
 
-from fuzzyterrain.errors import ScanFormatError
-from fuzzyterrain.scan.pose import TransformNotFoundError
+from fuzzyterrain.errors import ScanFormatError, TransformNotFoundError
 from fuzzyterrain.scan.readers import read_point_cloud
 
 GRID = (4, 6)

@@ -5,10 +5,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.errors import ScanFormatError, TransformNotFoundError
 from fuzzyterrain.scan.pose import (
     PAPER_FROM_REP103,
-    TransformNotFoundError,
     axis_vector,
     map_from_input,
     read_transform,

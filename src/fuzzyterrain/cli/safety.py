@@ -35,11 +35,8 @@ def check_output_args(args: argparse.Namespace, layout: OutputLayout) -> None:
     OutputExistsError
         If ``args.out`` may not be written or replaced (exit code 1).
     """
-    from fuzzyterrain.export.outdir import (
-        OutputOverlapError,
-        check_inputs_outside,
-        check_output_dir,
-    )
+    from fuzzyterrain.errors import OutputOverlapError
+    from fuzzyterrain.export.outdir import check_inputs_outside, check_output_dir
 
     try:
         check_inputs_outside(args.out, input_paths(args))
@@ -58,7 +55,8 @@ def check_output_file_args(args: argparse.Namespace, outputs: Iterable[Path]) ->
     OutputExistsError
         If an output exists and may not be replaced (exit code 1).
     """
-    from fuzzyterrain.export.outdir import OutputOverlapError, check_output_files
+    from fuzzyterrain.errors import OutputOverlapError
+    from fuzzyterrain.export.outdir import check_output_files
 
     try:
         check_output_files(outputs, input_paths(args), force=args.force)

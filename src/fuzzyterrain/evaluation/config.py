@@ -5,14 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from fuzzyterrain._checks import real
-from fuzzyterrain.errors import FuzzyTerrainError
 from fuzzyterrain.evaluation.paper import PAPER_P_VALUES
 
 __all__ = [
     "QSLIM_HINT",
     "RULE_STRUCTURES",
     "ExperimentConfig",
-    "MissingDependencyError",
     "qslim_available",
 ]
 
@@ -20,10 +18,6 @@ RULE_STRUCTURES: tuple[tuple[int, str], ...] = ((7, "15x8"), (3, "7x4"))
 """``(k, label)`` of the paper's two rule structures."""
 
 QSLIM_HINT = "pymeshlab missing: pip install 'fuzzyterrain[mesh]'"
-
-
-class MissingDependencyError(FuzzyTerrainError, ImportError):
-    """An optional dependency that was explicitly asked for is not installed."""
 
 
 def qslim_available() -> bool:

@@ -27,6 +27,7 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import AbstractContextManager, contextmanager, nullcontext
 from typing import Any
 
+from fuzzyterrain.errors import MissingDependencyError
 from fuzzyterrain.evaluation._models import (
     anfis_row,
     fuzzy_rows,
@@ -40,7 +41,6 @@ from fuzzyterrain.evaluation.config import (
     QSLIM_HINT,
     RULE_STRUCTURES,
     ExperimentConfig,
-    MissingDependencyError,
     qslim_available,
 )
 from fuzzyterrain.evaluation.paper import PAPER_P_VALUES
@@ -50,7 +50,6 @@ from fuzzyterrain.evaluation.scenes import SceneInput, SimulatedScene
 __all__ = [
     "RULE_STRUCTURES",
     "ExperimentConfig",
-    "MissingDependencyError",
     "ProgressCallback",
     "qslim_available",
     "run_experiments",

@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._files import atomic_file, checked_path
-from fuzzyterrain.errors import FuzzyTerrainError
+from fuzzyterrain.errors import MapFormatError
 from fuzzyterrain.export._json_fields import describe, integer, list_of, number, numbers, read_json
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
@@ -44,7 +44,6 @@ __all__ = [
     "MAP_VERSION",
     "MAX_PEAK_M",
     "MIN_PEAK_GAP_M",
-    "MapFormatError",
     "load_map",
     "map_to_dict",
     "save_map",
@@ -57,10 +56,6 @@ MAX_PEAK_M = 1e6
 """Largest ``|peak|`` accepted in a file (the limit of ``u_max_m`` elsewhere)."""
 MIN_PEAK_GAP_M = 1e-9
 """Smallest distance between adjacent peaks accepted in a file."""
-
-
-class MapFormatError(FuzzyTerrainError, ValueError):
-    """A ``map.json`` file is malformed."""
 
 
 def map_to_dict(fuzzy_map: FuzzyElevationMap) -> dict[str, Any]:

@@ -19,12 +19,10 @@ from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
 from fuzzyterrain._files import publish_mode, shown_as, write_error
-from fuzzyterrain.errors import FuzzyTerrainError
+from fuzzyterrain.errors import FuzzyTerrainError, OutputExistsError, OutputOverlapError
 
 __all__ = [
-    "OutputExistsError",
     "OutputLayout",
-    "OutputOverlapError",
     "check_inputs_outside",
     "check_output_dir",
     "check_output_files",
@@ -32,14 +30,6 @@ __all__ = [
 ]
 
 PathArg = str | os.PathLike[str]
-
-
-class OutputExistsError(FuzzyTerrainError, FileExistsError):
-    """The output exists and overwriting was not allowed."""
-
-
-class OutputOverlapError(FuzzyTerrainError, ValueError):
-    """An input lies inside the output folder, or is one of the output files."""
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

@@ -19,14 +19,13 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.errors import ScanFormatError, TransformNotFoundError
 
 __all__ = [
     "FRAMES",
     "PAPER_FROM_REP103",
     "ROTATION_TOLERANCE",
     "Frame",
-    "TransformNotFoundError",
     "axis_vector",
     "map_from_input",
     "read_transform",
@@ -46,10 +45,6 @@ PAPER_FROM_REP103: NDArray[np.float64] = np.array(
 )
 """Takes REP-103 coordinates (x forward, y left, z up) to the paper's (X right, Y forward, Z up)."""
 PAPER_FROM_REP103.setflags(write=False)
-
-
-class TransformNotFoundError(ScanFormatError, FileNotFoundError):
-    """The transform file does not exist (both a ScanFormatError and a FileNotFoundError)."""
 
 
 _AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}

@@ -144,7 +144,7 @@ def read_point_cloud(
     ------
     FileNotFoundError
         If ``path`` does not exist (a missing transform file raises
-        :class:`~fuzzyterrain.scan.pose.TransformNotFoundError`, which is both).
+        :class:`~fuzzyterrain.errors.TransformNotFoundError`, which is both).
     ScanFormatError
         If the file, the transform or the selection is invalid, the scanner origin lies more than
         :data:`~fuzzyterrain.scan.origin.MAX_ORIGIN_DISTANCE_RATIO` bounding-box diagonals from

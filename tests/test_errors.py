@@ -1,0 +1,54 @@
+"""The error hierarchy: one module defines every exception and warning class of the library."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+import fuzzyterrain
+from fuzzyterrain import errors
+
+SRC = Path(__file__).resolve().parents[1] / "src" / "fuzzyterrain"
+#: The CLI's own classes: the usage error (exit code 2) and the signal exception.
+CLI_ONLY = {"cli/usage.py": {"UsageError"}, "cli/main.py": {"Terminated"}}
+
+
+def exception_classes(tree: ast.Module) -> set[str]:
+    return {
+        node.name
+        for node in ast.walk(tree)
+        if isinstance(node, ast.ClassDef)
+        and any(
+            isinstance(base, ast.Name) and base.id.endswith(("Error", "Exception", "Warning"))
+            for base in node.bases
+        )
+    }
+
+
+def test_errors__every_exception_class_is_defined_in_errors_py() -> None:
+    found = {}
+    for file in sorted(SRC.rglob("*.py")):
+        rel = file.relative_to(SRC).as_posix()
+        names = exception_classes(ast.parse(file.read_text())) - CLI_ONLY.get(rel, set())
+        if names and rel != "errors.py":
+            found[rel] = sorted(names)
+    assert not found, f"define these in fuzzyterrain/errors.py: {found}"
+
+
+def test_exception_classes__sees_a_subclass_of_a_project_error() -> None:
+    tree = ast.parse("class A(ScanFormatError, FileNotFoundError): ...\nclass B(Base): ...")
+    assert exception_classes(tree) == {"A"}
+
+
+@pytest.mark.parametrize("name", errors.__all__)
+def test_errors__every_class_is_exported_at_top_level(name: str) -> None:
+    assert getattr(fuzzyterrain, name) is getattr(errors, name)
+
+
+@pytest.mark.parametrize("name", errors.__all__)
+def test_errors__every_error_derives_from_the_root(name: str) -> None:
+    cls = getattr(errors, name)
+    root = errors.FuzzyTerrainWarning if name.endswith("Warning") else errors.FuzzyTerrainError
+    assert issubclass(cls, root)
