@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -52,3 +53,36 @@ def test_errors__every_error_derives_from_the_root(name: str) -> None:
     cls = getattr(errors, name)
     root = errors.FuzzyTerrainWarning if name.endswith("Warning") else errors.FuzzyTerrainError
     assert issubclass(cls, root)
+
+
+#: Modules another change is rewriting (their messages name CLI options for now).
+_PENDING = {"mapping/pipeline.py"}
+_OPTION = re.compile(r"(?<![\w-])--[a-z][a-z-]*")
+
+
+def option_names(tree: ast.Module) -> list[str]:
+    """CLI option names (``--force``) in the string literals of a module, docstrings aside."""
+    bare = {id(node.value) for node in ast.walk(tree) if isinstance(node, ast.Expr)}
+    return [
+        match
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Constant) and isinstance(node.value, str) and id(node) not in bare
+        for match in _OPTION.findall(node.value)
+    ]
+
+
+def test_library_messages__name_parameters_not_cli_options() -> None:
+    found = {}
+    for file in sorted(SRC.rglob("*.py")):
+        rel = file.relative_to(SRC).as_posix()
+        if rel.startswith("cli/") or rel in _PENDING:
+            continue
+        names = option_names(ast.parse(file.read_text()))
+        if names:
+            found[rel] = names
+    assert not found, f"library messages name CLI options (the CLI adds those): {found}"
+
+
+def test_option_names__finds_a_flag_in_an_f_string_but_not_in_a_docstring() -> None:
+    tree = ast.parse('"""Use ``--force``."""\nmsg = f"{p!r} exists; use --force."\nx = "a--b ---"')
+    assert option_names(tree) == ["--force"]

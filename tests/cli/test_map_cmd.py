@@ -48,7 +48,7 @@ def test_map__refuses_to_overwrite_without_force(
     assert main(["-q", "map", str(scan_file), "--out", str(out), "--no-plot"]) == 0
     before = (out / "map.json").read_text()
     assert main(["map", str(scan_file), "--out", str(out), "--k", "3"]) == 1
-    assert "already exists; use --force" in capsys.readouterr().err
+    assert "already exists; pass --force to replace it" in capsys.readouterr().err
     assert (out / "map.json").read_text() == before
     assert main(["map", str(scan_file), "--out", str(out), "--k", "3", "--force", "--quiet"]) == 0
     assert json.loads((out / "map.json").read_text())["rules"] == 28

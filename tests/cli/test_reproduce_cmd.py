@@ -90,7 +90,7 @@ def test_reproduce__refuses_to_overwrite_without_force(
     (out / "keep.txt").write_text("mine")
     base = ["-q", "reproduce", "--out", str(out), "--dpsi-deg", "4.24", "--scenes", "none"]
     assert main([*base, "--no-figures", "--no-qslim"]) == 1
-    assert "already exists; use --force" in capsys.readouterr().err
+    assert "already exists; pass --force to replace it" in capsys.readouterr().err
     assert (out / "keep.txt").read_text() == "mine"
     assert main([*base, "--no-figures", "--no-qslim", "--force"]) == 1  # not an earlier output
     assert "not an earlier fuzzyterrain output" in capsys.readouterr().err

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from fuzzyterrain.errors import FuzzyTerrainError
+from fuzzyterrain.errors import FuzzyTerrainError, OutputExistsError
 from fuzzyterrain.export.grid import MapGrid
 from fuzzyterrain.export.gridmap import (
     GRID_MAP_MSGTYPE,
@@ -162,7 +162,7 @@ def test_write_gridmap_bag__rejects_bad_arguments(
 
 def test_write_gridmap_bag__refuses_an_existing_path(tmp_path: Path) -> None:
     (tmp_path / "bag").mkdir()
-    with pytest.raises(FileExistsError, match="already exists"):
+    with pytest.raises(OutputExistsError, match="already exists"):
         write_gridmap_bag(tmp_path / "bag", crafted_grid())
     assert list((tmp_path / "bag").iterdir()) == []
 

@@ -91,7 +91,7 @@ def test_staged_output_dir__force_refuses_anything_but_an_earlier_output(
     change(out)  # type: ignore[operator]
     before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file() and not p.is_symlink()}
     with (
-        pytest.raises(OutputExistsError, match=f"{reason}.*not replacing it even with --force"),
+        pytest.raises(OutputExistsError, match=f"{reason}.*not replacing it even with force=True"),
         staged_output_dir(out, layout=LAYOUT, force=True),
     ):
         pass
@@ -103,7 +103,7 @@ def test_staged_output_dir__force_refuses_anything_but_an_earlier_output(
 def test_staged_output_dir__without_force_refuses_any_content(tmp_path: Path) -> None:
     out = earlier_output(tmp_path / "run")
     with (
-        pytest.raises(OutputExistsError, match="use --force"),
+        pytest.raises(OutputExistsError, match=r"pass force=True to replace it"),
         staged_output_dir(out, layout=LAYOUT),
     ):
         pass
@@ -208,11 +208,11 @@ def test_check_output_files__never_an_input_and_force_replaces_files_only(tmp_pa
     for out in (scan, tmp_path / "alias.npz"):
         with pytest.raises(OutputOverlapError, match="is the input"):
             check_output_files([tmp_path / "new.npz", out], [scan], force=True)
-    with pytest.raises(OutputExistsError, match="already exists; pass --force"):
+    with pytest.raises(OutputExistsError, match="already exists; pass force=True"):
         check_output_files([tmp_path / "new.npz", scan], [])
     (tmp_path / "d.npz").mkdir()
     with pytest.raises(
-        OutputExistsError, match="is not a file; not replacing it even with --force"
+        OutputExistsError, match="is not a file; not replacing it even with force=True"
     ):
         check_output_files([tmp_path / "d.npz"], [], force=True)
     check_output_files([scan, tmp_path / "new.npz"], [tmp_path / "other.npz"], force=True)

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fuzzyterrain.errors import OutputExistsError
 from fuzzyterrain.scan import RangeScan, read_scan
 from fuzzyterrain.simulate import (
     GroundTruth,
@@ -181,7 +182,7 @@ def test_simulate__generator_seed_is_recorded_and_reproducible() -> None:
 def test_simulate__write_refuses_to_overwrite(tmp_path: Path, flat_noise_free: Sim) -> None:
     scan, truth = flat_noise_free
     write_simulation(tmp_path / "s.npz", scan, truth)
-    with pytest.raises(FileExistsError, match="already exists"):
+    with pytest.raises(OutputExistsError, match=r"already exists \(pass overwrite=True"):
         write_simulation(tmp_path / "s.npz", scan, truth)
     write_simulation(tmp_path / "s.npz", scan, truth, overwrite=True)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.npz", "s.truth.npz"]

@@ -21,6 +21,8 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from types import FrameType
 
+from fuzzyterrain.errors import OutputExistsError
+
 __all__ = ["main"]
 
 #: subcommand name -> module defining ``add_parser(subparsers)`` and ``run(args) -> int``.
@@ -158,6 +160,23 @@ def _console(*, quiet: bool, debug: bool) -> Iterator[None]:
         root.setLevel(old_level)
 
 
+#: Library parameters named at the end of an error's message -> the option that sets them.
+_OPTION_OF = {OutputExistsError: (("force=True", "--force"), ("overwrite=True", "--force"))}
+
+
+def cli_message(exc: BaseException) -> str:
+    """The message of a library error in the CLI's terms: a remedy naming a parameter
+    (``pass force=True``) names the option instead (``pass --force``)."""
+    text = str(exc)
+    for cls, pairs in _OPTION_OF.items():
+        if isinstance(exc, cls):
+            for parameter, option in pairs:
+                head, found, tail = text.rpartition(parameter)  # the remedy ends the message
+                if found:
+                    return f"{head}{option}{tail}"
+    return text
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit code (0 ok, 1 error, 2 usage error, 128 + N signal N)."""
     parser = build_parser()
@@ -183,7 +202,7 @@ def _run(args: argparse.Namespace) -> int:
     except (FuzzyTerrainError, OSError, ValueError) as exc:
         if args.debug:
             raise
-        print(f"fuzzyterrain: error: {exc}", file=sys.stderr)
+        print(f"fuzzyterrain: error: {cli_message(exc)}", file=sys.stderr)
         return 1
     except MemoryError as exc:
         if args.debug:

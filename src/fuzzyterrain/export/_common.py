@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from fuzzyterrain._files import atomic_file, publish_mode, write_error
-from fuzzyterrain.errors import FuzzyTerrainError, OutputWriteError
+from fuzzyterrain.errors import FuzzyTerrainError, OutputExistsError, OutputWriteError
 from fuzzyterrain.export.grid import MapGrid
 
 __all__ = [
@@ -112,14 +112,14 @@ def atomic_dir(path: Path) -> Iterator[Path]:
 
     Raises
     ------
-    FileExistsError
+    OutputExistsError
         If ``path`` exists (before or after the block); a folder output is never overwritten.
     OutputWriteError
         For another ``OSError`` while creating, writing or renaming (disk full, ...).
     """
     if path.exists() or path.is_symlink():
         msg = f"{str(path)!r} already exists; choose a new name or remove it first."
-        raise FileExistsError(msg)
+        raise OutputExistsError(msg)
     try:
         stage = Path(
             tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".partial", dir=path.absolute().parent)
@@ -131,7 +131,7 @@ def atomic_dir(path: Path) -> Iterator[Path]:
         yield inner
         if path.exists() or path.is_symlink():
             msg = f"{str(path)!r} appeared while it was being written; not replacing it."
-            raise FileExistsError(msg)
+            raise OutputExistsError(msg)
         publish_mode(inner, 0o777)
         os.rename(inner, path)
     except OSError as exc:

@@ -1,7 +1,7 @@
-"""Output safety: all-or-nothing output folders, and what ``--force`` may replace.
+"""Output safety: all-or-nothing output folders, and what ``force=True`` may replace.
 
 A command's outputs are written to a hidden staging folder beside the target, which replaces the
-target only when everything succeeded (:func:`staged_output_dir`). ``--force`` replaces only an
+target only when everything succeeded (:func:`staged_output_dir`). ``force`` replaces only an
 *earlier output of the same command*: a folder holding nothing but the files that command writes
 (its :class:`OutputLayout`) and a marker file carrying the command's format tag. No input may lie
 inside the output folder (:func:`check_inputs_outside`).
@@ -105,7 +105,7 @@ def _inside(path: PathArg, folder: PathArg) -> bool:
 
 
 def check_inputs_outside(out_dir: PathArg, inputs: Iterable[PathArg]) -> None:
-    """Refuse inputs inside the output folder (``--force`` would delete them with it).
+    """Refuse inputs inside the output folder (``force`` would delete them with it).
 
     Raises
     ------
@@ -142,10 +142,12 @@ def check_output_files(
     for out in outs:
         if os.path.lexists(out):
             if not force:
-                msg = f"{str(out)!r} already exists; pass --force to overwrite it."
+                msg = f"{str(out)!r} already exists; pass force=True to overwrite it."
                 raise OutputExistsError(msg)
             if not os.path.isfile(out):
-                msg = f"{str(out)!r} exists and is not a file; not replacing it even with --force."
+                msg = (
+                    f"{str(out)!r} exists and is not a file; not replacing it even with force=True."
+                )
                 raise OutputExistsError(msg)
 
 
@@ -172,13 +174,13 @@ def check_output_dir(out_dir: PathArg, *, layout: OutputLayout, force: bool = Fa
             raise OutputExistsError(msg)
         if any(target.iterdir()):
             if not force:
-                msg = f"output {str(out_dir)!r} already exists; use --force to replace it."
+                msg = f"output {str(out_dir)!r} already exists; pass force=True to replace it."
                 raise OutputExistsError(msg)
             reason = _not_replaceable(target, layout)
             if reason is not None:
                 msg = (
                     f"output {str(out_dir)!r} is not an earlier fuzzyterrain output: {reason}; "
-                    "not replacing it even with --force (delete it yourself if it may go)."
+                    "not replacing it even with force=True (delete it yourself if it may go)."
                 )
                 raise OutputExistsError(msg)
     return target

@@ -51,7 +51,7 @@ MAP_LAYOUT = OutputLayout(
         }
     ),
 )
-"""Everything ``fuzzyterrain map`` writes into its folder (``--force`` replaces only that)."""
+"""Everything ``fuzzyterrain map`` writes into its folder (``force=True`` replaces only that)."""
 
 
 def check_formats(formats: Sequence[str]) -> tuple[str, ...]:

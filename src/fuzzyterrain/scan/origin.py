@@ -80,6 +80,6 @@ def check_origin(cloud: PointCloud, *, warn: bool = False) -> None:
             f"{cloud.source}: the scanner origin {origin} lies {dist:.3g} m from the points' "
             f"bounding box, farther than its diagonal ({diag:.3g} m); the scan is sub-sampled "
             "as seen from there. For a georeferenced cloud give the scanner position in the "
-            "file's coordinates (origin_m, --origin)."
+            "file's coordinates (origin_m)."
         )
         warnings.warn(msg, InputWarning, stacklevel=3)

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._files import shown_as, write_error
-from fuzzyterrain.errors import OutputWriteError
+from fuzzyterrain.errors import OutputExistsError, OutputWriteError
 from fuzzyterrain.scan import RangeScan, write_scan
 from fuzzyterrain.simulate._raycast import TerrainTracer, build_tracer, trace_terrain
 from fuzzyterrain.simulate._solids import Solid, intersect_solids
@@ -256,7 +256,7 @@ def write_simulation(
     scan : RangeScan
     truth : GroundTruth
     overwrite : bool
-        Replace existing files (otherwise ``FileExistsError``).
+        Replace existing files (otherwise :class:`~fuzzyterrain.errors.OutputExistsError`).
 
     Returns
     -------
@@ -265,8 +265,8 @@ def write_simulation(
 
     Raises
     ------
-    FileExistsError
-        If a file exists and ``overwrite`` is false.
+    OutputExistsError
+        If a file exists and ``overwrite`` is false (a ``FileExistsError``).
     OutputWriteError
         If the disk is full or another I/O error stops the write.
     """
@@ -276,7 +276,7 @@ def write_simulation(
         for p in (scan_path, truth_path):
             if p.exists():
                 msg = f"{str(p)!r} already exists (pass overwrite=True to replace it)."
-                raise FileExistsError(msg)
+                raise OutputExistsError(msg)
     extras = simulation_extras(truth, truth_file=truth_path.name)
     tmp_files: list[Path] = []
     try:
