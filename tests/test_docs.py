@@ -144,6 +144,82 @@ def test_layer_of__finds_an_upward_import() -> None:
     assert layer_of(module_file("fuzzyterrain.cli.main"), layers) == max(layers.values())
 
 
+def imported_modules(source: str) -> set[str]:
+    """Modules of the package a module's source imports anywhere (top level, in functions, under
+    ``TYPE_CHECKING``), as dotted names of existing modules."""
+    found = set()
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names = [node.module, *(f"{node.module}.{a.name}" for a in node.names)]
+        elif isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        else:
+            continue
+        for name in names:
+            while name.startswith("fuzzyterrain.") and not module_file(name).is_file():
+                name = name.rpartition(".")[0]
+            if name.startswith("fuzzyterrain."):
+                found.add(name)
+    return found
+
+
+def import_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan's algorithm)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    cycles = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        for w in graph.get(v, set()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while (w := stack.pop()) != v:
+                component.append(w)
+            if component:
+                cycles.append(sorted([v, *component]))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return cycles
+
+
+#: A cycle inside a module another change is rewriting (export/grid.py).
+_PENDING_CYCLES = [["fuzzyterrain.export._common", "fuzzyterrain.export.grid"]]
+
+
+def test_architecture__no_import_cycles() -> None:
+    graph = {}
+    for file in sorted(SRC.rglob("*.py")):
+        parts = file.relative_to(SRC.parent).with_suffix("").parts
+        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        graph[name] = imported_modules(file.read_text()) - {name}
+    cycles = [c for c in import_cycles(graph) if c not in _PENDING_CYCLES]
+    assert not cycles, f"import cycles (make the dependency one-way): {cycles}"
+
+
+def test_import_cycles__finds_a_cycle_through_a_type_checking_import() -> None:
+    source = (
+        "if TYPE_CHECKING:\n    from fuzzyterrain.evaluation.experiments import ExperimentConfig"
+    )
+    graph = {
+        "fuzzyterrain.evaluation.results": imported_modules(source),
+        "fuzzyterrain.evaluation.experiments": {"fuzzyterrain.evaluation.results"},
+        "fuzzyterrain.evaluation.config": set(),
+    }
+    assert import_cycles(graph) == [
+        ["fuzzyterrain.evaluation.experiments", "fuzzyterrain.evaluation.results"]
+    ]
+
+
 def fake_results(folder: Path) -> Path:
     (folder / "reproduce").mkdir(parents=True)
     (folder / "demo").mkdir()

@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 if TYPE_CHECKING:
     from fuzzyterrain.baselines.qslim import QSlimMesh
-    from fuzzyterrain.evaluation.experiments import ExperimentConfig
+    from fuzzyterrain.evaluation.config import ExperimentConfig
     from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 
 __all__ = ["ExperimentResults", "FigureData", "ModelResult", "ObstacleShare", "SceneResult"]
