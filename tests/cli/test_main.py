@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -40,3 +42,14 @@ def test_main__existing_output_names_the_flag(
         err
         == f"fuzzyterrain: error: {str(tmp_path / 's.npz')!r} already exists; pass --force to overwrite it.\n"
     )
+
+
+def test_python_m_fuzzyterrain__runs_the_cli() -> None:
+    out = subprocess.run(
+        [sys.executable, "-m", "fuzzyterrain", "simulate", "--list"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert (out.returncode, out.stderr) == (0, "")
+    assert out.stdout.split()[0] == "none"
