@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import argparse
+import math
 import subprocess
 import sys
 import time
@@ -10,10 +12,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyterrain.cli.main import main
-from fuzzyterrain.cli.simulate_cmd import SCENE_NAMES
+from fuzzyterrain.cli.main import build_parser, main
+from fuzzyterrain.cli.simulate_cmd import SCENE_NAMES, dpsi_deg_type, seed_type
 from fuzzyterrain.scan import read_scan
-from fuzzyterrain.simulate import list_scenes, read_ground_truth
+from fuzzyterrain.simulate import (
+    DPSI_MAX_DEG,
+    DPSI_MIN_DEG,
+    ScannerConfig,
+    SimulationConfig,
+    list_scenes,
+    read_ground_truth,
+)
 
 FAST = ["--dpsi-deg", "4.24", "--flat"]
 
@@ -141,3 +150,37 @@ def test_simulate_cmd__help_is_fast_and_imports_no_numpy() -> None:
     elapsed, numpy_loaded = out.stdout.split()
     assert numpy_loaded == "False"
     assert float(elapsed) < 0.3 and time.perf_counter() - t0 < 5
+
+
+def _option_type(command: str, option: str) -> object:
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    parser = sub.choices[command]  # type: ignore[index]
+    return next(a.type for a in parser._actions if option in a.option_strings)
+
+
+@pytest.mark.parametrize("command", ["simulate", "reproduce"])
+def test_seed_and_dpsi_options__share_one_parser_with_the_library_limits(command: str) -> None:
+    assert _option_type(command, "--seed") is seed_type
+    assert _option_type(command, "--dpsi-deg") is dpsi_deg_type
+
+
+@pytest.mark.parametrize("dpsi_deg", [DPSI_MIN_DEG, DPSI_MAX_DEG, 0.0669, 4.2401, math.nan])
+def test_dpsi_deg_type__agrees_with_the_scanner_model(dpsi_deg: float) -> None:
+    try:
+        ScannerConfig(dpsi_deg=dpsi_deg)
+    except ValueError:
+        with pytest.raises(argparse.ArgumentTypeError, match=r"\[0\.067, 4\.24\]"):
+            dpsi_deg_type(repr(dpsi_deg))
+    else:
+        assert dpsi_deg_type(repr(dpsi_deg)) == dpsi_deg
+
+
+@pytest.mark.parametrize("seed", [0, 2**63 - 1, 2**63, -1])
+def test_seed_type__agrees_with_the_simulation_config(seed: int) -> None:
+    try:
+        SimulationConfig(scene="none", seed=seed)
+    except ValueError:
+        with pytest.raises(argparse.ArgumentTypeError, match=r"in \[0, 2\*\*63 - 1\]"):
+            seed_type(str(seed))
+    else:
+        assert seed_type(str(seed)) == seed

@@ -12,20 +12,19 @@ import time
 from pathlib import Path
 from typing import Any
 
+from fuzzyterrain._limits import DEFAULT_DPSI_DEG
 from fuzzyterrain.cli.options import add_filter_arguments, add_pose_arguments
+from fuzzyterrain.cli.simulate_cmd import SCENE_NAMES, dpsi_deg_type, seed_type
 
 __all__ = ["DEFAULT_SCENES", "add_parser", "run"]
 
 DEFAULT_SCENES = ("none", "far", "close-side", "close-front")
 """The paper's four scenes, in the order of its Table 2."""
 
-_DPSI_MIN_DEG, _DPSI_MAX_DEG = 0.067, 4.24  # the scanner's range (paper section 3.1)
-_DEFAULT_SEED, _DEFAULT_DPSI_DEG = 0, 0.278
+_DEFAULT_SEED = 0
 
 
 def _scene_list(text: str) -> tuple[str, ...]:
-    from fuzzyterrain.cli.simulate_cmd import SCENE_NAMES
-
     names = tuple(n.strip() for n in text.split(",") if n.strip())
     bad = [n for n in names if n not in SCENE_NAMES]
     if not names or bad:
@@ -35,30 +34,6 @@ def _scene_list(text: str) -> tuple[str, ...]:
         msg = f"scenes must not repeat, got {text!r}"
         raise argparse.ArgumentTypeError(msg)
     return names
-
-
-def _dpsi_deg(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not _DPSI_MIN_DEG <= value <= _DPSI_MAX_DEG:
-        msg = (
-            f"expected a pitch step in [{_DPSI_MIN_DEG:g}, {_DPSI_MAX_DEG:g}] degrees, got {text!r}"
-        )
-        raise argparse.ArgumentTypeError(msg)
-    return value
-
-
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = -1
-    if not 0 <= value < 2**63:
-        msg = f"expected an integer in [0, 2**63 - 1], got {text!r}"
-        raise argparse.ArgumentTypeError(msg)
-    return value
 
 
 def add_parser(subparsers: Any) -> None:
@@ -82,11 +57,11 @@ def add_parser(subparsers: Any) -> None:
         help="range images, point clouds or ROS bags; default: the simulated scenes",
     )
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
-    p.add_argument("--seed", type=_seed, help=f"simulation seed (default {_DEFAULT_SEED})")
+    p.add_argument("--seed", type=seed_type, help=f"simulation seed (default {_DEFAULT_SEED})")
     p.add_argument(
         "--dpsi-deg",
-        type=_dpsi_deg,
-        help=f"pitch step of the simulated scans in degrees (default {_DEFAULT_DPSI_DEG})",
+        type=dpsi_deg_type,
+        help=f"pitch step of the simulated scans in degrees (default {DEFAULT_DPSI_DEG})",
     )
     p.add_argument(
         "--scenes",
@@ -176,7 +151,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         names = DEFAULT_SCENES if args.scenes is None else args.scenes
         seed = _DEFAULT_SEED if args.seed is None else args.seed
-        dpsi_deg = _DEFAULT_DPSI_DEG if args.dpsi_deg is None else args.dpsi_deg
+        dpsi_deg = DEFAULT_DPSI_DEG if args.dpsi_deg is None else args.dpsi_deg
         scenes = [SimulatedScene(scene=n, seed=seed, dpsi_deg=dpsi_deg) for n in names]
     config = ExperimentConfig(qslim=args.qslim)
     extra: dict[str, Any] = {"scans": [str(p) for p in args.scans]}

@@ -11,12 +11,12 @@ import time
 from pathlib import Path
 from typing import Any
 
-__all__ = ["SCENE_NAMES", "add_parser", "run"]
+from fuzzyterrain._limits import DEFAULT_DPSI_DEG, DPSI_MAX_DEG, DPSI_MIN_DEG, SEED_MAX
+
+__all__ = ["SCENE_NAMES", "add_parser", "dpsi_deg_type", "run", "seed_type"]
 
 #: Built-in scenes (kept equal to ``fuzzyterrain.simulate.list_scenes()``; a test checks it).
 SCENE_NAMES = ("none", "close-front", "close-side", "far")
-
-_DPSI_MIN_DEG, _DPSI_MAX_DEG = 0.067, 4.24
 
 
 def _float_in(lo: float, hi: float) -> Any:
@@ -34,16 +34,20 @@ def _float_in(lo: float, hi: float) -> Any:
     return parse
 
 
-def _seed(text: str) -> int:
+def seed_type(text: str) -> int:
+    """An argparse ``type``: a simulation seed, an integer in ``[0, SEED_MAX]``."""
     try:
         value = int(text)
     except ValueError:
-        msg = f"expected a non-negative integer, got {text!r}"
-        raise argparse.ArgumentTypeError(msg) from None
-    if not 0 <= value < 2**63:
-        msg = f"expected an integer in [0, 2**63 - 1], got {text}"
+        value = -1
+    if not 0 <= value <= SEED_MAX:
+        msg = f"expected an integer in [0, 2**63 - 1], got {text!r}"
         raise argparse.ArgumentTypeError(msg)
     return value
+
+
+dpsi_deg_type = _float_in(DPSI_MIN_DEG, DPSI_MAX_DEG)
+"""An argparse ``type``: a pitch step within the scanner's range, in degrees."""
 
 
 def add_parser(subparsers: Any) -> None:
@@ -65,12 +69,13 @@ def add_parser(subparsers: Any) -> None:
     )
     p.add_argument("--list", action="store_true", help="list the scenes and exit")
     p.add_argument("--out", "-o", metavar="SCAN.npz", help="output scan file (.npz)")
-    p.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=seed_type, default=0, help="random seed (default 0)")
     p.add_argument(
         "--dpsi-deg",
-        type=_float_in(_DPSI_MIN_DEG, _DPSI_MAX_DEG),
-        default=0.278,
-        help="pitch step in degrees, 0.067..4.24 (default 0.278)",
+        type=dpsi_deg_type,
+        default=DEFAULT_DPSI_DEG,
+        help=f"pitch step in degrees, {DPSI_MIN_DEG:g}..{DPSI_MAX_DEG:g} "
+        f"(default {DEFAULT_DPSI_DEG:g})",
     )
     p.add_argument(
         "--psi-min-deg",

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._limits import DEFAULT_DPSI_DEG, DPSI_MAX_DEG, DPSI_MIN_DEG
+
 __all__ = [
     "DPSI_MAX_DEG",
     "DPSI_MIN_DEG",
@@ -39,10 +41,6 @@ __all__ = [
     "scan_time_s",
 ]
 
-DPSI_MIN_DEG = 0.067
-"""Finest pitch step of the scanner (degrees)."""
-DPSI_MAX_DEG = 4.24
-"""Coarsest pitch step of the scanner (degrees)."""
 FULL_PITCH_FOV_DEG = 135.0
 """Pitch field of view the paper's scan times refer to (degrees)."""
 
@@ -118,7 +116,7 @@ class ScannerConfig:
     dphi_deg: float = 0.25
     phi_min_deg: float = -135.0
     phi_max_deg: float = 135.0
-    dpsi_deg: float = 0.278
+    dpsi_deg: float = DEFAULT_DPSI_DEG
     psi_min_deg: float = -90.0
     psi_max_deg: float = 45.0
     sensor_height_m: float = 1.0

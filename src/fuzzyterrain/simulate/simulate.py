@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._files import shown_as, write_error
+from fuzzyterrain._limits import SEED_MAX
 from fuzzyterrain.errors import OutputExistsError, OutputWriteError
 from fuzzyterrain.scan import RangeScan, write_scan
 from fuzzyterrain.simulate._raycast import TerrainTracer, build_tracer, trace_terrain
@@ -61,8 +62,6 @@ logger = logging.getLogger(__name__)
 
 CHUNK_BEAMS = 65536
 """Beams traced at once (bounds the working memory to a few tens of MB)."""
-
-_SEED_MAX = 2**63 - 1
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -112,7 +111,7 @@ class SimulationConfig:
         ):
             msg = f"seed must be an int, a numpy Generator or None, got {type(seed).__name__}."
             raise TypeError(msg)
-        if isinstance(seed, int) and not 0 <= seed <= _SEED_MAX:
+        if isinstance(seed, int) and not 0 <= seed <= SEED_MAX:
             msg = f"seed must be in [0, 2**63 - 1], got {seed}."
             raise ValueError(msg)
         object.__setattr__(self, "scene", scene)
@@ -129,7 +128,7 @@ def _resolve_seed(seed: int | np.random.Generator | None) -> int:
     if isinstance(seed, int):
         return seed
     gen = seed if seed is not None else np.random.default_rng()
-    return int(gen.integers(0, _SEED_MAX, endpoint=True))
+    return int(gen.integers(0, SEED_MAX, endpoint=True))
 
 
 @functools.lru_cache(maxsize=2)
