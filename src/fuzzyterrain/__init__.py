@@ -5,7 +5,7 @@ stays fast::
 
     import fuzzyterrain as ft
 
-    scan = ft.read_scan("scan.npz")
+    scan = ft.read("scan.npz")  # or a point cloud / ROS bag: ft.read("cloud.pcd")
     result = ft.build_map(scan, ft.MapConfig(k=7, p=0.5))
     z = result.map.masked_elevation(x, y)
 """
@@ -46,6 +46,7 @@ _EXPORTS = {
     "fit_reliability": "fuzzyterrain.mapping.reliability",
     "load_map": "fuzzyterrain.export.map_json",
     "occupancy_grid": "fuzzyterrain.mapping.reliability",
+    "read": "fuzzyterrain.scan.read",
     "read_scan": "fuzzyterrain.scan.npz",
     "sample_grid": "fuzzyterrain.export.grid",
     "save_map": "fuzzyterrain.export.map_json",

@@ -151,84 +151,76 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(run=run)
 
 
-def _load_source(args: argparse.Namespace) -> Any:
-    from fuzzyterrain.scan import read_scan
+#: Options of ``fuzzyterrain.read`` -> the flags that set them.
+_FLAGS = {
+    "min_range_m": "--min-range",
+    "max_range_m": "--max-range",
+    "max_height_m": "--max-height",
+    "transform": "--transform",
+    "frame": "--frame",
+    "rotation_axis": "--rotation-axis",
+    "resolution_rad": "--resolution-deg",
+    "origin_m": "--origin",
+    "topic": "--topic",
+    "index": "--index",
+    "time_s": "--time",
+}
 
+
+def _read_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The options of ``fuzzyterrain.read`` given on the command line (``None``: not given)."""
+    return {
+        "min_range_m": args.min_range,
+        "max_range_m": args.max_range,
+        "max_height_m": args.max_height,
+        "transform": args.transform,
+        "frame": args.frame,
+        "rotation_axis": args.rotation_axis,
+        "resolution_rad": _radians(args.resolution_deg),
+        "origin_m": args.origin,
+        "topic": args.topic,
+        "index": args.index,
+        "time_s": args.time,
+    }
+
+
+def _load_source(args: argparse.Namespace) -> Any:
     if args.scan is None:
         from fuzzyterrain.simulate import default_demo_scan
 
         log.info("no SCAN given: simulating the close-front scene (full resolution)")
         scan = default_demo_scan()
-    elif args.scan.suffix.lower() == ".npz":
-        scan = read_scan(args.scan, min_range_m=args.min_range, max_range_m=args.max_range)
-    else:
-        from fuzzyterrain.cli.progress import progress_bar
-        from fuzzyterrain.scan.readers import read_point_cloud
+        if args.max_height is not None:
+            from fuzzyterrain.scan.range_scan import drop_above
 
-        with progress_bar(not args.quiet, unit="msg") as progress:
-            return read_point_cloud(
-                args.scan,
-                transform=args.transform,
-                frame=args.frame or "paper",
-                rotation_axis=args.rotation_axis,
-                resolution_rad=_radians(args.resolution_deg),
-                origin_m=args.origin,
-                topic=args.topic,
-                index=args.index,
-                time_s=args.time,
-                min_range_m=args.min_range,
-                max_height_m=args.max_height,
-                progress=progress,
-            )
-    if args.max_height is not None:
-        from fuzzyterrain.scan.range_scan import drop_above
+            scan = drop_above(scan, args.max_height)
+        return scan
+    from fuzzyterrain.cli.progress import progress_bar
+    from fuzzyterrain.scan.read import read
 
-        scan = drop_above(scan, args.max_height)
-    return scan
-
-
-_CLOUD_ONLY = (
-    ("--transform", "transform"),
-    ("--frame", "frame"),
-    ("--rotation-axis", "rotation_axis"),
-    ("--resolution-deg", "resolution_deg"),
-    ("--topic", "topic"),
-    ("--index", "index"),
-    ("--origin", "origin"),
-    ("--time", "time"),
-)
+    with progress_bar(not args.quiet, unit="msg") as progress:
+        return read(args.scan, **_read_options(args), progress=progress)
 
 
 def _source_problem(args: argparse.Namespace) -> str | None:
     """What contradicts the kind of SCAN (known from its name, before it is read), or ``None``."""
-    from fuzzyterrain.scan.pose import axis_vector
-    from fuzzyterrain.scan.readers import BAG_SUFFIXES
+    from fuzzyterrain.scan.read import CLOUD_OPTIONS, check_read_options
 
-    scan: Path | None = args.scan
-    lo, hi = args.min_range, args.max_range
-    if lo is not None and hi is not None and lo >= hi:
-        return f"--min-range {lo:g} must be below --max-range {hi:g}."
-    given = [flag for flag, name in _CLOUD_ONLY if getattr(args, name) is not None]
-    if scan is None or scan.suffix.lower() == ".npz":
-        if scan is None and (args.min_range is not None or args.max_range is not None):
-            return "--min-range/--max-range apply to a SCAN, not to the built-in demo scene."
-        what = "the built-in demo scene" if scan is None else "range images (.npz)"
-        return f"{', '.join(given)}: for point clouds and bags only, not {what}." if given else None
-    if args.max_range is not None:
-        return "--max-range applies to range images; crop point clouds with --max-height."
-    is_bag = scan.suffix.lower() in BAG_SUFFIXES or scan.is_dir()  # a ROS 2 bag folder
-    if not is_bag and (args.topic is not None or args.time is not None):
-        return f"--topic/--time apply to ROS bags ({', '.join(BAG_SUFFIXES)}, a folder) only."
-    if args.index is not None and args.time is not None:
-        return "give --index or --time, not both."
-    if args.index is not None and not is_bag and scan.suffix.lower() != ".e57":
-        return "--index applies to ROS bags and E57 files only."
-    if args.rotation_axis is not None:
+    options = _read_options(args)
+    if args.scan is not None:
         try:
-            axis_vector(args.rotation_axis)
+            check_read_options(args.scan, options, names=_FLAGS)
         except ValueError as exc:
-            return f"--rotation-axis: {exc}"
-    return None
+            return str(exc)
+        return None
+    if args.min_range is not None or args.max_range is not None:
+        return "--min-range/--max-range apply to a SCAN, not to the built-in demo scene."
+    given = [_FLAGS[name] for name in CLOUD_OPTIONS if options[name] is not None]
+    return (
+        f"{', '.join(given)}: for point clouds and bags only, not the built-in demo scene."
+        if given
+        else None
+    )
 
 
 def _radians(pair: list[float] | None) -> tuple[float, float] | None:
