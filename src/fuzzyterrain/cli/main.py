@@ -1,7 +1,10 @@
 """``fuzzyterrain`` command line: argument parsing only; each subcommand calls the public API.
 
 Subcommand modules are imported when the parser is built, but they import numpy, scipy and the
-library itself only inside their ``run`` function, so ``fuzzyterrain --help`` stays fast.
+library itself only inside their command function, so ``fuzzyterrain --help`` stays fast. Each
+command is a typed function with keyword parameters returning the exit code
+(``map_command``, ``simulate_command``, ``reproduce_command``), which tests call in-process;
+its module's ``run(args)`` adapts the parsed arguments to it.
 
 SIGTERM and SIGHUP stop a run like Ctrl-C does: partial outputs are removed, one line goes to
 stderr and the exit code is 128 + the signal number (143, 129); Ctrl-C exits with 130.
@@ -25,7 +28,8 @@ from fuzzyterrain.errors import OutputExistsError
 
 __all__ = ["main"]
 
-#: subcommand name -> module defining ``add_parser(subparsers)`` and ``run(args) -> int``.
+#: subcommand name -> module defining ``add_parser(subparsers)`` and ``run(args) -> int``
+#: (the adapter from the parsed arguments to its typed command function).
 SUBCOMMANDS = {
     "map": "fuzzyterrain.cli.map_cmd",
     "simulate": "fuzzyterrain.cli.simulate_cmd",

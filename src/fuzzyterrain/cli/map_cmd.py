@@ -5,8 +5,9 @@ from __future__ import annotations
 import argparse
 import logging
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fuzzyterrain.cli.options import (
     MAX_RANGE_M,
@@ -15,7 +16,11 @@ from fuzzyterrain.cli.options import (
     real_type,
 )
 
-__all__ = ["add_parser", "run"]
+if TYPE_CHECKING:
+    from fuzzyterrain.mapping.config import MapConfig
+    from fuzzyterrain.scan.pose import Frame
+
+__all__ = ["add_parser", "map_command", "run"]
 
 log = logging.getLogger(__name__)
 
@@ -167,53 +172,35 @@ _FLAGS = {
 }
 
 
-def _read_options(args: argparse.Namespace) -> dict[str, Any]:
-    """The options of ``fuzzyterrain.read`` given on the command line (``None``: not given)."""
-    return {
-        "min_range_m": args.min_range,
-        "max_range_m": args.max_range,
-        "max_height_m": args.max_height,
-        "transform": args.transform,
-        "frame": args.frame,
-        "rotation_axis": args.rotation_axis,
-        "resolution_rad": _radians(args.resolution_deg),
-        "origin_m": args.origin,
-        "topic": args.topic,
-        "index": args.index,
-        "time_s": args.time,
-    }
-
-
-def _load_source(args: argparse.Namespace) -> Any:
-    if args.scan is None:
+def _load_source(scan: Path | None, options: dict[str, Any], *, quiet: bool) -> Any:
+    if scan is None:
         from fuzzyterrain.simulate import default_demo_scan
 
         log.info("no SCAN given: simulating the close-front scene (full resolution)")
-        scan = default_demo_scan()
-        if args.max_height is not None:
+        demo = default_demo_scan()
+        if options["max_height_m"] is not None:
             from fuzzyterrain.scan.range_scan import drop_above
 
-            scan = drop_above(scan, args.max_height)
-        return scan
+            demo = drop_above(demo, options["max_height_m"])
+        return demo
     from fuzzyterrain.cli.progress import progress_bar
     from fuzzyterrain.scan.read import read
 
-    with progress_bar(not args.quiet, unit="msg") as progress:
-        return read(args.scan, **_read_options(args), progress=progress)
+    with progress_bar(not quiet, unit="msg") as progress:
+        return read(scan, **options, progress=progress)
 
 
-def _source_problem(args: argparse.Namespace) -> str | None:
+def _source_problem(scan: Path | None, options: dict[str, Any]) -> str | None:
     """What contradicts the kind of SCAN (known from its name, before it is read), or ``None``."""
     from fuzzyterrain.scan.read import CLOUD_OPTIONS, check_read_options
 
-    options = _read_options(args)
-    if args.scan is not None:
+    if scan is not None:
         try:
-            check_read_options(args.scan, options, names=_FLAGS)
+            check_read_options(scan, options, names=_FLAGS)
         except ValueError as exc:
             return str(exc)
         return None
-    if args.min_range is not None or args.max_range is not None:
+    if options["min_range_m"] is not None or options["max_range_m"] is not None:
         return "--min-range/--max-range apply to a SCAN, not to the built-in demo scene."
     given = [_FLAGS[name] for name in CLOUD_OPTIONS if options[name] is not None]
     return (
@@ -223,7 +210,7 @@ def _source_problem(args: argparse.Namespace) -> str | None:
     )
 
 
-def _radians(pair: list[float] | None) -> tuple[float, float] | None:
+def _radians(pair: Sequence[float] | None) -> tuple[float, float] | None:
     return None if pair is None else (math.radians(pair[0]), math.radians(pair[1]))
 
 
@@ -242,46 +229,13 @@ def _report(summary: dict[str, Any], out: Path, written: list[str]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Execute ``fuzzyterrain map``; returns the exit code."""
-    from fuzzyterrain.cli.safety import check_output_args
+    """Run ``fuzzyterrain map`` from parsed arguments; returns the exit code."""
     from fuzzyterrain.cli.usage import UsageError
-    from fuzzyterrain.export.grid import check_grid_step, sample_grid
-    from fuzzyterrain.export.gridmap import check_frame_id
-    from fuzzyterrain.export.outdir import staged_output_dir
-    from fuzzyterrain.export.outputs import (
-        DEFAULT_FORMATS,
-        MAP_LAYOUT,
-        check_formats,
-        write_outputs,
-        write_summary,
-    )
-    from fuzzyterrain.export.plot import plot_available
     from fuzzyterrain.mapping.config import MapConfig
-    from fuzzyterrain.mapping.pipeline import build_map
 
-    # Everything that can be checked without the data is checked before any work is done.
-    if args.format is None:
-        formats = [
-            f for f in DEFAULT_FORMATS if f != "png" or (plot_available() and not args.no_plot)
-        ]
-    else:
-        formats = args.format
-    formats = list(check_formats(formats))  # unknown names, missing optional libraries
-    if args.no_plot and "png" in formats:
-        msg = "--no-plot contradicts --format png; drop one of them."
-        raise UsageError(msg)
-    try:
-        check_frame_id(args.frame_id)
-    except ValueError as exc:
-        msg = f"--frame-id: {exc}"
-        raise UsageError(msg) from None
     if args.epochs is not None and args.train != "hybrid":
         msg = "--epochs applies to --train hybrid only."
         raise UsageError(msg)
-    problem = _source_problem(args)
-    if problem is not None:
-        raise UsageError(problem)
-    check_output_args(args, MAP_LAYOUT)
     try:  # option values: usage errors, found before any data is read
         config = MapConfig(
             k=args.k,
@@ -294,19 +248,123 @@ def run(args: argparse.Namespace) -> int:
             train=args.train,
             epochs=10 if args.epochs is None else args.epochs,
         )
-        check_grid_step(config.partition(), args.grid_step)
     except ValueError as exc:
         raise UsageError(str(exc)) from exc
-    source = _load_source(args)
+    return map_command(
+        scan=args.scan,
+        out=args.out,
+        config=config,
+        transform=args.transform,
+        frame=args.frame,
+        rotation_axis=args.rotation_axis,
+        resolution_deg=None if args.resolution_deg is None else tuple(args.resolution_deg),
+        topic=args.topic,
+        index=args.index,
+        origin_m=args.origin,
+        time_s=args.time,
+        min_range_m=args.min_range,
+        max_range_m=args.max_range,
+        max_height_m=args.max_height,
+        formats=args.format,
+        grid_step_m=args.grid_step,
+        frame_id=args.frame_id,
+        plot=not args.no_plot,
+        force=args.force,
+        quiet=args.quiet,
+    )
+
+
+def map_command(
+    *,
+    scan: Path | None,
+    out: Path,
+    config: MapConfig,
+    transform: Path | None = None,
+    frame: Frame | None = None,
+    rotation_axis: str | None = None,
+    resolution_deg: tuple[float, float] | None = None,
+    topic: str | None = None,
+    index: int | None = None,
+    origin_m: tuple[float, float, float] | None = None,
+    time_s: float | None = None,
+    min_range_m: float | None = None,
+    max_range_m: float | None = None,
+    max_height_m: float | None = None,
+    formats: Sequence[str] | None = None,
+    grid_step_m: float = 0.1,
+    frame_id: str = "map",
+    plot: bool = True,
+    force: bool = False,
+    quiet: bool = False,
+) -> int:
+    """``fuzzyterrain map``: map ``scan`` (``None``: the demo scene) with ``config`` into the
+    folder ``out``; returns the exit code. The reader options are those of
+    :func:`fuzzyterrain.read` (``resolution_deg`` in degrees); ``formats`` default json, grid and
+    png (without ``plot``: no png).
+
+    Raises
+    ------
+    UsageError
+        If options contradict each other or the kind of ``scan`` (before anything is read).
+    """
+    from fuzzyterrain.cli.safety import check_output_folder
+    from fuzzyterrain.cli.usage import UsageError
+    from fuzzyterrain.export.grid import check_grid_step, sample_grid
+    from fuzzyterrain.export.gridmap import check_frame_id
+    from fuzzyterrain.export.outdir import staged_output_dir
+    from fuzzyterrain.export.outputs import (
+        DEFAULT_FORMATS,
+        MAP_LAYOUT,
+        check_formats,
+        write_outputs,
+        write_summary,
+    )
+    from fuzzyterrain.export.plot import plot_available
+    from fuzzyterrain.mapping.pipeline import build_map
+
+    # Everything that can be checked without the data is checked before any work is done.
+    if formats is None:
+        formats = [f for f in DEFAULT_FORMATS if f != "png" or (plot_available() and plot)]
+    formats = list(check_formats(formats))  # unknown names, missing optional libraries
+    if not plot and "png" in formats:
+        msg = "--no-plot contradicts --format png; drop one of them."
+        raise UsageError(msg)
+    try:
+        check_frame_id(frame_id)
+    except ValueError as exc:
+        msg = f"--frame-id: {exc}"
+        raise UsageError(msg) from None
+    options = {
+        "min_range_m": min_range_m,
+        "max_range_m": max_range_m,
+        "max_height_m": max_height_m,
+        "transform": transform,
+        "frame": frame,
+        "rotation_axis": rotation_axis,
+        "resolution_rad": _radians(resolution_deg),
+        "origin_m": origin_m,
+        "topic": topic,
+        "index": index,
+        "time_s": time_s,
+    }
+    problem = _source_problem(scan, options)
+    if problem is not None:
+        raise UsageError(problem)
+    check_output_folder(out, [scan, transform], force=force, layout=MAP_LAYOUT)
+    try:
+        check_grid_step(config.partition(), grid_step_m)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from exc
+    source = _load_source(scan, options, quiet=quiet)
     result = build_map(source, config)
-    grid = sample_grid(result.map, step_m=args.grid_step)
+    grid = sample_grid(result.map, step_m=grid_step_m)
     summary = result.summary()
-    summary["source"] = str(getattr(source, "source", args.scan))
-    with staged_output_dir(args.out, layout=MAP_LAYOUT, force=args.force) as stage:
+    summary["source"] = str(getattr(source, "source", scan))
+    with staged_output_dir(out, layout=MAP_LAYOUT, force=force) as stage:
         written = write_outputs(
-            stage, result.map, grid, formats, title=summary["source"], frame_id=args.frame_id
+            stage, result.map, grid, formats, title=summary["source"], frame_id=frame_id
         )
         written.append(write_summary(stage, summary))
-    if not args.quiet:
-        print(_report(summary, args.out, written))
+    if not quiet:
+        print(_report(summary, out, written))
     return 0

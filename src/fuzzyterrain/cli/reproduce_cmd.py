@@ -1,6 +1,7 @@
 """``fuzzyterrain reproduce``: the paper's Tables 1 and 2 and Figs. 4–7, beside its numbers.
 
-numpy and the library are imported inside :func:`run` only, so ``fuzzyterrain --help`` stays fast.
+numpy and the library are imported inside :func:`reproduce_command` only, so
+``fuzzyterrain --help`` stays fast. :func:`run` adapts the parsed arguments to it.
 """
 
 from __future__ import annotations
@@ -9,14 +10,18 @@ import argparse
 import os
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fuzzyterrain._limits import DEFAULT_DPSI_DEG
 from fuzzyterrain.cli.options import add_filter_arguments, add_pose_arguments
 from fuzzyterrain.cli.simulate_cmd import SCENE_NAMES, dpsi_deg_type, seed_type
 
-__all__ = ["DEFAULT_SCENES", "add_parser", "run"]
+if TYPE_CHECKING:
+    from fuzzyterrain.scan.pose import Frame
+
+__all__ = ["DEFAULT_SCENES", "add_parser", "reproduce_command", "run"]
 
 DEFAULT_SCENES = ("none", "far", "close-side", "close-front")
 """The paper's four scenes, in the order of its Table 2."""
@@ -93,44 +98,93 @@ def _single_blas_thread() -> None:
             os.environ.setdefault(var, "1")
 
 
-_SIMULATION_FLAGS = (("--seed", "seed"), ("--dpsi-deg", "dpsi_deg"))
-_POSE_FLAGS = (("--transform", "transform"), ("--frame", "frame"))
-_READER_FLAGS = (*_POSE_FLAGS, ("--min-range", "min_range"), ("--max-height", "max_height"))
+def run(args: argparse.Namespace) -> int:
+    """Run ``fuzzyterrain reproduce`` from parsed arguments; returns the exit code."""
+    return reproduce_command(
+        scans=args.scans,
+        out=args.out,
+        seed=args.seed,
+        dpsi_deg=args.dpsi_deg,
+        scenes=args.scenes,
+        qslim=args.qslim,
+        transform=args.transform,
+        frame=args.frame,
+        min_range_m=args.min_range,
+        max_height_m=args.max_height,
+        figures=not args.no_figures,
+        force=args.force,
+        quiet=args.quiet,
+    )
 
 
-def _usage_error(args: argparse.Namespace) -> str | None:
-    """What is wrong with the combination of arguments (known before any read), or ``None``."""
-    if args.scans and args.scenes is not None:
+def _usage_error(
+    scans: Sequence[Path],
+    scenes: Sequence[str] | None,
+    simulation: dict[str, object],
+    pose: dict[str, object],
+    filters: dict[str, object],
+) -> str | None:
+    """What is wrong with the combination of arguments (known before any read), or ``None``;
+    ``simulation``, ``pose`` and ``filters`` map flags to values (``None``: not given)."""
+    given = {
+        kind: [f for f, v in flags.items() if v is not None]
+        for kind, flags in (("simulation", simulation), ("pose", pose), ("filters", filters))
+    }
+    if scans and scenes is not None:
         return "give SCAN files or --scenes, not both"
-    if args.scans:
-        given = [f for f, name in _SIMULATION_FLAGS if getattr(args, name) is not None]
-        if given:
-            return f"{', '.join(given)} apply to the simulated scenes, not to SCAN files"
-        pose = [f for f, name in _POSE_FLAGS if getattr(args, name) is not None]
-        images = [str(p) for p in args.scans if p.suffix.lower() == ".npz" and not p.is_dir()]
-        if pose and images:
+    if scans:
+        if given["simulation"]:
             return (
-                f"{', '.join(pose)} apply to point clouds and bags, not range images "
+                f"{', '.join(given['simulation'])} apply to the simulated scenes, not to SCAN files"
+            )
+        images = [str(p) for p in scans if p.suffix.lower() == ".npz" and not p.is_dir()]
+        if given["pose"] and images:
+            return (
+                f"{', '.join(given['pose'])} apply to point clouds and bags, not range images "
                 f"({', '.join(images)})"
             )
-    else:
-        given = [flag for flag, name in _READER_FLAGS if getattr(args, name) is not None]
-        if given:
-            return f"{', '.join(given)} apply to SCAN files, not to the simulated scenes"
+        return None
+    readers = given["pose"] + given["filters"]
+    if readers:
+        return f"{', '.join(readers)} apply to SCAN files, not to the simulated scenes"
     return None
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run ``fuzzyterrain reproduce``; returns the exit code (2 for a usage error)."""
-    problem = _usage_error(args)
+def reproduce_command(
+    *,
+    scans: Sequence[Path] = (),
+    out: Path,
+    seed: int | None = None,
+    dpsi_deg: float | None = None,
+    scenes: Sequence[str] | None = None,
+    qslim: bool | None = None,
+    transform: Path | None = None,
+    frame: Frame | None = None,
+    min_range_m: float | None = None,
+    max_height_m: float | None = None,
+    figures: bool = True,
+    force: bool = False,
+    quiet: bool = False,
+) -> int:
+    """``fuzzyterrain reproduce``: the paper's experiments on the simulated ``scenes`` (default
+    all four; ``seed``, ``dpsi_deg``) or on the ``scans`` (read with ``transform``, ``frame``,
+    ``min_range_m``, ``max_height_m``), reported into the folder ``out``; returns the exit code
+    (2 for a usage error)."""
+    problem = _usage_error(
+        scans,
+        scenes,
+        {"--seed": seed, "--dpsi-deg": dpsi_deg},
+        {"--transform": transform, "--frame": frame},
+        {"--min-range": min_range_m, "--max-height": max_height_m},
+    )
     if problem is not None:
         print(f"fuzzyterrain: error: {problem}", file=sys.stderr)
         return 2
     _single_blas_thread()
-    from fuzzyterrain.cli.safety import check_output_args
+    from fuzzyterrain.cli.safety import check_output_folder
     from fuzzyterrain.evaluation.report import REPORT_LAYOUT
 
-    check_output_args(args, REPORT_LAYOUT)
+    check_output_folder(out, [*scans, transform], force=force, layout=REPORT_LAYOUT)
     t0 = time.perf_counter()
     from fuzzyterrain.cli.progress import progress_bar
     from fuzzyterrain.evaluation.experiments import ExperimentConfig, run_experiments
@@ -138,34 +192,34 @@ def run(args: argparse.Namespace) -> int:
     from fuzzyterrain.evaluation.scenes import SceneInput, SimulatedScene, load_scan_scene
     from fuzzyterrain.export.outdir import staged_output_dir
 
-    scenes: list[SceneInput | SimulatedScene]
-    if args.scans:
+    inputs: list[SceneInput | SimulatedScene]
+    if scans:
         readers: dict[str, Any] = {
-            "transform": args.transform,
-            "frame": args.frame or "paper",
-            "min_range_m": args.min_range,
-            "max_height_m": args.max_height,
+            "transform": transform,
+            "frame": frame or "paper",
+            "min_range_m": min_range_m,
+            "max_height_m": max_height_m,
         }
         # every file is read before any output is written, so a bad one fails early
-        scenes = [load_scan_scene(path, **readers) for path in args.scans]
+        inputs = [load_scan_scene(path, **readers) for path in scans]
     else:
-        names = DEFAULT_SCENES if args.scenes is None else args.scenes
-        seed = _DEFAULT_SEED if args.seed is None else args.seed
-        dpsi_deg = DEFAULT_DPSI_DEG if args.dpsi_deg is None else args.dpsi_deg
-        scenes = [SimulatedScene(scene=n, seed=seed, dpsi_deg=dpsi_deg) for n in names]
-    config = ExperimentConfig(qslim=args.qslim)
-    extra: dict[str, Any] = {"scans": [str(p) for p in args.scans]}
-    if args.scans:
+        names = DEFAULT_SCENES if scenes is None else scenes
+        seed = _DEFAULT_SEED if seed is None else seed
+        dpsi_deg = DEFAULT_DPSI_DEG if dpsi_deg is None else dpsi_deg
+        inputs = [SimulatedScene(scene=n, seed=seed, dpsi_deg=dpsi_deg) for n in names]
+    config = ExperimentConfig(qslim=qslim)
+    extra: dict[str, Any] = {"scans": [str(p) for p in scans]}
+    if scans:
         extra["readers"] = {
             k: None if v is None else str(v) if k == "transform" else v for k, v in readers.items()
         }
     else:
-        extra.update(scenes=[sc.name for sc in scenes], seed=seed, dpsi_deg=dpsi_deg)
-    with staged_output_dir(args.out, layout=REPORT_LAYOUT, force=args.force) as stage:
-        with progress_bar(not args.quiet) as progress:
-            results = run_experiments(scenes, config, progress=progress)
-        written, findings = write_report(stage, results, figures=not args.no_figures, extra=extra)
-    if not args.quiet:
+        extra.update(scenes=[sc.name for sc in inputs], seed=seed, dpsi_deg=dpsi_deg)
+    with staged_output_dir(out, layout=REPORT_LAYOUT, force=force) as stage:
+        with progress_bar(not quiet) as progress:
+            results = run_experiments(inputs, config, progress=progress)
+        written, findings = write_report(stage, results, figures=figures, extra=extra)
+    if not quiet:
         print(summary_text(results, findings))
-        print(f"wrote {args.out}/: {', '.join(written)} ({time.perf_counter() - t0:.1f} s in all)")
+        print(f"wrote {out}/: {', '.join(written)} ({time.perf_counter() - t0:.1f} s in all)")
     return 0

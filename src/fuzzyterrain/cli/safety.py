@@ -1,9 +1,8 @@
 """Output checks every subcommand runs before reading anything (the rules in
-:mod:`fuzzyterrain.export.outdir`), applied to the parsed arguments."""
+:mod:`fuzzyterrain.export.outdir`), with an input inside the output as a usage error."""
 
 from __future__ import annotations
 
-import argparse
 from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -13,40 +12,33 @@ from fuzzyterrain.cli.usage import UsageError
 if TYPE_CHECKING:
     from fuzzyterrain.export.outdir import OutputLayout
 
-__all__ = ["check_output_args", "check_output_file_args", "input_paths"]
+__all__ = ["check_output_files", "check_output_folder"]
 
 
-def input_paths(args: argparse.Namespace) -> list[Path]:
-    """Every path among the arguments except ``--out``: SCAN(s), ``--transform`` and the like."""
-    found: list[Path] = []
-    for key, value in vars(args).items():
-        values = value if isinstance(value, list | tuple) else [value]
-        found += [v for v in values if isinstance(v, Path) and key != "out"]
-    return found
-
-
-def check_output_args(args: argparse.Namespace, layout: OutputLayout) -> None:
-    """Check ``args.out`` (a folder) against the inputs and ``args.force``.
+def check_output_folder(
+    out: Path, inputs: Iterable[Path | None], *, force: bool, layout: OutputLayout
+) -> None:
+    """Check the output folder ``out`` against the inputs (``None`` entries skipped) and ``force``.
 
     Raises
     ------
     UsageError
-        If an input lies inside ``args.out`` (exit code 2).
+        If an input lies inside ``out`` (exit code 2).
     OutputExistsError
-        If ``args.out`` may not be written or replaced (exit code 1).
+        If ``out`` may not be written or replaced (exit code 1).
     """
     from fuzzyterrain.errors import OutputOverlapError
     from fuzzyterrain.export.outdir import check_inputs_outside, check_output_dir
 
     try:
-        check_inputs_outside(args.out, input_paths(args))
+        check_inputs_outside(out, [p for p in inputs if p is not None])
     except OutputOverlapError as exc:
         raise UsageError(str(exc)) from exc
-    check_output_dir(args.out, layout=layout, force=args.force)
+    check_output_dir(out, layout=layout, force=force)
 
 
-def check_output_file_args(args: argparse.Namespace, outputs: Iterable[Path]) -> None:
-    """Check output files (``simulate``) against the inputs and ``args.force``.
+def check_output_files(outputs: Iterable[Path], inputs: Iterable[Path], *, force: bool) -> None:
+    """Check output files (``simulate``) against the inputs and ``force``.
 
     Raises
     ------
@@ -56,9 +48,9 @@ def check_output_file_args(args: argparse.Namespace, outputs: Iterable[Path]) ->
         If an output exists and may not be replaced (exit code 1).
     """
     from fuzzyterrain.errors import OutputOverlapError
-    from fuzzyterrain.export.outdir import check_output_files
+    from fuzzyterrain.export import outdir
 
     try:
-        check_output_files(outputs, input_paths(args), force=args.force)
+        outdir.check_output_files(outputs, inputs, force=force)
     except OutputOverlapError as exc:
         raise UsageError(str(exc)) from exc

@@ -1,6 +1,7 @@
 """``fuzzyterrain simulate``: write a simulated scan and its ground truth.
 
-numpy and the library are imported inside :func:`run` only, so ``fuzzyterrain --help`` stays fast.
+numpy and the library are imported inside :func:`simulate_command` only, so
+``fuzzyterrain --help`` stays fast. :func:`run` adapts the parsed arguments to it.
 """
 
 from __future__ import annotations
@@ -8,12 +9,13 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from fuzzyterrain._limits import DEFAULT_DPSI_DEG, DPSI_MAX_DEG, DPSI_MIN_DEG, SEED_MAX
 
-__all__ = ["SCENE_NAMES", "add_parser", "dpsi_deg_type", "run", "seed_type"]
+__all__ = ["SCENE_NAMES", "add_parser", "dpsi_deg_type", "run", "seed_type", "simulate_command"]
 
 #: Built-in scenes (kept equal to ``fuzzyterrain.simulate.list_scenes()``; a test checks it).
 SCENE_NAMES = ("none", "close-front", "close-side", "far")
@@ -128,48 +130,83 @@ def _usage(message: str) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``fuzzyterrain simulate``; returns the exit code."""
+    """Run ``fuzzyterrain simulate`` from parsed arguments; returns the exit code."""
+    return simulate_command(
+        scene=args.scene,
+        out=None if args.out is None else Path(args.out),
+        list_only=args.list,
+        seed=args.seed,
+        dpsi_deg=args.dpsi_deg,
+        psi_min_deg=args.psi_min_deg,
+        psi_max_deg=args.psi_max_deg,
+        noise=not args.no_noise,
+        flat=args.flat,
+        persons=[(x, y) for x, y in args.person],
+        rocks=[(x, y, r, h) for x, y, r, h in args.rock],
+        trees=[(x, y) for x, y in args.tree],
+        force=args.force,
+        quiet=args.quiet,
+    )
+
+
+def simulate_command(
+    *,
+    scene: str | None,
+    out: Path | None,
+    list_only: bool = False,
+    seed: int = 0,
+    dpsi_deg: float = DEFAULT_DPSI_DEG,
+    psi_min_deg: float = -90.0,
+    psi_max_deg: float = 45.0,
+    noise: bool = True,
+    flat: bool = False,
+    persons: Sequence[tuple[float, float]] = (),
+    rocks: Sequence[tuple[float, float, float, float]] = (),
+    trees: Sequence[tuple[float, float]] = (),
+    force: bool = False,
+    quiet: bool = False,
+) -> int:
+    """``fuzzyterrain simulate``: write the scan ``out`` and its ground truth; returns the exit
+    code (2 for a usage error). ``list_only`` prints the scenes instead; ``persons`` are
+    ``(x_m, y_m)``, ``rocks`` ``(x_m, y_m, radius_m, height_m)``, ``trees`` ``(x_m, y_m)``."""
     from fuzzyterrain import simulate as sim
 
-    if args.list:
+    if list_only:
         for name in sim.list_scenes():
             print(f"{name:12s} {sim.get_scene(name).description}")
         return 0
-    if args.scene is None:
+    if scene is None:
         return _usage("a SCENE is required (or --list)")
-    if args.out is None:
+    if out is None:
         return _usage("--out SCAN.npz is required")
-    out = Path(args.out)
     if out.suffix.lower() != ".npz":
-        return _usage(f"--out must end in '.npz', got {args.out!r}")
-    if args.psi_min_deg > args.psi_max_deg:
-        return _usage(
-            f"--psi-min-deg {args.psi_min_deg:g} exceeds --psi-max-deg {args.psi_max_deg:g}"
-        )
-    from fuzzyterrain.cli.safety import check_output_file_args
+        return _usage(f"--out must end in '.npz', got {str(out)!r}")
+    if psi_min_deg > psi_max_deg:
+        return _usage(f"--psi-min-deg {psi_min_deg:g} exceeds --psi-max-deg {psi_max_deg:g}")
+    from fuzzyterrain.cli.safety import check_output_files
 
-    check_output_file_args(args, (out, sim.truth_path_for(out)))
-    extra: list[sim.Obstacle] = [sim.Person(x_m=x, y_m=y) for x, y in args.person]
-    extra += [sim.Rock(x_m=x, y_m=y, radius_m=r, height_m=h) for x, y, r, h in args.rock]
-    extra += [sim.TreeTrunk(x_m=x, y_m=y) for x, y in args.tree]
-    noise = {"noise_sigma_near_m": 0.0, "noise_sigma_far_m": 0.0} if args.no_noise else {}
+    check_output_files((out, sim.truth_path_for(out)), (), force=force)
+    extra: list[sim.Obstacle] = [sim.Person(x_m=x, y_m=y) for x, y in persons]
+    extra += [sim.Rock(x_m=x, y_m=y, radius_m=r, height_m=h) for x, y, r, h in rocks]
+    extra += [sim.TreeTrunk(x_m=x, y_m=y) for x, y in trees]
+    quiet_scanner = {"noise_sigma_near_m": 0.0, "noise_sigma_far_m": 0.0} if not noise else {}
     config = sim.SimulationConfig(
-        scene=args.scene,
+        scene=scene,
         obstacles=tuple(extra),
-        terrain=sim.TerrainConfig.flat() if args.flat else sim.TerrainConfig(),
+        terrain=sim.TerrainConfig.flat() if flat else sim.TerrainConfig(),
         scanner=sim.ScannerConfig(
-            dpsi_deg=args.dpsi_deg,
-            psi_min_deg=args.psi_min_deg,
-            psi_max_deg=args.psi_max_deg,
-            **noise,
+            dpsi_deg=dpsi_deg,
+            psi_min_deg=psi_min_deg,
+            psi_max_deg=psi_max_deg,
+            **quiet_scanner,
         ),
-        seed=args.seed,
+        seed=seed,
     )
     t0 = time.perf_counter()
     scan, truth = sim.simulate_scan(config)
     elapsed = time.perf_counter() - t0
-    scan_path, truth_path = sim.write_simulation(out, scan, truth, overwrite=args.force)
-    if not args.quiet:
+    scan_path, truth_path = sim.write_simulation(out, scan, truth, overwrite=force)
+    if not quiet:
         n_psi, n_phi = scan.shape
         info = truth.info
         print(
