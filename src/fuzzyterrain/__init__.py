@@ -5,7 +5,7 @@ stays fast::
 
     import fuzzyterrain as ft
 
-    scan = ft.read_scan("scan.npz")
+    scan = ft.read("scan.npz")  # or a point cloud / ROS bag: ft.read("cloud.pcd")
     result = ft.build_map(scan, ft.MapConfig(k=7, p=0.5))
     z = result.map.masked_elevation(x, y)
 """
@@ -21,14 +21,23 @@ __version__ = "0.1.0"
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 
 _EXPORTS = {
+    "FitWarning": "fuzzyterrain.errors",
     "FuzzyElevationMap": "fuzzyterrain.mapping.elevation_map",
     "FuzzyTerrainError": "fuzzyterrain.errors",
+    "FuzzyTerrainWarning": "fuzzyterrain.errors",
+    "InputWarning": "fuzzyterrain.errors",
     "MapConfig": "fuzzyterrain.mapping.config",
+    "MapFormatError": "fuzzyterrain.errors",
     "MapResult": "fuzzyterrain.mapping.pipeline",
+    "MissingDependencyError": "fuzzyterrain.errors",
+    "OutputExistsError": "fuzzyterrain.errors",
+    "OutputOverlapError": "fuzzyterrain.errors",
+    "OutputWriteError": "fuzzyterrain.errors",
     "RangeScan": "fuzzyterrain.scan.range_scan",
     "ScanFormatError": "fuzzyterrain.errors",
     "SugenoSurface": "fuzzyterrain.fuzzy.sugeno",
     "TrainingError": "fuzzyterrain.errors",
+    "TransformNotFoundError": "fuzzyterrain.errors",
     "TriangularPartition": "fuzzyterrain.fuzzy.partition",
     "UnevenPartition": "fuzzyterrain.fuzzy.partition",
     "build_map": "fuzzyterrain.mapping.pipeline",
@@ -37,6 +46,7 @@ _EXPORTS = {
     "fit_reliability": "fuzzyterrain.mapping.reliability",
     "load_map": "fuzzyterrain.export.map_json",
     "occupancy_grid": "fuzzyterrain.mapping.reliability",
+    "read": "fuzzyterrain.scan.read",
     "read_scan": "fuzzyterrain.scan.npz",
     "sample_grid": "fuzzyterrain.export.grid",
     "save_map": "fuzzyterrain.export.map_json",

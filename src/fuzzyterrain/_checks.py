@@ -28,7 +28,6 @@ from dataclasses import Field, dataclass, field, fields, is_dataclass
 from typing import Any, TypeVar
 
 __all__ = [
-    "SEED_MAX",
     "Constraint",
     "InstanceOf",
     "Integer",
@@ -47,10 +46,10 @@ __all__ = [
     "validate_fields",
 ]
 
+from fuzzyterrain._limits import SEED_MAX
+
 _KEY = "fuzzyterrain.option"
 _T = TypeVar("_T")
-SEED_MAX = 2**63 - 1
-"""Largest integer seed (NumPy seeds are unsigned 64-bit; this one also fits a signed int64)."""
 
 
 def _bounds(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool) -> str:

@@ -1,7 +1,10 @@
 """``fuzzyterrain`` command line: argument parsing only; each subcommand calls the public API.
 
 Subcommand modules are imported when the parser is built, but they import numpy, scipy and the
-library itself only inside their ``run`` function, so ``fuzzyterrain --help`` stays fast.
+library itself only inside their command function, so ``fuzzyterrain --help`` stays fast. Each
+command is a typed function with keyword parameters returning the exit code
+(``map_command``, ``simulate_command``, ``reproduce_command``), which tests call in-process;
+its module's ``run(args)`` adapts the parsed arguments to it.
 
 SIGTERM and SIGHUP stop a run like Ctrl-C does: partial outputs are removed, one line goes to
 stderr and the exit code is 128 + the signal number (143, 129); Ctrl-C exits with 130.
@@ -21,9 +24,12 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from types import FrameType
 
+from fuzzyterrain.errors import OutputExistsError
+
 __all__ = ["main"]
 
-#: subcommand name -> module defining ``add_parser(subparsers)`` and ``run(args) -> int``.
+#: subcommand name -> module defining ``add_parser(subparsers)`` and ``run(args) -> int``
+#: (the adapter from the parsed arguments to its typed command function).
 SUBCOMMANDS = {
     "map": "fuzzyterrain.cli.map_cmd",
     "simulate": "fuzzyterrain.cli.simulate_cmd",
@@ -158,6 +164,23 @@ def _console(*, quiet: bool, debug: bool) -> Iterator[None]:
         root.setLevel(old_level)
 
 
+#: Library parameters named at the end of an error's message -> the option that sets them.
+_OPTION_OF = {OutputExistsError: (("force=True", "--force"), ("overwrite=True", "--force"))}
+
+
+def cli_message(exc: BaseException) -> str:
+    """The message of a library error in the CLI's terms: a remedy naming a parameter
+    (``pass force=True``) names the option instead (``pass --force``)."""
+    text = str(exc)
+    for cls, pairs in _OPTION_OF.items():
+        if isinstance(exc, cls):
+            for parameter, option in pairs:
+                head, found, tail = text.rpartition(parameter)  # the remedy ends the message
+                if found:
+                    return f"{head}{option}{tail}"
+    return text
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit code (0 ok, 1 error, 2 usage error, 128 + N signal N)."""
     parser = build_parser()
@@ -183,7 +206,7 @@ def _run(args: argparse.Namespace) -> int:
     except (FuzzyTerrainError, OSError, ValueError) as exc:
         if args.debug:
             raise
-        print(f"fuzzyterrain: error: {exc}", file=sys.stderr)
+        print(f"fuzzyterrain: error: {cli_message(exc)}", file=sys.stderr)
         return 1
     except MemoryError as exc:
         if args.debug:

@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 import logging
 import math
+from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fuzzyterrain._checks import Integer, Real
 from fuzzyterrain.cli.options import (
@@ -19,7 +20,11 @@ from fuzzyterrain.cli.options import (
 )
 from fuzzyterrain.mapping.config import MapConfig
 
-__all__ = ["add_parser", "run"]
+if TYPE_CHECKING:
+    from fuzzyterrain.mapping.config import MapConfig
+    from fuzzyterrain.scan.pose import Frame
+
+__all__ = ["add_parser", "map_command", "run"]
 
 log = logging.getLogger(__name__)
 
@@ -112,87 +117,61 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(run=run)
 
 
-def _load_source(args: argparse.Namespace) -> Any:
-    from fuzzyterrain.scan import read_scan
+#: Options of ``fuzzyterrain.read`` -> the flags that set them.
+_FLAGS = {
+    "min_range_m": "--min-range",
+    "max_range_m": "--max-range",
+    "max_height_m": "--max-height",
+    "transform": "--transform",
+    "frame": "--frame",
+    "rotation_axis": "--rotation-axis",
+    "resolution_rad": "--resolution-deg",
+    "origin_m": "--origin",
+    "topic": "--topic",
+    "index": "--index",
+    "time_s": "--time",
+}
 
-    if args.scan is None:
+
+def _load_source(scan: Path | None, options: dict[str, Any], *, quiet: bool) -> Any:
+    if scan is None:
         from fuzzyterrain.simulate import default_demo_scan
 
         log.info("no SCAN given: simulating the close-front scene (full resolution)")
-        scan = default_demo_scan()
-    elif args.scan.suffix.lower() == ".npz":
-        scan = read_scan(args.scan, min_range_m=args.min_range, max_range_m=args.max_range)
-    else:
-        from fuzzyterrain.cli.progress import progress_bar
-        from fuzzyterrain.scan.readers import read_point_cloud
+        demo = default_demo_scan()
+        if options["max_height_m"] is not None:
+            from fuzzyterrain.scan.range_scan import drop_above
 
-        with progress_bar(not args.quiet, unit="msg") as progress:
-            return read_point_cloud(
-                args.scan,
-                transform=args.transform,
-                frame=args.frame or "paper",
-                rotation_axis=args.rotation_axis,
-                resolution_rad=_radians(args.resolution_deg),
-                origin_m=args.origin,
-                topic=args.topic,
-                index=args.index,
-                time_s=args.time,
-                min_range_m=args.min_range,
-                max_height_m=args.max_height,
-                progress=progress,
-            )
-    if args.max_height is not None:
-        from fuzzyterrain.scan.range_scan import drop_above
+            demo = drop_above(demo, options["max_height_m"])
+        return demo
+    from fuzzyterrain.cli.progress import progress_bar
+    from fuzzyterrain.scan.read import read
 
-        scan = drop_above(scan, args.max_height)
-    return scan
+    with progress_bar(not quiet, unit="msg") as progress:
+        return read(scan, **options, progress=progress)
 
 
-_CLOUD_ONLY = (
-    ("--transform", "transform"),
-    ("--frame", "frame"),
-    ("--rotation-axis", "rotation_axis"),
-    ("--resolution-deg", "resolution_deg"),
-    ("--topic", "topic"),
-    ("--index", "index"),
-    ("--origin", "origin"),
-    ("--time", "time"),
-)
-
-
-def _source_problem(args: argparse.Namespace) -> str | None:
+def _source_problem(scan: Path | None, options: dict[str, Any]) -> str | None:
     """What contradicts the kind of SCAN (known from its name, before it is read), or ``None``."""
-    from fuzzyterrain.scan.pose import axis_vector
-    from fuzzyterrain.scan.readers import BAG_SUFFIXES
+    from fuzzyterrain.scan.read import CLOUD_OPTIONS, check_read_options
 
-    scan: Path | None = args.scan
-    lo, hi = args.min_range, args.max_range
-    if lo is not None and hi is not None and lo >= hi:
-        return f"--min-range {lo:g} must be below --max-range {hi:g}."
-    given = [flag for flag, name in _CLOUD_ONLY if getattr(args, name) is not None]
-    if scan is None or scan.suffix.lower() == ".npz":
-        if scan is None and (args.min_range is not None or args.max_range is not None):
-            return "--min-range/--max-range apply to a SCAN, not to the built-in demo scene."
-        what = "the built-in demo scene" if scan is None else "range images (.npz)"
-        return f"{', '.join(given)}: for point clouds and bags only, not {what}." if given else None
-    if args.max_range is not None:
-        return "--max-range applies to range images; crop point clouds with --max-height."
-    is_bag = scan.suffix.lower() in BAG_SUFFIXES or scan.is_dir()  # a ROS 2 bag folder
-    if not is_bag and (args.topic is not None or args.time is not None):
-        return f"--topic/--time apply to ROS bags ({', '.join(BAG_SUFFIXES)}, a folder) only."
-    if args.index is not None and args.time is not None:
-        return "give --index or --time, not both."
-    if args.index is not None and not is_bag and scan.suffix.lower() != ".e57":
-        return "--index applies to ROS bags and E57 files only."
-    if args.rotation_axis is not None:
+    if scan is not None:
         try:
-            axis_vector(args.rotation_axis)
+            check_read_options(scan, options, names=_FLAGS)
         except ValueError as exc:
-            return f"--rotation-axis: {exc}"
-    return None
+            return str(exc)
+        return None
+    if options["min_range_m"] is not None or options["max_range_m"] is not None:
+        return "--min-range/--max-range apply to a SCAN, not to the built-in demo scene."
+    given = [_FLAGS[name] for name in CLOUD_OPTIONS if options[name] is not None]
+    return (
+        f"{', '.join(given)}: for point clouds and bags only, not the built-in demo scene."
+        if given
+        else None
+    )
 
 
-def _radians(pair: list[float] | None) -> tuple[float, float] | None:
+def _radians(pair: Sequence[float] | None) -> tuple[float, float] | None:
     return None if pair is None else (math.radians(pair[0]), math.radians(pair[1]))
 
 
@@ -211,9 +190,77 @@ def _report(summary: dict[str, Any], out: Path, written: list[str]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Execute ``fuzzyterrain map``; returns the exit code."""
+    """Run ``fuzzyterrain map`` from parsed arguments; returns the exit code."""
     from fuzzyterrain.cli.options import config_options
-    from fuzzyterrain.cli.safety import check_output_args
+    from fuzzyterrain.cli.usage import UsageError
+    from fuzzyterrain.mapping.config import MapConfig
+
+    try:  # option values: usage errors, found before any data is read
+        given = config_options(args, MapConfig)
+        if "epochs" in given and given.get("train") != "hybrid":
+            msg = "--epochs applies to --train hybrid only."
+            raise UsageError(msg)
+        config = MapConfig(**given)
+    except (TypeError, ValueError) as exc:
+        raise UsageError(str(exc)) from exc
+    return map_command(
+        scan=args.scan,
+        out=args.out,
+        config=config,
+        transform=args.transform,
+        frame=args.frame,
+        rotation_axis=args.rotation_axis,
+        resolution_deg=None if args.resolution_deg is None else tuple(args.resolution_deg),
+        topic=args.topic,
+        index=args.index,
+        origin_m=args.origin,
+        time_s=args.time,
+        min_range_m=args.min_range,
+        max_range_m=args.max_range,
+        max_height_m=args.max_height,
+        formats=args.format,
+        grid_step_m=args.grid_step,
+        frame_id=args.frame_id,
+        plot=not args.no_plot,
+        force=args.force,
+        quiet=args.quiet,
+    )
+
+
+def map_command(
+    *,
+    scan: Path | None,
+    out: Path,
+    config: MapConfig,
+    transform: Path | None = None,
+    frame: Frame | None = None,
+    rotation_axis: str | None = None,
+    resolution_deg: tuple[float, float] | None = None,
+    topic: str | None = None,
+    index: int | None = None,
+    origin_m: tuple[float, float, float] | None = None,
+    time_s: float | None = None,
+    min_range_m: float | None = None,
+    max_range_m: float | None = None,
+    max_height_m: float | None = None,
+    formats: Sequence[str] | None = None,
+    grid_step_m: float = 0.1,
+    frame_id: str = "map",
+    plot: bool = True,
+    force: bool = False,
+    quiet: bool = False,
+) -> int:
+    """``fuzzyterrain map``: map ``scan`` (``None``: the demo scene) with ``config`` into the
+    folder ``out``; returns the exit code. The reader options are those of
+    :func:`fuzzyterrain.read` (``resolution_deg`` in degrees); ``formats`` default json, grid and
+    png (without ``plot``: no png).
+
+    Raises
+    ------
+    UsageError
+        If options contradict each other or the kind of ``scan`` (before anything is read).
+    """
+    from fuzzyterrain.cli.safety import check_output_folder
     from fuzzyterrain.cli.usage import UsageError
     from fuzzyterrain.export.grid import check_grid_step, sample_grid
     from fuzzyterrain.export.gridmap import check_frame_id
@@ -229,43 +276,47 @@ def run(args: argparse.Namespace) -> int:
     from fuzzyterrain.mapping.pipeline import build_map
 
     # Everything that can be checked without the data is checked before any work is done.
-    if args.format is None:
-        formats = [
-            f for f in DEFAULT_FORMATS if f != "png" or (plot_available() and not args.no_plot)
-        ]
-    else:
-        formats = args.format
+    if formats is None:
+        formats = [f for f in DEFAULT_FORMATS if f != "png" or (plot_available() and plot)]
     formats = list(check_formats(formats))  # unknown names, missing optional libraries
-    if args.no_plot and "png" in formats:
+    if not plot and "png" in formats:
         msg = "--no-plot contradicts --format png; drop one of them."
         raise UsageError(msg)
     try:
-        check_frame_id(args.frame_id)
+        check_frame_id(frame_id)
     except ValueError as exc:
         msg = f"--frame-id: {exc}"
         raise UsageError(msg) from None
-    problem = _source_problem(args)
+    options = {
+        "min_range_m": min_range_m,
+        "max_range_m": max_range_m,
+        "max_height_m": max_height_m,
+        "transform": transform,
+        "frame": frame,
+        "rotation_axis": rotation_axis,
+        "resolution_rad": _radians(resolution_deg),
+        "origin_m": origin_m,
+        "topic": topic,
+        "index": index,
+        "time_s": time_s,
+    }
+    problem = _source_problem(scan, options)
     if problem is not None:
         raise UsageError(problem)
-    check_output_args(args, MAP_LAYOUT)
-    try:  # option values: usage errors, found before any data is read
-        given = config_options(args, MapConfig)
-        if "epochs" in given and given.get("train") != "hybrid":
-            msg = "--epochs applies to --train hybrid only."
-            raise UsageError(msg)
-        config = MapConfig(**given)
-        check_grid_step(config.partition(), args.grid_step)
-    except (TypeError, ValueError) as exc:
+    check_output_folder(out, [scan, transform], force=force, layout=MAP_LAYOUT)
+    try:
+        check_grid_step(config.partition(), grid_step_m)
+    except ValueError as exc:
         raise UsageError(str(exc)) from exc
-    source = _load_source(args)
+    source = _load_source(scan, options, quiet=quiet)
     result = build_map(source, config)
-    fuzzy_map = result.map.with_frame(replace(result.map.frame, frame_id=args.frame_id))
-    grid = sample_grid(fuzzy_map, step_m=args.grid_step)
+    fuzzy_map = result.map.with_frame(replace(result.map.frame, frame_id=frame_id))
+    grid = sample_grid(fuzzy_map, step_m=grid_step_m)
     summary = result.summary()
-    summary["source"] = str(getattr(source, "source", args.scan))
-    with staged_output_dir(args.out, layout=MAP_LAYOUT, force=args.force) as stage:
+    summary["source"] = str(getattr(source, "source", scan))
+    with staged_output_dir(out, layout=MAP_LAYOUT, force=force) as stage:
         written = write_outputs(stage, fuzzy_map, grid, formats, title=summary["source"])
         written.append(write_summary(stage, summary))
-    if not args.quiet:
-        print(_report(summary, args.out, written))
+    if not quiet:
+        print(_report(summary, out, written))
     return 0

@@ -14,7 +14,6 @@ from fuzzyterrain._checks import (
     constraint,
     validate_fields,
 )
-from fuzzyterrain.errors import FuzzyTerrainError
 from fuzzyterrain.evaluation.paper import PAPER_P_VALUES
 from fuzzyterrain.mapping.config import MapConfig
 
@@ -22,7 +21,6 @@ __all__ = [
     "QSLIM_HINT",
     "RULE_STRUCTURES",
     "ExperimentConfig",
-    "MissingDependencyError",
     "qslim_available",
 ]
 
@@ -32,10 +30,6 @@ RULE_STRUCTURES: tuple[tuple[int, str], ...] = ((7, "15x8"), (3, "7x4"))
 _SHARE_P_VALUES = tuple(p for p in PAPER_P_VALUES if p is not None)
 
 QSLIM_HINT = "pymeshlab missing: pip install 'fuzzyterrain[mesh]'"
-
-
-class MissingDependencyError(FuzzyTerrainError, ImportError):
-    """An optional dependency that was explicitly asked for is not installed."""
 
 
 def qslim_available() -> bool:

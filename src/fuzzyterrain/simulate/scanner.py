@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import Real, checked_field, validate_fields
+from fuzzyterrain._limits import DEFAULT_DPSI_DEG, DPSI_MAX_DEG, DPSI_MIN_DEG
 
 __all__ = [
     "DPSI_MAX_DEG",
@@ -41,10 +42,6 @@ __all__ = [
     "scan_time_s",
 ]
 
-DPSI_MIN_DEG = 0.067
-"""Finest pitch step of the scanner (degrees)."""
-DPSI_MAX_DEG = 4.24
-"""Coarsest pitch step of the scanner (degrees)."""
 FULL_PITCH_FOV_DEG = 135.0
 """Pitch field of view the paper's scan times refer to (degrees)."""
 
@@ -113,7 +110,9 @@ class ScannerConfig:
     dphi_deg: float = checked_field(0.25, Real(lo=0.0, lo_open=True, hi=10.0))
     phi_min_deg: float = checked_field(-135.0, Real(lo=-180.0, hi=180.0))
     phi_max_deg: float = checked_field(135.0, Real(lo=-180.0, hi=180.0))
-    dpsi_deg: float = checked_field(0.278, Real(lo=DPSI_MIN_DEG - 1e-12, hi=DPSI_MAX_DEG + 1e-12))
+    dpsi_deg: float = checked_field(
+        DEFAULT_DPSI_DEG, Real(lo=DPSI_MIN_DEG - 1e-12, hi=DPSI_MAX_DEG + 1e-12)
+    )
     psi_min_deg: float = checked_field(-90.0, Real(lo=-90.0, hi=90.0))
     psi_max_deg: float = checked_field(45.0, Real(lo=-90.0, hi=90.0))
     sensor_height_m: float = checked_field(1.0, Real(lo=0.0, lo_open=True))
