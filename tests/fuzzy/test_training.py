@@ -7,7 +7,8 @@ from scipy.interpolate import LSQBivariateSpline
 from fuzzyterrain.errors import TrainingError
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
-from fuzzyterrain.fuzzy.training import fit_elevation, laplacian_matrix, normal_equations
+from fuzzyterrain.fuzzy.normal_equations import NormalEquations, laplacian_matrix
+from fuzzyterrain.fuzzy.training import fit_elevation
 
 PART = UnevenPartition.geometric()
 
@@ -50,11 +51,11 @@ def test_fit_elevation__equals_lsq_bivariate_spline_oracle() -> None:
 def test_normal_equations__match_dense_design_matrix() -> None:
     x, y = _xy(300)
     z = np.cos(x) * y
-    G, b, n = normal_equations(PART, x, y, z)
+    eq = NormalEquations.from_points(PART, x, y, z).shifted_to(0.0)
     A = (PART.x.memberships(x)[:, :, None] * PART.y.memberships(y)[:, None, :]).reshape(300, -1)
-    np.testing.assert_allclose(G, A.T @ A, atol=1e-12)
-    np.testing.assert_allclose(b, A.T @ z, atol=1e-12)
-    assert n == 300
+    np.testing.assert_allclose(eq.gram, A.T @ A, atol=1e-12)
+    np.testing.assert_allclose(eq.rhs, A.T @ z, atol=1e-12)
+    assert eq.n_points == 300
 
 
 def test_fit_elevation__points_outside_the_universe_are_ignored() -> None:

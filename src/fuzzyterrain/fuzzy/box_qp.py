@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.linalg
-import scipy.optimize
 from numpy.typing import NDArray
 
 __all__ = ["solve_box_qp"]
@@ -83,8 +82,8 @@ def solve_box_qp(
     grad = G @ a - b
     if np.all((a >= lo - tol) & (a <= hi + tol)) and _kkt_ok(a, grad, lo, hi, tol):
         return np.asarray(np.clip(a, lo, hi), dtype=np.float64)
+    from scipy.optimize import lsq_linear  # only for this rare fallback (slow to import)
+
     R = scipy.linalg.cholesky(G, lower=False, check_finite=False)
     target = scipy.linalg.solve_triangular(R, b, trans="T", check_finite=False)
-    return np.asarray(
-        scipy.optimize.lsq_linear(R, target, bounds=(lo, hi), method="bvls").x, dtype=np.float64
-    )
+    return np.asarray(lsq_linear(R, target, bounds=(lo, hi), method="bvls").x, dtype=np.float64)

@@ -1,8 +1,9 @@
 """Hybrid learning of the zero-order model: LSE consequents + gradient steps on the SFP peaks.
 
 The optional alternative to the default exact least squares with fixed peaks (``--train hybrid``).
-Each epoch, as MATLAB's ``anfis``: (1) the consequents by :func:`fit_elevation` on the current
-partition, (2) the training RMSE, (3) one step of Euclidean length ``step`` against the gradient
+Each epoch, as MATLAB's ``anfis``: (1) the consequents by least squares on the current partition
+(the normal equations of :class:`~fuzzyterrain.fuzzy.normal_equations.NormalEquations`, as
+:func:`~fuzzyterrain.fuzzy.training.fit_elevation`), (2) the training RMSE, (3) one step of Euclidean length ``step`` against the gradient
 of the squared error ``E = Σ (z − H)²`` with respect to the *interior* peaks of both partitions,
 (4) the step-size rules of :mod:`fuzzyterrain.fuzzy.step_rule`. The ends of each universe stay
 fixed and the peaks are projected back (Euclidean projection, pool-adjacent-violators) onto
@@ -30,6 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain.errors import TrainingError
+from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.step_rule import (
     DEFAULT_DECREASE_RATE,
@@ -41,7 +43,7 @@ from fuzzyterrain.fuzzy.step_rule import (
     update_step,
 )
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface, activations, combine
-from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, fit_elevation, validate_points
+from fuzzyterrain.fuzzy.training import validate_points
 
 __all__ = ["HybridFit", "fit_elevation_hybrid", "peak_gradient", "project_peaks"]
 
@@ -176,9 +178,9 @@ def fit_elevation_hybrid(
     partition : UnevenPartition
         Initial rule structure; its universe (end peaks) stays fixed.
     epochs : int, default 10
-        Number of epochs (>= 1); ``epochs=1`` is :func:`fit_elevation`.
+        Number of epochs (>= 1); ``epochs=1`` is :func:`~fuzzyterrain.fuzzy.training.fit_elevation`.
     ridge, smoothing : float
-        Passed to :func:`fit_elevation` in every epoch.
+        Of the least-squares step in every epoch (:meth:`NormalEquations.solve`).
     initial_step, increase_rate, decrease_rate : float
         Step-size rules (MATLAB defaults 0.01 m, 1.1, 0.9).
     min_gap_fraction : float, default 0.1
@@ -210,6 +212,7 @@ def fit_elevation_hybrid(
     if pts.shape[0] == 0:
         msg = f"no training point inside the universe {partition.bounds_m} (x0, x1, y0, y1) m."
         raise TrainingError(msg)
+    x, y, z = (np.ascontiguousarray(c) for c in pts.T)
     px, py = partition.x.peaks_m.copy(), partition.y.peaks_m.copy()
     gap_x = min_gap_fraction * float(np.diff(px).min())
     gap_y = min_gap_fraction * float(np.diff(py).min())
@@ -218,7 +221,8 @@ def fit_elevation_hybrid(
     surfaces: list[SugenoSurface] = []
     for i in range(epochs):
         part = UnevenPartition.from_peaks(px, py)
-        surface = fit_elevation(pts, part, ridge=ridge, smoothing=smoothing)
+        equations = NormalEquations.from_points(part, x, y, z, keep_design=False)
+        surface = SugenoSurface(part, equations.solve(ridge=ridge, smoothing=smoothing))
         sse, gx, gy = peak_gradient(surface, pts)
         rmse[i] = math.sqrt(sse / pts.shape[0])
         surfaces.append(surface)

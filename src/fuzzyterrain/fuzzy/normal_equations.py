@@ -8,7 +8,8 @@ row ``φ_n`` holds the (at most four) rule strengths ``μ_i(x_n) ν_j(y_n)``, wh
 
 about a shift ``s`` (for precision), so that sums over scans, tiles or chunks are exact (``+``),
 a robust fit re-weights the same located points (:meth:`NormalEquations.reweighted`), and one
-factorisation serves a whole smoothing search (:class:`SmoothingPath`).
+factorisation serves a whole smoothing search
+(:class:`~fuzzyterrain.fuzzy.smoothing_path.SmoothingPath`).
 
 Objective of :meth:`NormalEquations.solve`, with ``m`` the weighted mean elevation::
 
@@ -23,8 +24,8 @@ The ridge pulls rules without data toward the data's mean, not toward ``z = 0``:
 from __future__ import annotations
 
 import functools
-import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg
@@ -32,9 +33,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import real
 from fuzzyterrain.errors import TrainingError
+from fuzzyterrain.fuzzy.box_qp import solve_box_qp
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 
-__all__ = ["DEFAULT_RIDGE", "Design", "NormalEquations", "SmoothingPath", "laplacian_matrix"]
+if TYPE_CHECKING:
+    from fuzzyterrain.fuzzy.smoothing_path import SmoothingPath
+
+__all__ = ["DEFAULT_RIDGE", "Design", "NormalEquations", "laplacian_matrix"]
 
 DEFAULT_RIDGE = 1e-6
 """Ridge of MATLAB ``anfis``'s recursive least squares (initial covariance 1e6 · I)."""
@@ -259,6 +264,57 @@ class NormalEquations:
         return cls._build(partition, design, w, keep_design=keep_design)
 
     @classmethod
+    def from_grid(
+        cls,
+        partition: UnevenPartition,
+        x_m: ArrayLike,
+        y_m: ArrayLike,
+        values: ArrayLike,
+    ) -> NormalEquations:
+        """The equations of the points of a full tensor grid (weights 1), without a design.
+
+        Equal to :meth:`from_points` on ``meshgrid(x_m, y_m, indexing="ij")`` but built from the
+        1-D memberships: ``G = (Mₓᵀ Mₓ) ⊗ (M_yᵀ M_y)`` and ``b = Mₓᵀ (V − s) M_y``.
+
+        Parameters
+        ----------
+        partition : UnevenPartition
+        x_m : (n_cx,) array_like of float
+        y_m : (n_cy,) array_like of float
+            Grid coordinates, all inside the universe.
+        values : (n_cx, n_cy) array_like of float
+            Finite targets at the grid points.
+        """
+        if not isinstance(partition, UnevenPartition):
+            msg = f"partition must be an UnevenPartition, got {type(partition).__name__}."
+            raise TypeError(msg)
+        x, y = _as_vector("x_m", x_m), _as_vector("y_m", y_m)
+        d = np.array(values, dtype=np.float64)  # a copy: shifted in place below
+        if d.shape != (x.size, y.size) or not np.isfinite(d).all():
+            msg = f"values must be finite with shape ({x.size}, {y.size}), got shape {d.shape}."
+            raise ValueError(msg)
+        x0, x1, y0, y1 = partition.bounds_m
+        if not (
+            x.size and y.size and x0 <= x.min() <= x.max() <= x1 and y0 <= y.min() <= y.max() <= y1
+        ):
+            msg = "x_m and y_m must be non-empty and lie inside the universe of the partition."
+            raise ValueError(msg)
+        mx, my = partition.x.memberships(x), partition.y.memberships(y)
+        shift = float(np.median(d)) if d.size else 0.0
+        d -= shift
+        return cls(
+            partition,
+            np.asarray(np.kron(mx.T @ mx, my.T @ my), dtype=np.float64),
+            # einsum, not BLAS: a threaded GEMM here costs more than the whole sum
+            np.asarray(np.einsum("aj,jb->ab", np.einsum("ia,ij->aj", mx, d), my).ravel()),
+            int(d.size),
+            float(d.size),
+            float(d.sum()),
+            float(np.einsum("ij,ij->", d, d)),
+            shift,
+        )
+
+    @classmethod
     def _build(
         cls,
         partition: UnevenPartition,
@@ -350,11 +406,34 @@ class NormalEquations:
         return self.shift_m + self.wz_sum / self.weight_sum
 
     def smoothing_path(self, *, ridge: float = DEFAULT_RIDGE) -> SmoothingPath:
-        """One factorisation for every smoothing weight at this ridge (:class:`SmoothingPath`)."""
+        """One factorisation for every smoothing weight at this ridge.
+
+        See :class:`~fuzzyterrain.fuzzy.smoothing_path.SmoothingPath`.
+        """
+        from fuzzyterrain.fuzzy.smoothing_path import SmoothingPath  # it builds on this class
+
         return SmoothingPath(self, real("ridge", ridge, lo=0.0))
 
-    def solve(self, *, ridge: float = DEFAULT_RIDGE, smoothing: float = 0.0) -> NDArray[np.float64]:
+    def rhs_about_mean(self) -> NDArray[np.float64]:
+        """``Σ w φ (z − m)`` with ``m`` = :attr:`mean_m`, ``(R,)`` (right side of the centred solve)."""
+        return np.asarray(self.rhs - (self.mean_m - self.shift_m) * self.gram.sum(axis=1))
+
+    def solve(
+        self,
+        *,
+        ridge: float = DEFAULT_RIDGE,
+        smoothing: float = 0.0,
+        bounds: tuple[float, float] | None = None,
+    ) -> NDArray[np.float64]:
         """The ``(n_x, n_y)`` consequents minimising the objective of the module docstring.
+
+        Parameters
+        ----------
+        ridge, smoothing : float
+            Weights ``>= 0`` of the ridge (toward :attr:`mean_m`) and of the Laplacian penalty.
+        bounds : (float, float), optional
+            ``(lo, hi)`` with ``lo < hi``: minimise subject to ``lo <= a <= hi`` (a box QP,
+            :func:`~fuzzyterrain.fuzzy.box_qp.solve_box_qp`) instead of the plain solve.
 
         Raises
         ------
@@ -364,6 +443,11 @@ class NormalEquations:
         """
         ridge = real("ridge", ridge, lo=0.0)
         smoothing = real("smoothing", smoothing, lo=0.0)
+        if bounds is not None:
+            lo, hi = (real("bounds", v) for v in bounds)
+            if not lo < hi:
+                msg = f"bounds must be (lo, hi) with lo < hi, got {bounds!r}."
+                raise ValueError(msg)
         self._check_data()
         system = self.gram.copy()
         system[np.diag_indices_from(system)] += ridge
@@ -371,9 +455,13 @@ class NormalEquations:
             L = laplacian_matrix(self.partition)
             system += smoothing * (self.weight_sum / L.shape[0]) * (L.T @ L)
         mean = self.mean_m
-        rhs = self.rhs - (mean - self.shift_m) * self.gram.sum(axis=1)  # centred on the mean
+        rhs = self.rhs_about_mean()
         try:
-            factor = scipy.linalg.cho_factor(system, check_finite=False)
+            if bounds is None:
+                factor = scipy.linalg.cho_factor(system, check_finite=False)
+                a = scipy.linalg.cho_solve(factor, rhs, check_finite=False) + mean
+            else:
+                a = np.clip(solve_box_qp(system, rhs, lo - mean, hi - mean) + mean, lo, hi)
         except np.linalg.LinAlgError as exc:
             empty = int(np.count_nonzero(np.diag(system) <= 0))
             msg = (
@@ -381,120 +469,13 @@ class NormalEquations:
                 "use a ridge or smoothing weight > 0."
             )
             raise TrainingError(msg) from exc
-        a = scipy.linalg.cho_solve(factor, rhs, check_finite=False) + mean
         return np.asarray(a, dtype=np.float64).reshape(self.partition.shape)
 
     def _check_data(self) -> None:
         if self.n_points == 0 or self.weight_sum <= 0:
             x0, x1, y0, y1 = self.partition.bounds_m
             msg = (
-                f"no training point (with weight > 0) inside the universe x in [{x0:g}, {x1:g}] m,"
-                f" y in [{y0:g}, {y1:g}] m."
+                f"no training point inside the universe x in [{x0:g}, {x1:g}] m, "
+                f"y in [{y0:g}, {y1:g}] m (or none with a weight > 0)."
             )
             raise TrainingError(msg)
-
-
-class SmoothingPath:
-    """Solutions, fit statistics and posterior covariance for any smoothing weight ``λ``.
-
-    With ``S = G + ridge·I`` and ``P = (W / M) LᵀL``, the generalised eigendecomposition
-    ``P V = S V Λ`` with ``Vᵀ S V = I`` gives ``(S + λ P)⁻¹ = V (I + λ Λ)⁻¹ Vᵀ`` for every ``λ``
-    from one ``O(R³)`` factorisation; each solve is then ``O(R²)``.
-
-    Parameters
-    ----------
-    equations : NormalEquations
-    ridge : float
-        Ridge weight ``>= 0`` (``S`` must be positive definite).
-    """
-
-    __slots__ = ("_eigval", "_eigvec", "_gram_eig", "_rhs_eig", "equations", "ridge")
-
-    def __init__(self, equations: NormalEquations, ridge: float) -> None:
-        equations._check_data()
-        self.equations = equations
-        self.ridge = ridge
-        S = equations.gram.copy()
-        S[np.diag_indices_from(S)] += ridge
-        L = laplacian_matrix(equations.partition)
-        P = (equations.weight_sum / max(L.shape[0], 1)) * (L.T @ L)
-        try:
-            eigval, eigvec = scipy.linalg.eigh(P, S, driver="gvd", check_finite=False)
-        except np.linalg.LinAlgError as exc:
-            msg = "the least-squares system is singular; use a ridge weight > 0."
-            raise TrainingError(msg) from exc
-        self._eigval = np.maximum(eigval, 0.0)
-        self._eigvec = eigvec
-        mean = equations.mean_m
-        rhs = equations.rhs - (mean - equations.shift_m) * equations.gram.sum(axis=1)
-        self._rhs_eig = eigvec.T @ rhs
-        self._gram_eig = np.sum(eigvec * (equations.gram @ eigvec), axis=0)
-
-    def _damping(self, smoothing: float) -> NDArray[np.float64]:
-        return np.asarray(1.0 / (1.0 + real("smoothing", smoothing, lo=0.0) * self._eigval))
-
-    def centred_consequents(self, smoothing: float) -> NDArray[np.float64]:
-        """Consequents minus the data's mean, flat ``(R,)``."""
-        return np.asarray(self._eigvec @ (self._damping(smoothing) * self._rhs_eig))
-
-    def consequents(self, smoothing: float) -> NDArray[np.float64]:
-        """The ``(n_x, n_y)`` consequents (equal to ``NormalEquations.solve``)."""
-        a = self.centred_consequents(smoothing) + self.equations.mean_m
-        return np.asarray(a.reshape(self.equations.partition.shape))
-
-    def effective_parameters(self, smoothing: float) -> float:
-        """Trace of the (weighted) hat matrix, ``tr((S + λP)⁻¹ G)``."""
-        return float(np.sum(self._damping(smoothing) * self._gram_eig))
-
-    def residual_sum(self, smoothing: float) -> float:
-        """Weighted residual sum of squares ``Σ w (φᵀa − z)²`` of the solution."""
-        eq = self.equations
-        c = self.centred_consequents(smoothing)
-        mean_off = eq.mean_m - eq.shift_m
-        g1 = eq.gram.sum(axis=1)
-        rhs = eq.rhs - mean_off * g1
-        zz = eq.wzz_sum - 2 * mean_off * eq.wz_sum + mean_off**2 * eq.weight_sum
-        return float(max(zz - 2 * c @ rhs + c @ eq.gram @ c, 0.0))
-
-    def gcv(self, smoothing: float) -> float:
-        """Generalised cross-validation score ``W · RSS / (W − tr)²`` (lower is better)."""
-        w = self.equations.weight_sum
-        dof = w - self.effective_parameters(smoothing)
-        if dof <= 0:
-            return float("inf")
-        return w * self.residual_sum(smoothing) / dof**2
-
-    def penalty(self, smoothing: float) -> float:
-        """``aᵀ P a`` of the solution (its roughness; zero on planes)."""
-        d = self._damping(smoothing)
-        return float(np.sum(self._eigval * (d * self._rhs_eig) ** 2))
-
-    def reml(self, smoothing: float) -> float:
-        """Restricted marginal likelihood criterion (``−2 log``, up to a constant; lower is better).
-
-        Gaussian model ``z = φᵀa + ε``, ``ε ~ N(0, σ²/w)``, with the improper smoothness prior
-        ``a ~ N(·, σ² (λP)⁺)`` and ``σ²`` profiled out (Wood 2011)::
-
-            (W − M₀) log(RSS + λ aᵀPa) + Σ log(1 + λΛᵢ) − rank(P) log λ
-
-        ``M₀`` is the dimension of the prior's null space (bilinear surfaces). ``λ = 0`` gives
-        ``inf`` (the improper limit).
-        """
-        lam = real("smoothing", smoothing, lo=0.0)
-        positive = self._eigval > 1e-12 * max(float(self._eigval.max(initial=0.0)), 1e-300)
-        rank = int(np.count_nonzero(positive))
-        dof = self.equations.weight_sum - (self._eigval.size - rank)
-        if lam == 0 or dof <= 0:
-            return float("inf")
-        fit = self.residual_sum(lam) + lam * self.penalty(lam)
-        return float(
-            dof * math.log(max(fit, 1e-300))
-            + np.sum(np.log1p(lam * self._eigval[positive]))
-            - rank * math.log(lam)
-        )
-
-    def covariance(self, smoothing: float, *, sigma2: float) -> NDArray[np.float64]:
-        """Posterior covariance of the flat consequents, ``σ² (S + λP)⁻¹``, ``(R, R)``."""
-        sigma2 = real("sigma2", sigma2, lo=0.0)
-        V = self._eigvec * self._damping(smoothing)
-        return np.asarray(sigma2 * (V @ self._eigvec.T))

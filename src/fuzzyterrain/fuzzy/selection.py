@@ -2,7 +2,7 @@
 
 The fit ``a(λ) = (S + λP)⁻¹ b`` is linear in the targets, so its GCV score
 ``W · RSS(λ) / (W − tr H(λ))²`` (Craven & Wahba 1979) estimates the leave-one-out prediction
-error without refitting. :class:`~fuzzyterrain.fuzzy.normal_equations.SmoothingPath` evaluates it
+error without refitting. :class:`~fuzzyterrain.fuzzy.smoothing_path.SmoothingPath` evaluates it
 for any ``λ`` after one generalised eigendecomposition; :func:`choose_smoothing` scans a
 logarithmic grid and refines the best grid point by golden-section search in ``log λ``.
 ``λ = 0`` (no smoothing) is always a candidate.
@@ -18,7 +18,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._checks import real
-from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations, SmoothingPath
+from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
+from fuzzyterrain.fuzzy.smoothing_path import SmoothingPath
 
 __all__ = ["CRITERIA", "SMOOTHING_GRID", "SmoothingChoice", "choose_smoothing"]
 

@@ -5,8 +5,10 @@ point and with 0 the others; ``V`` is the zero-order Sugeno model with the eleva
 structure fitted to all cell centres. The consequents are found by least squares bounded to
 ``[0, 1]``, so ``V`` — at every point a convex combination of consequents — lies in ``[0, 1]``.
 
-Because the cell centres form a full tensor grid, the normal matrix is the Kronecker product of
-two tiny 1-D matrices and only the occupied cells enter the right-hand side.
+The fit is the normal equations of the cell centres with targets 0/1
+(:meth:`~fuzzyterrain.fuzzy.normal_equations.NormalEquations.from_grid`: the centres form a full
+tensor grid, so the normal matrix is the Kronecker product of two tiny 1-D matrices) solved with
+bounds; the ridge pulls toward the occupied fraction, as the elevation's toward the mean elevation.
 """
 
 from __future__ import annotations
@@ -16,11 +18,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._checks import real, spacing
-from fuzzyterrain.fuzzy.box_qp import solve_box_qp
+from fuzzyterrain._checks import spacing
+from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.partition import TriangularPartition, UnevenPartition
-from fuzzyterrain.fuzzy.sugeno import SugenoSurface, activations
-from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, validate_points
+from fuzzyterrain.fuzzy.sugeno import SugenoSurface
+from fuzzyterrain.fuzzy.training import validate_points
 
 __all__ = ["DEFAULT_CELL_M", "OccupancyGrid", "check_cell_m", "fit_reliability", "occupancy_grid"]
 
@@ -107,11 +109,6 @@ def occupancy_grid(
     return OccupancyGrid(xc, yc, occupied.reshape(xc.size, yc.size))
 
 
-def _gram_1d(part: TriangularPartition, centres: NDArray[np.float64]) -> NDArray[np.float64]:
-    m = part.memberships(centres)
-    return m.T @ m
-
-
 def fit_reliability(
     points_m: ArrayLike,
     partition: UnevenPartition,
@@ -130,7 +127,7 @@ def fit_reliability(
     cell_m : float, default 0.1
         Occupancy cell size δ, metres.
     ridge : float, default 1e-6
-        Ridge weight, as for the elevation.
+        Ridge weight, as for the elevation (toward the occupied fraction of the cells).
 
     Returns
     -------
@@ -138,17 +135,9 @@ def fit_reliability(
         ``V`` with consequents in ``[0, 1]``.
     """
     pts = validate_points(points_m)
-    ridge = real("ridge", ridge, lo=0.0)
     grid = occupancy_grid(pts, partition, cell_m=cell_m)
-    gx = _gram_1d(partition.x, grid.x_centres_m)
-    gy = _gram_1d(partition.y, grid.y_centres_m)
-    G = np.asarray(np.kron(gx, gy), dtype=np.float64)
-    G[np.diag_indices_from(G)] += ridge
-    ox, oy = np.nonzero(grid.occupied)
-    act = activations(partition, grid.x_centres_m[ox], grid.y_centres_m[oy])
-    b = np.asarray(
-        np.bincount(act.rule.ravel(), weights=act.strength.ravel(), minlength=partition.n_rules),
-        dtype=np.float64,
+    equations = NormalEquations.from_grid(
+        partition, grid.x_centres_m, grid.y_centres_m, grid.occupied.astype(np.float64)
     )
-    a = solve_box_qp(G, b, 0.0, 1.0)  # bounded least squares: min ‖Aa − v‖², 0 ≤ a ≤ 1
-    return SugenoSurface(partition, np.clip(a, 0.0, 1.0).reshape(partition.shape))
+    # bounded least squares: min ‖A a − v‖² + ridge ‖a − mean v‖², 0 ≤ a ≤ 1
+    return SugenoSurface(partition, equations.solve(ridge=ridge, bounds=(0.0, 1.0)))
