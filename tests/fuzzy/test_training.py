@@ -5,9 +5,9 @@ import pytest
 from scipy.interpolate import LSQBivariateSpline
 
 from fuzzyterrain.errors import TrainingError
+from fuzzyterrain.fuzzy.normal_equations import NormalEquations, laplacian_matrix
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
-from fuzzyterrain.fuzzy.normal_equations import NormalEquations, laplacian_matrix
 from fuzzyterrain.fuzzy.training import fit_elevation
 
 PART = UnevenPartition.geometric()

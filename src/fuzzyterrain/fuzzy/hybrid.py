@@ -2,10 +2,11 @@
 
 The optional alternative to the default exact least squares with fixed peaks (``--train hybrid``).
 Each epoch, as MATLAB's ``anfis``: (1) the consequents by least squares on the current partition
-(the normal equations of :class:`~fuzzyterrain.fuzzy.normal_equations.NormalEquations`, as
-:func:`~fuzzyterrain.fuzzy.training.fit_elevation`), (2) the training RMSE, (3) one step of Euclidean length ``step`` against the gradient
-of the squared error ``E = Σ (z − H)²`` with respect to the *interior* peaks of both partitions,
-(4) the step-size rules of :mod:`fuzzyterrain.fuzzy.step_rule`. The ends of each universe stay
+(:class:`~fuzzyterrain.fuzzy.normal_equations.NormalEquations`, as
+:func:`~fuzzyterrain.fuzzy.training.fit_elevation`), (2) the training RMSE, (3) one step of
+Euclidean length ``step`` against the gradient of the squared error ``E = Σ (z − H)²`` with
+respect to the *interior* peaks of both partitions, (4) the step-size rules of
+:mod:`fuzzyterrain.fuzzy.step_rule`. The ends of each universe stay
 fixed and the peaks are projected back (Euclidean projection, pool-adjacent-violators) onto
 ``f_{i+1} − f_i ≥ min_gap``, so the partition stays a standard fuzzy partition of the same
 universe. The surface of the epoch with the lowest training RMSE is returned; epoch 0 is the

@@ -415,7 +415,7 @@ class NormalEquations:
         return SmoothingPath(self, real("ridge", ridge, lo=0.0))
 
     def rhs_about_mean(self) -> NDArray[np.float64]:
-        """``Σ w φ (z − m)`` with ``m`` = :attr:`mean_m`, ``(R,)`` (right side of the centred solve)."""
+        """``Σ w φ (z − m)``, ``(R,)``, with ``m`` = :attr:`mean_m` (the centred right side)."""
         return np.asarray(self.rhs - (self.mean_m - self.shift_m) * self.gram.sum(axis=1))
 
     def solve(

@@ -86,7 +86,7 @@ class SmoothingPath:
         mean_off = eq.mean_m - eq.shift_m
         rhs = eq.rhs_about_mean()
         zz = eq.wzz_sum - 2 * mean_off * eq.wz_sum + mean_off**2 * eq.weight_sum
-        return float(max(zz - 2 * c @ rhs + c @ eq.gram @ c, 0.0))
+        return max(float(zz - 2 * c @ rhs + c @ eq.gram @ c), 0.0)
 
     def gcv(self, smoothing: float) -> float:
         """Generalised cross-validation score ``W · RSS / (W − tr)²`` (lower is better)."""
