@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.optimize
 from numpy.typing import NDArray
 
 from fuzzyterrain.errors import TrainingError
@@ -162,3 +163,42 @@ def test_errors() -> None:
         _neq(pts, keep_design=False).reweighted(np.ones(pts.shape[0]))
     with pytest.raises(ValueError, match="weights must be"):
         _neq(pts).reweighted(np.ones(3))
+
+
+def test_from_grid__equals_from_points_on_the_meshgrid() -> None:
+    """Catches a transposed Kronecker product or right-hand side (the grid is not square)."""
+    xc = np.linspace(-9.95, 9.95, 37)
+    yc = np.linspace(0.05, 9.95, 23)
+    values = np.random.default_rng(2).uniform(0, 3, (xc.size, yc.size))
+    X, Y = np.meshgrid(xc, yc, indexing="ij")
+    ref = NormalEquations.from_points(PART, X.ravel(), Y.ravel(), values.ravel()).shifted_to(0.0)
+    got = NormalEquations.from_grid(PART, xc, yc, values).shifted_to(0.0)
+    np.testing.assert_allclose(got.gram, ref.gram, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(got.rhs, ref.rhs, rtol=1e-12, atol=1e-12)
+    assert got.n_points == ref.n_points == values.size
+    np.testing.assert_allclose(
+        [got.weight_sum, got.wz_sum, got.wzz_sum],
+        [ref.weight_sum, ref.wz_sum, ref.wzz_sum],
+        rtol=1e-12,
+    )
+    with pytest.raises(ValueError, match=r"values must be finite with shape \(37, 23\)"):
+        NormalEquations.from_grid(PART, xc, yc, values.T)
+    with pytest.raises(ValueError, match="inside the universe"):
+        NormalEquations.from_grid(PART, xc + 1.0, yc, values)
+
+
+def test_solve__bounds_equal_dense_bounded_least_squares() -> None:
+    """Oracle: BVLS on ‖A a − z‖² + ridge ‖a − m‖² with 0 <= a <= 1 (active bounds)."""
+    pts = _points(500)
+    pts[:, 2] = (pts[:, 2] > 0.1).astype(float) * 1.6 - 0.3  # targets -0.3 and 1.3
+    ridge = 1e-2
+    A = _dense(PART, pts)
+    m = pts[:, 2].mean()
+    lhs = np.vstack([A, np.sqrt(ridge) * np.eye(PART.n_rules)])
+    rhs = np.concatenate([pts[:, 2], np.sqrt(ridge) * np.full(PART.n_rules, m)])
+    expected = scipy.optimize.lsq_linear(lhs, rhs, bounds=(0, 1), method="bvls", tol=1e-14).x
+    got = _neq(pts).solve(ridge=ridge, bounds=(0.0, 1.0))
+    assert np.any(expected == 0.0) and np.any(expected == 1.0)
+    np.testing.assert_allclose(got.ravel(), expected, atol=1e-9)
+    with pytest.raises(ValueError, match=r"bounds must be \(lo, hi\) with lo < hi"):
+        _neq(pts).solve(bounds=(1.0, 0.0))

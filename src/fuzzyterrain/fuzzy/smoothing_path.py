@@ -137,10 +137,10 @@ class SmoothingPath:
         Raises
         ------
         TrainingError
-            When the fit leaves no residual degree of freedom (``W <= tr``).
+            When the fit leaves less than one residual degree of freedom (``W − tr < 1``).
         """
         dof = self.equations.weight_sum - self.effective_parameters(smoothing)
-        if dof <= 0:
+        if dof < 1:
             msg = (
                 f"cannot estimate the noise: {self.equations.weight_sum:g} (weighted) points fit "
                 f"{self.effective_parameters(smoothing):.4g} effective parameters."
@@ -181,7 +181,7 @@ def posterior_std(
     Raises
     ------
     TrainingError
-        When the equations hold no data or leave no residual degree of freedom.
+        When the equations hold no data or leave less than one residual degree of freedom.
     """
     if isinstance(fit, NormalEquations):
         path = fit.smoothing_path() if ridge is None else fit.smoothing_path(ridge=ridge)
