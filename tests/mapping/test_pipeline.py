@@ -154,7 +154,7 @@ def test_build_map__hybrid_training_moves_peaks_and_never_fits_worse(
         return float(np.sqrt(np.mean((m.elevation(train[:, 0], train[:, 1]) - train[:, 2]) ** 2)))
 
     assert train_rmse(hyb.map) <= train_rmse(base.map) + 1e-12
-    with pytest.raises(ValueError, match=r"train must be one of \['lse', 'hybrid'\]"):
+    with pytest.raises(ValueError, match=r"train must be one of \['lse', 'hybrid', 'robust'\]"):
         MapConfig(train="sgd")
     with pytest.raises(ValueError, match="epochs must be an integer >= 1"):
         MapConfig(epochs=0)
@@ -239,7 +239,32 @@ def test_build_map__wild_consequents_are_a_fit_warning(fan_scan: RangeScan) -> N
     with pytest.warns(FitWarning, match=r"8 of 28 elevation consequents lie far outside") as rec:
         result = build_map(_coarse_cloud(fan_scan, 8.0), MapConfig(k=3, p=0.5))
     assert len(rec) == 1 and rec[0].filename == __file__
+    assert str(rec[0].message).endswith("consider smoothing > 0 (e.g. 0.001).")
+    assert "--" not in str(rec[0].message)  # the library names no CLI flag
     assert result.wild_consequents == 8
+
+
+def test_build_map__evaluate_false_skips_only_the_evaluation(
+    make_ground_scan: Callable[..., RangeScan],
+) -> None:
+    scan = make_ground_scan(dpsi_deg=1.0, noise_m=0.01)
+    full = build_map(scan, MapConfig(k=3))
+    fast = build_map(scan, MapConfig(k=3), evaluate=False)
+    assert full.evaluation is not None and fast.evaluation is None
+    np.testing.assert_array_equal(
+        fast.map.elevation_surface.consequents, full.map.elevation_surface.consequents
+    )
+    np.testing.assert_array_equal(
+        fast.map.reliability_surface.consequents, full.map.reliability_surface.consequents
+    )
+    s_full, s_fast = full.summary(), fast.summary()
+    assert s_fast.keys() == s_full.keys()
+    evaluated = {"rmse_m", "raw_points_in_universe", "max_abs_error_m", "reliable_rmse_m"}
+    for key in evaluated | {"reliable_raw_points"}:
+        assert s_full[key] is not None and s_fast[key] is None
+    assert s_fast["training_points"] == s_full["training_points"]
+    with pytest.raises(TypeError, match="evaluate must be True or False, got 1"):
+        build_map(scan, MapConfig(k=3), evaluate=1)  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize("train", ["lse", "hybrid"])

@@ -12,7 +12,7 @@ from fuzzyterrain.mapping.reliability import DEFAULT_CELL_M, check_cell_m
 
 __all__ = ["TRAIN_METHODS", "MapConfig"]
 
-TRAIN_METHODS = ("lse", "hybrid")
+TRAIN_METHODS = ("lse", "hybrid", "robust")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -38,10 +38,12 @@ class MapConfig:
         Laplacian smoothness weight of the elevation fit.
     ridge : float, default 1e-6
         Ridge weight of both fits (MATLAB ``anfis``'s LSE).
-    train : {"lse", "hybrid"}, default "lse"
+    train : {"lse", "hybrid", "robust"}, default "lse"
         ``"lse"``: exact least squares with the fixed peaks of eq. 3 (the paper's setting);
         ``"hybrid"``: ANFIS hybrid learning that also moves the interior peaks (MATLAB step rules),
-        keeping the partition an SFP; the reliability mask uses the moved peaks.
+        keeping the partition an SFP; the reliability mask uses the moved peaks; ``"robust"``:
+        the ground by an asymmetric M-estimator that ignores obstacles above it
+        (:func:`~fuzzyterrain.fuzzy.robust.fit_ground`).
     epochs : int, default 10
         Epochs of hybrid learning.
     """

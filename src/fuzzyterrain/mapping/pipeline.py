@@ -1,5 +1,12 @@
 """The whole method in one call: sub-sample, fit ``H``, fit ``V``, evaluate — with stage timings.
 
+Stages. A *source* (:class:`ScanSource`: a :class:`~fuzzyterrain.scan.range_scan.RangeScan` or a
+:class:`~fuzzyterrain.scan.cloud.PointCloud`, organized or not) is sub-sampled by the sub-sampler
+registered for its type in :data:`SOURCE_STAGES`; the elevation is fitted by the *fitter* named by
+``MapConfig.train`` in :data:`FITTERS` (``"lse"``, ``"hybrid"``, ``"robust"``); the reliability
+mask is fitted to the training points; the *evaluation* against all raw points in the universe
+is optional (``build_map(..., evaluate=False)`` skips it).
+
 :func:`build_map` checks the training set against the raw data: fewer than
 :data:`MIN_TRAINING_POINTS` training points raise :class:`~fuzzyterrain.errors.TrainingError`;
 fewer training points than rules, training points below :data:`MIN_KEPT_FRACTION` · p² of the raw
@@ -19,16 +26,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain.errors import FitWarning, ScanFormatError, TrainingError
-from fuzzyterrain.fuzzy.hybrid import fit_elevation_hybrid
 from fuzzyterrain.fuzzy.partition import UnevenPartition
-from fuzzyterrain.fuzzy.training import fit_elevation
+from fuzzyterrain.fuzzy.robust import GroundFit
 from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.metrics import Evaluation, evaluate_inside
 from fuzzyterrain.mapping.reliability import fit_reliability
-from fuzzyterrain.scan.range_scan import RangeScan, points_in_box
+from fuzzyterrain.mapping.stages import FITTERS, ScanSource, source_stages
 from fuzzyterrain.subsample.result import Subsample
-from fuzzyterrain.subsample.spherical import spherical_subsample
 
 __all__ = [
     "MIN_KEPT_FRACTION",
@@ -49,36 +54,60 @@ far less means it lost nearly everything, e.g. to returns hundreds of metres awa
 
 @dataclass(frozen=True, slots=True, eq=False)
 class MapResult:
-    """Output of :func:`build_map`."""
+    """Output of :func:`build_map`.
+
+    Attributes
+    ----------
+    map : FuzzyElevationMap
+    sample : Subsample
+        The sub-sampled points (training points are those of them in the universe).
+    evaluation : Evaluation or None
+        Errors against all raw points in the universe; ``None`` with ``evaluate=False``.
+    config : MapConfig
+    timings_s : dict of str to float
+        Seconds per stage (see :func:`build_map`).
+    wild_consequents : int
+        Consequents far outside the training elevations (see :func:`wild_consequents`).
+    ground : GroundFit or None
+        With ``train="robust"``: per-training-point weights, residuals and obstacle labels (in the
+        order of the sample's points in the universe) and the noise scale ``σ``; else ``None``.
+    """
 
     map: FuzzyElevationMap
     sample: Subsample
-    evaluation: Evaluation
+    evaluation: Evaluation | None
     config: MapConfig
     timings_s: dict[str, float]
     wild_consequents: int = 0
-    """Consequents far outside the training elevations (see :func:`wild_consequents`)."""
+    ground: GroundFit | None = None
 
     def summary(self) -> dict[str, Any]:
-        """The paper's figures under self-explaining keys (``summary.json``)."""
+        """The paper's figures under self-explaining keys (``summary.json``).
+
+        The evaluation's keys are ``None`` without an evaluation; a robust fit adds
+        ``obstacle_points`` and ``ground_scale_m``.
+        """
         ev = self.evaluation
         part = self.map.partition
-        return {
-            "rmse_m": ev.rmse_m,
-            "raw_points_in_universe": ev.raw_points_in_universe,
+        reliable_rmse = None if ev is None or math.isnan(ev.reliable_rmse_m) else ev.reliable_rmse_m
+        out = {
+            "rmse_m": None if ev is None else ev.rmse_m,
+            "raw_points_in_universe": None if ev is None else ev.raw_points_in_universe,
             "training_points": self.map.training_points,
             "rules": part.n_rules,
             "rule_grid": f"{part.shape[0]}x{part.shape[1]}",
             "parameters": part.n_parameters,
-            "max_abs_error_m": ev.max_abs_error_m,
-            "reliable_rmse_m": None if math.isnan(ev.reliable_rmse_m) else ev.reliable_rmse_m,
-            "reliable_raw_points": ev.reliable_points,
+            "max_abs_error_m": None if ev is None else ev.max_abs_error_m,
+            "reliable_rmse_m": reliable_rmse,
+            "reliable_raw_points": None if ev is None else ev.reliable_points,
             "subsample_method": self.sample.method,
             "subsampled_points": self.sample.n_points,
             "wild_consequents": self.wild_consequents,
-            **self.timings_s,
-            "config": asdict(self.config),
         }
+        if self.ground is not None:
+            out["obstacle_points"] = int(np.count_nonzero(self.ground.obstacle))
+            out["ground_scale_m"] = self.ground.scale_m
+        return {**out, **self.timings_s, "config": asdict(self.config)}
 
 
 def elevation_limits(z_m: NDArray[np.float64]) -> tuple[float, float]:
@@ -95,20 +124,13 @@ def wild_consequents(consequents: NDArray[np.float64], z_m: NDArray[np.float64])
     return int(np.count_nonzero((consequents < lo - span) | (consequents > hi + span)))
 
 
-def universe_points(source: Any, partition: UnevenPartition) -> NDArray[np.float64]:
+def universe_points(source: ScanSource, partition: UnevenPartition) -> NDArray[np.float64]:
     """All valid raw points of a scan or point cloud inside the universe, ``(n, 3)`` metres."""
-    if isinstance(source, RangeScan):
-        return points_in_box(source, partition.bounds_m)
-    pts = np.asarray(source.points(), dtype=np.float64)
-    return pts[partition.contains(pts[:, 0], pts[:, 1])]
-
-
-def _valid_returns(source: RangeScan | Any) -> int:
-    return source.n_returns if isinstance(source, RangeScan) else int(source.n_valid)
+    return source_stages(source).universe_points(source, partition)
 
 
 def _training_problems(
-    source: Any,
+    source: ScanSource,
     partition: UnevenPartition,
     p: float | None,
     n_sampled: int,
@@ -117,7 +139,7 @@ def _training_problems(
     n_valid: int,
 ) -> list[str]:
     """Raise for a training set that cannot determine the map; messages of suspicious ones."""
-    name = getattr(source, "source", "scan")
+    name = source.source
     x0, x1, y0, y1 = partition.bounds_m
     where = f"the universe x in [{x0:g}, {x1:g}] m, y in [{y0:g}, {y1:g}] m"
     if raw.shape[0] == 0:
@@ -151,63 +173,62 @@ def _training_problems(
     return problems
 
 
-def _subsample(source: Any, p: float | None) -> Subsample:
+def _subsample(source: ScanSource, p: float | None) -> Subsample:
     if p is None:
         pts = source.points()
         return Subsample(np.arange(pts.shape[0]), (pts.shape[0],), pts, "all")
-    if isinstance(source, RangeScan):
-        return spherical_subsample(source, p)
-    from fuzzyterrain.scan.cloud import PointCloud
-    from fuzzyterrain.subsample.cloud import spherical_subsample_cloud
-
-    if isinstance(source, PointCloud):
-        sample: Subsample = spherical_subsample_cloud(source, p)
-        return sample
-    msg = f"source must be a RangeScan or PointCloud, got {type(source).__name__}."
-    raise TypeError(msg)
+    return source_stages(source).subsample(source, p)
 
 
-def build_map(source: Any, config: MapConfig | None = None) -> MapResult:
+def build_map(
+    source: ScanSource, config: MapConfig | None = None, *, evaluate: bool = True
+) -> MapResult:
     """Build a fuzzy elevation map from one scan and evaluate it against all its raw points.
 
     Parameters
     ----------
     source : RangeScan or PointCloud
-        The scan, in the map frame (X right, Y forward, Z up, origin at the scanner).
+        The scan, in the map frame (X right, Y forward, Z up, origin at the scanner); any type
+        registered in :data:`~fuzzyterrain.mapping.stages.SOURCE_STAGES`.
     config : MapConfig, optional
-        Defaults to ``MapConfig()`` (15 × 8 rules, p = 0.5).
+        Defaults to ``MapConfig()`` (15 × 8 rules, p = 0.5, ``train="lse"``); ``config.train``
+        names the fitter (:data:`~fuzzyterrain.mapping.stages.FITTERS`).
+    evaluate : bool, default True
+        Evaluate ``H`` at every raw point in the universe. ``False`` skips that (about a third
+        of the time on a full scan): ``MapResult.evaluation`` is then ``None``. The raw points in
+        the universe are still counted for the checks of the training set.
 
     Returns
     -------
     MapResult
         The map, the training sample, the evaluation and the time of each stage
-        (``subsample_time_s``, ``train_time_s``, ``mask_time_s``, ``evaluate_time_s``,
-        ``total_time_s``).
+        (``subsample_time_s``, ``train_time_s``, ``mask_time_s``, ``evaluate_time_s`` (with the
+        crop of the raw points, which happens without an evaluation too), ``total_time_s``).
     """
     config = MapConfig() if config is None else config
     if not isinstance(config, MapConfig):
         msg = f"config must be a MapConfig, got {type(config).__name__}."
         raise TypeError(msg)
+    if not isinstance(evaluate, bool):
+        msg = f"evaluate must be True or False, got {evaluate!r}."
+        raise TypeError(msg)
+    stages = source_stages(source)
     partition = config.partition()
     t0 = time.perf_counter()
     sample = _subsample(source, config.p)
     t1 = time.perf_counter()
-    raw = universe_points(source, partition)
+    raw = stages.universe_points(source, partition)
     t1_fit = time.perf_counter()
     pts = sample.points_m
     inside = partition.contains(pts[:, 0], pts[:, 1])
     train = pts.T[:, inside].T  # (n, 3) with contiguous columns
-    n_valid = sample.n_points if config.p is None else _valid_returns(source)
+    n_valid = sample.n_points if config.p is None else stages.valid_returns(source)
     for problem in _training_problems(
         source, partition, config.p, sample.n_points, train, raw, n_valid
     ):
         warnings.warn(problem, FitWarning, stacklevel=2)
-    if config.train == "hybrid":
-        surface = fit_elevation_hybrid(
-            train, partition, epochs=config.epochs, ridge=config.ridge, smoothing=config.smoothing
-        ).surface
-    else:
-        surface = fit_elevation(train, partition, ridge=config.ridge, smoothing=config.smoothing)
+    fit = FITTERS[config.train](train, partition, config)
+    surface = fit.surface
     t2 = time.perf_counter()
     wild = wild_consequents(surface.consequents, train[:, 2])
     if wild:
@@ -216,7 +237,7 @@ def build_map(source: Any, config: MapConfig | None = None) -> MapResult:
             f"{wild} of {surface.consequents.size} elevation consequents lie far outside the "
             f"training elevations [{train[:, 2].min():.2f}, {train[:, 2].max():.2f}] m (rules "
             f"with little data); the masked elevation hides H outside [{low:.2f}, {high:.2f}] m; "
-            "consider smoothing, e.g. --smoothing 0.001"
+            "consider smoothing > 0 (e.g. 0.001)."
         )
         warnings.warn(msg, FitWarning, stacklevel=2)
     mask = fit_reliability(train, surface.partition, cell_m=config.cell_m, ridge=config.ridge)
@@ -229,7 +250,7 @@ def build_map(source: Any, config: MapConfig | None = None) -> MapResult:
         cell_m=config.cell_m,
         elevation_limits_m=elevation_limits(train[:, 2]),
     )
-    evaluation = evaluate_inside(fuzzy_map, raw)
+    evaluation = evaluate_inside(fuzzy_map, raw) if evaluate else None
     t4 = time.perf_counter()
     timings = {
         "subsample_time_s": t1 - t0,
@@ -238,4 +259,4 @@ def build_map(source: Any, config: MapConfig | None = None) -> MapResult:
         "evaluate_time_s": t4 - t3 + t1_fit - t1,  # with the crop of the raw points
         "total_time_s": t4 - t0,
     }
-    return MapResult(fuzzy_map, sample, evaluation, config, timings, wild)
+    return MapResult(fuzzy_map, sample, evaluation, config, timings, wild, fit.ground)

@@ -1,0 +1,172 @@
+"""The named stages of :func:`~fuzzyterrain.mapping.pipeline.build_map`: sources and fitters.
+
+*Sources.* :func:`build_map` reads any :class:`ScanSource` whose type (or a base of it) has an
+entry in :data:`SOURCE_STAGES`: how to sub-sample it spherically with factor ``p``, how many valid
+returns it holds and which of its points lie in the universe. Registered:
+:class:`~fuzzyterrain.scan.range_scan.RangeScan` and
+:class:`~fuzzyterrain.scan.cloud.PointCloud` (organized or not). The sub-samplers live in
+:mod:`fuzzyterrain.subsample`; the scan classes do not know them.
+
+*Fitters.* :data:`FITTERS` maps the names of ``MapConfig.train`` to functions
+``(training points, partition, config) -> ElevationFit``:
+
+- ``"lse"``: exact least squares with the fixed peaks of eq. 3 (the paper's setting,
+  :func:`~fuzzyterrain.fuzzy.training.fit_elevation`);
+- ``"hybrid"``: ANFIS hybrid learning that also moves the interior peaks
+  (:func:`~fuzzyterrain.fuzzy.hybrid.fit_elevation_hybrid`);
+- ``"robust"``: the asymmetric M-estimator of the ground (:func:`~fuzzyterrain.fuzzy.robust.
+  fit_ground`), whose per-point obstacle labels and noise scale the fit keeps.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzyterrain.fuzzy.hybrid import fit_elevation_hybrid
+from fuzzyterrain.fuzzy.normal_equations import NormalEquations
+from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.robust import GroundFit, fit_ground
+from fuzzyterrain.fuzzy.sugeno import SugenoSurface
+from fuzzyterrain.fuzzy.training import fit_elevation
+from fuzzyterrain.mapping.config import MapConfig
+from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.scan.range_scan import RangeScan, points_in_box
+from fuzzyterrain.subsample.cloud import spherical_subsample_cloud
+from fuzzyterrain.subsample.result import Subsample
+from fuzzyterrain.subsample.spherical import spherical_subsample
+
+__all__ = [
+    "FITTERS",
+    "SOURCE_STAGES",
+    "ElevationFit",
+    "Fitter",
+    "ScanSource",
+    "SourceStages",
+    "source_stages",
+]
+
+
+class ScanSource(Protocol):
+    """What the pipeline reads from every source: its name and its valid points."""
+
+    @property
+    def source(self) -> str:
+        """Where the data came from (a file name or ``"<array>"``), for messages."""
+        ...
+
+    def points(self) -> NDArray[np.float64]:
+        """Every valid return in the map frame (X right, Y forward, Z up), ``(n, 3)`` metres."""
+        ...
+
+
+@dataclass(frozen=True, slots=True)
+class SourceStages:
+    """How the pipeline handles one type of source.
+
+    Attributes
+    ----------
+    subsample : callable ``(source, p) -> Subsample``
+        Spherical sub-sampling with factor ``p`` in ``(0, 1]``.
+    valid_returns : callable ``(source) -> int``
+        Number of valid returns of the source.
+    universe_points : callable ``(source, partition) -> (n, 3) float64``
+        The valid points whose XY lies in the universe of ``partition``.
+    """
+
+    subsample: Callable[[Any, float], Subsample]
+    valid_returns: Callable[[Any], int]
+    universe_points: Callable[[Any, UnevenPartition], NDArray[np.float64]]
+
+
+def _scan_universe(scan: RangeScan, partition: UnevenPartition) -> NDArray[np.float64]:
+    return points_in_box(scan, partition.bounds_m)
+
+
+def _cloud_universe(cloud: PointCloud, partition: UnevenPartition) -> NDArray[np.float64]:
+    pts = np.asarray(cloud.points(), dtype=np.float64)
+    return pts[partition.contains(pts[:, 0], pts[:, 1])]
+
+
+def _scan_returns(scan: RangeScan) -> int:
+    return scan.n_returns
+
+
+def _cloud_returns(cloud: PointCloud) -> int:
+    return cloud.n_valid
+
+
+SOURCE_STAGES: dict[type, SourceStages] = {
+    RangeScan: SourceStages(spherical_subsample, _scan_returns, _scan_universe),
+    PointCloud: SourceStages(spherical_subsample_cloud, _cloud_returns, _cloud_universe),
+}
+"""Source types :func:`~fuzzyterrain.mapping.pipeline.build_map` reads (add entries for others)."""
+
+
+def source_stages(source: object) -> SourceStages:
+    """The entry of :data:`SOURCE_STAGES` for the type of ``source`` (or its nearest base)."""
+    for cls in type(source).__mro__:
+        stages = SOURCE_STAGES.get(cls)
+        if stages is not None:
+            return stages
+    names = " or ".join(t.__name__ for t in SOURCE_STAGES)
+    msg = f"source must be a {names} (see SOURCE_STAGES), got {type(source).__name__}."
+    raise TypeError(msg)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class ElevationFit:
+    """Output of a fitter.
+
+    Attributes
+    ----------
+    surface : SugenoSurface
+        The elevation ``H`` (with the fitter's partition: hybrid learning moves the peaks).
+    ground : GroundFit or None
+        The robust fit's details (per-training-point weights, residuals, obstacle labels, the
+        noise scale); ``None`` for the other fitters.
+    """
+
+    surface: SugenoSurface
+    ground: GroundFit | None = None
+
+
+Fitter = Callable[[NDArray[np.float64], UnevenPartition, MapConfig], ElevationFit]
+"""``(training points (n, 3) in the universe, partition, config) -> ElevationFit``."""
+
+
+def _fit_lse(
+    train: NDArray[np.float64], partition: UnevenPartition, config: MapConfig
+) -> ElevationFit:
+    return ElevationFit(
+        fit_elevation(train, partition, ridge=config.ridge, smoothing=config.smoothing)
+    )
+
+
+def _fit_hybrid(
+    train: NDArray[np.float64], partition: UnevenPartition, config: MapConfig
+) -> ElevationFit:
+    fit = fit_elevation_hybrid(
+        train, partition, epochs=config.epochs, ridge=config.ridge, smoothing=config.smoothing
+    )
+    return ElevationFit(fit.surface)
+
+
+def _fit_robust(
+    train: NDArray[np.float64], partition: UnevenPartition, config: MapConfig
+) -> ElevationFit:
+    x, y, z = (np.ascontiguousarray(c) for c in train.T)
+    ground = fit_ground(
+        NormalEquations.from_points(partition, x, y, z),
+        ridge=config.ridge,
+        smoothing=config.smoothing,
+    )
+    return ElevationFit(SugenoSurface(partition, ground.consequents), ground)
+
+
+FITTERS: dict[str, Fitter] = {"lse": _fit_lse, "hybrid": _fit_hybrid, "robust": _fit_robust}
+"""The elevation fitters by name (the values of ``MapConfig.train``)."""

@@ -1,0 +1,89 @@
+"""Named stages of build_map: the source registry and the fitters (lse, hybrid, robust)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+
+from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.mapping.config import TRAIN_METHODS, MapConfig
+from fuzzyterrain.mapping.pipeline import build_map
+from fuzzyterrain.mapping.stages import FITTERS, SOURCE_STAGES, SourceStages
+from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.subsample.result import Subsample
+
+
+def _ground_with_person(seed: int = 0) -> NDArray[np.float64]:
+    """Ground z = -1 + 0.05 x (noise 1 cm) and a 1.8 m column of returns at (2.5, 4.5)."""
+    rng = np.random.default_rng(seed)
+    x, y = rng.uniform(-10, 10, 20000), rng.uniform(0, 10, 20000)
+    ground = np.c_[x, y, -1 + 0.05 * x + rng.normal(0, 0.01, x.size)]
+    n = 1500
+    person = np.c_[
+        rng.uniform(2.2, 2.8, n), rng.uniform(4.2, 4.8, n), -1 + 0.125 + rng.uniform(0, 1.8, n)
+    ]
+    return np.vstack([ground, person])
+
+
+def test_fitters__are_the_train_methods_of_map_config() -> None:
+    assert tuple(FITTERS) == TRAIN_METHODS
+
+
+def test_build_map__robust_fit_ignores_an_obstacle_and_labels_it() -> None:
+    """The least-squares map bulges under the person; the robust one stays on the ground."""
+    pts = _ground_with_person()
+    cloud = PointCloud(pts)
+    lse = build_map(cloud, MapConfig(k=3, p=None))
+    robust = build_map(cloud, MapConfig(k=3, p=None, train="robust"))
+    x, y = np.meshgrid(np.linspace(1.5, 3.5, 9), np.linspace(3.5, 5.5, 9))
+    truth = -1 + 0.05 * x
+    assert np.abs(lse.map.elevation(x, y) - truth).max() > 0.1
+    assert np.abs(robust.map.elevation(x, y) - truth).max() < 0.01
+    assert lse.ground is None and robust.ground is not None
+    g = robust.ground
+    assert g.obstacle.shape == (pts.shape[0],)  # one label per training point, in their order
+    person = np.arange(pts.shape[0]) >= 20000
+    assert not g.obstacle[~person].any()
+    assert g.obstacle[person].mean() > 0.9
+    assert g.scale_m == pytest.approx(0.01, rel=0.1)
+    summary = robust.summary()
+    assert summary["obstacle_points"] == int(g.obstacle.sum())
+    assert summary["ground_scale_m"] == g.scale_m
+    assert "obstacle_points" not in lse.summary()
+
+
+@dataclass(frozen=True)
+class _Points:
+    """A source type of one's own: a bare point array."""
+
+    xyz_m: NDArray[np.float64]
+    source: str = "<points>"
+
+    def points(self) -> NDArray[np.float64]:
+        return self.xyz_m
+
+
+def _every_other(src: _Points, p: float) -> Subsample:
+    idx = np.arange(0, src.xyz_m.shape[0], 2)
+    return Subsample(idx, (src.xyz_m.shape[0],), src.xyz_m[idx], "every-other")
+
+
+def _inside(src: _Points, part: UnevenPartition) -> NDArray[np.float64]:
+    return src.xyz_m[part.contains(src.xyz_m[:, 0], src.xyz_m[:, 1])]
+
+
+def test_build_map__reads_any_registered_source_type(monkeypatch: pytest.MonkeyPatch) -> None:
+    pts = _ground_with_person()[:20000]
+    src = _Points(pts)
+    with pytest.raises(TypeError, match=r"source must be a RangeScan or PointCloud \(see "):
+        build_map(src, MapConfig(k=3))
+    stages = SourceStages(_every_other, lambda s: s.xyz_m.shape[0], _inside)
+    monkeypatch.setitem(SOURCE_STAGES, _Points, stages)
+    result = build_map(src, MapConfig(k=3))
+    assert result.sample.method == "every-other"
+    assert result.map.training_points == 10000
+    assert result.evaluation is not None
+    assert result.evaluation.raw_points_in_universe == 20000
