@@ -87,6 +87,8 @@ def main() -> int:
     ok &= row(f"RMSE over {raw.shape[0]} raw points (incl. xyz)", t_rmse, 10e-3)
     t_all = median_s(lambda: build_map(scan, config), n)
     ok &= row("whole pipeline: map + mask + RMSE", t_all, 25e-3, "paper's Matlab: 22 s")
+    t_map = median_s(lambda: build_map(scan, config, evaluate=False), n)
+    row("  the same, evaluate=False (no RMSE)", t_map, None, f"saves {1 - t_map / t_all:.0%}")
     tracemalloc.start()
     build_map(scan, config)
     _, peak = tracemalloc.get_traced_memory()
@@ -103,6 +105,7 @@ def main() -> int:
         )
         help_times.append(time.perf_counter() - t0)
     ok &= row("fuzzyterrain --help (subprocess)", statistics.median(help_times), 0.3)
+    assert result.evaluation is not None
     print(
         f"RMSE of that map: {result.evaluation.rmse_m:.4f} m over "
         f"{result.evaluation.raw_points_in_universe} raw points"
