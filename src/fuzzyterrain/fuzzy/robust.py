@@ -27,7 +27,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._checks import integer, real
-from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, Design, NormalEquations
+from fuzzyterrain.fuzzy.design import Design
+from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import CellLocation, SugenoSurface
 
