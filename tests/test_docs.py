@@ -192,17 +192,13 @@ def import_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return cycles
 
 
-#: A cycle inside a module another change is rewriting (export/grid.py).
-_PENDING_CYCLES = [["fuzzyterrain.export._common", "fuzzyterrain.export.grid"]]
-
-
 def test_architecture__no_import_cycles() -> None:
     graph = {}
     for file in sorted(SRC.rglob("*.py")):
         parts = file.relative_to(SRC.parent).with_suffix("").parts
         name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
         graph[name] = imported_modules(file.read_text()) - {name}
-    cycles = [c for c in import_cycles(graph) if c not in _PENDING_CYCLES]
+    cycles = import_cycles(graph)
     assert not cycles, f"import cycles (make the dependency one-way): {cycles}"
 
 

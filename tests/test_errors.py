@@ -55,8 +55,6 @@ def test_errors__every_error_derives_from_the_root(name: str) -> None:
     assert issubclass(cls, root)
 
 
-#: Modules another change is rewriting (their messages name CLI options for now).
-_PENDING = {"mapping/pipeline.py"}
 _OPTION = re.compile(r"(?<![\w-])--[a-z][a-z-]*")
 
 
@@ -85,7 +83,7 @@ def test_library_messages__name_parameters_not_cli_options() -> None:
     found = {}
     for file in sorted(SRC.rglob("*.py")):
         rel = file.relative_to(SRC).as_posix()
-        if rel.startswith("cli/") or rel in _PENDING:
+        if rel.startswith("cli/"):
             continue
         names = option_names(ast.parse(file.read_text()))
         if names:

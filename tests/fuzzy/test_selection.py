@@ -9,6 +9,7 @@ from numpy.typing import NDArray
 from fuzzyterrain.fuzzy.normal_equations import NormalEquations, laplacian_matrix
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.selection import choose_smoothing
+from fuzzyterrain.fuzzy.smoothing_path import smoothing_path
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 
 PART = UnevenPartition.geometric(k=7, r=1.3, u_max_m=10.0)
@@ -50,7 +51,7 @@ def test_reml__differences_equal_dense_formula() -> None:
     """REML(λ1) − REML(λ2) from the eigen path equals the dense log-determinant formula."""
     pts = _sparse_points(600, seed=2)
     neq = NormalEquations.from_points(PART, pts[:, 0], pts[:, 1], pts[:, 2])
-    path = neq.smoothing_path()
+    path = smoothing_path(neq)
     L = laplacian_matrix(PART)
     n = pts.shape[0]
     P = (n / L.shape[0]) * (L.T @ L)

@@ -32,8 +32,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain.export._common import atomic_file, check_grid, check_path, missing_library
-from fuzzyterrain.export.grid import MapGrid
+from fuzzyterrain.export._common import atomic_file, check_path, missing_library
+from fuzzyterrain.export.grid import MapGrid, check_grid
 from fuzzyterrain.export.map_json import map_to_dict
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 

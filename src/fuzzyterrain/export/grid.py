@@ -18,12 +18,16 @@ from fuzzyterrain._files import atomic_file, checked_path
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.frame import MapFrame
+from fuzzyterrain.mapping.layers import check_layer_name
 from fuzzyterrain.scan.npz import write_npz
+
+_STEP_RTOL = 1e-6  # tolerance of the equal axis spacing check
 
 __all__ = [
     "DEFAULT_GRID_STEP_M",
     "GridValues",
     "MapGrid",
+    "check_grid",
     "check_grid_step",
     "sample_grid",
     "write_grid",
@@ -143,9 +147,8 @@ def write_grid(path: str | os.PathLike[str], grid: MapGrid) -> Path:
     TypeError
         If ``path`` is not a path or ``grid`` not a :class:`MapGrid`.
     ValueError
-        If the arrays of ``grid`` do not fit together (see ``export._common.check_grid``).
+        If the arrays of ``grid`` do not fit together (see :func:`check_grid`).
     """
-    from fuzzyterrain.export._common import check_grid  # _common imports this module
 
     p = checked_path("path", path)
     check_grid(grid)
@@ -155,3 +158,56 @@ def write_grid(path: str | os.PathLike[str], grid: MapGrid) -> Path:
             fh, {"x_m": grid.x_m, "y_m": grid.y_m, **layers, "step_m": np.asarray(grid.step_m)}
         )
     return p
+
+
+def check_grid(grid: object) -> MapGrid:
+    """Check that ``grid`` is a regular :class:`MapGrid` with at least 2 × 2 nodes.
+
+    Raises
+    ------
+    TypeError
+        If ``grid`` is not a :class:`MapGrid`, its extra layers not ``GridValues`` or its frame
+        not a ``MapFrame``.
+    ValueError
+        If its arrays do not have shapes ``(n_x,)``, ``(n_y,)`` and ``(n_x, n_y)``, its axes are not
+        finite and equally spaced by ``step_m``, it has fewer than 2 nodes along an axis, or an
+        extra layer's name is invalid or taken.
+    """
+    if not isinstance(grid, MapGrid):
+        msg = f"grid must be a MapGrid (see sample_grid), got {type(grid).__name__}."
+        raise TypeError(msg)
+    step = grid.step_m
+    if not (isinstance(step, int | float) and math.isfinite(step) and step > 0):
+        msg = f"grid.step_m must be a finite number > 0, got {step!r}."
+        raise ValueError(msg)
+    for name in ("x_m", "y_m"):
+        axis = np.asarray(getattr(grid, name))
+        if axis.ndim != 1 or axis.size < 2:
+            msg = f"grid.{name} must have shape (n,) with n >= 2, got {axis.shape}."
+            raise ValueError(msg)
+        d = np.diff(axis)
+        if not (np.all(np.isfinite(axis)) and np.allclose(d, step, rtol=_STEP_RTOL, atol=0.0)):
+            msg = f"grid.{name} must be finite and equally spaced by step_m = {step:g} m."
+            raise ValueError(msg)
+    shape = (grid.x_m.size, grid.y_m.size)
+    for name in ("elevation_m", "reliability", "masked_elevation_m"):
+        got = np.shape(getattr(grid, name))
+        if got != shape:
+            msg = f"grid.{name} must have shape (n_x, n_y) = {shape}, got {got}."
+            raise ValueError(msg)
+    if not isinstance(grid.extra, tuple) or not all(isinstance(g, GridValues) for g in grid.extra):
+        msg = f"grid.extra must be a tuple of GridValues, got {grid.extra!r}."
+        raise TypeError(msg)
+    if len(grid.layers) != 3 + len(grid.extra):
+        msg = f"grid.extra must have distinct names, got {[g.name for g in grid.extra]}."
+        raise ValueError(msg)
+    for g in grid.extra:
+        check_layer_name(g.name)
+        if np.shape(g.values) != shape:
+            got = np.shape(g.values)
+            msg = f"grid layer {g.name!r} must have shape (n_x, n_y) = {shape}, got {got}."
+            raise ValueError(msg)
+    if not isinstance(grid.frame, MapFrame):
+        msg = f"grid.frame must be a MapFrame, got {type(grid.frame).__name__}."
+        raise TypeError(msg)
+    return grid

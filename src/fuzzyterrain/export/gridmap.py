@@ -44,8 +44,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._files import write_error
-from fuzzyterrain.export._common import atomic_dir, check_grid, check_path, missing_library
-from fuzzyterrain.export.grid import MapGrid
+from fuzzyterrain.export._common import atomic_dir, check_path, missing_library
+from fuzzyterrain.export.grid import MapGrid, check_grid
 
 if TYPE_CHECKING:
     from rosbags.typesys.store import Typestore

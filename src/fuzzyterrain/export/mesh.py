@@ -27,8 +27,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._files import shown_path
-from fuzzyterrain.export._common import atomic_file, check_grid, check_path
-from fuzzyterrain.export.grid import MapGrid
+from fuzzyterrain.export._common import atomic_file, check_path
+from fuzzyterrain.export.grid import MapGrid, check_grid
 
 __all__ = ["MESH_SUFFIXES", "GridMesh", "grid_mesh", "write_mesh"]
 

@@ -8,7 +8,8 @@ row ``φ_n`` holds the (at most four) rule strengths ``μ_i(x_n) ν_j(y_n)``, wh
 
 about a shift ``s`` (for precision), so that sums over scans, tiles or chunks are exact (``+``),
 a robust fit re-weights the same located points (:meth:`NormalEquations.reweighted`), and one
-factorisation serves a whole smoothing search (:class:`SmoothingPath`).
+factorisation serves a whole smoothing search
+(:class:`~fuzzyterrain.fuzzy.smoothing_path.SmoothingPath`).
 
 Objective of :meth:`NormalEquations.solve`, with ``m`` the weighted mean elevation::
 
@@ -22,9 +23,7 @@ The ridge pulls rules without data toward the data's mean, not toward ``z = 0``:
 
 from __future__ import annotations
 
-import functools
-import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
@@ -32,136 +31,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import real
 from fuzzyterrain.errors import TrainingError
+from fuzzyterrain.fuzzy.box_qp import solve_box_qp
+from fuzzyterrain.fuzzy.design import Design, accumulate, as_vector, locate
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 
-__all__ = ["DEFAULT_RIDGE", "Design", "NormalEquations", "SmoothingPath", "laplacian_matrix"]
+__all__ = ["DEFAULT_RIDGE", "NormalEquations", "laplacian_matrix"]
 
 DEFAULT_RIDGE = 1e-6
 """Ridge of MATLAB ``anfis``'s recursive least squares (initial covariance 1e6 · I)."""
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class Design:
-    """Points located on a partition: what a re-weighting needs to rebuild the equations.
-
-    Attributes
-    ----------
-    cell : (n,) intp
-        Flat cell index ``ix * (n_y - 1) + iy`` of each point inside the universe.
-    wx, wy : (n,) float64
-        Membership of the upper peak of the cell along x and y (``1 - w`` for the lower one).
-    z_m : (n,) float64
-        Target values.
-    """
-
-    cell: NDArray[np.intp]
-    wx: NDArray[np.float64]
-    wy: NDArray[np.float64]
-    z_m: NDArray[np.float64]
-    _order: NDArray[np.intp] = field(init=False, repr=False)
-    _starts: NDArray[np.intp] = field(init=False, repr=False)
-    _present: NDArray[np.intp] = field(init=False, repr=False)
-    _basis: NDArray[np.float64] = field(init=False, repr=False)
-
-    def __post_init__(self) -> None:
-        small = self.cell.size == 0 or int(self.cell.max()) < 2**16
-        order = np.argsort(self.cell.astype(np.uint16) if small else self.cell, kind="stable")
-        cell = self.cell[order]
-        starts = (
-            np.flatnonzero(np.concatenate([[True], cell[1:] != cell[:-1]])) if cell.size else cell
-        )
-        wx, wy = self.wx[order], self.wy[order]
-        ux, uy = 1.0 - wx, 1.0 - wy
-        xs, ys = (ux * ux, ux * wx, wx * wx), (uy * uy, uy * wy, wy * wy)
-        basis = np.empty((13, cell.size))
-        for p in range(3):
-            for q in range(3):
-                np.multiply(xs[p], ys[q], out=basis[3 * p + q])  # moment X_a X_c Y_b Y_d
-        for k, (xa, yb) in enumerate(((ux, uy), (ux, wy), (wx, uy), (wx, wy))):
-            np.multiply(xa, yb, out=basis[9 + k])  # corner membership (a, b)
-        object.__setattr__(self, "_order", order)
-        object.__setattr__(self, "_starts", np.asarray(starts, dtype=np.intp))
-        object.__setattr__(self, "_present", np.asarray(cell[starts], dtype=np.intp))
-        object.__setattr__(self, "_basis", basis)
-
-    def cell_sums(self, weights: NDArray[np.float64] | None, shift: float) -> NDArray[np.float64]:
-        """Per-cell weighted moments ``(13, n_cells_present)``: 9 membership products, then the
-        4 corner memberships times ``w (z − shift)`` (cells in ``_present`` order)."""
-        zw = self.z_m[self._order] - shift
-        if self._starts.size == 0:
-            return np.zeros((13, 0))
-        products = self._basis[:9]
-        if weights is not None:
-            w = weights[self._order]
-            products = products * w
-            zw *= w
-        moments = np.add.reduceat(products, self._starts, axis=1)
-        rhs = np.add.reduceat(self._basis[9:] * zw, self._starts, axis=1)
-        return np.concatenate([moments, rhs])
-
-
-@functools.lru_cache(maxsize=32)
-def _scatter_index(nx: int, ny: int) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]]:
-    """Where each cell moment lands: flat ``G`` index ``(n_cells, 16)``, the moment column of each
-    of the 16 corner pairs ``(16,)``, and the rule of each corner ``(n_cells, 4)``."""
-    n_cells = (nx - 1) * (ny - 1)
-    ci, cj = np.divmod(np.arange(n_cells), ny - 1)
-    corners = [(0, 0), (0, 1), (1, 0), (1, 1)]  # (a, b): rule (i + a, j + b), basis 9 + k
-    rule = np.stack([(ci + a) * ny + (cj + b) for a, b in corners], axis=1)
-    pair = ((0, 1), (1, 2))  # index of X_a X_c (and Y_b Y_d) among the 3 products
-    flat, column = [], []
-    for k, (a, b) in enumerate(corners):
-        for m, (c, d) in enumerate(corners):
-            flat.append(rule[:, k] * (nx * ny) + rule[:, m])
-            column.append(3 * pair[a][c] + pair[b][d])
-    return np.stack(flat, axis=1), np.asarray(column, dtype=np.intp), rule
-
-
-def _as_vector(name: str, value: ArrayLike) -> NDArray[np.float64]:
-    arr = np.asarray(value, dtype=np.float64)
-    if arr.ndim != 1:
-        msg = f"{name} must be a 1-D array, got shape {arr.shape}."
-        raise ValueError(msg)
-    return arr
-
-
-def _locate(
-    partition: UnevenPartition, x_m: ArrayLike, y_m: ArrayLike, z_m: ArrayLike
-) -> tuple[Design, NDArray[np.bool_]]:
-    x, y, z = _as_vector("x_m", x_m), _as_vector("y_m", y_m), _as_vector("z_m", z_m)
-    if not x.shape == y.shape == z.shape:
-        msg = f"x_m, y_m and z_m must have one length, got {x.size}, {y.size} and {z.size}."
-        raise ValueError(msg)
-    if not np.isfinite(z).all():
-        msg = f"z_m must be finite; {int(np.count_nonzero(~np.isfinite(z)))} values are not."
-        raise ValueError(msg)
-    ix, wx, in_x = partition.x.locate(x)
-    iy, wy, in_y = partition.y.locate(y)
-    inside = in_x & in_y
-    if not inside.all():
-        ix, wx, iy, wy, z = ix[inside], wx[inside], iy[inside], wy[inside], z[inside]
-    cell = np.asarray(ix * (partition.shape[1] - 1) + iy, dtype=np.intp)
-    return Design(cell, wx, wy, z), inside
-
-
-def _accumulate(
-    partition: UnevenPartition, design: Design, weights: NDArray[np.float64] | None, shift: float
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """``G``, ``b`` and ``(Σw, Σw(z-s), Σw(z-s)²)`` from per-cell moments (no dense design)."""
-    nx, ny = partition.shape
-    n_rules = nx * ny
-    flat, column, rule = _scatter_index(nx, ny)
-    sums = design.cell_sums(weights, shift)
-    present = design._present
-    gram = np.bincount(
-        flat[present].ravel(), weights=sums[column].T.ravel(), minlength=n_rules * n_rules
-    )
-    rhs = np.bincount(rule[present].ravel(), weights=sums[9:].T.ravel(), minlength=n_rules)
-    z = design.z_m - shift
-    w = np.ones_like(z) if weights is None else weights
-    totals = np.array([w.sum(), (w * z).sum(), (w * z * z).sum()])
-    G = np.asarray(gram, dtype=np.float64).reshape(n_rules, n_rules)
-    return G, np.asarray(rhs, dtype=np.float64), np.asarray(totals, dtype=np.float64)
 
 
 def _second_difference(peaks: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -245,10 +122,10 @@ class NormalEquations:
         if not isinstance(partition, UnevenPartition):
             msg = f"partition must be an UnevenPartition, got {type(partition).__name__}."
             raise TypeError(msg)
-        design, inside = _locate(partition, x_m, y_m, z_m)
+        design, inside = locate(partition, x_m, y_m, z_m)
         w = None
         if weights is not None:
-            w = _as_vector("weights", weights)
+            w = as_vector("weights", weights)
             if w.shape != inside.shape:
                 msg = f"weights must have one value per point ({inside.size}), got {w.size}."
                 raise ValueError(msg)
@@ -257,6 +134,57 @@ class NormalEquations:
                 raise ValueError(msg)
             w = w[inside]
         return cls._build(partition, design, w, keep_design=keep_design)
+
+    @classmethod
+    def from_grid(
+        cls,
+        partition: UnevenPartition,
+        x_m: ArrayLike,
+        y_m: ArrayLike,
+        values: ArrayLike,
+    ) -> NormalEquations:
+        """The equations of the points of a full tensor grid (weights 1), without a design.
+
+        Equal to :meth:`from_points` on ``meshgrid(x_m, y_m, indexing="ij")`` but built from the
+        1-D memberships: ``G = (Mₓᵀ Mₓ) ⊗ (M_yᵀ M_y)`` and ``b = Mₓᵀ (V − s) M_y``.
+
+        Parameters
+        ----------
+        partition : UnevenPartition
+        x_m : (n_cx,) array_like of float
+        y_m : (n_cy,) array_like of float
+            Grid coordinates, all inside the universe.
+        values : (n_cx, n_cy) array_like of float
+            Finite targets at the grid points.
+        """
+        if not isinstance(partition, UnevenPartition):
+            msg = f"partition must be an UnevenPartition, got {type(partition).__name__}."
+            raise TypeError(msg)
+        x, y = as_vector("x_m", x_m), as_vector("y_m", y_m)
+        d = np.array(values, dtype=np.float64)  # a copy: shifted in place below
+        if d.shape != (x.size, y.size) or not np.isfinite(d).all():
+            msg = f"values must be finite with shape ({x.size}, {y.size}), got shape {d.shape}."
+            raise ValueError(msg)
+        x0, x1, y0, y1 = partition.bounds_m
+        if not (
+            x.size and y.size and x0 <= x.min() <= x.max() <= x1 and y0 <= y.min() <= y.max() <= y1
+        ):
+            msg = "x_m and y_m must be non-empty and lie inside the universe of the partition."
+            raise ValueError(msg)
+        mx, my = partition.x.memberships(x), partition.y.memberships(y)
+        shift = float(np.median(d)) if d.size else 0.0
+        d -= shift
+        return cls(
+            partition,
+            np.asarray(np.kron(mx.T @ mx, my.T @ my), dtype=np.float64),
+            # einsum, not BLAS: a threaded GEMM here costs more than the whole sum
+            np.asarray(np.einsum("aj,jb->ab", np.einsum("ia,ij->aj", mx, d), my).ravel()),
+            int(d.size),
+            float(d.size),
+            float(d.sum()),
+            float(np.einsum("ij,ij->", d, d)),
+            shift,
+        )
 
     @classmethod
     def _build(
@@ -271,7 +199,7 @@ class NormalEquations:
         shift = shift_m
         if shift is None:
             shift = float(np.median(design.z_m)) if design.z_m.size else 0.0
-        gram, rhs, sums = _accumulate(partition, design, weights, shift)
+        gram, rhs, sums = accumulate(partition, design, weights, shift)
         return cls(
             partition,
             gram,
@@ -289,7 +217,7 @@ class NormalEquations:
         if self.design is None:
             msg = "these normal equations keep no design (built with keep_design=False or summed)."
             raise ValueError(msg)
-        w = _as_vector("weights", weights)
+        w = as_vector("weights", weights)
         if w.size != self.n_points or not (np.isfinite(w).all() and (w >= 0).all()):
             msg = f"weights must be {self.n_points} finite values >= 0, got {w.size} values."
             raise ValueError(msg)
@@ -349,12 +277,26 @@ class NormalEquations:
             return self.shift_m
         return self.shift_m + self.wz_sum / self.weight_sum
 
-    def smoothing_path(self, *, ridge: float = DEFAULT_RIDGE) -> SmoothingPath:
-        """One factorisation for every smoothing weight at this ridge (:class:`SmoothingPath`)."""
-        return SmoothingPath(self, real("ridge", ridge, lo=0.0))
+    def rhs_about_mean(self) -> NDArray[np.float64]:
+        """``Σ w φ (z − m)``, ``(R,)``, with ``m`` = :attr:`mean_m` (the centred right side)."""
+        return np.asarray(self.rhs - (self.mean_m - self.shift_m) * self.gram.sum(axis=1))
 
-    def solve(self, *, ridge: float = DEFAULT_RIDGE, smoothing: float = 0.0) -> NDArray[np.float64]:
+    def solve(
+        self,
+        *,
+        ridge: float = DEFAULT_RIDGE,
+        smoothing: float = 0.0,
+        bounds: tuple[float, float] | None = None,
+    ) -> NDArray[np.float64]:
         """The ``(n_x, n_y)`` consequents minimising the objective of the module docstring.
+
+        Parameters
+        ----------
+        ridge, smoothing : float
+            Weights ``>= 0`` of the ridge (toward :attr:`mean_m`) and of the Laplacian penalty.
+        bounds : (float, float), optional
+            ``(lo, hi)`` with ``lo < hi``: minimise subject to ``lo <= a <= hi`` (a box QP,
+            :func:`~fuzzyterrain.fuzzy.box_qp.solve_box_qp`) instead of the plain solve.
 
         Raises
         ------
@@ -364,6 +306,11 @@ class NormalEquations:
         """
         ridge = real("ridge", ridge, lo=0.0)
         smoothing = real("smoothing", smoothing, lo=0.0)
+        if bounds is not None:
+            lo, hi = (real("bounds", v) for v in bounds)
+            if not lo < hi:
+                msg = f"bounds must be (lo, hi) with lo < hi, got {bounds!r}."
+                raise ValueError(msg)
         self._check_data()
         system = self.gram.copy()
         system[np.diag_indices_from(system)] += ridge
@@ -371,9 +318,13 @@ class NormalEquations:
             L = laplacian_matrix(self.partition)
             system += smoothing * (self.weight_sum / L.shape[0]) * (L.T @ L)
         mean = self.mean_m
-        rhs = self.rhs - (mean - self.shift_m) * self.gram.sum(axis=1)  # centred on the mean
+        rhs = self.rhs_about_mean()
         try:
-            factor = scipy.linalg.cho_factor(system, check_finite=False)
+            if bounds is None:
+                factor = scipy.linalg.cho_factor(system, check_finite=False)
+                a = scipy.linalg.cho_solve(factor, rhs, check_finite=False) + mean
+            else:
+                a = np.clip(solve_box_qp(system, rhs, lo - mean, hi - mean) + mean, lo, hi)
         except np.linalg.LinAlgError as exc:
             empty = int(np.count_nonzero(np.diag(system) <= 0))
             msg = (
@@ -381,120 +332,13 @@ class NormalEquations:
                 "use a ridge or smoothing weight > 0."
             )
             raise TrainingError(msg) from exc
-        a = scipy.linalg.cho_solve(factor, rhs, check_finite=False) + mean
         return np.asarray(a, dtype=np.float64).reshape(self.partition.shape)
 
     def _check_data(self) -> None:
         if self.n_points == 0 or self.weight_sum <= 0:
             x0, x1, y0, y1 = self.partition.bounds_m
             msg = (
-                f"no training point (with weight > 0) inside the universe x in [{x0:g}, {x1:g}] m,"
-                f" y in [{y0:g}, {y1:g}] m."
+                f"no training point inside the universe x in [{x0:g}, {x1:g}] m, "
+                f"y in [{y0:g}, {y1:g}] m (or none with a weight > 0)."
             )
             raise TrainingError(msg)
-
-
-class SmoothingPath:
-    """Solutions, fit statistics and posterior covariance for any smoothing weight ``λ``.
-
-    With ``S = G + ridge·I`` and ``P = (W / M) LᵀL``, the generalised eigendecomposition
-    ``P V = S V Λ`` with ``Vᵀ S V = I`` gives ``(S + λ P)⁻¹ = V (I + λ Λ)⁻¹ Vᵀ`` for every ``λ``
-    from one ``O(R³)`` factorisation; each solve is then ``O(R²)``.
-
-    Parameters
-    ----------
-    equations : NormalEquations
-    ridge : float
-        Ridge weight ``>= 0`` (``S`` must be positive definite).
-    """
-
-    __slots__ = ("_eigval", "_eigvec", "_gram_eig", "_rhs_eig", "equations", "ridge")
-
-    def __init__(self, equations: NormalEquations, ridge: float) -> None:
-        equations._check_data()
-        self.equations = equations
-        self.ridge = ridge
-        S = equations.gram.copy()
-        S[np.diag_indices_from(S)] += ridge
-        L = laplacian_matrix(equations.partition)
-        P = (equations.weight_sum / max(L.shape[0], 1)) * (L.T @ L)
-        try:
-            eigval, eigvec = scipy.linalg.eigh(P, S, driver="gvd", check_finite=False)
-        except np.linalg.LinAlgError as exc:
-            msg = "the least-squares system is singular; use a ridge weight > 0."
-            raise TrainingError(msg) from exc
-        self._eigval = np.maximum(eigval, 0.0)
-        self._eigvec = eigvec
-        mean = equations.mean_m
-        rhs = equations.rhs - (mean - equations.shift_m) * equations.gram.sum(axis=1)
-        self._rhs_eig = eigvec.T @ rhs
-        self._gram_eig = np.sum(eigvec * (equations.gram @ eigvec), axis=0)
-
-    def _damping(self, smoothing: float) -> NDArray[np.float64]:
-        return np.asarray(1.0 / (1.0 + real("smoothing", smoothing, lo=0.0) * self._eigval))
-
-    def centred_consequents(self, smoothing: float) -> NDArray[np.float64]:
-        """Consequents minus the data's mean, flat ``(R,)``."""
-        return np.asarray(self._eigvec @ (self._damping(smoothing) * self._rhs_eig))
-
-    def consequents(self, smoothing: float) -> NDArray[np.float64]:
-        """The ``(n_x, n_y)`` consequents (equal to ``NormalEquations.solve``)."""
-        a = self.centred_consequents(smoothing) + self.equations.mean_m
-        return np.asarray(a.reshape(self.equations.partition.shape))
-
-    def effective_parameters(self, smoothing: float) -> float:
-        """Trace of the (weighted) hat matrix, ``tr((S + λP)⁻¹ G)``."""
-        return float(np.sum(self._damping(smoothing) * self._gram_eig))
-
-    def residual_sum(self, smoothing: float) -> float:
-        """Weighted residual sum of squares ``Σ w (φᵀa − z)²`` of the solution."""
-        eq = self.equations
-        c = self.centred_consequents(smoothing)
-        mean_off = eq.mean_m - eq.shift_m
-        g1 = eq.gram.sum(axis=1)
-        rhs = eq.rhs - mean_off * g1
-        zz = eq.wzz_sum - 2 * mean_off * eq.wz_sum + mean_off**2 * eq.weight_sum
-        return float(max(zz - 2 * c @ rhs + c @ eq.gram @ c, 0.0))
-
-    def gcv(self, smoothing: float) -> float:
-        """Generalised cross-validation score ``W · RSS / (W − tr)²`` (lower is better)."""
-        w = self.equations.weight_sum
-        dof = w - self.effective_parameters(smoothing)
-        if dof <= 0:
-            return float("inf")
-        return w * self.residual_sum(smoothing) / dof**2
-
-    def penalty(self, smoothing: float) -> float:
-        """``aᵀ P a`` of the solution (its roughness; zero on planes)."""
-        d = self._damping(smoothing)
-        return float(np.sum(self._eigval * (d * self._rhs_eig) ** 2))
-
-    def reml(self, smoothing: float) -> float:
-        """Restricted marginal likelihood criterion (``−2 log``, up to a constant; lower is better).
-
-        Gaussian model ``z = φᵀa + ε``, ``ε ~ N(0, σ²/w)``, with the improper smoothness prior
-        ``a ~ N(·, σ² (λP)⁺)`` and ``σ²`` profiled out (Wood 2011)::
-
-            (W − M₀) log(RSS + λ aᵀPa) + Σ log(1 + λΛᵢ) − rank(P) log λ
-
-        ``M₀`` is the dimension of the prior's null space (bilinear surfaces). ``λ = 0`` gives
-        ``inf`` (the improper limit).
-        """
-        lam = real("smoothing", smoothing, lo=0.0)
-        positive = self._eigval > 1e-12 * max(float(self._eigval.max(initial=0.0)), 1e-300)
-        rank = int(np.count_nonzero(positive))
-        dof = self.equations.weight_sum - (self._eigval.size - rank)
-        if lam == 0 or dof <= 0:
-            return float("inf")
-        fit = self.residual_sum(lam) + lam * self.penalty(lam)
-        return float(
-            dof * math.log(max(fit, 1e-300))
-            + np.sum(np.log1p(lam * self._eigval[positive]))
-            - rank * math.log(lam)
-        )
-
-    def covariance(self, smoothing: float, *, sigma2: float) -> NDArray[np.float64]:
-        """Posterior covariance of the flat consequents, ``σ² (S + λP)⁻¹``, ``(R, R)``."""
-        sigma2 = real("sigma2", sigma2, lo=0.0)
-        V = self._eigvec * self._damping(smoothing)
-        return np.asarray(sigma2 * (V @ self._eigvec.T))

@@ -2,7 +2,7 @@
 
 The fit ``a(λ) = (S + λP)⁻¹ b`` is linear in the targets, so its GCV score
 ``W · RSS(λ) / (W − tr H(λ))²`` (Craven & Wahba 1979) estimates the leave-one-out prediction
-error without refitting. :class:`~fuzzyterrain.fuzzy.normal_equations.SmoothingPath` evaluates it
+error without refitting. :class:`~fuzzyterrain.fuzzy.smoothing_path.SmoothingPath` evaluates it
 for any ``λ`` after one generalised eigendecomposition; :func:`choose_smoothing` scans a
 logarithmic grid and refines the best grid point by golden-section search in ``log λ``.
 ``λ = 0`` (no smoothing) is always a candidate.
@@ -18,7 +18,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._checks import real
-from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations, SmoothingPath
+from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
+from fuzzyterrain.fuzzy.smoothing_path import SmoothingPath, smoothing_path
 
 __all__ = ["CRITERIA", "SMOOTHING_GRID", "SmoothingChoice", "choose_smoothing"]
 
@@ -89,7 +90,7 @@ def choose_smoothing(
     if criterion not in CRITERIA:
         msg = f"criterion must be one of {list(CRITERIA)}, got {criterion!r}."
         raise ValueError(msg)
-    path = equations.smoothing_path(ridge=ridge)
+    path = smoothing_path(equations, ridge=ridge)
     score_of = path.gcv if criterion == "gcv" else path.reml
     candidates = np.array([0.0, *SMOOTHING_GRID])
     scores = np.array([score_of(lam) for lam in candidates])
