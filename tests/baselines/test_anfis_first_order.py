@@ -16,7 +16,7 @@ from fuzzyterrain.baselines.anfis_first_order import (
 )
 from fuzzyterrain.errors import TrainingError
 from fuzzyterrain.fuzzy.partition import UnevenPartition
-from fuzzyterrain.fuzzy.step_rule import step_schedule
+from fuzzyterrain.fuzzy.step_rule import TrainingHistory, step_schedule
 
 
 def _terrain(n: int, seed: int, noise_m: float = 0.02) -> np.ndarray:
@@ -25,6 +25,10 @@ def _terrain(n: int, seed: int, noise_m: float = 0.02) -> np.ndarray:
     y = rng.uniform(0.0, 10.0, n)
     z = 0.3 * np.sin(0.5 * x) + 0.2 * np.cos(0.7 * y) + 0.005 * x * y + rng.normal(0, noise_m, n)
     return np.column_stack([x, y, z])
+
+
+def _rmse(model: FirstOrderAnfis, pts: np.ndarray) -> float:
+    return float(np.sqrt(np.mean((model(pts[:, 0], pts[:, 1]) - pts[:, 2]) ** 2)))
 
 
 def test_initial_sigmas__half_maximum_half_way_to_the_farther_neighbour() -> None:
@@ -88,26 +92,81 @@ def test_squared_error_gradient__matches_central_differences() -> None:
     np.testing.assert_allclose(grad, numeric, rtol=1e-5, atol=1e-6 * np.abs(numeric).max())
 
 
-def test_fit_first_order_anfis__returns_the_best_epoch() -> None:
-    pts = _terrain(3000, seed=4)
-    model = fit_first_order_anfis(pts, UnevenPartition.geometric(k=3), epochs=8, initial_step=0.2)
+def _first_order_model(
+    centres_x_m: np.ndarray, centres_y_m: np.ndarray, consequents: np.ndarray
+) -> FirstOrderAnfis:
+    """A given first-order model of [23] on the universe |x| <= 10 m, 0 <= y <= 10 m."""
+    return FirstOrderAnfis(
+        centres_x_m=centres_x_m,
+        sigmas_x_m=initial_sigmas(centres_x_m),
+        centres_y_m=centres_y_m,
+        sigmas_y_m=initial_sigmas(centres_y_m),
+        consequents=consequents,
+        bounds_m=(-10.0, 10.0, 0.0, 10.0),
+        history=TrainingHistory(rmse_m=np.zeros(1), step=np.zeros(1), best_epoch=0, fit_time_s=0),
+    )
+
+
+def _sampled(model: FirstOrderAnfis, n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    x, y = rng.uniform(-10.0, 10.0, n), rng.uniform(0.0, 10.0, n)
+    return np.column_stack([x, y, model(x, y)])
+
+
+def test_fit_first_order_anfis__a_model_sampled_from_itself_is_recovered() -> None:
+    """Data of a first-order model with the initial premises and random consequents.
+
+    Epoch 0 (least squares on the initial MFs) recovers the consequents up to the ridge (1e-6);
+    later epochs move the premises by a step of fixed length and fit worse, so the returned model
+    must be epoch 0. Fails with the y column of the design used for x, with the y memberships
+    out of order in the design rows, and when the last epoch is returned.
+    """
+    part = UnevenPartition.geometric(k=2)
+    abc = np.random.default_rng(10).normal(0.0, 0.3, (3, 5, 3))
+    truth = _first_order_model(part.x.peaks_m, part.y.peaks_m, abc)
+    model = fit_first_order_anfis(_sampled(truth, 2000, seed=11), part, epochs=3)
     h = model.history
-    assert h.n_epochs == 8
-    assert h.best_rmse_m == h.rmse_m.min()
-    assert h.best_rmse_m <= h.rmse_m[0]
-    assert np.all(np.diff(np.minimum.accumulate(h.rmse_m)) <= 0)
-    rmse = np.sqrt(np.mean((model(pts[:, 0], pts[:, 1]) - pts[:, 2]) ** 2))
-    assert rmse == pytest.approx(h.best_rmse_m, rel=1e-9)
+    assert h.rmse_m[0] < 1e-6 < h.rmse_m[1:].min()
+    assert h.best_epoch == 0
+    np.testing.assert_allclose(model.consequents, abc, rtol=0, atol=1e-4)
+    np.testing.assert_array_equal(model.centres_x_m, part.x.peaks_m)
+    np.testing.assert_array_equal(model.sigmas_y_m, initial_sigmas(part.y.peaks_m))
+
+
+def test_fit_first_order_anfis__moving_the_centres_toward_the_generating_ones_helps() -> None:
+    """Data of a first-order model whose interior centres lie up to 0.6 m from the initial ones.
+
+    The least-squares start cannot fit it (epoch 0); nine epochs of hybrid learning must more
+    than halve the training RMSE (0.0137 m -> 0.0058 m) and bring the centres closer to the
+    generating ones (distance × 0.83). With a large step the
+    curve goes up and down: the returned model is that of the argmin of the recorded curve, not
+    the last epoch, and its RMSE is the recorded one; refitting with ``best + 1`` epochs ends on
+    the same model. Fails with the gradient step reversed or left out, with the centres' part of
+    the step applied to the widths, and when the last epoch or the parameters after the step
+    are returned.
+    """
+    part = UnevenPartition.geometric(k=2)
+    cx, cy = part.x.peaks_m.copy(), part.y.peaks_m.copy()
+    cx[1:-1] += [0.6, -0.3, 0.4]
+    cy[1] += 0.5
+    abc = np.random.default_rng(0).normal(0.0, 0.3, (3, 5, 3))
+    pts = _sampled(_first_order_model(cx, cy, abc), 3000, seed=12)
+    model = fit_first_order_anfis(pts, part, epochs=9, initial_step=0.2)
+    h = model.history
+    start = fit_first_order_anfis(pts, part, epochs=1)
+    assert h.rmse_m[0] == start.history.rmse_m[0]
+    assert h.rmse_m[0] == pytest.approx(_rmse(start, pts), rel=1e-9)
+    assert h.best_epoch == np.argmin(h.rmse_m) and 0 < h.best_epoch < h.n_epochs - 1
+    assert h.best_rmse_m < 0.5 * h.rmse_m[0]
+    assert _rmse(model, pts) == pytest.approx(h.best_rmse_m, rel=1e-9)
+    before = np.linalg.norm(np.r_[part.x.peaks_m - cx, part.y.peaks_m - cy])
+    after = np.linalg.norm(np.r_[model.centres_x_m - cx, model.centres_y_m - cy])
+    assert after < 0.9 * before
+    again = fit_first_order_anfis(pts, part, epochs=h.best_epoch + 1, initial_step=0.2)
+    np.testing.assert_array_equal(again.history.rmse_m, h.rmse_m[: h.best_epoch + 1])
+    np.testing.assert_array_equal(again.consequents, model.consequents)
     np.testing.assert_allclose(h.step, step_schedule(h.rmse_m, initial_step=0.2))
     assert h.fit_time_s > 0
-
-
-def test_fit_first_order_anfis__learning_improves_a_smooth_fit() -> None:
-    pts = _terrain(4000, seed=5)
-    model = fit_first_order_anfis(pts, UnevenPartition.geometric(k=3), epochs=10)
-    assert np.all(np.diff(model.history.rmse_m) < 0)  # small steps on a smooth error surface
-    assert model.history.best_epoch == 9
-    np.testing.assert_allclose(model.history.step[-1], 0.0121)
 
 
 def test_fit_first_order_anfis__ignores_points_outside_and_is_nan_there() -> None:
