@@ -8,16 +8,26 @@ from hypothesis import strategies as st
 from fuzzyterrain.fuzzy.partition import TriangularPartition, UnevenPartition, uneven_peaks
 
 
-def test_uneven_peaks__follow_eq3() -> None:
-    k, r, u = 7, 1.3, 10.0
-    peaks = uneven_peaks(k, r, u, symmetric=True)
-    i = np.arange(-k, k + 1)
-    expected = np.sign(i) * (r ** np.abs(i) - 1) / (r**k - 1) * u
-    np.testing.assert_allclose(peaks, expected, rtol=0, atol=1e-12)
-    assert peaks[0] == -10.0 and peaks[-1] == 10.0 and peaks[k] == 0.0
-    np.testing.assert_allclose(uneven_peaks(k, r, u, symmetric=False), expected[k:], atol=1e-12)
-    spacing = np.diff(expected[k:])
-    np.testing.assert_allclose(spacing[1:] / spacing[:-1], r)  # geometric growth away from 0
+def test_uneven_peaks__eq3_worked_by_hand() -> None:
+    """Eq. 3, ``f_i = sign(i) (r^|i| - 1) / (r^k - 1) u_max``, evaluated by hand.
+
+    k = 3, r = 2, u_max = 10 m: r^k - 1 = 7, so f_1 = 10/7, f_2 = 30/7, f_3 = 70/7 = 10 m.
+    k = 2, r = 3, u_max = 8 m: r^k - 1 = 8, so f_1 = 2 m, f_2 = 8 m. Fails on ``r^(|i|-1)``,
+    ``r^(k+1)``, a missing ``- 1`` in the numerator, or a sign lost on the negative side.
+    """
+    x = uneven_peaks(3, 2.0, 10.0, symmetric=True)
+    np.testing.assert_allclose(x, [-10.0, -30 / 7, -10 / 7, 0.0, 10 / 7, 30 / 7, 10.0], atol=1e-12)
+    y = uneven_peaks(3, 2.0, 10.0, symmetric=False)
+    np.testing.assert_allclose(y, [0.0, 10 / 7, 30 / 7, 10.0], atol=1e-12)
+    np.testing.assert_allclose(uneven_peaks(2, 3.0, 8.0, symmetric=True), [-8, -2, 0, 2, 8])
+    assert x[0] == -10.0 and x[-1] == 10.0 and x[3] == 0.0  # exact ends and centre
+
+
+def test_uneven_peaks__spacing_grows_by_r_away_from_the_sensor() -> None:
+    peaks = uneven_peaks(7, 1.3, 10.0, symmetric=False)
+    spacing = np.diff(peaks)
+    np.testing.assert_allclose(spacing[1:] / spacing[:-1], 1.3)
+    np.testing.assert_allclose(uneven_peaks(7, 1.3, 10.0, symmetric=True)[7:], peaks, atol=0)
 
 
 @pytest.mark.parametrize(("k", "rules", "params"), [(7, (15, 8), 143), (3, (7, 4), 39)])
