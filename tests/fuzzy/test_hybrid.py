@@ -98,15 +98,35 @@ def test_peak_gradient__matches_central_differences() -> None:
             assert grad[i] == pytest.approx(num, rel=1e-4, abs=1e-6)
 
 
-def test_fit_elevation_hybrid__never_worse_than_fixed_peaks() -> None:
-    pts = _terrain(5000, seed=2)
-    part = UnevenPartition.geometric(k=3)
-    fit = fit_elevation_hybrid(pts, part, epochs=10)
-    fixed = _rmse(fit_elevation(pts, part), pts)
-    assert fit.history.rmse_m[0] == pytest.approx(fixed, rel=1e-12)
-    assert _rmse(fit.surface, pts) == pytest.approx(fit.history.best_rmse_m, rel=1e-12)
-    assert fit.history.best_rmse_m < fixed
-    np.testing.assert_allclose(fit.history.step, step_schedule(fit.history.rmse_m))
+def test_fit_elevation_hybrid__moves_the_peaks_to_those_that_generated_the_data() -> None:
+    """Data of a zero-order surface whose interior peaks lie 0.5-0.8 m from the initial ones.
+
+    Epoch 0 is the fixed-peak least-squares fit; 20 epochs must bring the peaks to within 5 %
+    of their initial distance from the generating ones (measured: 2.8 %), cut the training RMSE
+    20-fold (measured: 36-fold) and recover the consequents to 1 cm (3 mm). The returned surface
+    is that of the argmin of the recorded curve (epoch 13, not the last). Fails with the gradient reversed, with the step left out or applied
+    to one variable only, and when the last epoch is returned.
+    """
+    part = UnevenPartition.geometric(k=2)
+    px, py = part.x.peaks_m.copy(), part.y.peaks_m.copy()
+    px[1:-1] += [0.8, -0.5, 0.6]
+    py[1] += 0.7
+    a = np.random.default_rng(0).normal(0.0, 0.3, part.shape)
+    rng = np.random.default_rng(1)
+    x, y = rng.uniform(-10.0, 10.0, 3000), rng.uniform(0.0, 10.0, 3000)
+    pts = np.column_stack([x, y, SugenoSurface(UnevenPartition.from_peaks(px, py), a)(x, y)])
+    fit = fit_elevation_hybrid(pts, part, epochs=20, initial_step=0.1)
+    h = fit.history
+    assert h.rmse_m[0] == pytest.approx(_rmse(fit_elevation(pts, part), pts), rel=1e-12)
+    assert h.best_epoch == np.argmin(h.rmse_m) and h.best_epoch < h.n_epochs - 1
+    assert _rmse(fit.surface, pts) == pytest.approx(h.best_rmse_m, rel=1e-12)
+    assert h.best_rmse_m < h.rmse_m[0] / 20
+    q = fit.surface.partition
+    before = np.linalg.norm(np.r_[part.x.peaks_m - px, part.y.peaks_m - py])
+    after = np.linalg.norm(np.r_[q.x.peaks_m - px, q.y.peaks_m - py])
+    assert after < 0.05 * before
+    np.testing.assert_allclose(fit.surface.consequents, a, rtol=0, atol=0.01)
+    np.testing.assert_allclose(h.step, step_schedule(h.rmse_m, initial_step=0.1))
 
 
 def test_fit_elevation_hybrid__peaks_stay_ordered_with_fixed_ends() -> None:
@@ -117,7 +137,6 @@ def test_fit_elevation_hybrid__peaks_stay_ordered_with_fixed_ends() -> None:
         assert new.lower_m == old.lower_m
         assert new.upper_m == old.upper_m
         assert np.all(np.diff(new.peaks_m) >= 0.5 * np.diff(old.peaks_m).min() - 1e-9)
-    assert fit.history.best_rmse_m <= fit.history.rmse_m[0]
 
 
 def test_fit_elevation_hybrid__one_epoch_is_the_least_squares_fit() -> None:
