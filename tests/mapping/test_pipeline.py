@@ -7,6 +7,7 @@ import pytest
 
 from fuzzyterrain.errors import FitWarning, ScanFormatError, TrainingError
 from fuzzyterrain.export.grid import sample_grid
+from fuzzyterrain.fuzzy.hybrid import fit_elevation_hybrid
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.fuzzy.training import fit_elevation
@@ -41,13 +42,23 @@ def test_build_map__flat_ground_is_recovered(make_ground_scan: Callable[..., Ran
         assert key in s
 
 
-def test_build_map__noise_rmse_matches_the_noise(
+def test_build_map__rmse_is_that_of_the_exact_residuals_on_a_noisy_slope(
     make_ground_scan: Callable[..., RangeScan],
 ) -> None:
-    scan = make_ground_scan(dpsi_deg=0.5, noise_m=0.02)
+    """On a sloped plane with 2 cm range noise the map's RMSE equals the RMS of the exact
+    residuals (raw z minus the true plane, 10.97 mm) to 0.1 % (measured: 0.004 %), over every
+    raw point in the universe.
+
+    Fails for a constant map (88.6 mm), a map 1 mm off everywhere (0.4 % high), a mean absolute
+    error instead of the root mean square, and an evaluation over the training points only.
+    """
+    scan = make_ground_scan(dpsi_deg=0.5, noise_m=0.02, slope=(0.02, -0.03))
     result = build_map(scan, MapConfig(k=3, p=1.0))
-    # range noise projects onto z by |sin(angle of incidence)| ≤ 1, so RMSE is below σ
-    assert 0.002 < result.evaluation.rmse_m < 0.02
+    pts = scan.points()
+    pts = pts[(np.abs(pts[:, 0]) <= 10.0) & (pts[:, 1] >= 0.0) & (pts[:, 1] <= 10.0)]
+    residual = pts[:, 2] - (-1.0 + 0.02 * pts[:, 0] - 0.03 * pts[:, 1])
+    assert result.evaluation.raw_points_in_universe == pts.shape[0] > result.map.training_points
+    assert result.evaluation.rmse_m == pytest.approx(np.sqrt(np.mean(residual**2)), rel=1e-3)
 
 
 def test_build_map__all_points_and_masked_elevation(
@@ -138,22 +149,30 @@ def test_fuzzy_elevation_map__validates() -> None:
         FuzzyElevationMap(h, SugenoSurface(part, np.ones(part.shape)), v_min=-0.1)
 
 
-def test_build_map__hybrid_training_moves_peaks_and_never_fits_worse(
+def test_build_map__hybrid_training_is_fit_elevation_hybrid_on_the_training_points(
     make_ground_scan: Callable[..., RangeScan],
 ) -> None:
+    """``train="hybrid"`` gives exactly :func:`fit_elevation_hybrid` on the training points with
+    the configured epochs, and the reliability mask on its moved partition.
+
+    Fails if the pipeline ignores ``epochs``, fits the least-squares surface instead, or fits the
+    reliability on the initial peaks (the learning itself is tested in tests/fuzzy/test_hybrid.py).
+    """
     scan = make_ground_scan(dpsi_deg=1.0, noise_m=0.01)
-    base = build_map(scan, MapConfig(k=3, p=0.8))
-    hyb = build_map(scan, MapConfig(k=3, p=0.8, train="hybrid", epochs=5))
+    config = MapConfig(k=3, p=0.8, train="hybrid", epochs=5)
+    hyb = build_map(scan, config)
+    pts = hyb.sample.points_m
+    train = pts[config.partition().contains(pts[:, 0], pts[:, 1])]
+    direct = fit_elevation_hybrid(train, config.partition(), epochs=5)
+    assert direct.history.best_epoch > 0  # the peaks moved
     part = hyb.map.partition
-    assert part.bounds_m == base.map.partition.bounds_m  # end peaks fixed
-    assert np.all(np.diff(part.x.peaks_m) > 0)
+    np.testing.assert_array_equal(part.x.peaks_m, direct.surface.partition.x.peaks_m)
+    np.testing.assert_array_equal(part.y.peaks_m, direct.surface.partition.y.peaks_m)
+    np.testing.assert_array_equal(hyb.map.elevation_surface.consequents, direct.surface.consequents)
     assert hyb.map.reliability_surface.partition is part
-    train = hyb.sample.points_m[part.contains(hyb.sample.points_m[:, 0], hyb.sample.points_m[:, 1])]
-
-    def train_rmse(m: FuzzyElevationMap) -> float:
-        return float(np.sqrt(np.mean((m.elevation(train[:, 0], train[:, 1]) - train[:, 2]) ** 2)))
-
-    assert train_rmse(hyb.map) <= train_rmse(base.map) + 1e-12
+    np.testing.assert_array_equal(
+        hyb.map.reliability_surface.consequents, fit_reliability(train, part).consequents
+    )
     with pytest.raises(ValueError, match=r"train must be one of \['lse', 'hybrid'\]"):
         MapConfig(train="sgd")
     with pytest.raises(ValueError, match="epochs must be an integer >= 1"):
