@@ -64,14 +64,43 @@ def test_fit_qslim__preserves_the_boundary(mesh: QSlimMesh, scene: np.ndarray) -
     assert mesh.footprint_area_m2 == pytest.approx(hull_area, rel=1e-3)
 
 
-def test_fit_qslim__elevation_follows_the_terrain_and_flags_outside(
+def _barycentric_elevation(mesh: QSlimMesh, q: np.ndarray) -> np.ndarray:
+    """Brute force over every face: z interpolated in the face whose XY holds the point, or NaN."""
+    tri = mesh.vertices_m[mesh.faces]
+    e1, e2 = tri[:, 1, :2] - tri[:, 0, :2], tri[:, 2, :2] - tri[:, 0, :2]
+    det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    d = q[:, None, :] - tri[None, :, 0, :2]
+    l1 = (d[..., 0] * e2[:, 1] - d[..., 1] * e2[:, 0]) / det
+    l2 = (e1[:, 0] * d[..., 1] - e1[:, 1] * d[..., 0]) / det
+    hit = (l1 >= 0) & (l2 >= 0) & (l1 + l2 <= 1)
+    z = (1 - l1 - l2) * tri[:, 0, 2] + l1 * tri[:, 1, 2] + l2 * tri[:, 2, 2]
+    first = np.argmax(hit, axis=1)
+    rows = np.arange(q.shape[0])
+    return np.where(hit.any(axis=1), z[rows, first], np.nan)
+
+
+def test_fit_qslim__elevation_is_the_linear_interpolation_on_its_triangles(
     mesh: QSlimMesh, scene: np.ndarray
 ) -> None:
-    z, inside = mesh.elevation(scene[:, 0], scene[:, 1])
+    """Against a brute-force barycentric interpolation on every face of the mesh, to 1e-9 m.
+
+    Fails with the barycentric weights permuted, a wrong containing triangle, or the points of
+    face 0 flagged outside. The RMSE against the scene (measured 0.035 m for 1000 faces,
+    0.075 m for 100; noise 0.02 m) must fall as faces are added.
+    """
+    centroids = mesh.vertices_m[mesh.faces].mean(axis=1)[:, :2]  # every face is hit
+    q = np.vstack(
+        [np.random.default_rng(3).uniform([-10.0, 0.0], [10.0, 10.0], (3000, 2)), centroids]
+    )
+    z, inside = mesh.elevation(q[:, 0], q[:, 1])
+    expected = _barycentric_elevation(mesh, q)
+    np.testing.assert_array_equal(inside, np.isfinite(expected))
     assert inside.mean() > 0.99
+    np.testing.assert_allclose(z[inside], expected[inside], rtol=0, atol=1e-9)
     assert np.isnan(z[~inside]).all()
-    rmse = np.sqrt(np.mean((z[inside] - scene[inside, 2]) ** 2))
-    assert rmse < (0.08 if mesh.n_target_faces == 1000 else 0.2)
+    zs, ins = mesh.elevation(scene[:, 0], scene[:, 1])
+    rmse = np.sqrt(np.mean((zs[ins] - scene[ins, 2]) ** 2))
+    assert 0.02 < rmse < (0.05 if mesh.n_target_faces == 1000 else 0.1)
     zo, io = mesh.elevation([50.0, 0.0], [5.0, -1.0])
     assert not io.any()
     assert np.isnan(zo).all()
