@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import fuzzyterrain.evaluation.experiments as experiments
-from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.errors import FitWarning, ScanFormatError
 from fuzzyterrain.evaluation.experiments import (
     ExperimentConfig,
     MissingDependencyError,
@@ -42,7 +42,7 @@ def test_run_experiments__every_model_of_tables_1_and_2(coarse_results: Experime
                 assert m.reference_rmse_m is not None and m.parameters is not None
             else:
                 assert m.rmse_points == s.raw_points_in_universe and m.outside_points == 0
-            assert m.rmse_m is not None and 0 < m.rmse_m < 3
+            assert m.rmse_m is not None and m.rmse_m > 0  # values: the test below
             assert m.truth_rmse_m is not None and 0 < m.truth_nodes <= s.truth_nodes
         assert s.model("15x8 p=0.5").parameters == 143  # type: ignore[union-attr]
         assert s.model("7x4 p=0.1").parameters == 39  # type: ignore[union-attr]
@@ -52,6 +52,45 @@ def test_run_experiments__every_model_of_tables_1_and_2(coarse_results: Experime
             for p in ("all", "1", "0.75", "0.5", "0.1")
         ]
         assert points == sorted(points, reverse=True)  # type: ignore[type-var]
+
+
+def _raw_rmse(z_m: np.ndarray, raw_m: np.ndarray) -> float:
+    return float(np.sqrt(np.mean((z_m - raw_m[:, 2]) ** 2)))
+
+
+def test_run_experiments__rmse_recomputed_from_the_public_api(
+    coarse_results: ExperimentResults,
+) -> None:
+    """Three rows of close-front against the documented protocol rebuilt here: the maps of
+    :func:`build_map` and the first-order model [23] fitted on the grid-max points (δ = 0.1 m,
+    10 epochs), each scored on every raw return in the universe, to 1e-9.
+
+    Fails if a row is scored on its training points, if the ANFIS epochs are not the configured
+    ones, or if the score is not a root mean square (also caught by the point-cloud test).
+    """
+    from fuzzyterrain.baselines.anfis_first_order import fit_first_order_anfis
+    from fuzzyterrain.mapping.config import MapConfig
+    from fuzzyterrain.mapping.pipeline import build_map
+    from fuzzyterrain.subsample.gridmax import grid_max_subsample
+
+    s = coarse_results.scenes[0]
+    scan = SimulatedScene(scene="close-front", dpsi_deg=2.0).load().scan  # as coarse_results
+    pts = scan.points()
+    raw = pts[(np.abs(pts[:, 0]) <= 10.0) & (pts[:, 1] >= 0.0) & (pts[:, 1] <= 10.0)]
+    assert s.raw_points_in_universe == raw.shape[0]
+    for key, k, p in (("15x8 p=0.5", 7, 0.5), ("7x4 p=0.1", 3, 0.1)):
+        with warnings.catch_warnings():  # the experiments count wild consequents instead
+            warnings.simplefilter("ignore", FitWarning)
+            fmap = build_map(scan, MapConfig(k=k, p=p)).map
+        row = s.model(key)
+        assert row is not None and row.rmse_m is not None
+        assert row.rmse_m == pytest.approx(_raw_rmse(fmap.elevation(raw[:, 0], raw[:, 1]), raw))
+        assert row.training_points == fmap.training_points
+    grid = grid_max_subsample(pts, cell_m=0.1, bounds_m=(-10.0, 10.0, 0.0, 10.0))
+    anfis = fit_first_order_anfis(grid.points_m, epochs=10)
+    row = s.model("15x8 [23]")
+    assert row is not None and row.rmse_m is not None
+    assert row.rmse_m == pytest.approx(_raw_rmse(anfis(raw[:, 0], raw[:, 1]), raw), rel=1e-9)
 
 
 def test_run_experiments__obstacle_shares(coarse_results: ExperimentResults) -> None:
@@ -212,7 +251,13 @@ def test_run_experiments__on_a_point_cloud() -> None:
     assert len(s.models) == 13 and all(m.ok for m in s.models), [m.status for m in s.models]
     for m in s.models:  # every model is scored on the same raw points
         expected = s.raw_points_in_universe - m.outside_points
-        assert m.rmse_m is not None and 0 < m.rmse_m < 1 and m.rmse_points == expected
+        assert m.rmse_m is not None and m.rmse_points == expected
+    # all points, no sub-sampling: the cloud's map is the one build_map gives for it
+    from fuzzyterrain.mapping.config import MapConfig
+    from fuzzyterrain.mapping.pipeline import build_map
+
+    direct = build_map(cloud, MapConfig(k=7, p=None)).evaluation.rmse_m
+    assert s.model("15x8 p=all").rmse_m == pytest.approx(direct, rel=1e-9)  # type: ignore[union-attr]
     anfis = s.model("15x8 [23]")
     assert anfis is not None and anfis.training_points is not None
     assert anfis.training_points > 1000
