@@ -5,18 +5,20 @@ from __future__ import annotations
 import mmap
 import os
 import struct
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.errors import InputWarning, ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.readers._common import check_file, decoding, make_cloud, require
+from fuzzyterrain.scan.readers._las_units import LAS_UNITS, UNIT_FACTORS_M, declared_units
 from fuzzyterrain.scan.readers._laz import check_laz_structure
 
-__all__ = ["LAS_CHUNK_POINTS", "MAX_LAZ_POINTS_PER_BYTE", "read_las"]
+__all__ = ["LAS_CHUNK_POINTS", "LAS_UNITS", "MAX_LAZ_POINTS_PER_BYTE", "read_las"]
 
 LAS_CHUNK_POINTS = 1_000_000
 """Points decoded at a time (memory stays bounded whatever the header claims)."""
@@ -61,25 +63,54 @@ def _check_header(p: Path, size: int, src: str) -> None:
         check_laz_structure(data, n, struct.unpack_from("<H", head, 105)[0], src)
 
 
+_UNIT_NAMES = {"m": "metres", "ft": "feet (0.3048 m)", "us-ft": "US survey feet (1200/3937 m)"}
+
+
+def _unit_scale(header: object, units: str, src: str) -> tuple[float, float]:
+    """Metres per unit of (x, y) and of z; warns when ``"auto"`` converts declared feet."""
+    if units != "auto":
+        return UNIT_FACTORS_M[units], UNIT_FACTORS_M[units]
+    declared = declared_units(header)
+    if declared is None:
+        return 1.0, 1.0
+    horizontal, vertical, where = declared
+    h, v = UNIT_FACTORS_M[horizontal], UNIT_FACTORS_M[vertical]
+    if (h, v) != (1.0, 1.0):
+        msg = (
+            f"{src}: the header declares x, y in {_UNIT_NAMES[horizontal]} and z in "
+            f"{_UNIT_NAMES[vertical]} ({where}); the coordinates are converted to metres. Pass "
+            "units='m' to keep the stored numbers, or the unit to convert silently."
+        )
+        warnings.warn(msg, InputWarning, stacklevel=3)
+    return h, v
+
+
 def read_las(
     path: str | os.PathLike[str],
     *,
+    units: str = "auto",
     progress: Callable[[int, int, str], None] | None = None,
 ) -> PointCloud:
-    """Read the scaled ``X Y Z`` of a LAS or LAZ file.
+    """Read the scaled ``X Y Z`` of a LAS or LAZ file, in metres.
 
     Parameters
     ----------
     path : path-like
         LAS 1.0-1.4 file, any point format; ``.laz`` needs the lazrs backend.
+    units : {"auto", "m", "ft", "us-ft"}, default "auto"
+        Length unit of the stored coordinates: ``"auto"`` takes the one the header declares
+        (GeoTIFF keys or WKT, see :mod:`._las_units`; metres if none) and converts feet to metres
+        with an :class:`~fuzzyterrain.errors.InputWarning`; the others convert silently
+        (``"ft"`` = 0.3048 m, ``"us-ft"`` = 1200/3937 m).
     progress : callable ``(points_done, points_total, label)``, optional
         Called after every chunk of :data:`LAS_CHUNK_POINTS` points (for a progress bar).
 
     Returns
     -------
     PointCloud
-        Unorganized, in the file's coordinates (metres), scanner at the origin (LAS stores no
-        scanner position: pass ``origin_m`` or a transform for georeferenced files), axis z.
+        Unorganized, in the file's coordinates converted to metres, scanner at the origin (LAS
+        stores no scanner position: pass ``origin_m`` or a transform for georeferenced files),
+        axis z.
 
     Raises
     ------
@@ -87,7 +118,17 @@ def read_las(
         If the file does not exist.
     ScanFormatError
         If the file is not a valid LAS/LAZ file or holds fewer points than its header says.
+    ValueError
+        If ``units`` is not one of :data:`LAS_UNITS`.
+
+    Warns
+    -----
+    InputWarning
+        When ``units="auto"`` and the header declares feet (the points are converted).
     """
+    if units not in LAS_UNITS:
+        msg = f"units must be one of {list(LAS_UNITS)}, got {units!r}."
+        raise ValueError(msg)
     p = check_file(path)
     src = str(p)
     laspy = require("laspy", package="laspy", what="LAS/LAZ files")
@@ -109,6 +150,7 @@ def read_las(
     ):
         header = reader.header
         n = int(header.point_count)
+        scale = _unit_scale(header, units, src)
         if n == 0:
             msg = f"{src}: expected at least one point, got an empty LAS file (point count 0)."
             raise ScanFormatError(msg)
@@ -133,4 +175,7 @@ def read_las(
     if got != n:
         msg = f"{src}: expected {n} points (header), got {got} (truncated?)."
         raise ScanFormatError(msg)
-    return make_cloud(np.concatenate(chunks), source=src)
+    xyz = np.concatenate(chunks)
+    if scale != (1.0, 1.0):
+        xyz *= np.array([scale[0], scale[0], scale[1]])
+    return make_cloud(xyz, source=src)

@@ -1,0 +1,355 @@
+"""The universe, its peaks and the occupancy cell chosen from the data.
+
+:func:`choose_universe` looks at the returns in the map frame (X right, Y forward, Z up) as seen
+from the scanner origin and picks one of three boxes:
+
+``"extent"`` (georeferenced or airborne clouds, views away from +Y)
+    when the origin lies farther from the points' XY bounding box than the box's diagonal (at
+    least 1 m), or the median elevation angle of the returns is below −60° (a scanner high above,
+    near-vertical beams), or neither of the two rules below applies. The box is the 0.5 %–99.5 %
+    quantile range of x and of y (it holds about 98 % of the returns), with uniform peaks:
+    ``2k`` intervals along the longer side and ``max(1, round(2k · short / long))`` along the
+    shorter one.
+``"around"`` (spinning lidars, terrestrial laser scanners)
+    when the returns' azimuths about the vertical through the origin cover at least 300° (5° bins
+    holding at least 1 % of the mean count per bin). The box is ``x, y ∈ [−u_max, u_max]`` with
+    the symmetric peaks of eq. 3 on both axes: ``(2k+1)²`` rules.
+``"front"`` (the paper's pitching scanner)
+    when they cover less than 300° and at least 70 % of the returns lie ahead (``y`` above the
+    origin's). The box is the paper's ``x ∈ [−u_max, u_max]``, ``y ∈ [0, u_max]`` with exactly
+    the peaks of :meth:`~fuzzyterrain.fuzzy.partition.UnevenPartition.geometric`. The paper's
+    scanner sees ``φ ∈ [−135°, 135°]``: its returns cover 270° with 83 % of them ahead, while
+    the spinning lidars of ``shared/data`` cover 360° with 46 %–59 % ahead.
+
+Size: ``u_max`` (front, around) is the 80th percentile of the horizontal range, rounded up to
+``1, 2 or 5 × 10ⁿ`` m and clamped to ``[1, 1e4]`` m. For the paper's simulated scans that
+percentile is 7.8–7.9 m, hence ``u_max = 10`` m (the 90th, 14.2 m, would give 20 m).
+
+Cell: with ``angular_step_rad`` (the angular step of the training sample) the step times the
+80th-percentile range, rounded up to ``1, 2 or 5 × 10ⁿ``; otherwise the longer side of the box
+over 200, rounded down to ``1, 2 or 5 × 10ⁿ``; the paper's box (front, ``u_max = 10`` m) always
+keeps the paper's δ = 0.1 m. The cell lies within ``[longer side / 2000, longer side / 20]``.
+
+Everything is a fixed number of passes over the points (O(n)) and deterministic.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from fuzzyterrain._checks import integer, real
+from fuzzyterrain.fuzzy.partition import UnevenPartition, uneven_peaks
+from fuzzyterrain.fuzzy.training import validate_points
+from fuzzyterrain.mapping.reliability import DEFAULT_CELL_M
+
+__all__ = [
+    "KINDS",
+    "UniverseChoice",
+    "UniverseStatistics",
+    "choose_universe",
+    "nice_value",
+    "universe_coverage_message",
+]
+
+Kind = Literal["front", "around", "extent"]
+KINDS = ("auto", "front", "around", "extent")
+"""Accepted values of ``kind`` (and of the CLI's ``--universe``)."""
+AROUND_MIN_COVERAGE_DEG = 300.0
+FRONT_MIN_AHEAD = 0.7
+AIRBORNE_MAX_ELEVATION_DEG = -60.0
+RANGE_QUANTILE = 0.8
+EXTENT_QUANTILES = (0.005, 0.995)
+U_MAX_LIMITS_M = (1.0, 1e4)
+COVERAGE_WARN_SHARE = 0.1
+"""Below this share of the returns in the universe, :func:`universe_coverage_message` speaks."""
+_BIN_DEG = 5
+_BIN_MIN_SHARE = 0.01  # of the mean count per bin
+_PAPER_U_MAX_M = 10.0
+
+
+@dataclass(frozen=True, slots=True)
+class UniverseStatistics:
+    """What :func:`choose_universe` measured (map frame, metres and degrees)."""
+
+    n_points: int
+    azimuth_coverage_deg: float
+    """Azimuth covered by the returns about the vertical through the origin (5° bins)."""
+    ahead_share: float
+    """Share of the returns whose ``y`` exceeds the origin's."""
+    median_elevation_deg: float
+    """Median elevation angle of the returns seen from the origin (−90° = straight down)."""
+    range_q80_m: float
+    """80th percentile of the horizontal range from the origin."""
+    origin_xy_distance_m: float
+    """Distance of the origin's XY from the points' XY bounding box (0 inside)."""
+    xy_diagonal_m: float
+    """Diagonal of the points' XY bounding box."""
+    bounds_m: tuple[float, ...]
+    """``(x_min, x_max, y_min, y_max, z_min, z_max)`` of the points."""
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class UniverseChoice:
+    """A universe (box and peaks), its occupancy cell and why they were chosen.
+
+    Attributes
+    ----------
+    kind : {"front", "around", "extent"}
+    x_peaks_m, y_peaks_m : (n_x,), (n_y,) float64
+        Strictly increasing peaks in the map frame; the universe is their span.
+    cell_m : float
+        Occupancy cell of the reliability mask.
+    u_max_m : float or None
+        Half-width of a front/around box (None for extent).
+    reason : str
+        One sentence: the rule that decided the kind, the size and the cell, with the numbers.
+    statistics : UniverseStatistics
+    """
+
+    kind: Kind
+    x_peaks_m: NDArray[np.float64]
+    y_peaks_m: NDArray[np.float64]
+    cell_m: float
+    u_max_m: float | None
+    reason: str
+    statistics: UniverseStatistics
+
+    def partition(self) -> UnevenPartition:
+        """The rule structure on these peaks."""
+        return UnevenPartition.from_peaks(self.x_peaks_m, self.y_peaks_m)
+
+    @property
+    def bounds_m(self) -> tuple[float, float, float, float]:
+        """``(x_min, x_max, y_min, y_max)`` of the universe."""
+        x, y = self.x_peaks_m, self.y_peaks_m
+        return (float(x[0]), float(x[-1]), float(y[0]), float(y[-1]))
+
+
+def nice_value(value: float, *, up: bool) -> float:
+    """``value > 0`` rounded up (or down) to ``1, 2 or 5 × 10ⁿ``."""
+    value = real("value", value, lo=0.0, lo_open=True)
+    exp = math.floor(math.log10(value))
+    steps = [m * 10.0**e for e in (exp - 1, exp, exp + 1) for m in (1, 2, 5)]
+    eps = 1e-9 * value  # 0.1 stays 0.1 despite log10 rounding
+    if up:
+        return min(s for s in steps if s >= value - eps)
+    return max(s for s in steps if s <= value + eps)
+
+
+def _statistics(pts: NDArray[np.float64], origin: NDArray[np.float64]) -> UniverseStatistics:
+    d = pts - origin
+    rh = np.hypot(d[:, 0], d[:, 1])
+    az = np.degrees(np.arctan2(d[:, 0], d[:, 1]))  # 0 = +Y, 90 = +X
+    n_bins = 360 // _BIN_DEG
+    bins = np.floor((az + 180.0) / _BIN_DEG).astype(np.intp) % n_bins
+    counts = np.bincount(bins, minlength=n_bins)
+    covered = counts >= max(1.0, _BIN_MIN_SHARE * pts.shape[0] / n_bins)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    gap = np.maximum(np.maximum(lo[:2] - origin[:2], origin[:2] - hi[:2]), 0.0)
+    slope = float(np.median(d[:, 2] / np.maximum(rh, 1e-12)))  # tan of the median elevation
+    return UniverseStatistics(
+        n_points=int(pts.shape[0]),
+        azimuth_coverage_deg=float(np.count_nonzero(covered) * _BIN_DEG),
+        ahead_share=float(np.count_nonzero(d[:, 1] > 0) / pts.shape[0]),
+        median_elevation_deg=math.degrees(math.atan(slope)),
+        range_q80_m=float(np.quantile(rh, RANGE_QUANTILE)),
+        origin_xy_distance_m=math.hypot(*gap.tolist()),
+        xy_diagonal_m=math.hypot(*(hi[:2] - lo[:2]).tolist()),
+        bounds_m=tuple(np.stack([lo, hi], axis=1).ravel().tolist()),
+    )
+
+
+def _auto_kind(s: UniverseStatistics) -> tuple[Kind, str]:
+    if s.origin_xy_distance_m > max(s.xy_diagonal_m, 1.0):
+        return "extent", (
+            f"the origin lies {s.origin_xy_distance_m:.4g} m from the points' XY bounding box, "
+            f"farther than its diagonal ({s.xy_diagonal_m:.4g} m): a georeferenced cloud"
+        )
+    if s.median_elevation_deg < AIRBORNE_MAX_ELEVATION_DEG:
+        return "extent", (
+            f"the median return lies {-s.median_elevation_deg:.1f}° below the origin's horizon "
+            f"(steeper than {-AIRBORNE_MAX_ELEVATION_DEG:g}°): an airborne-like cloud"
+        )
+    cover = f"the returns cover {s.azimuth_coverage_deg:g}° of azimuth"
+    if s.azimuth_coverage_deg >= AROUND_MIN_COVERAGE_DEG:
+        return "around", f"{cover} (>= {AROUND_MIN_COVERAGE_DEG:g}°): a 360° scanner"
+    ahead = f"{s.ahead_share:.0%} lie ahead (+Y)"
+    if s.ahead_share >= FRONT_MIN_AHEAD:
+        return "front", (
+            f"{cover} (< {AROUND_MIN_COVERAGE_DEG:g}°) and {ahead} (>= {FRONT_MIN_AHEAD:.0%}): a "
+            "forward-looking scanner"
+        )
+    return "extent", (
+        f"{cover} (< {AROUND_MIN_COVERAGE_DEG:g}°) but only {ahead} (< {FRONT_MIN_AHEAD:.0%}): "
+        "a partial view away from +Y"
+    )
+
+
+def _extent_peaks(
+    pts: NDArray[np.float64], k: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    q = np.quantile(pts[:, :2], EXTENT_QUANTILES, axis=0)  # (2, 2): rows lo, hi
+    span = np.maximum(q[1] - q[0], U_MAX_LIMITS_M[0])  # at least 1 m per side
+    q[1] = q[0] + span
+    long_axis = int(np.argmax(span))
+    n = [0, 0]
+    n[long_axis] = 2 * k
+    n[1 - long_axis] = max(1, round(2 * k * float(span[1 - long_axis] / span[long_axis])))
+    x = np.linspace(q[0, 0], q[1, 0], n[0] + 1)
+    y = np.linspace(q[0, 1], q[1, 1], n[1] + 1)
+    return x, y
+
+
+def choose_universe(
+    points_m: ArrayLike,
+    origin_m: ArrayLike,
+    *,
+    kind: str = "auto",
+    k: int = 7,
+    r: float = 1.3,
+    u_max_m: float | None = None,
+    cell_m: float | None = None,
+    angular_step_rad: float | None = None,
+) -> UniverseChoice:
+    """Choose the universe, its peaks and the occupancy cell from the data (module docstring).
+
+    Parameters
+    ----------
+    points_m : (n, 3) array_like of float
+        Returns in the map frame (X right, Y forward, Z up), metres.
+    origin_m : (3,) array_like of float
+        Scanner origin in the same frame.
+    kind : {"auto", "front", "around", "extent"}, default "auto"
+        ``"auto"`` applies the rules of the module docstring; the others force the box.
+    k : int, default 7
+        MFs on each side of 0 (front, around), or ``2k`` intervals along the longer side
+        (extent).
+    r : float, default 1.3
+        Expansion ratio of eq. 3 (front, around).
+    u_max_m : float, optional
+        Box half-width (front, around) instead of the one derived from the ranges; ignored for
+        extent.
+    cell_m : float, optional
+        Occupancy cell instead of the derived one.
+    angular_step_rad : float, optional
+        Angular step of the training sample (the raw step divided by the sub-sampling factor p).
+
+    Returns
+    -------
+    UniverseChoice
+
+    Raises
+    ------
+    ValueError
+        If ``kind`` is unknown, a number is out of range, or the points are not ``(n, 3)`` finite.
+    """
+    pts = validate_points(points_m)
+    if pts.shape[0] == 0:
+        msg = "points_m must hold at least one point, got none."
+        raise ValueError(msg)
+    origin = np.asarray(origin_m, dtype=np.float64)
+    if origin.shape != (3,) or not np.all(np.isfinite(origin)):
+        msg = f"origin_m must be a finite (3,) vector, got {np.asarray(origin_m).tolist()!r}."
+        raise ValueError(msg)
+    if kind not in KINDS:
+        msg = f"kind must be one of {list(KINDS)}, got {kind!r}."
+        raise ValueError(msg)
+    k = integer("k", k, lo=1, hi=1000)
+    if u_max_m is not None:
+        u_max_m = real("u_max_m", u_max_m, lo=1e-3, hi=1e6)
+    if angular_step_rad is not None:
+        angular_step_rad = real(
+            "angular_step_rad", angular_step_rad, lo=0.0, lo_open=True, hi=math.pi
+        )
+    s = _statistics(pts, origin)
+    chosen: Kind
+    if kind == "auto":
+        chosen, why = _auto_kind(s)
+    else:
+        chosen, why = kind, f"--universe {kind} was given"  # type: ignore[assignment]
+    u_max: float | None = None
+    if chosen == "extent":
+        x, y = _extent_peaks(pts, k)
+        size = f"the 0.5 %–99.5 % quantiles of x and y, {x.size} × {y.size} uniform peaks"
+    else:
+        if u_max_m is None:
+            lo_u, hi_u = U_MAX_LIMITS_M
+            u_max = min(max(nice_value(max(s.range_q80_m, 1e-9), up=True), lo_u), hi_u)
+            size = (
+                f"u_max {u_max:g} m from the 80th-percentile horizontal range {s.range_q80_m:.3g} m"
+            )
+        else:
+            u_max = u_max_m
+            size = f"u_max {u_max:g} m as given"
+        x = uneven_peaks(k, r, u_max, symmetric=True) + origin[0]
+        y = uneven_peaks(k, r, u_max, symmetric=chosen == "around") + origin[1]
+    longest = max(float(x[-1] - x[0]), float(y[-1] - y[0]))
+    if cell_m is not None:
+        cell = real("cell_m", cell_m, lo=0.0, lo_open=True)
+        cell_why = f"cell {cell:g} m as given"
+    elif chosen == "front" and u_max == _PAPER_U_MAX_M:
+        cell, cell_why = DEFAULT_CELL_M, f"cell {DEFAULT_CELL_M:g} m: the paper's box and δ"
+    elif angular_step_rad is not None and chosen != "extent":
+        raw = angular_step_rad * s.range_q80_m
+        cell = min(max(nice_value(max(raw, 1e-9), up=True), longest / 2000), longest / 20)
+        cell_why = (
+            f"cell {cell:g} m from the angular step {angular_step_rad:.3g} rad x "
+            f"{s.range_q80_m:.3g} m"
+        )
+    else:
+        cell = nice_value(longest / 200, up=False)
+        cell_why = f"cell {cell:g} m: the box's longer side {longest:.4g} m / 200"
+    reason = f"{chosen}: {why}; {size}; {cell_why}."
+    return UniverseChoice(chosen, x, y, cell, u_max, reason, s)
+
+
+def universe_coverage_message(points_m: ArrayLike, choice: UniverseChoice) -> str | None:
+    """Why few returns lie in the universe and which option fixes it, or None if enough do.
+
+    Parameters
+    ----------
+    points_m : (n, 3) array_like of float
+        The returns in the map frame.
+    choice : UniverseChoice
+
+    Returns
+    -------
+    str or None
+        A message when fewer than :data:`COVERAGE_WARN_SHARE` of the returns lie in the universe
+        (an error for the caller when none do, a warning otherwise): the data's extent in the map
+        frame, the universe and the option (``--universe``, ``--u-max``) that would hold them.
+    """
+    pts = validate_points(points_m)
+    if not isinstance(choice, UniverseChoice):
+        msg = f"choice must be a UniverseChoice, got {type(choice).__name__}."
+        raise TypeError(msg)
+    x0, x1, y0, y1 = choice.bounds_m
+    inside = (pts[:, 0] >= x0) & (pts[:, 0] <= x1) & (pts[:, 1] >= y0) & (pts[:, 1] <= y1)
+    n_in, n = int(np.count_nonzero(inside)), int(pts.shape[0])
+    if n and n_in >= COVERAGE_WARN_SHARE * n:
+        return None
+    if n == 0:
+        return "no returns to map."
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    data = (
+        f"x in [{lo[0]:.6g}, {hi[0]:.6g}], y in [{lo[1]:.6g}, {hi[1]:.6g}], "
+        f"z in [{lo[2]:.6g}, {hi[2]:.6g}] m"
+    )
+    fixes = ["--universe extent (the data's bounding box)"]
+    s = choice.statistics
+    if choice.kind != "extent":
+        need = nice_value(max(s.range_q80_m, 1e-9), up=True)
+        if need > (choice.u_max_m or 0.0):
+            fixes.append(f"--u-max {need:g} (80 % of the returns lie within {s.range_q80_m:.4g} m)")
+        if choice.kind == "front":
+            fixes.append("--universe around (a box around the scanner)")
+    return (
+        f"{n_in} of {n} returns ({n_in / n:.1%}) lie in the {choice.kind} universe x in "
+        f"[{x0:.6g}, {x1:.6g}] m, y in [{y0:.6g}, {y1:.6g}] m; the data span {data} in the map "
+        f"frame; use {' or '.join(fixes)}."
+    )
