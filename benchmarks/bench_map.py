@@ -52,7 +52,7 @@ def main() -> int:
     n = args.repeat
 
     scan, _ = simulate_scan(SimulationConfig(scene="close-front", seed=0))
-    config = MapConfig(p=0.5)
+    config = MapConfig.paper(p=0.5)
     part = config.partition()
     sample = spherical_subsample(scan, 0.5)
     pts = sample.points_m
@@ -89,6 +89,10 @@ def main() -> int:
     ok &= row("whole pipeline: map + mask + RMSE", t_all, 25e-3, "paper's Matlab: 22 s")
     t_map = median_s(lambda: build_map(scan, config, evaluate=False), n)
     row("  the same, evaluate=False (no RMSE)", t_map, None, f"saves {1 - t_map / t_all:.0%}")
+    t_default = median_s(lambda: build_map(scan, MapConfig()), max(3, n // 3))
+    ok &= row(
+        "default (robust, auto) pipeline", t_default, 3 * t_all, f"{t_default / t_all:.1f}x paper"
+    )
     tracemalloc.start()
     build_map(scan, config)
     _, peak = tracemalloc.get_traced_memory()

@@ -8,7 +8,8 @@ config = SimulationConfig(scene="close-front", seed=0, scanner=ScannerConfig(dps
 scan, truth = simulate_scan(config)  # RangeScan and the simulator's ground truth
 ft.write_scan("scan.npz", scan)
 
-result = ft.build_map(scan, ft.MapConfig(k=7, r=1.3, u_max_m=10.0, p=0.5))
+# The paper's setting (least squares in the 10 m box); ft.MapConfig() is the robust default.
+result = ft.build_map(scan, ft.MapConfig.paper(k=7, r=1.3, p=0.5))
 summary = result.summary()
 print(f"{summary['rule_grid']} rules, {summary['parameters']} parameters")
 print(f"{summary['training_points']} training points of {summary['raw_points_in_universe']}")

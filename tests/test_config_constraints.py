@@ -10,6 +10,7 @@ from typing import Any
 import pytest
 
 from fuzzyterrain._checks import (
+    Auto,
     Constraint,
     InstanceOf,
     Integer,
@@ -72,6 +73,8 @@ def invalid_values(c: Constraint) -> list[tuple[object, type[Exception]]]:
         return [(sum(c.choices) + 1.0, ValueError), (True, TypeError), ("0.5", TypeError)]
     if isinstance(c, Optional):
         return invalid_values(c.inner)
+    if isinstance(c, Auto):
+        return [*invalid_values(c.inner), ("automatic", TypeError)]
     if isinstance(c, InstanceOf):
         return [(object(), TypeError)]
     if isinstance(c, TupleOf):

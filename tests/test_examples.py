@@ -27,7 +27,7 @@ def scan() -> ft.RangeScan:
 def folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, scan: ft.RangeScan) -> Path:
     """A fresh working folder holding ``scan.npz`` and its ``map.json``."""
     ft.write_scan(tmp_path / "scan.npz", scan)
-    ft.save_map(tmp_path / "map.json", ft.build_map(scan).map)
+    ft.save_map(tmp_path / "map.json", ft.build_map(scan, ft.MapConfig.paper()).map)
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(sys, "argv", ["example"])
     return tmp_path
@@ -58,7 +58,7 @@ def test_map_simulated_scan__writes_scan_and_map(
 
 def test_step_by_step__matches_build_map(folder: Path, capsys: pytest.CaptureFixture[str]) -> None:
     names = run("step_by_step.py")
-    reference = ft.build_map(ft.read_scan(folder / "scan.npz")).map
+    reference = ft.build_map(ft.read_scan(folder / "scan.npz"), ft.MapConfig.paper()).map
     x, y = names["x"], names["y"]
     np.testing.assert_array_equal(names["z"], reference.elevation(x, y))
     np.testing.assert_array_equal(names["v"], reference.reliability(x, y))

@@ -32,7 +32,7 @@ def test_readme__python_api_example_runs(
     # the printed RMSE: that of the documented map over every raw point in the universe
     fmap = build_map(scan, MapConfig(k=7, p=0.5)).map
     pts = scan.points()
-    raw = pts[(np.abs(pts[:, 0]) <= 10.0) & (pts[:, 1] >= 0.0) & (pts[:, 1] <= 10.0)]
+    raw = pts[fmap.partition.contains(pts[:, 0], pts[:, 1])]
     rmse = np.sqrt(np.mean((fmap.elevation(raw[:, 0], raw[:, 1]) - raw[:, 2]) ** 2))
     assert float(out[0]) == pytest.approx(rmse, rel=1e-9)
     assert "'rmse_m'" in out[1]

@@ -32,7 +32,9 @@ def test_husky__elevation_matches_traversed_ground_within_3cm() -> None:
     tf = d / "husky.base_link_from_sensor.txt"
     cloud = read_point_cloud(d / "husky.pcd", transform=tf, frame="rep103", min_range_m=0.5)
     with pytest.warns(FitWarning, match=r"^4 of 120 elevation consequents lie far outside"):
-        fmap = build_map(cloud, MapConfig(p=0.5)).map  # wild rules at the edges, hidden by the mask
+        fmap = build_map(
+            cloud, MapConfig.paper(p=0.5)
+        ).map  # wild rules at the edges, hidden by the mask
     ground = np.loadtxt(d / "husky.traversed_ground_xyz_sensor.txt")
     T = map_from_input(read_transform(tf), frame="rep103")
     g = ground @ T[:3, :3].T + T[:3, 3]
@@ -59,7 +61,9 @@ def _floor_plane(pts: np.ndarray, band_m: float = 0.05) -> tuple[np.ndarray, np.
 def test_pitching_sick__mapped_floor_is_planar_within_2cm(name: str) -> None:
     scan = read_scan(_data("pitching-sick-indoor") / f"{name}.npz", max_range_m=80.0)
     with pytest.warns(FitWarning, match=r"^1[013] of 120 elevation consequents lie far outside"):
-        fmap = build_map(drop_above(scan, -0.33), MapConfig(p=0.5)).map  # walls, ceiling removed
+        fmap = build_map(
+            drop_above(scan, -0.33), MapConfig.paper(p=0.5)
+        ).map  # walls, ceiling removed
     pts = scan.points()
     pts = pts[fmap.partition.contains(pts[:, 0], pts[:, 1])]
     coef, floor = _floor_plane(pts)
@@ -85,6 +89,8 @@ def test_rotating_sick__maps_end_to_end(name: str, tmp_path: Path) -> None:
                 str(src),
                 "--out",
                 str(out),
+                "--preset",
+                "paper",
                 "--smoothing",
                 "0.001",
                 "--format",

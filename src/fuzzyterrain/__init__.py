@@ -6,7 +6,7 @@ stays fast::
     import fuzzyterrain as ft
 
     scan = ft.read("scan.npz")  # or a point cloud / ROS bag: ft.read("cloud.pcd")
-    result = ft.build_map(scan, ft.MapConfig(k=7, p=0.5))
+    result = ft.build_map(scan, ft.MapConfig())  # the paper's setting: ft.MapConfig.paper()
     z = result.map.masked_elevation(x, y)
 """
 

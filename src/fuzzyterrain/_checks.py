@@ -28,6 +28,7 @@ from dataclasses import Field, dataclass, field, fields, is_dataclass
 from typing import Any, TypeVar
 
 __all__ = [
+    "Auto",
     "Constraint",
     "InstanceOf",
     "Integer",
@@ -202,6 +203,29 @@ class Optional(Constraint):
 
     def parse(self, text: str) -> Any:
         return None if text.strip().lower() == "none" else self.inner.parse(text)
+
+
+@dataclass(frozen=True, slots=True)
+class Auto(Constraint):
+    """The string ``"auto"`` (chosen from the data) or a value of ``inner``."""
+
+    inner: Constraint
+
+    def describe(self) -> str:
+        return f"'auto' or {self.inner.describe()}"
+
+    def check(self, name: str, value: object) -> Any:
+        if isinstance(value, str) and value == "auto":
+            return value
+        try:
+            return self.inner.check(name, value)
+        except TypeError:
+            raise _type_error(name, self.describe(), value) from None
+        except ValueError:
+            raise _value_error(name, self.describe(), value) from None
+
+    def parse(self, text: str) -> Any:
+        return "auto" if text.strip().lower() == "auto" else self.inner.parse(text)
 
 
 @dataclass(frozen=True, slots=True)

@@ -20,7 +20,7 @@ def test_simulate_then_map_command__in_process(tmp_path: Path) -> None:
     code = simulate_command(scene="none", out=scan, dpsi_deg=4.24, flat=True, seed=3, quiet=True)
     assert code == 0 and read_scan(scan).shape[0] == 32  # 135 deg / 4.24 deg
     out = tmp_path / "map"
-    config = MapConfig(k=3, p=None)
+    config = MapConfig.paper(k=3, p=None)
     assert map_command(scan=scan, out=out, config=config, formats=["json"], quiet=True) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["rule_grid"] == "7x4" and sorted(p.name for p in out.iterdir()) == [

@@ -73,7 +73,8 @@ def test_map__scan_without_points_in_universe_exits_1(
 ) -> None:
     scan = make_ground_scan(dpsi_deg=2.0, phi_deg=(-135.0, -100.0))  # only beams to the side/back
     path = write_scan(tmp_path / "side.npz", scan)
-    assert main(["map", str(path), "--out", str(tmp_path / "o"), "--u-max", "3"]) == 1
+    argv = ["map", str(path), "--out", str(tmp_path / "o"), "--preset", "paper", "--u-max", "3"]
+    assert main(argv) == 1
     assert "universe" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
 
@@ -275,7 +276,7 @@ def test_map__default_demo_scene_is_the_main_job(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = tmp_path / "demo"
-    assert main(["map", "--out", str(out), "--no-plot"]) == 0
+    assert main(["map", "--out", str(out), "--no-plot", "--preset", "paper"]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["source"].startswith("<simulated close-front")
     assert 180_000 < summary["raw_points_in_universe"] < 210_000
@@ -315,9 +316,10 @@ def test_map__impossible_grid_is_refused_before_reading(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     missing = tmp_path / "missing.npz"  # would fail on reading; the grid check must come first
-    assert main(["map", str(missing), "--out", str(tmp_path / "o"), "--grid-step", "1e-4"]) == 2
+    paper = ["map", str(missing), "--out", str(tmp_path / "o"), "--preset", "paper"]
+    assert main([*paper, "--grid-step", "1e-4"]) == 2
     assert "grid nodes; at most" in capsys.readouterr().err
-    assert main(["map", str(missing), "--out", str(tmp_path / "o"), "--cell", "0.001"]) == 2
+    assert main([*paper, "--cell", "0.001"]) == 2
     assert "occupancy cells" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
 
@@ -329,3 +331,49 @@ def test_map__symlinked_output_is_refused(
     (tmp_path / "link").symlink_to(tmp_path / "real")
     assert main(["map", str(scan_file), "--out", str(tmp_path / "link"), "--force"]) == 1
     assert "symbolic link" in capsys.readouterr().err
+
+
+def test_map__preset_paper_sets_the_defaults_and_options_override_it() -> None:
+    from fuzzyterrain.cli.main import build_parser
+    from fuzzyterrain.cli.options import config_options
+    from fuzzyterrain.mapping.config import MapConfig
+
+    def config(*extra: str) -> MapConfig:
+        args = build_parser().parse_args(["map", "--out", "o", *extra])
+        return MapConfig.preset(args.preset, **config_options(args, MapConfig))
+
+    assert config() == MapConfig()
+    assert config("--preset", "paper") == MapConfig.paper()
+    assert config("--preset", "paper", "--train", "robust", "--smoothing", "auto") == (
+        MapConfig.paper(train="robust", smoothing="auto")
+    )
+    assert config("--smoothing", "0.5", "--universe", "around", "--u-max", "none") == MapConfig(
+        smoothing=0.5, universe="around"
+    )
+
+
+def test_map__unknown_universe_is_a_usage_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(["map", "--out", str(tmp_path / "o"), "--universe", "ahead"])
+    assert info.value.code == 2
+    assert "'auto', 'front', 'around', 'extent'" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_map__default_records_its_choices_and_writes_the_ground_layers(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "demo"
+    assert main(["map", "--out", str(out), "--no-plot", "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["smoothing_criterion"] == "reml" and summary["smoothing"] > 0
+    assert summary["universe"].startswith("front: the returns cover 270° of azimuth")
+    assert summary["cell_m"] == 0.1
+    assert summary["config"]["train"] == "robust"
+    universe = json.loads((out / "map.json").read_text())["universe_m"]
+    assert universe["chosen"] == summary["universe"]
+    with np.load(out / "grid.npz") as grid:
+        assert {"elevation_std_m", "obstacle_height_m"} <= set(grid.files)
+        assert np.nanmax(grid["obstacle_height_m"]) > 1.0  # the person

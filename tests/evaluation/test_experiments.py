@@ -78,7 +78,7 @@ def test_run_experiments__rmse_recomputed_from_the_public_api(
     for key, k, p in (("15x8 p=0.5", 7, 0.5), ("7x4 p=0.1", 3, 0.1)):
         with warnings.catch_warnings():  # the experiments count wild consequents instead
             warnings.simplefilter("ignore", FitWarning)
-            fmap = build_map(scan, MapConfig(k=k, p=p)).map
+            fmap = build_map(scan, MapConfig.paper(k=k, p=p)).map
         row = s.model(key)
         assert row is not None and row.rmse_m is not None
         assert row.rmse_m == pytest.approx(_raw_rmse(fmap.elevation(raw[:, 0], raw[:, 1]), raw))
@@ -175,8 +175,8 @@ def test_experiment_config__map_settings_are_a_map_config() -> None:
     # the maps' settings are MapConfig's, with its bounds (a copy of r once accepted r <= 1)
     with pytest.raises(TypeError, match="unexpected keyword argument 'r'"):
         ExperimentConfig(r=0.5)  # type: ignore[call-arg]
-    assert ExperimentConfig().map == MapConfig()
-    assert ExperimentConfig(map=MapConfig(v_min=0.3)).map.v_min == 0.3
+    assert ExperimentConfig().map == MapConfig.paper()
+    assert ExperimentConfig(map=MapConfig.paper(v_min=0.3)).map.v_min == 0.3
 
 
 def test_simulated_scene__validates() -> None:
@@ -262,7 +262,7 @@ def test_run_experiments__on_a_point_cloud() -> None:
     from fuzzyterrain.mapping.config import MapConfig
     from fuzzyterrain.mapping.pipeline import build_map
 
-    direct = build_map(cloud, MapConfig(k=7, p=None)).evaluation.rmse_m
+    direct = build_map(cloud, MapConfig.paper(k=7, p=None)).evaluation.rmse_m
     assert s.model("15x8 p=all").rmse_m == pytest.approx(direct, rel=1e-9)  # type: ignore[union-attr]
     anfis = s.model("15x8 [23]")
     assert anfis is not None and anfis.training_points is not None
@@ -345,7 +345,7 @@ def test_run_experiments__counts_wild_consequents_instead_of_warning() -> None:
     assert all(isinstance(m.wild_consequents, int) for m in rows.values())
     scan = scene.load().scan
     with pytest.warns(FitWarning, match="elevation consequents lie far outside"):
-        direct = build_map(scan, MapConfig(k=7, p=0.5))  # outside the experiments: warns
+        direct = build_map(scan, MapConfig.paper(k=7, p=0.5))  # outside the experiments: warns
     assert direct.wild_consequents > 0
     assert rows["15x8 p=0.5"].wild_consequents == direct.wild_consequents
     assert all(m.wild_consequents is None for m in results.scenes[0].models if m.method != "fuzzy")

@@ -29,7 +29,7 @@ def _cloud_file(tmp_path: Path, dx: float = 0.0, dy: float = 0.0) -> Path:
 
 def test_frame_of__without_transform_the_origin_is_the_scanner(tmp_path: Path) -> None:
     cloud = read_point_cloud(_cloud_file(tmp_path, 100.0, 200.0), origin_m=(100.0, 200.0, 0.0))
-    frame = frame_of(cloud, u_max_m=10.0)
+    frame = frame_of(cloud, universe="front")
     assert (frame.origin, frame.convention) == ("scanner", "paper")
     expected = np.eye(4)
     expected[:3, 3] = (-100.0, -200.0, 0.0)
@@ -41,7 +41,7 @@ def test_frame_of__without_transform_the_origin_is_the_scanner(tmp_path: Path) -
 def test_frame_of__a_transform_sets_the_origin_and_is_recorded(tmp_path: Path) -> None:
     """The case map.json version 1 got wrong: it said "origin at the scanner" after a transform."""
     cloud = read_point_cloud(_cloud_file(tmp_path), transform=_SHIFT, frame="rep103")
-    result = build_map(cloud, MapConfig(k=2, u_max_m=10.0, p=None))
+    result = build_map(cloud, MapConfig.paper(k=2, p=None))
     frame = result.map.frame
     assert (frame.origin, frame.convention) == ("transform", "rep103")
     # REP-103 -> paper: X = -y, Y = x; the scanner (file origin) lands at (0, 0, 1.25).
@@ -50,14 +50,16 @@ def test_frame_of__a_transform_sets_the_origin_and_is_recorded(tmp_path: Path) -
         frame.map_from_input[:3], [[0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 1, 1.25]]
     )
     assert "REP-103" in frame.description and "X, Y, Z = 0, 0, 1.25 m" in frame.description
-    assert frame.universe == ("fixed: x in [-u_max_m, u_max_m], y in [0, u_max_m], u_max_m = 10 m")
+    assert frame.universe == (
+        "front: fixed, x in [-u_max_m, u_max_m], y in [0, u_max_m], u_max_m = 10 m; cell 0.1 m"
+    )
 
 
 def test_frame_of__an_array_cloud_is_in_its_own_coordinates() -> None:
     cloud = PointCloud(np.array([[0.0, 1.0, -1.0], [1.0, 2.0, -1.0]]), origin_m=[0.0, 0.0, 0.5])
-    frame = frame_of(cloud, u_max_m=10.0)
+    frame = frame_of(cloud, universe="front")
     assert frame.origin == "input" and frame.scanner_origin_m.tolist() == [0.0, 0.0, 0.5]
-    assert frame_of(PointCloud(np.ones((1, 3))), u_max_m=10.0).origin == "scanner"
+    assert frame_of(PointCloud(np.ones((1, 3))), universe="front").origin == "scanner"
 
 
 @pytest.mark.parametrize(

@@ -22,7 +22,7 @@ from fuzzyterrain.scan.cloud import PointCloud
 
 def test_build_map__flat_ground_is_recovered(make_ground_scan: Callable[..., RangeScan]) -> None:
     scan = make_ground_scan(dpsi_deg=0.5, slope=(0.02, -0.03))
-    result = build_map(scan, MapConfig(p=0.5))
+    result = build_map(scan, MapConfig.paper(p=0.5))
     m = result.map
     assert result.evaluation.rmse_m < 1e-4  # noise-free plane: exact up to the ridge
     assert m.elevation(0.0, 0.0) == pytest.approx(-1.0, abs=1e-4)
@@ -53,7 +53,7 @@ def test_build_map__rmse_is_that_of_the_exact_residuals_on_a_noisy_slope(
     error instead of the root mean square, and an evaluation over the training points only.
     """
     scan = make_ground_scan(dpsi_deg=0.5, noise_m=0.02, slope=(0.02, -0.03))
-    result = build_map(scan, MapConfig(k=3, p=1.0))
+    result = build_map(scan, MapConfig.paper(k=3, p=1.0))
     pts = scan.points()
     pts = pts[(np.abs(pts[:, 0]) <= 10.0) & (pts[:, 1] >= 0.0) & (pts[:, 1] <= 10.0)]
     residual = pts[:, 2] - (-1.0 + 0.02 * pts[:, 0] - 0.03 * pts[:, 1])
@@ -65,7 +65,7 @@ def test_build_map__all_points_and_masked_elevation(
     make_ground_scan: Callable[..., RangeScan],
 ) -> None:
     scan = make_ground_scan(dpsi_deg=1.0, psi_deg=(-90.0, -20.0))
-    result = build_map(scan, MapConfig(p=None, k=3))
+    result = build_map(scan, MapConfig.paper(p=None, k=3))
     assert result.sample.method == "all"
     m = result.map
     # psi ≥ -20° is not scanned, so far ground (y > 1/tan 20° ≈ 2.75 m ahead) has no data
@@ -83,7 +83,7 @@ def test_build_map__no_point_in_universe_is_a_clear_error() -> None:
     with pytest.raises(
         ScanFormatError, match=r"<array>: the scan has no return inside the universe"
     ):
-        build_map(scan, MapConfig(u_max_m=5.0))
+        build_map(scan, MapConfig.paper(u_max_m=5.0))
 
 
 def test_build_map__tiny_p_without_training_points_says_raise_p(
@@ -98,7 +98,7 @@ def test_build_map__tiny_p_without_training_points_says_raise_p(
         match=r"0 of the 1 sub-sampled points lie in the universe .*, which holds \d+ of the "
         r"\d+ valid returns; at least 4 training points are needed: raise p",
     ):
-        build_map(scan, MapConfig(p=0.02, k=1, u_max_m=1.0))
+        build_map(scan, MapConfig.paper(p=0.02, k=1, u_max_m=1.0))
 
 
 @pytest.mark.parametrize(
@@ -111,7 +111,11 @@ def test_build_map__tiny_p_without_training_points_says_raise_p(
         ({"r": 1e45}, ValueError, r"r \(expansion ratio\) must be in \(1, 31.6228\] for k = 7"),
         ({"k": 2, "r": 1e200}, ValueError, r"must be in \(1, 1e\+09\] for k = 2 .*got 1e\+200"),
         ({"u_max_m": 1e-300}, ValueError, r"u_max_m must be .* >= 0.001 and <= 1e\+06"),
-        ({"cell_m": 0.0}, ValueError, r"MapConfig\.cell_m must be a finite number > 0, got 0.0"),
+        (
+            {"cell_m": 0.0},
+            ValueError,
+            r"MapConfig\.cell_m must be a finite number > 0, or None, got 0.0",
+        ),
         ({"cell_m": 20.0}, ValueError, r"cell_m .* must be a finite number > 0 and <= 10, got 20"),
         ({"v_min": 1.5}, ValueError, r"v_min must be a finite number >= 0 and <= 1, got 1.5"),
         ({"smoothing": -1.0}, ValueError, "smoothing"),
@@ -121,7 +125,7 @@ def test_build_map__tiny_p_without_training_points_says_raise_p(
 )
 def test_map_config__validates(kw: dict[str, object], exc: type[Exception], match: str) -> None:
     with pytest.raises(exc, match=match):
-        MapConfig(**kw)  # type: ignore[arg-type]
+        MapConfig.paper(**kw)  # type: ignore[arg-type]
 
 
 def test_evaluate__rmse_against_all_raw_points() -> None:
@@ -160,7 +164,7 @@ def test_build_map__hybrid_training_is_fit_elevation_hybrid_on_the_training_poin
     reliability on the initial peaks (the learning itself is tested in tests/fuzzy/test_hybrid.py).
     """
     scan = make_ground_scan(dpsi_deg=1.0, noise_m=0.01)
-    config = MapConfig(k=3, p=0.8, train="hybrid", epochs=5)
+    config = MapConfig.paper(k=3, p=0.8, train="hybrid", epochs=5)
     hyb = build_map(scan, config)
     pts = hyb.sample.points_m
     train = pts[config.partition().contains(pts[:, 0], pts[:, 1])]
@@ -175,9 +179,9 @@ def test_build_map__hybrid_training_is_fit_elevation_hybrid_on_the_training_poin
         hyb.map.reliability_surface.consequents, fit_reliability(train, part).consequents
     )
     with pytest.raises(ValueError, match=r"train must be one of \['lse', 'hybrid', 'robust'\]"):
-        MapConfig(train="sgd")
+        MapConfig.paper(train="sgd")
     with pytest.raises(ValueError, match="epochs must be an integer >= 1"):
-        MapConfig(epochs=0)
+        MapConfig.paper(epochs=0)
 
 
 def test_masked_elevation__hides_values_outside_the_elevation_limits() -> None:
@@ -199,7 +203,7 @@ def test_masked_elevation__hides_values_outside_the_elevation_limits() -> None:
 def test_build_map__sets_elevation_limits_from_the_training_points(
     make_ground_scan: Callable[..., RangeScan],
 ) -> None:
-    result = build_map(make_ground_scan(dpsi_deg=1.0, slope=(0.0, 0.05)), MapConfig(k=3))
+    result = build_map(make_ground_scan(dpsi_deg=1.0, slope=(0.0, 0.05)), MapConfig.paper(k=3))
     low, high = result.map.elevation_limits_m  # type: ignore[misc]
     z = result.sample.points_m[:, 2]
     inside = result.map.partition.contains(
@@ -228,12 +232,12 @@ def test_build_map__fewer_than_four_training_points_is_an_error(fan_scan: RangeS
         match=r"3 of the 3 sub-sampled points lie in the universe x in \[-10, 10\] m, y in "
         r"\[0, 10\] m, which holds 10219 of the 10663 valid returns; at least 4 training points",
     ):
-        build_map(_coarse_cloud(fan_scan, 40.0), MapConfig(k=1, p=0.5))
+        build_map(_coarse_cloud(fan_scan, 40.0), MapConfig.paper(k=1, p=0.5))
 
 
 def test_build_map__warns_when_sub_sampling_keeps_almost_nothing(fan_scan: RangeScan) -> None:
     with pytest.warns(FitWarning) as record:
-        result = build_map(_coarse_cloud(fan_scan, 15.0), MapConfig(k=1, p=0.5))
+        result = build_map(_coarse_cloud(fan_scan, 15.0), MapConfig.paper(k=1, p=0.5))
     assert [str(w.message) for w in record] == [
         "<array>: 13 of the 13 sub-sampled points lie in the universe x in [-10, 10] m, y in "
         "[0, 10] m, which holds 10219 of the 10663 valid returns: only 0.127% of the raw points "
@@ -247,7 +251,7 @@ def test_build_map__warns_when_sub_sampling_keeps_almost_nothing(fan_scan: Range
 
 def test_build_map__warns_when_training_points_are_fewer_than_rules(fan_scan: RangeScan) -> None:
     with pytest.warns(FitWarning) as record:
-        build_map(_coarse_cloud(fan_scan, 15.0), MapConfig(k=3, p=0.5))
+        build_map(_coarse_cloud(fan_scan, 15.0), MapConfig.paper(k=3, p=0.5))
     assert len(record) == 2
     assert str(record[1].message) == (
         "<array>: 13 training points cannot determine 28 rules (those without data take the mean "
@@ -257,7 +261,7 @@ def test_build_map__warns_when_training_points_are_fewer_than_rules(fan_scan: Ra
 
 def test_build_map__wild_consequents_are_a_fit_warning(fan_scan: RangeScan) -> None:
     with pytest.warns(FitWarning, match=r"8 of 28 elevation consequents lie far outside") as rec:
-        result = build_map(_coarse_cloud(fan_scan, 8.0), MapConfig(k=3, p=0.5))
+        result = build_map(_coarse_cloud(fan_scan, 8.0), MapConfig.paper(k=3, p=0.5))
     assert len(rec) == 1 and rec[0].filename == __file__
     assert str(rec[0].message).endswith("consider smoothing > 0 (e.g. 0.001).")
     assert "--" not in str(rec[0].message)  # the library names no CLI flag
@@ -268,8 +272,8 @@ def test_build_map__evaluate_false_skips_only_the_evaluation(
     make_ground_scan: Callable[..., RangeScan],
 ) -> None:
     scan = make_ground_scan(dpsi_deg=1.0, noise_m=0.01)
-    full = build_map(scan, MapConfig(k=3))
-    fast = build_map(scan, MapConfig(k=3), evaluate=False)
+    full = build_map(scan, MapConfig.paper(k=3))
+    fast = build_map(scan, MapConfig.paper(k=3), evaluate=False)
     assert full.evaluation is not None and fast.evaluation is None
     np.testing.assert_array_equal(
         fast.map.elevation_surface.consequents, full.map.elevation_surface.consequents
@@ -284,7 +288,7 @@ def test_build_map__evaluate_false_skips_only_the_evaluation(
         assert s_full[key] is not None and s_fast[key] is None
     assert s_fast["training_points"] == s_full["training_points"]
     with pytest.raises(TypeError, match="evaluate must be True or False, got 1"):
-        build_map(scan, MapConfig(k=3), evaluate=1)  # type: ignore[arg-type]
+        build_map(scan, MapConfig.paper(k=3), evaluate=1)  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize("train", ["lse", "hybrid"])
@@ -296,7 +300,7 @@ def test_build_map__z_translation_of_the_cloud_translates_every_grid_node(
     scan = make_ground_scan(dpsi_deg=0.5, phi_deg=(-50.0, 50.0), slope=(0.05, -0.1), noise_m=0.02)
     pts = scan.points()
     shift = np.array([0.0, 0.0, dz_m])
-    config = MapConfig(k=3, train=train, epochs=3)
+    config = MapConfig.paper(k=3, train=train, epochs=3)
     base = build_map(PointCloud(pts, rotation_axis=[1.0, 0.0, 0.0]), config)
     moved = build_map(
         PointCloud(pts + shift, origin_m=shift, rotation_axis=[1.0, 0.0, 0.0]), config

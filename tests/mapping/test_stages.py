@@ -36,8 +36,8 @@ def test_build_map__robust_fit_ignores_an_obstacle_and_labels_it() -> None:
     """The least-squares map bulges under the person; the robust one stays on the ground."""
     pts = _ground_with_person()
     cloud = PointCloud(pts)
-    lse = build_map(cloud, MapConfig(k=3, p=None))
-    robust = build_map(cloud, MapConfig(k=3, p=None, train="robust"))
+    lse = build_map(cloud, MapConfig.paper(k=3, p=None))
+    robust = build_map(cloud, MapConfig.paper(k=3, p=None, train="robust"))
     x, y = np.meshgrid(np.linspace(1.5, 3.5, 9), np.linspace(3.5, 5.5, 9))
     truth = -1 + 0.05 * x
     assert np.abs(lse.map.elevation(x, y) - truth).max() > 0.1
@@ -79,11 +79,42 @@ def test_build_map__reads_any_registered_source_type(monkeypatch: pytest.MonkeyP
     pts = _ground_with_person()[:20000]
     src = _Points(pts)
     with pytest.raises(TypeError, match=r"source must be a RangeScan or PointCloud \(see "):
-        build_map(src, MapConfig(k=3))
+        build_map(src, MapConfig.paper(k=3))
     stages = SourceStages(_every_other, lambda s: s.xyz_m.shape[0], _inside)
     monkeypatch.setitem(SOURCE_STAGES, _Points, stages)
-    result = build_map(src, MapConfig(k=3))
+    result = build_map(src, MapConfig.paper(k=3))
     assert result.sample.method == "every-other"
     assert result.map.training_points == 10000
     assert result.evaluation is not None
     assert result.evaluation.raw_points_in_universe == 20000
+
+
+def test_build_map__auto_smoothing_is_reml_on_the_robust_fits_final_weights() -> None:
+    """The weight is REML's on the reweighted equations (the person's weights 0), not on the
+    plain ones; the map is the robust fit at that weight."""
+    from fuzzyterrain.fuzzy.normal_equations import NormalEquations
+    from fuzzyterrain.fuzzy.robust import fit_ground
+    from fuzzyterrain.fuzzy.selection import choose_smoothing
+
+    pts = _ground_with_person()[::20]  # sparse: 1075 points for 28 rules
+    config = MapConfig.paper(k=3, p=None, train="robust", smoothing="auto")
+    result = build_map(PointCloud(pts), config)
+    eq = NormalEquations.from_points(
+        result.map.partition, *(np.ascontiguousarray(c) for c in pts.T)
+    )
+    plain = choose_smoothing(eq, criterion="reml").smoothing
+    first = fit_ground(eq, smoothing=plain)
+    final = choose_smoothing(first.equations, criterion="reml").smoothing
+    assert result.smoothing_criterion == "reml"
+    assert result.smoothing == final != pytest.approx(plain, rel=0.01)
+    np.testing.assert_array_equal(
+        result.map.elevation_surface.consequents, fit_ground(eq, smoothing=final).consequents
+    )
+    assert result.summary()["smoothing"] == final
+    assert result.summary()["smoothing_criterion"] == "reml"
+
+
+def test_build_map__fixed_smoothing_is_recorded_as_fixed() -> None:
+    result = build_map(PointCloud(_ground_with_person()[::20]), MapConfig.paper(k=3, p=None))
+    assert (result.smoothing, result.smoothing_criterion) == (0.0, "fixed")
+    assert result.map.extra_layers == ()  # the paper's map: H and V only

@@ -140,7 +140,7 @@ def test_universe_coverage_message__names_the_extent_and_the_fix() -> None:
     assert msg is not None
     assert msg.startswith("0 of 1000 returns (0.0%) lie in the front universe x in [-5, 5] m")
     assert "the data span x in [" in msg and "in the map frame" in msg
-    assert "--universe extent" in msg and "--u-max 100 (80 % of the returns lie within" in msg
+    assert "universe='extent'" in msg and "u_max_m=100 (80 % of the returns lie within" in msg
     with pytest.raises(TypeError, match="choice must be a UniverseChoice, got str"):
         universe_coverage_message(pts, "front")  # type: ignore[arg-type]
 

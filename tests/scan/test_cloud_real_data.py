@@ -87,7 +87,10 @@ def test_rotating_sick__every_point_written_three_times_gives_the_same_map(
     thrice = tmp_path / "thrice.xyz"
     thrice.write_text("".join(line * 3 for line in lines))
     for path, out in ((source, "once"), (thrice, "thrice")):
-        assert main(["map", str(path), "--no-plot", "--out", str(tmp_path / out)]) == 0
+        assert (
+            main(["map", str(path), "--no-plot", "--preset", "paper", "--out", str(tmp_path / out)])
+            == 0
+        )
     once_json = json.loads((tmp_path / "once" / "summary.json").read_text())
     thrice_json = json.loads((tmp_path / "thrice" / "summary.json").read_text())
     assert once_json["training_points"] == thrice_json["training_points"] == 2121

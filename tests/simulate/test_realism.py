@@ -52,7 +52,7 @@ def test_realism__fuzzy_map_rmse_is_centimetres_without_and_more_with_a_close_pe
     from fuzzyterrain.mapping.pipeline import build_map
 
     rmse = {
-        name: build_map(scan, MapConfig(p=0.5)).summary()["rmse_m"]
+        name: build_map(scan, MapConfig.paper(p=0.5)).summary()["rmse_m"]
         for name, scan in paper_scans.items()
     }
     # paper (15 x 8, p = 0.5): none 0.0238, far 0.0370, close-side 0.0956, close-front 0.0872

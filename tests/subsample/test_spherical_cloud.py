@@ -39,8 +39,8 @@ def _simulated(scene: str, dpsi_deg: float) -> RangeScan:
 
 def _masked_rms_m(scan: RangeScan, cloud: PointCloud, p: float) -> tuple[float, float]:
     """RMS difference of the two masked maps where both are reliable, and that area's share."""
-    a = build_map(scan, MapConfig(p=p)).map
-    b = build_map(cloud, MapConfig(p=p)).map
+    a = build_map(scan, MapConfig.paper(p=p)).map
+    b = build_map(cloud, MapConfig.paper(p=p)).map
     x, y = np.meshgrid(np.linspace(-9.95, 9.95, 200), np.linspace(0.05, 9.95, 100))
     za, zb = a.masked_elevation(x, y), b.masked_elevation(x, y)
     both = np.isfinite(za) & np.isfinite(zb)

@@ -107,9 +107,9 @@ def add_parser(sub: Any) -> None:
     o.add_argument(
         "--grid-step",
         type=float,
-        default=0.1,
+        default=None,
         metavar="M",
-        help="step of the gridded outputs, metres (default 0.1)",
+        help="step of the gridded outputs, metres (default the mask cell)",
     )
     o.add_argument("--frame-id", default="map", help="frame id of the GridMap message (map)")
     o.add_argument("--no-plot", action="store_true", help="do not write map.png")
@@ -200,7 +200,7 @@ def run(args: argparse.Namespace) -> int:
         if "epochs" in given and given.get("train") != "hybrid":
             msg = "--epochs applies to --train hybrid only."
             raise UsageError(msg)
-        config = MapConfig(**given)
+        config = MapConfig.preset(args.preset, **given)
     except (TypeError, ValueError) as exc:
         raise UsageError(str(exc)) from exc
     return map_command(
@@ -244,7 +244,7 @@ def map_command(
     max_range_m: float | None = None,
     max_height_m: float | None = None,
     formats: Sequence[str] | None = None,
-    grid_step_m: float = 0.1,
+    grid_step_m: float | None = None,
     frame_id: str = "map",
     plot: bool = True,
     force: bool = False,
@@ -304,14 +304,21 @@ def map_command(
     if problem is not None:
         raise UsageError(problem)
     check_output_folder(out, [scan, transform], force=force, layout=MAP_LAYOUT)
+    fixed = config.universe == "front" and config.u_max_m is not None
     try:
-        check_grid_step(config.partition(), grid_step_m)
+        if fixed and grid_step_m is not None:
+            check_grid_step(config.partition(), grid_step_m)
     except ValueError as exc:
         raise UsageError(str(exc)) from exc
     source = _load_source(scan, options, quiet=quiet)
     result = build_map(source, config)
     fuzzy_map = result.map.with_frame(replace(result.map.frame, frame_id=frame_id))
-    grid = sample_grid(fuzzy_map, step_m=grid_step_m)
+    step_m = fuzzy_map.cell_m if grid_step_m is None else grid_step_m
+    try:
+        check_grid_step(fuzzy_map.partition, step_m)
+    except ValueError as exc:
+        raise UsageError(f"--grid-step: {exc}") from exc
+    grid = sample_grid(fuzzy_map, step_m=step_m)
     summary = result.summary()
     summary["source"] = str(getattr(source, "source", scan))
     with staged_output_dir(out, layout=MAP_LAYOUT, force=force) as stage:

@@ -49,7 +49,18 @@ def _shown(default: object) -> str:
 def add_config_options(group: argparse._ArgumentGroup, config: type) -> None:
     """One option per field of the dataclass ``config`` that declares a flag (``cli``): its
     help, the field's default and the value type come from the field; the value is stored under
-    the field's name, which is absent when the option is not given."""
+    the field's name, which is absent when the option is not given. A ``config`` with
+    ``PRESETS`` (names of its ``preset`` constructor) adds ``--preset NAME`` (stored as
+    ``preset``, default the first name): the preset sets the defaults, options override them."""
+    presets = getattr(config, "PRESETS", None)
+    if presets is not None:
+        group.add_argument(
+            "--preset",
+            choices=presets,
+            default=presets[0],
+            help="settings the other options start from (default "
+            f"{presets[0]}; paper: the paper's least squares in its 10 m box)",
+        )
     for f in fields(config):
         option = field_option(f)
         if option is None or option.cli is None:

@@ -36,7 +36,7 @@ class _Scene:
 
 
 def _bounds(config: ExperimentConfig) -> tuple[float, float, float, float]:
-    u = config.map.u_max_m
+    u = config.u_max_m
     return (-u, u, 0.0, u)
 
 
@@ -141,9 +141,9 @@ def anfis_row(s: _Scene, config: ExperimentConfig) -> ModelResult:
     from fuzzyterrain.fuzzy.partition import UnevenPartition
     from fuzzyterrain.subsample.gridmax import grid_max_subsample
 
-    part = UnevenPartition.geometric(k=7, r=config.map.r, u_max_m=config.map.u_max_m)
+    part = UnevenPartition.geometric(k=7, r=config.map.r, u_max_m=config.u_max_m)
     t0 = time.perf_counter()
-    grid = grid_max_subsample(s.all_m, cell_m=config.map.cell_m, bounds_m=_bounds(config))
+    grid = grid_max_subsample(s.all_m, cell_m=config.cell_m, bounds_m=_bounds(config))
     model = fit_first_order_anfis(grid.points_m, part, epochs=config.anfis_epochs)
     elapsed = time.perf_counter() - t0 + s.cartesian_time_s
     x, y, z = s.raw_m.T
@@ -161,7 +161,7 @@ def anfis_row(s: _Scene, config: ExperimentConfig) -> ModelResult:
         truth_rmse_m=truth_rmse,
         truth_nodes=truth_n,
         time_s=elapsed,
-        note=f"grid-max δ = {config.map.cell_m:g} m, hybrid learning {config.anfis_epochs} epochs "
+        note=f"grid-max δ = {config.cell_m:g} m, hybrid learning {config.anfis_epochs} epochs "
         f"(best epoch {model.history.best_epoch + 1})",
     )
 
@@ -178,7 +178,7 @@ def qslim_row(
     mesh = fit_qslim(
         s.all_m,
         n_faces=n_faces,
-        cell_m=config.map.cell_m,
+        cell_m=config.cell_m,
         bounds_m=_bounds(config),
         quadric_z_scale=config.qslim_z_scale,
     )
@@ -221,7 +221,7 @@ def obstacle_share(s: _Scene, sample: Any, config: ExperimentConfig) -> Obstacle
     if truth is None:
         return None
     sid = truth.surface_id.ravel()
-    grid = grid_max_subsample(s.all_m, cell_m=config.map.cell_m, bounds_m=_bounds(config))
+    grid = grid_max_subsample(s.all_m, cell_m=config.cell_m, bounds_m=_bounds(config))
     inside = in_universe(sample.points_m, config)
     groups = {
         "raw": sid[s.raw_beam],
@@ -229,4 +229,4 @@ def obstacle_share(s: _Scene, sample: Any, config: ExperimentConfig) -> Obstacle
         "grid_max": sid[s.all_beam[grid.index]],
     }
     counts = {k: (int(np.count_nonzero(v >= 1)), int(v.size)) for k, v in groups.items()}
-    return ObstacleShare(p=config.share_p, cell_m=config.map.cell_m, counts=counts)
+    return ObstacleShare(p=config.share_p, cell_m=config.cell_m, counts=counts)

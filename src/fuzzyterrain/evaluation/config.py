@@ -47,8 +47,9 @@ class ExperimentConfig:
 
     Parameters
     ----------
-    map : MapConfig, default MapConfig()
-        Settings of every fuzzy map of Table 1, whose ``k`` and ``p`` are replaced by Table 1's
+    map : MapConfig, default MapConfig.paper()
+        Settings of every fuzzy map of Table 1 (a fixed front box: ``universe="front"`` with
+        ``u_max_m`` and ``cell_m``), whose ``k`` and ``p`` are replaced by Table 1's
         rule structures and sub-sampling factors; its ``r`` and ``u_max_m`` also give the
         partition of [23], its ``cell_m`` the reliability cell δ and the grid-max cell of [23] and
         QSlim, its ``v_min`` the reliability threshold.
@@ -79,7 +80,9 @@ class ExperimentConfig:
         limit). One thread is much faster for the small solves here on a 2-core machine.
     """
 
-    map: MapConfig = field(default_factory=MapConfig, metadata=constraint(InstanceOf(MapConfig)))
+    map: MapConfig = field(
+        default_factory=MapConfig.paper, metadata=constraint(InstanceOf(MapConfig))
+    )
     anfis_epochs: int = field(default=10, metadata=constraint(Integer(lo=1)))
     qslim_faces: tuple[int, ...] = field(
         default=(1000, 100), metadata=constraint(TupleOf(Integer(lo=2)))
@@ -95,3 +98,21 @@ class ExperimentConfig:
 
     def __post_init__(self) -> None:
         validate_fields(self)
+        m = self.map
+        if m.universe != "front" or m.u_max_m is None or m.cell_m is None:
+            msg = (
+                "ExperimentConfig.map must fix the paper's box (universe='front' with u_max_m "
+                f"and cell_m, e.g. MapConfig.paper()), got universe={m.universe!r}, "
+                f"u_max_m={m.u_max_m!r}, cell_m={m.cell_m!r}."
+            )
+            raise ValueError(msg)
+
+    @property
+    def u_max_m(self) -> float:
+        """Half-width of the front box of every map, metres (``map.u_max_m``)."""
+        return float(self.map.u_max_m or 0.0)  # set: checked in __post_init__
+
+    @property
+    def cell_m(self) -> float:
+        """Reliability cell δ and grid-max cell, metres (``map.cell_m``)."""
+        return float(self.map.cell_m or 0.0)  # set: checked in __post_init__

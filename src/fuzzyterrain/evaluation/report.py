@@ -111,7 +111,7 @@ def _specific_note(results: ExperimentResults, table: int) -> str:
         f"{scene} {key.replace('qslim ', '')} faces: {z:g}" for scene, key, z in retried
     )
     return _QSLIM_NOTE.format(
-        cell=cfg.map.cell_m,
+        cell=cfg.cell_m,
         scale=cfg.qslim_z_scale,
         retried=f"here: {listed}" if listed else "no mesh of this run needed it",
     )
@@ -122,8 +122,8 @@ def _notes(results: ExperimentResults, table: int) -> str:
     cfg = results.config
     return _NOTES.format(
         specific=_specific_note(results, table),
-        width=2 * cfg.map.u_max_m,
-        depth=cfg.map.u_max_m,
+        width=2 * cfg.u_max_m,
+        depth=cfg.u_max_m,
         step=cfg.truth_step_m,
         v_min=cfg.map.v_min,
         nodes=nodes or "no ground truth",

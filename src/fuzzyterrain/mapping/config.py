@@ -3,48 +3,74 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, ClassVar
 
-from fuzzyterrain._checks import Integer, OneOf, Optional, Real, constraint, validate_fields
+from fuzzyterrain._checks import (
+    Auto,
+    Integer,
+    OneOf,
+    Optional,
+    Real,
+    constraint,
+    validate_fields,
+)
 
 if TYPE_CHECKING:
     from fuzzyterrain.fuzzy.partition import UnevenPartition
 
-__all__ = ["TRAIN_METHODS", "MapConfig"]
+__all__ = ["PRESETS", "TRAIN_METHODS", "UNIVERSE_KINDS", "MapConfig"]
 
 TRAIN_METHODS = ("lse", "hybrid", "robust")
+PRESETS = ("default", "paper")
+"""Names of :meth:`MapConfig.preset` (the CLI's ``--preset``)."""
+UNIVERSE_KINDS = ("auto", "front", "around", "extent")
+"""Values of ``MapConfig.universe`` (the kinds of
+:func:`~fuzzyterrain.mapping.universe.choose_universe`)."""
 
 # This module imports neither NumPy nor the fitting code, so the CLI can build its options from
 # the fields below without slowing down ``--help``; tests/mapping/test_config.py checks that these
-# values are the library's (fuzzy.partition, fuzzy.training, mapping.reliability, .elevation_map).
+# values are the library's (fuzzy.partition, fuzzy.training, mapping.reliability, .elevation_map,
+# mapping.universe).
 _MIN_U_MAX_M, _MAX_U_MAX_M = 1e-3, 1e6
 _DEFAULT_CELL_M, _DEFAULT_V_MIN, _DEFAULT_RIDGE = 0.1, 0.1, 1e-6
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class MapConfig:
-    """Settings of :func:`build_map` (defaults: the paper's 15 × 8 rules, p = 0.5).
+    """Settings of :func:`build_map`.
+
+    The defaults make a terrain model: the robust ground fit (obstacles do not pull the surface
+    up), the smoothing weight chosen by REML and the universe and cell chosen from the data.
+    :meth:`paper` gives the paper's setting (least squares, no smoothing, the 10 m front box, δ =
+    0.1 m).
 
     Parameters
     ----------
     k : int, default 7
-        MFs on each side of 0: ``(2k+1) × (k+1)`` rules.
+        MFs on each side of 0: ``(2k+1) × (k+1)`` rules (front box).
     r : float, default 1.3
         Expansion ratio of the uneven partition, ``1 < r <= 1e9 ** (1 / (k - 1))`` (so the peaks
         stay finite and distinct, see :func:`~fuzzyterrain.fuzzy.partition.uneven_peaks`).
-    u_max_m : float, default 10
-        Universe ``x ∈ [-u_max, u_max]``, ``y ∈ [0, u_max]``, metres (``1e-3 <= u_max_m <= 1e6``).
+    universe : {"auto", "front", "around", "extent"}, default "auto"
+        The box of the map (:func:`~fuzzyterrain.mapping.universe.choose_universe`): ``"auto"``
+        chooses from the returns; ``"front"`` is the paper's ``x ∈ [-u_max, u_max]``,
+        ``y ∈ [0, u_max]``.
+    u_max_m : float or None, default None
+        Half-width of a front/around box, metres (``1e-3 <= u_max_m <= 1e6``); ``None``: from the
+        ranges of the returns.
     p : float or None, default 0.5
         Spherical sub-sampling factor in ``(0, 1]``; ``None`` trains on all raw points.
-    cell_m : float, default 0.1
-        Occupancy cell of the reliability mask, metres.
+    cell_m : float or None, default None
+        Occupancy cell of the reliability mask, metres; ``None``: from the universe.
     v_min : float, default 0.1
         Reliability threshold of the masked elevation.
-    smoothing : float, default 0
-        Laplacian smoothness weight of the elevation fit.
+    smoothing : float or "auto", default "auto"
+        Laplacian smoothness weight of the elevation fit; ``"auto"`` chooses it by REML
+        (:func:`~fuzzyterrain.fuzzy.selection.choose_smoothing`), for the robust fit on its
+        final weighted equations.
     ridge : float, default 1e-6
         Ridge weight of both fits (MATLAB ``anfis``'s LSE).
-    train : {"lse", "hybrid", "robust"}, default "lse"
+    train : {"lse", "hybrid", "robust"}, default "robust"
         ``"lse"``: exact least squares with the fixed peaks of eq. 3 (the paper's setting);
         ``"hybrid"``: ANFIS hybrid learning that also moves the interior peaks (MATLAB step rules),
         keeping the partition an SFP; the reliability mask uses the moved peaks; ``"robust"``:
@@ -52,7 +78,14 @@ class MapConfig:
         (:func:`~fuzzyterrain.fuzzy.robust.fit_ground`).
     epochs : int, default 10
         Epochs of hybrid learning.
+
+    Raises
+    ------
+    ValueError, TypeError
+        For a value outside its field's constraint, or a cell too small for a fixed front box.
     """
+
+    PRESETS: ClassVar[tuple[str, ...]] = PRESETS
 
     k: int = field(
         default=7,
@@ -64,13 +97,22 @@ class MapConfig:
         default=1.3,
         metadata=constraint(Real(lo=1.0, lo_open=True), cli="--r", help="expansion ratio > 1"),
     )
-    u_max_m: float = field(
-        default=10.0,
+    universe: str = field(
+        default="auto",
         metadata=constraint(
-            Real(lo=_MIN_U_MAX_M, hi=_MAX_U_MAX_M),
+            OneOf(UNIVERSE_KINDS),
+            cli="--universe",
+            help="box of the map: chosen from the data (auto), the paper's box ahead (front), "
+            "a square about the scanner (around) or the returns' extent (extent)",
+        ),
+    )
+    u_max_m: float | None = field(
+        default=None,
+        metadata=constraint(
+            Optional(Real(lo=_MIN_U_MAX_M, hi=_MAX_U_MAX_M)),
             cli="--u-max",
             metavar="M",
-            help="universe half-width, metres",
+            help="universe half-width, metres, or 'none' for one from the data",
         ),
     )
     p: float | None = field(
@@ -81,27 +123,35 @@ class MapConfig:
             help="spherical sub-sampling factor (0, 1], or 'none' for all points",
         ),
     )
-    cell_m: float = field(
-        default=_DEFAULT_CELL_M,
+    cell_m: float | None = field(
+        default=None,
         metadata=constraint(
-            Real(lo=0.0, lo_open=True), cli="--cell", metavar="M", help="mask cell, metres"
+            Optional(Real(lo=0.0, lo_open=True)),
+            cli="--cell",
+            metavar="M",
+            help="mask cell, metres, or 'none' for one from the universe",
         ),
     )
     v_min: float = field(
         default=_DEFAULT_V_MIN,
         metadata=constraint(Real(lo=0.0, hi=1.0), cli="--v-min", help="reliability threshold"),
     )
-    smoothing: float = field(
-        default=0.0,
-        metadata=constraint(Real(lo=0.0), cli="--smoothing", help="Laplacian weight"),
+    smoothing: float | str = field(
+        default="auto",
+        metadata=constraint(
+            Auto(Real(lo=0.0)),
+            cli="--smoothing",
+            help="Laplacian weight, or 'auto' to choose it by REML",
+        ),
     )
     ridge: float = field(default=_DEFAULT_RIDGE, metadata=constraint(Real(lo=0.0)))
     train: str = field(
-        default="lse",
+        default="robust",
         metadata=constraint(
             OneOf(TRAIN_METHODS),
             cli="--train",
-            help="exact least squares with fixed peaks (lse) or ANFIS hybrid learning (hybrid)",
+            help="exact least squares with fixed peaks (lse), ANFIS hybrid learning (hybrid) or "
+            "the ground by a robust fit that ignores obstacles (robust)",
         ),
     )
     epochs: int = field(
@@ -112,13 +162,51 @@ class MapConfig:
     )
 
     def __post_init__(self) -> None:
+        from fuzzyterrain.fuzzy.partition import UnevenPartition
         from fuzzyterrain.mapping.reliability import check_cell_m
 
         validate_fields(self)
-        check_cell_m(self.partition(), self.cell_m)  # r with k (see uneven_peaks), cells in all
+        u_max_m = 10.0 if self.u_max_m is None else self.u_max_m
+        part = UnevenPartition.geometric(k=self.k, r=self.r, u_max_m=u_max_m)  # r with k
+        if self.universe == "front" and self.u_max_m is not None and self.cell_m is not None:
+            check_cell_m(part, self.cell_m)  # the cells of a fixed box
+
+    @classmethod
+    def paper(cls, **overrides: Any) -> MapConfig:
+        """The paper's setting: ``train="lse"``, ``smoothing=0``, the front box with
+        ``u_max_m=10`` and ``cell_m=0.1``; ``overrides`` replace any field."""
+        paper: dict[str, Any] = {
+            "train": "lse",
+            "smoothing": 0.0,
+            "universe": "front",
+            "u_max_m": 10.0,
+            "cell_m": _DEFAULT_CELL_M,
+        }
+        return cls(**{**paper, **overrides})
+
+    @classmethod
+    def preset(cls, name: str, **overrides: Any) -> MapConfig:
+        """The settings of preset ``name`` (``"default"``: ``MapConfig()``, ``"paper"``:
+        :meth:`paper`) with ``overrides`` replacing fields."""
+        if name not in PRESETS:
+            msg = f"preset must be one of {list(PRESETS)}, got {name!r}."
+            raise ValueError(msg)
+        return cls.paper(**overrides) if name == "paper" else cls(**overrides)
 
     def partition(self) -> UnevenPartition:
-        """The rule structure of these settings."""
+        """The rule structure of a fixed front box (``universe="front"`` with ``u_max_m``).
+
+        Raises
+        ------
+        ValueError
+            For a universe chosen from the data (see :func:`build_map`).
+        """
         from fuzzyterrain.fuzzy.partition import UnevenPartition
 
+        if self.universe != "front" or self.u_max_m is None:
+            msg = (
+                "the rule structure depends on the data unless universe='front' and u_max_m is "
+                f"given, got universe={self.universe!r}, u_max_m={self.u_max_m!r}."
+            )
+            raise ValueError(msg)
         return UnevenPartition.geometric(k=self.k, r=self.r, u_max_m=self.u_max_m)

@@ -140,8 +140,8 @@ class MapFrame:
         )
 
 
-def frame_of(source: Any, *, u_max_m: float) -> MapFrame:
-    """The frame of a map built from ``source`` with the universe of ``u_max_m``.
+def frame_of(source: Any, *, universe: str) -> MapFrame:
+    """The frame of a map built from ``source`` on a universe chosen as ``universe`` says.
 
     Parameters
     ----------
@@ -149,14 +149,13 @@ def frame_of(source: Any, *, u_max_m: float) -> MapFrame:
         A :class:`~fuzzyterrain.scan.cloud.PointCloud` read by
         :func:`~fuzzyterrain.scan.readers.read_point_cloud` carries its ``pose``; a range image is
         in the scanner's frame, a cloud without a pose in its own coordinates.
-    u_max_m : float
-        Half-width of the universe (``MapConfig.u_max_m``).
+    universe : str
+        How the universe was chosen, in words.
 
     Returns
     -------
     MapFrame
     """
-    universe = f"fixed: x in [-u_max_m, u_max_m], y in [0, u_max_m], u_max_m = {u_max_m:g} m"
     pose = getattr(source, "pose", None)
     if pose is None:  # a range image, or a cloud given as an array
         origin = np.asarray(getattr(source, "origin_m", np.zeros(3)))

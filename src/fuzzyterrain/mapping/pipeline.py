@@ -4,8 +4,12 @@ Stages. A *source* (:class:`ScanSource`: a :class:`~fuzzyterrain.scan.range_scan
 :class:`~fuzzyterrain.scan.cloud.PointCloud`, organized or not) is sub-sampled by the sub-sampler
 registered for its type in :data:`SOURCE_STAGES`; the elevation is fitted by the *fitter* named by
 ``MapConfig.train`` in :data:`FITTERS` (``"lse"``, ``"hybrid"``, ``"robust"``); the reliability
-mask is fitted to the training points; the *evaluation* against all raw points in the universe
-is optional (``build_map(..., evaluate=False)`` skips it).
+mask is fitted to the training points; the universe, its peaks and the occupancy cell come
+from :func:`~fuzzyterrain.mapping.universe.choose_universe` on the sub-sampled points unless
+``MapConfig`` fixes them all (``universe="front"`` with ``u_max_m`` and ``cell_m``, the paper's
+box); the *evaluation* against all raw points in the universe
+is optional (``build_map(..., evaluate=False)`` skips it). The robust fitter adds the layers
+``elevation_std_m`` and ``obstacle_height_m`` (:mod:`~fuzzyterrain.mapping.ground_layers`).
 
 :func:`build_map` checks the training set against the raw data: fewer than
 :data:`MIN_TRAINING_POINTS` training points raise :class:`~fuzzyterrain.errors.TrainingError`;
@@ -31,9 +35,11 @@ from fuzzyterrain.fuzzy.robust import GroundFit
 from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.frame import frame_of
+from fuzzyterrain.mapping.ground_layers import with_ground_layers
 from fuzzyterrain.mapping.metrics import Evaluation, evaluate_inside
-from fuzzyterrain.mapping.reliability import fit_reliability
+from fuzzyterrain.mapping.reliability import check_cell_m, fit_reliability
 from fuzzyterrain.mapping.stages import FITTERS, ScanSource, source_stages
+from fuzzyterrain.mapping.universe import choose_universe
 from fuzzyterrain.subsample.result import Subsample
 
 __all__ = [
@@ -72,6 +78,12 @@ class MapResult:
     ground : GroundFit or None
         With ``train="robust"``: per-training-point weights, residuals and obstacle labels (in the
         order of the sample's points in the universe) and the noise scale ``σ``; else ``None``.
+    smoothing : float
+        The smoothing weight of the elevation fit.
+    smoothing_criterion : {"fixed", "reml"}
+        How it was chosen.
+    universe : str
+        How the universe and the cell were chosen (``kind: reason``).
     """
 
     map: FuzzyElevationMap
@@ -81,12 +93,16 @@ class MapResult:
     timings_s: dict[str, float]
     wild_consequents: int = 0
     ground: GroundFit | None = None
+    smoothing: float = 0.0
+    smoothing_criterion: str = "fixed"
+    universe: str = "not recorded"
 
     def summary(self) -> dict[str, Any]:
         """The paper's figures under self-explaining keys (``summary.json``).
 
         The evaluation's keys are ``None`` without an evaluation; a robust fit adds
-        ``obstacle_points`` and ``ground_scale_m``.
+        ``obstacle_points`` and ``ground_scale_m``. ``smoothing``, ``smoothing_criterion``,
+        ``universe`` (kind and reason) and ``cell_m`` record what was chosen.
         """
         ev = self.evaluation
         part = self.map.partition
@@ -104,6 +120,10 @@ class MapResult:
             "subsample_method": self.sample.method,
             "subsampled_points": self.sample.n_points,
             "wild_consequents": self.wild_consequents,
+            "smoothing": self.smoothing,
+            "smoothing_criterion": self.smoothing_criterion,
+            "universe": self.universe,
+            "cell_m": self.map.cell_m,
         }
         if self.ground is not None:
             out["obstacle_points"] = int(np.count_nonzero(self.ground.obstacle))
@@ -181,6 +201,32 @@ def _subsample(source: ScanSource, p: float | None) -> Subsample:
     return source_stages(source).subsample(source, p)
 
 
+def _universe(
+    source: ScanSource, points_m: NDArray[np.float64], config: MapConfig
+) -> tuple[UnevenPartition, float, str]:
+    """The partition, the occupancy cell and how they were chosen (see the module docstring)."""
+    if config.universe == "front" and config.u_max_m is not None and config.cell_m is not None:
+        why = (
+            "front: fixed, x in [-u_max_m, u_max_m], y in [0, u_max_m], u_max_m = "
+            f"{config.u_max_m:g} m; cell {config.cell_m:g} m"
+        )
+        return config.partition(), config.cell_m, why
+    if points_m.shape[0] == 0:
+        msg = f"{source.source}: the scan has no valid return to choose the universe from."
+        raise ScanFormatError(msg)
+    choice = choose_universe(
+        points_m,
+        getattr(source, "origin_m", np.zeros(3)),
+        kind=config.universe,
+        k=config.k,
+        r=config.r,
+        u_max_m=config.u_max_m,
+        cell_m=config.cell_m,
+    )
+    partition = choice.partition()
+    return partition, check_cell_m(partition, choice.cell_m), choice.reason
+
+
 def build_map(
     source: ScanSource, config: MapConfig | None = None, *, evaluate: bool = True
 ) -> MapResult:
@@ -192,8 +238,9 @@ def build_map(
         The scan, in the map frame (X right, Y forward, Z up, origin at the scanner); any type
         registered in :data:`~fuzzyterrain.mapping.stages.SOURCE_STAGES`.
     config : MapConfig, optional
-        Defaults to ``MapConfig()`` (15 × 8 rules, p = 0.5, ``train="lse"``); ``config.train``
-        names the fitter (:data:`~fuzzyterrain.mapping.stages.FITTERS`).
+        Defaults to ``MapConfig()`` (robust ground, REML smoothing, the universe from the data;
+        ``MapConfig.paper()`` is the paper's setting); ``config.train`` names the fitter
+        (:data:`~fuzzyterrain.mapping.stages.FITTERS`).
     evaluate : bool, default True
         Evaluate ``H`` at every raw point in the universe. ``False`` skips that (about a third
         of the time on a full scan): ``MapResult.evaluation`` is then ``None``. The raw points in
@@ -214,9 +261,9 @@ def build_map(
         msg = f"evaluate must be True or False, got {evaluate!r}."
         raise TypeError(msg)
     stages = source_stages(source)
-    partition = config.partition()
     t0 = time.perf_counter()
     sample = _subsample(source, config.p)
+    partition, cell_m, universe = _universe(source, sample.points_m, config)
     t1 = time.perf_counter()
     raw = stages.universe_points(source, partition)
     t1_fit = time.perf_counter()
@@ -241,17 +288,21 @@ def build_map(
             "consider smoothing > 0 (e.g. 0.001)."
         )
         warnings.warn(msg, FitWarning, stacklevel=2)
-    mask = fit_reliability(train, surface.partition, cell_m=config.cell_m, ridge=config.ridge)
+    mask = fit_reliability(train, surface.partition, cell_m=cell_m, ridge=config.ridge)
     t3 = time.perf_counter()
     fuzzy_map = FuzzyElevationMap(
         surface,
         mask,
         v_min=config.v_min,
         training_points=int(train.shape[0]),
-        cell_m=config.cell_m,
+        cell_m=cell_m,
         elevation_limits_m=elevation_limits(train[:, 2]),
-        frame=frame_of(source, u_max_m=config.u_max_m),
+        frame=frame_of(source, universe=universe),
     )
+    if fit.ground is not None:
+        fuzzy_map = with_ground_layers(
+            fuzzy_map, train, fit.ground, smoothing=fit.smoothing, ridge=config.ridge
+        )
     evaluation = evaluate_inside(fuzzy_map, raw) if evaluate else None
     t4 = time.perf_counter()
     timings = {
@@ -261,4 +312,15 @@ def build_map(
         "evaluate_time_s": t4 - t3 + t1_fit - t1,  # with the crop of the raw points
         "total_time_s": t4 - t0,
     }
-    return MapResult(fuzzy_map, sample, evaluation, config, timings, wild, fit.ground)
+    return MapResult(
+        fuzzy_map,
+        sample,
+        evaluation,
+        config,
+        timings,
+        wild,
+        fit.ground,
+        fit.smoothing,
+        fit.criterion,
+        universe,
+    )

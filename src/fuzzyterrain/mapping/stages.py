@@ -16,6 +16,11 @@ returns it holds and which of its points lie in the universe. Registered:
   (:func:`~fuzzyterrain.fuzzy.hybrid.fit_elevation_hybrid`);
 - ``"robust"``: the asymmetric M-estimator of the ground (:func:`~fuzzyterrain.fuzzy.robust.
   fit_ground`), whose per-point obstacle labels and noise scale the fit keeps.
+
+With ``MapConfig.smoothing="auto"`` each fitter chooses the weight by REML
+(:func:`~fuzzyterrain.fuzzy.selection.choose_smoothing`) on the equations of its training points;
+the robust fitter fits once with that weight, chooses again on its final weighted equations (the
+obstacles' weights are 0 there) and refits with the second choice.
 """
 
 from __future__ import annotations
@@ -31,6 +36,7 @@ from fuzzyterrain.fuzzy.hybrid import fit_elevation_hybrid
 from fuzzyterrain.fuzzy.normal_equations import NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.robust import GroundFit, fit_ground
+from fuzzyterrain.fuzzy.selection import choose_smoothing
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.fuzzy.training import fit_elevation
 from fuzzyterrain.mapping.config import MapConfig
@@ -129,43 +135,70 @@ class ElevationFit:
     ground : GroundFit or None
         The robust fit's details (per-training-point weights, residuals, obstacle labels, the
         noise scale); ``None`` for the other fitters.
+    smoothing : float
+        The smoothing weight of the fit.
+    criterion : {"fixed", "reml"}
+        How it was chosen (``"fixed"``: ``MapConfig.smoothing`` was a number).
     """
 
     surface: SugenoSurface
     ground: GroundFit | None = None
+    smoothing: float = 0.0
+    criterion: str = "fixed"
 
 
 Fitter = Callable[[NDArray[np.float64], UnevenPartition, MapConfig], ElevationFit]
 """``(training points (n, 3) in the universe, partition, config) -> ElevationFit``."""
 
 
+def _equations(train: NDArray[np.float64], partition: UnevenPartition) -> NormalEquations:
+    x, y, z = (np.ascontiguousarray(c) for c in train.T)
+    return NormalEquations.from_points(partition, x, y, z)
+
+
+def _reml(equations: NormalEquations, config: MapConfig) -> float:
+    return choose_smoothing(equations, ridge=config.ridge, criterion="reml").smoothing
+
+
+def _weight(
+    train: NDArray[np.float64], partition: UnevenPartition, config: MapConfig
+) -> tuple[float, str]:
+    """``MapConfig.smoothing`` as a number, and how it was chosen."""
+    if config.smoothing == "auto":
+        return _reml(_equations(train, partition), config), "reml"
+    return float(config.smoothing), "fixed"
+
+
 def _fit_lse(
     train: NDArray[np.float64], partition: UnevenPartition, config: MapConfig
 ) -> ElevationFit:
-    return ElevationFit(
-        fit_elevation(train, partition, ridge=config.ridge, smoothing=config.smoothing)
-    )
+    lam, how = _weight(train, partition, config)
+    surface = fit_elevation(train, partition, ridge=config.ridge, smoothing=lam)
+    return ElevationFit(surface, None, lam, how)
 
 
 def _fit_hybrid(
     train: NDArray[np.float64], partition: UnevenPartition, config: MapConfig
 ) -> ElevationFit:
+    lam, how = _weight(train, partition, config)
     fit = fit_elevation_hybrid(
-        train, partition, epochs=config.epochs, ridge=config.ridge, smoothing=config.smoothing
+        train, partition, epochs=config.epochs, ridge=config.ridge, smoothing=lam
     )
-    return ElevationFit(fit.surface)
+    return ElevationFit(fit.surface, None, lam, how)
 
 
 def _fit_robust(
     train: NDArray[np.float64], partition: UnevenPartition, config: MapConfig
 ) -> ElevationFit:
-    x, y, z = (np.ascontiguousarray(c) for c in train.T)
-    ground = fit_ground(
-        NormalEquations.from_points(partition, x, y, z),
-        ridge=config.ridge,
-        smoothing=config.smoothing,
-    )
-    return ElevationFit(SugenoSurface(partition, ground.consequents), ground)
+    equations = _equations(train, partition)
+    auto = config.smoothing == "auto"
+    lam = _reml(equations, config) if auto else float(config.smoothing)
+    ground = fit_ground(equations, ridge=config.ridge, smoothing=lam)
+    if auto:  # again on the final weights, which leave the obstacles out
+        lam = _reml(ground.equations, config)
+        ground = fit_ground(equations, ridge=config.ridge, smoothing=lam)
+    how = "reml" if auto else "fixed"
+    return ElevationFit(SugenoSurface(partition, ground.consequents), ground, lam, how)
 
 
 FITTERS: dict[str, Fitter] = {"lse": _fit_lse, "hybrid": _fit_hybrid, "robust": _fit_robust}

@@ -271,7 +271,7 @@ def choose_universe(
     if kind == "auto":
         chosen, why = _auto_kind(s)
     else:
-        chosen, why = kind, f"--universe {kind} was given"  # type: ignore[assignment]
+        chosen, why = kind, f"kind {kind!r} was given"  # type: ignore[assignment]
     u_max: float | None = None
     if chosen == "extent":
         x, y = _extent_peaks(pts, k)
@@ -322,7 +322,8 @@ def universe_coverage_message(points_m: ArrayLike, choice: UniverseChoice) -> st
     str or None
         A message when fewer than :data:`COVERAGE_WARN_SHARE` of the returns lie in the universe
         (an error for the caller when none do, a warning otherwise): the data's extent in the map
-        frame, the universe and the option (``--universe``, ``--u-max``) that would hold them.
+        frame, the universe and the setting (``universe``, ``u_max_m`` of ``MapConfig``) that
+        would hold them.
     """
     pts = validate_points(points_m)
     if not isinstance(choice, UniverseChoice):
@@ -340,14 +341,14 @@ def universe_coverage_message(points_m: ArrayLike, choice: UniverseChoice) -> st
         f"x in [{lo[0]:.6g}, {hi[0]:.6g}], y in [{lo[1]:.6g}, {hi[1]:.6g}], "
         f"z in [{lo[2]:.6g}, {hi[2]:.6g}] m"
     )
-    fixes = ["--universe extent (the data's bounding box)"]
+    fixes = ["universe='extent' (the data's bounding box)"]
     s = choice.statistics
     if choice.kind != "extent":
         need = nice_value(max(s.range_q80_m, 1e-9), up=True)
         if need > (choice.u_max_m or 0.0):
-            fixes.append(f"--u-max {need:g} (80 % of the returns lie within {s.range_q80_m:.4g} m)")
+            fixes.append(f"u_max_m={need:g} (80 % of the returns lie within {s.range_q80_m:.4g} m)")
         if choice.kind == "front":
-            fixes.append("--universe around (a box around the scanner)")
+            fixes.append("universe='around' (a box around the scanner)")
     return (
         f"{n_in} of {n} returns ({n_in / n:.1%}) lie in the {choice.kind} universe x in "
         f"[{x0:.6g}, {x1:.6g}] m, y in [{y0:.6g}, {y1:.6g}] m; the data span {data} in the map "
