@@ -112,3 +112,14 @@ def test_fit_ground__bad_input() -> None:
         RobustSettings(band=0.0)
     with pytest.raises(ValueError, match="max_iterations"):
         RobustSettings(max_iterations=0)
+
+
+def test_fit_ground__a_start_near_the_solution_converges_to_it_in_fewer_iterations() -> None:
+    pts, _, _ = _scene(block=True)
+    cold = fit_ground(_neq(pts), smoothing=1e-3)
+    warm = fit_ground(_neq(pts), smoothing=1e-3, start_m=cold.consequents)
+    assert warm.converged and warm.iterations < cold.iterations
+    np.testing.assert_allclose(warm.consequents, cold.consequents, rtol=0, atol=2e-4)
+    np.testing.assert_array_equal(warm.obstacle, cold.obstacle)
+    with pytest.raises(ValueError, match=r"start_m must be finite with shape \(9, 5\)"):
+        fit_ground(_neq(pts), start_m=np.zeros((3, 3)))

@@ -40,7 +40,8 @@ def test_build_map__robust_map_has_the_std_and_obstacle_layers() -> None:
     assert got["obstacle_height_m"][1] == pytest.approx(0.4, abs=0.01)
     assert got["obstacle_height_m"][2] == 0.0
     assert np.isnan(got["obstacle_height_m"][3])
-    # the posterior std of the final weighted equations, with the robust scale as noise
-    expected = posterior_std(g.equations, xq, yq, smoothing=0.01, sigma2=g.scale_m**2)
-    np.testing.assert_allclose(got["elevation_std_m"], expected, rtol=1e-12)
-    assert 0.0 < expected[2] < 0.01
+    # the posterior std of the final weighted equations and the robust scale of the residuals
+    s = posterior_std(g.equations, xq, yq, smoothing=0.01, sigma2=g.scale_m**2)
+    np.testing.assert_allclose(got["elevation_std_m"], np.hypot(s, g.scale_m), rtol=1e-12)
+    assert 0.0 < s[2] < 0.2 * g.scale_m
+    assert np.isnan(got["elevation_std_m"][3])

@@ -108,7 +108,8 @@ def test_build_map__auto_smoothing_is_reml_on_the_robust_fits_final_weights() ->
     assert result.smoothing_criterion == "reml"
     assert result.smoothing == final != pytest.approx(plain, rel=0.01)
     np.testing.assert_array_equal(
-        result.map.elevation_surface.consequents, fit_ground(eq, smoothing=final).consequents
+        result.map.elevation_surface.consequents,
+        fit_ground(eq, smoothing=final, start_m=first.consequents).consequents,
     )
     assert result.summary()["smoothing"] == final
     assert result.summary()["smoothing_criterion"] == "reml"

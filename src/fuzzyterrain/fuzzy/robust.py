@@ -129,6 +129,7 @@ def fit_ground(
     ridge: float = DEFAULT_RIDGE,
     smoothing: float = 0.0,
     settings: RobustSettings | None = None,
+    start_m: NDArray[np.float64] | None = None,
 ) -> GroundFit:
     """Fit the ground surface of the module docstring to the points of ``equations``.
 
@@ -139,6 +140,9 @@ def fit_ground(
     ridge, smoothing : float
         As for :meth:`NormalEquations.solve`.
     settings : RobustSettings, optional
+    start_m : (n_x, n_y) float64, optional
+        Consequents to start the iterations from (e.g. a fit at a nearby smoothing weight);
+        default the plain least-squares fit.
 
     Returns
     -------
@@ -161,7 +165,13 @@ def fit_ground(
         raise TypeError(msg)
     design, part = equations.design, equations.partition
     eq = equations
-    a = eq.solve(ridge=ridge, smoothing=smoothing)
+    if start_m is None:
+        a = eq.solve(ridge=ridge, smoothing=smoothing)
+    else:
+        a = np.asarray(start_m, dtype=np.float64)
+        if a.shape != part.shape or not np.all(np.isfinite(a)):
+            msg = f"start_m must be finite with shape {part.shape}, got shape {a.shape}."
+            raise ValueError(msg)
     converged = False
     iterations = 0
     for iterations in range(1, s.max_iterations + 1):  # noqa: B007 (reported)

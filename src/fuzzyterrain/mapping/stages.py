@@ -20,7 +20,7 @@ returns it holds and which of its points lie in the universe. Registered:
 With ``MapConfig.smoothing="auto"`` each fitter chooses the weight by REML
 (:func:`~fuzzyterrain.fuzzy.selection.choose_smoothing`) on the equations of its training points;
 the robust fitter fits once with that weight, chooses again on its final weighted equations (the
-obstacles' weights are 0 there) and refits with the second choice.
+obstacles' weights are 0 there) and refits with the second choice, starting from the first fit.
 """
 
 from __future__ import annotations
@@ -196,7 +196,8 @@ def _fit_robust(
     ground = fit_ground(equations, ridge=config.ridge, smoothing=lam)
     if auto:  # again on the final weights, which leave the obstacles out
         lam = _reml(ground.equations, config)
-        ground = fit_ground(equations, ridge=config.ridge, smoothing=lam)
+        start = ground.consequents
+        ground = fit_ground(equations, ridge=config.ridge, smoothing=lam, start_m=start)
     how = "reml" if auto else "fixed"
     return ElevationFit(SugenoSurface(partition, ground.consequents), ground, lam, how)
 
