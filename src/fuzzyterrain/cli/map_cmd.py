@@ -178,9 +178,15 @@ def _radians(pair: Sequence[float] | None) -> tuple[float, float] | None:
 def _report(summary: dict[str, Any], out: Path, written: list[str]) -> str:
     s = summary
     reliable = s["reliable_rmse_m"]
+    ground = ""
+    if s.get("obstacle_points") is not None:
+        ground = (
+            f"robust ground: {s['obstacle_points']} training points above it labelled obstacle "
+            f"(ground scale {s['ground_scale_m'] * 100:.2f} cm)\n"
+        )
     return (
         f"fuzzy elevation map {s['rule_grid']} rules ({s['parameters']} parameters) "
-        f"from {s['training_points']} training points\n"
+        f"from {s['training_points']} training points\n{ground}"
         f"RMSE {s['rmse_m'] * 100:.2f} cm over {s['raw_points_in_universe']} raw points in the "
         f"universe; reliable area RMSE {'n/a' if reliable is None else f'{reliable * 100:.2f} cm'}"
         f"\ntimes: sub-sampling {s['subsample_time_s'] * 1e3:.1f} ms, training "
