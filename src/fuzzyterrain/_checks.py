@@ -25,7 +25,7 @@ import sys
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import Field, dataclass, field, fields, is_dataclass
-from typing import Any, TypeVar
+from typing import Any, ClassVar, TypeVar
 
 __all__ = [
     "Auto",
@@ -183,39 +183,19 @@ class OneOf(Constraint):
 
 
 @dataclass(frozen=True, slots=True)
-class Optional(Constraint):
-    """``None`` (``none`` on the command line) or a value of ``inner``."""
+class _Either(Constraint):
+    """A special value (the word :attr:`WORD` on the command line) or a value of ``inner``."""
 
+    WORD: ClassVar[str] = ""
+    VALUE: ClassVar[object] = None
     inner: Constraint
 
-    def describe(self) -> str:
-        return f"{self.inner.describe()}, or None"
+    def is_special(self, value: object) -> bool:
+        """Whether ``value`` is the special value."""
+        return value is self.VALUE
 
     def check(self, name: str, value: object) -> Any:
-        if value is None:
-            return None
-        try:
-            return self.inner.check(name, value)
-        except TypeError:
-            raise _type_error(name, self.describe(), value) from None
-        except ValueError:
-            raise _value_error(name, self.describe(), value) from None
-
-    def parse(self, text: str) -> Any:
-        return None if text.strip().lower() == "none" else self.inner.parse(text)
-
-
-@dataclass(frozen=True, slots=True)
-class Auto(Constraint):
-    """The string ``"auto"`` (chosen from the data) or a value of ``inner``."""
-
-    inner: Constraint
-
-    def describe(self) -> str:
-        return f"'auto' or {self.inner.describe()}"
-
-    def check(self, name: str, value: object) -> Any:
-        if isinstance(value, str) and value == "auto":
+        if self.is_special(value):
             return value
         try:
             return self.inner.check(name, value)
@@ -225,7 +205,31 @@ class Auto(Constraint):
             raise _value_error(name, self.describe(), value) from None
 
     def parse(self, text: str) -> Any:
-        return "auto" if text.strip().lower() == "auto" else self.inner.parse(text)
+        return self.VALUE if text.strip().lower() == self.WORD else self.inner.parse(text)
+
+
+@dataclass(frozen=True, slots=True)
+class Optional(_Either):
+    """``None`` (``none`` on the command line) or a value of ``inner``."""
+
+    WORD: ClassVar[str] = "none"
+
+    def describe(self) -> str:
+        return f"{self.inner.describe()}, or None"
+
+
+@dataclass(frozen=True, slots=True)
+class Auto(_Either):
+    """The string ``"auto"`` (chosen from the data) or a value of ``inner``."""
+
+    WORD: ClassVar[str] = "auto"
+    VALUE: ClassVar[object] = "auto"
+
+    def is_special(self, value: object) -> bool:
+        return isinstance(value, str) and value == "auto"
+
+    def describe(self) -> str:
+        return f"'auto' or {self.inner.describe()}"
 
 
 @dataclass(frozen=True, slots=True)
