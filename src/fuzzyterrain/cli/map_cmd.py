@@ -111,9 +111,17 @@ def add_parser(sub: Any) -> None:
         metavar="M",
         help="step of the gridded outputs, metres (default the mask cell)",
     )
-    o.add_argument("--frame-id", default="map", help="frame id of the GridMap message (map)")
+    o.add_argument(
+        "--frame-id",
+        default="map",
+        help="ROS frame id of the map, recorded in map.json and the GridMap message (map)",
+    )
     o.add_argument("--no-plot", action="store_true", help="do not write map.png")
-    o.add_argument("--force", action="store_true", help="replace an existing output folder")
+    o.add_argument(
+        "--force",
+        action="store_true",
+        help="replace an existing output folder that holds only an earlier map output",
+    )
     p.set_defaults(run=run)
 
 
