@@ -3,7 +3,17 @@
 
 from __future__ import annotations
 
-__all__ = ["DEFAULT_DPSI_DEG", "DPSI_MAX_DEG", "DPSI_MIN_DEG", "SEED_MAX"]
+__all__ = [
+    "DEFAULT_CELL_M",
+    "DEFAULT_DPSI_DEG",
+    "DEFAULT_RIDGE",
+    "DEFAULT_V_MIN",
+    "DPSI_MAX_DEG",
+    "DPSI_MIN_DEG",
+    "MAX_U_MAX_M",
+    "MIN_U_MAX_M",
+    "SEED_MAX",
+]
 
 SEED_MAX = 2**63 - 1
 """Largest integer seed (seeds are integers in ``[0, SEED_MAX]``)."""
@@ -13,3 +23,14 @@ DPSI_MAX_DEG = 4.24
 """Coarsest pitch step of the scanner (degrees)."""
 DEFAULT_DPSI_DEG = 0.278
 """Pitch step of the paper's scans (degrees): 486 scan lines."""
+DEFAULT_RIDGE = 1e-6
+"""Ridge of MATLAB ``anfis``'s recursive least squares (initial covariance 1e6 · I)."""
+DEFAULT_V_MIN = 0.1
+"""Reliability threshold of the paper's Fig. 7."""
+DEFAULT_CELL_M = 0.1
+"""Occupancy cell size of the paper, metres."""
+MAX_U_MAX_M = 1e6
+"""Largest universe half-width, metres."""
+MIN_U_MAX_M = 1e-3
+"""Smallest universe half-width, metres (see :data:`fuzzyterrain.fuzzy.partition.MAX_SPACING_RATIO`
+for why the peaks of eq. 3 then stay at least 1e-15 m apart)."""

@@ -12,10 +12,11 @@ from fuzzyterrain.mapping.universe import KINDS
 
 
 def test_map_config__defaults_and_bounds_are_the_librarys() -> None:
-    # config.py keeps copies so that it imports no NumPy (the CLI builds its options from it)
+    # config.py imports no NumPy (the CLI builds its options from it): the shared values live in
+    # _limits, which the library modules use too
     m = MapConfig.paper()
     assert (m.ridge, m.v_min, m.cell_m) == (DEFAULT_RIDGE, DEFAULT_V_MIN, DEFAULT_CELL_M)
-    assert (config._MIN_U_MAX_M, config._MAX_U_MAX_M) == (MIN_U_MAX_M, MAX_U_MAX_M)
+    assert (config.MIN_U_MAX_M, config.MAX_U_MAX_M) == (MIN_U_MAX_M, MAX_U_MAX_M)
     assert config.UNIVERSE_KINDS == KINDS
 
 

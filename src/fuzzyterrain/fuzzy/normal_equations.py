@@ -30,15 +30,13 @@ import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import real
+from fuzzyterrain._limits import DEFAULT_RIDGE
 from fuzzyterrain.errors import TrainingError
 from fuzzyterrain.fuzzy.box_qp import solve_box_qp
 from fuzzyterrain.fuzzy.design import Design, accumulate, as_vector, locate
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 
 __all__ = ["DEFAULT_RIDGE", "NormalEquations", "laplacian_matrix"]
-
-DEFAULT_RIDGE = 1e-6
-"""Ridge of MATLAB ``anfis``'s recursive least squares (initial covariance 1e6 · I)."""
 
 
 def _second_difference(peaks: NDArray[np.float64]) -> NDArray[np.float64]:

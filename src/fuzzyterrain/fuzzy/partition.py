@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import integer, real
+from fuzzyterrain._limits import MAX_U_MAX_M, MIN_U_MAX_M
 
 __all__ = [
     "MAX_RULES",
@@ -33,11 +34,8 @@ MAX_RULES = 2500
 MAX_SPACING_RATIO = 1e9
 """Largest ratio ``r^(k-1)`` of the widest to the narrowest peak spacing of eq. 3, so the peaks
 stay finite and distinct: ``r <= MAX_SPACING_RATIO ** (1 / (k - 1))`` (``<= 1e9`` for ``k = 1``)."""
-MAX_U_MAX_M = 1e6
-"""Largest universe half-width, metres."""
-MIN_U_MAX_M = 1e-3
-"""Smallest universe half-width, metres; with :data:`MAX_SPACING_RATIO` and ``k <= 1000`` the
-peaks of eq. 3 lie at least ``u_max / (k · MAX_SPACING_RATIO) >= 1e-15`` m apart."""
+# MIN_U_MAX_M and MAX_U_MAX_M (from _limits): with MAX_SPACING_RATIO and k <= 1000 the peaks of
+# eq. 3 lie at least u_max / (k · MAX_SPACING_RATIO) >= 1e-15 m apart.
 
 
 def uneven_peaks(k: int, r: float, u_max_m: float, *, symmetric: bool) -> NDArray[np.float64]:

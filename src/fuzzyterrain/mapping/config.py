@@ -14,6 +14,13 @@ from fuzzyterrain._checks import (
     constraint,
     validate_fields,
 )
+from fuzzyterrain._limits import (
+    DEFAULT_CELL_M,
+    DEFAULT_RIDGE,
+    DEFAULT_V_MIN,
+    MAX_U_MAX_M,
+    MIN_U_MAX_M,
+)
 
 if TYPE_CHECKING:
     from fuzzyterrain.fuzzy.partition import UnevenPartition
@@ -28,11 +35,8 @@ UNIVERSE_KINDS = ("auto", "front", "around", "extent")
 :func:`~fuzzyterrain.mapping.universe.choose_universe`)."""
 
 # This module imports neither NumPy nor the fitting code, so the CLI can build its options from
-# the fields below without slowing down ``--help``; tests/mapping/test_config.py checks that these
-# values are the library's (fuzzy.partition, fuzzy.training, mapping.reliability, .elevation_map,
-# mapping.universe).
-_MIN_U_MAX_M, _MAX_U_MAX_M = 1e-3, 1e6
-_DEFAULT_CELL_M, _DEFAULT_V_MIN, _DEFAULT_RIDGE = 0.1, 0.1, 1e-6
+# the fields below without slowing down ``--help``; the defaults and bounds it shares with the
+# library come from the numpy-free ``_limits``.
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -109,7 +113,7 @@ class MapConfig:
     u_max_m: float | None = field(
         default=None,
         metadata=constraint(
-            Optional(Real(lo=_MIN_U_MAX_M, hi=_MAX_U_MAX_M)),
+            Optional(Real(lo=MIN_U_MAX_M, hi=MAX_U_MAX_M)),
             cli="--u-max",
             metavar="M",
             help="universe half-width, metres, or 'none' for one from the data",
@@ -133,7 +137,7 @@ class MapConfig:
         ),
     )
     v_min: float = field(
-        default=_DEFAULT_V_MIN,
+        default=DEFAULT_V_MIN,
         metadata=constraint(Real(lo=0.0, hi=1.0), cli="--v-min", help="reliability threshold"),
     )
     smoothing: float | str = field(
@@ -144,7 +148,7 @@ class MapConfig:
             help="Laplacian weight, or 'auto' to choose it by REML",
         ),
     )
-    ridge: float = field(default=_DEFAULT_RIDGE, metadata=constraint(Real(lo=0.0)))
+    ridge: float = field(default=DEFAULT_RIDGE, metadata=constraint(Real(lo=0.0)))
     train: str = field(
         default="robust",
         metadata=constraint(
@@ -180,7 +184,7 @@ class MapConfig:
             "smoothing": 0.0,
             "universe": "front",
             "u_max_m": 10.0,
-            "cell_m": _DEFAULT_CELL_M,
+            "cell_m": DEFAULT_CELL_M,
         }
         return cls(**{**paper, **overrides})
 

@@ -11,15 +11,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import integer, real
+from fuzzyterrain._limits import DEFAULT_V_MIN
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface, locate_cells
 from fuzzyterrain.mapping.frame import MapFrame
 from fuzzyterrain.mapping.layers import FunctionLayer, Layer, SurfaceLayer, check_layer_name
 
 __all__ = ["DEFAULT_V_MIN", "FuzzyElevationMap"]
-
-DEFAULT_V_MIN = 0.1
-"""Reliability threshold of the paper's Fig. 7."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import spacing
+from fuzzyterrain._limits import DEFAULT_CELL_M
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.partition import TriangularPartition, UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
@@ -26,8 +27,6 @@ from fuzzyterrain.fuzzy.training import validate_points
 
 __all__ = ["DEFAULT_CELL_M", "OccupancyGrid", "check_cell_m", "fit_reliability", "occupancy_grid"]
 
-DEFAULT_CELL_M = 0.1
-"""Occupancy cell size of the paper, metres."""
 MAX_CELLS = 5e7
 """Largest occupancy grid accepted (a boolean grid of 50 MB)."""
 
