@@ -23,6 +23,7 @@ The ridge pulls rules without data toward the data's mean, not toward ``z = 0``:
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,11 +33,12 @@ from numpy.typing import ArrayLike, NDArray
 from fuzzyterrain._checks import real
 from fuzzyterrain._limits import DEFAULT_RIDGE
 from fuzzyterrain.errors import TrainingError
+from fuzzyterrain.fuzzy._threads import one_blas_thread
 from fuzzyterrain.fuzzy.box_qp import solve_box_qp
 from fuzzyterrain.fuzzy.design import Design, accumulate, as_vector, locate
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 
-__all__ = ["DEFAULT_RIDGE", "NormalEquations", "laplacian_matrix"]
+__all__ = ["DEFAULT_RIDGE", "NormalEquations", "laplacian_gram", "laplacian_matrix"]
 
 
 def _second_difference(peaks: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -54,10 +56,30 @@ def _second_difference(peaks: NDArray[np.float64]) -> NDArray[np.float64]:
 
 def laplacian_matrix(partition: UnevenPartition) -> NDArray[np.float64]:
     """Discrete Laplacian ``L`` of the consequent grid: ``(M, R)``, rows for x then y."""
-    nx, ny = partition.shape
-    dx = np.kron(_second_difference(partition.x.peaks_m), np.eye(ny))
-    dy = np.kron(np.eye(nx), _second_difference(partition.y.peaks_m))
+    return _laplacian(partition.x.peaks_m, partition.y.peaks_m)
+
+
+def laplacian_gram(partition: UnevenPartition) -> NDArray[np.float64]:
+    """``LᵀL / M``, ``(R, R)``, read-only: the smoothing penalty per unit of weight ``W``.
+
+    Cached per peak grid, so that the solves of a robust fit or a smoothing search share it.
+    """
+    return _laplacian_gram(tuple(partition.x.peaks_m), tuple(partition.y.peaks_m))
+
+
+def _laplacian(x_peaks: NDArray[np.float64], y_peaks: NDArray[np.float64]) -> NDArray[np.float64]:
+    dx = np.kron(_second_difference(x_peaks), np.eye(y_peaks.size))
+    dy = np.kron(np.eye(x_peaks.size), _second_difference(y_peaks))
     return np.vstack([dx, dy])
+
+
+@functools.lru_cache(maxsize=32)
+def _laplacian_gram(x_peaks: tuple[float, ...], y_peaks: tuple[float, ...]) -> NDArray[np.float64]:
+    L = _laplacian(np.array(x_peaks), np.array(y_peaks))
+    with one_blas_thread():
+        out = np.asarray((L.T @ L) / max(L.shape[0], 1), dtype=np.float64)
+    out.setflags(write=False)
+    return out
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -313,16 +335,16 @@ class NormalEquations:
         system = self.gram.copy()
         system[np.diag_indices_from(system)] += ridge
         if smoothing > 0:
-            L = laplacian_matrix(self.partition)
-            system += smoothing * (self.weight_sum / L.shape[0]) * (L.T @ L)
+            system += (smoothing * self.weight_sum) * laplacian_gram(self.partition)
         mean = self.mean_m
         rhs = self.rhs_about_mean()
         try:
-            if bounds is None:
-                factor = scipy.linalg.cho_factor(system, check_finite=False)
-                a = scipy.linalg.cho_solve(factor, rhs, check_finite=False) + mean
-            else:
-                a = np.clip(solve_box_qp(system, rhs, lo - mean, hi - mean) + mean, lo, hi)
+            with one_blas_thread():
+                if bounds is None:
+                    factor = scipy.linalg.cho_factor(system, check_finite=False)
+                    a = scipy.linalg.cho_solve(factor, rhs, check_finite=False) + mean
+                else:
+                    a = np.clip(solve_box_qp(system, rhs, lo - mean, hi - mean) + mean, lo, hi)
         except np.linalg.LinAlgError as exc:
             empty = int(np.count_nonzero(np.diag(system) <= 0))
             msg = (

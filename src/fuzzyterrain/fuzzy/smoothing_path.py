@@ -23,7 +23,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import real
 from fuzzyterrain.errors import TrainingError
-from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations, laplacian_matrix
+from fuzzyterrain.fuzzy._threads import one_blas_thread
+from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations, laplacian_gram
 from fuzzyterrain.fuzzy.sugeno import activations
 
 __all__ = ["SmoothingPath", "posterior_std", "smoothing_path"]
@@ -51,7 +52,17 @@ class SmoothingPath:
         Ridge weight ``>= 0`` (``S`` must be positive definite).
     """
 
-    __slots__ = ("_eigval", "_eigvec", "_gram_eig", "_rhs_eig", "equations", "ridge")
+    __slots__ = (
+        "_centred_rhs",
+        "_centred_zz",
+        "_eigval",
+        "_eigvec",
+        "_gram_eig",
+        "_log_terms",
+        "_rhs_eig",
+        "equations",
+        "ridge",
+    )
 
     def __init__(self, equations: NormalEquations, ridge: float) -> None:
         equations._check_data()
@@ -59,17 +70,24 @@ class SmoothingPath:
         self.ridge = ridge
         S = equations.gram.copy()
         S[np.diag_indices_from(S)] += ridge
-        L = laplacian_matrix(equations.partition)
-        P = (equations.weight_sum / max(L.shape[0], 1)) * (L.T @ L)
-        try:
-            eigval, eigvec = scipy.linalg.eigh(P, S, driver="gvd", check_finite=False)
-        except np.linalg.LinAlgError as exc:
-            msg = "the least-squares system is singular; use a ridge weight > 0."
-            raise TrainingError(msg) from exc
+        P = equations.weight_sum * laplacian_gram(equations.partition)
+        with one_blas_thread():
+            try:
+                eigval, eigvec = scipy.linalg.eigh(P, S, driver="gvd", check_finite=False)
+            except np.linalg.LinAlgError as exc:
+                msg = "the least-squares system is singular; use a ridge weight > 0."
+                raise TrainingError(msg) from exc
+            self._gram_eig = np.sum(eigvec * (equations.gram @ eigvec), axis=0)
         self._eigval = np.maximum(eigval, 0.0)
         self._eigvec = eigvec
-        self._rhs_eig = eigvec.T @ equations.rhs_about_mean()
-        self._gram_eig = np.sum(eigvec * (equations.gram @ eigvec), axis=0)
+        self._centred_rhs = equations.rhs_about_mean()
+        self._rhs_eig = eigvec.T @ self._centred_rhs
+        mean_off = equations.mean_m - equations.shift_m
+        self._centred_zz = (
+            equations.wzz_sum - 2 * mean_off * equations.wz_sum + mean_off**2 * equations.weight_sum
+        )
+        positive = self._eigval > 1e-12 * max(float(self._eigval.max(initial=0.0)), 1e-300)
+        self._log_terms = (self._eigval[positive], int(np.count_nonzero(positive)))
 
     def _damping(self, smoothing: float) -> NDArray[np.float64]:
         return np.asarray(1.0 / (1.0 + real("smoothing", smoothing, lo=0.0) * self._eigval))
@@ -89,12 +107,11 @@ class SmoothingPath:
 
     def residual_sum(self, smoothing: float) -> float:
         """Weighted residual sum of squares ``Σ w (φᵀa − z)²`` of the solution."""
-        eq = self.equations
-        c = self.centred_consequents(smoothing)
-        mean_off = eq.mean_m - eq.shift_m
-        rhs = eq.rhs_about_mean()
-        zz = eq.wzz_sum - 2 * mean_off * eq.wz_sum + mean_off**2 * eq.weight_sum
-        return max(float(zz - 2 * c @ rhs + c @ eq.gram @ c), 0.0)
+        return self._residual_sum(self.centred_consequents(smoothing))
+
+    def _residual_sum(self, c: NDArray[np.float64]) -> float:
+        rss = self._centred_zz - 2 * c @ self._centred_rhs + c @ self.equations.gram @ c
+        return max(float(rss), 0.0)
 
     def gcv(self, smoothing: float) -> float:
         """Generalised cross-validation score ``W · RSS / (W − tr)²`` (lower is better)."""
@@ -121,23 +138,23 @@ class SmoothingPath:
         ``inf`` (the improper limit).
         """
         lam = real("smoothing", smoothing, lo=0.0)
-        positive = self._eigval > 1e-12 * max(float(self._eigval.max(initial=0.0)), 1e-300)
-        rank = int(np.count_nonzero(positive))
+        eigval, rank = self._log_terms
         dof = self.equations.weight_sum - (self._eigval.size - rank)
         if lam == 0 or dof <= 0:
             return float("inf")
-        fit = self.residual_sum(lam) + lam * self.penalty(lam)
+        damped = self._damping(lam) * self._rhs_eig
+        rss = self._residual_sum(np.asarray(self._eigvec @ damped))
+        fit = rss + lam * float(np.sum(self._eigval * damped**2))
         return float(
-            dof * math.log(max(fit, 1e-300))
-            + np.sum(np.log1p(lam * self._eigval[positive]))
-            - rank * math.log(lam)
+            dof * math.log(max(fit, 1e-300)) + np.sum(np.log1p(lam * eigval)) - rank * math.log(lam)
         )
 
     def covariance(self, smoothing: float, *, sigma2: float) -> NDArray[np.float64]:
         """Posterior covariance of the flat consequents, ``σ² (S + λP)⁻¹``, ``(R, R)``."""
         sigma2 = real("sigma2", sigma2, lo=0.0)
         V = self._eigvec * self._damping(smoothing)
-        return np.asarray(sigma2 * (V @ self._eigvec.T))
+        with one_blas_thread():
+            return np.asarray(sigma2 * (V @ self._eigvec.T))
 
     def noise_variance(self, smoothing: float) -> float:
         """Estimate ``σ² = RSS / (W − tr)`` of the unit-weight noise, m².
