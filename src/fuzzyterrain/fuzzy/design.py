@@ -68,17 +68,19 @@ class Design:
     def cell_sums(self, weights: NDArray[np.float64] | None, shift: float) -> NDArray[np.float64]:
         """Per-cell weighted moments ``(13, n_cells_present)``: 9 membership products, then the
         4 corner memberships times ``w (z − shift)`` (cells in ``_present`` order)."""
-        zw = self.z_m[self._order] - shift
         if self._starts.size == 0:
             return np.zeros((13, 0))
-        products = self._basis[:9]
-        if weights is not None:
-            w = weights[self._order]
-            products = products * w
-            zw *= w
-        moments = np.add.reduceat(products, self._starts, axis=1)
-        rhs = np.add.reduceat(self._basis[9:] * zw, self._starts, axis=1)
-        return np.concatenate([moments, rhs])
+        zw = self.z_m[self._order] - shift
+        if weights is None:
+            moments = np.add.reduceat(self._basis[:9], self._starts, axis=1)
+            rhs = np.add.reduceat(self._basis[9:] * zw, self._starts, axis=1)
+            return np.concatenate([moments, rhs])
+        w = weights[self._order]
+        terms = np.empty_like(self._basis)  # one reduction for all 13 moments
+        np.multiply(self._basis[:9], w, out=terms[:9])
+        zw *= w
+        np.multiply(self._basis[9:], zw, out=terms[9:])
+        return np.add.reduceat(terms, self._starts, axis=1)
 
 
 @functools.lru_cache(maxsize=32)

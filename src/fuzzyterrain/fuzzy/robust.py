@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._checks import Integer, Real, checked_field, validate_fields
+from fuzzyterrain.fuzzy._threads import one_blas_thread
 from fuzzyterrain.fuzzy.design import Design
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
@@ -99,25 +100,23 @@ class GroundFit:
 
 
 def _residuals(
-    d: Design, partition: UnevenPartition, a: NDArray[np.float64]
+    d: Design, loc: CellLocation, partition: UnevenPartition, a: NDArray[np.float64]
 ) -> NDArray[np.float64]:
-    loc = CellLocation(d.cell, d.wx, d.wy, np.ones(d.cell.size, dtype=bool))
     return np.asarray(d.z_m - SugenoSurface(partition, a).at_cells(loc))
 
 
 def _scale(r: NDArray[np.float64], floor: float) -> float:
-    below = -r[r < 0]
+    below = r[r < 0]
     if below.size == 0:
         return floor
-    return max(float(np.median(below)) / _MAD_GAUSS, floor)
+    return max(-float(np.median(below)) / _MAD_GAUSS, floor)  # median(−r | r < 0), exactly
 
 
 def _weights(r: NDArray[np.float64], sigma: float, s: RobustSettings) -> NDArray[np.float64]:
     c, t = s.band * sigma, s.taper * sigma
-    w = np.ones_like(r)
-    up = r > c
-    u = np.minimum((r[up] - c) / t, 1.0)
-    w[up] = (1.0 - u * u) ** 2
+    u = np.clip((r - c) / t, 0.0, 1.0)  # 0 up to the band's top (w = 1), 1 above the taper
+    w = 1.0 - u * u
+    w *= w
     low = r < -c
     w[low] = c / -r[low]
     return w
@@ -163,7 +162,7 @@ def fit_ground(
     if not isinstance(s, RobustSettings):
         msg = f"settings must be RobustSettings, got {type(s).__name__}."
         raise TypeError(msg)
-    design, part = equations.design, equations.partition
+    design, part, shift = equations.design, equations.partition, equations.shift_m
     eq = equations
     if start_m is None:
         a = eq.solve(ridge=ridge, smoothing=smoothing)
@@ -172,19 +171,22 @@ def fit_ground(
         if a.shape != part.shape or not np.all(np.isfinite(a)):
             msg = f"start_m must be finite with shape {part.shape}, got shape {a.shape}."
             raise ValueError(msg)
+    loc = CellLocation(design.cell, design.wx, design.wy, np.ones(design.cell.size, dtype=bool))
     converged = False
     iterations = 0
-    for iterations in range(1, s.max_iterations + 1):  # noqa: B007 (reported)
-        r = _residuals(design, part, a)
-        sigma = _scale(r, s.min_scale_m)
-        eq = equations.reweighted(_weights(r, sigma, s))
-        a_new = eq.solve(ridge=ridge, smoothing=smoothing)
-        step = float(np.abs(a_new - a).max())
-        a = a_new
-        if step < s.tol_m:
-            converged = True
-            break
-    r = _residuals(design, part, a)
+    with one_blas_thread():  # once for all solves (each would limit BLAS again)
+        for iterations in range(1, s.max_iterations + 1):  # noqa: B007 (reported)
+            r = _residuals(design, loc, part, a)
+            w = _weights(r, _scale(r, s.min_scale_m), s)
+            # the same as equations.reweighted(w), without checking weights made here
+            eq = NormalEquations._build(part, design, w, keep_design=True, shift_m=shift)
+            a_new = eq.solve(ridge=ridge, smoothing=smoothing)
+            step = float(np.abs(a_new - a).max())
+            a = a_new
+            if step < s.tol_m:
+                converged = True
+                break
+    r = _residuals(design, loc, part, a)
     sigma = _scale(r, s.min_scale_m)
     w = _weights(r, sigma, s)
     obstacle = r > (s.band + s.taper) * sigma
