@@ -36,7 +36,6 @@ from __future__ import annotations
 import functools
 import os
 import re
-import sqlite3
 from pathlib import Path
 from typing import TYPE_CHECKING, Final, Literal
 
@@ -272,6 +271,8 @@ def write_gridmap_bag(
         msg = f"grid_map holds at most {_MAX_CELLS_PER_AXIS} cells per axis; use a larger step."
         raise ValueError(msg)
     _check_options(frame_id, stamp_ns, topic)
+    import sqlite3  # here: a run that writes no GridMap does not load it
+
     store = gridmap_typestore()
     try:
         from rosbags.interfaces import (

@@ -32,7 +32,6 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain.fuzzy.hybrid import fit_elevation_hybrid
 from fuzzyterrain.fuzzy.normal_equations import NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.robust import GroundFit, fit_ground
@@ -180,6 +179,8 @@ def _fit_lse(
 def _fit_hybrid(
     train: NDArray[np.float64], partition: UnevenPartition, config: MapConfig
 ) -> ElevationFit:
+    from fuzzyterrain.fuzzy.hybrid import fit_elevation_hybrid  # here: only hybrid runs load it
+
     lam, how = _weight(train, partition, config)
     fit = fit_elevation_hybrid(
         train, partition, epochs=config.epochs, ridge=config.ridge, smoothing=lam

@@ -40,7 +40,7 @@ CLOUD_OPTIONS = (
 
 def scan_kind(path: str | os.PathLike[str]) -> ScanKind:
     """What :func:`read` reads ``path`` as, from its name (a folder is a ROS 2 bag)."""
-    from fuzzyterrain.scan.readers import BAG_SUFFIXES
+    from fuzzyterrain.scan._suffixes import BAG_SUFFIXES
 
     p = Path(path)
     if p.is_dir() or p.suffix.lower() in BAG_SUFFIXES:
@@ -72,8 +72,8 @@ def check_read_options(
         If an option does not apply to the kind of file, two options exclude each other, or
         ``rotation_axis`` is not an axis.
     """
+    from fuzzyterrain.scan._suffixes import BAG_SUFFIXES
     from fuzzyterrain.scan.pose import axis_vector
-    from fuzzyterrain.scan.readers import BAG_SUFFIXES
 
     def name(option: str) -> str:
         return option if names is None else names.get(option, option)

@@ -12,6 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.scan._suffixes import BAG_SUFFIXES
 from fuzzyterrain.scan.cloud import CloudPose, PointCloud
 from fuzzyterrain.scan.origin import check_origin
 from fuzzyterrain.scan.pose import Frame, axis_vector, map_from_input
@@ -38,8 +39,6 @@ _PLAIN: dict[str, Callable[[Path], PointCloud]] = {
     ".asc": read_text,
     ".npy": read_npy,
 }
-BAG_SUFFIXES = (".bag", ".db3", ".mcap")
-"""ROS 1 bag files and ROS 2 storage files (a ROS 2 bag directory is accepted too)."""
 CLOUD_SUFFIXES = (*sorted([*_PLAIN, ".e57"]), *BAG_SUFFIXES)
 """Every suffix :func:`read_point_cloud` understands (case-insensitive)."""
 
