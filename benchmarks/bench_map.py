@@ -2,15 +2,20 @@
 
 Run: ``python benchmarks/bench_map.py [--repeat N]``. Prints the median time of each stage, its
 target, and the same-run baseline ``scipy.interpolate.LSQBivariateSpline`` (kx = ky = 1, knots at
-the inner peaks: the same least-squares problem) on the same training points.
+the inner peaks: the same least-squares problem) on the same training points. The default
+pipeline (robust ground, REML smoothing) is timed beside the paper preset, its robust fit and its
+smoothing choice beside the plain training, and a whole ``fuzzyterrain map SCAN --format json``
+process beside a bare ``python -c "import numpy, scipy.linalg"`` (both medians of subprocesses).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 import tracemalloc
 from collections.abc import Callable
@@ -18,12 +23,16 @@ from typing import Any
 
 from scipy.interpolate import LSQBivariateSpline
 
+from fuzzyterrain.fuzzy.normal_equations import NormalEquations
+from fuzzyterrain.fuzzy.robust import fit_ground
+from fuzzyterrain.fuzzy.selection import choose_smoothing
 from fuzzyterrain.fuzzy.training import fit_elevation
 from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.metrics import evaluate_inside
 from fuzzyterrain.mapping.pipeline import build_map, universe_points
 from fuzzyterrain.mapping.reliability import fit_reliability
-from fuzzyterrain.simulate import SimulationConfig, simulate_scan
+from fuzzyterrain.scan.npz import write_scan
+from fuzzyterrain.simulate import ScannerConfig, SimulationConfig, simulate_scan
 from fuzzyterrain.subsample.spherical import spherical_subsample
 
 
@@ -43,6 +52,17 @@ def row(name: str, seconds: float, target_s: float | None, note: str = "") -> bo
     verdict = "" if target_s is None else ("PASS" if ok else "FAIL")
     print(f"{name:<44} {seconds * 1e3:9.2f} ms   {target}  {verdict:4}  {note}")
     return ok
+
+
+def subprocess_s(cmd: Callable[[int], list[str]], repeat: int) -> float:
+    """Median wall time of running ``cmd(i)`` (after one warm-up run)."""
+    subprocess.run(cmd(-1), check=True, capture_output=True)
+    times = []
+    for i in range(repeat):
+        t0 = time.perf_counter()
+        subprocess.run(cmd(i), check=True, capture_output=True)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
 
 
 def main() -> int:
@@ -89,9 +109,36 @@ def main() -> int:
     ok &= row("whole pipeline: map + mask + RMSE", t_all, 25e-3, "paper's Matlab: 22 s")
     t_map = median_s(lambda: build_map(scan, config, evaluate=False), n)
     row("  the same, evaluate=False (no RMSE)", t_map, None, f"saves {1 - t_map / t_all:.0%}")
-    t_default = median_s(lambda: build_map(scan, MapConfig()), max(3, n // 3))
+    t_default = median_s(lambda: build_map(scan, MapConfig()), max(5, n // 3))
     ok &= row(
         "default (robust, auto) pipeline", t_default, 3 * t_all, f"{t_default / t_all:.1f}x paper"
+    )
+    default = build_map(scan, MapConfig())
+    dpart = default.map.partition
+    dpts = default.sample.points_m
+    dtrain = dpts[dpart.contains(dpts[:, 0], dpts[:, 1])]
+    x, y, z = (c.copy() for c in dtrain.T)
+    t_plain = median_s(lambda: fit_elevation(dtrain, dpart), n)
+    row(f"  plain LSE training {dpart.shape[0]} x {dpart.shape[1]} (default's data)", t_plain, None)
+    lam = default.smoothing
+
+    def robust() -> None:
+        fit_ground(NormalEquations.from_points(dpart, x, y, z), smoothing=lam)
+
+    t_robust = median_s(robust, max(5, n // 3))
+    ok &= row(
+        "  robust ground fit (at the chosen weight)",
+        t_robust,
+        5 * t_plain,
+        f"{t_robust / t_plain:.1f}x plain; {default.ground.iterations if default.ground else 0} it.",
+    )
+
+    def auto() -> None:
+        choose_smoothing(NormalEquations.from_points(dpart, x, y, z), criterion="reml")
+
+    t_auto = median_s(auto, max(5, n // 3))
+    ok &= row(
+        "  automatic smoothing (REML choice)", t_auto, 3 * t_plain, f"{t_auto / t_plain:.1f}x plain"
     )
     tracemalloc.start()
     build_map(scan, config)
@@ -109,6 +156,28 @@ def main() -> int:
         )
         help_times.append(time.perf_counter() - t0)
     ok &= row("fuzzyterrain --help (subprocess)", statistics.median(help_times), 0.3)
+    with tempfile.TemporaryDirectory() as tmp:
+        small, _ = simulate_scan(
+            SimulationConfig(
+                scene="close-front", seed=0, scanner=ScannerConfig(dphi_deg=1.0, dpsi_deg=1.0)
+            )
+        )
+        scan_file = write_scan(os.path.join(tmp, "small.npz"), small)
+        t_bare = subprocess_s(lambda i: [sys.executable, "-c", "import numpy, scipy.linalg"], 7)
+        row('  python -c "import numpy, scipy.linalg"', t_bare, None)
+        t_proc = subprocess_s(
+            lambda i: [
+                *(sys.executable, "-m", "fuzzyterrain", "map", str(scan_file)),
+                *("--format", "json", "--out", os.path.join(tmp, f"out{i}")),
+            ],
+            7,
+        )
+        ok &= row(
+            f"fuzzyterrain map ({small.shape[0]} x {small.shape[1]} scan) --format json",
+            t_proc,
+            1.5 * t_bare,
+            f"{t_proc / t_bare:.2f}x bare import",
+        )
     assert result.evaluation is not None
     print(
         f"RMSE of that map: {result.evaluation.rmse_m:.4f} m over "

@@ -8,7 +8,7 @@ import scipy.optimize
 from numpy.typing import NDArray
 
 from fuzzyterrain.errors import TrainingError
-from fuzzyterrain.fuzzy.normal_equations import NormalEquations, laplacian_matrix
+from fuzzyterrain.fuzzy.normal_equations import NormalEquations, laplacian_gram, laplacian_matrix
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.smoothing_path import smoothing_path
 from fuzzyterrain.fuzzy.sugeno import activations
@@ -203,3 +203,18 @@ def test_solve__bounds_equal_dense_bounded_least_squares() -> None:
     np.testing.assert_allclose(got.ravel(), expected, atol=1e-9)
     with pytest.raises(ValueError, match=r"bounds must be \(lo, hi\) with lo < hi"):
         _neq(pts).solve(bounds=(1.0, 0.0))
+
+
+def test_laplacian_gram__is_that_of_its_own_peaks() -> None:
+    """``LᵀL / M`` of each partition, read-only, also for two grids of one shape.
+
+    Catches a cache keyed on the grid's shape (the second partition would get the first one's
+    penalty) and a cached array that callers could change in place.
+    """
+    even = UnevenPartition.geometric(k=4, r=1.05, u_max_m=10.0)
+    uneven = UnevenPartition.geometric(k=4, r=1.5, u_max_m=10.0)
+    assert even.shape == uneven.shape
+    for part in (even, uneven, even):
+        L = laplacian_matrix(part)
+        np.testing.assert_allclose(laplacian_gram(part), L.T @ L / L.shape[0], rtol=1e-14)
+    assert not laplacian_gram(even).flags.writeable

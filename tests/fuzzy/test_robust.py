@@ -123,3 +123,57 @@ def test_fit_ground__a_start_near_the_solution_converges_to_it_in_fewer_iteratio
     np.testing.assert_array_equal(warm.obstacle, cold.obstacle)
     with pytest.raises(ValueError, match=r"start_m must be finite with shape \(9, 5\)"):
         fit_ground(_neq(pts), start_m=np.zeros((3, 3)))
+
+
+def _dense_irls(
+    pts: NDArray[np.float64], smoothing: float, ridge: float = 1e-6
+) -> tuple[NDArray[np.float64], NDArray[np.float64], float, int]:
+    """The module docstring's IRLS with a dense design and ``np.linalg.solve`` (the oracle)."""
+    from fuzzyterrain.fuzzy.normal_equations import laplacian_matrix
+
+    x, y, z = pts.T
+    mx, my = PART.x.memberships(x), PART.y.memberships(y)
+    A = (mx[:, :, None] * my[:, None, :]).reshape(x.size, -1)
+    L = laplacian_matrix(PART)
+    s = RobustSettings()
+
+    def solve(w: NDArray[np.float64]) -> NDArray[np.float64]:
+        mean = float(w @ z / w.sum())
+        system = A.T @ (w[:, None] * A) + ridge * np.eye(A.shape[1])
+        system += smoothing * (w.sum() / L.shape[0]) * (L.T @ L)
+        return np.asarray(np.linalg.solve(system, A.T @ (w * z) + ridge * mean))
+
+    def weights(r: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
+        sigma = max(float(np.median(-r[r < 0])) / 0.6744897501960817, s.min_scale_m)
+        c, t = s.band * sigma, s.taper * sigma
+        w = np.where(r > c, (1 - np.minimum((r - c) / t, 1) ** 2) ** 2, 1.0)
+        return np.where(r < -c, c / np.abs(r), w), sigma
+
+    a = solve(np.ones_like(z))
+    for it in range(1, s.max_iterations + 1):
+        w, _ = weights(z - A @ a)
+        a_new = solve(w)
+        step, a = float(np.abs(a_new - a).max()), a_new
+        if step < s.tol_m:
+            break
+    w, sigma = weights(z - A @ a)
+    return a.reshape(PART.shape), w, sigma, it
+
+
+@pytest.mark.parametrize("smoothing", [0.0, 1e-3])
+def test_fit_ground__equals_a_dense_irls_oracle(smoothing: float) -> None:
+    """Consequents, weights, scale and iteration count equal a dense IRLS of the same model.
+
+    Catches a reweighting that pairs weights with the wrong points (cell order against the
+    design's order), a scale taken from all residuals instead of those below the surface, a taper
+    or Huber branch that differs from the docstring, and a cached Laplacian of another partition.
+    """
+    rng = np.random.default_rng(7)
+    pts, _, _ = _scene(seed=3)
+    pts = pts[rng.permutation(pts.shape[0])[:6000]]  # unsorted points: order matters
+    fit = fit_ground(_neq(pts), smoothing=smoothing)
+    a, w, sigma, iterations = _dense_irls(pts, smoothing)
+    assert fit.iterations == iterations
+    np.testing.assert_allclose(fit.consequents, a, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(fit.weights, w, rtol=1e-9, atol=1e-12)
+    assert fit.scale_m == pytest.approx(sigma, rel=1e-9)
