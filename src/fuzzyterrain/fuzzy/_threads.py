@@ -11,10 +11,13 @@ limit is process-wide, as BLAS threads are.
 from __future__ import annotations
 
 import functools
-from contextlib import AbstractContextManager
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 __all__ = ["one_blas_thread"]
+
+_depth = 0  # how many one_blas_thread blocks are open (the limit is process-wide too)
 
 
 @functools.cache
@@ -26,7 +29,16 @@ def _controller() -> Any:
     return ThreadpoolController()
 
 
-def one_blas_thread() -> AbstractContextManager[Any]:
-    """A context manager limiting BLAS to one thread (nests; ~30 µs to enter and leave)."""
-    limit: AbstractContextManager[Any] = _controller().limit(limits=1, user_api="blas")
-    return limit
+@contextmanager
+def one_blas_thread() -> Iterator[None]:
+    """Limit BLAS to one thread inside the block (~30 µs; a nested block costs nothing)."""
+    global _depth
+    if _depth:  # an outer block holds the limit (in any thread: then only speed differs)
+        yield
+        return
+    with _controller().limit(limits=1, user_api="blas"):
+        _depth += 1
+        try:
+            yield
+        finally:
+            _depth -= 1

@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 
-__all__ = ["Design", "accumulate", "as_vector", "locate"]
+__all__ = ["Design", "accumulate", "as_vector", "corner_rules", "locate", "scatter"]
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -133,17 +133,29 @@ def accumulate(
     partition: UnevenPartition, design: Design, weights: NDArray[np.float64] | None, shift: float
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """``G``, ``b`` and ``(Σw, Σw(z-s), Σw(z-s)²)`` from per-cell moments (no dense design)."""
+    gram, rhs = scatter(partition, design._present, design.cell_sums(weights, shift))
+    z = design.z_m - shift
+    w = np.ones_like(z) if weights is None else weights
+    totals = np.array([w.sum(), (w * z).sum(), (w * z * z).sum()])
+    return gram, rhs, np.asarray(totals, dtype=np.float64)
+
+
+def scatter(
+    partition: UnevenPartition, present: NDArray[np.intp], sums: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``G`` ``(R, R)`` and ``b`` ``(R,)`` from the moments ``(13, n)`` of the cells ``present``."""
     nx, ny = partition.shape
     n_rules = nx * ny
     flat, column, rule = _scatter_index(nx, ny)
-    sums = design.cell_sums(weights, shift)
-    present = design._present
     gram = np.bincount(
         flat[present].ravel(), weights=sums[column].T.ravel(), minlength=n_rules * n_rules
     )
     rhs = np.bincount(rule[present].ravel(), weights=sums[9:].T.ravel(), minlength=n_rules)
-    z = design.z_m - shift
-    w = np.ones_like(z) if weights is None else weights
-    totals = np.array([w.sum(), (w * z).sum(), (w * z * z).sum()])
     G = np.asarray(gram, dtype=np.float64).reshape(n_rules, n_rules)
-    return G, np.asarray(rhs, dtype=np.float64), np.asarray(totals, dtype=np.float64)
+    return G, np.asarray(rhs, dtype=np.float64)
+
+
+def corner_rules(partition: UnevenPartition, cell: NDArray[np.intp]) -> NDArray[np.intp]:
+    """Flat rule index of the four corners ``(0,0), (0,1), (1,0), (1,1)`` of cells, ``(4, n)``."""
+    nx, ny = partition.shape
+    return np.ascontiguousarray(_scatter_index(nx, ny)[2][cell].T)

@@ -27,11 +27,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._checks import Integer, Real, checked_field, validate_fields
+from fuzzyterrain.fuzzy._reweighting import Reweighting
 from fuzzyterrain.fuzzy._threads import one_blas_thread
-from fuzzyterrain.fuzzy.design import Design
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
-from fuzzyterrain.fuzzy.partition import UnevenPartition
-from fuzzyterrain.fuzzy.sugeno import CellLocation, SugenoSurface
 
 __all__ = ["GroundFit", "RobustSettings", "fit_ground"]
 
@@ -99,27 +97,34 @@ class GroundFit:
     equations: NormalEquations
 
 
-def _residuals(
-    d: Design, loc: CellLocation, partition: UnevenPartition, a: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    return np.asarray(d.z_m - SugenoSurface(partition, a).at_cells(loc))
-
-
 def _scale(r: NDArray[np.float64], floor: float) -> float:
     below = r[r < 0]
     if below.size == 0:
         return floor
-    return max(-float(np.median(below)) / _MAD_GAUSS, floor)  # median(−r | r < 0), exactly
+    k = below.size // 2  # the median of ``below``, as np.median computes it
+    if below.size % 2:
+        median = float(np.partition(below, k)[k])
+    else:
+        part = np.partition(below, (k - 1, k))
+        median = float((part[k - 1] + part[k]) / 2)
+    return max(-median / _MAD_GAUSS, floor)  # median(−r | r < 0)
 
 
-def _weights(r: NDArray[np.float64], sigma: float, s: RobustSettings) -> NDArray[np.float64]:
+def _weights(
+    r: NDArray[np.float64], sigma: float, s: RobustSettings
+) -> tuple[NDArray[np.float64], NDArray[np.intp]]:
+    """The weights of the module docstring, and the indices of those off the band (``≠ 1``)."""
     c, t = s.band * sigma, s.taper * sigma
-    u = np.clip((r - c) / t, 0.0, 1.0)  # 0 up to the band's top (w = 1), 1 above the taper
-    w = 1.0 - u * u
-    w *= w
-    low = r < -c
-    w[low] = c / -r[low]
-    return w
+    off = np.flatnonzero(np.abs(r) > c)
+    r_off = r[off]
+    u = np.clip((r_off - c) / t, 0.0, 1.0)  # 0 below the band (Huber there), 1 above the taper
+    w_off = 1.0 - u * u
+    w_off *= w_off
+    low = r_off < -c
+    w_off[low] = c / -r_off[low]
+    w = np.ones_like(r)
+    w[off] = w_off
+    return w, off
 
 
 def fit_ground(
@@ -162,7 +167,7 @@ def fit_ground(
     if not isinstance(s, RobustSettings):
         msg = f"settings must be RobustSettings, got {type(s).__name__}."
         raise TypeError(msg)
-    design, part, shift = equations.design, equations.partition, equations.shift_m
+    design, part = equations.design, equations.partition
     eq = equations
     if start_m is None:
         a = eq.solve(ridge=ridge, smoothing=smoothing)
@@ -171,23 +176,22 @@ def fit_ground(
         if a.shape != part.shape or not np.all(np.isfinite(a)):
             msg = f"start_m must be finite with shape {part.shape}, got shape {a.shape}."
             raise ValueError(msg)
-    loc = CellLocation(design.cell, design.wx, design.wy, np.ones(design.cell.size, dtype=bool))
+    points = Reweighting(part, design, equations.shift_m)  # cell order from here on
     converged = False
     iterations = 0
     with one_blas_thread():  # once for all solves (each would limit BLAS again)
         for iterations in range(1, s.max_iterations + 1):  # noqa: B007 (reported)
-            r = _residuals(design, loc, part, a)
-            w = _weights(r, _scale(r, s.min_scale_m), s)
-            # the same as equations.reweighted(w), without checking weights made here
-            eq = NormalEquations._build(part, design, w, keep_design=True, shift_m=shift)
+            r = points.residuals(a)
+            eq = points.equations(*_weights(r, _scale(r, s.min_scale_m), s))
             a_new = eq.solve(ridge=ridge, smoothing=smoothing)
             step = float(np.abs(a_new - a).max())
             a = a_new
             if step < s.tol_m:
                 converged = True
                 break
-    r = _residuals(design, loc, part, a)
+    r = points.residuals(a)
     sigma = _scale(r, s.min_scale_m)
-    w = _weights(r, sigma, s)
+    w, _ = _weights(r, sigma, s)
+    r, w = points.in_design_order(r), points.in_design_order(w)
     obstacle = r > (s.band + s.taper) * sigma
     return GroundFit(a, w, r, obstacle, sigma, iterations, converged, eq)

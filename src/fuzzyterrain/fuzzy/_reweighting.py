@@ -1,0 +1,117 @@
+"""The equations of one design under many weightings whose values are mostly 1 (robust fits).
+
+In an iteration of :func:`~fuzzyterrain.fuzzy.robust.fit_ground` every point inside the ground
+band keeps the weight 1 (about 92 % of them on the simulated scans). With the unit-weight moments
+``S_c(1)`` of each cell kept, the moments for weights ``w`` are ::
+
+    S_c(w) = S_c(1) + Σ_{n in c, w_n ≠ 1} (w_n − 1) b_n
+
+so an iteration touches only the points off the band, besides the residuals every point needs.
+Cells where most points are off the band (under an obstacle) are summed directly instead, so that
+their moments, which may be near 0, keep full precision. Values are in the design's cell order.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzyterrain.fuzzy.design import Design, corner_rules, scatter
+from fuzzyterrain.fuzzy.normal_equations import NormalEquations
+from fuzzyterrain.fuzzy.partition import UnevenPartition
+
+__all__ = ["Reweighting"]
+
+
+class Reweighting:
+    """The located points of ``design`` in cell order, and their unit-weight cell moments.
+
+    Parameters
+    ----------
+    partition : UnevenPartition
+    design : Design
+    shift_m : float
+        Reference elevation of the sums (that of the equations being reweighted).
+    """
+
+    __slots__ = (
+        "_base",
+        "_base_totals",
+        "_counts",
+        "_rules",
+        "_segment",
+        "_z",
+        "_zc",
+        "design",
+        "partition",
+        "shift_m",
+    )
+
+    def __init__(self, partition: UnevenPartition, design: Design, shift_m: float) -> None:
+        self.partition, self.design, self.shift_m = partition, design, shift_m
+        n = design.z_m.size
+        self._z = design.z_m[design._order]
+        self._zc = self._z - shift_m
+        self._rules = corner_rules(partition, design.cell[design._order])
+        self._counts = np.diff(np.append(design._starts, n))
+        self._segment = np.repeat(np.arange(self._counts.size), self._counts)
+        self._base = design.cell_sums(None, shift_m)
+        zc = design.z_m - shift_m  # as NormalEquations.from_points sums them
+        self._base_totals = (float(n), float(zc.sum()), float((zc * zc).sum()))
+
+    def in_design_order(self, values: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Values in cell order, ``(n,)``, back in the order of the design's points."""
+        out = np.empty_like(values)
+        out[self.design._order] = values
+        return out
+
+    def residuals(self, consequents: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``z − H`` of every point, in cell order, for ``(n_x, n_y)`` consequents."""
+        corners = self.design._basis[9:]  # membership of each point in its cell's 4 rules
+        surface = np.einsum("kn,kn->n", corners, consequents.ravel()[self._rules])
+        return np.asarray(self._z - surface)
+
+    def equations(self, weights: NDArray[np.float64], off: NDArray[np.intp]) -> NormalEquations:
+        """The equations with ``weights`` (cell order), which are 1 except at indices ``off``."""
+        n_cells = self._counts.size
+        seg = self._segment[off]
+        delta = weights[off] - 1.0
+        sums = self._base + self._cell_totals(off, seg, delta, n_cells)
+        dense = 2 * np.bincount(seg, minlength=n_cells) > self._counts
+        if dense.any():
+            inside = np.flatnonzero(dense[self._segment])
+            direct = self._cell_totals(inside, self._segment[inside], weights[inside], n_cells)
+            sums[:, dense] = direct[:, dense]
+        gram, rhs = scatter(self.partition, self.design._present, sums)
+        zc = self._zc[off]
+        n, z1, z2 = self._base_totals
+        return NormalEquations(
+            self.partition,
+            gram,
+            rhs,
+            int(self._z.size),
+            n + float(delta.sum()),
+            z1 + float((delta * zc).sum()),
+            z2 + float((delta * zc * zc).sum()),
+            self.shift_m,
+            self.design,
+        )
+
+    def _cell_totals(
+        self,
+        points: NDArray[np.intp],
+        seg: NDArray[np.intp],
+        factor: NDArray[np.float64],
+        n_cells: int,
+    ) -> NDArray[np.float64]:
+        """``Σ factor · b`` per cell over ``points`` (ascending, so ``seg`` ascends too),
+        ``(13, n_cells)``, b as in :meth:`Design.cell_sums`."""
+        out = np.zeros((13, n_cells))
+        if points.size == 0:
+            return out
+        terms = self.design._basis[:, points]
+        terms *= factor
+        terms[9:] *= self._zc[points]
+        starts = np.flatnonzero(np.concatenate([[True], seg[1:] != seg[:-1]]))
+        out[:, seg[starts]] = np.add.reduceat(terms, starts, axis=1)
+        return out
