@@ -150,7 +150,7 @@ def _dense_irls(
         return np.where(r < -c, c / np.abs(r), w), sigma
 
     a = solve(np.ones_like(z))
-    for it in range(1, s.max_iterations + 1):
+    for it in range(1, s.max_iterations + 1):  # noqa: B007 (returned)
         w, _ = weights(z - A @ a)
         a_new = solve(w)
         step, a = float(np.abs(a_new - a).max()), a_new
