@@ -122,15 +122,15 @@ def main() -> int:
     row(f"  plain LSE training {dpart.shape[0]} x {dpart.shape[1]} (default's data)", t_plain, None)
     lam = default.smoothing
 
-    def robust() -> None:
-        fit_ground(NormalEquations.from_points(dpart, x, y, z), smoothing=lam)
+    def robust() -> int:
+        return fit_ground(NormalEquations.from_points(dpart, x, y, z), smoothing=lam).iterations
 
     t_robust = median_s(robust, max(5, n // 3))
     ok &= row(
         "  robust ground fit (at the chosen weight)",
         t_robust,
         5 * t_plain,
-        f"{t_robust / t_plain:.1f}x plain; {default.ground.iterations if default.ground else 0} it.",
+        f"{t_robust / t_plain:.1f}x plain; {robust()} iterations",
     )
 
     def auto() -> None:
