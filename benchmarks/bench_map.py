@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -54,13 +55,21 @@ def row(name: str, seconds: float, target_s: float | None, note: str = "") -> bo
     return ok
 
 
-def subprocess_s(cmd: Callable[[int], list[str]], repeat: int) -> float:
-    """Median wall time of running ``cmd(i)`` (after one warm-up run)."""
-    subprocess.run(cmd(-1), check=True, capture_output=True)
+def subprocess_s(cmd: Callable[[int], list[str]], repeat: int, *, bytecode: bool = True) -> float:
+    """Median wall time of running ``cmd(i)`` (after one warm-up run).
+
+    ``bytecode``: let Python cache compiled modules, as an installed package has them (even if
+    ``PYTHONDONTWRITEBYTECODE`` is set here); ``False`` keeps the environment as it is.
+    """
+    env = dict(os.environ)
+    if bytecode:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+    subprocess.run(cmd(-1), check=True, capture_output=True, env=env)
     times = []
     for i in range(repeat):
+        args = cmd(i)
         t0 = time.perf_counter()
-        subprocess.run(cmd(i), check=True, capture_output=True)
+        subprocess.run(args, check=True, capture_output=True, env=env)
         times.append(time.perf_counter() - t0)
     return statistics.median(times)
 
@@ -165,19 +174,30 @@ def main() -> int:
         scan_file = write_scan(os.path.join(tmp, "small.npz"), small)
         t_bare = subprocess_s(lambda i: [sys.executable, "-c", "import numpy, scipy.linalg"], 7)
         row('  python -c "import numpy, scipy.linalg"', t_bare, None)
-        t_proc = subprocess_s(
-            lambda i: [
+
+        def map_cmd(i: int) -> list[str]:
+            out = os.path.join(tmp, f"out{i}")
+            shutil.rmtree(out, ignore_errors=True)
+            return [
                 *(sys.executable, "-m", "fuzzyterrain", "map", str(scan_file)),
-                *("--format", "json", "--out", os.path.join(tmp, f"out{i}")),
-            ],
-            7,
-        )
+                *("--format", "json", "--out", out),
+            ]
+
+        t_proc = subprocess_s(map_cmd, 7)
         ok &= row(
             f"fuzzyterrain map ({small.shape[0]} x {small.shape[1]} scan) --format json",
             t_proc,
             1.5 * t_bare,
             f"{t_proc / t_bare:.2f}x bare import",
         )
+        if os.environ.get("PYTHONDONTWRITEBYTECODE"):
+            t_cold = subprocess_s(map_cmd, 7, bytecode=False)
+            row(
+                "  the same, compiling every module (no bytecode)",
+                t_cold,
+                None,
+                f"{t_cold / t_bare:.2f}x; PYTHONDONTWRITEBYTECODE is set",
+            )
     assert result.evaluation is not None
     print(
         f"RMSE of that map: {result.evaluation.rmse_m:.4f} m over "
