@@ -1,11 +1,12 @@
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 
 import numpy as np
 import pytest
 
-from fuzzyterrain.errors import FitWarning, ScanFormatError, TrainingError
+from fuzzyterrain.errors import FitWarning, InputWarning, ScanFormatError, TrainingError
 from fuzzyterrain.export.grid import sample_grid
 from fuzzyterrain.fuzzy.hybrid import fit_elevation_hybrid
 from fuzzyterrain.fuzzy.partition import UnevenPartition
@@ -81,9 +82,32 @@ def test_build_map__no_point_in_universe_is_a_clear_error() -> None:
     rng = np.full((psi.size, phi.size), 3.0 / np.sin(np.deg2rad(15.0)), np.float32)
     scan = RangeScan(range_m=rng, phi_rad=phi, psi_rad=psi)
     with pytest.raises(
-        ScanFormatError, match=r"<array>: the scan has no return inside the universe"
+        ScanFormatError,
+        match=r"<array>: the scan has no return inside the universe x in \[-5, 5\] m, y in "
+        r"\[0, 5\] m; the data span x in \[-2\.01278, 1\.81325\], y in \[10\.7931, 11\.415\] m "
+        r"in the map frame: use universe='auto' \(from the data\) or a u_max_m that reaches",
     ):
         build_map(scan, MapConfig.paper(u_max_m=5.0))
+
+
+def test_build_map__few_returns_in_the_universe_warn_with_the_extent_and_the_fix() -> None:
+    """Was: silent (5 % of the returns mapped), and the empty universe named no option."""
+    rng = np.random.default_rng(0)
+    az, r = rng.uniform(-np.pi, np.pi, 20_000), rng.uniform(1.0, 60.0, 20_000)
+    z = -1.0 + 0.01 * rng.standard_normal(az.size)
+    cloud = PointCloud(np.c_[r * np.sin(az), r * np.cos(az), z])
+    with pytest.warns(InputWarning) as rec:
+        build_map(cloud, MapConfig(universe="around", u_max_m=2.0))
+    assert len(rec) == 1 and rec[0].filename == __file__
+    assert re.fullmatch(
+        r"<array>: 415 of 7737 returns \(5\.4%\) lie in the around universe x in \[-2, 2\] m, "
+        r"y in \[-2, 2\] m; the data span x in \[-59\.\d+, 59\.\d+\], y in \[-58\.\d+, "
+        r"59\.\d+\], z in \[-1\.\d+, -0\.9\d+\] m in the map frame; use universe='extent' "
+        r"\(the data's bounding box\) or u_max_m=50 \(80 % of the returns lie within 29\.13 m\)\.",
+        str(rec[0].message),
+    )
+    with pytest.raises(ScanFormatError, match=r"<array>: 0 of 7737 returns \(0\.0%\) lie in"):
+        build_map(cloud, MapConfig(universe="around", u_max_m=0.5))
 
 
 def test_build_map__tiny_p_without_training_points_says_raise_p(
@@ -263,9 +287,15 @@ def test_build_map__wild_consequents_are_a_fit_warning(fan_scan: RangeScan) -> N
     with pytest.warns(FitWarning, match=r"8 of 28 elevation consequents lie far outside") as rec:
         result = build_map(_coarse_cloud(fan_scan, 8.0), MapConfig.paper(k=3, p=0.5))
     assert len(rec) == 1 and rec[0].filename == __file__
-    assert str(rec[0].message).endswith("consider smoothing > 0 (e.g. 0.001).")
+    assert str(rec[0].message).endswith("consider smoothing='auto' or a weight > 0 (e.g. 0.001).")
     assert "--" not in str(rec[0].message)  # the library names no CLI flag
     assert result.wild_consequents == 8
+    with pytest.warns(FitWarning, match=r"8 of 28 elevation consequents") as rec:
+        build_map(_coarse_cloud(fan_scan, 8.0), MapConfig.paper(k=3, p=0.5, smoothing=1e-9))
+    assert str(rec[0].message).endswith(  # was: suggested smoothing 0.001 whatever was in use
+        "the smoothing weight is already 1e-09: use fewer rules (k) or a smaller universe "
+        "(u_max_m), or remove walls and ceilings above the ground (max_height_m)."
+    )
 
 
 def test_build_map__evaluate_false_skips_only_the_evaluation(

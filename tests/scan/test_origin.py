@@ -136,8 +136,27 @@ def test_read_point_cloud__origin_far_outside_the_data_warns(
     with pytest.warns(InputWarning, match=r"utm.las: the scanner origin \[0.0, 0.0, 0.0\] lies 5"):
         cloud = read_point_cloud(path, transform=utm_to_local)
     np.testing.assert_array_equal(cloud.origin_m, -UTM)
-    with pytest.warns(InputWarning, match="give the scanner position in the file's coordinates"):
+    with pytest.warns(InputWarning) as rec:
         read_point_cloud(path)
+    assert [str(w.message).split(": ", 1)[1][:60] for w in rec] == [
+        "the scanner origin [0.0, 0.0, 0.0] lies 5.02e+06 m from the ",
+        "coordinates reach 5.00001e+06 m, beyond 100000 m without a t",
+    ]
+    assert "a map uses all points, on their extent, in the file's coordinates" in str(
+        rec[0].message
+    )
+    assert str(rec[1].message).endswith("or a transform to the robot frame to map about it.")
+
+
+def test_read_point_cloud__large_coordinates_without_transform_warn(tmp_path: Path) -> None:
+    """Was: silent (coordinates of 1e5 m and more kept in the map frame)."""
+    far = np.r_[_ground(), [[2e5, 5.0, -1.0]]]  # the origin lies inside the bounding box
+    path = _write_text(tmp_path / "g.xyz", far)
+    with pytest.warns(InputWarning, match=r"g.xyz: coordinates reach 200000 m, beyond 100000 m"):
+        read_point_cloud(path)
+    read_point_cloud(path, transform=np.eye(4))  # with a transform: silent
+    _write_text(path, np.r_[_ground(), [[99_990.0, 5.0, -1.0]]])  # 99,990 m at most: silent
+    read_point_cloud(path)
 
 
 def test_read_point_cloud__no_warning_for_an_origin_within_a_diagonal(tmp_path: Path) -> None:

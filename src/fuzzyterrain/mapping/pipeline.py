@@ -23,13 +23,13 @@ from __future__ import annotations
 import math
 import time
 import warnings
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain.errors import FitWarning, ScanFormatError, TrainingError
+from fuzzyterrain.errors import FitWarning, InputWarning, ScanFormatError, TrainingError
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.robust import GroundFit
 from fuzzyterrain.mapping.config import MapConfig
@@ -39,7 +39,9 @@ from fuzzyterrain.mapping.ground_layers import with_ground_layers
 from fuzzyterrain.mapping.metrics import Evaluation, evaluate_inside
 from fuzzyterrain.mapping.reliability import check_cell_m, fit_reliability
 from fuzzyterrain.mapping.stages import FITTERS, ScanSource, source_stages
-from fuzzyterrain.mapping.universe import choose_universe
+from fuzzyterrain.mapping.universe import choose_universe, universe_coverage_message
+from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.scan.origin import check_origin, origin_distance_m
 from fuzzyterrain.subsample.result import Subsample
 
 __all__ = [
@@ -145,6 +147,23 @@ def wild_consequents(consequents: NDArray[np.float64], z_m: NDArray[np.float64])
     return int(np.count_nonzero((consequents < lo - span) | (consequents > hi + span)))
 
 
+def _wild_message(wild: int, n_rules: int, train: NDArray[np.float64], smoothing: float) -> str:
+    """The warning about wild consequents, with a remedy not already in use."""
+    low, high = elevation_limits(train[:, 2])
+    if smoothing > 0:
+        remedy = (
+            f"the smoothing weight is already {smoothing:.3g}: use fewer rules (k) or a smaller "
+            "universe (u_max_m), or remove walls and ceilings above the ground (max_height_m)"
+        )
+    else:
+        remedy = "consider smoothing='auto' or a weight > 0 (e.g. 0.001)"
+    return (
+        f"{wild} of {n_rules} elevation consequents lie far outside the training elevations "
+        f"[{train[:, 2].min():.2f}, {train[:, 2].max():.2f}] m (rules with little data); the "
+        f"masked elevation hides H outside [{low:.2f}, {high:.2f}] m; {remedy}."
+    )
+
+
 def universe_points(source: ScanSource, partition: UnevenPartition) -> NDArray[np.float64]:
     """All valid raw points of a scan or point cloud inside the universe, ``(n, 3)`` metres."""
     return source_stages(source).universe_points(source, partition)
@@ -164,7 +183,16 @@ def _training_problems(
     x0, x1, y0, y1 = partition.bounds_m
     where = f"the universe x in [{x0:g}, {x1:g}] m, y in [{y0:g}, {y1:g}] m"
     if raw.shape[0] == 0:
-        msg = f"{name}: the scan has no return inside {where}."
+        pts = source.points()
+        msg = f"{name}: the scan has no return inside {where}"
+        if pts.shape[0]:
+            lo, hi = pts.min(axis=0), pts.max(axis=0)
+            msg += (
+                f"; the data span x in [{lo[0]:.6g}, {hi[0]:.6g}], y in [{lo[1]:.6g}, "
+                f"{hi[1]:.6g}] m in the map frame: use universe='auto' (from the data) or a "
+                "u_max_m that reaches them"
+            )
+        msg += "."
         raise ScanFormatError(msg)
     n, n_raw = train.shape[0], raw.shape[0]
     counts = (
@@ -192,6 +220,17 @@ def _training_problems(
             "without data take the mean elevation); use fewer rules (smaller k) or a larger p."
         )
     return problems
+
+
+def has_scanner(source: ScanSource) -> bool:
+    """Whether directions from the source's origin mean anything: False for a point cloud whose
+    origin lies farther from its points' bounding box than the box's diagonal (at least 1 m), a
+    georeferenced or airborne cloud read without its scanner's position."""
+    if not isinstance(source, PointCloud):
+        return True
+    check_origin(source)  # an absurd origin is an error, not a georeferenced cloud
+    distance_m, diagonal_m = origin_distance_m(source)
+    return distance_m <= max(diagonal_m, 1.0)
 
 
 def _subsample(source: ScanSource, p: float | None) -> Subsample:
@@ -223,6 +262,13 @@ def _universe(
         u_max_m=config.u_max_m,
         cell_m=config.cell_m,
     )
+    coverage = universe_coverage_message(points_m, choice)
+    if coverage is not None:
+        msg = f"{source.source}: {coverage}"
+        if choice.partition().contains(points_m[:, 0], points_m[:, 1]).any():
+            warnings.warn(msg, InputWarning, stacklevel=3)
+        else:
+            raise ScanFormatError(msg)
     partition = choice.partition()
     return partition, check_cell_m(partition, choice.cell_m), choice.reason
 
@@ -262,33 +308,36 @@ def build_map(
         raise TypeError(msg)
     stages = source_stages(source)
     t0 = time.perf_counter()
-    sample = _subsample(source, config.p)
+    scanner = has_scanner(source)
+    p = config.p if scanner else None
+    sample = _subsample(source, p)
     partition, cell_m, universe = _universe(source, sample.points_m, config)
+    if not scanner:
+        universe += (
+            " Trained on all points: the origin is no scanner position, so spherical "
+            "sub-sampling (p) does not apply."
+        )
     t1 = time.perf_counter()
     raw = stages.universe_points(source, partition)
     t1_fit = time.perf_counter()
     pts = sample.points_m
     inside = partition.contains(pts[:, 0], pts[:, 1])
     train = pts.T[:, inside].T  # (n, 3) with contiguous columns
-    n_valid = sample.n_points if config.p is None else stages.valid_returns(source)
-    for problem in _training_problems(
-        source, partition, config.p, sample.n_points, train, raw, n_valid
-    ):
+    n_valid = sample.n_points if p is None else stages.valid_returns(source)
+    for problem in _training_problems(source, partition, p, sample.n_points, train, raw, n_valid):
         warnings.warn(problem, FitWarning, stacklevel=2)
     fit = FITTERS[config.train](train, partition, config)
     surface = fit.surface
     t2 = time.perf_counter()
     wild = wild_consequents(surface.consequents, train[:, 2])
     if wild:
-        low, high = elevation_limits(train[:, 2])
-        msg = (
-            f"{wild} of {surface.consequents.size} elevation consequents lie far outside the "
-            f"training elevations [{train[:, 2].min():.2f}, {train[:, 2].max():.2f}] m (rules "
-            f"with little data); the masked elevation hides H outside [{low:.2f}, {high:.2f}] m; "
-            "consider smoothing > 0 (e.g. 0.001)."
+        warnings.warn(
+            _wild_message(wild, surface.consequents.size, train, fit.smoothing),
+            FitWarning,
+            stacklevel=2,
         )
-        warnings.warn(msg, FitWarning, stacklevel=2)
     mask = fit_reliability(train, surface.partition, cell_m=cell_m, ridge=config.ridge)
+    frame = frame_of(source, universe=universe)  # without a scanner: the input's coordinates
     t3 = time.perf_counter()
     fuzzy_map = FuzzyElevationMap(
         surface,
@@ -297,7 +346,7 @@ def build_map(
         training_points=int(train.shape[0]),
         cell_m=cell_m,
         elevation_limits_m=elevation_limits(train[:, 2]),
-        frame=frame_of(source, universe=universe),
+        frame=frame if scanner else replace(frame, origin="input"),
     )
     if fit.ground is not None:
         fuzzy_map = with_ground_layers(

@@ -78,8 +78,9 @@ def check_origin(cloud: PointCloud, *, warn: bool = False) -> None:
     if warn and dist > scale:
         msg = (
             f"{cloud.source}: the scanner origin {origin} lies {dist:.3g} m from the points' "
-            f"bounding box, farther than its diagonal ({diag:.3g} m); the scan is sub-sampled "
-            "as seen from there. For a georeferenced cloud give the scanner position in the "
-            "file's coordinates (origin_m)."
+            f"bounding box, farther than its diagonal ({diag:.3g} m), so it is no scanner "
+            "position: a map uses all points, on their extent, in the file's coordinates. To "
+            "sub-sample the scan as its scanner saw it, give the scanner position in the file's "
+            "coordinates (origin_m)."
         )
         warnings.warn(msg, InputWarning, stacklevel=3)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import os
+import warnings
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
@@ -11,7 +12,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
-from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.errors import InputWarning, ScanFormatError
 from fuzzyterrain.scan.cloud import CloudPose, PointCloud
 from fuzzyterrain.scan.origin import check_origin
 from fuzzyterrain.scan.pose import Frame, axis_vector, map_from_input
@@ -81,6 +82,24 @@ def _read_input(
         msg = f"{p}: unknown point-cloud suffix {suffix!r}; must be one of {list(CLOUD_SUFFIXES)}."
         raise ScanFormatError(msg)
     return reader(p)
+
+
+LARGE_COORDINATE_M = 1e5
+""":func:`read_point_cloud` warns when a map-frame coordinate exceeds this without a transform."""
+
+
+def _warn_large(cloud: PointCloud) -> None:
+    """Warn when the map frame keeps coordinates beyond :data:`LARGE_COORDINATE_M`."""
+    finite = cloud.xyz_m[np.all(np.isfinite(cloud.xyz_m), axis=-1)]
+    largest = float(np.abs(finite).max()) if finite.size else 0.0
+    if largest > LARGE_COORDINATE_M:
+        msg = (
+            f"{cloud.source}: coordinates reach {largest:.6g} m, beyond {LARGE_COORDINATE_M:g} m "
+            "without a transform (georeferenced?): the map keeps the file's coordinates, where "
+            "float32 (7 significant digits) loses millimetres or more. Give the scanner position "
+            "(origin_m) or a transform to the robot frame to map about it."
+        )
+        warnings.warn(msg, InputWarning, stacklevel=3)
 
 
 def read_point_cloud(
@@ -179,6 +198,7 @@ def read_point_cloud(
     if transform is None:  # the map frame is centred at the scanner
         shift[:3, 3] = -cloud.origin_m
         cloud = replace(cloud, xyz_m=cloud.xyz_m - cloud.origin_m, origin_m=np.zeros(3))
+        _warn_large(cloud)
     if not np.array_equal(to_map, np.eye(4)):
         cloud = cloud.transformed(to_map)
     pose = CloudPose(
