@@ -172,3 +172,24 @@ def test_map__utm_las_with_origin(writers: ModuleType, tmp_path: Path) -> None:
     out = tmp_path / "out"
     assert main(["map", str(path), "--origin", "500000,5000000,300", "--out", str(out)]) == 0
     assert (out / "map.json").is_file()
+
+
+def test_map__utm_las_without_origin_maps_on_its_extent(
+    writers: ModuleType, tmp_path: Path
+) -> None:
+    """Was: exit 1, 'the sub-sampling cells ... are finer than 1e-06 rad' (no --origin)."""
+    path = writers.write_las(tmp_path / "utm.las", _ground() + UTM, offset=UTM)
+    with pytest.warns(InputWarning):  # the origin, the large coordinates
+        cloud = read_point_cloud(path)
+    result = build_map(cloud)
+    assert result.sample.method == "all" and result.map.training_points >= 0.97 * 20_000
+    assert result.universe.startswith("extent: the origin lies 5.025e+06 m")
+    assert result.universe.endswith("spherical sub-sampling (p) does not apply.")
+    assert result.map.frame.origin == "input"  # not "at the scanner's optical centre"
+    x0, x1, y0, y1 = result.map.partition.bounds_m
+    assert UTM[0] - 9.5 <= x0 < x1 <= UTM[0] + 9.5 and UTM[1] + 0.5 <= y0 < y1 <= UTM[1] + 9.5
+    z = result.map.masked_elevation(np.full(5, UTM[0]), UTM[1] + np.linspace(1.0, 9.0, 5))
+    np.testing.assert_allclose(z, UTM[2] - 1.0, rtol=0.0, atol=0.01)  # the plane at x = 0
+    out = tmp_path / "out"
+    assert main(["-q", "map", str(path), "--out", str(out)]) == 0
+    assert "origin at the scanner" not in (out / "map.json").read_text()
