@@ -30,8 +30,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain.errors import FitWarning, InputWarning, ScanFormatError, TrainingError
+from fuzzyterrain.fuzzy.extension import follow_neighbours
+from fuzzyterrain.fuzzy.normal_equations import NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.robust import GroundFit
+from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.frame import frame_of
@@ -162,6 +165,18 @@ def _wild_message(wild: int, n_rules: int, train: NDArray[np.float64], smoothing
         f"[{train[:, 2].min():.2f}, {train[:, 2].max():.2f}] m (rules with little data); the "
         f"masked elevation hides H outside [{low:.2f}, {high:.2f}] m; {remedy}."
     )
+
+
+def _rules_without_data_follow_neighbours(
+    surface: SugenoSurface, train: NDArray[np.float64]
+) -> SugenoSurface:
+    """The surface with the rules no training point touches harmonically extended
+    (:func:`~fuzzyterrain.fuzzy.extension.follow_neighbours`); ``H`` at the data is unchanged."""
+    part = surface.partition
+    x, y, z = (np.ascontiguousarray(c) for c in train.T)
+    strength = np.diag(NormalEquations.from_points(part, x, y, z, keep_design=False).gram)
+    supported = (strength > 0).reshape(part.shape)
+    return SugenoSurface(part, follow_neighbours(part, surface.consequents, supported))
 
 
 def universe_points(source: ScanSource, partition: UnevenPartition) -> NDArray[np.float64]:
@@ -328,6 +343,8 @@ def build_map(
         warnings.warn(problem, FitWarning, stacklevel=2)
     fit = FITTERS[config.train](train, partition, config)
     surface = fit.surface
+    if fit.smoothing > 0:  # else the ridge holds rules without data at the mean elevation
+        surface = _rules_without_data_follow_neighbours(surface, train)
     t2 = time.perf_counter()
     wild = wild_consequents(surface.consequents, train[:, 2])
     if wild:
