@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import warnings
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -11,8 +13,9 @@ import pytest
 from fuzzyterrain.cli.main import main
 from fuzzyterrain.errors import FitWarning
 from fuzzyterrain.mapping.config import MapConfig
-from fuzzyterrain.mapping.pipeline import build_map
+from fuzzyterrain.mapping.pipeline import MapResult, build_map
 from fuzzyterrain.scan import read_scan
+from fuzzyterrain.scan.read import read
 from fuzzyterrain.scan.pose import map_from_input, read_transform
 from fuzzyterrain.scan.range_scan import drop_above
 from fuzzyterrain.scan.readers import read_point_cloud
@@ -124,3 +127,130 @@ def test_ouster__maps_end_to_end_from_the_cli(robot: str, tmp_path: Path) -> Non
     assert main(args) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["training_points"] > 1000
+
+
+# ------------------------------------------------ every file mapped with no options at all
+
+THIRD_PARTY = [
+    "autzen_trim.laz",
+    "lone-star.laz",
+    "pumpAVisualReferenceImage.e57",
+    "velodyne_251370668.pcd",
+    "cloudini_lidar.pcd",
+]
+_WALL_RAMP = (
+    "a rule touched only by wall points near the edge of its cells: the fit ramps up the wall "
+    "and extrapolates below the floor (needs ground extraction); measured 1 wild consequent"
+)
+
+
+@cache
+def _default_map(sub: str) -> MapResult:
+    """``fuzzyterrain map FILE`` with no options: read and map with the defaults."""
+    path = _data(sub)
+    with warnings.catch_warnings():  # feet, far origin, large coordinates: tested elsewhere
+        warnings.simplefilter("ignore")
+        return build_map(read(path))
+
+
+def _ground_z(result: MapResult) -> np.ndarray:
+    """Elevations of the training points the robust fit kept as ground (weight > 0)."""
+    pts = result.sample.points_m
+    train = pts[result.map.partition.contains(pts[:, 0], pts[:, 1])]
+    assert result.ground is not None
+    return train[result.ground.weights > 0, 2]
+
+
+def _masked(result: MapResult) -> np.ndarray:
+    x0, x1, y0, y1 = result.map.partition.bounds_m
+    gx, gy = np.meshgrid(np.linspace(x0, x1, 201), np.linspace(y0, y1, 201))
+    z = result.map.masked_elevation(gx.ravel(), gy.ravel())
+    return z[np.isfinite(z)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=_WALL_RAMP))
+        if n.startswith("velodyne")
+        else n
+        for n in THIRD_PARTY
+    ],
+)
+def test_third_party__maps_with_no_options_without_wild_consequents(name: str) -> None:
+    """Was: autzen and lone-star failed in sub-sampling; pump room 1, velodyne 12 wild."""
+    result = _default_map(f"third-party/{name}")
+    assert result.map.training_points > 5000
+    assert result.wild_consequents == 0
+
+
+_TREES = (
+    "the masked map reaches 2335.7 m, 6.7 m above the highest ground point (2329.0 m) of this "
+    "crop with trees"
+)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=_TREES))
+        if n.startswith("lone-star")
+        else n
+        for n in THIRD_PARTY
+    ],
+)
+def test_third_party__masked_map_lies_within_the_ground_range(name: str) -> None:
+    result = _default_map(f"third-party/{name}")
+    z, ground = _masked(result), _ground_z(result)
+    lo, hi = float(ground.min()), float(ground.max())
+    margin = 0.5 * (hi - lo)
+    assert z.size >= 0.2 * 201**2  # measured: 28 %-82 % of the universe reliable
+    assert lo - margin <= z.min() and z.max() <= hi + margin
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "sub",
+    [
+        "ouster-offroad/husky.pcd",
+        "ouster-offroad/tradr.pcd",
+        "ouster-offroad/tradr2024.pcd",
+        pytest.param(
+            "pitching-sick-indoor/scan000.npz",
+            marks=pytest.mark.xfail(strict=True, reason=_WALL_RAMP),
+        ),
+        "pitching-sick-indoor/scan001.npz",
+        "pitching-sick-indoor/scan002.npz",
+        "rotating-sick-outdoor/cloud00000.xyz",
+        "rotating-sick-outdoor/cloud00002.ply",
+    ],
+)
+def test_shared_scans__map_with_no_options_without_wild_consequents(sub: str) -> None:
+    """Was: 18, 1 and 9 wild consequents on the pitching-SICK scans (data-less rules behind
+    the walls extrapolated the walls' slope)."""
+    assert _default_map(sub).wild_consequents == 0
+
+
+_CLIMBS = (
+    "the robust ground follows the wall: its full-weight band holds wall points up to 8.9 m, "
+    "and the masked map reaches 2.56 m where the ground's 1-99 % range ends at 1.43 m"
+)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=_CLIMBS)
+def test_tradr2024__reliable_elevations_stay_within_the_grounds_range() -> None:
+    """The wall beside the litter stands in the universe: the masked map must not climb it."""
+    d = _data("ouster-offroad")
+    tf = d / "tradr2024.base_link_from_sensor.txt"
+    cloud = read_point_cloud(d / "tradr2024.pcd", transform=tf, frame="rep103", min_range_m=0.5)
+    result = build_map(cloud)
+    pts = result.sample.points_m
+    train = pts[result.map.partition.contains(pts[:, 0], pts[:, 1])]
+    assert result.ground is not None
+    q_lo, q_hi = np.quantile(train[result.ground.weights == 1, 2], [0.01, 0.99])
+    z = _masked(result)
+    assert z.size >= 0.25 * 201**2  # measured: 29 %
+    assert q_lo - 0.5 <= z.min() and z.max() <= q_hi + 0.5  # measured: -1.30 ... 2.56 m

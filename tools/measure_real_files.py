@@ -19,7 +19,9 @@ from fuzzyterrain.scan.read import read
 DATA = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parents[2] / "shared" / "data"
 SUFFIXES = {".pcd", ".ply", ".las", ".laz", ".e57", ".xyz", ".npz"}
 
-print("| file | wild | rules | training points | universe | masked z [m] | ground z [m] | time [s] |")
+print(
+    "| file | wild | rules | training points | universe | masked z [m] | ground z [m] | time [s] |"
+)
 print("|---|---|---|---|---|---|---|---|")
 for path in sorted(p for p in DATA.rglob("*") if p.suffix in SUFFIXES):
     name = str(path.relative_to(DATA))

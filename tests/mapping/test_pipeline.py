@@ -379,3 +379,21 @@ def test_fitted_map__translation_translates_every_grid_node(
     np.testing.assert_allclose(
         g1.masked_elevation_m - shift[2], g0.masked_elevation_m, rtol=0, atol=1e-6
     )
+
+
+def test_build_map__rules_without_data_behind_a_wall_follow_their_neighbours() -> None:
+    """Was: 16 wild consequents, the wall's slope extrapolated to 16 m behind it (smoothing > 0)."""
+    rng = np.random.default_rng(0)
+    ground = np.c_[rng.uniform(-5, 1.9, 4000), rng.uniform(0.2, 5, 4000), np.full(4000, -1.0)]
+    wall = np.c_[rng.uniform(1.9, 2.0, 2000), rng.uniform(0.2, 5, 2000), rng.uniform(-1, 1.5, 2000)]
+    pts = np.r_[ground, wall]
+    cfg = MapConfig.paper(train="lse", smoothing=1e-3, u_max_m=5.0, p=None)
+    result = build_map(PointCloud(pts), cfg)
+    part = result.map.partition
+    plain = fit_elevation(pts, part, smoothing=1e-3)  # the fit without the extension
+    assert result.wild_consequents == 0
+    a = result.map.elevation_surface.consequents
+    touched = part.x.peaks_m < 3.0  # up to the peak at 2.57 m, whose cells hold the wall
+    assert plain.consequents.max() > 16.0 and a.max() == a[touched].max() < 3.8
+    np.testing.assert_array_equal(a[touched], plain.consequents[touched])
+    np.testing.assert_array_equal(result.map.elevation(*pts[:, :2].T), plain(*pts[:, :2].T))

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fuzzyterrain.fuzzy.extension import follow_neighbours
 from fuzzyterrain.fuzzy.normal_equations import NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.selection import choose_smoothing
@@ -147,8 +148,11 @@ def test_universe_coverage_message__names_the_extent_and_the_fix() -> None:
 
 # ---------------------------------------------------------------- real files of other projects
 
-_WALLS = "walls or a ceiling in view: elevation of non-terrain points (needs ground extraction)"
-REAL = [  # file, kind, zero wild consequents with GCV smoothing
+_WALLS = (
+    "walls in view: plain least squares ramps up rules that wall points touch (3, 4, 3, 9 wild "
+    "with GCV; the defaults' robust fit has none, tests/test_real_data.py)"
+)
+REAL = [  # file, kind, zero wild consequents with GCV smoothing (plain least squares)
     ("third-party/autzen_trim.laz", "extent", True),
     ("third-party/lone-star.laz", "extent", True),
     ("third-party/pumpAVisualReferenceImage.e57", "extent", False),
@@ -156,7 +160,7 @@ REAL = [  # file, kind, zero wild consequents with GCV smoothing
     ("third-party/cloudini_lidar.pcd", "around", False),
     ("ouster-offroad/husky.pcd", "around", True),
     ("ouster-offroad/tradr.pcd", "around", False),
-    ("ouster-offroad/tradr2024.pcd", "around", False),
+    ("ouster-offroad/tradr2024.pcd", "around", True),
     ("rotating-sick-outdoor/cloud00000.xyz", "around", True),
     ("rotating-sick-outdoor/cloud00002.ply", "around", True),
 ]
@@ -202,7 +206,9 @@ def test_choose_universe__real_files_map_without_wild_consequents(name: str, kin
     train = train[part.contains(train[:, 0], train[:, 1])]
     fit_elevation(train, part)  # the plain LSE fit works on this partition
     smooth = choose_smoothing(NormalEquations.from_points(part, *train.T))
-    surface = SugenoSurface(part, smooth.path.consequents(smooth.smoothing).reshape(part.shape))
+    a = smooth.path.consequents(smooth.smoothing).reshape(part.shape)
+    touched = np.diag(NormalEquations.from_points(part, *train.T).gram).reshape(part.shape) > 0
+    surface = SugenoSurface(part, follow_neighbours(part, a, touched))  # as build_map does
     assert wild_consequents(surface.consequents, train[:, 2]) == 0
     mask = fit_reliability(train, part, cell_m=choice.cell_m)
     x0, x1, y0, y1 = choice.bounds_m

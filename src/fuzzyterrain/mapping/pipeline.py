@@ -168,14 +168,19 @@ def _wild_message(wild: int, n_rules: int, train: NDArray[np.float64], smoothing
 
 
 def _rules_without_data_follow_neighbours(
-    surface: SugenoSurface, train: NDArray[np.float64]
+    surface: SugenoSurface, train: NDArray[np.float64], ground: GroundFit | None
 ) -> SugenoSurface:
-    """The surface with the rules no training point touches harmonically extended
-    (:func:`~fuzzyterrain.fuzzy.extension.follow_neighbours`); ``H`` at the data is unchanged."""
+    """The surface with the rules no training point touches (with a weight > 0 in a robust fit:
+    obstacles are no ground data) harmonically extended
+    (:func:`~fuzzyterrain.fuzzy.extension.follow_neighbours`); ``H`` is unchanged wherever a
+    point with weight lies."""
     part = surface.partition
-    x, y, z = (np.ascontiguousarray(c) for c in train.T)
-    strength = np.diag(NormalEquations.from_points(part, x, y, z, keep_design=False).gram)
-    supported = (strength > 0).reshape(part.shape)
+    if ground is None:
+        x, y, z = (np.ascontiguousarray(c) for c in train.T)
+        equations = NormalEquations.from_points(part, x, y, z, keep_design=False)
+    else:
+        equations = ground.equations
+    supported = (np.diag(equations.gram) > 0).reshape(part.shape)
     return SugenoSurface(part, follow_neighbours(part, surface.consequents, supported))
 
 
@@ -344,7 +349,7 @@ def build_map(
     fit = FITTERS[config.train](train, partition, config)
     surface = fit.surface
     if fit.smoothing > 0:  # else the ridge holds rules without data at the mean elevation
-        surface = _rules_without_data_follow_neighbours(surface, train)
+        surface = _rules_without_data_follow_neighbours(surface, train, fit.ground)
     t2 = time.perf_counter()
     wild = wild_consequents(surface.consequents, train[:, 2])
     if wild:
