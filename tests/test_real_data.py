@@ -15,9 +15,9 @@ from fuzzyterrain.errors import FitWarning
 from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.pipeline import MapResult, build_map
 from fuzzyterrain.scan import read_scan
-from fuzzyterrain.scan.read import read
 from fuzzyterrain.scan.pose import map_from_input, read_transform
 from fuzzyterrain.scan.range_scan import drop_above
+from fuzzyterrain.scan.read import read
 from fuzzyterrain.scan.readers import read_point_cloud
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"

@@ -2,7 +2,7 @@
 
 ``python tools/measure_real_files.py [DATA_DIR]``: per file the wild consequents, the training
 points, the universe kind, the masked elevation range (201 × 201 nodes over the universe where the
-map is reliable and trusted), the ground range (training points the robust fit kept as ground),
+map is reliable and trusted), the ground range (training points of weight > 0 in the robust fit),
 the warnings issued and the time. Files that fail print the error instead.
 """
 
@@ -30,7 +30,7 @@ for path in sorted(p for p in DATA.rglob("*") if p.suffix in SUFFIXES):
         warnings.simplefilter("always")
         try:
             res = build_map(read(path))
-        except Exception as exc:  # noqa: BLE001 -- a measurement: report and go on
+        except Exception as exc:  # a measurement: report it and go on
             print(f"| {name} | {type(exc).__name__}: {exc} |")
             continue
     dt = time.perf_counter() - t0
@@ -40,7 +40,7 @@ for path in sorted(p for p in DATA.rglob("*") if p.suffix in SUFFIXES):
     z = fmap.masked_elevation(gx, gy)
     z = z[np.isfinite(z)]
     train = res.sample.points_m[fmap.partition.contains(*res.sample.points_m[:, :2].T)]
-    ground = train[:, 2] if res.ground is None else train[~res.ground.obstacle, 2]
+    ground = train[:, 2] if res.ground is None else train[res.ground.weights > 0, 2]
     masked = f"{z.min():.2f} … {z.max():.2f} ({z.size / gx.size:.0%})" if z.size else "none"
     print(
         f"| {name} | {res.wild_consequents} | {fmap.partition.n_rules} | {fmap.training_points} "
