@@ -290,7 +290,7 @@ def test_build_map__wild_consequents_are_a_fit_warning(fan_scan: RangeScan) -> N
     assert str(rec[0].message).endswith("consider smoothing='auto' or a weight > 0 (e.g. 0.001).")
     assert "--" not in str(rec[0].message)  # the library names no CLI flag
     assert result.wild_consequents == 8
-    with pytest.warns(FitWarning, match=r"8 of 28 elevation consequents") as rec:
+    with pytest.warns(FitWarning, match=r"^10 of 28 elevation consequents") as rec:
         build_map(_coarse_cloud(fan_scan, 8.0), MapConfig.paper(k=3, p=0.5, smoothing=1e-9))
     assert str(rec[0].message).endswith(  # was: suggested smoothing 0.001 whatever was in use
         "the smoothing weight is already 1e-09: use fewer rules (k) or a smaller universe "

@@ -150,7 +150,7 @@ def test_universe_coverage_message__names_the_extent_and_the_fix() -> None:
 
 _WALLS = (
     "walls in view: plain least squares ramps up rules that wall points touch (3, 4, 3, 9 wild "
-    "with GCV; the defaults' robust fit has none, tests/test_real_data.py)"
+    "with GCV; the defaults' robust fit has 0, 1, 0, 0: tests/test_real_data.py)"
 )
 REAL = [  # file, kind, zero wild consequents with GCV smoothing (plain least squares)
     ("third-party/autzen_trim.laz", "extent", True),
