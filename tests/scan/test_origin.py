@@ -136,8 +136,27 @@ def test_read_point_cloud__origin_far_outside_the_data_warns(
     with pytest.warns(InputWarning, match=r"utm.las: the scanner origin \[0.0, 0.0, 0.0\] lies 5"):
         cloud = read_point_cloud(path, transform=utm_to_local)
     np.testing.assert_array_equal(cloud.origin_m, -UTM)
-    with pytest.warns(InputWarning, match="give the scanner position in the file's coordinates"):
+    with pytest.warns(InputWarning) as rec:
         read_point_cloud(path)
+    assert [str(w.message).split(": ", 1)[1][:60] for w in rec] == [
+        "the scanner origin [0.0, 0.0, 0.0] lies 5.02e+06 m from the ",
+        "coordinates reach 5.00001e+06 m, beyond 100000 m without a t",
+    ]
+    assert "a map uses all points, on their extent, in the file's coordinates" in str(
+        rec[0].message
+    )
+    assert str(rec[1].message).endswith("or a transform to the robot frame to map about it.")
+
+
+def test_read_point_cloud__large_coordinates_without_transform_warn(tmp_path: Path) -> None:
+    """Was: silent (coordinates of 1e5 m and more kept in the map frame)."""
+    far = np.r_[_ground(), [[2e5, 5.0, -1.0]]]  # the origin lies inside the bounding box
+    path = _write_text(tmp_path / "g.xyz", far)
+    with pytest.warns(InputWarning, match=r"g.xyz: coordinates reach 200000 m, beyond 100000 m"):
+        read_point_cloud(path)
+    read_point_cloud(path, transform=np.eye(4))  # with a transform: silent
+    _write_text(path, np.r_[_ground(), [[99_990.0, 5.0, -1.0]]])  # 99,990 m at most: silent
+    read_point_cloud(path)
 
 
 def test_read_point_cloud__no_warning_for_an_origin_within_a_diagonal(tmp_path: Path) -> None:
@@ -153,3 +172,24 @@ def test_map__utm_las_with_origin(writers: ModuleType, tmp_path: Path) -> None:
     out = tmp_path / "out"
     assert main(["map", str(path), "--origin", "500000,5000000,300", "--out", str(out)]) == 0
     assert (out / "map.json").is_file()
+
+
+def test_map__utm_las_without_origin_maps_on_its_extent(
+    writers: ModuleType, tmp_path: Path
+) -> None:
+    """Was: exit 1, 'the sub-sampling cells ... are finer than 1e-06 rad' (no --origin)."""
+    path = writers.write_las(tmp_path / "utm.las", _ground() + UTM, offset=UTM)
+    with pytest.warns(InputWarning):  # the origin, the large coordinates
+        cloud = read_point_cloud(path)
+    result = build_map(cloud)
+    assert result.sample.method == "all" and result.map.training_points >= 0.97 * 20_000
+    assert result.universe.startswith("extent: the origin lies 5.025e+06 m")
+    assert result.universe.endswith("spherical sub-sampling (p) does not apply.")
+    assert result.map.frame.origin == "input"  # not "at the scanner's optical centre"
+    x0, x1, y0, y1 = result.map.partition.bounds_m
+    assert UTM[0] - 9.5 <= x0 < x1 <= UTM[0] + 9.5 and UTM[1] + 0.5 <= y0 < y1 <= UTM[1] + 9.5
+    z = result.map.masked_elevation(np.full(5, UTM[0]), UTM[1] + np.linspace(1.0, 9.0, 5))
+    np.testing.assert_allclose(z, UTM[2] - 1.0, rtol=0.0, atol=0.01)  # the plane at x = 0
+    out = tmp_path / "out"
+    assert main(["-q", "map", str(path), "--out", str(out)]) == 0
+    assert "origin at the scanner" not in (out / "map.json").read_text()
