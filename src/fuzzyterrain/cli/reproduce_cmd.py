@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 from fuzzyterrain._limits import DEFAULT_DPSI_DEG
 from fuzzyterrain.cli.options import add_filter_arguments, add_pose_arguments
-from fuzzyterrain.cli.simulate_cmd import SCENE_NAMES, dpsi_deg_type, seed_type
+from fuzzyterrain.cli.simulate_cmd import SCENE_NAMES, SEED_MAX, dpsi_deg_type, seed_type
 
 if TYPE_CHECKING:
     from fuzzyterrain.scan.pose import Frame
@@ -27,6 +27,20 @@ DEFAULT_SCENES = ("none", "far", "close-side", "close-front")
 """The paper's four scenes, in the order of its Table 2."""
 
 _DEFAULT_SEED = 0
+MAX_SEEDS = 1000
+"""Largest ``--seeds``."""
+
+
+def _seeds_type(text: str) -> int:
+    """An argparse ``type``: the number of seeds, an integer in ``[1, MAX_SEEDS]``."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if not 1 <= value <= MAX_SEEDS:
+        msg = f"expected an integer in [1, {MAX_SEEDS}], got {text!r}"
+        raise argparse.ArgumentTypeError(msg)
+    return value
 
 
 def _scene_list(text: str) -> tuple[str, ...]:
@@ -61,8 +75,17 @@ def add_parser(subparsers: Any) -> None:
         metavar="SCAN",
         help="range images, point clouds or ROS bags; default: the simulated scenes",
     )
-    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
-    p.add_argument("--seed", type=seed_type, help=f"simulation seed (default {_DEFAULT_SEED})")
+    p.add_argument("--out", "-o", type=Path, required=True, metavar="DIR", help="output folder")
+    p.add_argument(
+        "--seed", type=seed_type, help=f"(first) simulation seed (default {_DEFAULT_SEED})"
+    )
+    p.add_argument(
+        "--seeds",
+        type=_seeds_type,
+        metavar="N",
+        help="run every experiment on N simulated terrains, seeds SEED .. SEED+N-1; the tables "
+        "give mean ± sd (default 1)",
+    )
     p.add_argument(
         "--dpsi-deg",
         type=dpsi_deg_type,
@@ -104,6 +127,7 @@ def run(args: argparse.Namespace) -> int:
         scans=args.scans,
         out=args.out,
         seed=args.seed,
+        seeds=args.seeds,
         dpsi_deg=args.dpsi_deg,
         scenes=args.scenes,
         qslim=args.qslim,
@@ -155,6 +179,7 @@ def reproduce_command(
     scans: Sequence[Path] = (),
     out: Path,
     seed: int | None = None,
+    seeds: int | None = None,
     dpsi_deg: float | None = None,
     scenes: Sequence[str] | None = None,
     qslim: bool | None = None,
@@ -167,16 +192,20 @@ def reproduce_command(
     quiet: bool = False,
 ) -> int:
     """``fuzzyterrain reproduce``: the paper's experiments on the simulated ``scenes`` (default
-    all four; ``seed``, ``dpsi_deg``) or on the ``scans`` (read with ``transform``, ``frame``,
-    ``min_range_m``, ``max_height_m``), reported into the folder ``out``; returns the exit code
-    (2 for a usage error)."""
+    all four; ``dpsi_deg``; ``seeds`` terrains, default 1, from ``seed`` on) or on the ``scans``
+    (read with ``transform``, ``frame``, ``min_range_m``, ``max_height_m``), reported into the
+    folder ``out``; returns the exit code (2 for a usage error)."""
     problem = _usage_error(
         scans,
         scenes,
-        {"--seed": seed, "--dpsi-deg": dpsi_deg},
+        {"--seed": seed, "--seeds": seeds, "--dpsi-deg": dpsi_deg},
         {"--transform": transform, "--frame": frame},
         {"--min-range": min_range_m, "--max-height": max_height_m},
     )
+    first_seed = _DEFAULT_SEED if seed is None else seed
+    n_seeds = 1 if seeds is None else seeds
+    if problem is None and first_seed + n_seeds - 1 > SEED_MAX:
+        problem = f"--seed {first_seed} with --seeds {n_seeds} goes past the largest seed 2**63 - 1"
     if problem is not None:
         print(f"fuzzyterrain: error: {problem}", file=sys.stderr)
         return 2
@@ -204,9 +233,11 @@ def reproduce_command(
         inputs = [load_scan_scene(path, **readers) for path in scans]
     else:
         names = DEFAULT_SCENES if scenes is None else scenes
-        seed = _DEFAULT_SEED if seed is None else seed
+        seed_list = list(range(first_seed, first_seed + n_seeds))
         dpsi_deg = DEFAULT_DPSI_DEG if dpsi_deg is None else dpsi_deg
-        inputs = [SimulatedScene(scene=n, seed=seed, dpsi_deg=dpsi_deg) for n in names]
+        inputs = [
+            SimulatedScene(scene=n, seed=sd, dpsi_deg=dpsi_deg) for sd in seed_list for n in names
+        ]
     config = ExperimentConfig(qslim=qslim)
     extra: dict[str, Any] = {"scans": [str(p) for p in scans]}
     if scans:
@@ -214,7 +245,7 @@ def reproduce_command(
             k: None if v is None else str(v) if k == "transform" else v for k, v in readers.items()
         }
     else:
-        extra.update(scenes=[sc.name for sc in inputs], seed=seed, dpsi_deg=dpsi_deg)
+        extra.update(scenes=list(names), seed=first_seed, seeds=seed_list, dpsi_deg=dpsi_deg)
     with staged_output_dir(out, layout=REPORT_LAYOUT, force=force) as stage:
         with progress_bar(not quiet) as progress:
             results = run_experiments(inputs, config, progress=progress)

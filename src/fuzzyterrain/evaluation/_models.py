@@ -31,6 +31,7 @@ class _Scene:
     all_m: NDArray[np.float64]  # (m, 3) every return
     all_beam: NDArray[np.intp]
     cartesian_time_s: float
+    ground: NDArray[np.bool_] | None = None  # (n,) raw point on the ground (surface_id 0)
     truth_xyz: NDArray[np.float64] | None = None  # (t, 3) true-ground check nodes
     rows: list[ModelResult] = field(default_factory=list)
 
@@ -65,7 +66,32 @@ def prepare(inp: SceneInput, config: ExperimentConfig) -> _Scene:
     valid = ~np.isnan(scan.range_m) if isinstance(scan, RangeScan) else scan.valid
     all_beam = np.flatnonzero(valid)
     inside = in_universe(all_m, config)
-    return _Scene(inp, all_m[inside], all_beam[inside], all_m, all_beam, cartesian_time_s)
+    s = _Scene(inp, all_m[inside], all_beam[inside], all_m, all_beam, cartesian_time_s)
+    if inp.truth is not None:
+        s.ground = np.asarray(inp.truth.surface_id.ravel()[s.raw_beam] == 0)
+    return s
+
+
+def raw_scores(
+    s: _Scene, z: NDArray[np.float64], inside: NDArray[np.bool_] | None = None
+) -> dict[str, Any]:
+    """RMSE of the elevations ``z`` (one per raw point) over the raw points, and over the ground
+    points among them: the points ``inside`` the model (default: where ``z`` is finite).
+
+    Returns the :class:`ModelResult` fields ``rmse_m``, ``rmse_points``, ``outside_points``,
+    ``ground_rmse_m`` and ``ground_points``.
+    """
+    raw_z = s.raw_m[:, 2]
+    ok = np.isfinite(z) if inside is None else inside & np.isfinite(z)
+    out: dict[str, Any] = {
+        "rmse_m": _rmse(z[ok], raw_z[ok]),
+        "rmse_points": int(np.count_nonzero(ok)),
+        "outside_points": int(z.size - np.count_nonzero(ok)),
+    }
+    if s.ground is not None:
+        g = ok & s.ground
+        out.update(ground_rmse_m=_rmse(z[g], raw_z[g]), ground_points=int(np.count_nonzero(g)))
+    return out
 
 
 def _truth_nodes(truth: Any, reference: Any, config: ExperimentConfig) -> NDArray[np.float64]:
@@ -111,7 +137,7 @@ def fuzzy_rows(s: _Scene, config: ExperimentConfig, step: Callable[[str], None])
     reference = results["15x8", 0.5].map
     if s.inp.truth is not None:
         s.truth_xyz = _truth_nodes(s.inp.truth, reference, config)
-    x, y, z = s.raw_m.T
+    x, y = s.raw_m[:, 0], s.raw_m[:, 1]
     for (grid, p), res in results.items():
         truth_rmse, truth_n = _truth_rmse(s, _with_ok(res.map.elevation))
         s.rows.append(
@@ -124,10 +150,10 @@ def fuzzy_rows(s: _Scene, config: ExperimentConfig, step: Callable[[str], None])
                 training_points=res.map.training_points,
                 rules=res.map.partition.n_rules,
                 parameters=res.map.n_parameters,
-                rmse_m=_rmse(res.map.elevation(x, y), z),
-                rmse_points=int(z.size),
+                **raw_scores(s, res.map.elevation(x, y)),
                 truth_rmse_m=truth_rmse,
                 truth_nodes=truth_n,
+                smoothing=res.smoothing,
                 time_s=res.timings_s["subsample_time_s"] + res.timings_s["train_time_s"],
                 wild_consequents=res.wild_consequents,
             )
@@ -146,7 +172,7 @@ def anfis_row(s: _Scene, config: ExperimentConfig) -> ModelResult:
     grid = grid_max_subsample(s.all_m, cell_m=config.cell_m, bounds_m=_bounds(config))
     model = fit_first_order_anfis(grid.points_m, part, epochs=config.anfis_epochs)
     elapsed = time.perf_counter() - t0 + s.cartesian_time_s
-    x, y, z = s.raw_m.T
+    x, y = s.raw_m[:, 0], s.raw_m[:, 1]
     truth_rmse, truth_n = _truth_rmse(s, _with_ok(model))
     return ModelResult(
         scene=s.inp.name,
@@ -156,8 +182,7 @@ def anfis_row(s: _Scene, config: ExperimentConfig) -> ModelResult:
         training_points=grid.n_points,
         rules=model.n_rules,
         parameters=model.n_parameters,
-        rmse_m=_rmse(model(x, y), z),
-        rmse_points=int(z.size),
+        **raw_scores(s, model(x, y)),
         truth_rmse_m=truth_rmse,
         truth_nodes=truth_n,
         time_s=elapsed,
@@ -198,9 +223,7 @@ def qslim_row(
         key=key,
         training_points=mesh.n_grid_points,
         parameters=mesh.n_parameters,
-        rmse_m=_rmse(zq[inside], z[inside]),
-        rmse_points=n_in,
-        outside_points=int(z.size - n_in),
+        **raw_scores(s, zq, inside),
         reference_rmse_m=_rmse(reference.elevation(x[inside], y[inside]), z[inside]),
         truth_rmse_m=truth_rmse,
         truth_nodes=truth_n,

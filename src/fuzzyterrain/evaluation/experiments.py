@@ -1,14 +1,17 @@
 """The paper's experiments (Tables 1 and 2) on one or more scans.
 
-Per scene: the proposed zero-order model for every ``p`` of Table 1 and both rule structures
-(15 × 8 and 7 × 4), the earlier model [23] (grid-max δ + first-order Gaussian ANFIS, hybrid
-learning) and QSlim meshes. Every model is evaluated on the same raw point set: all valid returns
-of the scan inside the 20 m × 10 m universe. Times:
+Per scene (and seed): the proposed zero-order model for every ``p`` of Table 1 and both rule
+structures (15 × 8 and 7 × 4), the library's default map (``MapConfig()``) and the REML-smoothed
+cells of the smoothing check (:mod:`~fuzzyterrain.evaluation.extra_checks`), the earlier model
+[23] (grid-max δ + first-order Gaussian ANFIS, hybrid learning) and QSlim meshes. Every model
+is evaluated on the same raw point set: all valid returns of the scan inside the 20 m × 10 m
+universe. Times:
 
 * proposed model: spherical sub-sampling + least squares of ``H`` (the mask is not included);
 * [23] and QSlim: Cartesian coordinates of *all* returns + grid-max + training / meshing.
 
-With a ground truth, each model is also compared with the true ground on the nodes of a grid
+With a ground truth, each model is also scored over the raw points on the ground only (the
+beam's ``surface_id`` is 0) and compared with the true ground on the nodes of a grid
 over the universe where the reference map (15 × 8, p = 0.5) is reliable (``V ≥ v_min``) and no
 obstacle stands, and the obstacle's share of points is counted among the raw points, the
 spherical sample (p = 0.5) and the grid-max sample (by the beam's ``surface_id``).
@@ -43,6 +46,7 @@ from fuzzyterrain.evaluation.config import (
     ExperimentConfig,
     qslim_available,
 )
+from fuzzyterrain.evaluation.extra_checks import default_row, smoothing_rows
 from fuzzyterrain.evaluation.paper import PAPER_P_VALUES
 from fuzzyterrain.evaluation.results import ExperimentResults, FigureData, SceneResult
 from fuzzyterrain.evaluation.scenes import SceneInput, SimulatedScene
@@ -88,6 +92,7 @@ def _run_scene(
     cfg: ExperimentConfig,
     step: Callable[[str], None],
     *,
+    seed: int | None,
     skip_qslim: str | None,
     keep: bool,
 ) -> tuple[SceneResult, FigureData | None]:
@@ -96,6 +101,10 @@ def _run_scene(
     step(f"{inp.name}: loaded")
     fuzzy = fuzzy_rows(s, cfg, step)
     reference = fuzzy["15x8", 0.5]
+    s.rows.append(default_row(s, cfg))
+    step(f"{inp.name}: default")
+    s.rows.extend(smoothing_rows(s, cfg))
+    step(f"{inp.name}: REML smoothing")
     s.rows.append(anfis_row(s, cfg))
     step(f"{inp.name}: [23] 15x8")
     meshes = {}
@@ -108,6 +117,7 @@ def _run_scene(
     result = SceneResult(
         name=inp.name,
         source=inp.source,
+        seed=seed,
         paper_scene=inp.paper_scene,
         n_returns=n_returns(inp),
         raw_points_in_universe=int(s.raw_m.shape[0]),
@@ -141,11 +151,12 @@ def run_experiments(
     Parameters
     ----------
     scenes : sequence of SceneInput or SimulatedScene
-        Loaded scans, or simulated scenes (simulated one at a time).
+        Loaded scans, or simulated scenes (simulated one at a time; several seeds of a scene
+        are several entries, and each gives a :class:`SceneResult` with its ``seed``).
     config : ExperimentConfig, optional
     figure_scene : str or None, default "close-front"
-        Scene whose models are kept for Figs. 4–7 (the first scene if it is not among them;
-        ``None``: keep none).
+        Scene whose models are kept for Figs. 4–7, at its first seed (the first scene if it is
+        not among them; ``None``: keep none).
     progress : callable, optional
         See :data:`ProgressCallback`.
 
@@ -170,11 +181,13 @@ def run_experiments(
             raise MissingDependencyError(QSLIM_HINT)
         skip_qslim = QSLIM_HINT
     names = [sc.name for sc in scenes]
-    if len(set(names)) != len(names):
-        msg = f"scene names must be distinct, got {names}."
+    seeds = [sc.seed if isinstance(sc, SimulatedScene) else None for sc in scenes]
+    pairs = list(zip(names, seeds, strict=True))
+    if len(set(pairs)) != len(pairs):
+        msg = f"scene names must be distinct for each seed, got {pairs}."
         raise ValueError(msg)
     fig_name = None if figure_scene is None else figure_scene if figure_scene in names else names[0]
-    per_scene = 1 + len(RULE_STRUCTURES) * len(PAPER_P_VALUES) + 1 + len(cfg.qslim_faces)
+    per_scene = 1 + len(RULE_STRUCTURES) * len(PAPER_P_VALUES) + 3 + len(cfg.qslim_faces)
     total, done = per_scene * len(scenes), 0
 
     def step(label: str) -> None:
@@ -187,11 +200,10 @@ def run_experiments(
     out: list[SceneResult] = []
     figure: FigureData | None = None
     with _blas_limit(cfg.blas_threads), _fit_warnings_muted():
-        for spec in scenes:
+        for spec, seed in zip(scenes, seeds, strict=True):
             inp = spec.load() if isinstance(spec, SimulatedScene) else spec
-            result, fig = _run_scene(
-                inp, cfg, step, skip_qslim=skip_qslim, keep=inp.name == fig_name
-            )
+            keep = figure is None and inp.name == fig_name
+            result, fig = _run_scene(inp, cfg, step, seed=seed, skip_qslim=skip_qslim, keep=keep)
             out.append(result)
             figure = fig if fig is not None else figure
             logger.debug("%s: done", inp.name)

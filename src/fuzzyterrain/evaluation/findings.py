@@ -16,15 +16,19 @@ missing (no QSlim, no ground truth, no scene with a close obstacle …).
     ``min_parameter_ratio`` × fewer parameters.
 (e) Spherical sub-sampling (p = 0.5) keeps the obstacle's share of points: at least
     ``min_share_kept`` × the raw share, and more than grid-max keeps.
+
+With several seeds each rule is applied to the scenes of each seed: a finding agrees when it
+holds on every seed, and its outcome says how many seeds agree, with the mean ± sd over the
+seeds of the numbers that decide it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from fuzzyterrain.evaluation.paper import PAPER_OBSTACLE_DISTANCE_M, PAPER_TABLE1, PAPER_TABLE2
-from fuzzyterrain.evaluation.results import ExperimentResults
+from fuzzyterrain.evaluation.results import ExperimentResults, SceneResult, spread
 
 __all__ = [
     "Check",
@@ -39,6 +43,7 @@ __all__ = [
     "evaluate_findings",
     "numbers_from_paper",
     "numbers_from_results",
+    "over_seeds",
 ]
 
 _STABLE_P = ("all", "1", "0.75", "0.5")
@@ -87,26 +92,37 @@ class SceneNumbers:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Check:
-    """Outcome of one rule on one set of numbers: ``holds`` is ``None`` when not testable."""
+    """Outcome of one rule on one set of numbers: ``holds`` is ``None`` when not testable;
+    ``numbers`` are the values that decide it, by name."""
 
     holds: bool | None
     detail: str
+    numbers: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Finding:
-    """One finding of the paper, checked on its numbers and on ours."""
+    """One finding of the paper, checked on its numbers and on ours (over all seeds, and on
+    each seed of ``seeds`` in ``per_seed``)."""
 
     key: str
     claim: str
     rule: str
     paper: Check
     ours: Check
+    seeds: tuple[int | None, ...] = ()
+    per_seed: tuple[Check, ...] = ()
 
     @property
     def verdict(self) -> str:
         """``"agrees"``, ``"disagrees"`` or ``"not testable"`` (from our numbers)."""
         return {True: "agrees", False: "disagrees", None: "not testable"}[self.ours.holds]
+
+    @property
+    def seeds_agree(self) -> tuple[int, int]:
+        """``(seeds on which the rule holds, seeds on which it is testable)``."""
+        testable = [c.holds for c in self.per_seed if c.holds is not None]
+        return sum(testable), len(testable)
 
 
 def numbers_from_paper() -> tuple[SceneNumbers, ...]:
@@ -126,10 +142,11 @@ def numbers_from_paper() -> tuple[SceneNumbers, ...]:
     return tuple(out)
 
 
-def numbers_from_results(results: ExperimentResults) -> tuple[SceneNumbers, ...]:
-    """Our results as :class:`SceneNumbers` (models that failed or were skipped are left out)."""
+def numbers_from_results(scenes: Sequence[SceneResult]) -> tuple[SceneNumbers, ...]:
+    """Our scenes (of one seed) as :class:`SceneNumbers` (models that failed or were skipped are
+    left out)."""
     out = []
-    for s in results.scenes:
+    for s in scenes:
         ok = [m for m in s.models if m.ok and m.rmse_m is not None]
         q = s.model("qslim 1000")
         share = s.obstacle_share
@@ -153,15 +170,22 @@ def _has(s: SceneNumbers, *keys: str) -> bool:
     return all(k in s.rmse_m for k in keys)
 
 
-def _combine(parts: list[tuple[bool, str]], missing: str) -> Check:
+_Part = tuple[bool, str, dict[str, float]]
+
+
+def _combine(parts: list[_Part], missing: str) -> Check:
     if not parts:
         return Check(holds=None, detail=missing)
-    return Check(holds=all(ok for ok, _ in parts), detail="; ".join(text for _, text in parts))
+    return Check(
+        holds=all(ok for ok, _, _ in parts),
+        detail="; ".join(text for _, text, _ in parts),
+        numbers={k: v for _, _, n in parts for k, v in n.items()},
+    )
 
 
 def check_a(numbers: Sequence[SceneNumbers], rules: FindingRules) -> Check:
     """(a) 15 × 8 has a lower RMSE than 7 × 4 at every p but 0.1."""
-    parts = []
+    parts: list[_Part] = []
     for s in numbers:
         ps = [p for p in _STABLE_P if _has(s, f"15x8 p={p}", f"7x4 p={p}")]
         if not ps:
@@ -172,7 +196,10 @@ def check_a(numbers: Sequence[SceneNumbers], rules: FindingRules) -> Check:
             f"{s.scene}: 15×8 lower at {len(ps) - len(worse)}/{len(ps)} p (p={ref}: "
             f"{s.rmse_m[f'15x8 p={ref}']:.4f} vs {s.rmse_m[f'7x4 p={ref}']:.4f} m)"
         )
-        parts.append((not worse, text + (f", not at p={', '.join(worse)}" if worse else "")))
+        values = {f"{s.scene} {g} p={ref}": s.rmse_m[f"{g} p={ref}"] for g in ("15x8", "7x4")}
+        parts.append(
+            (not worse, text + (f", not at p={', '.join(worse)}" if worse else ""), values)
+        )
     return _combine(parts, "no scene with both structures")
 
 
@@ -182,7 +209,7 @@ def _spread(values: list[float]) -> float:
 
 def check_b(numbers: Sequence[SceneNumbers], rules: FindingRules) -> Check:
     """(b) RMSE stable in p, except the 15 × 8 over-fit at p = 0.1."""
-    parts = []
+    parts: list[_Part] = []
     for s in numbers:
         keys = [f"{g} p={p}" for g in ("15x8", "7x4") for p in (*_STABLE_P, "0.1")]
         if not _has(s, *keys):
@@ -204,6 +231,12 @@ def check_b(numbers: Sequence[SceneNumbers], rules: FindingRules) -> Check:
                 f"{s.scene}: spread over p≥0.5 {sp15:.1%} (15×8), {sp7:.1%} (7×4); 7×4 p=0.1 "
                 f"{coarse:.2f}× p=0.5; 15×8 p=0.1 {over:.2f}× p=0.5 "
                 f"({r['15x8 p=0.1']:.4f} vs 7×4 {r['7x4 p=0.1']:.4f} m)",
+                {
+                    f"{s.scene} spread 15×8": sp15,
+                    f"{s.scene} spread 7×4": sp7,
+                    f"{s.scene} 7×4 p=0.1/p=0.5": coarse,
+                    f"{s.scene} 15×8 p=0.1/p=0.5": over,
+                },
             )
         )
     return _combine(parts, "no scene with all of Table 1")
@@ -211,10 +244,11 @@ def check_b(numbers: Sequence[SceneNumbers], rules: FindingRules) -> Check:
 
 def check_c(numbers: Sequence[SceneNumbers], rules: FindingRules) -> Check:
     """(c) Proposed 15 × 8 p = 0.5 beats [23] 15 × 8."""
-    parts = [
+    parts: list[_Part] = [
         (
             s.rmse_m["15x8 p=0.5"] < s.rmse_m["15x8 [23]"],
             f"{s.scene}: {s.rmse_m['15x8 p=0.5']:.4f} vs [23] {s.rmse_m['15x8 [23]']:.4f} m",
+            {f"{s.scene} {k}": s.rmse_m[k] for k in ("15x8 p=0.5", "15x8 [23]")},
         )
         for s in numbers
         if _has(s, "15x8 p=0.5", "15x8 [23]")
@@ -224,7 +258,7 @@ def check_c(numbers: Sequence[SceneNumbers], rules: FindingRules) -> Check:
 
 def check_d(numbers: Sequence[SceneNumbers], rules: FindingRules) -> Check:
     """(d) With close obstacles, 15 × 8 p = 0.5 beats QSlim-1000 at far fewer parameters."""
-    parts = []
+    parts: list[_Part] = []
     for s in numbers:
         close = s.obstacle_m is not None and s.obstacle_m < rules.close_obstacle_m
         if not close or not _has(s, "15x8 p=0.5", "qslim 1000"):
@@ -240,6 +274,11 @@ def check_d(numbers: Sequence[SceneNumbers], rules: FindingRules) -> Check:
                 f"{s.scene} (obstacle at {s.obstacle_m:.2f} m): {ours:.4f} vs QSlim-1000"
                 f"{scale} {s.rmse_m['qslim 1000']:.4f} m, {ratio:.1f}× fewer parameters "
                 f"({s.parameters['15x8 p=0.5']} vs {s.parameters['qslim 1000']})",
+                {
+                    f"{s.scene} 15x8 p=0.5": ours,
+                    f"{s.scene} qslim 1000": s.rmse_m["qslim 1000"],
+                    f"{s.scene} parameter ratio": ratio,
+                },
             )
         )
     return _combine(
@@ -249,7 +288,7 @@ def check_d(numbers: Sequence[SceneNumbers], rules: FindingRules) -> Check:
 
 def check_e(numbers: Sequence[SceneNumbers], rules: FindingRules) -> Check:
     """(e) Spherical sub-sampling keeps the obstacle's share of points (grid-max does not)."""
-    parts = []
+    parts: list[_Part] = []
     for s in numbers:
         sh = s.obstacle_share
         if sh is None or not sh["raw"] > 0:
@@ -261,6 +300,7 @@ def check_e(numbers: Sequence[SceneNumbers], rules: FindingRules) -> Check:
                 f"{s.scene}: raw {sh['raw']:.2%}, spherical {sh['spherical']:.2%} "
                 f"({kept:.2f}× raw), grid-max {sh['grid_max']:.2%} "
                 f"({sh['grid_max'] / sh['raw']:.2f}× raw)",
+                {f"{s.scene} share {k}": sh[k] for k in ("raw", "spherical", "grid_max")},
             )
         )
     return _combine(parts, "no scene with a ground truth and obstacle points")
@@ -295,7 +335,9 @@ def evaluate_findings(
 ) -> tuple[Finding, ...]:
     """Check findings (a)–(e) on the paper's numbers and on ``results``."""
     rules = FindingRules() if rules is None else rules
-    paper, ours = numbers_from_paper(), numbers_from_results(results)
+    paper = numbers_from_paper()
+    seeds = results.seeds
+    ours = [numbers_from_results(results.by_seed(seed)) for seed in seeds]
     out = []
     for key, claim, check in _FINDINGS:
         paper_check = (
@@ -303,13 +345,46 @@ def evaluate_findings(
             if key == "e"
             else check(paper, rules)
         )
+        per_seed = tuple(check(n, rules) for n in ours)
         out.append(
             Finding(
                 key=key,
                 claim=claim,
                 rule=_rule_text(key, rules),
                 paper=paper_check,
-                ours=check(ours, rules),
+                ours=over_seeds(per_seed, seeds),
+                seeds=seeds,
+                per_seed=per_seed,
             )
         )
     return tuple(out)
+
+
+def over_seeds(per_seed: Sequence[Check], seeds: Sequence[int | None]) -> Check:
+    """One :class:`Check` of the per-seed checks: it holds when it holds on every testable seed;
+    the detail counts the seeds that agree and gives the mean ± sd of each deciding number (a
+    single seed's check is returned as it is)."""
+    if len(per_seed) == 1:
+        return per_seed[0]
+    testable = [(seed, c) for seed, c in zip(seeds, per_seed, strict=True) if c.holds is not None]
+    if not testable:
+        return Check(holds=None, detail=per_seed[0].detail)
+    fails = [str(seed) for seed, c in testable if not c.holds]
+    names = dict.fromkeys(k for _, c in testable for k in c.numbers)
+    stats, means = [], {}
+    for name in names:
+        st = spread([c.numbers.get(name) for _, c in testable])
+        if st.mean is None:
+            continue
+        means[name] = st.mean
+        sd = "" if st.sd is None else f" ± {st.sd:.2g}"
+        stats.append(f"{name} {st.mean:.4g}{sd}")
+    head = f"{len(testable) - len(fails)} of {len(testable)} seeds agree"
+    return Check(
+        holds=not fails,
+        detail=head
+        + (f" (not seed {', '.join(fails)})" if fails else "")
+        + "; mean ± sd over the seeds: "
+        + ", ".join(stats),
+        numbers=means,
+    )

@@ -5,16 +5,18 @@ from __future__ import annotations
 import logging
 import os
 import platform
+from collections.abc import Sequence
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 from fuzzyterrain._files import atomic_file
 from fuzzyterrain.evaluation.config import RULE_STRUCTURES
+from fuzzyterrain.evaluation.extra_checks import extra_lines, mixed_rankings
 from fuzzyterrain.evaluation.figures import FIGURE_FILES
 from fuzzyterrain.evaluation.findings import Finding, FindingRules, evaluate_findings
 from fuzzyterrain.evaluation.paper import PAPER_TABLE1, PAPER_TABLE2
-from fuzzyterrain.evaluation.results import ExperimentResults
+from fuzzyterrain.evaluation.results import ExperimentResults, SceneResult
 from fuzzyterrain.evaluation.tables import table1_rows, table2_rows, table_csv, table_markdown
 from fuzzyterrain.export.outdir import OutputLayout
 
@@ -44,13 +46,20 @@ RMSE: root mean squared difference between the z of the raw points and the model
 elevation, over *all* raw points inside the {width:g} m × {depth:g} m universe (the same points
 for every model; QSlim: those inside its mesh footprint, the rest counted). The paper labels it
 "(m²)"; it is in metres.
+RMSE ground points: the same over the raw points on the ground only (the simulator's surface id
+says the beam hit the terrain, not an obstacle).
 RMSE vs true ground: over the nodes of a {step:g} m grid where the 15 × 8, p = 0.5 map is
 reliable (V ≥ {v_min:g}) and no obstacle stands ({nodes}).
 Time: ours in s on this machine (proposed: sub-sampling + training of H; [23] and QSlim:
 Cartesian coordinates of all points + grid-max + training or meshing); the paper's in MATLAB on
 a 2.2 GHz Core i7.
 "paper" columns: the paper's Table {table}, for the scene of the same name.
+Setting "default" (method "proposed, default"): the library's default map, MapConfig() (robust
+ground fit, smoothing chosen by REML, universe and cell from the data, p = 0.5); the other
+proposed rows use the paper's preset (MapConfig.paper(): least squares, no smoothing).
+{seeds}
 {specific}
+{mixed}
 Scans: {sources}.
 """
 
@@ -74,10 +83,15 @@ fold-over in XY; one that still folds is decimated again with z scaled ×0.1 fur
 """
 
 
+def _label(results: ExperimentResults, s: SceneResult) -> str:
+    """The scene's name, with its seed when there are several."""
+    return s.name if len(results.seeds) == 1 else f"{s.name} (seed {s.seed})"
+
+
 def _wild_maps(results: ExperimentResults) -> list[tuple[str, str, int]]:
     """``(scene, model key, count)`` of the Table 1 maps with wild consequents."""
     return [
-        (s.name, m.key, m.wild_consequents)
+        (_label(results, s), m.key, m.wild_consequents)
         for s in results.scenes
         for m in s.models
         if m.method == "fuzzy" and m.wild_consequents
@@ -88,7 +102,7 @@ def _retried_meshes(results: ExperimentResults) -> list[tuple[str, str, float]]:
     """``(scene, model key, scale used)`` of the QSlim meshes that needed a smaller z scale."""
     scale = results.config.qslim_z_scale
     return [
-        (s.name, m.key, m.quadric_z_scale)
+        (_label(results, s), m.key, m.quadric_z_scale)
         for s in results.scenes
         for m in s.models
         if m.quadric_z_scale is not None and m.quadric_z_scale < scale
@@ -117,10 +131,32 @@ def _specific_note(results: ExperimentResults, table: int) -> str:
     )
 
 
+def _seeds_note(results: ExperimentResults) -> str:
+    seeds = results.seeds
+    if len(seeds) == 1:
+        return "" if seeds[0] is None else f"Seed {seeds[0]}."
+    return (
+        f"{len(seeds)} seeds ({', '.join(map(str, seeds))}), one simulated terrain each: RMSEs "
+        "and times are mean ± sample sd over the seeds, counts their rounded means."
+    )
+
+
+def _mixed_note(results: ExperimentResults) -> str:
+    mixed = mixed_rankings(results)
+    if not mixed:
+        return "No model wins on one RMSE and loses on another against 15 × 8, p = 0.5."
+    return "Wins on one RMSE, loses on another (vs 15 × 8, p = 0.5):\n" + "\n".join(
+        f"- {line}" for line in mixed
+    )
+
+
 def _notes(results: ExperimentResults, table: int) -> str:
-    nodes = ", ".join(f"{s.name} {s.truth_nodes}" for s in results.scenes if s.has_truth)
+    first = results.by_scene()
+    nodes = ", ".join(f"{g[0].name} {g[0].truth_nodes}" for g in first if g[0].has_truth)
     cfg = results.config
     return _NOTES.format(
+        seeds=_seeds_note(results),
+        mixed=_mixed_note(results) if table == 2 else "",
         specific=_specific_note(results, table),
         width=2 * cfg.u_max_m,
         depth=cfg.u_max_m,
@@ -128,7 +164,8 @@ def _notes(results: ExperimentResults, table: int) -> str:
         v_min=cfg.map.v_min,
         nodes=nodes or "no ground truth",
         table=table,
-        sources="; ".join(f"{s.name}: {s.source}" for s in results.scenes),
+        sources="; ".join(f"{g[0].name}: {g[0].source}" for g in first)
+        + ("" if len(results.seeds) == 1 else " (first seed)"),
     )
 
 
@@ -145,26 +182,44 @@ def _holds(value: bool | None) -> str:
     return {True: "holds", False: "does not hold", None: "not testable"}[value]
 
 
-def findings_markdown(findings: tuple[Finding, ...]) -> str:
-    """``findings.md``: each finding, its rule, the paper's and our outcome with the numbers."""
+def _verdict(f: Finding) -> str:
+    agree, n = f.seeds_agree
+    return f.verdict if len(f.seeds) < 2 else f"{f.verdict} ({agree} of {n} seeds agree)"
+
+
+def findings_markdown(findings: tuple[Finding, ...], extra: Sequence[str] = ()) -> str:
+    """``findings.md``: each finding, its rule, the paper's and our outcome with the numbers (and
+    per seed with several seeds), then the ``extra`` lines (the default's checks)."""
     lines = ["# Findings of the paper, checked on our numbers", ""]
     for f in findings:
         lines += [
-            f"## ({f.key}) {f.claim} — **{f.verdict}**",
+            f"## ({f.key}) {f.claim} — **{_verdict(f)}**",
             "",
             f"- Rule: {f.rule}.",
             f"- Paper: {_holds(f.paper.holds)} — {f.paper.detail}.",
             f"- Ours: {_holds(f.ours.holds)} — {f.ours.detail}.",
-            "",
         ]
+        if len(f.seeds) > 1:
+            lines += [
+                f"  - seed {seed}: {_holds(c.holds)} — {c.detail}."
+                for seed, c in zip(f.seeds, f.per_seed, strict=True)
+            ]
+        lines.append("")
+    if extra:
+        lines += ["## Checks of the default map (not findings of the paper)", ""]
+        lines += [f"- {line}." for line in extra]
+        lines.append("")
     return "\n".join(lines)
 
 
 def summary_text(results: ExperimentResults, findings: tuple[Finding, ...]) -> str:
     """A few lines for the terminal: scenes, run time and the verdicts."""
-    names = ", ".join(s.name for s in results.scenes)
-    lines = [f"reproduced Tables 1 and 2 on {names} in {results.run_time_s:.1f} s"]
-    lines += [f"  ({f.key}) {f.claim}: {f.verdict}" for f in findings]
+    names = ", ".join(g[0].name for g in results.by_scene())
+    seeds = results.seeds
+    on = "" if len(seeds) == 1 else f" × {len(seeds)} seeds ({', '.join(map(str, seeds))})"
+    lines = [f"reproduced Tables 1 and 2 on {names}{on} in {results.run_time_s:.1f} s"]
+    lines += [f"  ({f.key}) {f.claim}: {_verdict(f)}" for f in findings]
+    lines += [f"  {line}" for line in extra_lines(results)]
     n_maps = sum(m.method == "fuzzy" for s in results.scenes for m in s.models)
     wild = _wild_maps(results)
     if wild:
@@ -224,7 +279,7 @@ def write_report(
         t2,
         table_csv(table1_rows(results)),
         table_csv(table2_rows(results)),
-        findings_markdown(findings),
+        findings_markdown(findings, extra_lines(results)),
     )
     texts = dict(zip(_TEXT_FILES, contents, strict=True))
     for name, text in texts.items():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -13,7 +14,43 @@ if TYPE_CHECKING:
     from fuzzyterrain.evaluation.config import ExperimentConfig
     from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 
-__all__ = ["ExperimentResults", "FigureData", "ModelResult", "ObstacleShare", "SceneResult"]
+__all__ = [
+    "ExperimentResults",
+    "FigureData",
+    "ModelResult",
+    "ObstacleShare",
+    "SceneResult",
+    "Spread",
+    "spread",
+]
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Spread:
+    """Mean and sample standard deviation of one number over seeds.
+
+    Attributes
+    ----------
+    mean : float or None
+        ``None`` when no seed has the number.
+    sd : float or None
+        Sample standard deviation (``ddof=1``); ``None`` below two values.
+    n : int
+        Seeds that have the number.
+    """
+
+    mean: float | None
+    sd: float | None
+    n: int
+
+
+def spread(values: Sequence[float | None]) -> Spread:
+    """:class:`Spread` of the finite values among ``values`` (``None`` and NaN are skipped)."""
+    v = np.array([x for x in values if x is not None and np.isfinite(x)], dtype=np.float64)
+    if v.size == 0:
+        return Spread(mean=None, sd=None, n=0)
+    sd = float(np.std(v, ddof=1)) if v.size > 1 else None
+    return Spread(mean=float(np.mean(v)), sd=sd, n=int(v.size))
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -24,9 +61,12 @@ class ModelResult:
     ----------
     scene : str
     method : str
-        ``"fuzzy"`` (proposed), ``"anfis23"`` (earlier method [23]) or ``"qslim"``.
+        ``"fuzzy"`` (proposed, the paper's setting), ``"default"`` (proposed, ``MapConfig()``),
+        ``"auto_smoothing"`` (the paper's setting with the smoothing chosen by REML, for the
+        smoothing check), ``"anfis23"`` (earlier method [23]) or ``"qslim"``.
     key : str
-        ``"15x8 p=0.5"``, ``"7x4 p=all"``, ``"15x8 [23]"``, ``"qslim 1000"`` …
+        ``"15x8 p=0.5"``, ``"7x4 p=all"``, ``"default p=0.5"``, ``"15x8 p=0.5 auto"``,
+        ``"15x8 [23]"``, ``"qslim 1000"`` …
     rule_grid : str or None
         ``"15x8"`` / ``"7x4"`` for the fuzzy models.
     p : float or None
@@ -39,7 +79,13 @@ class ModelResult:
     rmse_points : int
         All raw points in the universe, except for QSlim: those inside the mesh footprint.
     outside_points : int
-        Raw points in the universe outside the model's footprint (QSlim), not in the RMSE.
+        Raw points in the universe outside the model's footprint (QSlim, a default map with
+        another universe), not in the RMSE.
+    ground_rmse_m : float or None
+        RMSE over the ground points only: the ``rmse_points`` that are not on an obstacle (the
+        simulator's ``surface_id`` is 0); ``None`` without ground truth.
+    ground_points : int
+        Points of the ground RMSE.
     reference_rmse_m : float or None
         QSlim rows: RMSE of the reference fuzzy map (15 × 8, p = 0.5) over the same
         ``rmse_points``, for a like-for-like comparison.
@@ -50,6 +96,13 @@ class ModelResult:
         Check nodes the true-ground RMSE is over.
     time_s : float or None
         Wall time of sub-sampling and training (see :mod:`fuzzyterrain.evaluation.experiments`).
+    within_1sd, within_2sd : float or None
+        ``"default"`` rows: share of the true-ground check nodes (reliable in this map, away
+        from obstacles) whose error lies within ±1σ and ±2σ of ``elevation_std_m``.
+    calibration_nodes : int
+        Nodes of ``within_1sd`` and ``within_2sd``.
+    smoothing : float or None
+        Smoothing weight of the fuzzy maps' elevation fit (``None`` for the baselines).
     wild_consequents : int or None
         Proposed models: elevation consequents far outside the training elevations (rules with
         little data, see :func:`fuzzyterrain.mapping.pipeline.wild_consequents`); else ``None``.
@@ -73,8 +126,14 @@ class ModelResult:
     rmse_points: int = 0
     outside_points: int = 0
     reference_rmse_m: float | None = None
+    ground_rmse_m: float | None = None
+    ground_points: int = 0
     truth_rmse_m: float | None = None
     truth_nodes: int = 0
+    within_1sd: float | None = None
+    within_2sd: float | None = None
+    calibration_nodes: int = 0
+    smoothing: float | None = None
     time_s: float | None = None
     wild_consequents: int | None = None
     quadric_z_scale: float | None = None
@@ -118,6 +177,8 @@ class SceneResult:
     Attributes
     ----------
     name, source : str
+    seed : int or None
+        Simulation seed of the scene (``None``: a scan file).
     paper_scene : str or None
         The paper's scene compared with.
     n_returns, raw_points_in_universe : int
@@ -132,6 +193,7 @@ class SceneResult:
 
     name: str
     source: str
+    seed: int | None
     paper_scene: str | None
     n_returns: int
     raw_points_in_universe: int
@@ -172,18 +234,38 @@ class FigureData:
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
 class ExperimentResults:
-    """Output of :func:`~fuzzyterrain.evaluation.experiments.run_experiments`."""
+    """Output of :func:`~fuzzyterrain.evaluation.experiments.run_experiments`.
+
+    ``scenes`` holds one :class:`SceneResult` per scene and seed, seed by seed.
+    """
 
     config: ExperimentConfig
     scenes: tuple[SceneResult, ...]
     figure: FigureData | None
     run_time_s: float
 
+    @property
+    def seeds(self) -> tuple[int | None, ...]:
+        """The distinct seeds of the scenes, in run order (``(None,)`` for scan files)."""
+        return tuple(dict.fromkeys(s.seed for s in self.scenes))
+
+    def by_seed(self, seed: int | None) -> tuple[SceneResult, ...]:
+        """The scenes of one seed."""
+        return tuple(s for s in self.scenes if s.seed == seed)
+
+    def by_scene(self) -> list[list[SceneResult]]:
+        """The scenes grouped by name (one entry per seed), in run order."""
+        groups: dict[str, list[SceneResult]] = {}
+        for s in self.scenes:
+            groups.setdefault(s.name, []).append(s)
+        return list(groups.values())
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready content (NaN and inf become ``None``; figure arrays are left out)."""
         out: dict[str, Any] = _clean(
             {
                 "config": asdict(self.config),
+                "seeds": list(self.seeds),
                 "run_time_s": self.run_time_s,
                 "scenes": [asdict(s) for s in self.scenes],
             }

@@ -1,4 +1,9 @@
-"""Tables 1 and 2 with the paper's numbers beside ours, as Markdown and CSV (and CSV parsing)."""
+"""Tables 1 and 2 with the paper's numbers beside ours, as Markdown and CSV (and CSV parsing).
+
+A row is one model of one scene over every seed: the RMSEs and the times are the means over the
+seeds with their sample standard deviations (the ``*_sd`` columns, empty for one seed), the
+counts are the rounded means, the other columns those of the first seed.
+"""
 
 from __future__ import annotations
 
@@ -7,8 +12,9 @@ import io
 from collections.abc import Sequence
 from typing import Any
 
+from fuzzyterrain.evaluation.extra_checks import DEFAULT_KEY
 from fuzzyterrain.evaluation.paper import paper_table1_row, paper_table2_row
-from fuzzyterrain.evaluation.results import ExperimentResults, ModelResult, SceneResult
+from fuzzyterrain.evaluation.results import ExperimentResults, ModelResult, SceneResult, spread
 
 __all__ = [
     "TABLE_COLUMNS",
@@ -24,6 +30,7 @@ TABLE_COLUMNS: tuple[tuple[str, type], ...] = (
     ("paper_scene", str),
     ("method", str),
     ("key", str),
+    ("seeds", int),
     ("rule_grid", str),
     ("p", float),
     ("training_points", int),
@@ -34,40 +41,77 @@ TABLE_COLUMNS: tuple[tuple[str, type], ...] = (
     ("wild_consequents", int),
     ("quadric_z_scale", float),
     ("rmse_m", float),
+    ("rmse_m_sd", float),
     ("paper_rmse_m", float),
     ("rmse_points", int),
     ("outside_points", int),
     ("reference_rmse_m", float),
+    ("ground_rmse_m", float),
+    ("ground_rmse_m_sd", float),
+    ("ground_points", int),
     ("truth_rmse_m", float),
+    ("truth_rmse_m_sd", float),
     ("truth_nodes", int),
+    ("within_1sd", float),
+    ("within_2sd", float),
+    ("calibration_nodes", int),
     ("time_s", float),
+    ("time_s_sd", float),
     ("paper_time_s", float),
     ("status", str),
     ("note", str),
 )
 """Columns of ``table1.csv`` and ``table2.csv`` with their types (empty cell = missing)."""
 
-_TABLE2_KEYS = ("15x8 p=0.5", "7x4 p=0.1", "15x8 [23]")
-_METHOD = {"fuzzy": "proposed", "anfis23": "ANFIS [23]", "qslim": "QSlim"}
+_TABLE2_KEYS = ("15x8 p=0.5", DEFAULT_KEY, "7x4 p=0.1", "15x8 [23]")
+_METHOD = {
+    "fuzzy": "proposed",
+    "default": "proposed, default",
+    "anfis23": "ANFIS [23]",
+    "qslim": "QSlim",
+}
+_SPREAD = ("rmse_m", "ground_rmse_m", "truth_rmse_m", "time_s")
+_FIRST = ("p", "quadric_z_scale")
 
 
-def _row(s: SceneResult, m: ModelResult, paper: dict[str, Any]) -> dict[str, Any]:
+def _aggregate(models: Sequence[ModelResult]) -> dict[str, Any]:
+    """The columns of one model over its seeds (see the module docstring)."""
+    first = models[0]
+    row: dict[str, Any] = {"seeds": len(models)}
+    for name, kind in TABLE_COLUMNS:
+        if not hasattr(first, name):
+            continue
+        if kind is str or name in _FIRST:
+            row[name] = getattr(first, name)
+            continue
+        st = spread([getattr(m, name) for m in models])
+        if kind is int:
+            row[name] = None if st.mean is None else round(st.mean)
+        else:
+            row[name] = st.mean
+        if name in _SPREAD:
+            row[f"{name}_sd"] = st.sd
+    return row
+
+
+def _row(seeds: Sequence[SceneResult], key: str, paper: dict[str, Any]) -> dict[str, Any]:
     row: dict[str, Any] = {name: None for name, _ in TABLE_COLUMNS}
-    row.update({k: getattr(m, k) for k in row if hasattr(m, k)})
-    row["paper_scene"] = s.paper_scene
+    row.update(_aggregate([m for s in seeds if (m := s.model(key)) is not None]))
+    row["paper_scene"] = seeds[0].paper_scene
     row.update(paper)
     return {k: None if v == "" else v for k, v in row.items()}  # CSV cannot tell "" from None
 
 
 def table1_rows(results: ExperimentResults) -> list[dict[str, Any]]:
-    """Table 1: every proposed model of every scene, ordered as the paper (p, then structure)."""
+    """Table 1: every proposed model of every scene, ordered as the paper (p, then structure),
+    and the default map's row after them."""
     out = []
-    for s in results.scenes:
-        fuzzy = [m for m in s.models if m.method == "fuzzy"]
-        for m in fuzzy:
+    for seeds in results.by_scene():
+        s = seeds[0]
+        for m in [m for m in s.models if m.method in ("fuzzy", "default")]:
             ref = (
                 None
-                if s.paper_scene is None or m.rule_grid is None
+                if s.paper_scene is None or m.rule_grid is None or m.method != "fuzzy"
                 else paper_table1_row(s.paper_scene, m.p, m.rule_grid)
             )
             paper = (
@@ -79,17 +123,26 @@ def table1_rows(results: ExperimentResults) -> list[dict[str, Any]]:
                     "paper_time_s": ref.time_s,
                 }
             )
-            out.append(_row(s, m, paper))
+            out.append(_row(seeds, m.key, paper))
     order = {k: i for i, k in enumerate(dict.fromkeys(r["p"] for r in out))}
-    scene_order = {s.name: i for i, s in enumerate(results.scenes)}
-    out.sort(key=lambda r: (scene_order[r["scene"]], order[r["p"]], r["rule_grid"] != "15x8"))
+    scene_order = {g[0].name: i for i, g in enumerate(results.by_scene())}
+    out.sort(
+        key=lambda r: (
+            scene_order[r["scene"]],
+            r["method"] != "fuzzy",
+            order[r["p"]],
+            r["rule_grid"] != "15x8",
+        )
+    )
     return out
 
 
 def table2_rows(results: ExperimentResults) -> list[dict[str, Any]]:
-    """Table 2: 15 × 8 p = 0.5, 7 × 4 p = 0.1, [23] 15 × 8 and the QSlim meshes of every scene."""
+    """Table 2: 15 × 8 p = 0.5, the default map, 7 × 4 p = 0.1, [23] 15 × 8 and the QSlim meshes
+    of every scene."""
     out = []
-    for s in results.scenes:
+    for seeds in results.by_scene():
+        s = seeds[0]
         keys = [*_TABLE2_KEYS, *(m.key for m in s.models if m.method == "qslim")]
         for key in keys:
             m = s.model(key)
@@ -105,12 +158,18 @@ def table2_rows(results: ExperimentResults) -> list[dict[str, Any]]:
                     "paper_parameters": ref.parameters,
                 }
             )
-            out.append(_row(s, m, paper))
+            out.append(_row(seeds, key, paper))
     return out
 
 
 def _fmt(value: Any, spec: str) -> str:
     return "–" if value is None else format(value, spec)
+
+
+def _fmt_sd(r: dict[str, Any], name: str, spec: str) -> str:
+    """``mean ± sd`` of a column (the mean alone for one seed)."""
+    sd = r[f"{name}_sd"]
+    return _fmt(r[name], spec) + ("" if sd is None else f" ± {format(sd, spec)}")
 
 
 def _p_text(p: float | None) -> str:
@@ -122,6 +181,8 @@ def _over(r: dict[str, Any]) -> str:
         return "–"
     if r["method"] == "qslim":
         return f"{r['rmse_points']} inside mesh ({r['outside_points']} outside)"
+    if r["outside_points"]:
+        return f"{r['rmse_points']} inside universe ({r['outside_points']} outside)"
     return f"{r['rmse_points']} (all)"
 
 
@@ -129,17 +190,21 @@ def table_markdown(rows: Sequence[dict[str, Any]], table: int) -> str:
     """Render :func:`table1_rows` (``table=1``) or :func:`table2_rows` (``table=2``) as Markdown."""
     if table == 1:
         head = (
-            "| Scene | p | Rules | Training points | paper | RMSE (m) | paper | "
-            "RMSE vs true ground (m) | Wild consequents | Time (s) | paper (MATLAB) |"
+            "| Scene | Setting | p | Rules | Training points | paper | RMSE (m) | paper | "
+            "RMSE ground points (m) | RMSE vs true ground (m) | Wild consequents | Time (s) | "
+            "paper (MATLAB) |"
         )
-        lines = [head, "|" + "---|" * 11]
+        lines = [head, "|" + "---|" * 13]
         for r in rows:
+            setting = "default" if r["method"] == "default" else "paper"
             lines.append(
-                f"| {r['scene']} | {_p_text(r['p'])} | {r['rule_grid'].replace('x', ' × ')} | "
+                f"| {r['scene']} | {setting} | {_p_text(r['p'])} | "
+                f"{r['rule_grid'].replace('x', ' × ')} | "
                 f"{_fmt(r['training_points'], 'd')} | {_fmt(r['paper_training_points'], 'd')} | "
-                f"{_fmt(r['rmse_m'], '.4f')} | {_fmt(r['paper_rmse_m'], '.4f')} | "
-                f"{_fmt(r['truth_rmse_m'], '.4f')} | {_fmt(r['wild_consequents'], 'd')} | "
-                f"{_fmt(r['time_s'], '.3f')} | {_fmt(r['paper_time_s'], '.2f')} |"
+                f"{_fmt_sd(r, 'rmse_m', '.4f')} | {_fmt(r['paper_rmse_m'], '.4f')} | "
+                f"{_fmt_sd(r, 'ground_rmse_m', '.4f')} | {_fmt_sd(r, 'truth_rmse_m', '.4f')} | "
+                f"{_fmt(r['wild_consequents'], 'd')} | {_fmt_sd(r, 'time_s', '.3f')} | "
+                f"{_fmt(r['paper_time_s'], '.2f')} |"
             )
         return "\n".join(lines) + "\n"
     if table != 2:
@@ -147,20 +212,24 @@ def table_markdown(rows: Sequence[dict[str, Any]], table: int) -> str:
         raise ValueError(msg)
     head = (
         "| Scene | Method | Model | Quadric z scale | RMSE (m) | paper | RMSE over raw points | "
-        "RMSE vs true ground (m) | Time (s) | paper (MATLAB) | Parameters | paper |"
+        "RMSE ground points (m) | RMSE vs true ground (m) | Time (s) | paper (MATLAB) | "
+        "Parameters | paper |"
     )
-    lines = [head, "|" + "---|" * 12]
+    lines = [head, "|" + "---|" * 13]
     for r in rows:
-        model = r["key"].replace("qslim ", "").replace(" [23]", "")
+        model = r["key"].replace("qslim ", "").replace(" [23]", "").replace("default ", "")
         if r["method"] == "qslim":
             model += " faces"
+        elif r["method"] == "default":
+            model = f"{r['rule_grid']} {model}"
         model = model.replace("x", " × ").replace("p=", "p = ")
-        rmse = _fmt(r["rmse_m"], ".4f") if r["status"] == "ok" else f"n/a ({r['status']})"
+        rmse = _fmt_sd(r, "rmse_m", ".4f") if r["status"] == "ok" else f"n/a ({r['status']})"
         lines.append(
             f"| {r['scene']} | {_METHOD[r['method']]} | {model} | "
             f"{_fmt(r['quadric_z_scale'], 'g')} | {rmse} | "
-            f"{_fmt(r['paper_rmse_m'], '.4f')} | {_over(r)} | {_fmt(r['truth_rmse_m'], '.4f')} | "
-            f"{_fmt(r['time_s'], '.3f')} | {_fmt(r['paper_time_s'], '.2f')} | "
+            f"{_fmt(r['paper_rmse_m'], '.4f')} | {_over(r)} | "
+            f"{_fmt_sd(r, 'ground_rmse_m', '.4f')} | {_fmt_sd(r, 'truth_rmse_m', '.4f')} | "
+            f"{_fmt_sd(r, 'time_s', '.3f')} | {_fmt(r['paper_time_s'], '.2f')} | "
             f"{_fmt(r['parameters'], 'd')} | {_fmt(r['paper_parameters'], 'd')} |"
         )
     return "\n".join(lines) + "\n"
