@@ -32,15 +32,15 @@ def test_reproduce__writes_tables_findings_and_figures(
     for name in figures:
         assert (out / name).read_bytes()[:8] == PNG_MAGIC
     t1 = parse_csv((out / "table1.csv").read_text())
-    assert len(t1) == 10 and {r["scene"] for r in t1} == {"close-front"}
-    assert len(parse_csv((out / "table2.csv").read_text())) == 5
+    assert len(t1) == 11 and {r["scene"] for r in t1} == {"close-front"}
+    assert len(parse_csv((out / "table2.csv").read_text())) == 6
     results = json.loads((out / "results.json").read_text())
     assert [f["key"] for f in results["findings"]] == ["a", "b", "c", "d", "e"]
     assert results["run"]["dpsi_deg"] == 2.0 and results["run"]["seed"] == 0
     assert len(results["paper"]["table1"]) == 40
     findings = (out / "findings.md").read_text()
     assert findings.count("\n## (") == 5 and "Paper: holds" in findings
-    assert "| close-front | 0.5 | 15 × 8 |" in (out / "table1.md").read_text()
+    assert "| close-front | paper | 0.5 | 15 × 8 |" in (out / "table1.md").read_text()
     captured = capsys.readouterr()
     text = captured.out
     assert "reproduced Tables 1 and 2 on close-front" in text and "(c) " in text
@@ -63,10 +63,10 @@ def test_reproduce__scan_files_with_truth_and_no_qslim(
     assert capsys.readouterr().out == ""
     assert sorted(p.name for p in out.iterdir()) == TEXT_FILES
     rows = parse_csv((out / "table2.csv").read_text())
-    assert [r["scene"] for r in rows] == ["side"] * 5
+    assert [r["scene"] for r in rows] == ["side"] * 6
     assert rows[0]["paper_scene"] == "close-side" and rows[0]["paper_rmse_m"] == 0.0956
-    assert rows[0]["truth_rmse_m"] is not None
-    assert [r["status"] for r in rows[3:]] == ["not run (QSlim disabled)"] * 2
+    assert rows[0]["truth_rmse_m"] is not None and rows[0]["ground_rmse_m"] is not None
+    assert [r["status"] for r in rows[4:]] == ["not run (QSlim disabled)"] * 2
 
 
 def test_reproduce__bad_scan_exits_1_without_output(
@@ -188,12 +188,14 @@ def test_reproduce__point_cloud_with_transform_frame_and_filters(
         "max_height_m": 0.5,
     }
     t1 = parse_csv((out / "table1.csv").read_text())
-    assert len(t1) == 10 and all(r["status"] == "ok" and r["paper_scene"] is None for r in t1)
-    assert all(r["rmse_points"] == in_universe and r["rmse_m"] > 0 for r in t1)
+    assert len(t1) == 11 and all(r["status"] == "ok" and r["paper_scene"] is None for r in t1)
+    assert all(r["rmse_points"] + r["outside_points"] == in_universe for r in t1)
+    assert all(r["outside_points"] == 0 and r["rmse_m"] > 0 for r in t1 if r["method"] == "fuzzy")
+    assert all(r["ground_rmse_m"] is None for r in t1)  # no surface id without a ground truth
     assert {r["key"]: r for r in t1}["15x8 p=0.5"]["rmse_m"] < 0.15
     t2 = parse_csv((out / "table2.csv").read_text())
-    assert [r["status"] for r in t2] == ["ok"] * 3 + ["not run (QSlim disabled)"] * 2
-    assert t2[2]["parameters"] == 406 and 0 < t2[2]["rmse_m"] < 1
+    assert [r["status"] for r in t2] == ["ok"] * 4 + ["not run (QSlim disabled)"] * 2
+    assert t2[3]["parameters"] == 406 and 0 < t2[3]["rmse_m"] < 1
     assert main([*args[:-4], "--force", "--no-qslim", "--no-figures"]) == 0  # no filters
     unfiltered = json.loads((out / "results.json").read_text())["scenes"][0]
     assert unfiltered["n_returns"] == rows.shape[0]
@@ -225,7 +227,7 @@ def test_reproduce__real_ouster_scan(tmp_path: Path) -> None:
     (scene,) = results["scenes"]
     assert scene["name"] == "husky" and scene["raw_points_in_universe"] > 20_000
     t1 = parse_csv((out / "table1.csv").read_text())
-    assert len(t1) == 10 and all(r["status"] == "ok" for r in t1)
+    assert len(t1) == 11 and all(r["status"] == "ok" for r in t1)
     by = {r["key"]: r for r in t1}
     assert by["15x8 p=all"]["rmse_m"] < 0.15  # rough grass with mounds and bushes
     t2 = {r["key"]: r for r in parse_csv((out / "table2.csv").read_text())}
@@ -272,14 +274,14 @@ def test_reproduce__default_full_resolution_run(tmp_path: Path) -> None:
     assert main(["-q", "reproduce", "--out", str(tmp_path / "out")]) == 0
     assert time.perf_counter() - t0 < 120
     rows = parse_csv((tmp_path / "out" / "table1.csv").read_text())
-    assert len(rows) == 40
+    assert len(rows) == 44
     by = {(r["scene"], r["key"]): r for r in rows}
     assert by["close-front", "15x8 p=0.5"]["training_points"] == pytest.approx(29554, rel=0.15)
     assert by["none", "15x8 p=all"]["training_points"] == pytest.approx(186767, rel=0.1)
     for scene, rmse in DEFAULT_RMSE_15X8_P05_M.items():
         assert by[scene, "15x8 p=0.5"]["rmse_m"] == pytest.approx(rmse, rel=0.05), scene
     # wild consequents: only the over-fitted 15 x 8, p = 0.1 maps, in every scene
-    wild = {key for (_, key), r in by.items() if r["wild_consequents"]}
+    wild = {key for (_, key), r in by.items() if r["wild_consequents"] and r["method"] == "fuzzy"}
     assert wild == {"15x8 p=0.1"}
     t2 = {
         (r["scene"], r["key"]): r for r in parse_csv((tmp_path / "out" / "table2.csv").read_text())

@@ -29,14 +29,22 @@ def _without_times(value: Any) -> Any:
 def test_run_experiments__every_model_of_tables_1_and_2(coarse_results: ExperimentResults) -> None:
     assert [s.name for s in coarse_results.scenes] == ["close-front", "none"]
     for s in coarse_results.scenes:
-        keys = [m.key for m in s.models]
-        assert len(keys) == 13 and len(set(keys)) == 13
-        assert {m.method for m in s.models} == {"fuzzy", "anfis23", "qslim"}
+        keys = [m.key for m in s.models]  # Tables 1-2, the default, 8 REML-smoothed cells
+        assert len(keys) == 22 and len(set(keys)) == 22
+        assert {m.method for m in s.models} == {
+            "fuzzy",
+            "default",
+            "auto_smoothing",
+            "anfis23",
+            "qslim",
+        }
+        assert sum(m.method == "auto_smoothing" for m in s.models) == 8
         for m in s.models:
             assert m.ok, m.status
-            if m.method == "qslim":  # inside + outside the footprint = all raw points
+            if m.method in ("qslim", "default"):  # inside + outside the footprint = all raw
                 assert m.rmse_points + m.outside_points == s.raw_points_in_universe
-                assert m.reference_rmse_m is not None and m.parameters is not None
+                assert m.parameters is not None
+                assert (m.reference_rmse_m is not None) == (m.method == "qslim")
             else:
                 assert m.rmse_points == s.raw_points_in_universe and m.outside_points == 0
             assert m.rmse_m is not None and m.rmse_m > 0  # values: the test below
@@ -127,7 +135,7 @@ def test_run_experiments__progress_and_scan_without_truth() -> None:
     results = run_experiments(
         [scene], ExperimentConfig(qslim=False), progress=lambda *a: calls.append(a)
     )
-    assert [c[0] for c in calls] == list(range(1, 15)) and {c[1] for c in calls} == {14}
+    assert [c[0] for c in calls] == list(range(1, 17)) and {c[1] for c in calls} == {16}
     s = results.scenes[0]
     assert s.obstacle_share is None and not s.has_truth and s.truth_nodes == 0
     assert all(m.truth_rmse_m is None for m in s.models)
@@ -254,7 +262,7 @@ def test_run_experiments__on_a_point_cloud() -> None:
     results = run_experiments([scene], ExperimentConfig())
     s = results.scenes[0]
     assert s.n_returns == cloud.n_valid and s.raw_points_in_universe > 0
-    assert len(s.models) == 13 and all(m.ok for m in s.models), [m.status for m in s.models]
+    assert len(s.models) == 22 and all(m.ok for m in s.models), [m.status for m in s.models]
     for m in s.models:  # every model is scored on the same raw points
         expected = s.raw_points_in_universe - m.outside_points
         assert m.rmse_m is not None and m.rmse_points == expected
@@ -348,7 +356,8 @@ def test_run_experiments__counts_wild_consequents_instead_of_warning() -> None:
         direct = build_map(scan, MapConfig.paper(k=7, p=0.5))  # outside the experiments: warns
     assert direct.wild_consequents > 0
     assert rows["15x8 p=0.5"].wild_consequents == direct.wild_consequents
-    assert all(m.wild_consequents is None for m in results.scenes[0].models if m.method != "fuzzy")
+    others = [m for m in results.scenes[0].models if m.method in ("anfis23", "qslim")]
+    assert others and all(m.wild_consequents is None for m in others)
 
 
 def test_scene_input__rejects_a_truth_of_another_scan() -> None:

@@ -166,7 +166,7 @@ def test_evaluate_findings__on_a_run(coarse_results: ExperimentResults) -> None:
     assert [f.key for f in findings] == ["a", "b", "c", "d", "e"]
     assert all(f.paper.holds is True for f in findings[:4])
     assert findings[4].paper.holds is None
-    numbers = {s.scene: s for s in numbers_from_results(coarse_results)}
+    numbers = {s.scene: s for s in numbers_from_results(coarse_results.scenes)}
     assert numbers["none"].obstacle_m is None and numbers[
         "close-front"
     ].obstacle_m == pytest.approx(2.94, abs=0.01)
@@ -178,7 +178,7 @@ def test_evaluate_findings__qslim_finding_names_the_z_scale(
     coarse_results: ExperimentResults,
 ) -> None:
     pytest.importorskip("pymeshlab")
-    numbers = {s.scene: s for s in numbers_from_results(coarse_results)}
+    numbers = {s.scene: s for s in numbers_from_results(coarse_results.scenes)}
     assert numbers["close-front"].qslim_z_scale == 0.1
     detail = evaluate_findings(coarse_results)[3].ours.detail
     assert "QSlim-1000 (quadric z scale 0.1) " in detail

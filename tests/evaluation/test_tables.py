@@ -30,9 +30,12 @@ def test_table_csv__parses_back_to_the_same_rows(
 
 def test_table1_rows__paper_order_with_paper_numbers(coarse_results: ExperimentResults) -> None:
     rows = table1_rows(coarse_results)
-    assert len(rows) == 20
-    first = rows[:10]
-    assert [r["scene"] for r in first] == ["close-front"] * 10
+    assert len(rows) == 22  # 10 cells of the paper and the default, per scene
+    first = rows[:11]
+    assert [r["scene"] for r in first] == ["close-front"] * 11
+    default = first[10]  # last: the default map, which the paper does not have
+    assert (default["method"], default["key"], default["p"]) == ("default", "default p=0.5", 0.5)
+    assert default["paper_rmse_m"] is None and default["paper_training_points"] is None
     assert [(r["p"], r["rule_grid"]) for r in first[:4]] == [
         (None, "15x8"),
         (None, "7x4"),
@@ -52,22 +55,24 @@ def test_table2_rows__models_and_parameters(coarse_results: ExperimentResults) -
     rows = [r for r in table2_rows(coarse_results) if r["scene"] == "none"]
     assert [r["key"] for r in rows] == [
         "15x8 p=0.5",
+        "default p=0.5",
         "7x4 p=0.1",
         "15x8 [23]",
         "qslim 1000",
         "qslim 100",
     ]
-    assert [r["paper_parameters"] for r in rows] == [143, 39, 406, 4590, 483]
-    assert [r["parameters"] for r in rows[:3]] == [143, 39, 406]
+    assert [r["paper_parameters"] for r in rows] == [143, None, 39, 406, 4590, 483]
+    assert [r["parameters"] for r in rows[:4]] == [143, 143, 39, 406]
 
 
 def test_table_markdown__renders_ours_beside_the_paper(coarse_results: ExperimentResults) -> None:
     t1 = table_markdown(table1_rows(coarse_results), 1)
     t2 = table_markdown(table2_rows(coarse_results), 2)
-    assert t1.count("\n") == 22 and "| close-front | 0.5 | 15 × 8 | " in t1
+    assert t1.count("\n") == 24 and "| close-front | paper | 0.5 | 15 × 8 | " in t1
+    assert "| close-front | default | 0.5 | 15 × 8 | " in t1
     assert "| 29554 | " in t1 and "| 0.0872 | " in t1
     assert "| none | ANFIS [23] | 15 × 8 | – | " in t2 and "| 4590 |" in t2
-    assert all(line.count("|") == 13 for line in t2.splitlines())
+    assert all(line.count("|") == 14 for line in t2.splitlines())
     with pytest.raises(ValueError, match="table must be 1 or 2"):
         table_markdown([], 3)
 
@@ -78,7 +83,7 @@ def test_table1__counts_wild_consequents_per_map(coarse_results: ExperimentResul
     assert any(r["wild_consequents"] > 0 for r in rows)  # coarse scans: rules with few points
     t1 = table_markdown(rows, 1)
     assert "| Wild consequents |" in t1.splitlines()[0]
-    assert all(line.count("|") == 12 for line in t1.splitlines())
+    assert all(line.count("|") == 14 for line in t1.splitlines())
     r = rows[0]
     assert f"| {r['truth_rmse_m']:.4f} | {r['wild_consequents']} | {r['time_s']:.3f} |" in t1
 
@@ -117,7 +122,7 @@ def test_parse_csv__rejects_bad_header_and_rows(coarse_results: ExperimentResult
     with pytest.raises(ValueError, match="line 2 has 3 cells"):
         parse_csv(text.splitlines()[0] + "\na,b,c\n")
     cells = text.splitlines()[1].split(",")
-    cells[6] = "many"  # training_points is an int
+    cells[[name for name, _ in TABLE_COLUMNS].index("training_points")] = "many"  # an int
     with pytest.raises(ValueError, match="invalid literal"):
         parse_csv(text.splitlines()[0] + "\n" + ",".join(cells) + "\n")
 
