@@ -44,7 +44,7 @@ def test_run_experiments__every_model_of_tables_1_and_2(coarse_results: Experime
             if m.method in ("qslim", "default"):  # inside + outside the footprint = all raw
                 assert m.rmse_points + m.outside_points == s.raw_points_in_universe
                 assert m.parameters is not None
-                assert (m.reference_rmse_m is not None) == (m.method == "qslim")
+                assert (m.reference_rmse_m is not None) == (m.outside_points > 0)
             else:
                 assert m.rmse_points == s.raw_points_in_universe and m.outside_points == 0
             assert m.rmse_m is not None and m.rmse_m > 0  # values: the test below

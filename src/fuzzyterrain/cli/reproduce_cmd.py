@@ -14,9 +14,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from fuzzyterrain._limits import DEFAULT_DPSI_DEG
+from fuzzyterrain._limits import DEFAULT_DPSI_DEG, SEED_MAX
 from fuzzyterrain.cli.options import add_filter_arguments, add_pose_arguments
-from fuzzyterrain.cli.simulate_cmd import SCENE_NAMES, SEED_MAX, dpsi_deg_type, seed_type
+from fuzzyterrain.cli.simulate_cmd import SCENE_NAMES, dpsi_deg_type, seed_type
 
 if TYPE_CHECKING:
     from fuzzyterrain.scan.pose import Frame

@@ -101,7 +101,7 @@ def _run_scene(
     step(f"{inp.name}: loaded")
     fuzzy = fuzzy_rows(s, cfg, step)
     reference = fuzzy["15x8", 0.5]
-    s.rows.append(default_row(s, cfg))
+    s.rows.append(default_row(s, cfg, reference.map))
     step(f"{inp.name}: default")
     s.rows.extend(smoothing_rows(s, cfg))
     step(f"{inp.name}: REML smoothing")

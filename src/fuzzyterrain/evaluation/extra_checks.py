@@ -56,8 +56,9 @@ def _p_text(p: float | None) -> str:
     return "all" if p is None else f"{p:g}"
 
 
-def default_row(s: _Scene, config: ExperimentConfig) -> ModelResult:
-    """The ``MapConfig()`` map of the scene, scored, with the calibration of its σ."""
+def default_row(s: _Scene, config: ExperimentConfig, reference: Any) -> ModelResult:
+    """The ``MapConfig()`` map of the scene, scored, with the calibration of its σ; when its
+    universe leaves raw points out, the ``reference`` map's RMSE over the same points too."""
     from fuzzyterrain.mapping.config import MapConfig
     from fuzzyterrain.mapping.pipeline import build_map
 
@@ -65,6 +66,11 @@ def default_row(s: _Scene, config: ExperimentConfig) -> ModelResult:
     m = res.map
     x, y = s.raw_m[:, 0], s.raw_m[:, 1]
     t_rmse, t_nodes = _truth_rmse(s, _with_ok(m.elevation))
+    scores = raw_scores(s, m.elevation(x, y))
+    if scores["outside_points"]:
+        inside = np.isfinite(m.elevation(x, y))
+        ref = raw_scores(s, reference.elevation(x, y), inside)
+        scores["reference_rmse_m"] = ref["rmse_m"]
     calib: dict[str, Any] = {}
     truth = s.inp.truth
     if truth is not None and "elevation_std_m" in {layer.name for layer in m.extra_layers}:
@@ -95,7 +101,7 @@ def default_row(s: _Scene, config: ExperimentConfig) -> ModelResult:
         training_points=m.training_points,
         rules=m.partition.n_rules,
         parameters=m.n_parameters,
-        **raw_scores(s, m.elevation(x, y)),
+        **scores,
         truth_rmse_m=t_rmse,
         truth_nodes=t_nodes,
         **calib,
