@@ -108,7 +108,15 @@ def test_reproduce__refuses_to_overwrite_without_force(
 
 @pytest.mark.parametrize(
     "bad",
-    [["--scenes", "moon"], ["--scenes", "none,none"], ["--dpsi-deg", "9"], ["--seed", "-1"]],
+    [
+        ["--scenes", "moon"],
+        ["--scenes", "none,none"],
+        ["--dpsi-deg", "9"],
+        ["--seed", "-1"],
+        ["--seeds", "0"],
+        ["--seeds", "1001"],
+        ["--seeds", "two"],
+    ],
 )
 def test_reproduce__usage_errors_exit_2(
     tmp_path: Path, bad: list[str], capsys: pytest.CaptureFixture[str]
@@ -117,6 +125,77 @@ def test_reproduce__usage_errors_exit_2(
         main(["reproduce", "--out", str(tmp_path / "o"), *bad])
     assert exc.value.code == 2 and "fuzzyterrain: error:" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_reproduce__seeds_with_scan_files_or_past_the_last_seed_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A scan file has no seed, so ``--seeds`` with a SCAN is a usage error, before the file is
+    read (it does not exist here); so is a seed range past 2**63 - 1. Catches ``--seeds`` ignored
+    for SCANs, and an overflowing seed reaching the simulator."""
+    out = tmp_path / "out"
+    assert main(["reproduce", str(tmp_path / "a.npz"), "--seeds", "2", "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err == "fuzzyterrain: error: --seeds apply to the simulated scenes, not to SCAN files\n"
+    last = str(2**63 - 1)
+    assert main(["reproduce", "--seed", last, "--seeds", "2", "-o", str(out)]) == 2
+    assert "goes past the largest seed" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def _without_times(value: object) -> object:
+    if isinstance(value, dict):
+        return {k: _without_times(v) for k, v in value.items() if not k.endswith("time_s")}
+    if isinstance(value, list):
+        return [_without_times(v) for v in value]
+    return value
+
+
+@pytest.mark.slow
+def test_reproduce__seeds_give_mean_sd_and_per_seed_values(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``--seed 3 --seeds 2``: ``results.json`` lists seeds [3, 4] and every scene per seed, the
+    seed-4 scenes are those of a ``--seed 4`` run, and table1.csv's RMSE and sd are the mean and
+    sample sd of the two per-seed values; each finding counts the seeds that agree.
+
+    Catches seeds that do not reach the simulator (identical seeds), an offset seed range, tables
+    of one seed only, and findings without a seed count."""
+    import statistics
+
+    common = ["--dpsi-deg", "4.24", "--scenes", "none,close-front", "--no-qslim", "--no-figures"]
+    out, one = tmp_path / "out", tmp_path / "one"
+    assert main(["reproduce", "-o", str(out), "--seed", "3", "--seeds", "2", *common]) == 0
+    text = capsys.readouterr().out
+    assert "on none, close-front × 2 seeds (3, 4) in " in text and "of 2 seeds agree)" in text
+    assert "REML smoothing vs none" in text and "σ of the default" in text
+    results = json.loads((out / "results.json").read_text())
+    assert results["seeds"] == [3, 4] and results["run"]["seeds"] == [3, 4]
+    pairs = [(s["name"], s["seed"]) for s in results["scenes"]]
+    assert pairs == [("none", 3), ("close-front", 3), ("none", 4), ("close-front", 4)]
+    assert main(["-q", "reproduce", "-o", str(one), "--seed", "4", *common]) == 0
+    single = json.loads((one / "results.json").read_text())
+    assert single["seeds"] == [4]
+    assert _without_times(results["scenes"][2:]) == _without_times(single["scenes"])
+    per_seed = [
+        next(m for m in s["models"] if m["key"] == "15x8 p=0.5")
+        for s in results["scenes"]
+        if s["name"] == "close-front"
+    ]
+    values = [m["rmse_m"] for m in per_seed]
+    assert values[0] != values[1]  # two terrains
+    rows = {(r["scene"], r["key"]): r for r in parse_csv((out / "table1.csv").read_text())}
+    row = rows["close-front", "15x8 p=0.5"]
+    assert row["seeds"] == 2
+    assert row["rmse_m"] == pytest.approx(statistics.mean(values), rel=1e-12)
+    assert row["rmse_m_sd"] == pytest.approx(statistics.stdev(values), rel=1e-9)
+    grounds = [m["ground_rmse_m"] for m in per_seed]
+    assert row["ground_rmse_m"] == pytest.approx(statistics.mean(grounds), rel=1e-12)
+    assert ("close-front", "default p=0.5") in rows
+    for f in results["findings"]:
+        assert len(f["per_seed"]) == 2 and f["seeds"] == [3, 4]
+    assert "seeds agree" in (out / "findings.md").read_text()
+    assert " ± " in (out / "table2.md").read_text()
 
 
 def test_reproduce__scan_files_and_scenes_exclude_each_other(
