@@ -195,7 +195,8 @@ def test_extra_lines__smoothing_check_and_sigma_calibration() -> None:
     smooth, sigma = extra_lines(_results(*seeds))
     assert smooth.startswith("s: REML smoothing vs none on the p ≥ 0.5 cells: worst raw RMSE ")
     assert (
-        "ratio 1.0363 ± 0.0231 (seed 0: 7x4 p=1); does not hold (≤ 1.01) on 0 of 2 seeds" in smooth
+        "ratio 1.0363 ± 0.0231 (worst cell of seed 0: 7x4 p=1); does not hold (≤ 1.01) on 0 of 2 seeds"
+        in smooth
     )
     assert (
         "55.0% ± 7.1% of true-ground nodes within ±1σ (target 55%–80%), 90.0% ± 0.0% within ±2σ"

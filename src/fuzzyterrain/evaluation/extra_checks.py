@@ -229,7 +229,7 @@ def extra_lines(results: ExperimentResults) -> list[str]:
             cell = max(ratios[0], key=lambda k: ratios[0][k])
             out.append(
                 f"{name}: REML smoothing vs none on the p ≥ 0.5 cells: worst raw RMSE ratio "
-                f"{_ms(worst, '.4f')} (seed {scenes[0].seed}: {cell}); "
+                f"{_ms(worst, '.4f')} (worst cell of seed {scenes[0].seed}: {cell}); "
                 f"{'holds' if ok == len(worst) else 'does not hold'} (≤ "
                 f"{1 + SMOOTHING_TOLERANCE:g}) on {ok} of {len(worst)} seeds"
             )
