@@ -226,10 +226,11 @@ def extra_lines(results: ExperimentResults) -> list[str]:
         if any(ratios):
             worst = [max(r.values()) for r in ratios if r]
             ok = sum(w <= 1 + SMOOTHING_TOLERANCE for w in worst)
-            cell = max(ratios[0], key=lambda k: ratios[0][k])
+            seed, first = next((s.seed, r) for s, r in zip(scenes, ratios, strict=True) if r)
+            cell = max(first, key=lambda k: first[k])
             out.append(
                 f"{name}: REML smoothing vs none on the p ≥ 0.5 cells: worst raw RMSE ratio "
-                f"{_ms(worst, '.4f')} (worst cell of seed {scenes[0].seed}: {cell}); "
+                f"{_ms(worst, '.4f')} (worst cell of seed {seed}: {cell}); "
                 f"{'holds' if ok == len(worst) else 'does not hold'} (≤ "
                 f"{1 + SMOOTHING_TOLERANCE:g}) on {ok} of {len(worst)} seeds"
             )
