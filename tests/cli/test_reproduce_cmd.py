@@ -32,15 +32,15 @@ def test_reproduce__writes_tables_findings_and_figures(
     for name in figures:
         assert (out / name).read_bytes()[:8] == PNG_MAGIC
     t1 = parse_csv((out / "table1.csv").read_text())
-    assert len(t1) == 10 and {r["scene"] for r in t1} == {"close-front"}
-    assert len(parse_csv((out / "table2.csv").read_text())) == 5
+    assert len(t1) == 11 and {r["scene"] for r in t1} == {"close-front"}
+    assert len(parse_csv((out / "table2.csv").read_text())) == 6
     results = json.loads((out / "results.json").read_text())
     assert [f["key"] for f in results["findings"]] == ["a", "b", "c", "d", "e"]
     assert results["run"]["dpsi_deg"] == 2.0 and results["run"]["seed"] == 0
     assert len(results["paper"]["table1"]) == 40
     findings = (out / "findings.md").read_text()
     assert findings.count("\n## (") == 5 and "Paper: holds" in findings
-    assert "| close-front | 0.5 | 15 × 8 |" in (out / "table1.md").read_text()
+    assert "| close-front | paper | 0.5 | 15 × 8 |" in (out / "table1.md").read_text()
     captured = capsys.readouterr()
     text = captured.out
     assert "reproduced Tables 1 and 2 on close-front" in text and "(c) " in text
@@ -63,10 +63,10 @@ def test_reproduce__scan_files_with_truth_and_no_qslim(
     assert capsys.readouterr().out == ""
     assert sorted(p.name for p in out.iterdir()) == TEXT_FILES
     rows = parse_csv((out / "table2.csv").read_text())
-    assert [r["scene"] for r in rows] == ["side"] * 5
+    assert [r["scene"] for r in rows] == ["side"] * 6
     assert rows[0]["paper_scene"] == "close-side" and rows[0]["paper_rmse_m"] == 0.0956
-    assert rows[0]["truth_rmse_m"] is not None
-    assert [r["status"] for r in rows[3:]] == ["not run (QSlim disabled)"] * 2
+    assert rows[0]["truth_rmse_m"] is not None and rows[0]["ground_rmse_m"] is not None
+    assert [r["status"] for r in rows[4:]] == ["not run (QSlim disabled)"] * 2
 
 
 def test_reproduce__bad_scan_exits_1_without_output(
@@ -108,7 +108,15 @@ def test_reproduce__refuses_to_overwrite_without_force(
 
 @pytest.mark.parametrize(
     "bad",
-    [["--scenes", "moon"], ["--scenes", "none,none"], ["--dpsi-deg", "9"], ["--seed", "-1"]],
+    [
+        ["--scenes", "moon"],
+        ["--scenes", "none,none"],
+        ["--dpsi-deg", "9"],
+        ["--seed", "-1"],
+        ["--seeds", "0"],
+        ["--seeds", "1001"],
+        ["--seeds", "two"],
+    ],
 )
 def test_reproduce__usage_errors_exit_2(
     tmp_path: Path, bad: list[str], capsys: pytest.CaptureFixture[str]
@@ -117,6 +125,77 @@ def test_reproduce__usage_errors_exit_2(
         main(["reproduce", "--out", str(tmp_path / "o"), *bad])
     assert exc.value.code == 2 and "fuzzyterrain: error:" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_reproduce__seeds_with_scan_files_or_past_the_last_seed_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A scan file has no seed, so ``--seeds`` with a SCAN is a usage error, before the file is
+    read (it does not exist here); so is a seed range past 2**63 - 1. Catches ``--seeds`` ignored
+    for SCANs, and an overflowing seed reaching the simulator."""
+    out = tmp_path / "out"
+    assert main(["reproduce", str(tmp_path / "a.npz"), "--seeds", "2", "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err == "fuzzyterrain: error: --seeds apply to the simulated scenes, not to SCAN files\n"
+    last = str(2**63 - 1)
+    assert main(["reproduce", "--seed", last, "--seeds", "2", "-o", str(out)]) == 2
+    assert "goes past the largest seed" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def _without_times(value: object) -> object:
+    if isinstance(value, dict):
+        return {k: _without_times(v) for k, v in value.items() if not k.endswith("time_s")}
+    if isinstance(value, list):
+        return [_without_times(v) for v in value]
+    return value
+
+
+@pytest.mark.slow
+def test_reproduce__seeds_give_mean_sd_and_per_seed_values(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``--seed 3 --seeds 2``: ``results.json`` lists seeds [3, 4] and every scene per seed, the
+    seed-4 scenes are those of a ``--seed 4`` run, and table1.csv's RMSE and sd are the mean and
+    sample sd of the two per-seed values; each finding counts the seeds that agree.
+
+    Catches seeds that do not reach the simulator (identical seeds), an offset seed range, tables
+    of one seed only, and findings without a seed count."""
+    import statistics
+
+    common = ["--dpsi-deg", "4.24", "--scenes", "none,close-front", "--no-qslim", "--no-figures"]
+    out, one = tmp_path / "out", tmp_path / "one"
+    assert main(["reproduce", "-o", str(out), "--seed", "3", "--seeds", "2", *common]) == 0
+    text = capsys.readouterr().out
+    assert "on none, close-front × 2 seeds (3, 4) in " in text and "of 2 seeds agree)" in text
+    assert "REML smoothing vs none" in text and "σ of the default" in text
+    results = json.loads((out / "results.json").read_text())
+    assert results["seeds"] == [3, 4] and results["run"]["seeds"] == [3, 4]
+    pairs = [(s["name"], s["seed"]) for s in results["scenes"]]
+    assert pairs == [("none", 3), ("close-front", 3), ("none", 4), ("close-front", 4)]
+    assert main(["-q", "reproduce", "-o", str(one), "--seed", "4", *common]) == 0
+    single = json.loads((one / "results.json").read_text())
+    assert single["seeds"] == [4]
+    assert _without_times(results["scenes"][2:]) == _without_times(single["scenes"])
+    per_seed = [
+        next(m for m in s["models"] if m["key"] == "15x8 p=0.5")
+        for s in results["scenes"]
+        if s["name"] == "close-front"
+    ]
+    values = [m["rmse_m"] for m in per_seed]
+    assert values[0] != values[1]  # two terrains
+    rows = {(r["scene"], r["key"]): r for r in parse_csv((out / "table1.csv").read_text())}
+    row = rows["close-front", "15x8 p=0.5"]
+    assert row["seeds"] == 2
+    assert row["rmse_m"] == pytest.approx(statistics.mean(values), rel=1e-12)
+    assert row["rmse_m_sd"] == pytest.approx(statistics.stdev(values), rel=1e-9)
+    grounds = [m["ground_rmse_m"] for m in per_seed]
+    assert row["ground_rmse_m"] == pytest.approx(statistics.mean(grounds), rel=1e-12)
+    assert ("close-front", "default p=0.5") in rows
+    for f in results["findings"]:
+        assert len(f["per_seed"]) == 2 and f["seeds"] == [3, 4]
+    assert "seeds agree" in (out / "findings.md").read_text()
+    assert " ± " in (out / "table2.md").read_text()
 
 
 def test_reproduce__scan_files_and_scenes_exclude_each_other(
@@ -188,12 +267,14 @@ def test_reproduce__point_cloud_with_transform_frame_and_filters(
         "max_height_m": 0.5,
     }
     t1 = parse_csv((out / "table1.csv").read_text())
-    assert len(t1) == 10 and all(r["status"] == "ok" and r["paper_scene"] is None for r in t1)
-    assert all(r["rmse_points"] == in_universe and r["rmse_m"] > 0 for r in t1)
+    assert len(t1) == 11 and all(r["status"] == "ok" and r["paper_scene"] is None for r in t1)
+    assert all(r["rmse_points"] + r["outside_points"] == in_universe for r in t1)
+    assert all(r["outside_points"] == 0 and r["rmse_m"] > 0 for r in t1 if r["method"] == "fuzzy")
+    assert all(r["ground_rmse_m"] is None for r in t1)  # no surface id without a ground truth
     assert {r["key"]: r for r in t1}["15x8 p=0.5"]["rmse_m"] < 0.15
     t2 = parse_csv((out / "table2.csv").read_text())
-    assert [r["status"] for r in t2] == ["ok"] * 3 + ["not run (QSlim disabled)"] * 2
-    assert t2[2]["parameters"] == 406 and 0 < t2[2]["rmse_m"] < 1
+    assert [r["status"] for r in t2] == ["ok"] * 4 + ["not run (QSlim disabled)"] * 2
+    assert t2[3]["parameters"] == 406 and 0 < t2[3]["rmse_m"] < 1
     assert main([*args[:-4], "--force", "--no-qslim", "--no-figures"]) == 0  # no filters
     unfiltered = json.loads((out / "results.json").read_text())["scenes"][0]
     assert unfiltered["n_returns"] == rows.shape[0]
@@ -225,7 +306,7 @@ def test_reproduce__real_ouster_scan(tmp_path: Path) -> None:
     (scene,) = results["scenes"]
     assert scene["name"] == "husky" and scene["raw_points_in_universe"] > 20_000
     t1 = parse_csv((out / "table1.csv").read_text())
-    assert len(t1) == 10 and all(r["status"] == "ok" for r in t1)
+    assert len(t1) == 11 and all(r["status"] == "ok" for r in t1)
     by = {r["key"]: r for r in t1}
     assert by["15x8 p=all"]["rmse_m"] < 0.15  # rough grass with mounds and bushes
     t2 = {r["key"]: r for r in parse_csv((out / "table2.csv").read_text())}
@@ -272,14 +353,14 @@ def test_reproduce__default_full_resolution_run(tmp_path: Path) -> None:
     assert main(["-q", "reproduce", "--out", str(tmp_path / "out")]) == 0
     assert time.perf_counter() - t0 < 120
     rows = parse_csv((tmp_path / "out" / "table1.csv").read_text())
-    assert len(rows) == 40
+    assert len(rows) == 44
     by = {(r["scene"], r["key"]): r for r in rows}
     assert by["close-front", "15x8 p=0.5"]["training_points"] == pytest.approx(29554, rel=0.15)
     assert by["none", "15x8 p=all"]["training_points"] == pytest.approx(186767, rel=0.1)
     for scene, rmse in DEFAULT_RMSE_15X8_P05_M.items():
         assert by[scene, "15x8 p=0.5"]["rmse_m"] == pytest.approx(rmse, rel=0.05), scene
     # wild consequents: only the over-fitted 15 x 8, p = 0.1 maps, in every scene
-    wild = {key for (_, key), r in by.items() if r["wild_consequents"]}
+    wild = {key for (_, key), r in by.items() if r["wild_consequents"] and r["method"] == "fuzzy"}
     assert wild == {"15x8 p=0.1"}
     t2 = {
         (r["scene"], r["key"]): r for r in parse_csv((tmp_path / "out" / "table2.csv").read_text())
