@@ -10,7 +10,9 @@ __all__ = [
     "DEFAULT_V_MIN",
     "DPSI_MAX_DEG",
     "DPSI_MIN_DEG",
+    "MAX_STRUCTURE_PARAMETERS",
     "MAX_U_MAX_M",
+    "MIN_STRUCTURE_PARAMETERS",
     "MIN_U_MAX_M",
     "SEED_MAX",
 ]
@@ -34,3 +36,7 @@ MAX_U_MAX_M = 1e6
 MIN_U_MAX_M = 1e-3
 """Smallest universe half-width, metres (see :data:`fuzzyterrain.fuzzy.partition.MAX_SPACING_RATIO`
 for why the peaks of eq. 3 then stay at least 1e-15 m apart)."""
+MIN_STRUCTURE_PARAMETERS = 8
+"""Smallest parameter budget of a structure search: the 2 × 2 structure (4 rules and 4 MFs)."""
+MAX_STRUCTURE_PARAMETERS = 2000
+"""Largest parameter budget of a structure search (about 42 × 42 MFs; tens of seconds)."""

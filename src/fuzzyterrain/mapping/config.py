@@ -18,16 +18,27 @@ from fuzzyterrain._limits import (
     DEFAULT_CELL_M,
     DEFAULT_RIDGE,
     DEFAULT_V_MIN,
+    MAX_STRUCTURE_PARAMETERS,
     MAX_U_MAX_M,
+    MIN_STRUCTURE_PARAMETERS,
     MIN_U_MAX_M,
 )
 
 if TYPE_CHECKING:
     from fuzzyterrain.fuzzy.partition import UnevenPartition
 
-__all__ = ["PRESETS", "TRAIN_METHODS", "UNIVERSE_KINDS", "MapConfig"]
+__all__ = [
+    "PRESETS",
+    "STRUCTURES",
+    "TRAIN_METHODS",
+    "UNIVERSE_KINDS",
+    "MapConfig",
+]
 
 TRAIN_METHODS = ("lse", "hybrid", "robust")
+STRUCTURES = ("fixed", "auto")
+"""Values of ``MapConfig.structure``: the paper's ``(2k+1) × (k+1)`` or chosen from the data."""
+
 PRESETS = ("default", "paper")
 """Names of :meth:`MapConfig.preset` (the CLI's ``--preset``)."""
 UNIVERSE_KINDS = ("auto", "front", "around", "extent")
@@ -82,6 +93,18 @@ class MapConfig:
         (:func:`~fuzzyterrain.fuzzy.robust.fit_ground`).
     epochs : int, default 10
         Epochs of hybrid learning.
+    structure : {"fixed", "auto"}, default "fixed"
+        ``"fixed"``: the ``(2k+1) × (k+1)`` MFs of the universe (eq. 3 on a front box);
+        ``"auto"``: MFs per axis and peak positions chosen from the training points
+        (:func:`~fuzzyterrain.fuzzy.structure.search_structure`, scored by GCV), on the same
+        universe; ``train`` then fits the chosen structure (``"hybrid"`` tunes its peaks further).
+    max_parameters : int or None, default None
+        ``structure="auto"`` only: the budget, ``8 <= max_parameters <= 2000``, counted as the
+        paper does (rules plus MFs: 143 for 15 × 8); ``None``: the fixed structure's count, or up
+        to 2000 with ``target_rmse_m``.
+    target_rmse_m : float or None, default None
+        ``structure="auto"`` only, not with ``max_parameters``: the smallest structure whose
+        predicted RMSE (``sqrt`` of the GCV score) is at most this, metres (finite, > 0).
 
     Raises
     ------
@@ -165,11 +188,62 @@ class MapConfig:
         ),
     )
 
+    structure: str = field(
+        default="fixed",
+        metadata=constraint(
+            OneOf(STRUCTURES),
+            cli="--structure",
+            help="rule structure: the paper's (2k+1)x(k+1) (fixed) or MFs and peaks chosen from "
+            "the data by GCV (auto)",
+        ),
+    )
+    max_parameters: int | None = field(
+        default=None,
+        metadata=constraint(
+            Optional(Integer(lo=MIN_STRUCTURE_PARAMETERS, hi=MAX_STRUCTURE_PARAMETERS)),
+            cli="--max-parameters",
+            metavar="N",
+            help="with --structure auto: parameter budget (rules + MFs; 15x8 has 143), or 'none' "
+            "for the fixed structure's count",
+        ),
+    )
+    target_rmse_m: float | None = field(
+        default=None,
+        metadata=constraint(
+            Optional(Real(lo=0.0, lo_open=True)),
+            cli="--target-rmse",
+            metavar="M",
+            help="with --structure auto, instead of --max-parameters: the smallest structure "
+            "whose GCV-predicted RMSE is at most M metres",
+        ),
+    )
+
     def __post_init__(self) -> None:
         from fuzzyterrain.fuzzy.partition import UnevenPartition
         from fuzzyterrain.mapping.reliability import check_cell_m
 
         validate_fields(self)
+        given = [
+            name
+            for name, value in (
+                ("max_parameters", self.max_parameters),
+                ("target_rmse_m", self.target_rmse_m),
+            )
+            if value is not None
+        ]
+        if self.structure == "fixed" and given:
+            msg = (
+                f"MapConfig.{given[0]} needs structure='auto' (the fixed structure has "
+                f"(2k+1) x (k+1) MFs), got structure='fixed' with {given[0]}="
+                f"{getattr(self, given[0])!r}."
+            )
+            raise ValueError(msg)
+        if len(given) == 2:
+            msg = (
+                "MapConfig.max_parameters and MapConfig.target_rmse_m exclude each other (a "
+                f"budget or a target), got {self.max_parameters!r} and {self.target_rmse_m!r}."
+            )
+            raise ValueError(msg)
         u_max_m = 10.0 if self.u_max_m is None else self.u_max_m
         part = UnevenPartition.geometric(k=self.k, r=self.r, u_max_m=u_max_m)  # r with k
         if self.universe == "front" and self.u_max_m is not None and self.cell_m is not None:

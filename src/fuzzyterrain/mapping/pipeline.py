@@ -32,13 +32,14 @@ from numpy.typing import NDArray
 from fuzzyterrain.errors import FitWarning, ScanFormatError, TrainingError
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.robust import GroundFit
+from fuzzyterrain.fuzzy.structure import StructureSearch
 from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.frame import frame_of
 from fuzzyterrain.mapping.ground_layers import with_ground_layers
 from fuzzyterrain.mapping.metrics import Evaluation, evaluate_inside
 from fuzzyterrain.mapping.reliability import check_cell_m, fit_reliability
-from fuzzyterrain.mapping.stages import FITTERS, ScanSource, source_stages
+from fuzzyterrain.mapping.stages import FITTERS, ScanSource, choose_structure, source_stages
 from fuzzyterrain.mapping.universe import choose_universe
 from fuzzyterrain.subsample.result import Subsample
 
@@ -84,6 +85,8 @@ class MapResult:
         How it was chosen.
     universe : str
         How the universe and the cell were chosen (``kind: reason``).
+    structure : StructureSearch or None
+        The search of ``MapConfig.structure="auto"`` (``None`` for the fixed structure).
     """
 
     map: FuzzyElevationMap
@@ -96,18 +99,21 @@ class MapResult:
     smoothing: float = 0.0
     smoothing_criterion: str = "fixed"
     universe: str = "not recorded"
+    structure: StructureSearch | None = None
 
     def summary(self) -> dict[str, Any]:
         """The paper's figures under self-explaining keys (``summary.json``).
 
         The evaluation's keys are ``None`` without an evaluation; a robust fit adds
         ``obstacle_points`` and ``ground_scale_m``. ``smoothing``, ``smoothing_criterion``,
-        ``universe`` (kind and reason) and ``cell_m`` record what was chosen.
+        ``universe`` (kind and reason) and ``cell_m`` record what was chosen; with
+        ``structure="auto"``, ``structure_search`` records the search
+        (:meth:`~fuzzyterrain.fuzzy.structure.StructureSearch.summary`).
         """
         ev = self.evaluation
         part = self.map.partition
         reliable_rmse = None if ev is None or math.isnan(ev.reliable_rmse_m) else ev.reliable_rmse_m
-        out = {
+        out: dict[str, Any] = {
             "rmse_m": None if ev is None else ev.rmse_m,
             "raw_points_in_universe": None if ev is None else ev.raw_points_in_universe,
             "training_points": self.map.training_points,
@@ -128,6 +134,8 @@ class MapResult:
         if self.ground is not None:
             out["obstacle_points"] = int(np.count_nonzero(self.ground.obstacle))
             out["ground_scale_m"] = self.ground.scale_m
+        if self.structure is not None:
+            out["structure_search"] = self.structure.summary()
         return {**out, **self.timings_s, "config": asdict(self.config)}
 
 
@@ -250,7 +258,8 @@ def build_map(
     -------
     MapResult
         The map, the training sample, the evaluation and the time of each stage
-        (``subsample_time_s``, ``train_time_s``, ``mask_time_s``, ``evaluate_time_s`` (with the
+        (``subsample_time_s``, ``structure_time_s`` (the search of ``structure="auto"``, else
+        0), ``train_time_s``, ``mask_time_s``, ``evaluate_time_s`` (with the
         crop of the raw points, which happens without an evaluation too), ``total_time_s``).
     """
     config = MapConfig() if config is None else config
@@ -271,9 +280,13 @@ def build_map(
     inside = partition.contains(pts[:, 0], pts[:, 1])
     train = pts.T[:, inside].T  # (n, 3) with contiguous columns
     n_valid = sample.n_points if config.p is None else stages.valid_returns(source)
-    for problem in _training_problems(
-        source, partition, config.p, sample.n_points, train, raw, n_valid
-    ):
+    problems = _training_problems(source, partition, config.p, sample.n_points, train, raw, n_valid)
+    search, t_search = None, time.perf_counter()
+    if config.structure == "auto":
+        search = choose_structure(train, raw, partition, config)
+        partition = search.partition
+    structure_s = time.perf_counter() - t_search
+    for problem in problems:
         warnings.warn(problem, FitWarning, stacklevel=2)
     fit = FITTERS[config.train](train, partition, config)
     surface = fit.surface
@@ -307,7 +320,8 @@ def build_map(
     t4 = time.perf_counter()
     timings = {
         "subsample_time_s": t1 - t0,
-        "train_time_s": t2 - t1_fit,
+        "structure_time_s": structure_s,
+        "train_time_s": t2 - t1_fit - structure_s,
         "mask_time_s": t3 - t2,
         "evaluate_time_s": t4 - t3 + t1_fit - t1,  # with the crop of the raw points
         "total_time_s": t4 - t0,
@@ -323,4 +337,5 @@ def build_map(
         fit.smoothing,
         fit.criterion,
         universe,
+        search,
     )

@@ -37,6 +37,7 @@ from fuzzyterrain.fuzzy.normal_equations import NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.robust import GroundFit, fit_ground
 from fuzzyterrain.fuzzy.selection import choose_smoothing
+from fuzzyterrain.fuzzy.structure import StructureSearch, raw_shares, search_structure
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.fuzzy.training import fit_elevation
 from fuzzyterrain.mapping.config import MapConfig
@@ -53,6 +54,7 @@ __all__ = [
     "Fitter",
     "ScanSource",
     "SourceStages",
+    "choose_structure",
     "source_stages",
 ]
 
@@ -204,3 +206,33 @@ def _fit_robust(
 
 FITTERS: dict[str, Fitter] = {"lse": _fit_lse, "hybrid": _fit_hybrid, "robust": _fit_robust}
 """The elevation fitters by name (the values of ``MapConfig.train``)."""
+
+
+def choose_structure(
+    train: NDArray[np.float64],
+    raw: NDArray[np.float64],
+    partition: UnevenPartition,
+    config: MapConfig,
+) -> StructureSearch:
+    """The rule structure of ``MapConfig.structure="auto"`` on the universe of ``partition``.
+
+    The search (:func:`~fuzzyterrain.fuzzy.structure.search_structure`) scores each candidate by
+    GCV with the training points weighted by the raw returns nearest each
+    (:func:`~fuzzyterrain.fuzzy.structure.raw_shares`, the paper's all-returns RMSE). For
+    ``train="robust"`` the fits and the score also carry the weights of a robust ground fit on
+    ``partition`` (0 on obstacles), so the ground, not the obstacles, decides.
+    """
+    shares = raw_shares(train, raw)
+    weights = None
+    if config.train == "robust":
+        weights = fit_ground(_equations(train, partition), ridge=config.ridge).weights
+        shares = shares * weights
+    return search_structure(
+        train,
+        partition,
+        max_parameters=config.max_parameters,
+        target_rmse_m=config.target_rmse_m,
+        weights=weights,
+        score_weights=shares,
+        ridge=config.ridge,
+    )

@@ -1,0 +1,126 @@
+"""The fit of one candidate rule structure and its GCV score (private helper of ``structure``).
+
+A candidate is a pair of peak lists. Its weighted least-squares fit (smoothing 0, ridge toward the
+weighted mean, as :meth:`~fuzzyterrain.fuzzy.normal_equations.NormalEquations.solve`) is scored by
+generalised cross-validation ::
+
+    GCV = W · RSS / (W − tr H)²,    tr H = R − ridge · tr (G + ridge·I)⁻¹
+
+(``W = Σ w``, ``R`` rules), an estimate of the weighted mean squared prediction error at new
+points that needs no refit. The normal equations are accumulated straight from the per-axis
+locations of the points (ten ``bincount`` calls of the corner-strength products), which a search
+reuses for the axis a candidate does not change.
+"""
+
+from __future__ import annotations
+
+from contextlib import AbstractContextManager, nullcontext
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg import lapack
+
+from fuzzyterrain.fuzzy.partition import TriangularPartition
+
+__all__ = ["AxisLocation", "CandidateFit", "fit_candidate", "locate_axis", "one_blas_thread"]
+
+
+def one_blas_thread() -> AbstractContextManager[Any]:
+    """Limit BLAS to one thread while it lasts, if threadpoolctl is installed.
+
+    The candidate systems are small (``R <= 2000``): threaded BLAS only adds synchronisation,
+    which on a busy 2-core machine made a 143-parameter search take 24 s instead of 0.7 s.
+    """
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:
+        return nullcontext()
+    limit: AbstractContextManager[Any] = threadpool_limits(limits=1, user_api="blas")
+    return limit
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class AxisLocation:
+    """Points located on the peaks of one axis.
+
+    Attributes
+    ----------
+    peaks_m : (n,) float64
+    index : (N,) intp
+        Interval ``i`` of each point, ``peaks[i] <= u <= peaks[i+1]``.
+    weight : (N,) float64
+        Membership of the upper peak of the interval.
+    """
+
+    peaks_m: NDArray[np.float64]
+    index: NDArray[np.intp]
+    weight: NDArray[np.float64]
+
+
+def locate_axis(peaks_m: NDArray[np.float64], u_m: NDArray[np.float64]) -> AxisLocation:
+    """Locate ``u_m`` (all inside ``[peaks[0], peaks[-1]]``) on strictly increasing peaks."""
+    index, weight, _ = TriangularPartition(peaks_m).locate(u_m)
+    return AxisLocation(np.asarray(peaks_m, dtype=np.float64), index, weight)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class CandidateFit:
+    """The fit of one structure: consequents ``(n_x, n_y)``, residuals ``(N,)`` and the score."""
+
+    consequents: NDArray[np.float64]
+    residuals_m: NDArray[np.float64]
+    gcv_m2: float
+    effective_parameters: float
+
+
+def fit_candidate(
+    x: AxisLocation,
+    y: AxisLocation,
+    z_m: NDArray[np.float64],
+    weights: NDArray[np.float64],
+    *,
+    ridge: float,
+    score_weights: NDArray[np.float64] | None = None,
+) -> CandidateFit:
+    """Weighted least-squares fit of the structure ``x.peaks × y.peaks`` and its GCV score.
+
+    ``z_m`` and ``weights`` are ``(N,)`` (weights ``>= 0`` with a positive sum); ``ridge > 0``.
+    """
+    nx, ny = x.peaks_m.size, y.peaks_m.size
+    n_rules = nx * ny
+    base = x.index * ny + y.index
+    rules = (base, base + 1, base + ny, base + ny + 1)
+    ux, uy = 1.0 - x.weight, 1.0 - y.weight
+    strength = (ux * uy, ux * y.weight, x.weight * uy, x.weight * y.weight)
+    weighted = tuple(s * weights for s in strength)
+    w_sum = float(weights.sum())
+    mean = float(weights @ z_m) / w_sum
+    zc = z_m - mean
+    gram = np.zeros((n_rules, n_rules))
+    rhs = np.zeros(n_rules)
+    for k in range(4):
+        rhs += np.bincount(rules[k], weighted[k] * zc, minlength=n_rules)
+        for m in range(k, 4):
+            flat = rules[k] * n_rules + rules[m]
+            g = np.bincount(flat, weighted[k] * strength[m], minlength=n_rules * n_rules)
+            g = g.reshape(n_rules, n_rules)
+            gram += g if m == k else g + g.T
+    system = gram.copy()
+    system[np.diag_indices(n_rules)] += ridge
+    factor, info = lapack.dpotrf(system, lower=True)
+    if info != 0:  # cannot happen for ridge > 0 and finite data; kept for a clear failure
+        msg = f"the least-squares system of a {nx} x {ny} candidate is not positive definite."
+        raise ArithmeticError(msg)
+    a, _ = lapack.dpotrs(factor, rhs, lower=True)
+    inverse, _ = lapack.dpotri(factor, lower=True)
+    trace = n_rules - ridge * float(np.trace(inverse))
+    a = np.asarray(a) + mean
+    fitted = sum(s * a[r] for s, r in zip(strength, rules, strict=True))
+    residuals = np.asarray(z_m - fitted, dtype=np.float64)
+    v = weights if score_weights is None else score_weights
+    mse = float(v @ (residuals * residuals)) / float(v.sum())
+    dof = 1.0 - trace / w_sum
+    gcv = mse / dof**2 if dof > 0 else float("inf")
+    return CandidateFit(a.reshape(nx, ny), residuals, gcv, trace)
