@@ -1,15 +1,18 @@
-"""The fit of one candidate rule structure and its GCV score (private helper of ``structure``).
+"""The fit of one candidate rule structure and its held-out score (helper of ``structure``).
 
 A candidate is a pair of peak lists. Its weighted least-squares fit (smoothing 0, ridge toward the
 weighted mean, as :meth:`~fuzzyterrain.fuzzy.normal_equations.NormalEquations.solve`) is scored by
-generalised cross-validation ::
+exact leave-one-out cross-validation: for a linear smoother the residual of point ``i`` fitted
+without it is ``r_i / (1 − h_i)`` with the leverage ``h_i = w_i φ_iᵀ (G + ridge·I)⁻¹ φ_i``, so ::
 
-    GCV = W · RSS / (W − tr H)²,    tr H = R − ridge · tr (G + ridge·I)⁻¹
+    score = Σ v_i (r_i / (1 − h_i))² / Σ v_i
 
-(``W = Σ w``, ``R`` rules), an estimate of the weighted mean squared prediction error at new
-points that needs no refit. The normal equations are accumulated straight from the per-axis
-locations of the points (ten ``bincount`` calls of the corner-strength products), which a search
-reuses for the axis a candidate does not change.
+(``v`` the score weights, default the fit weights ``w``) is the mean squared error at points the
+fit did not see, without refitting. A point that alone determines its rules (``h → 1``) gets a
+huge held-out residual, so structures with rules resting on a handful of points score badly
+(generalised cross-validation, which averages the leverages, misses exactly those). The normal
+equations are accumulated straight from the per-axis locations of the points (ten ``bincount``
+calls of the corner-strength products), which a search reuses for the axis a candidate keeps.
 """
 
 from __future__ import annotations
@@ -23,6 +26,8 @@ from numpy.typing import NDArray
 from scipy.linalg import lapack
 
 from fuzzyterrain.fuzzy.partition import TriangularPartition
+
+_MIN_LEAVE_OUT = 1e-9  # least 1 - h of a point (h -> 1: the point alone sets its rules)
 
 __all__ = ["AxisLocation", "CandidateFit", "fit_candidate", "locate_axis", "one_blas_thread"]
 
@@ -67,11 +72,12 @@ def locate_axis(peaks_m: NDArray[np.float64], u_m: NDArray[np.float64]) -> AxisL
 
 @dataclass(frozen=True, slots=True, eq=False)
 class CandidateFit:
-    """The fit of one structure: consequents ``(n_x, n_y)``, residuals ``(N,)`` and the score."""
+    """The fit of one structure: consequents ``(n_x, n_y)``, residuals ``(N,)``, the
+    leave-one-out score (m²) and the trace of the hat matrix."""
 
     consequents: NDArray[np.float64]
     residuals_m: NDArray[np.float64]
-    gcv_m2: float
+    loo_m2: float
     effective_parameters: float
 
 
@@ -84,7 +90,7 @@ def fit_candidate(
     ridge: float,
     score_weights: NDArray[np.float64] | None = None,
 ) -> CandidateFit:
-    """Weighted least-squares fit of the structure ``x.peaks × y.peaks`` and its GCV score.
+    """Weighted least-squares fit of the structure ``x.peaks × y.peaks`` and its held-out score.
 
     ``z_m`` and ``weights`` are ``(N,)`` (weights ``>= 0`` with a positive sum); ``ridge > 0``.
     """
@@ -115,12 +121,18 @@ def fit_candidate(
         raise ArithmeticError(msg)
     a, _ = lapack.dpotrs(factor, rhs, lower=True)
     inverse, _ = lapack.dpotri(factor, lower=True)
+    inverse = np.tril(inverse) + np.tril(inverse, -1).T
     trace = n_rules - ridge * float(np.trace(inverse))
     a = np.asarray(a) + mean
     fitted = sum(s * a[r] for s, r in zip(strength, rules, strict=True))
     residuals = np.asarray(z_m - fitted, dtype=np.float64)
+    leverage = np.zeros_like(z_m)
+    for k in range(4):
+        for m in range(k, 4):
+            term = strength[k] * strength[m] * inverse[rules[k], rules[m]]
+            leverage += term if m == k else 2 * term
+    leverage *= weights
+    loo = residuals / np.maximum(1.0 - leverage, _MIN_LEAVE_OUT)
     v = weights if score_weights is None else score_weights
-    mse = float(v @ (residuals * residuals)) / float(v.sum())
-    dof = 1.0 - trace / w_sum
-    gcv = mse / dof**2 if dof > 0 else float("inf")
-    return CandidateFit(a.reshape(nx, ny), residuals, gcv, trace)
+    score = float(v @ (loo * loo)) / float(v.sum())
+    return CandidateFit(a.reshape(nx, ny), residuals, score, trace)

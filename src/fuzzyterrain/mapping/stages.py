@@ -37,7 +37,7 @@ from fuzzyterrain.fuzzy.normal_equations import NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.robust import GroundFit, fit_ground
 from fuzzyterrain.fuzzy.selection import choose_smoothing
-from fuzzyterrain.fuzzy.structure import StructureSearch, raw_shares, search_structure
+from fuzzyterrain.fuzzy.structure import StructureSearch, sample_shares, search_structure
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.fuzzy.training import fit_elevation
 from fuzzyterrain.mapping.config import MapConfig
@@ -217,16 +217,19 @@ def choose_structure(
     """The rule structure of ``MapConfig.structure="auto"`` on the universe of ``partition``.
 
     The search (:func:`~fuzzyterrain.fuzzy.structure.search_structure`) scores each candidate by
-    GCV with the training points weighted by the raw returns nearest each
-    (:func:`~fuzzyterrain.fuzzy.structure.raw_shares`, the paper's all-returns RMSE). For
-    ``train="robust"`` the fits and the score also carry the weights of a robust ground fit on
-    ``partition`` (0 on obstacles), so the ground, not the obstacles, decides.
+    its leave-one-out error with the training points weighted by what they stand for
+    (:func:`~fuzzyterrain.fuzzy.structure.sample_shares`): the raw returns for ``"lse"`` and
+    ``"hybrid"`` (the paper's objective, the RMSE over all raw returns), the area for
+    ``"robust"`` (a ground model, judged over the ground). For ``"robust"`` the fits and the
+    score also carry the weights of a robust ground fit on ``partition`` (0 on obstacles), so the
+    ground, not the obstacles, decides.
     """
-    shares = raw_shares(train, raw)
     weights = None
     if config.train == "robust":
         weights = fit_ground(_equations(train, partition), ridge=config.ridge).weights
-        shares = shares * weights
+        shares = sample_shares(train, partition.bounds_m) * weights
+    else:
+        shares = sample_shares(train, partition.bounds_m, raw_m=raw)
     return search_structure(
         train,
         partition,
