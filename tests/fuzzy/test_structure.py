@@ -134,7 +134,7 @@ def test_sample_shares__raw_and_area_weights() -> None:
         [
             rng.uniform(0.1, 0.4, (48, 2)),  # 3 per training point
             rng.uniform(0.6, 0.9, (16, 2)),  # 1 per training point
-            rng.uniform(0.1, 0.4, (10, 2)) + [0.0, 0.5],  # a cell without training points
+            rng.uniform(0.1, 0.4, (10, 2)) + np.array([0.0, 0.5]),  # a cell without training pts
             [[5.0, 5.0]],  # outside the universe
         ]
     )
