@@ -48,7 +48,9 @@ for scene in list_scenes():
             s = m.sample(X[keep], Y[keep])
             ok = (s["reliability"] >= m.v_min) & np.isfinite(s["elevation_m"])
             out[name + " raw"] = res.evaluation.rmse_m if res.evaluation else float("nan")
-            out[name + " truth"] = float(np.sqrt(np.mean((s["elevation_m"][ok] - g[keep][ok]) ** 2)))
+            out[name + " truth"] = float(
+                np.sqrt(np.mean((s["elevation_m"][ok] - g[keep][ok]) ** 2))
+            )
             out[name + " params"] = m.partition.n_parameters
             out[name + " grid"] = "x".join(map(str, m.partition.shape))
             out[name + " search_s"] = res.timings_s["structure_time_s"]

@@ -100,19 +100,21 @@ def fit_candidate(
     rules = (base, base + 1, base + ny, base + ny + 1)
     ux, uy = 1.0 - x.weight, 1.0 - y.weight
     strength = (ux * uy, ux * y.weight, x.weight * uy, x.weight * y.weight)
-    weighted = tuple(s * weights for s in strength)
     w_sum = float(weights.sum())
     mean = float(weights @ z_m) / w_sum
-    zc = z_m - mean
-    gram = np.zeros((n_rules, n_rules))
-    rhs = np.zeros(n_rules)
-    for k in range(4):
-        rhs += np.bincount(rules[k], weighted[k] * zc, minlength=n_rules)
-        for m in range(k, 4):
-            flat = rules[k] * n_rules + rules[m]
-            g = np.bincount(flat, weighted[k] * strength[m], minlength=n_rules * n_rules)
-            g = g.reshape(n_rules, n_rules)
-            gram += g if m == k else g + g.T
+    zc = weights * (z_m - mean)
+    rhs = sum(
+        np.bincount(r, s * zc, minlength=n_rules) for s, r in zip(strength, rules, strict=True)
+    )
+    # the 10 corner pairs (k <= m): flat G index and strength product of every point, (10, N)
+    pairs = [(k, m) for k in range(4) for m in range(k, 4)]
+    flat = np.stack([rules[k] * n_rules + rules[m] for k, m in pairs])
+    product = np.stack([strength[k] * strength[m] for k, m in pairs])
+    off = np.array([k != m for k, m in pairs])
+    upper = np.bincount(flat[off].ravel(), (product[off] * weights).ravel(), n_rules * n_rules)
+    diag = np.bincount(flat[~off].ravel(), (product[~off] * weights).ravel(), n_rules * n_rules)
+    upper = upper.reshape(n_rules, n_rules)
+    gram = diag.reshape(n_rules, n_rules) + upper + upper.T
     system = gram.copy()
     system[np.diag_indices(n_rules)] += ridge
     factor, info = lapack.dpotrf(system, lower=True)
@@ -126,11 +128,7 @@ def fit_candidate(
     a = np.asarray(a) + mean
     fitted = sum(s * a[r] for s, r in zip(strength, rules, strict=True))
     residuals = np.asarray(z_m - fitted, dtype=np.float64)
-    leverage = np.zeros_like(z_m)
-    for k in range(4):
-        for m in range(k, 4):
-            term = strength[k] * strength[m] * inverse[rules[k], rules[m]]
-            leverage += term if m == k else 2 * term
+    leverage = np.einsum("p,pn->n", np.where(off, 2.0, 1.0), product * inverse.take(flat))
     leverage *= weights
     loo = residuals / np.maximum(1.0 - leverage, _MIN_LEAVE_OUT)
     v = weights if score_weights is None else score_weights

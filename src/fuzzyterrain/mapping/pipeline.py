@@ -285,7 +285,7 @@ def build_map(
     if config.structure == "auto":
         search = choose_structure(train, raw, partition, config)
         partition = search.partition
-    structure_s = time.perf_counter() - t_search
+    structure_s = 0.0 if search is None else time.perf_counter() - t_search
     for problem in problems:
         warnings.warn(problem, FitWarning, stacklevel=2)
     fit = FITTERS[config.train](train, partition, config)
