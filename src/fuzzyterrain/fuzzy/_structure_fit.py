@@ -114,8 +114,7 @@ def fit_candidate(
     upper = np.bincount(flat[off].ravel(), (product[off] * weights).ravel(), n_rules * n_rules)
     diag = np.bincount(flat[~off].ravel(), (product[~off] * weights).ravel(), n_rules * n_rules)
     upper = upper.reshape(n_rules, n_rules)
-    gram = diag.reshape(n_rules, n_rules) + upper + upper.T
-    system = gram.copy()
+    system = np.asarray(diag.reshape(n_rules, n_rules) + upper + upper.T, dtype=np.float64)
     system[np.diag_indices(n_rules)] += ridge
     factor, info = lapack.dpotrf(system, lower=True)
     if info != 0:  # cannot happen for ridge > 0 and finite data; kept for a clear failure
