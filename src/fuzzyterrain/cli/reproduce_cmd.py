@@ -87,6 +87,12 @@ def add_parser(subparsers: Any) -> None:
     add_pose_arguments(p.add_argument_group("point clouds and bags"))
     add_filter_arguments(p.add_argument_group("filters (SCAN files)"))
     p.add_argument("--no-figures", action="store_true", help="do not write the figures")
+    p.add_argument(
+        "--pareto",
+        action="store_true",
+        help="also compare the automatic rule structures (RMSE against parameters, 20-1000) with "
+        "15x8, 7x4, [23] and QSlim: pareto.md, pareto.json, pareto.png (about 20 s per scene)",
+    )
     p.add_argument("--force", action="store_true", help="replace an existing output folder")
     p.set_defaults(run=run)
 
@@ -112,6 +118,7 @@ def run(args: argparse.Namespace) -> int:
         min_range_m=args.min_range,
         max_height_m=args.max_height,
         figures=not args.no_figures,
+        pareto=args.pareto,
         force=args.force,
         quiet=args.quiet,
     )
@@ -163,6 +170,7 @@ def reproduce_command(
     min_range_m: float | None = None,
     max_height_m: float | None = None,
     figures: bool = True,
+    pareto: bool = False,
     force: bool = False,
     quiet: bool = False,
 ) -> int:
@@ -219,6 +227,10 @@ def reproduce_command(
         with progress_bar(not quiet) as progress:
             results = run_experiments(inputs, config, progress=progress)
         written, findings = write_report(stage, results, figures=figures, extra=extra)
+        if pareto:
+            from fuzzyterrain.evaluation.pareto import pareto_report
+
+            written = sorted([*written, *pareto_report(stage, inputs, config, results)])
     if not quiet:
         print(summary_text(results, findings))
         print(f"wrote {out}/: {', '.join(written)} ({time.perf_counter() - t0:.1f} s in all)")

@@ -14,6 +14,7 @@ from fuzzyterrain.evaluation.config import RULE_STRUCTURES
 from fuzzyterrain.evaluation.figures import FIGURE_FILES
 from fuzzyterrain.evaluation.findings import Finding, FindingRules, evaluate_findings
 from fuzzyterrain.evaluation.paper import PAPER_TABLE1, PAPER_TABLE2
+from fuzzyterrain.evaluation.pareto import PARETO_FILES
 from fuzzyterrain.evaluation.results import ExperimentResults
 from fuzzyterrain.evaluation.tables import table1_rows, table2_rows, table_csv, table_markdown
 from fuzzyterrain.export.outdir import OutputLayout
@@ -33,7 +34,7 @@ _TEXT_FILES = ("table1.md", "table2.md", "table1.csv", "table2.csv", "findings.m
 REPORT_LAYOUT = OutputLayout(
     marker="results.json",
     tag=RESULTS_FORMAT,
-    files=frozenset({*_TEXT_FILES, *FIGURE_FILES, "results.json"}),
+    files=frozenset({*_TEXT_FILES, *FIGURE_FILES, *PARETO_FILES, "results.json"}),
 )
 """Everything :func:`write_report` (``fuzzyterrain reproduce``) writes into its output folder."""
 
