@@ -8,10 +8,13 @@ The closing lines say whether each target is met, with the numbers:
 
 - paper preset: the mean raw RMSE over the seeds is at least 5 % lower than 15 × 8's on at least
   3 of the 4 scenes, with at most 143 parameters;
-- the search costs at most 2 s per scan (the largest ``structure_time_s``).
+- the search costs at most 2 s per scan (the largest ``structure_time_s``, wall time; also the
+  CPU time of the auto map minus the fixed map's, which a machine loaded by other jobs inflates
+  less).
 """
 
 import sys
+import time
 import warnings
 
 import numpy as np
@@ -38,7 +41,9 @@ for scene in list_scenes():
         for name, cfg in settings.items():
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", FitWarning)
+                cpu = time.process_time()
                 res = build_map(scan, cfg)
+                out[name + " cpu_s"] = time.process_time() - cpu
             m = res.map
             x0, x1, y0, y1 = m.partition.bounds_m
             xs, ys = np.arange(x0 + 0.05, x1, 0.1), np.arange(y0 + 0.05, y1, 0.1)
@@ -78,8 +83,16 @@ for scene in list_scenes():
             f"parameters"
         )
 search = max(float(o[k]) for o in rows for k in o if str(k).endswith("auto search_s"))
+cpu = max(
+    float(o[f"{kind} auto cpu_s"]) - float(o[f"{kind} fixed cpu_s"])
+    for o in rows
+    for kind in ("paper", "default")
+)
 print(
     f"TARGET raw RMSE >= 5 % lower on >= 3 of 4 scenes (paper preset, <= {BUDGET} parameters): "
     f"{'MET' if met >= 3 else 'NOT MET'} ({met} of 4)"
 )
-print(f"TARGET search <= 2 s per scan: {'MET' if search <= 2 else 'NOT MET'} (max {search:.2f} s)")
+print(
+    f"TARGET search <= 2 s per scan: {'MET' if search <= 2 else 'NOT MET'} (max {search:.2f} s "
+    f"wall; max extra CPU time of an auto map {cpu:.2f} s)"
+)
