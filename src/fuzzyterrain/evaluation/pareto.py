@@ -4,7 +4,9 @@ For one scene, :func:`pareto_scene` builds the map of ``structure="auto"`` with 
 budget of :data:`PARETO_BUDGETS` (the experiment's map settings, 15 × 8's universe, ``p = 0.5``)
 and, for every budget, fits its best candidate within that budget (:meth:`StructureSearch.
 best_within <fuzzyterrain.fuzzy.structure.StructureSearch.best_within>`: the refinement passes
-through the smaller structures first) with the experiment's fitter. Each is scored like Table 1:
+through the smaller structures first; at 39 and 143 parameters, the sizes of 7 × 4 and 15 × 8,
+also a search with that budget, whose sweeps include eq. 3 at that size: the lower score wins)
+with the experiment's fitter. Each is scored like Table 1:
 the RMSE over all raw returns in the universe. The comparison points come from the experiment's
 rows (:class:`~fuzzyterrain.evaluation.results.SceneResult`): the paper's 15 × 8 and 7 × 4 at
 ``p = 0.5``, [23] and the QSlim meshes (their RMSE is over the raw returns inside the mesh
@@ -45,6 +47,7 @@ PARETO_BUDGETS = (20, 30, 39, 50, 80, 143, 200, 300, 500, 700, 1000)
 are 7 × 4's and 15 × 8's)."""
 PARETO_FILES = ("pareto.md", "pareto.json", "pareto.png")
 """What :func:`write_pareto` writes (``pareto.png`` only with matplotlib)."""
+_DIRECT = (39, 143)  # 7 x 4's and 15 x 8's parameters: searched with these budgets too
 _COMPARED = ("15x8 p=0.5", "7x4 p=0.5", "15x8 [23]", "qslim 1000", "qslim 100")
 
 
@@ -109,7 +112,7 @@ def pareto_scene(
 
     from fuzzyterrain.errors import FitWarning
     from fuzzyterrain.mapping.pipeline import build_map
-    from fuzzyterrain.mapping.stages import FITTERS
+    from fuzzyterrain.mapping.stages import FITTERS, choose_structure
 
     if not isinstance(inp, SceneInput) or not isinstance(result, SceneResult):
         msg = f"inp and result must be a SceneInput and a SceneResult, got {type(inp).__name__}."
@@ -129,6 +132,10 @@ def pareto_scene(
         seen: set[tuple[tuple[float, ...], tuple[float, ...]]] = set()
         for b in sorted(budgets):
             cand = search.best_within(b)
+            if b in _DIRECT:  # the sweeps at the paper's own sizes, too
+                own = replace(cfg, max_parameters=b)
+                direct = choose_structure(train, raw, config.map.partition(), own).chosen
+                cand = min(cand, direct, key=lambda c: c.score_m2)
             if (cand.x_peaks_m, cand.y_peaks_m) in seen:
                 continue
             seen.add((cand.x_peaks_m, cand.y_peaks_m))
