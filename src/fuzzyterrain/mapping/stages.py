@@ -36,6 +36,7 @@ from fuzzyterrain.fuzzy.normal_equations import NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.robust import GroundFit, fit_ground
 from fuzzyterrain.fuzzy.selection import choose_smoothing
+from fuzzyterrain.fuzzy.structure import StructureSearch, sample_shares, search_structure
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.fuzzy.training import fit_elevation
 from fuzzyterrain.mapping.config import MapConfig
@@ -52,6 +53,7 @@ __all__ = [
     "Fitter",
     "ScanSource",
     "SourceStages",
+    "choose_structure",
     "source_stages",
 ]
 
@@ -205,3 +207,36 @@ def _fit_robust(
 
 FITTERS: dict[str, Fitter] = {"lse": _fit_lse, "hybrid": _fit_hybrid, "robust": _fit_robust}
 """The elevation fitters by name (the values of ``MapConfig.train``)."""
+
+
+def choose_structure(
+    train: NDArray[np.float64],
+    raw: NDArray[np.float64],
+    partition: UnevenPartition,
+    config: MapConfig,
+) -> StructureSearch:
+    """The rule structure of ``MapConfig.structure="auto"`` on the universe of ``partition``.
+
+    The search (:func:`~fuzzyterrain.fuzzy.structure.search_structure`) scores each candidate by
+    its leave-one-out error with the training points weighted by what they stand for
+    (:func:`~fuzzyterrain.fuzzy.structure.sample_shares`): the raw returns for ``"lse"`` and
+    ``"hybrid"`` (the paper's objective, the RMSE over all raw returns), the area for
+    ``"robust"`` (a ground model, judged over the ground). For ``"robust"`` the fits and the
+    score also carry the weights of a robust ground fit on ``partition`` (0 on obstacles), so the
+    ground, not the obstacles, decides.
+    """
+    weights = None
+    if config.train == "robust":
+        weights = fit_ground(_equations(train, partition), ridge=config.ridge).weights
+        shares = sample_shares(train, partition.bounds_m) * weights
+    else:
+        shares = sample_shares(train, partition.bounds_m, raw_m=raw)
+    return search_structure(
+        train,
+        partition,
+        max_parameters=config.max_parameters,
+        target_rmse_m=config.target_rmse_m,
+        weights=weights,
+        score_weights=shares,
+        ridge=config.ridge,
+    )
