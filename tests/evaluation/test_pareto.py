@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from collections.abc import Callable
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
@@ -15,7 +16,7 @@ from fuzzyterrain.evaluation.scenes import SceneInput
 from fuzzyterrain.scan import RangeScan
 
 
-def _result(rmse_15x8: float, rmse_7x4: float) -> SceneResult:
+def _result(rmse_15x8: float, rmse_7x4: float, seed: int | None = None) -> SceneResult:
     rows = (
         ModelResult(
             scene="s",
@@ -37,6 +38,7 @@ def _result(rmse_15x8: float, rmse_7x4: float) -> SceneResult:
     )
     return SceneResult(
         name="s",
+        seed=seed,
         source="test",
         paper_scene=None,
         n_returns=1,
@@ -79,3 +81,35 @@ def test_pareto_scene__refuses_wrong_inputs() -> None:
     """Catches: a comparison built from the wrong kind of result."""
     with pytest.raises(TypeError, match="SceneInput and a SceneResult"):
         pareto_scene("scan", ExperimentConfig(), _result(1.0, 1.0))  # type: ignore[arg-type]
+
+
+def test_pareto_report__pairs_each_scene_with_its_own_seed(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """With several seeds, the comparison runs on the first seed only, against that seed's
+    rows. Catches: results keyed by scene name alone (the last seed's 15 x 8 RMSE compared with
+    the first seed's terrain) or one comparison per seed written over each other."""
+    from fuzzyterrain.evaluation import pareto
+    from fuzzyterrain.evaluation.results import ExperimentResults
+    from fuzzyterrain.evaluation.scenes import SimulatedScene
+
+    seen: list[tuple[int, float | None]] = []
+
+    def fake_scene(inp: object, config: object, result: SceneResult) -> SceneResult:
+        key = result.model("15x8 p=0.5")
+        assert key is not None and result.seed is not None
+        seen.append((result.seed, key.rmse_m))
+        return result
+
+    monkeypatch.setattr(pareto, "pareto_scene", fake_scene)
+    monkeypatch.setattr(pareto, "write_pareto", lambda out, scenes: ["pareto.md"])
+    monkeypatch.setattr(SimulatedScene, "load", lambda self: SimpleNamespace(name="s"))
+    results = ExperimentResults(
+        config=ExperimentConfig(),
+        scenes=(_result(1.0, 2.0, seed=3), _result(5.0, 6.0, seed=4)),
+        figure=None,
+        run_time_s=0.0,
+    )
+    inputs = [SimulatedScene(scene="none", seed=3), SimulatedScene(scene="none", seed=4)]
+    assert pareto.pareto_report(tmp_path, inputs, ExperimentConfig(), results) == ["pareto.md"]
+    assert seen == [(3, 1.0)]

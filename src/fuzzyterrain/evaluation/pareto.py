@@ -256,11 +256,16 @@ def pareto_report(
     config: ExperimentConfig,
     results: ExperimentResults,
 ) -> list[str]:
-    """:func:`pareto_scene` for every input of ``results`` (simulated scenes are simulated
-    again), written by :func:`write_pareto` into ``out``; returns the names written."""
-    rows = {sc.name: sc for sc in results.scenes}
+    """:func:`pareto_scene` for every input of ``results`` at the first seed (simulated scenes
+    are simulated again; each is compared with its own seed's rows), written by
+    :func:`write_pareto` into ``out``; returns the names written."""
+    rows = {(sc.name, sc.seed): sc for sc in results.scenes}
+    first = results.seeds[0]
     scenes = []
     for item in inputs:
+        seed = item.seed if isinstance(item, SimulatedScene) else None
+        if seed != first:
+            continue
         inp = item.load() if isinstance(item, SimulatedScene) else item
-        scenes.append(pareto_scene(inp, config, rows[inp.name]))
+        scenes.append(pareto_scene(inp, config, rows[(inp.name, seed)]))
     return write_pareto(out, tuple(scenes))
