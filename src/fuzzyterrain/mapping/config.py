@@ -25,11 +25,13 @@ from fuzzyterrain._limits import (
 if TYPE_CHECKING:
     from fuzzyterrain.fuzzy.partition import UnevenPartition
 
-__all__ = ["PRESETS", "TRAIN_METHODS", "UNIVERSE_KINDS", "MapConfig"]
+__all__ = ["PRESETS", "RELIABILITY_MODELS", "TRAIN_METHODS", "UNIVERSE_KINDS", "MapConfig"]
 
 TRAIN_METHODS = ("lse", "hybrid", "robust")
 PRESETS = ("default", "paper")
 """Names of :meth:`MapConfig.preset` (the CLI's ``--preset``)."""
+RELIABILITY_MODELS = ("seen", "paper")
+"""Values of ``MapConfig.reliability`` (see :mod:`fuzzyterrain.mapping.reliability`)."""
 UNIVERSE_KINDS = ("auto", "front", "around", "extent")
 """Values of ``MapConfig.universe`` (the kinds of
 :func:`~fuzzyterrain.mapping.universe.choose_universe`)."""
@@ -46,7 +48,7 @@ class MapConfig:
     The defaults make a terrain model: the robust ground fit (obstacles do not pull the surface
     up), the smoothing weight chosen by REML and the universe and cell chosen from the data.
     :meth:`paper` gives the paper's setting (least squares, no smoothing, the 10 m front box, δ =
-    0.1 m).
+    0.1 m, the paper's reliability).
 
     Parameters
     ----------
@@ -65,7 +67,13 @@ class MapConfig:
     p : float or None, default 0.5
         Spherical sub-sampling factor in ``(0, 1]``; ``None`` trains on all raw points.
     cell_m : float or None, default None
-        Occupancy cell of the reliability mask, metres; ``None``: from the universe.
+        Cell δ of the reliability mask's grid, metres; ``None``: from the universe.
+    reliability : {"seen", "paper"}, default "seen"
+        ``"seen"``: ``V`` is 1 where raw returns show that the ground was observed (a return
+        within 1.5 δ of a node of the δ grid) and 0 elsewhere, on its own partition of peaks δ
+        apart (:func:`~fuzzyterrain.mapping.reliability.fit_seen`); ``"paper"``: the bounded
+        fit of the training points' occupancy grid on ``H``'s partition (section 2.3,
+        :func:`~fuzzyterrain.mapping.reliability.fit_reliability`).
     v_min : float, default 0.1
         Reliability threshold of the masked elevation.
     smoothing : float or "auto", default "auto"
@@ -136,6 +144,15 @@ class MapConfig:
             help="mask cell, metres, or 'none' for one from the universe",
         ),
     )
+    reliability: str = field(
+        default="seen",
+        metadata=constraint(
+            OneOf(RELIABILITY_MODELS),
+            cli="--reliability",
+            help="mask V: 1 where returns show the ground was observed (seen) or the paper's "
+            "fit of the training points' occupancy (paper)",
+        ),
+    )
     v_min: float = field(
         default=DEFAULT_V_MIN,
         metadata=constraint(Real(lo=0.0, hi=1.0), cli="--v-min", help="reliability threshold"),
@@ -178,9 +195,11 @@ class MapConfig:
     @classmethod
     def paper(cls, **overrides: Any) -> MapConfig:
         """The paper's setting: ``train="lse"``, ``smoothing=0``, the front box with
-        ``u_max_m=10`` and ``cell_m=0.1``; ``overrides`` replace any field."""
+        ``u_max_m=10``, ``cell_m=0.1`` and ``reliability="paper"``; ``overrides`` replace any
+        field."""
         paper: dict[str, Any] = {
             "train": "lse",
+            "reliability": "paper",
             "smoothing": 0.0,
             "universe": "front",
             "u_max_m": 10.0,

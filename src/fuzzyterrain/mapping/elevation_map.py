@@ -13,7 +13,7 @@ from numpy.typing import ArrayLike, NDArray
 from fuzzyterrain._checks import integer, real
 from fuzzyterrain._limits import DEFAULT_V_MIN
 from fuzzyterrain.fuzzy.partition import UnevenPartition
-from fuzzyterrain.fuzzy.sugeno import SugenoSurface, locate_cells
+from fuzzyterrain.fuzzy.sugeno import CellLocation, SugenoSurface, locate_cells
 from fuzzyterrain.mapping.frame import MapFrame
 from fuzzyterrain.mapping.layers import FunctionLayer, Layer, SurfaceLayer, check_layer_name
 
@@ -29,7 +29,8 @@ class FuzzyElevationMap:
     elevation_surface : SugenoSurface
         ``H``; consequents in metres.
     reliability_surface : SugenoSurface
-        ``V``; consequents in ``[0, 1]``, same partition as ``H``.
+        ``V``; consequents in ``[0, 1]``, on ``H``'s partition (the paper's ``V``) or on its own
+        over the same universe (the seen ``V``, see :mod:`~fuzzyterrain.mapping.reliability`).
     v_min : float, default 0.1
         ``H`` is reported by :meth:`masked_elevation` where ``V >= v_min``.
     training_points : int
@@ -64,8 +65,13 @@ class FuzzyElevationMap:
             if not isinstance(getattr(self, name), SugenoSurface):
                 msg = f"{name} must be a SugenoSurface, got {type(getattr(self, name)).__name__}."
                 raise TypeError(msg)
-        if not _same_partition(self.elevation_surface, self.reliability_surface):
-            msg = "elevation and reliability surfaces must share one partition."
+        h_box = self.elevation_surface.partition.bounds_m
+        v_box = self.reliability_surface.partition.bounds_m
+        if h_box != v_box:
+            msg = (
+                "elevation and reliability surfaces must span one universe, got "
+                f"{h_box} and {v_box}."
+            )
             raise ValueError(msg)
         self._check_extra_layers()
         if not isinstance(self.frame, MapFrame):
@@ -164,7 +170,7 @@ class FuzzyElevationMap:
         )
         loc = locate_cells(self.partition, xx, yy)
         z = self.elevation_surface.at_cells(loc).reshape(xx.shape)
-        v = np.clip(self.reliability_surface.at_cells(loc), 0.0, 1.0).reshape(xx.shape)
+        v = self._reliability_at(loc, xx, yy)
         out = {"elevation_m": z, "reliability": v}
         out["masked_elevation_m"] = np.where(self.trusted(z, v), z, np.nan)
         for layer in self.extra_layers:
@@ -209,8 +215,16 @@ class FuzzyElevationMap:
         )
         loc = locate_cells(self.partition, xx, yy)
         z = self.elevation_surface.at_cells(loc).reshape(xx.shape)
-        v = np.clip(self.reliability_surface.at_cells(loc), 0.0, 1.0)
-        return z, v.reshape(xx.shape)
+        return z, self._reliability_at(loc, xx, yy)
+
+    def _reliability_at(
+        self, loc: CellLocation, x: NDArray[np.float64], y: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """``V`` at broadcast ``(x, y)`` located in ``H``'s partition as ``loc``."""
+        surface = self.reliability_surface
+        if not _same_partition(self.elevation_surface, surface):
+            loc = locate_cells(surface.partition, x, y)
+        return np.clip(surface.at_cells(loc), 0.0, 1.0).reshape(x.shape)
 
     def masked_elevation(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:
         """``H(x, y)`` where :meth:`trusted`, NaN elsewhere and outside the universe."""

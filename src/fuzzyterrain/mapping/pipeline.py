@@ -4,7 +4,8 @@ Stages. A *source* (:class:`ScanSource`: a :class:`~fuzzyterrain.scan.range_scan
 :class:`~fuzzyterrain.scan.cloud.PointCloud`, organized or not) is sub-sampled by the sub-sampler
 registered for its type in :data:`SOURCE_STAGES`; the elevation is fitted by the *fitter* named by
 ``MapConfig.train`` in :data:`FITTERS` (``"lse"``, ``"hybrid"``, ``"robust"``); the reliability
-mask is fitted to the training points; the universe, its peaks and the occupancy cell come
+mask is fitted to the raw points in the universe (``MapConfig.reliability="seen"``) or to the
+training points (``"paper"``); the universe, its peaks and the occupancy cell come
 from :func:`~fuzzyterrain.mapping.universe.choose_universe` on the sub-sampled points unless
 ``MapConfig`` fixes them all (``universe="front"`` with ``u_max_m`` and ``cell_m``, the paper's
 box); the *evaluation* against all raw points in the universe
@@ -37,7 +38,7 @@ from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.frame import frame_of
 from fuzzyterrain.mapping.ground_layers import with_ground_layers
 from fuzzyterrain.mapping.metrics import Evaluation, evaluate_inside
-from fuzzyterrain.mapping.reliability import check_cell_m, fit_reliability
+from fuzzyterrain.mapping.reliability import check_cell_m, fit_reliability, fit_seen
 from fuzzyterrain.mapping.stages import FITTERS, ScanSource, source_stages
 from fuzzyterrain.mapping.universe import choose_universe
 from fuzzyterrain.subsample.result import Subsample
@@ -288,7 +289,10 @@ def build_map(
             "consider smoothing > 0 (e.g. 0.001)."
         )
         warnings.warn(msg, FitWarning, stacklevel=2)
-    mask = fit_reliability(train, surface.partition, cell_m=cell_m, ridge=config.ridge)
+    if config.reliability == "seen":
+        mask = fit_seen(raw, surface.partition, cell_m=cell_m)
+    else:
+        mask = fit_reliability(train, surface.partition, cell_m=cell_m, ridge=config.ridge)
     t3 = time.perf_counter()
     fuzzy_map = FuzzyElevationMap(
         surface,

@@ -1,6 +1,17 @@
-"""Fuzzy reliability mask ``v = V(x, y)`` (paper section 2.3).
+"""Fuzzy reliability mask ``v = V(x, y)``: where the ground was observed, or the paper's density.
 
-An occupancy grid of cell size ``δ`` over the universe marks with 1 the cells that hold a training
+*Seen* (:func:`fit_seen`, the default). A node of the grid of step ``δ`` over the universe is
+*observed* when a raw return lies within ``OBSERVED_RADIUS_CELLS · δ`` (1.5 δ) of it in XY: the
+scanner's beams reached the ground there. ``V`` is the zero-order Sugeno model whose triangular
+MFs peak at the grid nodes and whose consequent is 1 at an observed node and 0 elsewhere: the
+exact least-squares fit of the observation grid, continuous, piecewise bilinear, with
+``V(node) ∈ {0, 1}``. It uses every raw return in the universe, so it does not depend on the
+sub-sampling factor ``p``, and the density of the returns matters only through the gaps between
+them: fully seen ground far from the scanner, where a 0.1 m occupancy cell rarely holds a return,
+stays at 1, while gaps wider than about 3 δ (a shadow behind an obstacle or a hill, the ground
+beyond the last return) fall to 0.
+
+*Paper* (:func:`fit_reliability`, ``MapConfig(reliability="paper")``, section 2.3). An occupancy grid of cell size ``δ`` over the universe marks with 1 the cells that hold a training
 point and with 0 the others; ``V`` is the zero-order Sugeno model with the elevation map's rule
 structure fitted to all cell centres. The consequents are found by least squares bounded to
 ``[0, 1]``, so ``V`` — at every point a convex combination of consequents — lies in ``[0, 1]``.
@@ -21,14 +32,26 @@ from numpy.typing import ArrayLike, NDArray
 from fuzzyterrain._checks import spacing
 from fuzzyterrain._limits import DEFAULT_CELL_M
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
-from fuzzyterrain.fuzzy.partition import TriangularPartition, UnevenPartition
+from fuzzyterrain.fuzzy.partition import MAX_RULES, TriangularPartition, UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.fuzzy.training import validate_points
 
-__all__ = ["DEFAULT_CELL_M", "OccupancyGrid", "check_cell_m", "fit_reliability", "occupancy_grid"]
+__all__ = [
+    "DEFAULT_CELL_M",
+    "SEEN_PEAK_CELLS",
+    "OccupancyGrid",
+    "check_cell_m",
+    "fit_reliability",
+    "fit_seen",
+    "occupancy_grid",
+    "seen_partition",
+]
 
 MAX_CELLS = 5e7
 """Largest occupancy grid accepted (a boolean grid of 50 MB)."""
+SEEN_PEAK_CELLS = 3
+"""Fewest occupancy cells between the peaks of the seen ``V`` (so that each MF's support, 6 δ
+wide, spans the gap between two scan lines of fully seen ground far from the scanner)."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -140,3 +163,48 @@ def fit_reliability(
     )
     # bounded least squares: min ‖A a − v‖² + ridge ‖a − mean v‖², 0 ≤ a ≤ 1
     return SugenoSurface(partition, equations.solve(ridge=ridge, bounds=(0.0, 1.0)))
+
+
+def seen_partition(partition: UnevenPartition, cell_m: float) -> UnevenPartition:
+    """The partition of the seen ``V``: uniform peaks spanning the universe of ``partition``,
+    ``m · cell_m`` apart with the smallest integer ``m >= SEEN_PEAK_CELLS`` that keeps at most
+    ``MAX_RULES`` rules (``round(span / (m · cell_m))`` intervals per axis, at least one)."""
+    cell_m = check_cell_m(partition, cell_m)
+    x0, x1, y0, y1 = partition.bounds_m
+    m = SEEN_PEAK_CELLS
+    while True:
+        nx, ny = (max(1, round(span / (m * cell_m))) for span in (x1 - x0, y1 - y0))
+        if (nx + 1) * (ny + 1) <= MAX_RULES:
+            return UnevenPartition.from_peaks(
+                np.linspace(x0, x1, nx + 1), np.linspace(y0, y1, ny + 1)
+            )
+        m += 1
+
+
+def fit_seen(
+    points_m: ArrayLike, partition: UnevenPartition, *, cell_m: float = DEFAULT_CELL_M
+) -> SugenoSurface:
+    """The reliability ``V`` of where the ground was observed (module docstring).
+
+    Parameters
+    ----------
+    points_m : (n, 2) or (n, 3) array_like of float
+        Raw returns, metres (only x and y are used; all of them, not a sub-sample); points
+        outside the universe are ignored.
+    partition : UnevenPartition
+        Defines the universe (the elevation map's).
+    cell_m : float, default 0.1
+        Occupancy cell δ, metres (> 0, at most the universe's smaller side).
+
+    Returns
+    -------
+    SugenoSurface
+        ``V`` on :func:`seen_partition`, consequents in ``[0, 1]``.
+    """
+    grid = occupancy_grid(points_m, partition, cell_m=cell_m)
+    part = seen_partition(partition, cell_m)
+    mx, my = part.x.memberships(grid.x_centres_m), part.y.memberships(grid.y_centres_m)
+    # min ‖(Mx ⊗ My) a − o‖² is a = Gx⁻¹ Mxᵀ O My Gy⁻¹ (every MF covers a cell centre)
+    a = np.linalg.solve(mx.T @ mx, mx.T @ grid.occupied.astype(np.float64) @ my)
+    a = np.linalg.solve(my.T @ my, a.T).T
+    return SugenoSurface(part, np.clip(a, 0.0, 1.0))
