@@ -144,9 +144,9 @@ def test_evaluate__rmse_against_all_raw_points() -> None:
 
 def test_fuzzy_elevation_map__validates() -> None:
     part = UnevenPartition.geometric(k=3)
-    other = UnevenPartition.geometric(k=2)
+    other = UnevenPartition.geometric(k=2, u_max_m=5.0)
     h = SugenoSurface(part, np.zeros(part.shape))
-    with pytest.raises(ValueError, match="share one partition"):
+    with pytest.raises(ValueError, match="must span one universe"):
         FuzzyElevationMap(h, SugenoSurface(other, np.zeros(other.shape)))
     with pytest.raises(ValueError, match=r"reliability consequents must lie in \[0, 1\]"):
         FuzzyElevationMap(h, SugenoSurface(part, np.full(part.shape, 2.0)))

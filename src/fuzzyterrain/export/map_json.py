@@ -14,7 +14,9 @@ Schema (version 2; the keys of version 1 keep their place and meaning, except ``
      "universe_m": {"x": [low, high], "y": [low, high], "chosen": str},
      "u_max_m": float, "x_peaks_m": [n_x floats], "y_peaks_m": [n_y floats],
      "elevation_consequents_m": [[n_y floats] × n_x],   # row i = x-MF i, column j = y-MF j
-     "reliability_consequents": [[n_y floats] × n_x],   # in [0, 1]
+     "reliability_consequents": [[n_vy floats] × n_vx],  # in [0, 1]
+     "reliability_x_peaks_m": [n_vx floats],     # V's own peaks (absent: V on H's peaks,
+     "reliability_y_peaks_m": [n_vy floats],     #   n_vx = n_x, n_vy = n_y)
      "v_min": float, "cell_m": float, "training_points": int,
      "elevation_limits_m": [low, high] or null,   # masked elevation also needs low <= H <= high
      "rules": int, "parameters": int,
@@ -32,7 +34,9 @@ matrices are ``n_x`` rows of ``n_y`` numbers. ``cell_m`` (default 0.1), ``traini
 (default 0) and ``elevation_limits_m`` (default null) may be absent; ``u_max_m``, ``rules`` and
 ``parameters`` may be absent but, if present, must agree with the peaks. Version 1: ``frame`` may
 be absent but, if present, must be its string. Version 2: ``frame``, ``universe_m`` and
-``layers`` may be absent (the default frame, no extra layer); if present, every key listed above
+``layers`` may be absent (the default frame, no extra layer); ``reliability_x_peaks_m`` and
+``reliability_y_peaks_m`` (both or neither; version 2 only) give ``V`` its own peaks, which must
+span the universe of the peaks of ``H``; if present, every key listed above
 is required except the informative ``frame`` keys ``description``, ``axes`` and
 ``scanner_origin_input_m``, which must agree with the others (the last within
 ``SCANNER_ORIGIN_TOL_M``), and ``universe_m``'s bounds must agree with the peaks. Other keys are
@@ -104,6 +108,7 @@ def map_to_dict(fuzzy_map: FuzzyElevationMap) -> dict[str, Any]:
         "y_peaks_m": part.y.peaks_m.tolist(),
         "elevation_consequents_m": fuzzy_map.elevation_surface.consequents.tolist(),
         "reliability_consequents": fuzzy_map.reliability_surface.consequents.tolist(),
+        **_reliability_peaks(fuzzy_map),
         "v_min": fuzzy_map.v_min,
         "elevation_limits_m": (
             None if fuzzy_map.elevation_limits_m is None else list(fuzzy_map.elevation_limits_m)
@@ -114,6 +119,36 @@ def map_to_dict(fuzzy_map: FuzzyElevationMap) -> dict[str, Any]:
         "parameters": part.n_parameters,
         "layers": layers_to_json(fuzzy_map),
     }
+
+
+def _reliability_peaks(fuzzy_map: FuzzyElevationMap) -> dict[str, Any]:
+    """``reliability_x_peaks_m`` and ``reliability_y_peaks_m`` when ``V`` has its own peaks."""
+    v, h = fuzzy_map.reliability_surface.partition, fuzzy_map.partition
+    if np.array_equal(v.x.peaks_m, h.x.peaks_m) and np.array_equal(v.y.peaks_m, h.y.peaks_m):
+        return {}
+    return {
+        "reliability_x_peaks_m": v.x.peaks_m.tolist(),
+        "reliability_y_peaks_m": v.y.peaks_m.tolist(),
+    }
+
+
+def _reliability_partition(data: dict[str, Any], part: UnevenPartition) -> UnevenPartition:
+    """``V``'s partition: its own peaks (version 2, both keys) or ``H``'s."""
+    keys = ("reliability_x_peaks_m", "reliability_y_peaks_m")
+    given = [key in data for key in keys]
+    if not any(given):
+        return part
+    if not all(given) or data["version"] != 2:
+        msg = f"{keys[0]!r} and {keys[1]!r} must be given together, in version 2 only."
+        raise ValueError(msg)
+    own = UnevenPartition.from_peaks(_peaks(data, keys[0]), _peaks(data, keys[1]))
+    if own.bounds_m != part.bounds_m:
+        msg = (
+            f"{keys[0]!r} and {keys[1]!r} must span the universe {part.bounds_m} of the peaks, "
+            f"got {own.bounds_m}."
+        )
+        raise ValueError(msg)
+    return own
 
 
 def write_json_atomic(path: str | os.PathLike[str], payload: dict[str, Any]) -> Path:
@@ -250,7 +285,7 @@ def load_map(path: str | os.PathLike[str]) -> FuzzyElevationMap:
     try:
         part = UnevenPartition.from_peaks(_peaks(data, "x_peaks_m"), _peaks(data, "y_peaks_m"))
         h = _surface(part, data, "elevation_consequents_m")
-        v = _surface(part, data, "reliability_consequents")
+        v = _surface(_reliability_partition(data, part), data, "reliability_consequents")
         limits = data.get("elevation_limits_m")
         if limits is not None:
             low, high = numbers("'elevation_limits_m'", limits, 2, "numbers [low, high] or null")
