@@ -1,0 +1,140 @@
+"""The seen reliability ``V`` (issue 9 section 5): reliable where the ground was observed."""
+
+from __future__ import annotations
+
+import json
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from fuzzyterrain.errors import FitWarning, MapFormatError
+from fuzzyterrain.export.map_json import load_map, save_map
+from fuzzyterrain.mapping.config import MapConfig
+from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
+from fuzzyterrain.mapping.pipeline import MapResult, build_map, universe_points
+from fuzzyterrain.mapping.reliability import fit_reliability, fit_seen, seen_partition
+from fuzzyterrain.scan.range_scan import RangeScan
+from fuzzyterrain.simulate import SimulationConfig, simulate_scan
+from fuzzyterrain.simulate.scanner import ScannerConfig
+
+
+# the paper's scanner without the beams that cannot reach the front box (psi > 0, |phi| > 90°):
+# the same returns in the box, in half the time
+SCANNER = ScannerConfig(psi_max_deg=0.0, phi_min_deg=-90.0, phi_max_deg=90.0)
+
+
+@pytest.fixture(scope="module")
+def scans() -> dict[str, RangeScan]:
+    return {
+        s: simulate_scan(SimulationConfig(scene=s, seed=0, scanner=SCANNER))[0]
+        for s in ("none", "close-front")
+    }
+
+
+def _build(scan: RangeScan, config: MapConfig) -> MapResult:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FitWarning)
+        return build_map(scan, config, evaluate=False)
+
+
+def _shares(scan: RangeScan, fmap: FuzzyElevationMap) -> tuple[float, float]:
+    """(reliable share of nodes with a return within 0.15 m, unreliable share of nodes with none
+    within 0.3 m) on the 0.1 m grid of cell centres, as tools/measure_reliability.py."""
+    x0, x1, y0, y1 = fmap.partition.bounds_m
+    X, Y = (
+        a.ravel()
+        for a in np.meshgrid(np.arange(x0 + 0.05, x1, 0.1), np.arange(y0 + 0.05, y1, 0.1))
+    )
+    raw = universe_points(scan, fmap.partition)
+    dist, _ = cKDTree(raw[:, :2]).query(np.c_[X, Y], distance_upper_bound=0.3)
+    v = fmap.reliability(X, Y)
+    seen, empty = dist <= 0.15, ~np.isfinite(dist)
+    return float(np.mean(v[seen] >= fmap.v_min)), float(np.mean(v[empty] < fmap.v_min))
+
+
+# fast H (the V does not depend on it): least squares without REML; the box and cell the
+# defaults choose for the whole scan
+FAST = {"train": "lse", "smoothing": 0.0, "universe": "front", "u_max_m": 10.0, "cell_m": 0.1}
+
+
+@pytest.mark.parametrize(("p", "want"), [(0.5, 0.95), (0.1, 0.90)])
+def test_seen_v__observed_ground_is_reliable_at_any_p(
+    scans: dict[str, RangeScan], p: float, want: float
+) -> None:
+    """Catches the paper's V as the default (79 % at p = 0.5, 11 % at p = 0.1: it measures the
+    training points' density) and a seen V fitted to the sub-sample instead of all returns."""
+    res = _build(scans["none"], MapConfig(p=p, **FAST))
+    assert res.config.reliability == "seen"
+    seen_reliable, _ = _shares(scans["none"], res.map)
+    assert seen_reliable >= want  # measured: 0.990 at both p (the paper's V: 0.786, 0.111)
+
+
+def test_seen_v__ground_without_returns_stays_unreliable(scans: dict[str, RangeScan]) -> None:
+    """Catches a V that is 1 everywhere or too coarse to follow the gaps (e.g. the observation
+    fitted on H's partition: the shadows and far gaps of 0.5–1.5 m then come out reliable)."""
+    res = _build(scans["close-front"], MapConfig(p=0.5, **FAST))
+    _, empty_unreliable = _shares(scans["close-front"], res.map)
+    assert empty_unreliable >= 0.8  # measured: 0.980 (the paper's V: 0.916)
+
+
+def test_paper_preset__keeps_the_papers_v_exactly(scans: dict[str, RangeScan]) -> None:
+    """Catches a paper preset (or ``reliability="paper"``) that no longer fits the training
+    points' 0.1 m occupancy on H's partition (reproduce's paper rows would change)."""
+    res = _build(scans["close-front"], MapConfig.paper(p=0.5))
+    assert res.config.reliability == "paper"
+    part = res.map.partition
+    pts = res.sample.points_m
+    train = pts[part.contains(pts[:, 0], pts[:, 1])]
+    old = fit_reliability(train, part, cell_m=0.1, ridge=1e-6)
+    assert res.map.reliability_surface.partition is part
+    np.testing.assert_array_equal(res.map.reliability_surface.consequents, old.consequents)
+
+
+@pytest.mark.parametrize(
+    ("value", "exc"), [("visible", ValueError), ("", ValueError), (1, TypeError), (None, TypeError)]
+)
+def test_map_config__refuses_bad_reliability(value: object, exc: type[Exception]) -> None:
+    """Catches an unchecked option (a typo would silently select one of the models)."""
+    with pytest.raises(exc, match=r"MapConfig\.reliability must be one of \['seen', 'paper'\]"):
+        MapConfig(reliability=value)  # type: ignore[arg-type]
+
+
+def test_fit_seen__full_cover_is_one_and_a_gap_is_zero() -> None:
+    """Catches a V that is not the fit of the occupancy (e.g. unclipped overshoot above 1, or
+    a gap not followed): the 1 m wide strip without returns is unreliable, the rest 1."""
+    part = seen_partition(MapConfig.paper().partition(), 0.1)
+    assert part.shape == (68, 34)  # peaks ≈ 0.3 m apart, within MAX_RULES
+    xs, ys = np.meshgrid(np.arange(-9.95, 10, 0.1), np.arange(0.05, 10, 0.1), indexing="ij")
+    pts = np.c_[xs.ravel(), ys.ravel()]
+    V = fit_seen(pts, MapConfig.paper().partition())
+    np.testing.assert_allclose(V.consequents, 1.0, atol=1e-9)
+    gap = pts[np.abs(pts[:, 0] - 2.0) > 0.5]
+    V = fit_seen(gap, MapConfig.paper().partition())
+    assert V.consequents.min() >= 0 and V.consequents.max() <= 1
+    assert V(2.0, 5.0) < 0.1 and V(0.0, 5.0) > 0.99 and V(4.0, 5.0) > 0.99
+
+
+def test_map_json__round_trip_keeps_the_seen_v(scans: dict[str, RangeScan], tmp_path: Path) -> None:
+    """Catches a map.json that drops V's own peaks (the V read back would be on H's partition,
+    or refused) and a reader that accepts peaks of another universe."""
+    fmap = _build(scans["close-front"], MapConfig(p=0.5, **FAST)).map
+    back = load_map(save_map(tmp_path / "map.json", fmap))
+    for a, b in ((fmap, back),):
+        va, vb = a.reliability_surface, b.reliability_surface
+        np.testing.assert_array_equal(va.partition.x.peaks_m, vb.partition.x.peaks_m)
+        np.testing.assert_array_equal(va.partition.y.peaks_m, vb.partition.y.peaks_m)
+        np.testing.assert_array_equal(va.consequents, vb.consequents)
+    x, y = np.random.default_rng(0).uniform([-10, 0], [10, 10], (1000, 2)).T
+    np.testing.assert_array_equal(back.reliability(x, y), fmap.reliability(x, y))
+    data = json.loads((tmp_path / "map.json").read_text())
+    data["reliability_x_peaks_m"][-1] = 11.0
+    (tmp_path / "bad.json").write_text(json.dumps(data))
+    with pytest.raises(MapFormatError, match="must span the universe"):
+        load_map(tmp_path / "bad.json")
+    del data["reliability_x_peaks_m"]
+    (tmp_path / "half.json").write_text(json.dumps(data))
+    with pytest.raises(MapFormatError, match="must be given together"):
+        load_map(tmp_path / "half.json")
