@@ -12,6 +12,7 @@ from scipy.spatial import cKDTree
 
 from fuzzyterrain.errors import FitWarning, MapFormatError
 from fuzzyterrain.export.map_json import load_map, save_map
+from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.pipeline import MapResult, build_map, universe_points
@@ -19,7 +20,6 @@ from fuzzyterrain.mapping.reliability import fit_reliability, fit_seen, seen_par
 from fuzzyterrain.scan.range_scan import RangeScan
 from fuzzyterrain.simulate import SimulationConfig, simulate_scan
 from fuzzyterrain.simulate.scanner import ScannerConfig
-
 
 # the paper's scanner without the beams that cannot reach the front box (psi > 0, |phi| > 90°):
 # the same returns in the box, in half the time
@@ -45,8 +45,7 @@ def _shares(scan: RangeScan, fmap: FuzzyElevationMap) -> tuple[float, float]:
     within 0.3 m) on the 0.1 m grid of cell centres, as tools/measure_reliability.py."""
     x0, x1, y0, y1 = fmap.partition.bounds_m
     X, Y = (
-        a.ravel()
-        for a in np.meshgrid(np.arange(x0 + 0.05, x1, 0.1), np.arange(y0 + 0.05, y1, 0.1))
+        a.ravel() for a in np.meshgrid(np.arange(x0 + 0.05, x1, 0.1), np.arange(y0 + 0.05, y1, 0.1))
     )
     raw = universe_points(scan, fmap.partition)
     dist, _ = cKDTree(raw[:, :2]).query(np.c_[X, Y], distance_upper_bound=0.3)
@@ -104,7 +103,8 @@ def test_map_config__refuses_bad_reliability(value: object, exc: type[Exception]
 
 def test_fit_seen__full_cover_is_one_and_a_gap_is_zero() -> None:
     """Catches a V that is not the fit of the occupancy (e.g. unclipped overshoot above 1, or
-    a gap not followed): the 1 m wide strip without returns is unreliable, the rest 1."""
+    a gap not followed): the 1 m wide strip without returns is unreliable, the rest 1; and a
+    normal-equation solve that is singular on a one-cell universe."""
     part = seen_partition(MapConfig.paper().partition(), 0.1)
     assert part.shape == (68, 34)  # peaks ≈ 0.3 m apart, within MAX_RULES
     xs, ys = np.meshgrid(np.arange(-9.95, 10, 0.1), np.arange(0.05, 10, 0.1), indexing="ij")
@@ -115,6 +115,8 @@ def test_fit_seen__full_cover_is_one_and_a_gap_is_zero() -> None:
     V = fit_seen(gap, MapConfig.paper().partition())
     assert V.consequents.min() >= 0 and V.consequents.max() <= 1
     assert V(2.0, 5.0) < 0.1 and V(0.0, 5.0) > 0.99 and V(4.0, 5.0) > 0.99
+    tiny = UnevenPartition.from_peaks([0.0, 0.1], [0.0, 0.1])  # one cell, two peaks per axis
+    np.testing.assert_allclose(fit_seen([[0.05, 0.05]], tiny).consequents, 1.0)
 
 
 def test_map_json__round_trip_keeps_the_seen_v(scans: dict[str, RangeScan], tmp_path: Path) -> None:

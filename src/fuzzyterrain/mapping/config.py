@@ -69,11 +69,11 @@ class MapConfig:
     cell_m : float or None, default None
         Cell δ of the reliability mask's grid, metres; ``None``: from the universe.
     reliability : {"seen", "paper"}, default "seen"
-        ``"seen"``: ``V`` is 1 where raw returns show that the ground was observed (a return
-        within 1.5 δ of a node of the δ grid) and 0 elsewhere, on its own partition of peaks δ
-        apart (:func:`~fuzzyterrain.mapping.reliability.fit_seen`); ``"paper"``: the bounded
-        fit of the training points' occupancy grid on ``H``'s partition (section 2.3,
-        :func:`~fuzzyterrain.mapping.reliability.fit_reliability`).
+        ``"seen"``: the fit of the occupancy grid of all raw returns on fine peaks of its own
+        (≥ 3 δ apart), near 1 wherever the ground was observed, at any ``p``
+        (:func:`~fuzzyterrain.mapping.reliability.fit_seen`); ``"paper"``: the bounded fit of
+        the training points' occupancy grid on ``H``'s partition (section 2.3,
+        :func:`~fuzzyterrain.mapping.reliability.fit_reliability`), which measures density.
     v_min : float, default 0.1
         Reliability threshold of the masked elevation.
     smoothing : float or "auto", default "auto"
@@ -149,8 +149,8 @@ class MapConfig:
         metadata=constraint(
             OneOf(RELIABILITY_MODELS),
             cli="--reliability",
-            help="mask V: 1 where returns show the ground was observed (seen) or the paper's "
-            "fit of the training points' occupancy (paper)",
+            help="mask V: all returns' occupancy on fine peaks, near 1 wherever the ground was "
+            "observed (seen), or the paper's fit of the training points' occupancy (paper)",
         ),
     )
     v_min: float = field(

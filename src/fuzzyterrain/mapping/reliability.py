@@ -1,17 +1,18 @@
 """Fuzzy reliability mask ``v = V(x, y)``: where the ground was observed, or the paper's density.
 
-*Seen* (:func:`fit_seen`, the default). A node of the grid of step ``δ`` over the universe is
-*observed* when a raw return lies within ``OBSERVED_RADIUS_CELLS · δ`` (1.5 δ) of it in XY: the
-scanner's beams reached the ground there. ``V`` is the zero-order Sugeno model whose triangular
-MFs peak at the grid nodes and whose consequent is 1 at an observed node and 0 elsewhere: the
-exact least-squares fit of the observation grid, continuous, piecewise bilinear, with
-``V(node) ∈ {0, 1}``. It uses every raw return in the universe, so it does not depend on the
-sub-sampling factor ``p``, and the density of the returns matters only through the gaps between
-them: fully seen ground far from the scanner, where a 0.1 m occupancy cell rarely holds a return,
-stays at 1, while gaps wider than about 3 δ (a shadow behind an obstacle or a hill, the ground
-beyond the last return) fall to 0.
+*Seen* (:func:`fit_seen`, the default). The occupancy grid of cell ``δ`` of **all raw returns**
+in the universe is fitted by least squares with a zero-order Sugeno model of its own: uniform
+triangular MFs ``m δ`` apart (:func:`seen_partition`, ``m >= SEEN_PEAK_CELLS``). The cell centres
+form a full tensor grid, so the least-squares consequents are ``Mx⁺ O (My⁺)ᵀ`` (``Mx``, ``My``
+the 1-D memberships of the centres, ``⁺`` the pseudo-inverse, ``O`` the 0/1 grid), clipped to
+``[0, 1]``. With every
+return ``V`` does not depend on the sub-sampling factor ``p``, and since each MF's support (6 δ)
+spans the gap between two scan lines of fully seen ground far from the scanner, ``V`` stays near
+1 there, while gaps of about half a metre and more without any return (the shadow behind an
+obstacle or a hill, the ground beyond the last return) fall below ``v_min``.
 
-*Paper* (:func:`fit_reliability`, ``MapConfig(reliability="paper")``, section 2.3). An occupancy grid of cell size ``δ`` over the universe marks with 1 the cells that hold a training
+*Paper* (:func:`fit_reliability`, ``MapConfig(reliability="paper")``, section 2.3). An
+occupancy grid of cell size ``δ`` over the universe marks with 1 the cells that hold a training
 point and with 0 the others; ``V`` is the zero-order Sugeno model with the elevation map's rule
 structure fitted to all cell centres. The consequents are found by least squares bounded to
 ``[0, 1]``, so ``V`` — at every point a convex combination of consequents — lies in ``[0, 1]``.
@@ -204,7 +205,7 @@ def fit_seen(
     grid = occupancy_grid(points_m, partition, cell_m=cell_m)
     part = seen_partition(partition, cell_m)
     mx, my = part.x.memberships(grid.x_centres_m), part.y.memberships(grid.y_centres_m)
-    # min ‖(Mx ⊗ My) a − o‖² is a = Gx⁻¹ Mxᵀ O My Gy⁻¹ (every MF covers a cell centre)
-    a = np.linalg.solve(mx.T @ mx, mx.T @ grid.occupied.astype(np.float64) @ my)
-    a = np.linalg.solve(my.T @ my, a.T).T
+    # the least-squares (minimum-norm) a of (Mx ⊗ My) vec(a) = vec(O) is Mx⁺ O (My⁺)ᵀ
+    a = np.linalg.lstsq(mx, grid.occupied.astype(np.float64), rcond=None)[0]
+    a = np.linalg.lstsq(my, a.T, rcond=None)[0].T
     return SugenoSurface(part, np.clip(a, 0.0, 1.0))
