@@ -29,6 +29,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "PRESETS",
+    "RELIABILITY_MODELS",
     "STRUCTURES",
     "TRAIN_METHODS",
     "UNIVERSE_KINDS",
@@ -41,6 +42,8 @@ STRUCTURES = ("fixed", "auto")
 
 PRESETS = ("default", "paper")
 """Names of :meth:`MapConfig.preset` (the CLI's ``--preset``)."""
+RELIABILITY_MODELS = ("seen", "paper")
+"""Values of ``MapConfig.reliability`` (see :mod:`fuzzyterrain.mapping.reliability`)."""
 UNIVERSE_KINDS = ("auto", "front", "around", "extent")
 """Values of ``MapConfig.universe`` (the kinds of
 :func:`~fuzzyterrain.mapping.universe.choose_universe`)."""
@@ -57,7 +60,7 @@ class MapConfig:
     The defaults make a terrain model: the robust ground fit (obstacles do not pull the surface
     up), the smoothing weight chosen by REML and the universe and cell chosen from the data.
     :meth:`paper` gives the paper's setting (least squares, no smoothing, the 10 m front box, δ =
-    0.1 m).
+    0.1 m, the paper's reliability).
 
     Parameters
     ----------
@@ -76,7 +79,13 @@ class MapConfig:
     p : float or None, default 0.5
         Spherical sub-sampling factor in ``(0, 1]``; ``None`` trains on all raw points.
     cell_m : float or None, default None
-        Occupancy cell of the reliability mask, metres; ``None``: from the universe.
+        Cell δ of the reliability mask's grid, metres; ``None``: from the universe.
+    reliability : {"seen", "paper"}, default "seen"
+        ``"seen"``: the fit of the occupancy grid of all raw returns on fine peaks of its own
+        (≥ 3 δ apart), near 1 wherever the ground was observed, at any ``p``
+        (:func:`~fuzzyterrain.mapping.reliability.fit_seen`); ``"paper"``: the bounded fit of
+        the training points' occupancy grid on ``H``'s partition (section 2.3,
+        :func:`~fuzzyterrain.mapping.reliability.fit_reliability`), which measures density.
     v_min : float, default 0.1
         Reliability threshold of the masked elevation.
     smoothing : float or "auto", default "auto"
@@ -157,6 +166,15 @@ class MapConfig:
             cli="--cell",
             metavar="M",
             help="mask cell, metres, or 'none' for one from the universe",
+        ),
+    )
+    reliability: str = field(
+        default="seen",
+        metadata=constraint(
+            OneOf(RELIABILITY_MODELS),
+            cli="--reliability",
+            help="mask V: all returns' occupancy on fine peaks, near 1 wherever the ground was "
+            "observed (seen), or the paper's fit of the training points' occupancy (paper)",
         ),
     )
     v_min: float = field(
@@ -252,9 +270,11 @@ class MapConfig:
     @classmethod
     def paper(cls, **overrides: Any) -> MapConfig:
         """The paper's setting: ``train="lse"``, ``smoothing=0``, the front box with
-        ``u_max_m=10`` and ``cell_m=0.1``; ``overrides`` replace any field."""
+        ``u_max_m=10``, ``cell_m=0.1`` and ``reliability="paper"``; ``overrides`` replace any
+        field."""
         paper: dict[str, Any] = {
             "train": "lse",
+            "reliability": "paper",
             "smoothing": 0.0,
             "universe": "front",
             "u_max_m": 10.0,

@@ -1,6 +1,18 @@
-"""Fuzzy reliability mask ``v = V(x, y)`` (paper section 2.3).
+"""Fuzzy reliability mask ``v = V(x, y)``: where the ground was observed, or the paper's density.
 
-An occupancy grid of cell size ``δ`` over the universe marks with 1 the cells that hold a training
+*Seen* (:func:`fit_seen`, the default). The occupancy grid of cell ``δ`` of **all raw returns**
+in the universe is fitted by least squares with a zero-order Sugeno model of its own: uniform
+triangular MFs ``m δ`` apart (:func:`seen_partition`, ``m >= SEEN_PEAK_CELLS``). The cell centres
+form a full tensor grid, so the least-squares consequents are ``Mx⁺ O (My⁺)ᵀ`` (``Mx``, ``My``
+the 1-D memberships of the centres, ``⁺`` the pseudo-inverse, ``O`` the 0/1 grid), clipped to
+``[0, 1]``. With every
+return ``V`` does not depend on the sub-sampling factor ``p``, and since each MF's support (6 δ)
+spans the gap between two scan lines of fully seen ground far from the scanner, ``V`` stays near
+1 there, while gaps of about half a metre and more without any return (the shadow behind an
+obstacle or a hill, the ground beyond the last return) fall below ``v_min``.
+
+*Paper* (:func:`fit_reliability`, ``MapConfig(reliability="paper")``, section 2.3). An
+occupancy grid of cell size ``δ`` over the universe marks with 1 the cells that hold a training
 point and with 0 the others; ``V`` is the zero-order Sugeno model with the elevation map's rule
 structure fitted to all cell centres. The consequents are found by least squares bounded to
 ``[0, 1]``, so ``V`` — at every point a convex combination of consequents — lies in ``[0, 1]``.
@@ -21,14 +33,26 @@ from numpy.typing import ArrayLike, NDArray
 from fuzzyterrain._checks import spacing
 from fuzzyterrain._limits import DEFAULT_CELL_M
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
-from fuzzyterrain.fuzzy.partition import TriangularPartition, UnevenPartition
+from fuzzyterrain.fuzzy.partition import MAX_RULES, TriangularPartition, UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.fuzzy.training import validate_points
 
-__all__ = ["DEFAULT_CELL_M", "OccupancyGrid", "check_cell_m", "fit_reliability", "occupancy_grid"]
+__all__ = [
+    "DEFAULT_CELL_M",
+    "SEEN_PEAK_CELLS",
+    "OccupancyGrid",
+    "check_cell_m",
+    "fit_reliability",
+    "fit_seen",
+    "occupancy_grid",
+    "seen_partition",
+]
 
 MAX_CELLS = 5e7
 """Largest occupancy grid accepted (a boolean grid of 50 MB)."""
+SEEN_PEAK_CELLS = 3
+"""Fewest occupancy cells between the peaks of the seen ``V`` (so that each MF's support, 6 δ
+wide, spans the gap between two scan lines of fully seen ground far from the scanner)."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -140,3 +164,48 @@ def fit_reliability(
     )
     # bounded least squares: min ‖A a − v‖² + ridge ‖a − mean v‖², 0 ≤ a ≤ 1
     return SugenoSurface(partition, equations.solve(ridge=ridge, bounds=(0.0, 1.0)))
+
+
+def seen_partition(partition: UnevenPartition, cell_m: float) -> UnevenPartition:
+    """The partition of the seen ``V``: uniform peaks spanning the universe of ``partition``,
+    ``m · cell_m`` apart with the smallest integer ``m >= SEEN_PEAK_CELLS`` that keeps at most
+    ``MAX_RULES`` rules (``round(span / (m · cell_m))`` intervals per axis, at least one)."""
+    cell_m = check_cell_m(partition, cell_m)
+    x0, x1, y0, y1 = partition.bounds_m
+    m = SEEN_PEAK_CELLS
+    while True:
+        nx, ny = (max(1, round(span / (m * cell_m))) for span in (x1 - x0, y1 - y0))
+        if (nx + 1) * (ny + 1) <= MAX_RULES:
+            return UnevenPartition.from_peaks(
+                np.linspace(x0, x1, nx + 1), np.linspace(y0, y1, ny + 1)
+            )
+        m += 1
+
+
+def fit_seen(
+    points_m: ArrayLike, partition: UnevenPartition, *, cell_m: float = DEFAULT_CELL_M
+) -> SugenoSurface:
+    """The reliability ``V`` of where the ground was observed (module docstring).
+
+    Parameters
+    ----------
+    points_m : (n, 2) or (n, 3) array_like of float
+        Raw returns, metres (only x and y are used; all of them, not a sub-sample); points
+        outside the universe are ignored.
+    partition : UnevenPartition
+        Defines the universe (the elevation map's).
+    cell_m : float, default 0.1
+        Occupancy cell δ, metres (> 0, at most the universe's smaller side).
+
+    Returns
+    -------
+    SugenoSurface
+        ``V`` on :func:`seen_partition`, consequents in ``[0, 1]``.
+    """
+    grid = occupancy_grid(points_m, partition, cell_m=cell_m)
+    part = seen_partition(partition, cell_m)
+    mx, my = part.x.memberships(grid.x_centres_m), part.y.memberships(grid.y_centres_m)
+    # the least-squares (minimum-norm) a of (Mx ⊗ My) vec(a) = vec(O) is Mx⁺ O (My⁺)ᵀ
+    a = np.linalg.lstsq(mx, grid.occupied.astype(np.float64), rcond=None)[0]
+    a = np.linalg.lstsq(my, a.T, rcond=None)[0].T
+    return SugenoSurface(part, np.clip(a, 0.0, 1.0))
