@@ -15,8 +15,9 @@ from fuzzyterrain.fuzzy.training import fit_elevation
 from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.metrics import evaluate
-from fuzzyterrain.mapping.pipeline import build_map, elevation_limits
+from fuzzyterrain.mapping.pipeline import build_map
 from fuzzyterrain.mapping.reliability import fit_reliability
+from fuzzyterrain.mapping.training_checks import elevation_limits
 from fuzzyterrain.scan import RangeScan
 from fuzzyterrain.scan.cloud import PointCloud
 

@@ -16,8 +16,8 @@ from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.selection import choose_smoothing
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.fuzzy.training import fit_elevation
-from fuzzyterrain.mapping.pipeline import wild_consequents
 from fuzzyterrain.mapping.reliability import fit_reliability
+from fuzzyterrain.mapping.training_checks import wild_consequents
 from fuzzyterrain.mapping.universe import (
     UniverseChoice,
     choose_universe,

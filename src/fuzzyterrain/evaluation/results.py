@@ -105,7 +105,8 @@ class ModelResult:
         Smoothing weight of the fuzzy maps' elevation fit (``None`` for the baselines).
     wild_consequents : int or None
         Proposed models: elevation consequents far outside the training elevations (rules with
-        little data, see :func:`fuzzyterrain.mapping.pipeline.wild_consequents`); else ``None``.
+        little data, see :func:`fuzzyterrain.mapping.training_checks.wild_consequents`); else
+        ``None``.
     quadric_z_scale : float or None
         QSlim rows: scale of ``z`` in the quadric decimation that gave the mesh (see
         :mod:`fuzzyterrain.baselines.qslim`); ``None`` otherwise.
