@@ -10,6 +10,7 @@ import pytest
 from fuzzyterrain.baselines.anfis_first_order import (
     FirstOrderAnfis,
     fit_first_order_anfis,
+    has_converged,
     initial_sigmas,
     normalised_gaussians,
     squared_error_gradient,
@@ -243,3 +244,63 @@ def test_squared_error_gradient__rejects_mismatched_shapes() -> None:
         squared_error_gradient((c, -s, c, s), np.zeros((3, 3, 3)), pts)
     with pytest.raises(ValueError, match=r"shape \(3, n_x, n_y\) = \(3, 3, 3\), got \(3, 3\)"):
         squared_error_gradient((c, s, c, s), np.zeros((3, 3)), pts)
+
+
+def test_has_converged__true_first_when_the_best_gains_less_than_tol_over_the_window() -> None:
+    """Catches a rule that compares with the last epoch instead of the best, or is absolute.
+
+    Improvement of the best RMSE over the last 2 epochs: 0.5 → 0.39995 (20 %), then
+    0.4 → 0.39994 (1.5e-4 relative, < 1e-3): converged only at 5 epochs. An absolute rule
+    (0.4 − 0.39994 = 6e-5 < 1e-3) would already fire at 4 epochs (0.5 → 0.39995 is 0.1 m, no);
+    with the RMSE scaled by 1e-3 an absolute rule fires at 4, the relative one still at 5.
+    """
+    curve = np.array([1.0, 0.5, 0.4, 0.39995, 0.39994])
+    for scale in (1.0, 1e-3):
+        got = [has_converged(curve[:n] * scale, tol=1e-3, window=2) for n in range(1, 6)]
+        assert got == [False, False, False, False, True], scale
+
+
+def test_has_converged__a_rise_after_the_best_counts_as_no_gain() -> None:
+    """Catches a rule on the last RMSE: the curve rises, the best does not improve in the window."""
+    assert has_converged([1.0, 0.2, 0.3, 0.25], tol=1e-4, window=2)
+    assert not has_converged([1.0, 0.2, 0.3, 0.19], tol=1e-4, window=2)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"tol": 0.0, "window": 3}, "tol must be a finite number > 0 and < 1, got 0.0."),
+        ({"tol": 1e-3, "window": 0}, "window must be an integer >= 1, got 0"),
+    ],
+)
+def test_has_converged__rejects_bad_settings(kwargs: dict[str, float], match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        has_converged([1.0, 0.5], **kwargs)  # type: ignore[arg-type]
+
+
+def test_fit_first_order_anfis__tol_stops_at_the_first_converged_epoch() -> None:
+    """Catches a fit that ignores ``tol`` (runs to the cap) or stops one epoch late or early."""
+    pts = _terrain(3000, seed=4)
+    model = fit_first_order_anfis(
+        pts, UnevenPartition.geometric(k=3), epochs=500, initial_step=0.1, tol=1e-3, window=5
+    )
+    h = model.history
+    assert model.converged and h.n_epochs < 500
+    assert has_converged(h.rmse_m, tol=1e-3, window=5)
+    assert not has_converged(h.rmse_m[:-1], tol=1e-3, window=5)
+    assert h.best_rmse_m == h.rmse_m.min() and h.step.size == h.n_epochs
+
+
+def test_fit_first_order_anfis__converged_beats_ten_epochs_by_a_measured_margin() -> None:
+    """Catches a converged fit that keeps an early epoch or does not train longer than 10 epochs.
+
+    Measured on this scene (1500 points, 5 mm noise, 7 × 4, step 0.1): 10 epochs 0.0049856 m,
+    converged (tol 1e-4, window 10, 63 epochs) 0.0048566 m, 0.974 × the 10-epoch RMSE.
+    """
+    pts = _terrain(1500, seed=5, noise_m=0.005)
+    part = UnevenPartition.geometric(k=3)
+    ten = fit_first_order_anfis(pts, part, epochs=10, initial_step=0.1)
+    conv = fit_first_order_anfis(pts, part, epochs=400, initial_step=0.1, tol=1e-4, window=10)
+    assert conv.converged
+    assert conv.history.best_rmse_m <= 0.98 * ten.history.best_rmse_m
+    assert _rmse(conv, pts) == pytest.approx(conv.history.best_rmse_m, rel=1e-9)

@@ -60,7 +60,7 @@ def test_run_experiments__rmse_recomputed_from_the_public_api(
 ) -> None:
     """Three rows of close-front against the documented protocol rebuilt here: the maps of
     :func:`build_map` and the first-order model [23] fitted on the grid-max points (δ = 0.1 m,
-    10 epochs), each scored on every raw return in the universe, to 1e-9.
+    trained to convergence with the configured rule), each scored on every raw return in the universe, to 1e-9.
 
     Fails if a row is scored on its training points, if the ANFIS epochs are not the configured
     ones, or if the score is not a root mean square (also caught by the point-cloud test).
@@ -84,7 +84,14 @@ def test_run_experiments__rmse_recomputed_from_the_public_api(
         assert row.rmse_m == pytest.approx(_raw_rmse(fmap.elevation(raw[:, 0], raw[:, 1]), raw))
         assert row.training_points == fmap.training_points
     grid = grid_max_subsample(pts, cell_m=0.1, bounds_m=(-10.0, 10.0, 0.0, 10.0))
-    anfis = fit_first_order_anfis(grid.points_m, epochs=10)
+    cfg = ExperimentConfig()
+    anfis = fit_first_order_anfis(
+        grid.points_m,
+        epochs=cfg.anfis_epochs,
+        initial_step=cfg.anfis_initial_step,
+        tol=cfg.anfis_tol,
+        window=cfg.anfis_window,
+    )
     row = s.model("15x8 [23]")
     assert row is not None and row.rmse_m is not None
     assert row.rmse_m == pytest.approx(_raw_rmse(anfis(raw[:, 0], raw[:, 1]), raw), rel=1e-9)

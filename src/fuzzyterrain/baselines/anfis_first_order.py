@@ -19,6 +19,12 @@ squares with ridge 1e-6 (the limit of ``anfis``'s recursive LSE with initial cov
 on all premise parameters, (4) the step-size rules of :mod:`fuzzyterrain.fuzzy.step_rule`. The
 returned model holds the premises and consequents of the epoch with the lowest training RMSE.
 Widths are kept ≥ 1 µm so a step can never produce a degenerate MF.
+
+With ``tol`` set, training runs to convergence (:func:`has_converged`): it stops after the first
+epoch at which the lowest training RMSE so far improved by less than ``tol`` (relative) over the
+last ``window`` epochs, or after ``epochs`` epochs (the cap), whichever comes first. The model is
+a least-squares fit of 406 parameters to ~10⁴ points, so the training RMSE is the criterion of
+both the stop and the epoch kept (no early stopping against over-fitting).
 """
 
 from __future__ import annotations
@@ -32,6 +38,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._checks import Real
 from fuzzyterrain.baselines.gaussian_sugeno import (
     _error_gradient,
     _rule_outputs,
@@ -55,6 +62,7 @@ from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, validate_points
 __all__ = [
     "FirstOrderAnfis",
     "fit_first_order_anfis",
+    "has_converged",
     "initial_sigmas",
     "normalised_gaussians",
     "squared_error_gradient",
@@ -63,6 +71,7 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 _SIGMA_MIN_M = 1e-6
+_TOL = Real(lo=0.0, lo_open=True, hi=1.0, hi_open=True)
 _CHUNK_ROWS = 16384  # rows of the design matrix formed at once in the normal equations
 
 
@@ -114,7 +123,9 @@ class FirstOrderAnfis:
     bounds_m : (x_min, x_max, y_min, y_max)
         Universe; the model is NaN outside it.
     history : TrainingHistory
-        RMSE and step size per epoch, best epoch, training time.
+        RMSE and step size per epoch (the learning curve), best epoch, training time.
+    converged : bool, default False
+        Whether training stopped by the convergence rule (:func:`has_converged`) before the cap.
     """
 
     centres_x_m: NDArray[np.float64]
@@ -124,6 +135,7 @@ class FirstOrderAnfis:
     consequents: NDArray[np.float64]
     bounds_m: tuple[float, float, float, float]
     history: TrainingHistory
+    converged: bool = False
 
     def __post_init__(self) -> None:
         names = ("centres_x_m", "sigmas_x_m", "centres_y_m", "sigmas_y_m", "consequents")
@@ -188,6 +200,39 @@ class FirstOrderAnfis:
         return out.reshape(xx.shape)
 
 
+def has_converged(rmse_m: ArrayLike, *, tol: float, window: int) -> bool:
+    """Whether a learning curve has converged: the best RMSE gained < ``tol`` in ``window`` epochs.
+
+    Parameters
+    ----------
+    rmse_m : (n_epochs,) array_like of float
+        Training RMSE of each epoch so far.
+    tol : float
+        Relative improvement threshold, in ``(0, 1)``.
+    window : int
+        Epochs over which the improvement is measured (>= 1).
+
+    Returns
+    -------
+    bool
+        ``False`` while ``n_epochs <= window``; else whether
+        ``(b_old − b_now) / b_old < tol`` with ``b_now`` the lowest RMSE of all epochs and
+        ``b_old`` the lowest of all but the last ``window`` (``True`` when ``b_old = 0``).
+    """
+    _TOL.check("tol", tol)
+    if isinstance(window, bool) or not isinstance(window, int | np.integer) or window < 1:
+        msg = f"window must be an integer >= 1, got {window!r}."
+        raise ValueError(msg)
+    r = np.asarray(rmse_m, dtype=np.float64)
+    if r.ndim != 1:
+        msg = f"rmse_m must be 1-D (one per epoch), got shape {r.shape}."
+        raise ValueError(msg)
+    if r.size <= window:
+        return False
+    old, now = float(r[:-window].min()), float(r.min())
+    return old <= 0 or (old - now) / old < tol
+
+
 def fit_first_order_anfis(
     points_m: ArrayLike,
     partition: UnevenPartition | None = None,
@@ -197,6 +242,8 @@ def fit_first_order_anfis(
     increase_rate: float = DEFAULT_INCREASE_RATE,
     decrease_rate: float = DEFAULT_DECREASE_RATE,
     ridge: float = DEFAULT_RIDGE,
+    tol: float | None = None,
+    window: int = 10,
 ) -> FirstOrderAnfis:
     """Train the first-order Gaussian model of [23] by hybrid ANFIS learning.
 
@@ -207,11 +254,16 @@ def fit_first_order_anfis(
     partition : UnevenPartition, optional
         Gives the MF centres (its peaks) and the universe; default the paper's 15 × 8.
     epochs : int, default 10
-        Number of epochs (>= 1).
+        Number of epochs (>= 1); with ``tol``, the most epochs (the cap).
     initial_step, increase_rate, decrease_rate : float
         Step-size rules (MATLAB defaults 0.01, 1.1, 0.9).
     ridge : float, default 1e-6
         Ridge of the least-squares step (> 0).
+    tol : float or None, default None
+        Stop at convergence (:func:`has_converged` with ``tol`` and ``window``); ``None``: run
+        all ``epochs``.
+    window : int, default 10
+        Epochs of the convergence rule.
 
     Returns
     -------
@@ -247,16 +299,23 @@ def fit_first_order_anfis(
     n_x, n_y = part.shape
     cx, cy = part.x.peaks_m.copy(), part.y.peaks_m.copy()
     sx, sy = initial_sigmas(cx), initial_sigmas(cy)
+    if tol is not None:
+        has_converged([], tol=tol, window=window)  # validates tol and window
     state = StepState(float(initial_step))
     rmse, steps = np.empty(epochs), np.empty(epochs)
-    epoch_params: list[tuple[NDArray[np.float64], ...]] = []
+    best: tuple[NDArray[np.float64], ...] = ()
+    best_epoch, converged, n_run = 0, False, epochs
     for i in range(epochs):
         mx, my = normalised_gaussians(x, cx, sx), normalised_gaussians(y, cy, sy)
         abc = _solve_consequents(mx, my, x, y, z, float(ridge))
         err, grad = _error_gradient((cx, sx, cy, sy), abc, pts, mx, my)
         rmse[i] = math.sqrt(float(err @ err) / err.size)
-        epoch_params.append((cx.copy(), sx.copy(), cy.copy(), sy.copy(), abc))
+        if i == 0 or rmse[i] < rmse[best_epoch]:  # the first epoch on ties
+            best, best_epoch = (cx.copy(), sx.copy(), cy.copy(), sy.copy(), abc), i
         steps[i] = state.step
+        if tol is not None and has_converged(rmse[: i + 1], tol=tol, window=window):
+            converged, n_run = True, i + 1
+            break
         norm = float(np.linalg.norm(grad))
         if norm > 0:
             delta = -state.step * grad / norm
@@ -267,12 +326,13 @@ def fit_first_order_anfis(
         state = update_step(
             rmse[: i + 1], state, increase_rate=increase_rate, decrease_rate=decrease_rate
         )
-    best_epoch = int(np.argmin(rmse))  # the first epoch on ties
-    best = epoch_params[best_epoch]
     history = TrainingHistory(
-        rmse_m=rmse, step=steps, best_epoch=best_epoch, fit_time_s=time.perf_counter() - t_start
+        rmse_m=rmse[:n_run],
+        step=steps[:n_run],
+        best_epoch=best_epoch,
+        fit_time_s=time.perf_counter() - t_start,
     )
-    logger.debug("first-order ANFIS: RMSE per epoch %s", np.round(rmse, 5).tolist())
+    logger.debug("first-order ANFIS: RMSE per epoch %s", np.round(rmse[:n_run], 5).tolist())
     return FirstOrderAnfis(
         centres_x_m=best[0],
         sigmas_x_m=best[1],
@@ -281,4 +341,5 @@ def fit_first_order_anfis(
         consequents=best[4],
         bounds_m=part.bounds_m,
         history=history,
+        converged=converged,
     )

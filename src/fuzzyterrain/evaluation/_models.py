@@ -10,7 +10,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain.evaluation.config import RULE_STRUCTURES, ExperimentConfig
+from fuzzyterrain.evaluation.config import (
+    MATCHED_P,
+    MATCHED_STRUCTURE,
+    RULE_STRUCTURES,
+    ExperimentConfig,
+)
 from fuzzyterrain.evaluation.paper import PAPER_P_VALUES
 from fuzzyterrain.evaluation.results import ModelResult, ObstacleShare
 from fuzzyterrain.evaluation.scenes import SceneInput
@@ -111,32 +116,51 @@ def fuzzy_rows(s: _Scene, config: ExperimentConfig, step: Callable[[str], None])
     reference = results["15x8", 0.5].map
     if s.inp.truth is not None:
         s.truth_xyz = _truth_nodes(s.inp.truth, reference, config)
-    x, y, z = s.raw_m.T
-    for (grid, p), res in results.items():
-        truth_rmse, truth_n = _truth_rmse(s, _with_ok(res.map.elevation))
-        s.rows.append(
-            ModelResult(
-                scene=s.inp.name,
-                method="fuzzy",
-                key=f"{grid} p={'all' if p is None else f'{p:g}'}",
-                rule_grid=grid,
-                p=p,
-                training_points=res.map.training_points,
-                rules=res.map.partition.n_rules,
-                parameters=res.map.n_parameters,
-                rmse_m=_rmse(res.map.elevation(x, y), z),
-                rmse_points=int(z.size),
-                truth_rmse_m=truth_rmse,
-                truth_nodes=truth_n,
-                time_s=res.timings_s["subsample_time_s"] + res.timings_s["train_time_s"],
-                wild_consequents=res.wild_consequents,
-            )
-        )
+    s.rows.extend(_zero_order_row(s, grid, p, res, "fuzzy") for (grid, p), res in results.items())
     return results
 
 
+def _zero_order_row(s: _Scene, grid: str, p: float | None, res: Any, method: str) -> ModelResult:
+    """The row of a zero-order map ``res`` (a ``MapResult``)."""
+    x, y, z = s.raw_m.T
+    truth_rmse, truth_n = _truth_rmse(s, _with_ok(res.map.elevation))
+    return ModelResult(
+        scene=s.inp.name,
+        method=method,
+        key=f"{grid} p={'all' if p is None else f'{p:g}'}",
+        rule_grid=grid,
+        p=p,
+        training_points=res.map.training_points,
+        rules=res.map.partition.n_rules,
+        parameters=res.map.n_parameters,
+        rmse_m=_rmse(res.map.elevation(x, y), z),
+        rmse_points=int(z.size),
+        truth_rmse_m=truth_rmse,
+        truth_nodes=truth_n,
+        time_s=res.timings_s["subsample_time_s"] + res.timings_s["train_time_s"],
+        wild_consequents=res.wild_consequents,
+    )
+
+
+def matched_row(s: _Scene, config: ExperimentConfig) -> ModelResult:
+    """The proposed zero-order model with [23]'s parameter count (:data:`MATCHED_STRUCTURE`)."""
+    from fuzzyterrain.mapping.pipeline import build_map
+
+    k, grid = MATCHED_STRUCTURE
+    res = build_map(s.inp.scan, replace(config.map, k=k, p=MATCHED_P))
+    row = _zero_order_row(s, grid, MATCHED_P, res, "matched")
+    return replace(
+        row,
+        note=f"proposed zero-order model with {row.parameters} parameters, the structure closest "
+        "to [23]'s parameter count: model order at a matched count",
+    )
+
+
 def anfis_row(s: _Scene, config: ExperimentConfig) -> ModelResult:
-    """The model of [23]: grid-max points of all returns, first-order ANFIS, hybrid learning."""
+    """The model of [23]: grid-max points of all returns, first-order ANFIS trained to convergence.
+
+    The row records the learning curve (training RMSE and step of every epoch).
+    """
     from fuzzyterrain.baselines.anfis_first_order import fit_first_order_anfis
     from fuzzyterrain.fuzzy.partition import UnevenPartition
     from fuzzyterrain.subsample.gridmax import grid_max_subsample
@@ -144,10 +168,24 @@ def anfis_row(s: _Scene, config: ExperimentConfig) -> ModelResult:
     part = UnevenPartition.geometric(k=7, r=config.map.r, u_max_m=config.u_max_m)
     t0 = time.perf_counter()
     grid = grid_max_subsample(s.all_m, cell_m=config.cell_m, bounds_m=_bounds(config))
-    model = fit_first_order_anfis(grid.points_m, part, epochs=config.anfis_epochs)
+    model = fit_first_order_anfis(
+        grid.points_m,
+        part,
+        epochs=config.anfis_epochs,
+        initial_step=config.anfis_initial_step,
+        tol=config.anfis_tol,
+        window=config.anfis_window,
+    )
     elapsed = time.perf_counter() - t0 + s.cartesian_time_s
     x, y, z = s.raw_m.T
     truth_rmse, truth_n = _truth_rmse(s, _with_ok(model))
+    h = model.history
+    how = (
+        f"trained to convergence in {h.n_epochs} epochs (best training RMSE gained < "
+        f"{config.anfis_tol:g} relative over {config.anfis_window} epochs)"
+        if model.converged
+        else f"not converged: stopped at the cap of {h.n_epochs} epochs"
+    )
     return ModelResult(
         scene=s.inp.name,
         method="anfis23",
@@ -161,8 +199,11 @@ def anfis_row(s: _Scene, config: ExperimentConfig) -> ModelResult:
         truth_rmse_m=truth_rmse,
         truth_nodes=truth_n,
         time_s=elapsed,
-        note=f"grid-max δ = {config.cell_m:g} m, hybrid learning {config.anfis_epochs} epochs "
-        f"(best epoch {model.history.best_epoch + 1})",
+        learning_curve_rmse_m=tuple(float(v) for v in h.rmse_m),
+        learning_curve_step=tuple(float(v) for v in h.step),
+        note=f"grid-max δ = {config.cell_m:g} m, hybrid learning from step "
+        f"{config.anfis_initial_step:g}, {how}; best epoch {h.best_epoch + 1}, training RMSE "
+        f"{h.rmse_m[0]:.5f} → {h.best_rmse_m:.5f} m",
     )
 
 

@@ -18,6 +18,8 @@ from fuzzyterrain.evaluation.paper import PAPER_P_VALUES
 from fuzzyterrain.mapping.config import MapConfig
 
 __all__ = [
+    "MATCHED_P",
+    "MATCHED_STRUCTURE",
     "QSLIM_HINT",
     "RULE_STRUCTURES",
     "ExperimentConfig",
@@ -26,6 +28,15 @@ __all__ = [
 
 RULE_STRUCTURES: tuple[tuple[int, str], ...] = ((7, "15x8"), (3, "7x4"))
 """``(k, label)`` of the paper's two rule structures."""
+
+MATCHED_STRUCTURE: tuple[int, str] = (13, "27x14")
+"""``(k, label)`` of the zero-order model matched to [23]'s parameter count.
+
+27 × 14 rules have 378 + 27 + 14 = 419 parameters (one per rule and per MF), the closest of the
+``(2k + 1) × (k + 1)`` structures to the 406 of [23] (25 × 13: 363), so that finding (c) can tell
+model order from parameter count."""
+MATCHED_P = 0.5
+"""Sub-sampling factor of the matched zero-order model (that of the proposed 15 × 8 of Table 2)."""
 
 _SHARE_P_VALUES = tuple(p for p in PAPER_P_VALUES if p is not None)
 
@@ -53,8 +64,17 @@ class ExperimentConfig:
         rule structures and sub-sampling factors; its ``r`` and ``u_max_m`` also give the
         partition of [23], its ``cell_m`` the reliability cell δ and the grid-max cell of [23] and
         QSlim, its ``v_min`` the reliability threshold.
-    anfis_epochs : int, default 10
-        Hybrid-learning epochs of [23].
+    anfis_epochs : int, default 300
+        Most hybrid-learning epochs of [23] (the cap of training to convergence).
+    anfis_initial_step : float, default 0.1
+        Initial step size of [23]'s premise updates (MATLAB's default is 0.01; the sweep in
+        docs/reproduce.md shows 0.1 converges faster).
+    anfis_tol : float, default 1e-3
+        Convergence rule of [23] (:func:`~fuzzyterrain.baselines.anfis_first_order.has_converged`):
+        stop when the lowest training RMSE improved by less than this (relative) over the last
+        ``anfis_window`` epochs, in ``(0, 1)``.
+    anfis_window : int, default 10
+        Epochs of the convergence rule.
     qslim_faces : tuple of int, default (1000, 100)
         Face counts of the QSlim meshes.
     qslim_z_scale : float, default 0.1
@@ -83,7 +103,12 @@ class ExperimentConfig:
     map: MapConfig = field(
         default_factory=MapConfig.paper, metadata=constraint(InstanceOf(MapConfig))
     )
-    anfis_epochs: int = field(default=10, metadata=constraint(Integer(lo=1)))
+    anfis_epochs: int = field(default=300, metadata=constraint(Integer(lo=1)))
+    anfis_initial_step: float = field(default=0.1, metadata=constraint(Real(lo=0.0, lo_open=True)))
+    anfis_tol: float = field(
+        default=1e-3, metadata=constraint(Real(lo=0.0, lo_open=True, hi=1.0, hi_open=True))
+    )
+    anfis_window: int = field(default=10, metadata=constraint(Integer(lo=1)))
     qslim_faces: tuple[int, ...] = field(
         default=(1000, 100), metadata=constraint(TupleOf(Integer(lo=2)))
     )

@@ -1,8 +1,9 @@
 """The paper's experiments (Tables 1 and 2) on one or more scans.
 
 Per scene: the proposed zero-order model for every ``p`` of Table 1 and both rule structures
-(15 × 8 and 7 × 4), the earlier model [23] (grid-max δ + first-order Gaussian ANFIS, hybrid
-learning) and QSlim meshes. Every model is evaluated on the same raw point set: all valid returns
+(15 × 8 and 7 × 4), a zero-order 27 × 14 model (p = 0.5) with [23]'s parameter count, the earlier
+model [23] (grid-max δ + first-order Gaussian ANFIS, hybrid learning to convergence) and QSlim
+meshes. Every model is evaluated on the same raw point set: all valid returns
 of the scan inside the 20 m × 10 m universe. Times:
 
 * proposed model: spherical sub-sampling + least squares of ``H`` (the mask is not included);
@@ -32,6 +33,7 @@ from fuzzyterrain.evaluation._models import (
     anfis_row,
     fuzzy_rows,
     in_universe,
+    matched_row,
     n_returns,
     obstacle_share,
     prepare,
@@ -96,6 +98,8 @@ def _run_scene(
     step(f"{inp.name}: loaded")
     fuzzy = fuzzy_rows(s, cfg, step)
     reference = fuzzy["15x8", 0.5]
+    s.rows.append(matched_row(s, cfg))
+    step(f"{inp.name}: 27x14 p=0.5")
     s.rows.append(anfis_row(s, cfg))
     step(f"{inp.name}: [23] 15x8")
     meshes = {}
@@ -174,7 +178,7 @@ def run_experiments(
         msg = f"scene names must be distinct, got {names}."
         raise ValueError(msg)
     fig_name = None if figure_scene is None else figure_scene if figure_scene in names else names[0]
-    per_scene = 1 + len(RULE_STRUCTURES) * len(PAPER_P_VALUES) + 1 + len(cfg.qslim_faces)
+    per_scene = 1 + len(RULE_STRUCTURES) * len(PAPER_P_VALUES) + 2 + len(cfg.qslim_faces)
     total, done = per_scene * len(scenes), 0
 
     def step(label: str) -> None:

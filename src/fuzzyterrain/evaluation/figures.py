@@ -5,6 +5,8 @@
 * Fig. 6 ``fig6_qslim.png``: QSlim meshes with 100 (top) and 1000 faces.
 * Fig. 7 ``fig7_reliability.png``: reliability mask of 15 × 8, p = 0.5 (top) and the elevation
   where ``V ≥ v_min`` (bottom).
+* ``anfis_learning_curve.png`` (not in the paper): training RMSE and step size per epoch of
+  [23]'s hybrid learning in every scene.
 
 Point clouds are thinned by a fixed stride for drawing (deterministic; stated in the title).
 """
@@ -21,10 +23,12 @@ from numpy.typing import NDArray
 
 from fuzzyterrain._files import atomic_file
 from fuzzyterrain.errors import FuzzyTerrainError
-from fuzzyterrain.evaluation.results import FigureData
+from fuzzyterrain.evaluation.results import ExperimentResults, FigureData
 
 __all__ = [
     "FIGURE_FILES",
+    "LEARNING_CURVE_FILE",
+    "plot_anfis_learning_curves",
     "plot_fig4_training_points",
     "plot_fig5_fuzzy_surfaces",
     "plot_fig6_qslim",
@@ -39,6 +43,8 @@ FIGURE_FILES = (
     "fig7_reliability.png",
 )
 """File names written by :func:`write_figures` (Fig. 6 only with QSlim meshes)."""
+LEARNING_CURVE_FILE = "anfis_learning_curve.png"
+"""File name of :func:`plot_anfis_learning_curves` in the reproduction's output."""
 
 _MAX_DRAWN_POINTS = 40_000
 _SURFACE_STEP_M = 0.2
@@ -168,6 +174,32 @@ def plot_fig7_reliability(path: str | os.PathLike[str], data: FigureData) -> Pat
     masked = np.ma.masked_where(~(v >= m.v_min), z)
     bottom.plot_surface(X, Y, masked, cmap="terrain", linewidth=0, antialiased=False)
     _label(bottom, f"15 × 8 elevation where V ≥ {m.v_min:g}")
+    return _save(plt, fig, path)
+
+
+def plot_anfis_learning_curves(path: str | os.PathLike[str], results: ExperimentResults) -> Path:
+    """Training RMSE (top, log scale) and step size (bottom) per epoch of every [23] row.
+
+    Raises
+    ------
+    ValueError
+        If no [23] row has a learning curve.
+    """
+    rows = [
+        (s.name, m) for s in results.scenes for m in s.models if m.ok and m.learning_curve_rmse_m
+    ]
+    if not rows:
+        msg = "the learning-curve figure needs [23] rows with a learning curve; none has one."
+        raise ValueError(msg)
+    plt = _pyplot()
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(9, 8), dpi=100, sharex=True)
+    for scene, m in rows:
+        epochs = np.arange(1, len(m.learning_curve_rmse_m) + 1)
+        (line,) = top.plot(epochs, m.learning_curve_rmse_m, label=scene)
+        bottom.plot(epochs, m.learning_curve_step, color=line.get_color())
+    top.set(yscale="log", ylabel="training RMSE (m)", title="[23] hybrid learning, per epoch")
+    top.legend()
+    bottom.set(yscale="log", xlabel="epoch", ylabel="step size")
     return _save(plt, fig, path)
 
 

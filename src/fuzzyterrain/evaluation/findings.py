@@ -10,7 +10,9 @@ missing (no QSlim, no ground truth, no scene with a close obstacle …).
     0.5} the RMSE of each structure spreads by at most ``stable_spread`` (relative); 7 × 4 at
     p = 0.1 stays within ``coarse_p01_ratio`` × its p = 0.5 RMSE; 15 × 8 at p = 0.1 is at least
     ``overfit_ratio`` × its p = 0.5 RMSE and worse than 7 × 4 at p = 0.1.
-(c) The proposed 15 × 8 (p = 0.5) beats [23] 15 × 8 in every scene.
+(c) The proposed 15 × 8 (p = 0.5) beats [23] 15 × 8 in every scene; where the zero-order 27 × 14
+    (p = 0.5) with [23]'s parameter count is run, it beats [23] too, so the finding is about model
+    order, not about the parameter count.
 (d) With an obstacle closer than ``close_obstacle_m``, the proposed 15 × 8 (p = 0.5) beats
     QSlim-1000 (over the same raw points, those inside the mesh) with at least
     ``min_parameter_ratio`` × fewer parameters.
@@ -210,15 +212,21 @@ def check_b(numbers: Sequence[SceneNumbers], rules: FindingRules) -> Check:
 
 
 def check_c(numbers: Sequence[SceneNumbers], rules: FindingRules) -> Check:
-    """(c) Proposed 15 × 8 p = 0.5 beats [23] 15 × 8."""
-    parts = [
-        (
-            s.rmse_m["15x8 p=0.5"] < s.rmse_m["15x8 [23]"],
-            f"{s.scene}: {s.rmse_m['15x8 p=0.5']:.4f} vs [23] {s.rmse_m['15x8 [23]']:.4f} m",
-        )
-        for s in numbers
-        if _has(s, "15x8 p=0.5", "15x8 [23]")
-    ]
+    """(c) Proposed 15 × 8 p = 0.5 beats [23] 15 × 8, and so does 27 × 14 at [23]'s count."""
+    parts = []
+    for s in (s for s in numbers if _has(s, "15x8 p=0.5", "15x8 [23]")):
+        r, ref = s.rmse_m, s.rmse_m["15x8 [23]"]
+        ok, text = r["15x8 p=0.5"] < ref, f"{s.scene}: {r['15x8 p=0.5']:.4f}"
+        if _has(s, "27x14 p=0.5"):
+            ok = ok and r["27x14 p=0.5"] < ref
+            n = s.parameters
+            text += (
+                f", 27×14 {r['27x14 p=0.5']:.4f} ({n['27x14 p=0.5']} parameters) vs [23] {ref:.4f}"
+                f" m ({n['15x8 [23]']} parameters)"
+            )
+        else:
+            text += f" vs [23] {ref:.4f} m"
+        parts.append((ok, text))
     return _combine(parts, "no scene with both models")
 
 
@@ -281,7 +289,9 @@ def _rule_text(key: str, rules: FindingRules) -> str:
         "b": f"relative RMSE spread over p ∈ {{all, 1, 0.75, 0.5}} ≤ {rules.stable_spread:.0%} "
         f"per structure; 7×4 p=0.1 ≤ {rules.coarse_p01_ratio:g}× p=0.5; 15×8 p=0.1 ≥ "
         f"{rules.overfit_ratio:g}× p=0.5 and > 7×4 p=0.1",
-        "c": "RMSE(15×8, p=0.5) < RMSE([23] 15×8) in every scene",
+        "c": "RMSE(15×8, p=0.5) < RMSE([23] 15×8) in every scene, and where the zero-order "
+        "27×14 (p=0.5, [23]'s parameter count) is run, RMSE(27×14) < RMSE([23]) too: zero order "
+        "beats first order at a matched parameter count, not only at fewer parameters",
         "d": f"in every scene with an obstacle closer than {rules.close_obstacle_m:g} m: "
         f"RMSE(15×8, p=0.5) < RMSE(QSlim-1000) over the same raw points and QSlim has ≥ "
         f"{rules.min_parameter_ratio:g}× the parameters",

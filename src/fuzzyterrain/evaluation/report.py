@@ -11,7 +11,7 @@ from typing import Any
 
 from fuzzyterrain._files import atomic_file
 from fuzzyterrain.evaluation.config import RULE_STRUCTURES
-from fuzzyterrain.evaluation.figures import FIGURE_FILES
+from fuzzyterrain.evaluation.figures import FIGURE_FILES, LEARNING_CURVE_FILE
 from fuzzyterrain.evaluation.findings import Finding, FindingRules, evaluate_findings
 from fuzzyterrain.evaluation.paper import PAPER_TABLE1, PAPER_TABLE2
 from fuzzyterrain.evaluation.results import ExperimentResults
@@ -33,7 +33,7 @@ _TEXT_FILES = ("table1.md", "table2.md", "table1.csv", "table2.csv", "findings.m
 REPORT_LAYOUT = OutputLayout(
     marker="results.json",
     tag=RESULTS_FORMAT,
-    files=frozenset({*_TEXT_FILES, *FIGURE_FILES, "results.json"}),
+    files=frozenset({*_TEXT_FILES, *FIGURE_FILES, LEARNING_CURVE_FILE, "results.json"}),
 )
 """Everything :func:`write_report` (``fuzzyterrain reproduce``) writes into its output folder."""
 
@@ -73,6 +73,14 @@ the RMSE measures, so every scene gets the same algorithm. Every mesh is checked
 fold-over in XY; one that still folds is decimated again with z scaled ×0.1 further ({retried}).
 """
 
+_ANFIS_NOTE = """\
+[23]: hybrid learning trained to convergence: from step {step:g}, it stops when the lowest
+training RMSE improved by less than {tol:g} (relative) over the last {window} epochs, at most
+{cap} epochs (epochs run: {epochs}; a row's note says if the cap stopped it). Learning curves:
+{file} and results.json. 27 × 14: the proposed zero-order model with [23]'s parameter count
+(419 vs 406), so that finding (c) separates model order from parameter count.
+"""
+
 
 def _wild_maps(results: ExperimentResults) -> list[tuple[str, str, int]]:
     """``(scene, model key, count)`` of the Table 1 maps with wild consequents."""
@@ -104,13 +112,27 @@ def _specific_note(results: ExperimentResults, table: int) -> str:
             f"{(2 * k + 1) * (k + 1)} for {grid.replace('x', ' × ')}" for k, grid in RULE_STRUCTURES
         )
         return _WILD_NOTE.format(per_grid=per_grid, wild=listed or "no map has any in this run")
+    anfis = _ANFIS_NOTE.format(
+        cap=cfg.anfis_epochs,
+        step=cfg.anfis_initial_step,
+        tol=cfg.anfis_tol,
+        window=cfg.anfis_window,
+        file=LEARNING_CURVE_FILE,
+        epochs=", ".join(
+            f"{s.name} {len(m.learning_curve_rmse_m)}"
+            for s in results.scenes
+            for m in s.models
+            if m.learning_curve_rmse_m
+        )
+        or "none run",
+    )
     if not any(m.quadric_z_scale is not None for s in results.scenes for m in s.models):
-        return "QSlim: no mesh was built (see the rows' status).\n"
+        return anfis + "QSlim: no mesh was built (see the rows' status).\n"
     retried = _retried_meshes(results)
     listed = ", ".join(
         f"{scene} {key.replace('qslim ', '')} faces: {z:g}" for scene, key, z in retried
     )
-    return _QSLIM_NOTE.format(
+    return anfis + _QSLIM_NOTE.format(
         cell=cfg.cell_m,
         scale=cfg.qslim_z_scale,
         retried=f"here: {listed}" if listed else "no mesh of this run needed it",
@@ -231,11 +253,16 @@ def write_report(
         with atomic_file(out / name) as tmp:
             tmp.write_text(text, encoding="utf-8")
     figure_files: list[str] = []
-    if figures and results.figure is not None:
+    curves = any(m.learning_curve_rmse_m for s in results.scenes for m in s.models)
+    if figures and (results.figure is not None or curves):
         if plot_available():
-            from fuzzyterrain.evaluation.figures import write_figures
+            from fuzzyterrain.evaluation.figures import plot_anfis_learning_curves, write_figures
 
-            figure_files = [p.name for p in write_figures(out, results.figure)]
+            if results.figure is not None:
+                figure_files = [p.name for p in write_figures(out, results.figure)]
+            if curves:
+                path = plot_anfis_learning_curves(out / LEARNING_CURVE_FILE, results)
+                figure_files.append(path.name)
         else:
             logger.warning("matplotlib missing: no figures (pip install 'fuzzyterrain[plot]')")
     payload = {"format": RESULTS_FORMAT, **results.to_dict()}

@@ -24,7 +24,8 @@ class ModelResult:
     ----------
     scene : str
     method : str
-        ``"fuzzy"`` (proposed), ``"anfis23"`` (earlier method [23]) or ``"qslim"``.
+        ``"fuzzy"`` (proposed), ``"matched"`` (proposed zero-order model with [23]'s parameter
+        count, 27 × 14), ``"anfis23"`` (earlier method [23]) or ``"qslim"``.
     key : str
         ``"15x8 p=0.5"``, ``"7x4 p=all"``, ``"15x8 [23]"``, ``"qslim 1000"`` …
     rule_grid : str or None
@@ -56,6 +57,8 @@ class ModelResult:
     quadric_z_scale : float or None
         QSlim rows: scale of ``z`` in the quadric decimation that gave the mesh (see
         :mod:`fuzzyterrain.baselines.qslim`); ``None`` otherwise.
+    learning_curve_rmse_m, learning_curve_step : tuple of float
+        [23] rows: training RMSE (m) and step size of every epoch of hybrid learning; else empty.
     status : str
         ``"ok"``, or why the model is missing (e.g. pymeshlab not installed).
     note : str
@@ -78,6 +81,8 @@ class ModelResult:
     time_s: float | None = None
     wild_consequents: int | None = None
     quadric_z_scale: float | None = None
+    learning_curve_rmse_m: tuple[float, ...] = ()
+    learning_curve_step: tuple[float, ...] = ()
     status: str = "ok"
     note: str = ""
 

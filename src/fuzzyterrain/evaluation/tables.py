@@ -47,8 +47,13 @@ TABLE_COLUMNS: tuple[tuple[str, type], ...] = (
 )
 """Columns of ``table1.csv`` and ``table2.csv`` with their types (empty cell = missing)."""
 
-_TABLE2_KEYS = ("15x8 p=0.5", "7x4 p=0.1", "15x8 [23]")
-_METHOD = {"fuzzy": "proposed", "anfis23": "ANFIS [23]", "qslim": "QSlim"}
+_TABLE2_KEYS = ("15x8 p=0.5", "7x4 p=0.1", "27x14 p=0.5", "15x8 [23]")
+_METHOD = {
+    "fuzzy": "proposed",
+    "matched": "proposed, [23]'s parameters",
+    "anfis23": "ANFIS [23]",
+    "qslim": "QSlim",
+}
 
 
 def _row(s: SceneResult, m: ModelResult, paper: dict[str, Any]) -> dict[str, Any]:
@@ -87,7 +92,7 @@ def table1_rows(results: ExperimentResults) -> list[dict[str, Any]]:
 
 
 def table2_rows(results: ExperimentResults) -> list[dict[str, Any]]:
-    """Table 2: 15 × 8 p = 0.5, 7 × 4 p = 0.1, [23] 15 × 8 and the QSlim meshes of every scene."""
+    """Table 2: 15 × 8 p = 0.5, 7 × 4 p = 0.1, 27 × 14 p = 0.5, [23] 15 × 8 and QSlim per scene."""
     out = []
     for s in results.scenes:
         keys = [*_TABLE2_KEYS, *(m.key for m in s.models if m.method == "qslim")]

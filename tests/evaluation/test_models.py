@@ -1,0 +1,62 @@
+"""Rows of the baselines beside the proposed model: [23] trained to convergence, 27 × 14 matched."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fuzzyterrain.baselines.anfis_first_order import has_converged
+from fuzzyterrain.evaluation.config import MATCHED_P, MATCHED_STRUCTURE, ExperimentConfig
+from fuzzyterrain.evaluation.results import ExperimentResults
+from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.sugeno import SugenoSurface
+from fuzzyterrain.fuzzy.training import fit_elevation
+
+
+def test_anfis_row__records_the_learning_curve_of_a_converged_fit(
+    coarse_results: ExperimentResults,
+) -> None:
+    """Catches a [23] row without its learning curve, one trained for a fixed 10 epochs, or one
+    whose curve is not the one of the fit (its minimum is the best training RMSE in the note)."""
+    cfg = ExperimentConfig()
+    for s in coarse_results.scenes:
+        row = s.model("15x8 [23]")
+        assert row is not None
+        curve, step = np.array(row.learning_curve_rmse_m), np.array(row.learning_curve_step)
+        assert curve.size == step.size and 10 < curve.size < cfg.anfis_epochs
+        assert has_converged(curve, tol=cfg.anfis_tol, window=cfg.anfis_window)
+        assert not has_converged(curve[:-1], tol=cfg.anfis_tol, window=cfg.anfis_window)
+        assert step[0] == cfg.anfis_initial_step
+        assert "trained to convergence" in row.note and f"{curve.min():.5f} m" in row.note
+
+
+def test_matched_row__has_419_parameters_and_sits_in_table2(
+    coarse_results: ExperimentResults,
+) -> None:
+    """Catches a matched row with another structure or parameter count than the one stated."""
+    for s in coarse_results.scenes:
+        row = s.model("27x14 p=0.5")
+        assert row is not None and row.method == "matched" and row.ok
+        assert (row.rules, row.parameters, row.p) == (378, 419, MATCHED_P)
+        anfis = s.model("15x8 [23]")
+        assert anfis is not None and anfis.parameters == 406
+
+
+def test_matched_structure__recovers_a_27x14_model_sampled_from_itself() -> None:
+    """Catches a matched structure that is not 27 × 14 with 419 parameters, or whose least
+    squares cannot identify all 378 consequents from points of a model of that structure."""
+    k, label = MATCHED_STRUCTURE
+    part = UnevenPartition.geometric(k=k)
+    assert (label, part.shape, part.n_parameters) == ("27x14", (27, 14), 27 * 14 + 27 + 14)
+    rng = np.random.default_rng(7)
+    truth = SugenoSurface(part, rng.normal(0.0, 0.3, part.shape))
+    x, y = rng.uniform(-10.0, 10.0, 60_000), rng.uniform(0.0, 10.0, 60_000)
+    pts = np.column_stack([x, y, truth(x, y)])
+    fit = fit_elevation(pts, part, ridge=0.0)
+    np.testing.assert_allclose(fit.consequents, truth.consequents, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["anfis_tol", "anfis_initial_step"])
+def test_experiment_config__rejects_a_zero_convergence_setting(name: str) -> None:
+    with pytest.raises(ValueError, match=f"{name} must be a finite number"):
+        ExperimentConfig(**{name: 0.0})  # type: ignore[arg-type]
