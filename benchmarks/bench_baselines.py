@@ -3,8 +3,10 @@
 Run: ``python benchmarks/bench_baselines.py [--points N] [--seed S] [--obstacle]``. Raw points are
 drawn uniformly over the 20 m × 10 m universe on a smooth height field plus 2 cm noise (and,
 with ``--obstacle``, a 1.7 m cylinder of radius 0.25 m at (0.05, 2.94) m); the grid-max sub-sample
-(δ = 0.1 m) trains [23] and the zero-order models. RMSE is against all raw points; QSlim's excludes
-(and counts) raw points outside its footprint. Needs the ``mesh`` extra for QSlim.
+(δ = 0.1 m) trains [23] (10 epochs of hybrid learning, and trained to convergence with the
+settings of :class:`~fuzzyterrain.evaluation.config.ExperimentConfig`) and the zero-order models
+(among them 27 × 14, 419 parameters, matched to [23]'s 406). RMSE is against all raw points;
+QSlim's excludes (and counts) raw points outside its footprint. Needs the ``mesh`` extra for QSlim.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from numpy.typing import NDArray
 from fuzzyterrain.baselines.anfis_first_order import fit_first_order_anfis
 from fuzzyterrain.baselines.planar_mesh import xy_fold_overs
 from fuzzyterrain.baselines.qslim import fit_qslim
+from fuzzyterrain.evaluation.config import MATCHED_STRUCTURE, ExperimentConfig
 from fuzzyterrain.fuzzy.hybrid import fit_elevation_hybrid
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.training import fit_elevation
@@ -52,13 +55,22 @@ def main() -> None:
     print(f"raw points {raw.shape[0]}, grid-max points {grid.shape[0]} in {t_grid:.3f} s")
     print(f"{'model':<34}{'train RMSE m':>13}{'raw RMSE m':>12}{'time s':>9}{'params':>8}")
 
-    anfis = fit_first_order_anfis(grid)
-    h = anfis.history
-    print(
-        f"{'[23] 15x8 first order, 10 epochs':<34}{h.best_rmse_m:>13.5f}"
-        f"{rmse(anfis(x, y), z):>12.5f}{h.fit_time_s + t_grid:>9.2f}{anfis.n_parameters:>8}"
+    cfg = ExperimentConfig()
+    ten = fit_first_order_anfis(grid)
+    conv = fit_first_order_anfis(
+        grid,
+        epochs=cfg.anfis_epochs,
+        initial_step=cfg.anfis_initial_step,
+        tol=cfg.anfis_tol,
+        window=cfg.anfis_window,
     )
-    for k in (7, 3):
+    for label, anfis in (("10 epochs", ten), (f"{conv.history.n_epochs} ep., converged", conv)):
+        h = anfis.history
+        print(
+            f"{'[23] 15x8 ' + label:<34}{h.best_rmse_m:>13.5f}"
+            f"{rmse(anfis(x, y), z):>12.5f}{h.fit_time_s + t_grid:>9.2f}{anfis.n_parameters:>8}"
+        )
+    for k in (7, 3, MATCHED_STRUCTURE[0]):
         part = UnevenPartition.geometric(k=k)
         label = f"{2 * k + 1}x{k + 1}"
         t0 = time.perf_counter()

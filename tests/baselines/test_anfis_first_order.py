@@ -304,3 +304,20 @@ def test_fit_first_order_anfis__converged_beats_ten_epochs_by_a_measured_margin(
     assert conv.converged
     assert conv.history.best_rmse_m <= 0.98 * ten.history.best_rmse_m
     assert _rmse(conv, pts) == pytest.approx(conv.history.best_rmse_m, rel=1e-9)
+
+
+def test_fit_first_order_anfis__validation_points_pick_the_epoch_kept() -> None:
+    """Catches a fit that keeps the lowest *training* RMSE epoch although validation points are
+    given, or stops by the training curve: the kept epoch is the validation curve's minimum."""
+    pts = _terrain(1200, seed=6)
+    part = UnevenPartition.geometric(k=3)
+    model = fit_first_order_anfis(
+        pts[:1000], part, epochs=60, initial_step=0.3, tol=1e-3, window=5, validation_m=pts[1000:]
+    )
+    val = model.validation_rmse_m
+    assert val is not None and val.size == model.history.n_epochs
+    assert model.history.best_epoch == int(np.argmin(val))
+    assert has_converged(val, tol=1e-3, window=5) or val.size == 60
+    q = pts[1000:]
+    got = float(np.sqrt(np.mean((model(q[:, 0], q[:, 1]) - q[:, 2]) ** 2)))
+    assert got == pytest.approx(val.min(), rel=1e-9)

@@ -16,18 +16,20 @@ from fuzzyterrain.fuzzy.training import fit_elevation
 def test_anfis_row__records_the_learning_curve_of_a_converged_fit(
     coarse_results: ExperimentResults,
 ) -> None:
-    """Catches a [23] row without its learning curve, one trained for a fixed 10 epochs, or one
-    whose curve is not the one of the fit (its minimum is the best training RMSE in the note)."""
+    """Catches a [23] row without its learning curves, one trained for a fixed 10 epochs, one
+    that stops or keeps its epoch by the training RMSE instead of the held-out RMSE, or whose
+    curves are not those of the fit (the kept epoch's validation RMSE is quoted in the note)."""
     cfg = ExperimentConfig()
     for s in coarse_results.scenes:
         row = s.model("15x8 [23]")
         assert row is not None
-        curve, step = np.array(row.learning_curve_rmse_m), np.array(row.learning_curve_step)
-        assert curve.size == step.size and 10 < curve.size < cfg.anfis_epochs
-        assert has_converged(curve, tol=cfg.anfis_tol, window=cfg.anfis_window)
-        assert not has_converged(curve[:-1], tol=cfg.anfis_tol, window=cfg.anfis_window)
+        train, step = np.array(row.learning_curve_rmse_m), np.array(row.learning_curve_step)
+        val = np.array(row.learning_curve_validation_rmse_m)
+        assert train.size == step.size == val.size and 10 < val.size < cfg.anfis_epochs
+        assert has_converged(val, tol=cfg.anfis_tol, window=cfg.anfis_window)
+        assert not has_converged(val[:-1], tol=cfg.anfis_tol, window=cfg.anfis_window)
         assert step[0] == cfg.anfis_initial_step
-        assert "trained to convergence" in row.note and f"{curve.min():.5f} m" in row.note
+        assert "trained to convergence" in row.note and f"RMSE {val.min():.5f} m" in row.note
 
 
 def test_matched_row__has_419_parameters_and_sits_in_table2(

@@ -22,9 +22,9 @@ Widths are kept ≥ 1 µm so a step can never produce a degenerate MF.
 
 With ``tol`` set, training runs to convergence (:func:`has_converged`): it stops after the first
 epoch at which the lowest training RMSE so far improved by less than ``tol`` (relative) over the
-last ``window`` epochs, or after ``epochs`` epochs (the cap), whichever comes first. The model is
-a least-squares fit of 406 parameters to ~10⁴ points, so the training RMSE is the criterion of
-both the stop and the epoch kept (no early stopping against over-fitting).
+last ``window`` epochs, or after ``epochs`` epochs (the cap), whichever comes first. With held-out
+``validation_m`` points (MATLAB's checking data), their RMSE replaces the training RMSE in the
+rule and picks the epoch kept: early stopping against over-fitting.
 """
 
 from __future__ import annotations
@@ -126,6 +126,9 @@ class FirstOrderAnfis:
         RMSE and step size per epoch (the learning curve), best epoch, training time.
     converged : bool, default False
         Whether training stopped by the convergence rule (:func:`has_converged`) before the cap.
+    validation_rmse_m : (n_epochs,) float64 or None, default None
+        RMSE on the held-out points of each epoch; when set, ``history.best_epoch`` is the epoch
+        with the lowest of these (not the lowest training RMSE).
     """
 
     centres_x_m: NDArray[np.float64]
@@ -136,6 +139,7 @@ class FirstOrderAnfis:
     bounds_m: tuple[float, float, float, float]
     history: TrainingHistory
     converged: bool = False
+    validation_rmse_m: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
         names = ("centres_x_m", "sigmas_x_m", "centres_y_m", "sigmas_y_m", "consequents")
@@ -154,6 +158,10 @@ class FirstOrderAnfis:
                 raise ValueError(msg)
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
+        if self.validation_rmse_m is not None:
+            val = np.array(self.validation_rmse_m, dtype=np.float64)
+            val.setflags(write=False)
+            object.__setattr__(self, "validation_rmse_m", val)
         if np.any(arrays["sigmas_x_m"] <= 0) or np.any(arrays["sigmas_y_m"] <= 0):
             msg = "sigmas_x_m and sigmas_y_m must be > 0."
             raise ValueError(msg)
@@ -244,6 +252,7 @@ def fit_first_order_anfis(
     ridge: float = DEFAULT_RIDGE,
     tol: float | None = None,
     window: int = 10,
+    validation_m: ArrayLike | None = None,
 ) -> FirstOrderAnfis:
     """Train the first-order Gaussian model of [23] by hybrid ANFIS learning.
 
@@ -264,11 +273,15 @@ def fit_first_order_anfis(
         all ``epochs``.
     window : int, default 10
         Epochs of the convergence rule.
+    validation_m : (v, 3) array_like of float, optional
+        Held-out points (MATLAB's checking data): the epoch kept and the convergence rule use
+        their RMSE instead of the training RMSE (points outside the universe are ignored).
 
     Returns
     -------
     FirstOrderAnfis
-        The parameters of the epoch with the lowest training RMSE.
+        The parameters of the epoch with the lowest training RMSE (validation RMSE with
+        ``validation_m``).
 
     Raises
     ------
@@ -301,8 +314,15 @@ def fit_first_order_anfis(
     sx, sy = initial_sigmas(cx), initial_sigmas(cy)
     if tol is not None:
         has_converged([], tol=tol, window=window)  # validates tol and window
+    val = None if validation_m is None else validate_points(validation_m, name="validation_m")
+    if val is not None:
+        val = val[part.contains(val[:, 0], val[:, 1])]
+        if val.shape[0] == 0:
+            msg = f"no validation point inside the universe {part.bounds_m} (x0, x1, y0, y1) m."
+            raise TrainingError(msg)
     state = StepState(float(initial_step))
-    rmse, steps = np.empty(epochs), np.empty(epochs)
+    rmse, steps, val_rmse = np.empty(epochs), np.empty(epochs), np.empty(epochs)
+    crit = rmse if val is None else val_rmse  # what picks the epoch kept and stops
     best: tuple[NDArray[np.float64], ...] = ()
     best_epoch, converged, n_run = 0, False, epochs
     for i in range(epochs):
@@ -310,10 +330,15 @@ def fit_first_order_anfis(
         abc = _solve_consequents(mx, my, x, y, z, float(ridge))
         err, grad = _error_gradient((cx, sx, cy, sy), abc, pts, mx, my)
         rmse[i] = math.sqrt(float(err @ err) / err.size)
-        if i == 0 or rmse[i] < rmse[best_epoch]:  # the first epoch on ties
+        if val is not None:
+            vx, vy = val[:, 0], val[:, 1]
+            mvx, mvy = normalised_gaussians(vx, cx, sx), normalised_gaussians(vy, cy, sy)
+            f_val = _rule_outputs(mvx, mvy, vx, vy, abc)[0]
+            val_rmse[i] = math.sqrt(float(np.mean((val[:, 2] - f_val) ** 2)))
+        if i == 0 or crit[i] < crit[best_epoch]:  # the first epoch on ties
             best, best_epoch = (cx.copy(), sx.copy(), cy.copy(), sy.copy(), abc), i
         steps[i] = state.step
-        if tol is not None and has_converged(rmse[: i + 1], tol=tol, window=window):
+        if tol is not None and has_converged(crit[: i + 1], tol=tol, window=window):
             converged, n_run = True, i + 1
             break
         norm = float(np.linalg.norm(grad))
@@ -342,4 +367,5 @@ def fit_first_order_anfis(
         bounds_m=part.bounds_m,
         history=history,
         converged=converged,
+        validation_rmse_m=None if val is None else val_rmse[:n_run],
     )

@@ -168,20 +168,23 @@ def anfis_row(s: _Scene, config: ExperimentConfig) -> ModelResult:
     part = UnevenPartition.geometric(k=7, r=config.map.r, u_max_m=config.u_max_m)
     t0 = time.perf_counter()
     grid = grid_max_subsample(s.all_m, cell_m=config.cell_m, bounds_m=_bounds(config))
+    held_out = np.arange(grid.n_points) % config.anfis_holdout == config.anfis_holdout - 1
     model = fit_first_order_anfis(
-        grid.points_m,
+        grid.points_m[~held_out],
         part,
         epochs=config.anfis_epochs,
         initial_step=config.anfis_initial_step,
         tol=config.anfis_tol,
         window=config.anfis_window,
+        validation_m=grid.points_m[held_out],
     )
     elapsed = time.perf_counter() - t0 + s.cartesian_time_s
     x, y, z = s.raw_m.T
     truth_rmse, truth_n = _truth_rmse(s, _with_ok(model))
     h = model.history
+    val = np.asarray(model.validation_rmse_m, dtype=np.float64)  # set: validation_m was given
     how = (
-        f"trained to convergence in {h.n_epochs} epochs (best training RMSE gained < "
+        f"trained to convergence in {h.n_epochs} epochs (best validation RMSE gained < "
         f"{config.anfis_tol:g} relative over {config.anfis_window} epochs)"
         if model.converged
         else f"not converged: stopped at the cap of {h.n_epochs} epochs"
@@ -201,9 +204,11 @@ def anfis_row(s: _Scene, config: ExperimentConfig) -> ModelResult:
         time_s=elapsed,
         learning_curve_rmse_m=tuple(float(v) for v in h.rmse_m),
         learning_curve_step=tuple(float(v) for v in h.step),
-        note=f"grid-max δ = {config.cell_m:g} m, hybrid learning from step "
-        f"{config.anfis_initial_step:g}, {how}; best epoch {h.best_epoch + 1}, training RMSE "
-        f"{h.rmse_m[0]:.5f} → {h.best_rmse_m:.5f} m",
+        learning_curve_validation_rmse_m=tuple(float(v) for v in val),
+        note=f"grid-max δ = {config.cell_m:g} m, every {config.anfis_holdout}th grid-max point "
+        f"held out for validation, hybrid learning from step {config.anfis_initial_step:g}, "
+        f"{how}; kept epoch {h.best_epoch + 1} (lowest validation RMSE {val[h.best_epoch]:.5f} "
+        f"m), training RMSE {h.rmse_m[0]:.5f} → {h.best_rmse_m:.5f} m",
     )
 
 

@@ -64,17 +64,21 @@ class ExperimentConfig:
         rule structures and sub-sampling factors; its ``r`` and ``u_max_m`` also give the
         partition of [23], its ``cell_m`` the reliability cell δ and the grid-max cell of [23] and
         QSlim, its ``v_min`` the reliability threshold.
-    anfis_epochs : int, default 300
+    anfis_epochs : int, default 600
         Most hybrid-learning epochs of [23] (the cap of training to convergence).
     anfis_initial_step : float, default 0.1
-        Initial step size of [23]'s premise updates (MATLAB's default is 0.01; the sweep in
-        docs/reproduce.md shows 0.1 converges faster).
-    anfis_tol : float, default 1e-3
+        Initial step size of [23]'s premise updates (MATLAB's default is 0.01; in the sweep of
+        docs/reproduce.md 0.1 gets lower sooner and 1 diverges).
+    anfis_tol : float, default 5e-3
         Convergence rule of [23] (:func:`~fuzzyterrain.baselines.anfis_first_order.has_converged`):
-        stop when the lowest training RMSE improved by less than this (relative) over the last
+        stop when the lowest validation RMSE improved by less than this (relative) over the last
         ``anfis_window`` epochs, in ``(0, 1)``.
-    anfis_window : int, default 10
-        Epochs of the convergence rule.
+    anfis_holdout : int, default 10
+        Every ``anfis_holdout``-th grid-max point (in the grid's order) is held out from [23]'s
+        training; the RMSE on them picks the epoch kept and drives the convergence rule (>= 2).
+    anfis_window : int, default 100
+        Epochs of the convergence rule (long enough to get past the stalls of the sweep, up to
+        60 epochs while the step rule shrinks the step).
     qslim_faces : tuple of int, default (1000, 100)
         Face counts of the QSlim meshes.
     qslim_z_scale : float, default 0.1
@@ -103,12 +107,13 @@ class ExperimentConfig:
     map: MapConfig = field(
         default_factory=MapConfig.paper, metadata=constraint(InstanceOf(MapConfig))
     )
-    anfis_epochs: int = field(default=300, metadata=constraint(Integer(lo=1)))
+    anfis_epochs: int = field(default=600, metadata=constraint(Integer(lo=1)))
     anfis_initial_step: float = field(default=0.1, metadata=constraint(Real(lo=0.0, lo_open=True)))
     anfis_tol: float = field(
-        default=1e-3, metadata=constraint(Real(lo=0.0, lo_open=True, hi=1.0, hi_open=True))
+        default=5e-3, metadata=constraint(Real(lo=0.0, lo_open=True, hi=1.0, hi_open=True))
     )
-    anfis_window: int = field(default=10, metadata=constraint(Integer(lo=1)))
+    anfis_holdout: int = field(default=10, metadata=constraint(Integer(lo=2)))
+    anfis_window: int = field(default=100, metadata=constraint(Integer(lo=1)))
     qslim_faces: tuple[int, ...] = field(
         default=(1000, 100), metadata=constraint(TupleOf(Integer(lo=2)))
     )

@@ -5,8 +5,8 @@
 * Fig. 6 ``fig6_qslim.png``: QSlim meshes with 100 (top) and 1000 faces.
 * Fig. 7 ``fig7_reliability.png``: reliability mask of 15 × 8, p = 0.5 (top) and the elevation
   where ``V ≥ v_min`` (bottom).
-* ``anfis_learning_curve.png`` (not in the paper): training RMSE and step size per epoch of
-  [23]'s hybrid learning in every scene.
+* ``anfis_learning_curve.png`` (not in the paper): training and validation RMSE and step size
+  per epoch of [23]'s hybrid learning in every scene.
 
 Point clouds are thinned by a fixed stride for drawing (deterministic; stated in the title).
 """
@@ -178,7 +178,7 @@ def plot_fig7_reliability(path: str | os.PathLike[str], data: FigureData) -> Pat
 
 
 def plot_anfis_learning_curves(path: str | os.PathLike[str], results: ExperimentResults) -> Path:
-    """Training RMSE (top, log scale) and step size (bottom) per epoch of every [23] row.
+    """Training and validation RMSE (top, dashed) and step size (bottom) per epoch of [23] rows.
 
     Raises
     ------
@@ -195,9 +195,17 @@ def plot_anfis_learning_curves(path: str | os.PathLike[str], results: Experiment
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(9, 8), dpi=100, sharex=True)
     for scene, m in rows:
         epochs = np.arange(1, len(m.learning_curve_rmse_m) + 1)
-        (line,) = top.plot(epochs, m.learning_curve_rmse_m, label=scene)
+        (line,) = top.plot(epochs, m.learning_curve_rmse_m, label=f"{scene} training")
+        if m.learning_curve_validation_rmse_m:
+            top.plot(
+                epochs,
+                m.learning_curve_validation_rmse_m,
+                "--",
+                color=line.get_color(),
+                label=f"{scene} validation",
+            )
         bottom.plot(epochs, m.learning_curve_step, color=line.get_color())
-    top.set(yscale="log", ylabel="training RMSE (m)", title="[23] hybrid learning, per epoch")
+    top.set(yscale="log", ylabel="RMSE (m)", title="[23] hybrid learning, per epoch")
     top.legend()
     bottom.set(yscale="log", xlabel="epoch", ylabel="step size")
     return _save(plt, fig, path)

@@ -57,8 +57,9 @@ class ModelResult:
     quadric_z_scale : float or None
         QSlim rows: scale of ``z`` in the quadric decimation that gave the mesh (see
         :mod:`fuzzyterrain.baselines.qslim`); ``None`` otherwise.
-    learning_curve_rmse_m, learning_curve_step : tuple of float
-        [23] rows: training RMSE (m) and step size of every epoch of hybrid learning; else empty.
+    learning_curve_rmse_m, learning_curve_validation_rmse_m, learning_curve_step : tuple of float
+        [23] rows: training RMSE (m), RMSE on the held-out grid-max points (m) and step size of
+        every epoch of hybrid learning; else empty.
     status : str
         ``"ok"``, or why the model is missing (e.g. pymeshlab not installed).
     note : str
@@ -82,6 +83,7 @@ class ModelResult:
     wild_consequents: int | None = None
     quadric_z_scale: float | None = None
     learning_curve_rmse_m: tuple[float, ...] = ()
+    learning_curve_validation_rmse_m: tuple[float, ...] = ()
     learning_curve_step: tuple[float, ...] = ()
     status: str = "ok"
     note: str = ""
