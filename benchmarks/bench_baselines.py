@@ -3,8 +3,8 @@
 Run: ``python benchmarks/bench_baselines.py [--points N] [--seed S] [--obstacle]``. Raw points are
 drawn uniformly over the 20 m × 10 m universe on a smooth height field plus 2 cm noise (and,
 with ``--obstacle``, a 1.7 m cylinder of radius 0.25 m at (0.05, 2.94) m); the grid-max sub-sample
-(δ = 0.1 m) trains [23] (10 epochs of hybrid learning, and trained to convergence with the
-settings of :class:`~fuzzyterrain.evaluation.config.ExperimentConfig`) and the zero-order models
+(δ = 0.1 m) trains [23] (10 epochs of hybrid learning, and trained to convergence as in the
+experiments: every 10th point held out, :class:`~fuzzyterrain.evaluation.config.ExperimentConfig`) and the zero-order models
 (among them 27 × 14, 419 parameters, matched to [23]'s 406). RMSE is against all raw points;
 QSlim's excludes (and counts) raw points outside its footprint. Needs the ``mesh`` extra for QSlim.
 """
@@ -57,12 +57,14 @@ def main() -> None:
 
     cfg = ExperimentConfig()
     ten = fit_first_order_anfis(grid)
+    held_out = np.arange(grid.shape[0]) % cfg.anfis_holdout == cfg.anfis_holdout - 1
     conv = fit_first_order_anfis(
-        grid,
+        grid[~held_out],
         epochs=cfg.anfis_epochs,
         initial_step=cfg.anfis_initial_step,
         tol=cfg.anfis_tol,
         window=cfg.anfis_window,
+        validation_m=grid[held_out],
     )
     for label, anfis in (("10 epochs", ten), (f"{conv.history.n_epochs} ep., converged", conv)):
         h = anfis.history
