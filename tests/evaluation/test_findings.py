@@ -101,6 +101,21 @@ def test_check_c__every_scene_must_win() -> None:
     assert c.holds is False and "t: 0.0500 vs [23] 0.0400 m" in c.detail
 
 
+def test_check_c__the_matched_27x14_must_also_beat_23_where_it_is_run() -> None:
+    """Catches a (c) that ignores the matched zero-order model (order vs parameter count), or
+    that requires it where it is missing (the paper's numbers have no 27 × 14)."""
+    s = replace(
+        scene(),
+        rmse_m={**scene().rmse_m, "27x14 p=0.5": 0.060},
+        parameters={"15x8 p=0.5": 143, "27x14 p=0.5": 419, "15x8 [23]": 406},
+    )
+    ok = check_c([s], RULES)
+    assert ok.holds is True
+    assert "27×14 0.0600 (419 parameters) vs [23] 0.0700 m (406 parameters)" in ok.detail
+    worse = replace(s, rmse_m={**s.rmse_m, "27x14 p=0.5": 0.075})
+    assert check_c([worse], RULES).holds is False
+
+
 def test_check_d__close_obstacles_only_same_points_and_parameters() -> None:
     assert check_d([scene()], RULES).holds is True
     far_loss = with_rmse(scene("far", obstacle_m=7.0), q1000=0.01)
