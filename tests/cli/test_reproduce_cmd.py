@@ -33,7 +33,9 @@ def test_reproduce__writes_tables_findings_and_figures(
         assert (out / name).read_bytes()[:8] == PNG_MAGIC
     t1 = parse_csv((out / "table1.csv").read_text())
     assert len(t1) == 10 and {r["scene"] for r in t1} == {"close-front"}
-    assert len(parse_csv((out / "table2.csv").read_text())) == 5
+    assert len(parse_csv((out / "table2.csv").read_text())) == 6  # with 27 × 14 beside [23]
+    assert "anfis_learning_curve.png" in figures
+    assert "trained to convergence" in (out / "table2.md").read_text()
     results = json.loads((out / "results.json").read_text())
     assert [f["key"] for f in results["findings"]] == ["a", "b", "c", "d", "e"]
     assert results["run"]["dpsi_deg"] == 2.0 and results["run"]["seed"] == 0
@@ -253,7 +255,9 @@ DEFAULT_RMSE_15X8_P05_M = {
     "close-side": 0.0952,
     "close-front": 0.0847,
 }
-DEFAULT_RMSE_23_M = {"none": 0.0225, "far": 0.0391, "close-side": 0.0929, "close-front": 0.0774}
+# [23] trained to convergence (issue 10; 10 epochs gave 0.0225, 0.0391, 0.0929, 0.0774)
+DEFAULT_RMSE_23_M = {"none": 0.0217, "far": 0.0389, "close-side": 0.0935, "close-front": 0.1030}
+DEFAULT_RMSE_27X14_M = {"none": 0.0162, "far": 0.0326, "close-side": 0.0748, "close-front": 0.0757}
 DEFAULT_RMSE_QSLIM1000_M = {
     "none": 0.0206,
     "far": 0.0411,
@@ -265,12 +269,13 @@ DEFAULT_VERDICTS = {"a": "agrees", "b": "agrees", "c": "disagrees", "d": "agrees
 
 @pytest.mark.slow
 def test_reproduce__default_full_resolution_run(tmp_path: Path) -> None:
-    """The documented default run: four scenes at Δψ = 0.278°, well inside 3 minutes."""
+    """The documented default run: four scenes at Δψ = 0.278°, inside 4 minutes ([23] trained
+    to convergence costs ~15–25 s per scene)."""
     from fuzzyterrain.evaluation.config import qslim_available
 
     t0 = time.perf_counter()
     assert main(["-q", "reproduce", "--out", str(tmp_path / "out")]) == 0
-    assert time.perf_counter() - t0 < 120
+    assert time.perf_counter() - t0 < 240
     rows = parse_csv((tmp_path / "out" / "table1.csv").read_text())
     assert len(rows) == 40
     by = {(r["scene"], r["key"]): r for r in rows}
@@ -286,6 +291,10 @@ def test_reproduce__default_full_resolution_run(tmp_path: Path) -> None:
     }
     for scene, rmse in DEFAULT_RMSE_23_M.items():
         assert t2[scene, "15x8 [23]"]["rmse_m"] == pytest.approx(rmse, rel=0.10), scene
+        assert t2[scene, "27x14 p=0.5"]["rmse_m"] == pytest.approx(
+            DEFAULT_RMSE_27X14_M[scene], rel=0.05
+        )
+        assert t2[scene, "27x14 p=0.5"]["parameters"] == 419
         assert [t2[scene, k]["parameters"] for k in ("15x8 p=0.5", "7x4 p=0.1", "15x8 [23]")] == [
             143,
             39,

@@ -30,8 +30,8 @@ def test_run_experiments__every_model_of_tables_1_and_2(coarse_results: Experime
     assert [s.name for s in coarse_results.scenes] == ["close-front", "none"]
     for s in coarse_results.scenes:
         keys = [m.key for m in s.models]
-        assert len(keys) == 13 and len(set(keys)) == 13
-        assert {m.method for m in s.models} == {"fuzzy", "anfis23", "qslim"}
+        assert len(keys) == 14 and len(set(keys)) == 14
+        assert {m.method for m in s.models} == {"fuzzy", "matched", "anfis23", "qslim"}
         for m in s.models:
             assert m.ok, m.status
             if m.method == "qslim":  # inside + outside the footprint = all raw points
@@ -60,7 +60,7 @@ def test_run_experiments__rmse_recomputed_from_the_public_api(
 ) -> None:
     """Three rows of close-front against the documented protocol rebuilt here: the maps of
     :func:`build_map` and the first-order model [23] fitted on the grid-max points (δ = 0.1 m,
-    trained to convergence with the configured rule), each scored on every raw return in the universe, to 1e-9.
+    trained to convergence with the configured rule, every 10th point held out), each scored on every raw return in the universe, to 1e-9.
 
     Fails if a row is scored on its training points, if the ANFIS epochs are not the configured
     ones, or if the score is not a root mean square (also caught by the point-cloud test).
@@ -85,12 +85,14 @@ def test_run_experiments__rmse_recomputed_from_the_public_api(
         assert row.training_points == fmap.training_points
     grid = grid_max_subsample(pts, cell_m=0.1, bounds_m=(-10.0, 10.0, 0.0, 10.0))
     cfg = ExperimentConfig()
+    held_out = np.arange(grid.n_points) % 10 == 9  # every 10th grid-max point validates
     anfis = fit_first_order_anfis(
-        grid.points_m,
+        grid.points_m[~held_out],
         epochs=cfg.anfis_epochs,
         initial_step=cfg.anfis_initial_step,
         tol=cfg.anfis_tol,
         window=cfg.anfis_window,
+        validation_m=grid.points_m[held_out],
     )
     row = s.model("15x8 [23]")
     assert row is not None and row.rmse_m is not None
@@ -134,7 +136,7 @@ def test_run_experiments__progress_and_scan_without_truth() -> None:
     results = run_experiments(
         [scene], ExperimentConfig(qslim=False), progress=lambda *a: calls.append(a)
     )
-    assert [c[0] for c in calls] == list(range(1, 15)) and {c[1] for c in calls} == {14}
+    assert [c[0] for c in calls] == list(range(1, 16)) and {c[1] for c in calls} == {15}
     s = results.scenes[0]
     assert s.obstacle_share is None and not s.has_truth and s.truth_nodes == 0
     assert all(m.truth_rmse_m is None for m in s.models)
