@@ -53,12 +53,13 @@ def test_table2_rows__models_and_parameters(coarse_results: ExperimentResults) -
     assert [r["key"] for r in rows] == [
         "15x8 p=0.5",
         "7x4 p=0.1",
+        "27x14 p=0.5",
         "15x8 [23]",
         "qslim 1000",
         "qslim 100",
     ]
-    assert [r["paper_parameters"] for r in rows] == [143, 39, 406, 4590, 483]
-    assert [r["parameters"] for r in rows[:3]] == [143, 39, 406]
+    assert [r["paper_parameters"] for r in rows] == [143, 39, None, 406, 4590, 483]
+    assert [r["parameters"] for r in rows[:4]] == [143, 39, 419, 406]
 
 
 def test_table_markdown__renders_ours_beside_the_paper(coarse_results: ExperimentResults) -> None:
@@ -67,6 +68,7 @@ def test_table_markdown__renders_ours_beside_the_paper(coarse_results: Experimen
     assert t1.count("\n") == 22 and "| close-front | 0.5 | 15 × 8 | " in t1
     assert "| 29554 | " in t1 and "| 0.0872 | " in t1
     assert "| none | ANFIS [23] | 15 × 8 | – | " in t2 and "| 4590 |" in t2
+    assert "| none | proposed, [23]'s parameters | 27 × 14 p = 0.5 | – | " in t2
     assert all(line.count("|") == 13 for line in t2.splitlines())
     with pytest.raises(ValueError, match="table must be 1 or 2"):
         table_markdown([], 3)
