@@ -263,7 +263,7 @@ def test_run_experiments__on_a_point_cloud() -> None:
     results = run_experiments([scene], ExperimentConfig())
     s = results.scenes[0]
     assert s.n_returns == cloud.n_valid and s.raw_points_in_universe > 0
-    assert len(s.models) == 13 and all(m.ok for m in s.models), [m.status for m in s.models]
+    assert len(s.models) == 14 and all(m.ok for m in s.models), [m.status for m in s.models]
     for m in s.models:  # every model is scored on the same raw points
         expected = s.raw_points_in_universe - m.outside_points
         assert m.rmse_m is not None and m.rmse_points == expected
