@@ -357,7 +357,8 @@ def test_run_experiments__counts_wild_consequents_instead_of_warning() -> None:
         direct = build_map(scan, MapConfig.paper(k=7, p=0.5))  # outside the experiments: warns
     assert direct.wild_consequents > 0
     assert rows["15x8 p=0.5"].wild_consequents == direct.wild_consequents
-    assert all(m.wild_consequents is None for m in results.scenes[0].models if m.method != "fuzzy")
+    others = [m for m in results.scenes[0].models if m.method not in ("fuzzy", "matched")]
+    assert all(m.wild_consequents is None for m in others)
 
 
 def test_scene_input__rejects_a_truth_of_another_scan() -> None:
