@@ -68,7 +68,7 @@ def test_reproduce__scan_files_with_truth_and_no_qslim(
     assert [r["scene"] for r in rows] == ["side"] * 6
     assert rows[0]["paper_scene"] == "close-side" and rows[0]["paper_rmse_m"] == 0.0956
     assert rows[0]["truth_rmse_m"] is not None
-    assert [r["status"] for r in rows[3:]] == ["not run (QSlim disabled)"] * 2
+    assert [r["status"] for r in rows[4:]] == ["not run (QSlim disabled)"] * 2
 
 
 def test_reproduce__bad_scan_exits_1_without_output(
