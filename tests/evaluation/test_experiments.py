@@ -29,11 +29,12 @@ def _without_times(value: Any) -> Any:
 def test_run_experiments__every_model_of_tables_1_and_2(coarse_results: ExperimentResults) -> None:
     assert [s.name for s in coarse_results.scenes] == ["close-front", "none"]
     for s in coarse_results.scenes:
-        keys = [m.key for m in s.models]  # Tables 1-2, the default, 8 REML-smoothed cells
-        assert len(keys) == 22 and len(set(keys)) == 22
+        keys = [m.key for m in s.models]  # Tables 1-2, the default, 27 x 14, 8 REML-smoothed cells
+        assert len(keys) == 23 and len(set(keys)) == 23
         assert {m.method for m in s.models} == {
             "fuzzy",
             "default",
+            "matched",
             "auto_smoothing",
             "anfis23",
             "qslim",
@@ -68,7 +69,7 @@ def test_run_experiments__rmse_recomputed_from_the_public_api(
 ) -> None:
     """Three rows of close-front against the documented protocol rebuilt here: the maps of
     :func:`build_map` and the first-order model [23] fitted on the grid-max points (δ = 0.1 m,
-    10 epochs), each scored on every raw return in the universe, to 1e-9.
+    trained to convergence with the configured rule, every 10th point held out), each scored on every raw return in the universe, to 1e-9.
 
     Fails if a row is scored on its training points, if the ANFIS epochs are not the configured
     ones, or if the score is not a root mean square (also caught by the point-cloud test).
@@ -92,7 +93,16 @@ def test_run_experiments__rmse_recomputed_from_the_public_api(
         assert row.rmse_m == pytest.approx(_raw_rmse(fmap.elevation(raw[:, 0], raw[:, 1]), raw))
         assert row.training_points == fmap.training_points
     grid = grid_max_subsample(pts, cell_m=0.1, bounds_m=(-10.0, 10.0, 0.0, 10.0))
-    anfis = fit_first_order_anfis(grid.points_m, epochs=10)
+    cfg = ExperimentConfig()
+    held_out = np.arange(grid.n_points) % 10 == 9  # every 10th grid-max point validates
+    anfis = fit_first_order_anfis(
+        grid.points_m[~held_out],
+        epochs=cfg.anfis_epochs,
+        initial_step=cfg.anfis_initial_step,
+        tol=cfg.anfis_tol,
+        window=cfg.anfis_window,
+        validation_m=grid.points_m[held_out],
+    )
     row = s.model("15x8 [23]")
     assert row is not None and row.rmse_m is not None
     assert row.rmse_m == pytest.approx(_raw_rmse(anfis(raw[:, 0], raw[:, 1]), raw), rel=1e-9)
@@ -135,7 +145,7 @@ def test_run_experiments__progress_and_scan_without_truth() -> None:
     results = run_experiments(
         [scene], ExperimentConfig(qslim=False), progress=lambda *a: calls.append(a)
     )
-    assert [c[0] for c in calls] == list(range(1, 17)) and {c[1] for c in calls} == {16}
+    assert [c[0] for c in calls] == list(range(1, 18)) and {c[1] for c in calls} == {17}
     s = results.scenes[0]
     assert s.obstacle_share is None and not s.has_truth and s.truth_nodes == 0
     assert all(m.truth_rmse_m is None for m in s.models)
@@ -262,7 +272,7 @@ def test_run_experiments__on_a_point_cloud() -> None:
     results = run_experiments([scene], ExperimentConfig())
     s = results.scenes[0]
     assert s.n_returns == cloud.n_valid and s.raw_points_in_universe > 0
-    assert len(s.models) == 22 and all(m.ok for m in s.models), [m.status for m in s.models]
+    assert len(s.models) == 23 and all(m.ok for m in s.models), [m.status for m in s.models]
     for m in s.models:  # every model is scored on the same raw points
         expected = s.raw_points_in_universe - m.outside_points
         assert m.rmse_m is not None and m.rmse_points == expected

@@ -19,6 +19,12 @@ squares with ridge 1e-6 (the limit of ``anfis``'s recursive LSE with initial cov
 on all premise parameters, (4) the step-size rules of :mod:`fuzzyterrain.fuzzy.step_rule`. The
 returned model holds the premises and consequents of the epoch with the lowest training RMSE.
 Widths are kept ≥ 1 µm so a step can never produce a degenerate MF.
+
+With ``tol`` set, training runs to convergence (:func:`has_converged`): it stops after the first
+epoch at which the lowest training RMSE so far improved by less than ``tol`` (relative) over the
+last ``window`` epochs, or after ``epochs`` epochs (the cap), whichever comes first. With held-out
+``validation_m`` points (MATLAB's checking data), their RMSE replaces the training RMSE in the
+rule and picks the epoch kept: early stopping against over-fitting.
 """
 
 from __future__ import annotations
@@ -32,6 +38,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._checks import Real
 from fuzzyterrain.baselines.gaussian_sugeno import (
     _error_gradient,
     _rule_outputs,
@@ -55,6 +62,7 @@ from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, validate_points
 __all__ = [
     "FirstOrderAnfis",
     "fit_first_order_anfis",
+    "has_converged",
     "initial_sigmas",
     "normalised_gaussians",
     "squared_error_gradient",
@@ -63,6 +71,7 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 _SIGMA_MIN_M = 1e-6
+_TOL = Real(lo=0.0, lo_open=True, hi=1.0, hi_open=True)
 _CHUNK_ROWS = 16384  # rows of the design matrix formed at once in the normal equations
 
 
@@ -114,7 +123,12 @@ class FirstOrderAnfis:
     bounds_m : (x_min, x_max, y_min, y_max)
         Universe; the model is NaN outside it.
     history : TrainingHistory
-        RMSE and step size per epoch, best epoch, training time.
+        RMSE and step size per epoch (the learning curve), best epoch, training time.
+    converged : bool, default False
+        Whether training stopped by the convergence rule (:func:`has_converged`) before the cap.
+    validation_rmse_m : (n_epochs,) float64 or None, default None
+        RMSE on the held-out points of each epoch; when set, ``history.best_epoch`` is the epoch
+        with the lowest of these (not the lowest training RMSE).
     """
 
     centres_x_m: NDArray[np.float64]
@@ -124,6 +138,8 @@ class FirstOrderAnfis:
     consequents: NDArray[np.float64]
     bounds_m: tuple[float, float, float, float]
     history: TrainingHistory
+    converged: bool = False
+    validation_rmse_m: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
         names = ("centres_x_m", "sigmas_x_m", "centres_y_m", "sigmas_y_m", "consequents")
@@ -142,6 +158,10 @@ class FirstOrderAnfis:
                 raise ValueError(msg)
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
+        if self.validation_rmse_m is not None:
+            val = np.array(self.validation_rmse_m, dtype=np.float64)
+            val.setflags(write=False)
+            object.__setattr__(self, "validation_rmse_m", val)
         if np.any(arrays["sigmas_x_m"] <= 0) or np.any(arrays["sigmas_y_m"] <= 0):
             msg = "sigmas_x_m and sigmas_y_m must be > 0."
             raise ValueError(msg)
@@ -188,6 +208,39 @@ class FirstOrderAnfis:
         return out.reshape(xx.shape)
 
 
+def has_converged(rmse_m: ArrayLike, *, tol: float, window: int) -> bool:
+    """Whether a learning curve has converged: the best RMSE gained < ``tol`` in ``window`` epochs.
+
+    Parameters
+    ----------
+    rmse_m : (n_epochs,) array_like of float
+        Training RMSE of each epoch so far.
+    tol : float
+        Relative improvement threshold, in ``(0, 1)``.
+    window : int
+        Epochs over which the improvement is measured (>= 1).
+
+    Returns
+    -------
+    bool
+        ``False`` while ``n_epochs <= window``; else whether
+        ``(b_old − b_now) / b_old < tol`` with ``b_now`` the lowest RMSE of all epochs and
+        ``b_old`` the lowest of all but the last ``window`` (``True`` when ``b_old = 0``).
+    """
+    _TOL.check("tol", tol)
+    if isinstance(window, bool) or not isinstance(window, int | np.integer) or window < 1:
+        msg = f"window must be an integer >= 1, got {window!r}."
+        raise ValueError(msg)
+    r = np.asarray(rmse_m, dtype=np.float64)
+    if r.ndim != 1:
+        msg = f"rmse_m must be 1-D (one per epoch), got shape {r.shape}."
+        raise ValueError(msg)
+    if r.size <= window:
+        return False
+    old, now = float(r[:-window].min()), float(r.min())
+    return old <= 0 or (old - now) / old < tol
+
+
 def fit_first_order_anfis(
     points_m: ArrayLike,
     partition: UnevenPartition | None = None,
@@ -197,6 +250,9 @@ def fit_first_order_anfis(
     increase_rate: float = DEFAULT_INCREASE_RATE,
     decrease_rate: float = DEFAULT_DECREASE_RATE,
     ridge: float = DEFAULT_RIDGE,
+    tol: float | None = None,
+    window: int = 10,
+    validation_m: ArrayLike | None = None,
 ) -> FirstOrderAnfis:
     """Train the first-order Gaussian model of [23] by hybrid ANFIS learning.
 
@@ -207,16 +263,25 @@ def fit_first_order_anfis(
     partition : UnevenPartition, optional
         Gives the MF centres (its peaks) and the universe; default the paper's 15 × 8.
     epochs : int, default 10
-        Number of epochs (>= 1).
+        Number of epochs (>= 1); with ``tol``, the most epochs (the cap).
     initial_step, increase_rate, decrease_rate : float
         Step-size rules (MATLAB defaults 0.01, 1.1, 0.9).
     ridge : float, default 1e-6
         Ridge of the least-squares step (> 0).
+    tol : float or None, default None
+        Stop at convergence (:func:`has_converged` with ``tol`` and ``window``); ``None``: run
+        all ``epochs``.
+    window : int, default 10
+        Epochs of the convergence rule.
+    validation_m : (v, 3) array_like of float, optional
+        Held-out points (MATLAB's checking data): the epoch kept and the convergence rule use
+        their RMSE instead of the training RMSE (points outside the universe are ignored).
 
     Returns
     -------
     FirstOrderAnfis
-        The parameters of the epoch with the lowest training RMSE.
+        The parameters of the epoch with the lowest training RMSE (validation RMSE with
+        ``validation_m``).
 
     Raises
     ------
@@ -247,16 +312,35 @@ def fit_first_order_anfis(
     n_x, n_y = part.shape
     cx, cy = part.x.peaks_m.copy(), part.y.peaks_m.copy()
     sx, sy = initial_sigmas(cx), initial_sigmas(cy)
+    if tol is not None:
+        has_converged([], tol=tol, window=window)  # validates tol and window
+    val = None if validation_m is None else validate_points(validation_m, name="validation_m")
+    if val is not None:
+        val = val[part.contains(val[:, 0], val[:, 1])]
+        if val.shape[0] == 0:
+            msg = f"no validation point inside the universe {part.bounds_m} (x0, x1, y0, y1) m."
+            raise TrainingError(msg)
     state = StepState(float(initial_step))
-    rmse, steps = np.empty(epochs), np.empty(epochs)
-    epoch_params: list[tuple[NDArray[np.float64], ...]] = []
+    rmse, steps, val_rmse = np.empty(epochs), np.empty(epochs), np.empty(epochs)
+    crit = rmse if val is None else val_rmse  # what picks the epoch kept and stops
+    best: tuple[NDArray[np.float64], ...] = ()
+    best_epoch, converged, n_run = 0, False, epochs
     for i in range(epochs):
         mx, my = normalised_gaussians(x, cx, sx), normalised_gaussians(y, cy, sy)
         abc = _solve_consequents(mx, my, x, y, z, float(ridge))
         err, grad = _error_gradient((cx, sx, cy, sy), abc, pts, mx, my)
         rmse[i] = math.sqrt(float(err @ err) / err.size)
-        epoch_params.append((cx.copy(), sx.copy(), cy.copy(), sy.copy(), abc))
+        if val is not None:
+            vx, vy = val[:, 0], val[:, 1]
+            mvx, mvy = normalised_gaussians(vx, cx, sx), normalised_gaussians(vy, cy, sy)
+            f_val = _rule_outputs(mvx, mvy, vx, vy, abc)[0]
+            val_rmse[i] = math.sqrt(float(np.mean((val[:, 2] - f_val) ** 2)))
+        if i == 0 or crit[i] < crit[best_epoch]:  # the first epoch on ties
+            best, best_epoch = (cx.copy(), sx.copy(), cy.copy(), sy.copy(), abc), i
         steps[i] = state.step
+        if tol is not None and has_converged(crit[: i + 1], tol=tol, window=window):
+            converged, n_run = True, i + 1
+            break
         norm = float(np.linalg.norm(grad))
         if norm > 0:
             delta = -state.step * grad / norm
@@ -267,12 +351,13 @@ def fit_first_order_anfis(
         state = update_step(
             rmse[: i + 1], state, increase_rate=increase_rate, decrease_rate=decrease_rate
         )
-    best_epoch = int(np.argmin(rmse))  # the first epoch on ties
-    best = epoch_params[best_epoch]
     history = TrainingHistory(
-        rmse_m=rmse, step=steps, best_epoch=best_epoch, fit_time_s=time.perf_counter() - t_start
+        rmse_m=rmse[:n_run],
+        step=steps[:n_run],
+        best_epoch=best_epoch,
+        fit_time_s=time.perf_counter() - t_start,
     )
-    logger.debug("first-order ANFIS: RMSE per epoch %s", np.round(rmse, 5).tolist())
+    logger.debug("first-order ANFIS: RMSE per epoch %s", np.round(rmse[:n_run], 5).tolist())
     return FirstOrderAnfis(
         centres_x_m=best[0],
         sigmas_x_m=best[1],
@@ -281,4 +366,6 @@ def fit_first_order_anfis(
         consequents=best[4],
         bounds_m=part.bounds_m,
         history=history,
+        converged=converged,
+        validation_rmse_m=None if val is None else val_rmse[:n_run],
     )

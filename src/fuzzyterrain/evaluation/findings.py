@@ -127,7 +127,9 @@ def _rule_text(key: str, rules: FindingRules) -> str:
         "b": f"relative RMSE spread over p ∈ {{all, 1, 0.75, 0.5}} ≤ {rules.stable_spread:.0%} "
         f"per structure; 7×4 p=0.1 ≤ {rules.coarse_p01_ratio:g}× p=0.5; 15×8 p=0.1 ≥ "
         f"{rules.overfit_ratio:g}× p=0.5 and > 7×4 p=0.1",
-        "c": "RMSE(15×8, p=0.5) < RMSE([23] 15×8) in every scene",
+        "c": "RMSE(15×8, p=0.5) < RMSE([23] 15×8) in every scene, and where the zero-order "
+        "27×14 (p=0.5, [23]'s parameter count) is run, RMSE(27×14) < RMSE([23]) too: zero order "
+        "beats first order at a matched parameter count, not only at fewer parameters",
         "d": f"in every scene with an obstacle closer than {rules.close_obstacle_m:g} m: "
         f"RMSE(15×8, p=0.5) < RMSE(QSlim-1000) over the same raw points and QSlim has ≥ "
         f"{rules.min_parameter_ratio:g}× the parameters",

@@ -63,7 +63,8 @@ class ModelResult:
     method : str
         ``"fuzzy"`` (proposed, the paper's setting), ``"default"`` (proposed, ``MapConfig()``),
         ``"auto_smoothing"`` (the paper's setting with the smoothing chosen by REML, for the
-        smoothing check), ``"anfis23"`` (earlier method [23]) or ``"qslim"``.
+        smoothing check), ``"matched"`` (proposed zero-order model with [23]'s parameter count,
+        27 × 14), ``"anfis23"`` (earlier method [23]) or ``"qslim"``.
     key : str
         ``"15x8 p=0.5"``, ``"7x4 p=all"``, ``"default p=0.5"``, ``"15x8 p=0.5 auto"``,
         ``"15x8 [23]"``, ``"qslim 1000"`` …
@@ -110,6 +111,9 @@ class ModelResult:
     quadric_z_scale : float or None
         QSlim rows: scale of ``z`` in the quadric decimation that gave the mesh (see
         :mod:`fuzzyterrain.baselines.qslim`); ``None`` otherwise.
+    learning_curve_rmse_m, learning_curve_validation_rmse_m, learning_curve_step : tuple of float
+        [23] rows: training RMSE (m), RMSE on the held-out grid-max points (m) and step size of
+        every epoch of hybrid learning; else empty.
     status : str
         ``"ok"``, or why the model is missing (e.g. pymeshlab not installed).
     note : str
@@ -138,6 +142,9 @@ class ModelResult:
     time_s: float | None = None
     wild_consequents: int | None = None
     quadric_z_scale: float | None = None
+    learning_curve_rmse_m: tuple[float, ...] = ()
+    learning_curve_validation_rmse_m: tuple[float, ...] = ()
+    learning_curve_step: tuple[float, ...] = ()
     status: str = "ok"
     note: str = ""
 

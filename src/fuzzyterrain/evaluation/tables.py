@@ -63,10 +63,11 @@ TABLE_COLUMNS: tuple[tuple[str, type], ...] = (
 )
 """Columns of ``table1.csv`` and ``table2.csv`` with their types (empty cell = missing)."""
 
-_TABLE2_KEYS = ("15x8 p=0.5", DEFAULT_KEY, "7x4 p=0.1", "15x8 [23]")
+_TABLE2_KEYS = ("15x8 p=0.5", DEFAULT_KEY, "7x4 p=0.1", "27x14 p=0.5", "15x8 [23]")
 _METHOD = {
     "fuzzy": "proposed",
     "default": "proposed, default",
+    "matched": "proposed, [23]'s parameters",
     "anfis23": "ANFIS [23]",
     "qslim": "QSlim",
 }
@@ -138,8 +139,8 @@ def table1_rows(results: ExperimentResults) -> list[dict[str, Any]]:
 
 
 def table2_rows(results: ExperimentResults) -> list[dict[str, Any]]:
-    """Table 2: 15 × 8 p = 0.5, the default map, 7 × 4 p = 0.1, [23] 15 × 8 and the QSlim meshes
-    of every scene."""
+    """Table 2: 15 × 8 p = 0.5, the default map, 7 × 4 p = 0.1, 27 × 14 p = 0.5, [23] 15 × 8 and
+    the QSlim meshes of every scene."""
     out = []
     for seeds in results.by_scene():
         s = seeds[0]
