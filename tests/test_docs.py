@@ -226,6 +226,7 @@ def fake_results(folder: Path) -> Path:
     (folder / "reproduce" / "table1.md").write_text("# Table 1 — x\n\n| a |\n|---|\n| 1 |\n")
     (folder / "reproduce" / "table2.md").write_text("# Table 2 — y\n")
     (folder / "reproduce" / "findings.md").write_text("# Findings\n\n## (a) rule — **agrees**\n")
+    (folder / "reproduce" / "pareto.md").write_text("# Pareto — z\n")
     for name in docs_results.FIGURES:
         (folder / "reproduce" / name).write_bytes(b"png " + name.encode())
     (folder / "demo" / "map.png").write_bytes(b"demo png")
@@ -245,6 +246,7 @@ def test_docs_results_render__dated_pages_with_command_and_machine(tmp_path: Pat
     assert "(2 cores, 24.0 GiB, load average 0.5 at the start)" in page
     assert "commit `abc123`" in page
     assert "### Table 1 — x" in page and "#### (a) rule — **agrees**" in page
+    assert "### Pareto — z" in page
     assert "$ fuzzyterrain reproduce --out reproduce\nok\n" in page
     for name in docs_results.FIGURES:
         assert f"![{name}](generated/reproduce/{name})" in page

@@ -1,7 +1,7 @@
 """Generate the documentation's measured pages from a results folder (tables are never typed).
 
 ``python tools/docs_results.py run RESULTS`` runs, into the new folder ``RESULTS``,
-``fuzzyterrain reproduce``, ``benchmarks/run_all.py`` and the demo ``fuzzyterrain map``, records
+``fuzzyterrain reproduce --seeds 5 --pareto``, ``benchmarks/run_all.py`` and the demo ``fuzzyterrain map``, records
 the machine, the date and the commit, then renders. ``python tools/docs_results.py render
 RESULTS`` renders an existing results folder again into:
 
@@ -34,6 +34,8 @@ FIGURES = (
     "fig5_fuzzy_surfaces.png",
     "fig6_qslim.png",
     "fig7_reliability.png",
+    "anfis_learning_curve.png",
+    "pareto.png",
 )
 CLI = [sys.executable, "-m", "fuzzyterrain.cli.main"]
 BUSY_LOAD = 1.0
@@ -105,7 +107,7 @@ def run(results: Path) -> None:
     results.mkdir(parents=True)
     (results / "machine.json").write_text(json.dumps(machine(), indent=2) + "\n")
     for command, cwd, name in (
-        ("fuzzyterrain reproduce --out reproduce", results, "reproduce"),
+        ("fuzzyterrain reproduce --seeds 5 --pareto --out reproduce", results, "reproduce"),
         ("fuzzyterrain map --out demo", results, "demo"),
         ("python benchmarks/run_all.py", ROOT, "benchmarks"),
     ):
@@ -160,7 +162,7 @@ def render(results: Path, out: Path = GENERATED) -> list[Path]:
         written.append(Path(shutil.copyfile(reproduce / name, figures / name)))
     written.append(Path(shutil.copyfile(results / "demo" / "map.png", out / "demo_map.png")))
     tables = [
-        _demote((reproduce / f).read_text()) for f in ("table1.md", "table2.md", "findings.md")
+        _demote((reproduce / f).read_text()) for f in ("table1.md", "table2.md", "findings.md", "pareto.md")
     ]
     pictures = [f"![{name}](generated/reproduce/{name})" for name in FIGURES]
     page = [
@@ -170,7 +172,7 @@ def render(results: Path, out: Path = GENERATED) -> list[Path]:
         *_console(results / "reproduce.log"),
         "\n\n".join(tables),
         "",
-        "### Figures (close-front scene)",
+        "### Figures (Figs. 4–7: close-front scene, first seed)",
         "",
         *[f"{picture}\n" for picture in pictures],
     ]
