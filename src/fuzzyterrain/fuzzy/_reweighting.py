@@ -59,6 +59,28 @@ class Reweighting:
         zc = design.z_m - shift_m  # as NormalEquations.from_points sums them
         self._base_totals = (float(n), float(zc.sum()), float((zc * zc).sum()))
 
+    def lows(self, subcells: int, quantile: float) -> Design:
+        """The low point of each sub-cell: the design of one point per occupied sub-cell.
+
+        Each cell is divided into ``subcells × subcells``; of the ``k`` points of a sub-cell
+        (ranked by ``z``) the one of rank ``max(⌊quantile·(k − 1)⌋, min(1, k − 1))`` is kept: a
+        low quantile, and never the single lowest of a sub-cell with more than one point (one
+        return below the ground, such as multipath, does not become the low point).
+        """
+        d, m = self.design, subcells
+        order = d._order
+        wx, wy = d.wx[order], d.wy[order]
+        ix = np.minimum((wx * m).astype(np.intp), m - 1)
+        iy = np.minimum((wy * m).astype(np.intp), m - 1)
+        sub = (d.cell[order] * m + ix) * m + iy
+        by_z = np.lexsort((self._z, sub))
+        sub = sub[by_z]
+        starts = np.flatnonzero(np.concatenate([[True], sub[1:] != sub[:-1]]))
+        counts = np.diff(np.append(starts, sub.size))
+        rank = np.maximum((quantile * (counts - 1)).astype(np.intp), np.minimum(counts - 1, 1))
+        keep = by_z[starts + rank]
+        return Design(d.cell[order][keep], wx[keep], wy[keep], self._z[keep])
+
     def in_design_order(self, values: NDArray[np.float64]) -> NDArray[np.float64]:
         """Values in cell order, ``(n,)``, back in the order of the design's points."""
         out = np.empty_like(values)

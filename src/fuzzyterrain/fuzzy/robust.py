@@ -47,8 +47,12 @@ class RobustSettings:
     taper : float, default 2
         Width ``t`` of the taper above the band, in units of ``σ``; obstacles lie above ``c + t``.
     max_iterations : int, default 30
-    tol_m : float, default 1e-4
+    tol_m : float, default 1e-3
         Convergence: largest change of a consequent between iterations, metres.
+    subcells : int, default 8
+        The lower-envelope start divides each partition cell into ``subcells × subcells``.
+    quantile : float, default 0.05
+        The start fits the ``quantile`` of ``z`` in each sub-cell.
     min_scale_m : float, default 1e-3
         Lower bound of ``σ`` (a noise-free scan would otherwise give ``σ = 0``).
     """
@@ -56,7 +60,9 @@ class RobustSettings:
     band: float = checked_field(2.0, Real(lo=0.5, hi=10.0))
     taper: float = checked_field(2.0, Real(lo=0.5, hi=20.0))
     max_iterations: int = checked_field(30, Integer(lo=1, hi=1000))
-    tol_m: float = checked_field(1e-4, Real(lo=0.0, lo_open=True))
+    tol_m: float = checked_field(1e-3, Real(lo=0.0, lo_open=True))
+    subcells: int = checked_field(8, Integer(lo=1, hi=1000))
+    quantile: float = checked_field(0.05, Real(lo=0.0, hi=1.0))
     min_scale_m: float = checked_field(1e-3, Real(lo=0.0, lo_open=True))
 
     def __post_init__(self) -> None:
@@ -127,6 +133,29 @@ def _weights(
     return w, off
 
 
+def _envelope(
+    points: Reweighting, ridge: float, smoothing: float, s: RobustSettings
+) -> NDArray[np.float64]:
+    """The lower-envelope start: a Huber fit to the low point of each sub-cell."""
+    lows = points.lows(s.subcells, s.quantile)
+    shift = points.shift_m
+    low = Reweighting(points.partition, lows, shift)
+    eq = NormalEquations._build(points.partition, lows, None, keep_design=False, shift_m=shift)
+    a = eq.solve(ridge=ridge, smoothing=smoothing)
+    for _ in range(s.max_iterations):
+        r = low.residuals(a)
+        c = s.band * _scale(r, s.min_scale_m)
+        off = np.flatnonzero(np.abs(r) > c)
+        w = np.ones_like(r)
+        w[off] = c / np.abs(r[off])
+        a_new = low.equations(w, off).solve(ridge=ridge, smoothing=smoothing)
+        step = float(np.abs(a_new - a).max())
+        a = a_new
+        if step < s.tol_m:
+            break
+    return a
+
+
 def fit_ground(
     equations: NormalEquations,
     *,
@@ -169,9 +198,7 @@ def fit_ground(
         raise TypeError(msg)
     design, part = equations.design, equations.partition
     eq = equations
-    if start_m is None:
-        a = eq.solve(ridge=ridge, smoothing=smoothing)
-    else:
+    if start_m is not None:
         a = np.asarray(start_m, dtype=np.float64)
         if a.shape != part.shape or not np.all(np.isfinite(a)):
             msg = f"start_m must be finite with shape {part.shape}, got shape {a.shape}."
@@ -180,6 +207,8 @@ def fit_ground(
     converged = False
     iterations = 0
     with one_blas_thread():  # once for all solves (each would limit BLAS again)
+        if start_m is None:
+            a = _envelope(points, ridge, smoothing, s)
         for iterations in range(1, s.max_iterations + 1):  # noqa: B007 (reported)
             r = points.residuals(a)
             eq = points.equations(*_weights(r, _scale(r, s.min_scale_m), s))
