@@ -9,6 +9,7 @@ from numpy.typing import NDArray
 from fuzzyterrain.fuzzy.normal_equations import NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.robust import RobustSettings, fit_ground
+from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 
 PART = UnevenPartition.geometric(k=4, r=1.3, u_max_m=10.0)
 SIGMA = 0.02
@@ -171,9 +172,67 @@ def test_fit_ground__equals_a_dense_irls_oracle(smoothing: float) -> None:
     rng = np.random.default_rng(7)
     pts, _, _ = _scene(seed=3)
     pts = pts[rng.permutation(pts.shape[0])[:6000]]  # unsorted points: order matters
-    fit = fit_ground(_neq(pts), smoothing=smoothing)
+    start = _neq(pts).solve(smoothing=smoothing)  # the oracle starts from the plain LSE
+    fit = fit_ground(_neq(pts), smoothing=smoothing, start_m=start)
     a, w, sigma, iterations = _dense_irls(pts, smoothing)
     assert fit.iterations == iterations
     np.testing.assert_allclose(fit.consequents, a, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(fit.weights, w, rtol=1e-9, atol=1e-12)
     assert fit.scale_m == pytest.approx(sigma, rel=1e-9)
+
+
+def _walled(
+    m: int, person: bool = False, seed: int = 0
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """Ground seen from the origin (density ∝ 1/range), and ``m`` points of a 3 m wall along
+    y = 6 m, x in [2, 8] m, or (``person``) of a 0.5 × 0.5 × 1.8 m box at (−3, 5) m."""
+    rng = np.random.default_rng(seed)
+    r, phi = rng.uniform(0.5, 14.0, 20000), rng.uniform(0.0, np.pi, 20000)
+    x, y = r * np.cos(phi), r * np.sin(phi)
+    keep = (np.abs(x) <= 10) & (y <= 10)
+    x, y = x[keep], y[keep]
+    z = _ground(x, y) + rng.normal(0, SIGMA, x.size)
+    if person:
+        ox, oy, h = rng.uniform(-3.25, -2.75, m), rng.uniform(4.75, 5.25, m), 1.8
+    else:
+        ox, oy, h = rng.uniform(2.0, 8.0, m), 6.0 + rng.normal(0, 0.02, m), 3.0
+    oz = _ground(ox, oy) + rng.uniform(0, h, m)
+    pts = np.column_stack([np.r_[x, ox], np.r_[y, oy], np.r_[z, oz]])
+    return pts, np.r_[np.zeros(x.size, dtype=bool), np.ones(m, dtype=bool)]
+
+
+def _surface_error(pts: NDArray[np.float64], a: NDArray[np.float64]) -> float:
+    """Largest ``|H − ground|`` at the given points, in units of the noise ``SIGMA``."""
+    x, y = pts[:, 0], pts[:, 1]
+    return float(np.abs(SugenoSurface(PART, a)(x, y) - _ground(x, y)).max() / SIGMA)
+
+
+@pytest.mark.parametrize("person", [False, True])
+def test_fit_ground__dense_wall_or_person_does_not_capture_the_ground(person: bool) -> None:
+    """30 000 points of a wall (or 20 000 of a person) outnumber the ground of their cells.
+
+    Catches the start from plain least squares (the old fit): that surface climbs the wall, the
+    scale from the points below it grows to ≈ 0.7 m, the band then holds the whole wall and the
+    surface ends 92 σ (wall; person: 14 σ) off the ground; the envelope start keeps it within 2 σ."""
+    pts, obstacle = _walled(20000 if person else 30000, person=person)
+    fit = fit_ground(_neq(pts))
+    assert _surface_error(pts[~obstacle], fit.consequents) < 2.0
+    assert fit.scale_m == pytest.approx(SIGMA, rel=0.1)
+    assert fit.obstacle[obstacle & (fit.residuals_m > 0.2)].all()
+
+
+def test_fit_ground__envelope_start_converges_in_fewer_iterations_to_the_same_fit() -> None:
+    """The lower-envelope start is nearer the answer than plain least squares: fewer iterations
+    at one tolerance, and the default fit (``tol_m`` = 1 mm) lies within ``tol_m`` of a fit
+    converged to 1e-9 m. Catches a start no better than the LSE, and a tolerance that stops
+    before the consequents settle (e.g. a test of the step against σ instead of ``tol_m``)."""
+    pts, _, _ = _scene(block=True)
+    tight = RobustSettings(tol_m=1e-9, max_iterations=1000)
+    lse = _neq(pts).solve(smoothing=1e-3)
+    from_lse = fit_ground(_neq(pts), smoothing=1e-3, settings=tight, start_m=lse)
+    from_envelope = fit_ground(_neq(pts), smoothing=1e-3, settings=tight)
+    assert from_envelope.iterations < from_lse.iterations
+    default = fit_ground(_neq(pts), smoothing=1e-3)
+    assert default.converged and default.iterations <= 5  # measured 4 (LSE start, 1e-4 m: 8)
+    err = np.abs(default.consequents - from_envelope.consequents).max()
+    assert err <= RobustSettings().tol_m
