@@ -73,7 +73,8 @@ class Reweighting:
         ix = np.minimum((wx * m).astype(np.intp), m - 1)
         iy = np.minimum((wy * m).astype(np.intp), m - 1)
         sub = (d.cell[order] * m + ix) * m + iy
-        by_z = np.lexsort((self._z, sub))
+        z = self._z - self._z.min()
+        by_z = np.argsort(sub + z / (2.0 * z.max() + 1e-300))  # by sub-cell, then by z
         sub = sub[by_z]
         starts = np.flatnonzero(np.concatenate([[True], sub[1:] != sub[:-1]]))
         counts = np.diff(np.append(starts, sub.size))
