@@ -49,7 +49,7 @@ class RobustSettings:
     max_iterations : int, default 30
     tol_m : float, default 1e-3
         Convergence: largest change of a consequent between iterations, metres.
-    subcells : int, default 8
+    subcells : int, default 2
         The lower-envelope start divides each partition cell into ``subcells × subcells``.
     quantile : float, default 0.05
         The start fits the ``quantile`` of ``z`` in each sub-cell.
@@ -61,7 +61,7 @@ class RobustSettings:
     taper: float = checked_field(2.0, Real(lo=0.5, hi=20.0))
     max_iterations: int = checked_field(30, Integer(lo=1, hi=1000))
     tol_m: float = checked_field(1e-3, Real(lo=0.0, lo_open=True))
-    subcells: int = checked_field(8, Integer(lo=1, hi=1000))
+    subcells: int = checked_field(2, Integer(lo=1, hi=1000))
     quantile: float = checked_field(0.05, Real(lo=0.0, hi=1.0))
     min_scale_m: float = checked_field(1e-3, Real(lo=0.0, lo_open=True))
 
