@@ -138,10 +138,6 @@ THIRD_PARTY = [
     "velodyne_251370668.pcd",
     "cloudini_lidar.pcd",
 ]
-_WALL_RAMP = (
-    "a rule touched only by wall points near the edge of its cells: the fit ramps up the wall "
-    "and extrapolates below the floor (needs ground extraction); measured 1 wild consequent"
-)
 
 
 @cache
@@ -169,39 +165,22 @@ def _masked(result: MapResult) -> np.ndarray:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "name",
-    [
-        pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=_WALL_RAMP))
-        if n.startswith("velodyne")
-        else n
-        for n in THIRD_PARTY
-    ],
-)
+@pytest.mark.parametrize("name", THIRD_PARTY)
 def test_third_party__maps_with_no_options_without_wild_consequents(name: str) -> None:
-    """Was: autzen and lone-star failed in sub-sampling; pump room 1, velodyne 12 wild."""
+    """Was: autzen and lone-star failed in sub-sampling; pump room 1, velodyne 12 wild, then 1
+    (a rule touched only by wall points: the fit started from least squares ramped up the wall)."""
     result = _default_map(f"third-party/{name}")
     assert result.map.training_points > 5000
     assert result.wild_consequents == 0
 
 
-_TREES = (
-    "the masked map reaches 2335.7 m, 6.7 m above the highest ground point (2329.0 m) of this "
-    "crop with trees"
-)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "name",
-    [
-        pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=_TREES))
-        if n.startswith("lone-star")
-        else n
-        for n in THIRD_PARTY
-    ],
-)
+@pytest.mark.parametrize("name", THIRD_PARTY)
 def test_third_party__masked_map_lies_within_the_ground_range(name: str) -> None:
+    """Was: lone-star's masked map reached 6.7 m above its highest ground point (the robust fit
+    started from least squares kept tree crowns in its band); measured now 0.07 m."""
     result = _default_map(f"third-party/{name}")
     z, ground = _masked(result), _ground_z(result)
     lo, hi = float(ground.min()), float(ground.max())
@@ -217,10 +196,7 @@ def test_third_party__masked_map_lies_within_the_ground_range(name: str) -> None
         "ouster-offroad/husky.pcd",
         "ouster-offroad/tradr.pcd",
         "ouster-offroad/tradr2024.pcd",
-        pytest.param(
-            "pitching-sick-indoor/scan000.npz",
-            marks=pytest.mark.xfail(strict=True, reason=_WALL_RAMP),
-        ),
+        "pitching-sick-indoor/scan000.npz",
         "pitching-sick-indoor/scan001.npz",
         "pitching-sick-indoor/scan002.npz",
         "rotating-sick-outdoor/cloud00000.xyz",
@@ -229,13 +205,17 @@ def test_third_party__masked_map_lies_within_the_ground_range(name: str) -> None
 )
 def test_shared_scans__map_with_no_options_without_wild_consequents(sub: str) -> None:
     """Was: 18, 1 and 9 wild consequents on the pitching-SICK scans (data-less rules behind
-    the walls extrapolated the walls' slope)."""
+    the walls extrapolated the walls' slope), then 1 on scan000 (a rule touched only by wall
+    points: the robust fit started from least squares ramped up the wall)."""
     assert _default_map(sub).wild_consequents == 0
 
 
 _CLIMBS = (
-    "the robust ground follows the wall: its full-weight band holds wall points up to 8.9 m, "
-    "and the masked map reaches 2.56 m where the ground's 1-99 % range ends at 1.43 m"
+    "the masked map reaches -1.31 and 2.47 m where the ground's 1-99 % range is -0.15 ... 1.43 m "
+    "(before the lower-envelope start: -1.30 ... 2.56 m). Both nodes are reliable only through "
+    "returns the ground fit gives zero weight: at (-5, 3.1) m 6 returns at 2.8-3.1 m of the "
+    "wall, at (1.3, -8.8) m 11 returns of which none in the band; the surface there "
+    "extrapolates its neighbours (the reliability mask counts obstacle returns as support)"
 )
 
 
@@ -253,4 +233,4 @@ def test_tradr2024__reliable_elevations_stay_within_the_grounds_range() -> None:
     q_lo, q_hi = np.quantile(train[result.ground.weights == 1, 2], [0.01, 0.99])
     z = _masked(result)
     assert z.size >= 0.25 * 201**2  # measured: 29 %
-    assert q_lo - 0.5 <= z.min() and z.max() <= q_hi + 0.5  # measured: -1.30 ... 2.56 m
+    assert q_lo - 0.5 <= z.min() and z.max() <= q_hi + 0.5  # measured: -1.31 ... 2.47 m
