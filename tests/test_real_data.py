@@ -174,8 +174,6 @@ def test_third_party__maps_with_no_options_without_wild_consequents(name: str) -
     assert result.wild_consequents == 0
 
 
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("name", THIRD_PARTY)
 def test_third_party__masked_map_lies_within_the_ground_range(name: str) -> None:

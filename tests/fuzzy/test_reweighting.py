@@ -83,3 +83,22 @@ def test_residuals__equal_the_surface_at_the_points() -> None:
     loc = CellLocation(d.cell, d.wx, d.wy, np.ones(d.cell.size, dtype=bool))
     expected = d.z_m - SugenoSurface(PART, a).at_cells(loc)
     np.testing.assert_allclose(rw.in_design_order(rw.residuals(a)), expected, rtol=0, atol=1e-12)
+
+
+def test_lows__quantile_of_each_sub_cell_never_a_lone_lowest() -> None:
+    """One point per occupied sub-cell: of ``k`` points the one of rank
+    ``max(⌊q (k − 1)⌋, min(1, k − 1))``. Catches a plain minimum (a single multipath return
+    becomes the low point), a rank without the floor of 1, and sub-cells mixed across cells."""
+    rng = np.random.default_rng(3)
+    x0, x1 = PART.x.peaks_m[4], PART.x.peaks_m[5]  # one cell: x in [0, 1.6], y in [0, 1.6]
+    y0, y1 = PART.y.peaks_m[0], PART.y.peaks_m[1]
+    xl, yl = x0 + 0.1 * (x1 - x0), y0 + 0.1 * (y1 - y0)  # the lower-left quarter
+    xu, yu = x0 + 0.9 * (x1 - x0), y0 + 0.9 * (y1 - y0)  # the upper-right quarter
+    z_many = rng.permutation(np.arange(101.0))  # 101 points: rank ⌊0.05 · 100⌋ = 5
+    x = np.r_[np.full(101, xl), xu, xu, 9.0]
+    y = np.r_[np.full(101, yl), yu, yu, 9.0]
+    z = np.r_[z_many, -5.0, 0.3, 7.0]  # two points, one deep; one point alone in another cell
+    eq = NormalEquations.from_points(PART, x, y, z)
+    assert eq.design is not None
+    lows = Reweighting(PART, eq.design, eq.shift_m).lows(2, 0.05)
+    assert sorted(lows.z_m.tolist()) == [0.3, 5.0, 7.0]

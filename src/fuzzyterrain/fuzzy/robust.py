@@ -15,8 +15,16 @@ surface only, which obstacles never reach: for a symmetric noise distribution th
 ``−r`` over ``r < 0`` is ``0.6745 σ`` (Gaussian), hence ``σ = median(−r | r < 0) / 0.6745`` (at
 least ``min_scale_m``). The weighted normal equations are re-solved with the same located points
 (:meth:`~fuzzyterrain.fuzzy.normal_equations.NormalEquations.reweighted`) until no consequent
-moves by more than ``tol_m`` or ``max_iterations`` is reached; the start is the plain least-squares
-fit. A point is labelled an *obstacle* when ``r > (c + t)·σ`` at the end (zero weight).
+moves by more than ``tol_m`` or ``max_iterations`` is reached. A point is labelled an *obstacle*
+when ``r > (c + t)·σ`` at the end (zero weight).
+
+Start. The weights redescend, so the iterations find the ground only from a start near it. Plain
+least squares is pulled up by a dense wall or a near person: the wall's foot then lies inside the
+band, ``σ`` (from the ground points now below the surface) grows and the band keeps the wall. The
+start is instead the *lower envelope*: a Huber fit (``w = min(1, cσ/|r|)``, ``σ`` as above) to one
+low point per sub-cell (:meth:`~fuzzyterrain.fuzzy._reweighting.Reweighting.lows`: the
+``quantile`` of ``z`` among the points of each of ``subcells × subcells`` parts of every cell).
+Obstacles lie above those low points; the Huber fit bounds the pull of sub-cells without ground.
 """
 
 from __future__ import annotations
@@ -50,9 +58,11 @@ class RobustSettings:
     tol_m : float, default 1e-3
         Convergence: largest change of a consequent between iterations, metres.
     subcells : int, default 2
-        The lower-envelope start divides each partition cell into ``subcells × subcells``.
+        The lower-envelope start divides each partition cell into ``subcells × subcells`` (finer
+        sub-cells far from the scanner often hold only walls or a ceiling).
     quantile : float, default 0.05
-        The start fits the ``quantile`` of ``z`` in each sub-cell.
+        The start fits the ``quantile`` of ``z`` in each sub-cell (a low point, below walls and
+        persons, yet not a single multipath return).
     min_scale_m : float, default 1e-3
         Lower bound of ``σ`` (a noise-free scan would otherwise give ``σ = 0``).
     """
@@ -175,7 +185,7 @@ def fit_ground(
     settings : RobustSettings, optional
     start_m : (n_x, n_y) float64, optional
         Consequents to start the iterations from (e.g. a fit at a nearby smoothing weight);
-        default the plain least-squares fit.
+        default the lower envelope of the module docstring.
 
     Returns
     -------
