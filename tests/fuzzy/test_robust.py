@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
+from fuzzyterrain.errors import TrainingError
 from fuzzyterrain.fuzzy.normal_equations import NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.robust import RobustSettings, fit_ground
@@ -113,6 +114,8 @@ def test_fit_ground__bad_input() -> None:
         RobustSettings(band=0.0)
     with pytest.raises(ValueError, match="max_iterations"):
         RobustSettings(max_iterations=0)
+    with pytest.raises(TrainingError, match="no training point inside the universe"):
+        fit_ground(_neq(np.zeros((0, 3))))  # not the envelope's "zero-size array" ValueError
 
 
 def test_fit_ground__a_start_near_the_solution_converges_to_it_in_fewer_iterations() -> None:

@@ -68,6 +68,8 @@ class Reweighting:
         return below the ground, such as multipath, does not become the low point).
         """
         d, m = self.design, subcells
+        if self._z.size == 0:
+            return d
         order = d._order
         wx, wy = d.wx[order], d.wy[order]
         ix = np.minimum((wx * m).astype(np.intp), m - 1)
