@@ -15,8 +15,16 @@ surface only, which obstacles never reach: for a symmetric noise distribution th
 ``−r`` over ``r < 0`` is ``0.6745 σ`` (Gaussian), hence ``σ = median(−r | r < 0) / 0.6745`` (at
 least ``min_scale_m``). The weighted normal equations are re-solved with the same located points
 (:meth:`~fuzzyterrain.fuzzy.normal_equations.NormalEquations.reweighted`) until no consequent
-moves by more than ``tol_m`` or ``max_iterations`` is reached; the start is the plain least-squares
-fit. A point is labelled an *obstacle* when ``r > (c + t)·σ`` at the end (zero weight).
+moves by more than ``tol_m`` or ``max_iterations`` is reached. A point is labelled an *obstacle*
+when ``r > (c + t)·σ`` at the end (zero weight).
+
+Start. The weights redescend, so the iterations find the ground only from a start near it. Plain
+least squares is pulled up by a dense wall or a near person: the wall's foot then lies inside the
+band, ``σ`` (from the ground points now below the surface) grows and the band keeps the wall. The
+start is instead the *lower envelope*: a Huber fit (``w = min(1, cσ/|r|)``, ``σ`` as above) to one
+low point per sub-cell (:meth:`~fuzzyterrain.fuzzy._reweighting.Reweighting.lows`: the
+``quantile`` of ``z`` among the points of each of ``subcells × subcells`` parts of every cell).
+Obstacles lie above those low points; the Huber fit bounds the pull of sub-cells without ground.
 """
 
 from __future__ import annotations
@@ -47,8 +55,14 @@ class RobustSettings:
     taper : float, default 2
         Width ``t`` of the taper above the band, in units of ``σ``; obstacles lie above ``c + t``.
     max_iterations : int, default 30
-    tol_m : float, default 1e-4
+    tol_m : float, default 1e-3
         Convergence: largest change of a consequent between iterations, metres.
+    subcells : int, default 2
+        The lower-envelope start divides each partition cell into ``subcells × subcells`` (finer
+        sub-cells far from the scanner often hold only walls or a ceiling).
+    quantile : float, default 0.05
+        The start fits the ``quantile`` of ``z`` in each sub-cell (a low point, below walls and
+        persons, yet not a single multipath return).
     min_scale_m : float, default 1e-3
         Lower bound of ``σ`` (a noise-free scan would otherwise give ``σ = 0``).
     """
@@ -56,7 +70,9 @@ class RobustSettings:
     band: float = checked_field(2.0, Real(lo=0.5, hi=10.0))
     taper: float = checked_field(2.0, Real(lo=0.5, hi=20.0))
     max_iterations: int = checked_field(30, Integer(lo=1, hi=1000))
-    tol_m: float = checked_field(1e-4, Real(lo=0.0, lo_open=True))
+    tol_m: float = checked_field(1e-3, Real(lo=0.0, lo_open=True))
+    subcells: int = checked_field(2, Integer(lo=1, hi=1000))
+    quantile: float = checked_field(0.05, Real(lo=0.0, hi=1.0))
     min_scale_m: float = checked_field(1e-3, Real(lo=0.0, lo_open=True))
 
     def __post_init__(self) -> None:
@@ -127,6 +143,29 @@ def _weights(
     return w, off
 
 
+def _envelope(
+    points: Reweighting, ridge: float, smoothing: float, s: RobustSettings
+) -> NDArray[np.float64]:
+    """The lower-envelope start: a Huber fit to the low point of each sub-cell."""
+    lows = points.lows(s.subcells, s.quantile)
+    shift = points.shift_m
+    low = Reweighting(points.partition, lows, shift)
+    eq = NormalEquations._build(points.partition, lows, None, keep_design=False, shift_m=shift)
+    a = eq.solve(ridge=ridge, smoothing=smoothing)
+    for _ in range(s.max_iterations):
+        r = low.residuals(a)
+        c = s.band * _scale(r, s.min_scale_m)
+        off = np.flatnonzero(np.abs(r) > c)
+        w = np.ones_like(r)
+        w[off] = c / np.abs(r[off])
+        a_new = low.equations(w, off).solve(ridge=ridge, smoothing=smoothing)
+        step = float(np.abs(a_new - a).max())
+        a = a_new
+        if step < s.tol_m:
+            break
+    return a
+
+
 def fit_ground(
     equations: NormalEquations,
     *,
@@ -146,7 +185,7 @@ def fit_ground(
     settings : RobustSettings, optional
     start_m : (n_x, n_y) float64, optional
         Consequents to start the iterations from (e.g. a fit at a nearby smoothing weight);
-        default the plain least-squares fit.
+        default the lower envelope of the module docstring.
 
     Returns
     -------
@@ -169,9 +208,7 @@ def fit_ground(
         raise TypeError(msg)
     design, part = equations.design, equations.partition
     eq = equations
-    if start_m is None:
-        a = eq.solve(ridge=ridge, smoothing=smoothing)
-    else:
+    if start_m is not None:
         a = np.asarray(start_m, dtype=np.float64)
         if a.shape != part.shape or not np.all(np.isfinite(a)):
             msg = f"start_m must be finite with shape {part.shape}, got shape {a.shape}."
@@ -180,6 +217,8 @@ def fit_ground(
     converged = False
     iterations = 0
     with one_blas_thread():  # once for all solves (each would limit BLAS again)
+        if start_m is None:
+            a = _envelope(points, ridge, smoothing, s)
         for iterations in range(1, s.max_iterations + 1):  # noqa: B007 (reported)
             r = points.residuals(a)
             eq = points.equations(*_weights(r, _scale(r, s.min_scale_m), s))
