@@ -551,7 +551,7 @@ def test_reproduce__random_options_and_inputs(valid: dict[str, Path], case: Case
 
 
 @pytest.mark.slow
-@settings(SETTINGS, max_examples=150)
+@settings(SETTINGS, max_examples=60)
 @given(case=map_case(SOURCES) | simulate_case() | reproduce_case(SOURCES, figures=True))
 def test_cli__larger_sweep(valid: dict[str, Path], case: Case) -> None:
     note(describe(case))

@@ -65,10 +65,10 @@ def test_reproduce__scan_files_with_truth_and_no_qslim(
     assert capsys.readouterr().out == ""
     assert sorted(p.name for p in out.iterdir()) == TEXT_FILES
     rows = parse_csv((out / "table2.csv").read_text())
-    assert [r["scene"] for r in rows] == ["side"] * 6
+    assert [r["scene"] for r in rows] == ["side"] * 7
     assert rows[0]["paper_scene"] == "close-side" and rows[0]["paper_rmse_m"] == 0.0956
     assert rows[0]["truth_rmse_m"] is not None and rows[0]["ground_rmse_m"] is not None
-    assert [r["status"] for r in rows[4:]] == ["not run (QSlim disabled)"] * 2
+    assert [r["status"] for r in rows[5:]] == ["not run (QSlim disabled)"] * 2
 
 
 def test_reproduce__bad_scan_exits_1_without_output(
@@ -275,8 +275,8 @@ def test_reproduce__point_cloud_with_transform_frame_and_filters(
     assert all(r["ground_rmse_m"] is None for r in t1)  # no surface id without a ground truth
     assert {r["key"]: r for r in t1}["15x8 p=0.5"]["rmse_m"] < 0.15
     t2 = parse_csv((out / "table2.csv").read_text())
-    assert [r["status"] for r in t2] == ["ok"] * 4 + ["not run (QSlim disabled)"] * 2
-    assert t2[3]["parameters"] == 406 and 0 < t2[3]["rmse_m"] < 1
+    assert [r["status"] for r in t2] == ["ok"] * 5 + ["not run (QSlim disabled)"] * 2
+    assert t2[4]["key"] == "15x8 [23]" and t2[4]["parameters"] == 406 and 0 < t2[4]["rmse_m"] < 1
     assert main([*args[:-4], "--force", "--no-qslim", "--no-figures"]) == 0  # no filters
     unfiltered = json.loads((out / "results.json").read_text())["scenes"][0]
     assert unfiltered["n_returns"] == rows.shape[0]
