@@ -11,7 +11,8 @@ import pytest
 from scipy.spatial import cKDTree
 
 from fuzzyterrain.scan.readers import read_point_cloud
-from fuzzyterrain.subsample.cloud import estimate_resolution_rad, spherical_subsample_cloud
+from fuzzyterrain.subsample.cloud import spherical_subsample_cloud
+from fuzzyterrain.subsample.resolution import estimate_resolution_rad
 
 OUSTER = ("husky", "tradr", "tradr2024")
 

@@ -14,7 +14,8 @@ from fuzzyterrain.mapping.pipeline import build_map
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.origin import check_origin, origin_distance_m
 from fuzzyterrain.scan.readers import read_point_cloud
-from fuzzyterrain.subsample.cloud import estimate_resolution_rad, spherical_subsample_cloud
+from fuzzyterrain.subsample.cloud import spherical_subsample_cloud
+from fuzzyterrain.subsample.resolution import estimate_resolution_rad
 
 UTM = np.array([500_000.0, 5_000_000.0, 300.0])  # the scanner of the georeferenced clouds
 FAR = [(1e30, 0.0, 0.0), (0.0, 0.0, 1e30), (1e25, 0.0, 0.0), (-3e8, 0.0, 0.0)]

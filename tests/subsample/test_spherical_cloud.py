@@ -13,7 +13,8 @@ from fuzzyterrain.scan import RangeScan, beam_points
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.simulate import SimulationConfig, simulate_scan
 from fuzzyterrain.simulate.scanner import ScannerConfig
-from fuzzyterrain.subsample.cloud import estimate_resolution_rad, spherical_subsample_cloud
+from fuzzyterrain.subsample.cloud import spherical_subsample_cloud
+from fuzzyterrain.subsample.resolution import estimate_resolution_rad
 from fuzzyterrain.subsample.spherical import spherical_subsample
 
 SCENES = ("none", "far", "close-side", "close-front")
