@@ -8,18 +8,8 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from fuzzyterrain._checks import (
-    Integer,
-    OneOf,
-    Optional,
-    Real,
-    Seed,
-    TupleOf,
-    constraint,
-    integer,
-    real,
-    validate_fields,
-)
+from fuzzyterrain._checks import constraint, integer, real, validate_fields
+from fuzzyterrain._constraints import Integer, OneOf, Optional, Real, Seed, TupleOf
 
 
 def test_real__accepts_python_and_numpy_scalars() -> None:

@@ -9,7 +9,8 @@ from typing import Any
 
 import pytest
 
-from fuzzyterrain._checks import (
+from fuzzyterrain._checks import field_option
+from fuzzyterrain._constraints import (
     Auto,
     Constraint,
     InstanceOf,
@@ -19,7 +20,6 @@ from fuzzyterrain._checks import (
     Real,
     Seed,
     TupleOf,
-    field_option,
 )
 from fuzzyterrain.evaluation.config import ExperimentConfig
 from fuzzyterrain.fuzzy.robust import RobustSettings

@@ -10,7 +10,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from fuzzyterrain._checks import Integer, Real
+from fuzzyterrain._constraints import Integer, Real
 from fuzzyterrain.cli.options import (
     MAX_RANGE_M,
     add_config_options,

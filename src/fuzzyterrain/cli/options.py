@@ -11,7 +11,8 @@ from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
-from fuzzyterrain._checks import Constraint, OneOf, Real, field_option
+from fuzzyterrain._checks import field_option
+from fuzzyterrain._constraints import Constraint, OneOf, Real
 
 __all__ = [
     "MAX_RANGE_M",

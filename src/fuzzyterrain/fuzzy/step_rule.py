@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._checks import Real
+from fuzzyterrain._constraints import Real
 
 __all__ = [
     "DEFAULT_DECREASE_RATE",

@@ -5,15 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar
 
-from fuzzyterrain._checks import (
-    Auto,
-    Integer,
-    OneOf,
-    Optional,
-    Real,
-    constraint,
-    validate_fields,
-)
+from fuzzyterrain._checks import constraint, validate_fields
+from fuzzyterrain._constraints import Auto, Integer, OneOf, Optional, Real
 from fuzzyterrain._limits import (
     DEFAULT_CELL_M,
     DEFAULT_RIDGE,

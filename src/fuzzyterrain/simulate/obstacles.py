@@ -17,7 +17,8 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._checks import Optional, Real, checked_field, constraint, validate_fields
+from fuzzyterrain._checks import checked_field, constraint, validate_fields
+from fuzzyterrain._constraints import Optional, Real
 from fuzzyterrain.simulate._solids import Ellipsoid, EllipticCylinder, Solid
 
 __all__ = [

@@ -29,7 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._checks import Real, checked_field, validate_fields
+from fuzzyterrain._checks import checked_field, validate_fields
+from fuzzyterrain._constraints import Real
 from fuzzyterrain._limits import DEFAULT_DPSI_DEG, DPSI_MAX_DEG, DPSI_MIN_DEG
 
 __all__ = [

@@ -24,13 +24,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain._checks import (
-    InstanceOf,
-    Seed,
-    TupleOf,
-    constraint,
-    validate_fields,
-)
+from fuzzyterrain._checks import constraint, validate_fields
+from fuzzyterrain._constraints import InstanceOf, Seed, TupleOf
 from fuzzyterrain._files import shown_as, write_error
 from fuzzyterrain._limits import SEED_MAX
 from fuzzyterrain.errors import OutputExistsError, OutputWriteError

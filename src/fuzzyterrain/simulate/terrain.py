@@ -25,7 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain._checks import Integer, Real, TupleOf, checked_field, validate_fields
+from fuzzyterrain._checks import checked_field, validate_fields
+from fuzzyterrain._constraints import Integer, Real, TupleOf
 from fuzzyterrain.simulate.heightfield import HeightField
 
 __all__ = ["TerrainConfig", "make_terrain"]

@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from fuzzyterrain._checks import Real
+from fuzzyterrain._constraints import Real
 from fuzzyterrain.subsample.result import Subsample
 
 __all__ = ["DEFAULT_BOUNDS_M", "grid_cell_counts", "grid_max_subsample"]
