@@ -37,15 +37,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import integer, real
-from fuzzyterrain.fuzzy.partition import UnevenPartition, uneven_peaks
+from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.training import validate_points
-from fuzzyterrain.mapping.reliability import DEFAULT_CELL_M
+from fuzzyterrain.mapping._universe_kind import (
+    KINDS,
+    Kind,
+    UniverseStatistics,
+    auto_kind,
+    statistics,
+)
+from fuzzyterrain.mapping._universe_size import box_peaks, nice_value, occupancy_cell
 
 __all__ = [
     "KINDS",
@@ -56,41 +62,8 @@ __all__ = [
     "universe_coverage_message",
 ]
 
-Kind = Literal["front", "around", "extent"]
-KINDS = ("auto", "front", "around", "extent")
-"""Accepted values of ``kind`` (and of the CLI's ``--universe``)."""
-AROUND_MIN_COVERAGE_DEG = 300.0
-FRONT_MIN_AHEAD = 0.7
-AIRBORNE_MAX_ELEVATION_DEG = -60.0
-RANGE_QUANTILE = 0.8
-EXTENT_QUANTILES = (0.005, 0.995)
-U_MAX_LIMITS_M = (1.0, 1e4)
 COVERAGE_WARN_SHARE = 0.1
 """Below this share of the returns in the universe, :func:`universe_coverage_message` speaks."""
-_BIN_DEG = 5
-_BIN_MIN_SHARE = 0.01  # of the mean count per bin
-_PAPER_U_MAX_M = 10.0
-
-
-@dataclass(frozen=True, slots=True)
-class UniverseStatistics:
-    """What :func:`choose_universe` measured (map frame, metres and degrees)."""
-
-    n_points: int
-    azimuth_coverage_deg: float
-    """Azimuth covered by the returns about the vertical through the origin (5° bins)."""
-    ahead_share: float
-    """Share of the returns whose ``y`` exceeds the origin's."""
-    median_elevation_deg: float
-    """Median elevation angle of the returns seen from the origin (−90° = straight down)."""
-    range_q80_m: float
-    """80th percentile of the horizontal range from the origin."""
-    origin_xy_distance_m: float
-    """Distance of the origin's XY from the points' XY bounding box (0 inside)."""
-    xy_diagonal_m: float
-    """Diagonal of the points' XY bounding box."""
-    bounds_m: tuple[float, ...]
-    """``(x_min, x_max, y_min, y_max, z_min, z_max)`` of the points."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -128,81 +101,6 @@ class UniverseChoice:
         """``(x_min, x_max, y_min, y_max)`` of the universe."""
         x, y = self.x_peaks_m, self.y_peaks_m
         return (float(x[0]), float(x[-1]), float(y[0]), float(y[-1]))
-
-
-def nice_value(value: float, *, up: bool) -> float:
-    """``value > 0`` rounded up (or down) to ``1, 2 or 5 × 10ⁿ``."""
-    value = real("value", value, lo=0.0, lo_open=True)
-    exp = math.floor(math.log10(value))
-    steps = [m * 10.0**e for e in (exp - 1, exp, exp + 1) for m in (1, 2, 5)]
-    eps = 1e-9 * value  # 0.1 stays 0.1 despite log10 rounding
-    if up:
-        return min(s for s in steps if s >= value - eps)
-    return max(s for s in steps if s <= value + eps)
-
-
-def _statistics(pts: NDArray[np.float64], origin: NDArray[np.float64]) -> UniverseStatistics:
-    d = pts - origin
-    rh = np.hypot(d[:, 0], d[:, 1])
-    az = np.degrees(np.arctan2(d[:, 0], d[:, 1]))  # 0 = +Y, 90 = +X
-    n_bins = 360 // _BIN_DEG
-    bins = np.floor((az + 180.0) / _BIN_DEG).astype(np.intp) % n_bins
-    counts = np.bincount(bins, minlength=n_bins)
-    covered = counts >= max(1.0, _BIN_MIN_SHARE * pts.shape[0] / n_bins)
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
-    gap = np.maximum(np.maximum(lo[:2] - origin[:2], origin[:2] - hi[:2]), 0.0)
-    slope = float(np.median(d[:, 2] / np.maximum(rh, 1e-12)))  # tan of the median elevation
-    return UniverseStatistics(
-        n_points=int(pts.shape[0]),
-        azimuth_coverage_deg=float(np.count_nonzero(covered) * _BIN_DEG),
-        ahead_share=float(np.count_nonzero(d[:, 1] > 0) / pts.shape[0]),
-        median_elevation_deg=math.degrees(math.atan(slope)),
-        range_q80_m=float(np.quantile(rh, RANGE_QUANTILE)),
-        origin_xy_distance_m=math.hypot(*gap.tolist()),
-        xy_diagonal_m=math.hypot(*(hi[:2] - lo[:2]).tolist()),
-        bounds_m=tuple(np.stack([lo, hi], axis=1).ravel().tolist()),
-    )
-
-
-def _auto_kind(s: UniverseStatistics) -> tuple[Kind, str]:
-    if s.origin_xy_distance_m > max(s.xy_diagonal_m, 1.0):
-        return "extent", (
-            f"the origin lies {s.origin_xy_distance_m:.4g} m from the points' XY bounding box, "
-            f"farther than its diagonal ({s.xy_diagonal_m:.4g} m): a georeferenced cloud"
-        )
-    if s.median_elevation_deg < AIRBORNE_MAX_ELEVATION_DEG:
-        return "extent", (
-            f"the median return lies {-s.median_elevation_deg:.1f}° below the origin's horizon "
-            f"(steeper than {-AIRBORNE_MAX_ELEVATION_DEG:g}°): an airborne-like cloud"
-        )
-    cover = f"the returns cover {s.azimuth_coverage_deg:g}° of azimuth"
-    if s.azimuth_coverage_deg >= AROUND_MIN_COVERAGE_DEG:
-        return "around", f"{cover} (>= {AROUND_MIN_COVERAGE_DEG:g}°): a 360° scanner"
-    ahead = f"{s.ahead_share:.0%} lie ahead (+Y)"
-    if s.ahead_share >= FRONT_MIN_AHEAD:
-        return "front", (
-            f"{cover} (< {AROUND_MIN_COVERAGE_DEG:g}°) and {ahead} (>= {FRONT_MIN_AHEAD:.0%}): a "
-            "forward-looking scanner"
-        )
-    return "extent", (
-        f"{cover} (< {AROUND_MIN_COVERAGE_DEG:g}°) but only {ahead} (< {FRONT_MIN_AHEAD:.0%}): "
-        "a partial view away from +Y"
-    )
-
-
-def _extent_peaks(
-    pts: NDArray[np.float64], k: int
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    q = np.quantile(pts[:, :2], EXTENT_QUANTILES, axis=0)  # (2, 2): rows lo, hi
-    span = np.maximum(q[1] - q[0], U_MAX_LIMITS_M[0])  # at least 1 m per side
-    q[1] = q[0] + span
-    long_axis = int(np.argmax(span))
-    n = [0, 0]
-    n[long_axis] = 2 * k
-    n[1 - long_axis] = max(1, round(2 * k * float(span[1 - long_axis] / span[long_axis])))
-    x = np.linspace(q[0, 0], q[1, 0], n[0] + 1)
-    y = np.linspace(q[0, 1], q[1, 1], n[1] + 1)
-    return x, y
 
 
 def choose_universe(
@@ -266,44 +164,16 @@ def choose_universe(
         angular_step_rad = real(
             "angular_step_rad", angular_step_rad, lo=0.0, lo_open=True, hi=math.pi
         )
-    s = _statistics(pts, origin)
+    s = statistics(pts, origin)
     chosen: Kind
     if kind == "auto":
-        chosen, why = _auto_kind(s)
+        chosen, why = auto_kind(s)
     else:
         chosen, why = kind, f"kind {kind!r} was given"  # type: ignore[assignment]
-    u_max: float | None = None
-    if chosen == "extent":
-        x, y = _extent_peaks(pts, k)
-        size = f"the 0.5 %–99.5 % quantiles of x and y, {x.size} × {y.size} uniform peaks"
-    else:
-        if u_max_m is None:
-            lo_u, hi_u = U_MAX_LIMITS_M
-            u_max = min(max(nice_value(max(s.range_q80_m, 1e-9), up=True), lo_u), hi_u)
-            size = (
-                f"u_max {u_max:g} m from the 80th-percentile horizontal range {s.range_q80_m:.3g} m"
-            )
-        else:
-            u_max = u_max_m
-            size = f"u_max {u_max:g} m as given"
-        x = uneven_peaks(k, r, u_max, symmetric=True) + origin[0]
-        y = uneven_peaks(k, r, u_max, symmetric=chosen == "around") + origin[1]
-    longest = max(float(x[-1] - x[0]), float(y[-1] - y[0]))
-    if cell_m is not None:
-        cell = real("cell_m", cell_m, lo=0.0, lo_open=True)
-        cell_why = f"cell {cell:g} m as given"
-    elif chosen == "front" and u_max == _PAPER_U_MAX_M:
-        cell, cell_why = DEFAULT_CELL_M, f"cell {DEFAULT_CELL_M:g} m: the paper's box and δ"
-    elif angular_step_rad is not None and chosen != "extent":
-        raw = angular_step_rad * s.range_q80_m
-        cell = min(max(nice_value(max(raw, 1e-9), up=True), longest / 2000), longest / 20)
-        cell_why = (
-            f"cell {cell:g} m from the angular step {angular_step_rad:.3g} rad x "
-            f"{s.range_q80_m:.3g} m"
-        )
-    else:
-        cell = nice_value(longest / 200, up=False)
-        cell_why = f"cell {cell:g} m: the box's longer side {longest:.4g} m / 200"
+    x, y, u_max, size = box_peaks(pts, origin, s, chosen, k=k, r=r, u_max_m=u_max_m)
+    cell, cell_why = occupancy_cell(
+        chosen, u_max, x, y, s, cell_m=cell_m, angular_step_rad=angular_step_rad
+    )
     reason = f"{chosen}: {why}; {size}; {cell_why}."
     return UniverseChoice(chosen, x, y, cell, u_max, reason, s)
 
