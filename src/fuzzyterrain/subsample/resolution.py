@@ -92,6 +92,9 @@ def estimate_resolution_rad(cloud: PointCloud) -> tuple[float, float]:
 def _estimate(
     cloud: PointCloud, index: NDArray[np.intp], lat: NDArray[np.float64], lon: NDArray[np.float64]
 ) -> tuple[float, float]:
+    """:func:`estimate_resolution_rad` from directions already computed (flat index, latitude and
+    longitude of :func:`fuzzyterrain.subsample._directions.directions`), which
+    :func:`fuzzyterrain.subsample.cloud.spherical_subsample_cloud` reuses."""
     if cloud.grid_shape is not None:
         glat = np.full(cloud.n_points, np.nan)
         glon = np.full(cloud.n_points, np.nan)
