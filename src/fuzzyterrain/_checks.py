@@ -19,25 +19,12 @@ from typing import Any, TypeVar
 
 from fuzzyterrain._constraints import (
     Constraint,
-    InstanceOf,
     Integer,
-    OneOf,
-    Optional,
     Real,
-    TupleOf,
 )
 
-# InstanceOf, Integer, OneOf, Optional, Real and TupleOf are re-exported only for
-# evaluation/config.py and fuzzy/robust.py (edited on other branches during the split of
-# _constraints.py): when they import them from _constraints, drop them here.
 __all__ = [
-    "InstanceOf",
-    "Integer",
-    "OneOf",
     "Option",
-    "Optional",
-    "Real",
-    "TupleOf",
     "checked_field",
     "constraint",
     "field_option",

@@ -38,7 +38,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._checks import Real
+from fuzzyterrain._constraints import Real
 from fuzzyterrain.baselines.gaussian_sugeno import (
     _error_gradient,
     _rule_outputs,

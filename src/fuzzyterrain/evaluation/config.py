@@ -4,16 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from fuzzyterrain._checks import (
-    InstanceOf,
-    Integer,
-    OneOf,
-    Optional,
-    Real,
-    TupleOf,
-    constraint,
-    validate_fields,
-)
+from fuzzyterrain._checks import constraint, validate_fields
+from fuzzyterrain._constraints import InstanceOf, Integer, OneOf, Optional, Real, TupleOf
 from fuzzyterrain.evaluation.paper import PAPER_P_VALUES
 from fuzzyterrain.mapping.config import MapConfig
 

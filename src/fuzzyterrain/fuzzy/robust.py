@@ -34,7 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain._checks import Integer, Real, checked_field, validate_fields
+from fuzzyterrain._checks import checked_field, validate_fields
+from fuzzyterrain._constraints import Integer, Real
 from fuzzyterrain.fuzzy._reweighting import Reweighting
 from fuzzyterrain.fuzzy._threads import one_blas_thread
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
