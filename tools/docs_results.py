@@ -1,8 +1,8 @@
 """Generate the documentation's measured pages from a results folder (tables are never typed).
 
 ``python tools/docs_results.py run RESULTS`` runs, into the new folder ``RESULTS``,
-``fuzzyterrain reproduce --seeds 5 --pareto``, ``benchmarks/run_all.py`` and the demo ``fuzzyterrain map``, records
-the machine, the date and the commit, then renders. ``python tools/docs_results.py render
+``fuzzyterrain reproduce --seeds 5 --pareto``, ``benchmarks/run_all.py`` and the demo
+``fuzzyterrain map``, records the machine, the date and the commit, then renders. ``python tools/docs_results.py render
 RESULTS`` renders an existing results folder again into:
 
 - ``docs/generated/reproduce.md`` and its figures ``docs/generated/reproduce/*.png``,
@@ -162,7 +162,8 @@ def render(results: Path, out: Path = GENERATED) -> list[Path]:
         written.append(Path(shutil.copyfile(reproduce / name, figures / name)))
     written.append(Path(shutil.copyfile(results / "demo" / "map.png", out / "demo_map.png")))
     tables = [
-        _demote((reproduce / f).read_text()) for f in ("table1.md", "table2.md", "findings.md", "pareto.md")
+        _demote((reproduce / f).read_text())
+        for f in ("table1.md", "table2.md", "findings.md", "pareto.md")
     ]
     pictures = [f"![{name}](generated/reproduce/{name})" for name in FIGURES]
     page = [
