@@ -2,8 +2,8 @@
 
 ``python tools/docs_results.py run RESULTS`` runs, into the new folder ``RESULTS``,
 ``fuzzyterrain reproduce --seeds 5 --pareto``, ``benchmarks/run_all.py`` and the demo
-``fuzzyterrain map``, records the machine, the date and the commit, then renders. ``python tools/docs_results.py render
-RESULTS`` renders an existing results folder again into:
+``fuzzyterrain map``, records the machine, the date and the commit, then renders.
+``python tools/docs_results.py render RESULTS`` renders an existing results folder again into:
 
 - ``docs/generated/reproduce.md`` and its figures ``docs/generated/reproduce/*.png``,
 - ``docs/generated/benchmarks.md``,
