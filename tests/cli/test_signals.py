@@ -20,6 +20,14 @@ CLI = [sys.executable, "-m", "fuzzyterrain.cli.main"]
 ARGS = ["reproduce", "--scenes", "none", "--dpsi-deg", "4.24", "--no-qslim", "--no-figures"]
 
 
+def _as_in_a_terminal() -> None:
+    """The child's stop signals at their defaults, as in a terminal: a test runner started under
+    ``nohup`` or as a background job of a script ignores SIGHUP / SIGINT, and a signal ignored
+    at start stays ignored (tested below)."""
+    for signum in (signal.SIGHUP, signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, signal.SIG_DFL)
+
+
 def _wait_for_staging(folder: Path, proc: subprocess.Popen[str]) -> None:
     deadline = time.monotonic() + 120
     while not list(folder.glob(".out.*.partial")):
@@ -49,6 +57,7 @@ def test_signal__removes_the_staging_folder_and_keeps_the_earlier_output(
         [*CLI, *ARGS, "--out", "out", "--force"],
         cwd=tmp_path,
         env=os.environ.copy(),
+        preexec_fn=_as_in_a_terminal,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
