@@ -142,18 +142,23 @@ def fuzzy_rows(s: _Scene, config: ExperimentConfig, step: Callable[[str], None])
     reference = results["15x8", 0.5].map
     if s.inp.truth is not None:
         s.truth_xyz = _truth_nodes(s.inp.truth, reference, config)
-    s.rows.extend(_zero_order_row(s, grid, p, res, "fuzzy") for (grid, p), res in results.items())
+    s.rows.extend(zero_order_row(s, grid, p, res, "fuzzy") for (grid, p), res in results.items())
     return results
 
 
-def _zero_order_row(s: _Scene, grid: str, p: float | None, res: Any, method: str) -> ModelResult:
+def p_text(p: float | None) -> str:
+    """``p`` as the row keys write it (``"all"`` for all points)."""
+    return "all" if p is None else f"{p:g}"
+
+
+def zero_order_row(s: _Scene, grid: str, p: float | None, res: Any, method: str) -> ModelResult:
     """The row of a zero-order map ``res`` (a ``MapResult``)."""
     x, y = s.raw_m[:, 0], s.raw_m[:, 1]
     truth_rmse, truth_n = _truth_rmse(s, _with_ok(res.map.elevation))
     return ModelResult(
         scene=s.inp.name,
         method=method,
-        key=f"{grid} p={'all' if p is None else f'{p:g}'}",
+        key=f"{grid} p={p_text(p)}",
         rule_grid=grid,
         p=p,
         training_points=res.map.training_points,
@@ -174,7 +179,7 @@ def matched_row(s: _Scene, config: ExperimentConfig) -> ModelResult:
 
     k, grid = MATCHED_STRUCTURE
     res = build_map(s.inp.scan, replace(config.map, k=k, p=MATCHED_P))
-    row = _zero_order_row(s, grid, MATCHED_P, res, "matched")
+    row = zero_order_row(s, grid, MATCHED_P, res, "matched")
     return replace(
         row,
         note=f"proposed zero-order model with {row.parameters} parameters, the structure closest "

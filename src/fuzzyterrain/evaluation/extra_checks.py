@@ -22,7 +22,14 @@ from typing import Any
 
 import numpy as np
 
-from fuzzyterrain.evaluation._models import _Scene, _truth_rmse, _with_ok, raw_scores
+from fuzzyterrain.evaluation._models import (
+    _Scene,
+    _truth_rmse,
+    _with_ok,
+    p_text,
+    raw_scores,
+    zero_order_row,
+)
 from fuzzyterrain.evaluation.config import RULE_STRUCTURES, ExperimentConfig
 from fuzzyterrain.evaluation.paper import PAPER_P_VALUES
 from fuzzyterrain.evaluation.results import ExperimentResults, ModelResult, SceneResult, spread
@@ -52,10 +59,6 @@ SMOOTHING_P_VALUES = tuple(p for p in PAPER_P_VALUES if p is None or p >= 0.5)
 """``p`` of the Table 1 cells of the smoothing check (``None``: all points)."""
 
 
-def _p_text(p: float | None) -> str:
-    return "all" if p is None else f"{p:g}"
-
-
 def default_row(s: _Scene, config: ExperimentConfig, reference: Any) -> ModelResult:
     """The ``MapConfig()`` map of the scene, scored, with the calibration of its σ; when its
     universe leaves raw points out, the ``reference`` map's RMSE over the same points too."""
@@ -66,10 +69,10 @@ def default_row(s: _Scene, config: ExperimentConfig, reference: Any) -> ModelRes
     m = res.map
     x, y = s.raw_m[:, 0], s.raw_m[:, 1]
     t_rmse, t_nodes = _truth_rmse(s, _with_ok(m.elevation))
-    scores = raw_scores(s, m.elevation(x, y))
+    z = m.elevation(x, y)
+    scores = raw_scores(s, z)
     if scores["outside_points"]:
-        inside = np.isfinite(m.elevation(x, y))
-        ref = raw_scores(s, reference.elevation(x, y), inside)
+        ref = raw_scores(s, reference.elevation(x, y), np.isfinite(z))
         scores["reference_rmse_m"] = ref["rmse_m"]
     calib: dict[str, Any] = {}
     truth = s.inp.truth
@@ -117,30 +120,12 @@ def smoothing_rows(s: _Scene, config: ExperimentConfig) -> list[ModelResult]:
     """The Table 1 cells of :data:`SMOOTHING_P_VALUES`, refitted with REML smoothing."""
     from fuzzyterrain.mapping.pipeline import build_map
 
-    x, y = s.raw_m[:, 0], s.raw_m[:, 1]
     rows = []
     for k, grid in RULE_STRUCTURES:
         for p in SMOOTHING_P_VALUES:
             res = build_map(s.inp.scan, replace(config.map, k=k, p=p, smoothing="auto"))
-            t_rmse, t_nodes = _truth_rmse(s, _with_ok(res.map.elevation))
-            rows.append(
-                ModelResult(
-                    scene=s.inp.name,
-                    method="auto_smoothing",
-                    key=f"{grid} p={_p_text(p)} auto",
-                    rule_grid=grid,
-                    p=p,
-                    training_points=res.map.training_points,
-                    rules=res.map.partition.n_rules,
-                    parameters=res.map.n_parameters,
-                    **raw_scores(s, res.map.elevation(x, y)),
-                    truth_rmse_m=t_rmse,
-                    truth_nodes=t_nodes,
-                    smoothing=res.smoothing,
-                    time_s=res.timings_s["subsample_time_s"] + res.timings_s["train_time_s"],
-                    wild_consequents=res.wild_consequents,
-                )
-            )
+            row = zero_order_row(s, grid, p, res, "auto_smoothing")
+            rows.append(replace(row, key=f"{grid} p={p_text(p)} auto"))
     return rows
 
 

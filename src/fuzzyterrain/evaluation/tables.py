@@ -12,6 +12,7 @@ import io
 from collections.abc import Sequence
 from typing import Any
 
+from fuzzyterrain.evaluation._models import p_text
 from fuzzyterrain.evaluation.extra_checks import DEFAULT_KEY
 from fuzzyterrain.evaluation.paper import paper_table1_row, paper_table2_row
 from fuzzyterrain.evaluation.results import ExperimentResults, ModelResult, SceneResult, spread
@@ -173,10 +174,6 @@ def _fmt_sd(r: dict[str, Any], name: str, spec: str) -> str:
     return _fmt(r[name], spec) + ("" if sd is None else f" ± {format(sd, spec)}")
 
 
-def _p_text(p: float | None) -> str:
-    return "all" if p is None else f"{p:g}"
-
-
 def _over(r: dict[str, Any]) -> str:
     if r["status"] != "ok":
         return "–"
@@ -199,7 +196,7 @@ def table_markdown(rows: Sequence[dict[str, Any]], table: int) -> str:
         for r in rows:
             setting = "default" if r["method"] == "default" else "paper"
             lines.append(
-                f"| {r['scene']} | {setting} | {_p_text(r['p'])} | "
+                f"| {r['scene']} | {setting} | {p_text(r['p'])} | "
                 f"{r['rule_grid'].replace('x', ' × ')} | "
                 f"{_fmt(r['training_points'], 'd')} | {_fmt(r['paper_training_points'], 'd')} | "
                 f"{_fmt_sd(r, 'rmse_m', '.4f')} | {_fmt(r['paper_rmse_m'], '.4f')} | "
