@@ -6,7 +6,6 @@ import argparse
 import math
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -140,16 +139,15 @@ def test_simulate_cmd__library_errors_exit_1(
     assert list(tmp_path.iterdir()) == []
 
 
-def test_simulate_cmd__help_is_fast_and_imports_no_numpy() -> None:
+def test_simulate_cmd__parser_imports_no_numpy() -> None:
+    """Building the parser (what ``--help`` needs) loads no numpy; its speed is benchmarked in
+    benchmarks/bench_map.py (``fuzzyterrain --help`` row), not timed here."""
     code = (
-        "import sys, time; t = time.perf_counter(); from fuzzyterrain.cli.main import build_parser;"
-        "build_parser(); print(time.perf_counter() - t, 'numpy' in sys.modules)"
+        "import sys; from fuzzyterrain.cli.main import build_parser;"
+        "build_parser(); print('numpy' in sys.modules)"
     )
-    t0 = time.perf_counter()
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    elapsed, numpy_loaded = out.stdout.split()
-    assert numpy_loaded == "False"
-    assert float(elapsed) < 0.3 and time.perf_counter() - t0 < 5
+    assert out.stdout.strip() == "False"
 
 
 def _option_type(command: str, option: str) -> object:
