@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fuzzyterrain.fuzzy.smoothing_path import posterior_std
 from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.pipeline import build_map
 from fuzzyterrain.scan.cloud import PointCloud
@@ -40,8 +39,8 @@ def test_build_map__robust_map_has_the_std_and_obstacle_layers() -> None:
     assert got["obstacle_height_m"][1] == pytest.approx(0.4, abs=0.01)
     assert got["obstacle_height_m"][2] == 0.0
     assert np.isnan(got["obstacle_height_m"][3])
-    # the posterior std of the final weighted equations and the robust scale of the residuals
-    s = posterior_std(g.equations, xq, yq, smoothing=0.01, sigma2=g.scale_m**2)
-    np.testing.assert_allclose(got["elevation_std_m"], np.hypot(s, g.scale_m), rtol=1e-12)
-    assert 0.0 < s[2] < 0.2 * g.scale_m
+    # the std by the box and the step is the ground noise's: obstacles have weight 0
+    # (0.981 σ for Gaussian noise under the robust weights, ±5 %: sampling of about 700 points a
+    # rule); with the box counted it would be 9 cm by the box
+    assert got["elevation_std_m"][:3] == pytest.approx(0.00981, rel=0.05)
     assert np.isnan(got["elevation_std_m"][3])

@@ -43,6 +43,7 @@ __all__ = [
     "default_row",
     "extra_lines",
     "mixed_rankings",
+    "sigma_calibration",
     "smoothing_ratios",
     "smoothing_rows",
 ]
@@ -75,26 +76,8 @@ def default_row(s: _Scene, config: ExperimentConfig, reference: Any) -> ModelRes
         ref = raw_scores(s, reference.elevation(x, y), np.isfinite(z))
         scores["reference_rmse_m"] = ref["rmse_m"]
     calib: dict[str, Any] = {}
-    truth = s.inp.truth
-    if truth is not None and "elevation_std_m" in {layer.name for layer in m.extra_layers}:
-        x0, x1, y0, y1 = m.partition.bounds_m
-        step = config.truth_step_m
-        gx, gy = np.meshgrid(
-            np.arange(x0 + step / 2, x1, step), np.arange(y0 + step / 2, y1, step), indexing="ij"
-        )
-        X, Y = gx.ravel(), gy.ravel()
-        g = truth.ground_z_m(X, Y)
-        layers = m.sample(X, Y)
-        ok = ~truth.obstacle_mask(X, Y, margin_m=CALIBRATION_MARGIN_M) & np.isfinite(g)
-        ok &= np.isfinite(layers["masked_elevation_m"])
-        err = np.abs(layers["elevation_m"][ok] - g[ok])
-        sd = layers["elevation_std_m"][ok]
-        if err.size:
-            calib = {
-                "within_1sd": float(np.mean(err <= sd)),
-                "within_2sd": float(np.mean(err <= 2 * sd)),
-                "calibration_nodes": int(err.size),
-            }
+    if s.inp.truth is not None and "elevation_std_m" in {layer.name for layer in m.extra_layers}:
+        calib = sigma_calibration(m, s.inp.truth, step_m=config.truth_step_m)
     return ModelResult(
         scene=s.inp.name,
         method="default",
@@ -114,6 +97,48 @@ def default_row(s: _Scene, config: ExperimentConfig, reference: Any) -> ModelRes
         note=f"MapConfig(): train {res.config.train}, smoothing {res.smoothing:.3g} "
         f"({res.smoothing_criterion}); universe {res.universe.split(';')[0]}",
     )
+
+
+def sigma_calibration(fuzzy_map: Any, truth: Any, *, step_m: float) -> dict[str, Any]:
+    """The calibration of ``fuzzy_map``'s ``elevation_std_m`` against the true ground.
+
+    Parameters
+    ----------
+    fuzzy_map : FuzzyElevationMap
+        A map with the layer ``elevation_std_m``.
+    truth : GroundTruth
+        The simulator's ground truth of the scan.
+    step_m : float
+        Spacing of the check nodes (cell centres of a grid over the universe), metres.
+
+    Returns
+    -------
+    dict
+        ``within_1sd`` and ``within_2sd``, the shares of the nodes where the map is reliable and
+        no obstacle footprint lies within :data:`CALIBRATION_MARGIN_M` whose error
+        ``|H − ground|`` is at most 1 and 2 standard deviations, and ``calibration_nodes``, their
+        number; empty without such nodes.
+    """
+    x0, x1, y0, y1 = fuzzy_map.partition.bounds_m
+    gx, gy = np.meshgrid(
+        np.arange(x0 + step_m / 2, x1, step_m),
+        np.arange(y0 + step_m / 2, y1, step_m),
+        indexing="ij",
+    )
+    X, Y = gx.ravel(), gy.ravel()
+    g = truth.ground_z_m(X, Y)
+    layers = fuzzy_map.sample(X, Y)
+    ok = ~truth.obstacle_mask(X, Y, margin_m=CALIBRATION_MARGIN_M) & np.isfinite(g)
+    ok &= np.isfinite(layers["masked_elevation_m"])
+    err = np.abs(layers["elevation_m"][ok] - g[ok])
+    sd = layers["elevation_std_m"][ok]
+    if not err.size:
+        return {}
+    return {
+        "within_1sd": float(np.mean(err <= sd)),
+        "within_2sd": float(np.mean(err <= 2 * sd)),
+        "calibration_nodes": int(err.size),
+    }
 
 
 def smoothing_rows(s: _Scene, config: ExperimentConfig) -> list[ModelResult]:

@@ -1,13 +1,34 @@
 """The layers a robust ground fit adds to a map: the elevation's uncertainty and the obstacles.
 
 ``elevation_std_m``
-    The standard deviation of the ground about ``H``: ``sqrt(s² + σ²)`` with ``s`` the posterior
-    standard deviation of ``H`` (:func:`~fuzzyterrain.fuzzy.smoothing_path.posterior_std`) of
-    the robust fit's final weighted equations at its smoothing weight and ``σ`` the robust scale
-    of the ground residuals (:attr:`~fuzzyterrain.fuzzy.robust.GroundFit.scale_m`), used as the
-    noise of the posterior too. ``σ`` carries the roughness the rules cannot follow: on the
-    simulated scenes (seeds 0–4, p = 0.5 and 0.1) 59–67 % of the true-ground errors at reliable
-    nodes off obstacles lie within ±1 std and 89–95 % within ±2 std; ``s`` alone covers 8–16 %.
+    The standard deviation of the ground about ``H``, ``σ(x, y) · sqrt(1 + q(x, y))``: the
+    prediction error of a new ground return at ``(x, y)``. The model is the robust fit's,
+    ``z = H(x, y) + ε`` with the ground points' errors (sensor noise and the roughness the
+    rules cannot follow) independent, of mean 0 and of a *local* variance ``σ²(x, y)``; then
+    ``q σ²`` is the posterior variance of ``H`` (``q = φᵀ (S + λP)⁻¹ φ``,
+    :func:`~fuzzyterrain.fuzzy.smoothing_path.posterior_std` at unit noise, scaled by the local
+    ``σ²``) and ``σ²`` the error of the ground about ``H`` that no fit removes.
+    ``σ²`` (:func:`local_residual_variance`) is a zero-order Sugeno surface on the fit's partition
+    whose consequent ``j`` is the local ``RSS / (n − edf)``: the weighted squared residuals of
+    the ground points over their residual degrees of freedom, both summed with the rule's
+    strengths, ::
+
+        σⱼ² = Σᵢ φⱼ(xᵢ) wᵢ rᵢ² / Σᵢ φⱼ(xᵢ) wᵢ (1 − hᵢ),    hᵢ = wᵢ qᵢ
+
+    (``w`` the robust weights, so obstacles, of weight 0, add nothing; ``hᵢ`` the leverage of
+    point ``i``; summed over the rules this is the global ``RSS / (W − tr)`` of
+    :meth:`~fuzzyterrain.fuzzy.smoothing_path.SmoothingPath.noise_variance`, for weights 0 and 1
+    exactly). A rough patch raises ``σ`` in the rules around it only; rules with no residual
+    degree of freedom take the harmonic extension of their neighbours
+    (:func:`~fuzzyterrain.fuzzy.extension.follow_neighbours`, within their range). Against the
+    true ground, which holds no sensor noise, the layer is too large by the vertical sensor
+    noise only (a few millimetres at grazing incidence beside centimetres of roughness; the
+    residuals cannot tell the two apart). Measured (``tools/measure_calibration.py``: the
+    simulated scenes, seeds 0–4, reliable nodes 0.3 m off obstacles): at p = 0.5 62.7–65.5 %
+    of the true-ground errors lie within ±1 std and 92.3–94.0 % within ±2 std, in the targets
+    55–80 % and 88–99 % on all 20 maps; at p = 0.1 (10 points a rule) 56.8–68.8 % and
+    84.9–94.7 %, both in target on 16 of 20 (seed 2: ±2 std 84.9–86.6 %, where far sparse
+    ground is fitted between scan lines).
 ``obstacle_height_m``
     In each occupancy cell (the cells of the reliability mask), the largest height above ``H``
     of the training points the robust fit labelled obstacles; 0 in cells without one, NaN
@@ -21,15 +42,83 @@ from functools import cache
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain._checks import real
+from fuzzyterrain.fuzzy.design import corner_rules
+from fuzzyterrain.fuzzy.extension import follow_neighbours
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.robust import GroundFit
 from fuzzyterrain.fuzzy.smoothing_path import SmoothingPath, posterior_std, smoothing_path
+from fuzzyterrain.fuzzy.sugeno import activations, combine
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.reliability import check_cell_m
 
-__all__ = ["obstacle_heights", "with_ground_layers"]
+__all__ = ["local_residual_variance", "obstacle_heights", "with_ground_layers"]
 
 _Grid = tuple[NDArray[np.float64], float, float]  # (n_cx, n_cy) heights, cell sizes x and y
+
+
+def _check_points(points_m: NDArray[np.float64], ground: GroundFit) -> None:
+    if not isinstance(ground, GroundFit):
+        msg = f"ground must be a GroundFit, got {type(ground).__name__}."
+        raise TypeError(msg)
+    if not isinstance(points_m, np.ndarray) or points_m.shape != (ground.obstacle.size, 3):
+        msg = (
+            f"points_m must have shape ({ground.obstacle.size}, 3) (one row per point of the "
+            f"fit), got {points_m.shape}."
+        )
+        raise ValueError(msg)
+
+
+def local_residual_variance(
+    ground: GroundFit, path: SmoothingPath, *, smoothing: float
+) -> NDArray[np.float64]:
+    """The consequents ``σⱼ²`` of the local residual variance of the module docstring.
+
+    Parameters
+    ----------
+    ground : GroundFit
+    path : SmoothingPath
+        The factorisation of ``ground.equations``.
+    smoothing : float
+        The smoothing weight of the fit.
+
+    Returns
+    -------
+    (n_x, n_y) float64
+        m²; all NaN when the residuals have less than one degree of freedom in all.
+    """
+    if not isinstance(ground, GroundFit):
+        msg = f"ground must be a GroundFit, got {type(ground).__name__}."
+        raise TypeError(msg)
+    if not isinstance(path, SmoothingPath) or path.equations is not ground.equations:
+        msg = f"path must be the SmoothingPath of ground.equations, got {type(path).__name__}."
+        raise ValueError(msg)
+    design, part = ground.equations.design, ground.equations.partition
+    if design is None:
+        msg = "ground.equations must keep their design (as fit_ground's do)."
+        raise ValueError(msg)
+    n_cells = (part.shape[0] - 1) * (part.shape[1] - 1)
+    cell_corners = corner_rules(part, np.arange(n_cells))  # (4, n_cells), as phi's rows below
+    cell = design.cell
+    ux, uy = 1.0 - design.wx, 1.0 - design.wy
+    phi = np.stack([ux * uy, ux * design.wy, design.wx * uy, design.wx * design.wy])
+    cov = path.covariance(smoothing, sigma2=1.0)
+    q = np.zeros(cell.size)  # φᵀ (S + λP)⁻¹ φ of every point, from each cell's 4 × 4 block
+    for a in range(4):
+        for b in range(a, 4):
+            block = cov[cell_corners[a], cell_corners[b]] * (1.0 + (a != b))
+            q += phi[a] * phi[b] * block[cell]
+    w = ground.weights
+    rss_terms, dof_terms = w * ground.residuals_m**2, w * (1.0 - np.minimum(w * q, 1.0))
+    rss, dof = np.zeros(part.n_rules), np.zeros(part.n_rules)
+    for corner, strength in zip(cell_corners, phi, strict=True):  # per cell, then per rule
+        rss[corner] += np.bincount(cell, strength * rss_terms, minlength=n_cells)
+        dof[corner] += np.bincount(cell, strength * dof_terms, minlength=n_cells)
+    if dof.sum() < 1:  # as SmoothingPath.noise_variance: no σ from under one degree of freedom
+        return np.full(part.shape, np.nan)
+    supported = dof > 0
+    var = np.divide(rss, dof, out=np.zeros_like(rss), where=supported)
+    return follow_neighbours(part, var.reshape(part.shape), supported.reshape(part.shape))
 
 
 def obstacle_heights(
@@ -54,12 +143,7 @@ def obstacle_heights(
         Cell sizes along x and y.
     """
     cell_m = check_cell_m(partition, cell_m)
-    if points_m.shape != (ground.obstacle.size, 3):
-        msg = (
-            f"points_m must have shape ({ground.obstacle.size}, 3) (one row per point of the "
-            f"fit), got {points_m.shape}."
-        )
-        raise ValueError(msg)
+    _check_points(points_m, ground)
     x0, x1, y0, y1 = partition.bounds_m
     nx, ny = max(1, round((x1 - x0) / cell_m)), max(1, round((y1 - y0) / cell_m))
     sx, sy = (x1 - x0) / nx, (y1 - y0) / ny
@@ -95,19 +179,20 @@ def with_ground_layers(
     -------
     FuzzyElevationMap
     """
-    if not isinstance(ground, GroundFit):
-        msg = f"ground must be a GroundFit, got {type(ground).__name__}."
-        raise TypeError(msg)
+    _check_points(points_m, ground)
     part = fuzzy_map.partition
-    sigma2 = ground.scale_m**2
+    smoothing = real("smoothing", smoothing, lo=0.0)
 
     @cache
-    def path() -> SmoothingPath:  # factorised when the layer is first sampled
-        return smoothing_path(ground.equations, ridge=ridge)
+    def fitted() -> tuple[SmoothingPath, NDArray[np.float64]]:  # when the layer is sampled
+        path = smoothing_path(ground.equations, ridge=ridge)
+        return path, local_residual_variance(ground, path, smoothing=smoothing)
 
     def std(x: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.float64]:
-        s = posterior_std(path(), x, y, smoothing=smoothing, sigma2=sigma2)
-        return np.asarray(np.sqrt(s**2 + sigma2))
+        path, var = fitted()
+        q = posterior_std(path, x, y, smoothing=smoothing, sigma2=1.0) ** 2  # NaN outside
+        sigma2 = combine(activations(part, x, y), var).reshape(q.shape)
+        return np.asarray(np.sqrt(sigma2 * (1.0 + q)))
 
     heights, sx, sy = obstacle_heights(points_m, ground, part, fuzzy_map.cell_m)
     x0, _, y0, _ = part.bounds_m
@@ -124,7 +209,7 @@ def with_ground_layers(
         "elevation_std_m",
         std,
         unit="m",
-        description="standard deviation of the ground about H (posterior and residual)",
+        description="standard deviation of the ground about H (posterior and local residual)",
     )
     return out.with_layer(
         "obstacle_height_m",
