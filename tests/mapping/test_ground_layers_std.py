@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from scipy.integrate import quad
@@ -37,8 +39,8 @@ def _robust_rms_factor(scale_ratio: float = 1.0) -> float:
         return float(np.exp(-u * u / 2) / np.sqrt(2 * np.pi))
 
     edges = (-np.inf, -c, c, c + t)
-    num = sum(quad(lambda u: w(u) * u * u * pdf(u), a, b)[0] for a, b in zip(edges, edges[1:]))
-    den = sum(quad(lambda u: w(u) * pdf(u), a, b)[0] for a, b in zip(edges, edges[1:]))
+    num = sum(quad(lambda u: w(u) * u * u * pdf(u), a, b)[0] for a, b in itertools.pairwise(edges))
+    den = sum(quad(lambda u: w(u) * pdf(u), a, b)[0] for a, b in itertools.pairwise(edges))
     return float(np.sqrt(num / den))
 
 
@@ -113,7 +115,11 @@ def test_local_residual_variance__obstacles_add_nothing() -> None:
     bx, by = rng.uniform(3.0, 3.6, 400), rng.uniform(3.0, 3.6, 400)
     sx, sy = rng.uniform(-7.0, -6.0, 400), rng.uniform(6.0, 7.0, 400)
     pts = np.vstack(
-        [ground, np.c_[bx, by, 0.02 * by + 1.0], np.c_[sx, sy, 0.02 * sy + rng.uniform(0.05, 0.6, 400)]]
+        [
+            ground,
+            np.c_[bx, by, 0.02 * by + 1.0],
+            np.c_[sx, sy, 0.02 * sy + rng.uniform(0.05, 0.6, 400)],
+        ]
     )
     eq = NormalEquations.from_points(PART, pts[:, 0], pts[:, 1], pts[:, 2])
     g = fit_ground(eq, smoothing=0.01)
@@ -165,11 +171,13 @@ def test_local_residual_variance__validation() -> None:
     g = fit_ground(eq)
     with pytest.raises(TypeError, match="ground must be a GroundFit, got dict"):
         local_residual_variance({}, smoothing_path(g.equations), smoothing=0.0)  # type: ignore[arg-type]
-    with pytest.raises(ValueError, match="path must be the SmoothingPath of ground.equations"):
+    with pytest.raises(ValueError, match=r"path must be the SmoothingPath of ground\.equations"):
         local_residual_variance(g, smoothing_path(eq), smoothing=0.0)
     with pytest.raises(ValueError, match="smoothing must be"):
         local_residual_variance(g, smoothing_path(g.equations), smoothing=-1.0)
-    no_design = NormalEquations.from_points(PART, pts[:, 0], pts[:, 1], pts[:, 2], keep_design=False)
+    no_design = NormalEquations.from_points(
+        PART, pts[:, 0], pts[:, 1], pts[:, 2], keep_design=False
+    )
     bare = GroundFit(g.consequents, g.weights, g.residuals_m, g.obstacle, 1.0, 1, True, no_design)
     with pytest.raises(ValueError, match="must keep their design"):
         local_residual_variance(bare, smoothing_path(no_design), smoothing=0.0)

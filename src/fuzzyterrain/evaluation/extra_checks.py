@@ -5,10 +5,10 @@ Per scene (and seed) :mod:`~fuzzyterrain.evaluation.experiments` adds
 
 * the row of the library's default, ``MapConfig()`` (robust ground fit, smoothing chosen by
   REML, universe and cell chosen from the data; ``p = 0.5``, 15 × 8), scored like the others and
-  with the calibration of its ``elevation_std_m`` layer: the share of true-ground nodes whose
-  error lies within ±1σ and ±2σ (targets :data:`SIGMA_TARGETS`), over the nodes of a
-  ``truth_step_m`` grid where this map is reliable and no obstacle stands within
-  :data:`CALIBRATION_MARGIN_M`;
+  with the calibration of its ``elevation_std_m`` layer (:func:`sigma_calibration`): the share
+  of true-ground nodes whose error lies within ±1σ and ±2σ (targets :data:`SIGMA_TARGETS`),
+  over the nodes of a ``truth_step_m`` grid where this map is reliable and no obstacle stands
+  within :data:`CALIBRATION_MARGIN_M`;
 * the smoothing check: each Table 1 cell with ``p ≥ 0.5`` (or all points) fitted again with the
   paper's least squares but the smoothing chosen by REML; no such cell may have a raw RMSE more
   than :data:`SMOOTHING_TOLERANCE` above the unsmoothed fit's.
@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from fuzzyterrain._checks import real
 from fuzzyterrain.evaluation._models import (
     _Scene,
     _truth_rmse,
@@ -118,7 +119,16 @@ def sigma_calibration(fuzzy_map: Any, truth: Any, *, step_m: float) -> dict[str,
         no obstacle footprint lies within :data:`CALIBRATION_MARGIN_M` whose error
         ``|H − ground|`` is at most 1 and 2 standard deviations, and ``calibration_nodes``, their
         number; empty without such nodes.
+
+    Raises
+    ------
+    ValueError
+        If ``fuzzy_map`` has no layer ``elevation_std_m`` or ``step_m`` is not positive.
     """
+    step_m = real("step_m", step_m, lo=0.0, lo_open=True)
+    if "elevation_std_m" not in {layer.name for layer in fuzzy_map.extra_layers}:
+        msg = "fuzzy_map must have the layer elevation_std_m (a robust fit's map)."
+        raise ValueError(msg)
     x0, x1, y0, y1 = fuzzy_map.partition.bounds_m
     gx, gy = np.meshgrid(
         np.arange(x0 + step_m / 2, x1, step_m),

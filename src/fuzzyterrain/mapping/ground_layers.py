@@ -24,10 +24,10 @@
     true ground, which holds no sensor noise, the layer is too large by the vertical sensor
     noise only (a few millimetres at grazing incidence beside centimetres of roughness; the
     residuals cannot tell the two apart). Measured (``tools/measure_calibration.py``: the
-    simulated scenes, seeds 0–4, reliable nodes 0.3 m off obstacles): at p = 0.5 62.7–65.5 %
-    of the true-ground errors lie within ±1 std and 92.3–94.0 % within ±2 std, in the targets
+    simulated scenes, seeds 0–4, reliable nodes 0.3 m off obstacles): at p = 0.5 62.9–65.5 %
+    of the true-ground errors lie within ±1 std and 92.4–94.0 % within ±2 std, in the targets
     55–80 % and 88–99 % on all 20 maps; at p = 0.1 (10 points a rule) 56.8–68.8 % and
-    84.9–94.7 %, both in target on 16 of 20 (seed 2: ±2 std 84.9–86.6 %, where far sparse
+    84.9–94.7 %, both in target on 16 of 20 (seed 2: ±2 std 84.9–86.5 %, where far sparse
     ground is fitted between scan lines).
 ``obstacle_height_m``
     In each occupancy cell (the cells of the reliability mask), the largest height above ``H``
