@@ -14,7 +14,7 @@ from fuzzyterrain.fuzzy.robust import GroundFit, RobustSettings, fit_ground
 from fuzzyterrain.fuzzy.smoothing_path import SmoothingPath, posterior_std, smoothing_path
 from fuzzyterrain.fuzzy.sugeno import activations, combine
 from fuzzyterrain.mapping.config import MapConfig
-from fuzzyterrain.mapping.ground_layers import local_residual_variance
+from fuzzyterrain.mapping.ground_layers import local_residual_variance, with_ground_layers
 from fuzzyterrain.mapping.pipeline import build_map
 from fuzzyterrain.scan.cloud import PointCloud
 
@@ -181,3 +181,20 @@ def test_local_residual_variance__validation() -> None:
     bare = GroundFit(g.consequents, g.weights, g.residuals_m, g.obstacle, 1.0, 1, True, no_design)
     with pytest.raises(ValueError, match="must keep their design"):
         local_residual_variance(bare, smoothing_path(no_design), smoothing=0.0)
+
+
+def test_with_ground_layers__validation() -> None:
+    pts = _halves(2000, 7)
+    config = MapConfig.paper(k=3, p=None, train="robust", cell_m=0.5, smoothing=0.01)
+    result = build_map(PointCloud(pts), config, evaluate=False)
+    g, train = result.ground, pts[result.map.partition.contains(pts[:, 0], pts[:, 1])]
+    assert g is not None
+    base = build_map(PointCloud(pts), MapConfig.paper(k=3, p=None), evaluate=False).map
+    with pytest.raises(TypeError, match="points_m must be a numpy array, got list"):
+        with_ground_layers(base, train.tolist(), g, smoothing=0.01, ridge=1e-6)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"points_m must have shape \(2000, 3\)"):
+        with_ground_layers(base, train[:-1], g, smoothing=0.01, ridge=1e-6)
+    with pytest.raises(ValueError, match="smoothing must be"):
+        with_ground_layers(base, train, g, smoothing=-0.01, ridge=1e-6)
+    with pytest.raises(TypeError, match="ground must be a GroundFit, got NoneType"):
+        with_ground_layers(base, train, None, smoothing=0.01, ridge=1e-6)  # type: ignore[arg-type]

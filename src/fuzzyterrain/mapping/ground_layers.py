@@ -61,7 +61,10 @@ def _check_points(points_m: NDArray[np.float64], ground: GroundFit) -> None:
     if not isinstance(ground, GroundFit):
         msg = f"ground must be a GroundFit, got {type(ground).__name__}."
         raise TypeError(msg)
-    if not isinstance(points_m, np.ndarray) or points_m.shape != (ground.obstacle.size, 3):
+    if not isinstance(points_m, np.ndarray):
+        msg = f"points_m must be a numpy array, got {type(points_m).__name__}."
+        raise TypeError(msg)
+    if points_m.shape != (ground.obstacle.size, 3):
         msg = (
             f"points_m must have shape ({ground.obstacle.size}, 3) (one row per point of the "
             f"fit), got {points_m.shape}."
