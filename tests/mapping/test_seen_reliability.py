@@ -8,17 +8,25 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from fuzzyterrain.errors import FitWarning, MapFormatError
 from fuzzyterrain.export.map_json import load_map, save_map
 from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.pipeline import MapResult, build_map, universe_points
-from fuzzyterrain.mapping.reliability import fit_reliability, fit_seen, seen_partition
+from fuzzyterrain.mapping.reliability import (
+    fit_reliability,
+    fit_seen,
+    ground_returns,
+    seen_partition,
+)
 from fuzzyterrain.scan.range_scan import RangeScan
 from fuzzyterrain.simulate import SimulationConfig, simulate_scan
+from fuzzyterrain.simulate.obstacles import Rock
 from fuzzyterrain.simulate.scanner import ScannerConfig
 
 # the paper's scanner without the beams that cannot reach the front box (psi > 0, |phi| > 90°):
@@ -140,3 +148,86 @@ def test_map_json__round_trip_keeps_the_seen_v(scans: dict[str, RangeScan], tmp_
     (tmp_path / "half.json").write_text(json.dumps(data))
     with pytest.raises(MapFormatError, match="must be given together"):
         load_map(tmp_path / "half.json")
+
+
+# ------------------------------------------------ V counts only the returns on the ground H
+
+ROCK = Rock(x_m=0.0, y_m=4.0, radius_m=0.8, height_m=0.4)  # a top 0.4 m above the ground
+
+
+@pytest.fixture(scope="module")
+def rock_map() -> FuzzyElevationMap:
+    scan = simulate_scan(SimulationConfig(scene="none", seed=0, scanner=SCANNER, obstacles=(ROCK,)))
+    return _build(scan[0], MapConfig(p=0.5, **{**FAST, "train": "robust"})).map
+
+
+def test_seen_v__an_obstacles_returns_do_not_make_the_ground_under_it_seen(
+    rock_map: FuzzyElevationMap,
+) -> None:
+    """Catches V fitted to every raw return with the robust H (the returns on the rock's top
+    made 83 % of the nodes under its middle reliable), while the ground returns in front of the
+    rock keep the ground there reliable."""
+    x, y = np.meshgrid(np.arange(-0.75, 0.8, 0.1), np.arange(3.25, 4.8, 0.1))
+    under = np.hypot(x - ROCK.x_m, y - ROCK.y_m) < 0.5 * ROCK.radius_m
+    assert np.count_nonzero(under) >= 30
+    assert np.all(rock_map.reliability(x[under], y[under]) < rock_map.v_min)  # measured: 0
+    gx, gy = np.meshgrid(np.arange(-1.95, 2, 0.1), np.arange(1.05, 3, 0.1))
+    assert np.all(rock_map.reliability(gx, gy) >= rock_map.v_min)
+
+
+def test_seen_v__without_a_ground_model_counts_every_return(scans: dict[str, RangeScan]) -> None:
+    """Catches the least-squares H (no robust scale) filtering the returns: ``train="lse"``
+    keeps the occupancy of all raw returns in the universe."""
+    res = _build(scans["close-front"], MapConfig(p=0.5, **FAST))
+    assert res.ground is None
+    raw = universe_points(scans["close-front"], res.map.partition)
+    want = fit_seen(raw, res.map.partition, cell_m=0.1)
+    np.testing.assert_array_equal(res.map.reliability_surface.consequents, want.consequents)
+
+
+def _flat_ground() -> tuple[UnevenPartition, SugenoSurface, NDArray[np.float64]]:
+    """The paper's universe, ``H = 0`` and one return per 0.1 m cell at ``z = 0``."""
+    part = MapConfig.paper().partition()
+    xs, ys = np.meshgrid(np.arange(-9.95, 10, 0.1), np.arange(0.05, 10, 0.1), indexing="ij")
+    pts = np.c_[xs.ravel(), ys.ravel(), np.zeros(xs.size)]
+    return part, SugenoSurface(part, np.zeros(part.shape)), pts
+
+
+def test_ground_returns__keeps_the_band_about_h_and_nothing_outside() -> None:
+    """Known answers: within the tolerance above and below ``H`` (inclusive) is ground; higher
+    (an obstacle), lower (``H`` contradicted) or outside the universe is not."""
+    flat = _flat_ground()[1]
+    z = [0.0, 0.04, -0.04, 0.0401, -0.0401, 2.0, -1.0]
+    pts = np.c_[np.zeros(len(z)), np.full(len(z), 5.0), z]
+    got = ground_returns(np.r_[pts, [[0.0, -1.0, 0.0]]], flat, tolerance_m=0.04)
+    np.testing.assert_array_equal(got, [True, True, True, False, False, False, False, False])
+
+
+def test_ground_returns__returns_far_below_h_do_not_make_it_seen() -> None:
+    """Catches a V that counts returns below ``H`` as support (``r <= tolerance`` only, e.g. the
+    returns no higher than an obstacle height): a 1 m strip whose returns lie 1 m below ``H`` is
+    unreliable, the ground beside it reliable."""
+    part, flat, pts = _flat_ground()
+    strip = np.abs(pts[:, 0] - 2.0) <= 0.5
+    pts[strip, 2] = -1.0
+    v = fit_seen(pts[ground_returns(pts, flat, tolerance_m=0.05)], part)
+    assert v(2.0, 5.0) < 0.1 and v(0.0, 5.0) > 0.99 and v(4.0, 5.0) > 0.99
+    assert fit_seen(pts, part)(2.0, 5.0) > 0.99  # all returns: the strip is "seen"
+
+
+@pytest.mark.parametrize(
+    ("points", "surface", "tol", "exc", "match"),
+    [
+        (np.zeros((2, 2)), "flat", 0.1, ValueError, r"points_m must have shape \(n, 3\)"),
+        ([[0.0, 5.0, np.nan]], "flat", 0.1, ValueError, "points_m must be finite"),
+        (np.zeros((1, 3)), None, 0.1, TypeError, "surface must be a SugenoSurface, got NoneType"),
+        (np.zeros((1, 3)), "flat", 0.0, ValueError, "tolerance_m must be"),
+        (np.zeros((1, 3)), "flat", np.nan, ValueError, "tolerance_m must be"),
+    ],
+)
+def test_ground_returns__rejects_bad_input(
+    points: object, surface: object, tol: float, exc: type[Exception], match: str
+) -> None:
+    flat = _flat_ground()[1] if surface == "flat" else surface
+    with pytest.raises(exc, match=match):
+        ground_returns(points, flat, tolerance_m=tol)  # type: ignore[arg-type]

@@ -4,8 +4,9 @@ Stages. A *source* (:class:`ScanSource`: a :class:`~fuzzyterrain.scan.range_scan
 :class:`~fuzzyterrain.scan.cloud.PointCloud`, organized or not) is sub-sampled by the sub-sampler
 registered for its type in :data:`SOURCE_STAGES`; the elevation is fitted by the *fitter* named by
 ``MapConfig.train`` in :data:`FITTERS` (``"lse"``, ``"hybrid"``, ``"robust"``); the reliability
-mask is fitted to the raw points in the universe (``MapConfig.reliability="seen"``) or to the
-training points (``"paper"``); the universe, its peaks and the occupancy cell come
+mask is fitted to the raw points in the universe (``MapConfig.reliability="seen"``; with the robust
+fitter to those within ``SEEN_BAND · σ`` of ``H``, see :mod:`~fuzzyterrain.mapping.reliability`)
+or to the training points (``"paper"``); the universe, its peaks and the occupancy cell come
 from :func:`~fuzzyterrain.mapping.universe.choose_universe` on the sub-sampled points unless
 ``MapConfig`` fixes them all (``universe="front"`` with ``u_max_m`` and ``cell_m``, the paper's
 box); the *evaluation* against all raw points in the universe
@@ -36,7 +37,13 @@ from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.frame import frame_of
 from fuzzyterrain.mapping.ground_layers import with_ground_layers
 from fuzzyterrain.mapping.metrics import Evaluation, evaluate_inside
-from fuzzyterrain.mapping.reliability import check_cell_m, fit_reliability, fit_seen
+from fuzzyterrain.mapping.reliability import (
+    SEEN_BAND,
+    check_cell_m,
+    fit_reliability,
+    fit_seen,
+    ground_returns,
+)
 from fuzzyterrain.mapping.stages import FITTERS, ScanSource, choose_structure, source_stages
 from fuzzyterrain.mapping.training_checks import (
     elevation_limits,
@@ -254,7 +261,10 @@ def build_map(
             stacklevel=2,
         )
     if config.reliability == "seen":
-        mask = fit_seen(raw, surface.partition, cell_m=cell_m)
+        seen = raw  # with a ground model, only the returns on it (mapping.reliability)
+        if fit.ground is not None:
+            seen = raw[ground_returns(raw, surface, tolerance_m=SEEN_BAND * fit.ground.scale_m)]
+        mask = fit_seen(seen, surface.partition, cell_m=cell_m)
     else:
         mask = fit_reliability(train, surface.partition, cell_m=cell_m, ridge=config.ridge)
     frame = frame_of(source, universe=universe)  # without a scanner: the input's coordinates

@@ -1,15 +1,25 @@
 """Fuzzy reliability mask ``v = V(x, y)``: where the ground was observed, or the paper's density.
 
-*Seen* (:func:`fit_seen`, the default). The occupancy grid of cell ``δ`` of **all raw returns**
-in the universe is fitted by least squares with a zero-order Sugeno model of its own: uniform
-triangular MFs ``m δ`` apart (:func:`seen_partition`, ``m >= SEEN_PEAK_CELLS``). The cell centres
-form a full tensor grid, so the least-squares consequents are ``Mx⁺ O (My⁺)ᵀ`` (``Mx``, ``My``
-the 1-D memberships of the centres, ``⁺`` the pseudo-inverse, ``O`` the 0/1 grid), clipped to
-``[0, 1]``. With every
-return ``V`` does not depend on the sub-sampling factor ``p``, and since each MF's support (6 δ)
-spans the gap between two scan lines of fully seen ground far from the scanner, ``V`` stays near
-1 there, while gaps of about half a metre and more without any return (the shadow behind an
-obstacle or a hill, the ground beyond the last return) fall below ``v_min``.
+*Seen* (:func:`fit_seen`, the default). ``V`` says "``H`` is confirmed by observations here". With
+the robust ground fit (``MapConfig.train="robust"``, the default) a raw return counts as ground
+seen only if it lies on the surface: ``|z − H(x, y)| <= (c + t)·σ`` (:func:`ground_returns`; ``σ``
+the robust scale :attr:`~fuzzyterrain.fuzzy.robust.GroundFit.scale_m`, ``c + t = 4`` the band and
+taper of :class:`~fuzzyterrain.fuzzy.robust.RobustSettings`). Returns higher above ``H`` are the
+robust fit's obstacles (a wall, a trunk, a person): they do not make the ground under or behind
+them seen. Returns as far below ``H`` contradict ``H`` (the surface passes above an observed
+point): they do not confirm it either. With ``train="lse"`` or ``"hybrid"`` there is no ground
+model to confirm, and every raw return counts (the occupancy of all returns).
+
+The occupancy grid of cell ``δ`` of those returns in the universe is fitted by least squares with
+a zero-order Sugeno model of its own: uniform triangular MFs ``m δ`` apart
+(:func:`seen_partition`, ``m >= SEEN_PEAK_CELLS``). The cell centres form a full tensor grid, so
+the least-squares consequents are ``Mx⁺ O (My⁺)ᵀ`` (``Mx``, ``My`` the 1-D memberships of the
+centres, ``⁺`` the pseudo-inverse, ``O`` the 0/1 grid), clipped to ``[0, 1]``. With every return
+``V`` does not depend on the sub-sampling factor ``p``, and since each MF's support (6 δ) spans
+the gap between two scan lines of fully seen ground far from the scanner, ``V`` stays near 1
+there, while gaps of about half a metre and more without a ground return (the shadow behind an
+obstacle or a hill, the footprint of a wall, the ground beyond the last return) fall below
+``v_min``.
 
 *Paper* (:func:`fit_reliability`, ``MapConfig(reliability="paper")``, section 2.3). An
 occupancy grid of cell size ``δ`` over the universe marks with 1 the cells that hold a training
@@ -30,26 +40,33 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._checks import spacing
+from fuzzyterrain._checks import real, spacing
 from fuzzyterrain._limits import DEFAULT_CELL_M
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.partition import MAX_RULES, TriangularPartition, UnevenPartition
+from fuzzyterrain.fuzzy.robust import RobustSettings
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.fuzzy.training import validate_points
 
 __all__ = [
     "DEFAULT_CELL_M",
+    "SEEN_BAND",
     "SEEN_PEAK_CELLS",
     "OccupancyGrid",
     "check_cell_m",
     "fit_reliability",
     "fit_seen",
+    "ground_returns",
     "occupancy_grid",
     "seen_partition",
 ]
 
 MAX_CELLS = 5e7
 """Largest occupancy grid accepted (a boolean grid of 50 MB)."""
+_ROBUST = RobustSettings()  # the settings of the robust fitter (mapping.stages)
+SEEN_BAND = _ROBUST.band + _ROBUST.taper
+"""Half-width of the band about the robust ``H``, in units of its scale ``σ``, of the returns
+that count as ground seen (``c + t``: the robust fit's obstacles lie above it)."""
 SEEN_PEAK_CELLS = 3
 """Fewest occupancy cells between the peaks of the seen ``V`` (so that each MF's support, 6 δ
 wide, spans the gap between two scan lines of fully seen ground far from the scanner)."""
@@ -209,3 +226,32 @@ def fit_seen(
     a = np.linalg.lstsq(mx, grid.occupied.astype(np.float64), rcond=None)[0]
     a = np.linalg.lstsq(my, a.T, rcond=None)[0].T
     return SugenoSurface(part, np.clip(a, 0.0, 1.0))
+
+
+def ground_returns(
+    points_m: ArrayLike, surface: SugenoSurface, *, tolerance_m: float
+) -> NDArray[np.bool_]:
+    """Which points confirm the surface: ``|z − H(x, y)| <= tolerance_m`` (module docstring).
+
+    Parameters
+    ----------
+    points_m : (n, 3) array_like of float
+        Raw returns inside the universe of ``surface``, metres.
+    surface : SugenoSurface
+        The ground surface ``H``.
+    tolerance_m : float
+        Largest distance above or below ``H``, metres (> 0; the pipeline uses ``(c + t)·σ``).
+
+    Returns
+    -------
+    (n,) bool
+        ``True`` for the returns on the ground; ``False`` above it, below it, or outside the
+        universe.
+    """
+    pts = validate_points(points_m)
+    if not isinstance(surface, SugenoSurface):
+        msg = f"surface must be a SugenoSurface, got {type(surface).__name__}."
+        raise TypeError(msg)
+    tol = real("tolerance_m", tolerance_m, lo=0.0, lo_open=True)
+    with np.errstate(invalid="ignore"):  # NaN outside the universe compares False
+        return np.asarray(np.abs(pts[:, 2] - surface(pts[:, 0], pts[:, 1])) <= tol)
