@@ -209,11 +209,14 @@ def test_shared_scans__map_with_no_options_without_wild_consequents(sub: str) ->
 
 
 _CLIMBS = (
-    "the masked map reaches -1.31 and 2.47 m where the ground's 1-99 % range is -0.15 ... 1.43 m "
-    "(before the lower-envelope start: -1.30 ... 2.56 m). Both nodes are reliable only through "
-    "returns the ground fit gives zero weight: at (-5, 3.1) m 6 returns at 2.8-3.1 m of the "
-    "wall, at (1.3, -8.8) m 11 returns of which none in the band; the surface there "
-    "extrapolates its neighbours (the reliability mask counts obstacle returns as support)"
+    "H climbs the wall where no ground return exists: the masked map reaches -1.38 and 9.46 m "
+    "where the ground's 1-99 % range is -0.15 ... 1.43 m. V counts only the returns within "
+    "4 sigma of H (was: every return, -1.68 ... 10.44 m, 54 % reliable), but at x < -4, y > 2 m "
+    "the only returns are the wall's at 2-10 m, 21-38 deg above the sensor's horizon (its foot "
+    "hidden by the bushes): the robust fit gives their lowest full weight and H rests on them, "
+    "so they confirm it (x in [-10, -8], y in [4, 6] m: 47 of 145 returns in the band). At "
+    "y < -6 m H follows a few returns 0.8-1.4 m below the near ground, seen 7-13 deg below the "
+    "horizon past the bushes (x in [0, 2], y in [-8, -6] m: 18 of 471 in the band)"
 )
 
 
@@ -230,5 +233,5 @@ def test_tradr2024__reliable_elevations_stay_within_the_grounds_range() -> None:
     assert result.ground is not None
     q_lo, q_hi = np.quantile(train[result.ground.weights == 1, 2], [0.01, 0.99])
     z = _masked(result)
-    assert z.size >= 0.25 * 201**2  # measured: 29 %
-    assert q_lo - 0.5 <= z.min() and z.max() <= q_hi + 0.5  # measured: -1.31 ... 2.47 m
+    assert z.size >= 0.2 * 201**2  # measured: 24 % (54 % when every return counted)
+    assert q_lo - 0.5 <= z.min() and z.max() <= q_hi + 0.5  # measured: -1.38 ... 9.46 m

@@ -74,8 +74,9 @@ class MapConfig:
     cell_m : float or None, default None
         Cell δ of the reliability mask's grid, metres; ``None``: from the universe.
     reliability : {"seen", "paper"}, default "seen"
-        ``"seen"``: the fit of the occupancy grid of all raw returns on fine peaks of its own
-        (≥ 3 δ apart), near 1 wherever the ground was observed, at any ``p``
+        ``"seen"``: the fit of the occupancy grid of the raw returns on the ground ``H`` (within
+        ``4 σ`` of the robust fit; every raw return with ``"lse"``, ``"hybrid"``) on fine peaks of
+        its own (≥ 3 δ apart), near 1 wherever the ground was observed
         (:func:`~fuzzyterrain.mapping.reliability.fit_seen`); ``"paper"``: the bounded fit of
         the training points' occupancy grid on ``H``'s partition (section 2.3,
         :func:`~fuzzyterrain.mapping.reliability.fit_reliability`), which measures density.
@@ -166,8 +167,9 @@ class MapConfig:
         metadata=constraint(
             OneOf(RELIABILITY_MODELS),
             cli="--reliability",
-            help="mask V: all returns' occupancy on fine peaks, near 1 wherever the ground was "
-            "observed (seen), or the paper's fit of the training points' occupancy (paper)",
+            help="mask V: the occupancy of the returns on the ground H on fine peaks, near 1 "
+            "wherever the ground was observed (seen), or the paper's fit of the training "
+            "points' occupancy (paper)",
         ),
     )
     v_min: float = field(

@@ -207,8 +207,9 @@ def fit_seen(
     Parameters
     ----------
     points_m : (n, 2) or (n, 3) array_like of float
-        Raw returns, metres (only x and y are used; all of them, not a sub-sample); points
-        outside the universe are ignored.
+        The raw returns that count as ground seen, metres (only x and y are used; all of them,
+        not a sub-sample: :func:`ground_returns` of the raw returns with the robust fit, every
+        raw return otherwise); points outside the universe are ignored.
     partition : UnevenPartition
         Defines the universe (the elevation map's).
     cell_m : float, default 0.1
