@@ -14,12 +14,12 @@ The occupancy grid of cell ``δ`` of those returns in the universe is fitted by 
 a zero-order Sugeno model of its own: uniform triangular MFs ``m δ`` apart
 (:func:`seen_partition`, ``m >= SEEN_PEAK_CELLS``). The cell centres form a full tensor grid, so
 the least-squares consequents are ``Mx⁺ O (My⁺)ᵀ`` (``Mx``, ``My`` the 1-D memberships of the
-centres, ``⁺`` the pseudo-inverse, ``O`` the 0/1 grid), clipped to ``[0, 1]``. With every return
-``V`` does not depend on the sub-sampling factor ``p``, and since each MF's support (6 δ) spans
-the gap between two scan lines of fully seen ground far from the scanner, ``V`` stays near 1
-there, while gaps of about half a metre and more without a ground return (the shadow behind an
-obstacle or a hill, the footprint of a wall, the ground beyond the last return) fall below
-``v_min``.
+centres, ``⁺`` the pseudo-inverse, ``O`` the 0/1 grid), clipped to ``[0, 1]``. With all raw
+returns (not a sub-sample) ``V`` depends on the sub-sampling factor ``p`` only through ``H``, and
+since each MF's support (6 δ) spans the gap between two scan lines of fully seen ground far from
+the scanner, ``V`` stays near 1 there, while gaps of about half a metre and more without a ground
+return (the shadow behind an obstacle or a hill, the footprint of a wall, the ground beyond the
+last return) fall below ``v_min``.
 
 *Paper* (:func:`fit_reliability`, ``MapConfig(reliability="paper")``, section 2.3). An
 occupancy grid of cell size ``δ`` over the universe marks with 1 the cells that hold a training
