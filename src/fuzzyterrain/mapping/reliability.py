@@ -42,6 +42,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import real, spacing
 from fuzzyterrain._limits import DEFAULT_CELL_M
+from fuzzyterrain.fuzzy._threads import one_blas_thread
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.partition import MAX_RULES, TriangularPartition, UnevenPartition
 from fuzzyterrain.fuzzy.robust import RobustSettings
@@ -224,8 +225,9 @@ def fit_seen(
     part = seen_partition(partition, cell_m)
     mx, my = part.x.memberships(grid.x_centres_m), part.y.memberships(grid.y_centres_m)
     # the least-squares (minimum-norm) a of (Mx ⊗ My) vec(a) = vec(O) is Mx⁺ O (My⁺)ᵀ
-    a = np.linalg.lstsq(mx, grid.occupied.astype(np.float64), rcond=None)[0]
-    a = np.linalg.lstsq(my, a.T, rcond=None)[0].T
+    with one_blas_thread():  # small SVDs: 2 threads on a busy 2-core machine cost 100x
+        a = np.linalg.lstsq(mx, grid.occupied.astype(np.float64), rcond=None)[0]
+        a = np.linalg.lstsq(my, a.T, rcond=None)[0].T
     return SugenoSurface(part, np.clip(a, 0.0, 1.0))
 
 
