@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyterrain.export.grid import sample_grid
+from fuzzyterrain.export.grid import MapGrid, sample_grid
 from fuzzyterrain.export.map_json import load_map
 from fuzzyterrain.export.outputs import EXPORTS, FORMATS, MAP_LAYOUT, check_formats, write_outputs
 from fuzzyterrain.fuzzy.partition import UnevenPartition
@@ -115,3 +115,23 @@ def test_with_layer__names_are_checked() -> None:
         m.with_layer("bad", SugenoSurface(other, np.zeros(other.shape)), unit="")
     with pytest.raises(ValueError, match=r"layer 'short' must return shape \(5, 3\), got \(3,\)"):
         sample_grid(m.with_layer("short", lambda x, y: x[0], unit=""), step_m=1.0)
+
+
+def test_write_outputs__samples_the_grid_only_for_formats_that_write_it(tmp_path: Path) -> None:
+    m = _map()
+    sampled: list[float] = []
+
+    def grid() -> MapGrid:
+        sampled.append(1.0)
+        return sample_grid(m, step_m=1.0)
+
+    assert write_outputs(tmp_path / "a", m, grid, ["json"]) == ["map.json"]
+    assert sampled == []
+    assert write_outputs(tmp_path / "b", m, grid, ["json", "grid", "ply"]) == [
+        "map.json",
+        "grid.npz",
+        "map.ply",
+    ]
+    assert sampled == [1.0]  # once for both
+    with pytest.raises(TypeError, match="grid must be a MapGrid or a function returning one, got"):
+        write_outputs(tmp_path / "c", m, None, ["json"])  # type: ignore[arg-type]

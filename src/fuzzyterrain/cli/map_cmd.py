@@ -11,6 +11,7 @@ import logging
 import math
 from collections.abc import Sequence
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -247,7 +248,7 @@ def map_command(
         check_grid_step(fuzzy_map.partition, step_m)
     except ValueError as exc:
         raise UsageError(f"--grid-step: {exc}") from exc
-    grid = sample_grid(fuzzy_map, step_m=step_m)
+    grid = partial(sample_grid, fuzzy_map, step_m=step_m)  # sampled only if a format needs it
     summary = result.summary()
     summary["source"] = str(getattr(source, "source", scan))
     with staged_output_dir(out, layout=MAP_LAYOUT, force=force) as stage:

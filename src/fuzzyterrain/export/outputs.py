@@ -2,11 +2,13 @@
 them.
 
 Each :class:`Export` names its file, its writer and the optional extra it needs; every writer takes
-the map and its grid and writes all their layers, so a new layer needs no change here.
+the map and its grid and writes all their layers, so a new layer needs no change here. The grid is
+sampled only if a chosen format writes it (``map.json`` holds the model alone), and then once.
 """
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,8 +35,11 @@ __all__ = [
     "write_summary",
 ]
 
-Writer = Callable[[Path, FuzzyElevationMap, MapGrid, str], object]
-"""``writer(target, fuzzy_map, grid, title)``."""
+GridSource = Callable[[], MapGrid]
+"""``grid()``: the sampled map."""
+Writer = Callable[[Path, FuzzyElevationMap, GridSource, str], object]
+"""``writer(target, fuzzy_map, grid, title)``; ``grid()`` returns the sampled map (sampled on the
+first call)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,7 +51,8 @@ class Export:
     file : str
         File (or folder) written in the output folder.
     write : callable ``(target, fuzzy_map, grid, title)``
-        Writes ``target``.
+        Writes ``target``; ``grid()`` gives the sampled map (a writer that needs no grid does not
+        call it, and then no grid is sampled).
     description : str
         What it is, for ``--help``.
     extra : str or None
@@ -62,36 +68,36 @@ class Export:
     available: Callable[[], bool] | None = None
 
 
-def _json(target: Path, fuzzy_map: FuzzyElevationMap, grid: MapGrid, title: str) -> None:
+def _json(target: Path, fuzzy_map: FuzzyElevationMap, grid: GridSource, title: str) -> None:
     save_map(target, fuzzy_map)
 
 
-def _grid(target: Path, fuzzy_map: FuzzyElevationMap, grid: MapGrid, title: str) -> None:
-    write_grid(target, grid)
+def _grid(target: Path, fuzzy_map: FuzzyElevationMap, grid: GridSource, title: str) -> None:
+    write_grid(target, grid())
 
 
-def _png(target: Path, fuzzy_map: FuzzyElevationMap, grid: MapGrid, title: str) -> None:
+def _png(target: Path, fuzzy_map: FuzzyElevationMap, grid: GridSource, title: str) -> None:
     from fuzzyterrain.export.plot import plot_map
 
-    plot_map(target, grid, title=title)
+    plot_map(target, grid(), title=title)
 
 
-def _geotiff(target: Path, fuzzy_map: FuzzyElevationMap, grid: MapGrid, title: str) -> None:
+def _geotiff(target: Path, fuzzy_map: FuzzyElevationMap, grid: GridSource, title: str) -> None:
     from fuzzyterrain.export.geotiff import write_geotiff
 
-    write_geotiff(target, grid, fuzzy_map)
+    write_geotiff(target, grid(), fuzzy_map)
 
 
-def _gridmap(target: Path, fuzzy_map: FuzzyElevationMap, grid: MapGrid, title: str) -> None:
+def _gridmap(target: Path, fuzzy_map: FuzzyElevationMap, grid: GridSource, title: str) -> None:
     from fuzzyterrain.export.gridmap import write_gridmap_bag
 
-    write_gridmap_bag(target, grid)
+    write_gridmap_bag(target, grid())
 
 
-def _mesh(target: Path, fuzzy_map: FuzzyElevationMap, grid: MapGrid, title: str) -> None:
+def _mesh(target: Path, fuzzy_map: FuzzyElevationMap, grid: GridSource, title: str) -> None:
     from fuzzyterrain.export.mesh import write_mesh
 
-    write_mesh(target, grid)
+    write_mesh(target, grid())
 
 
 def _plot_available() -> bool:
@@ -192,20 +198,35 @@ def check_formats(formats: Sequence[str]) -> tuple[str, ...]:
 def write_outputs(
     folder: Path,
     fuzzy_map: FuzzyElevationMap,
-    grid: MapGrid,
+    grid: MapGrid | GridSource,
     formats: Sequence[str],
     *,
     title: str = "",
 ) -> list[str]:
     """Write the chosen formats into ``folder`` (names from :data:`EXPORTS`); returns the names.
 
+    ``grid`` is the sampled map (:func:`~fuzzyterrain.export.grid.sample_grid`) or a function
+    that samples it, called once and only if a chosen format writes the grid (``json`` does not).
     The GridMap message's ``frame_id`` is the grid's (``grid.frame.frame_id``).
+
+    Raises
+    ------
+    TypeError
+        If ``grid`` is neither a :class:`~fuzzyterrain.export.grid.MapGrid` nor callable.
     """
+    if isinstance(grid, MapGrid):
+        given = grid
+        once: GridSource = lambda: given  # noqa: E731
+    elif callable(grid):
+        once = functools.cache(grid)
+    else:
+        msg = f"grid must be a MapGrid or a function returning one, got {type(grid).__name__}."
+        raise TypeError(msg)
     written = []
     for name in check_formats(formats):
         export = EXPORTS[name]
         target = folder / export.file
-        export.write(target, fuzzy_map, grid, title)
+        export.write(target, fuzzy_map, once, title)
         written.append(target.name)
     return written
 
