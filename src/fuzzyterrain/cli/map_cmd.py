@@ -202,11 +202,12 @@ def map_command(
         write_outputs,
         write_summary,
     )
-    from fuzzyterrain.export.plot import plot_available
     from fuzzyterrain.mapping.pipeline import build_map
 
     # Everything that can be checked without the data is checked before any work is done.
     if formats is None:
+        from fuzzyterrain.export.plot import plot_available
+
         formats = [f for f in DEFAULT_FORMATS if f != "png" or (plot_available() and plot)]
     formats = list(check_formats(formats))  # unknown names, missing optional libraries
     if not plot and "png" in formats:
