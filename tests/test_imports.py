@@ -20,6 +20,7 @@ NOT_FOR_JSON = (
     "fuzzyterrain.export.mesh",
     "fuzzyterrain.export.plot",
     "fuzzyterrain.fuzzy.hybrid",
+    "fuzzyterrain.fuzzy.structure",
     "fuzzyterrain.scan.readers",
     "fuzzyterrain.simulate",
     "laspy",

@@ -22,7 +22,7 @@ import math
 import time
 import warnings
 from dataclasses import asdict, dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,7 +30,6 @@ from numpy.typing import NDArray
 from fuzzyterrain.errors import FitWarning, InputWarning, ScanFormatError
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.robust import GroundFit
-from fuzzyterrain.fuzzy.structure import StructureSearch
 from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.frame import frame_of
@@ -48,6 +47,9 @@ from fuzzyterrain.mapping.training_checks import (
 )
 from fuzzyterrain.mapping.universe import choose_universe, universe_coverage_message
 from fuzzyterrain.subsample.result import Subsample
+
+if TYPE_CHECKING:
+    from fuzzyterrain.fuzzy.structure import StructureSearch
 
 __all__ = [
     "MapResult",

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -36,7 +36,6 @@ from fuzzyterrain.fuzzy.normal_equations import NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.robust import GroundFit, fit_ground
 from fuzzyterrain.fuzzy.selection import choose_smoothing
-from fuzzyterrain.fuzzy.structure import StructureSearch, sample_shares, search_structure
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.fuzzy.training import fit_elevation
 from fuzzyterrain.mapping.config import MapConfig
@@ -45,6 +44,9 @@ from fuzzyterrain.scan.range_scan import RangeScan, points_in_box
 from fuzzyterrain.subsample.cloud import spherical_subsample_cloud
 from fuzzyterrain.subsample.result import Subsample
 from fuzzyterrain.subsample.spherical import spherical_subsample
+
+if TYPE_CHECKING:
+    from fuzzyterrain.fuzzy.structure import StructureSearch
 
 __all__ = [
     "FITTERS",
@@ -225,6 +227,8 @@ def choose_structure(
     score also carry the weights of a robust ground fit on ``partition`` (0 on obstacles), so the
     ground, not the obstacles, decides.
     """
+    from fuzzyterrain.fuzzy.structure import sample_shares, search_structure  # auto only
+
     weights = None
     if config.train == "robust":
         weights = fit_ground(_equations(train, partition), ridge=config.ridge).weights
