@@ -11,6 +11,7 @@ import logging
 import math
 from collections.abc import Sequence
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -201,11 +202,12 @@ def map_command(
         write_outputs,
         write_summary,
     )
-    from fuzzyterrain.export.plot import plot_available
     from fuzzyterrain.mapping.pipeline import build_map
 
     # Everything that can be checked without the data is checked before any work is done.
     if formats is None:
+        from fuzzyterrain.export.plot import plot_available
+
         formats = [f for f in DEFAULT_FORMATS if f != "png" or (plot_available() and plot)]
     formats = list(check_formats(formats))  # unknown names, missing optional libraries
     if not plot and "png" in formats:
@@ -247,7 +249,7 @@ def map_command(
         check_grid_step(fuzzy_map.partition, step_m)
     except ValueError as exc:
         raise UsageError(f"--grid-step: {exc}") from exc
-    grid = sample_grid(fuzzy_map, step_m=step_m)
+    grid = partial(sample_grid, fuzzy_map, step_m=step_m)  # sampled only if a format needs it
     summary = result.summary()
     summary["source"] = str(getattr(source, "source", scan))
     with staged_output_dir(out, layout=MAP_LAYOUT, force=force) as stage:
