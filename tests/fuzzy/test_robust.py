@@ -176,7 +176,8 @@ def test_fit_ground__equals_a_dense_irls_oracle(smoothing: float) -> None:
     pts, _, _ = _scene(seed=3)
     pts = pts[rng.permutation(pts.shape[0])[:6000]]  # unsorted points: order matters
     start = _neq(pts).solve(smoothing=smoothing)  # the oracle starts from the plain LSE
-    fit = fit_ground(_neq(pts), smoothing=smoothing, start_m=start)
+    plain = RobustSettings(depth=0)  # the oracle's iterations are not accelerated
+    fit = fit_ground(_neq(pts), smoothing=smoothing, start_m=start, settings=plain)
     a, w, sigma, iterations = _dense_irls(pts, smoothing)
     assert fit.iterations == iterations
     np.testing.assert_allclose(fit.consequents, a, rtol=1e-9, atol=1e-12)

@@ -32,6 +32,8 @@ class Reweighting:
     design : Design
     shift_m : float
         Reference elevation of the sums (that of the equations being reweighted).
+    unit_sums : (13, n_cells_present) float64, optional
+        ``design.cell_sums(None, shift_m)`` if already computed (not summed again then).
     """
 
     __slots__ = (
@@ -47,15 +49,21 @@ class Reweighting:
         "shift_m",
     )
 
-    def __init__(self, partition: UnevenPartition, design: Design, shift_m: float) -> None:
+    def __init__(
+        self,
+        partition: UnevenPartition,
+        design: Design,
+        shift_m: float,
+        unit_sums: NDArray[np.float64] | None = None,
+    ) -> None:
         self.partition, self.design, self.shift_m = partition, design, shift_m
         n = design.z_m.size
         self._z = design.z_m[design._order]
         self._zc = self._z - shift_m
-        self._rules = corner_rules(partition, design.cell[design._order])
+        self._rules = corner_rules(partition, design._present)  # (4, cells present)
         self._counts = np.diff(np.append(design._starts, n))
         self._segment = np.repeat(np.arange(self._counts.size), self._counts)
-        self._base = design.cell_sums(None, shift_m)
+        self._base = design.cell_sums(None, shift_m) if unit_sums is None else unit_sums
         zc = design.z_m - shift_m  # as NormalEquations.from_points sums them
         self._base_totals = (float(n), float(zc.sum()), float((zc * zc).sum()))
 
@@ -70,11 +78,11 @@ class Reweighting:
         d, m = self.design, subcells
         if self._z.size == 0:
             return d
-        order = d._order
-        wx, wy = d.wx[order], d.wy[order]
+        corners = d._basis[9:]  # (1 − wx)(1 − wy), (1 − wx) wy, wx (1 − wy), wx wy
+        wx, wy = corners[2] + corners[3], corners[1] + corners[3]
         ix = np.minimum((wx * m).astype(np.intp), m - 1)
         iy = np.minimum((wy * m).astype(np.intp), m - 1)
-        sub = (d.cell[order] * m + ix) * m + iy
+        sub = (self._segment * m + ix) * m + iy
         z = self._z - self._z.min()
         by_z = np.argsort(sub + z / (2.0 * z.max() + 1e-300))  # by sub-cell, then by z
         sub = sub[by_z]
@@ -82,7 +90,8 @@ class Reweighting:
         counts = np.diff(np.append(starts, sub.size))
         rank = np.maximum((quantile * (counts - 1)).astype(np.intp), np.minimum(counts - 1, 1))
         keep = by_z[starts + rank]
-        return Design(d.cell[order][keep], wx[keep], wy[keep], self._z[keep])
+        cell = d._present[self._segment[keep]]
+        return Design(cell, wx[keep], wy[keep], self._z[keep])
 
     def in_design_order(self, values: NDArray[np.float64]) -> NDArray[np.float64]:
         """Values in cell order, ``(n,)``, back in the order of the design's points."""
@@ -93,20 +102,24 @@ class Reweighting:
     def residuals(self, consequents: NDArray[np.float64]) -> NDArray[np.float64]:
         """``z − H`` of every point, in cell order, for ``(n_x, n_y)`` consequents."""
         corners = self.design._basis[9:]  # membership of each point in its cell's 4 rules
-        surface = np.einsum("kn,kn->n", corners, consequents.ravel()[self._rules])
-        return np.asarray(self._z - surface)
+        at_corners = np.repeat(consequents.ravel()[self._rules], self._counts, axis=1)
+        return np.asarray(self._z - np.einsum("kn,kn->n", corners, at_corners))
 
     def equations(self, weights: NDArray[np.float64], off: NDArray[np.intp]) -> NormalEquations:
         """The equations with ``weights`` (cell order), which are 1 except at indices ``off``."""
         n_cells = self._counts.size
         seg = self._segment[off]
         delta = weights[off] - 1.0
-        sums = self._base + self._cell_totals(off, seg, delta, n_cells)
         dense = 2 * np.bincount(seg, minlength=n_cells) > self._counts
-        if dense.any():
-            inside = np.flatnonzero(dense[self._segment])
+        if dense.any():  # correct the other cells, sum these directly
+            sparse = ~dense[seg]
+            sums = self._base + self._cell_totals(off[sparse], seg[sparse], delta[sparse], n_cells)
+            first, count = self.design._starts[dense], self._counts[dense]
+            inside = np.arange(count.sum()) + np.repeat(first - np.cumsum(count) + count, count)
             direct = self._cell_totals(inside, self._segment[inside], weights[inside], n_cells)
             sums[:, dense] = direct[:, dense]
+        else:
+            sums = self._base + self._cell_totals(off, seg, delta, n_cells)
         gram, rhs = scatter(self.partition, self.design._present, sums)
         zc = self._zc[off]
         n, z1, z2 = self._base_totals
@@ -134,7 +147,7 @@ class Reweighting:
         out = np.zeros((13, n_cells))
         if points.size == 0:
             return out
-        terms = self.design._basis[:, points]
+        terms = np.take(self.design._basis, points, axis=1)
         terms *= factor
         terms[9:] *= self._zc[points]
         starts = np.flatnonzero(np.concatenate([[True], seg[1:] != seg[:-1]]))

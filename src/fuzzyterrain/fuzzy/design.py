@@ -131,13 +131,15 @@ def locate(
 
 def accumulate(
     partition: UnevenPartition, design: Design, weights: NDArray[np.float64] | None, shift: float
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """``G``, ``b`` and ``(Σw, Σw(z-s), Σw(z-s)²)`` from per-cell moments (no dense design)."""
-    gram, rhs = scatter(partition, design._present, design.cell_sums(weights, shift))
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """``G``, ``b``, ``(Σw, Σw(z-s), Σw(z-s)²)`` and the per-cell moments
+    (:meth:`Design.cell_sums`) they were scattered from (no dense design)."""
+    moments = design.cell_sums(weights, shift)
+    gram, rhs = scatter(partition, design._present, moments)
     z = design.z_m - shift
     w = np.ones_like(z) if weights is None else weights
     totals = np.array([w.sum(), (w * z).sum(), (w * z * z).sum()])
-    return gram, rhs, np.asarray(totals, dtype=np.float64)
+    return gram, rhs, np.asarray(totals, dtype=np.float64), moments
 
 
 def scatter(

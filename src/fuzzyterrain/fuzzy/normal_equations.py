@@ -24,7 +24,7 @@ The ridge pulls rules without data toward the data's mean, not toward ``z = 0``:
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
@@ -104,6 +104,10 @@ class NormalEquations:
     design : Design or None
         The located points, kept for :meth:`reweighted` (``None`` after ``+`` of values that
         dropped theirs, or when built with ``keep_design=False``).
+    _unit_sums : (13, n_cells_present) float64 or None
+        The design's per-cell moments with unit weights about ``shift_m``
+        (:meth:`Design.cell_sums`), kept by :meth:`from_points` without weights so that a robust
+        fit (:func:`~fuzzyterrain.fuzzy.robust.fit_ground`) re-weights without summing them again.
     """
 
     partition: UnevenPartition
@@ -115,6 +119,7 @@ class NormalEquations:
     wzz_sum: float
     shift_m: float
     design: Design | None = None
+    _unit_sums: NDArray[np.float64] | None = field(default=None, repr=False)
 
     @classmethod
     def from_points(
@@ -219,7 +224,8 @@ class NormalEquations:
         shift = shift_m
         if shift is None:
             shift = float(np.median(design.z_m)) if design.z_m.size else 0.0
-        gram, rhs, sums = accumulate(partition, design, weights, shift)
+        gram, rhs, sums, moments = accumulate(partition, design, weights, shift)
+        keep = keep_design and weights is None
         return cls(
             partition,
             gram,
@@ -230,6 +236,7 @@ class NormalEquations:
             float(sums[2]),
             shift,
             design if keep_design else None,
+            moments if keep else None,
         )
 
     def reweighted(self, weights: ArrayLike) -> NormalEquations:

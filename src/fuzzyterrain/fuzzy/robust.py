@@ -29,7 +29,8 @@ Obstacles lie above those low points; the Huber fit bounds the pull of sub-cells
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,6 +44,8 @@ from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 __all__ = ["GroundFit", "RobustSettings", "fit_ground"]
 
 _MAD_GAUSS = 0.6744897501960817  # median of |N(0, 1)|
+_START_TOL_M = 5e-3  # the start needs no more precision
+_LIFT_SAMPLE = 4096  # residuals the lift of the start is estimated from
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -56,7 +59,7 @@ class RobustSettings:
     taper : float, default 2
         Width ``t`` of the taper above the band, in units of ``σ``; obstacles lie above ``c + t``.
     max_iterations : int, default 30
-    tol_m : float, default 1e-3
+    tol_m : float, default 5e-4
         Convergence: largest change of a consequent between iterations, metres.
     subcells : int, default 2
         The lower-envelope start divides each partition cell into ``subcells × subcells`` (finer
@@ -66,15 +69,19 @@ class RobustSettings:
         persons, yet not a single multipath return).
     min_scale_m : float, default 1e-3
         Lower bound of ``σ`` (a noise-free scan would otherwise give ``σ = 0``).
+    depth : int, default 2
+        Anderson acceleration of the iterations: extrapolate from the last ``depth`` steps
+        (module docstring); 0 gives the plain iterations.
     """
 
     band: float = checked_field(2.0, Real(lo=0.5, hi=10.0))
     taper: float = checked_field(2.0, Real(lo=0.5, hi=20.0))
     max_iterations: int = checked_field(30, Integer(lo=1, hi=1000))
-    tol_m: float = checked_field(1e-3, Real(lo=0.0, lo_open=True))
+    tol_m: float = checked_field(5e-4, Real(lo=0.0, lo_open=True))
     subcells: int = checked_field(2, Integer(lo=1, hi=1000))
     quantile: float = checked_field(0.05, Real(lo=0.0, hi=1.0))
     min_scale_m: float = checked_field(1e-3, Real(lo=0.0, lo_open=True))
+    depth: int = checked_field(2, Integer(lo=0, hi=20))
 
     def __post_init__(self) -> None:
         validate_fields(self)
@@ -115,15 +122,15 @@ class GroundFit:
 
 
 def _scale(r: NDArray[np.float64], floor: float) -> float:
-    below = r[r < 0]
-    if below.size == 0:
+    k = int(np.count_nonzero(r < 0))  # the negative residuals are the k smallest
+    if k == 0:
         return floor
-    k = below.size // 2  # the median of ``below``, as np.median computes it
-    if below.size % 2:
-        median = float(np.partition(below, k)[k])
+    h = k // 2  # the median of r[r < 0], as np.median computes it
+    if k % 2:
+        median = float(np.partition(r, h)[h])
     else:
-        part = np.partition(below, (k - 1, k))
-        median = float((part[k - 1] + part[k]) / 2)
+        part = np.partition(r, (h - 1, h))
+        median = float((part[h - 1] + part[h]) / 2)
     return max(-median / _MAD_GAUSS, floor)  # median(−r | r < 0)
 
 
@@ -144,27 +151,80 @@ def _weights(
     return w, off
 
 
+Step = Callable[[NDArray[np.float64]], tuple[NDArray[np.float64], NormalEquations]]
+
+
+def _fixed_point(
+    step: Step, a: NDArray[np.float64], s: RobustSettings
+) -> tuple[NDArray[np.float64], NormalEquations, int, bool]:
+    """Iterate ``a ← step(a)`` until it moves less than ``tol_m``, Anderson-accelerated.
+
+    Returns the last ``step(a)``, its equations, the number of steps and whether it converged.
+    """
+    xs: list[NDArray[np.float64]] = []  # recent iterates and their moves f = step(x) − x
+    fs: list[NDArray[np.float64]] = []
+    x, accelerated, last_move, last_g = a, False, np.inf, a
+    for it in range(1, s.max_iterations + 1):
+        g, eq = step(x)
+        f = g - x
+        move = float(np.abs(f).max())
+        if move < s.tol_m:
+            return g, eq, it, True
+        if it == s.max_iterations:
+            break
+        if accelerated and move > last_move:  # the extrapolation did worse: plain step instead
+            x, accelerated = last_g, False
+            xs.clear()
+            fs.clear()
+            continue
+        keep = max(len(xs) - s.depth, 0)  # the last depth + 1 iterates
+        xs, fs = [*xs[keep:], x.ravel()], [*fs[keep:], f.ravel()]
+        last_move, last_g, accelerated = move, g, len(fs) > 1
+        if accelerated:  # type-II Anderson: the combination of moves of least norm
+            d_f = np.diff(np.array(fs), axis=0).T
+            d_g = d_f + np.diff(np.array(xs), axis=0).T
+            gamma = np.linalg.lstsq(d_f, f.ravel(), rcond=None)[0]
+            x = g - (d_g @ gamma).reshape(g.shape)
+        else:
+            x = g
+    return g, eq, s.max_iterations, False
+
+
 def _envelope(
     points: Reweighting, ridge: float, smoothing: float, s: RobustSettings
 ) -> NDArray[np.float64]:
     """The lower-envelope start: a Huber fit to the low point of each sub-cell."""
     lows = points.lows(s.subcells, s.quantile)
-    shift = points.shift_m
-    low = Reweighting(points.partition, lows, shift)
-    eq = NormalEquations._build(points.partition, lows, None, keep_design=False, shift_m=shift)
-    a = eq.solve(ridge=ridge, smoothing=smoothing)
-    for _ in range(s.max_iterations):
+    low = Reweighting(points.partition, lows, points.shift_m)
+    a = low.equations(np.ones(lows.z_m.size), np.empty(0, np.intp)).solve(
+        ridge=ridge, smoothing=smoothing
+    )
+
+    def huber(a: NDArray[np.float64]) -> tuple[NDArray[np.float64], NormalEquations]:
         r = low.residuals(a)
         c = s.band * _scale(r, s.min_scale_m)
         off = np.flatnonzero(np.abs(r) > c)
         w = np.ones_like(r)
         w[off] = c / np.abs(r[off])
-        a_new = low.equations(w, off).solve(ridge=ridge, smoothing=smoothing)
-        step = float(np.abs(a_new - a).max())
-        a = a_new
-        if step < s.tol_m:
+        eq = low.equations(w, off)
+        return eq.solve(ridge=ridge, smoothing=smoothing), eq
+
+    a = _fixed_point(huber, a, replace(s, tol_m=max(s.tol_m, _START_TOL_M)))[0]
+    return a + _lift(points.residuals(a), s)
+
+
+def _lift(r: NDArray[np.float64], s: RobustSettings) -> float:
+    """The location ``t`` of the ground above the envelope: the module docstring's estimator of
+    one constant (``t ← t + Σ w u / Σ w``, ``u = r − t``) on a strided sample of the residuals."""
+    u = r[:: max(1, r.size // _LIFT_SAMPLE)]
+    t = 0.0
+    for _ in range(s.max_iterations):
+        w, _ = _weights(u - t, _scale(u - t, s.min_scale_m), s)
+        step = float(w @ (u - t) / w.sum())
+        t += step
+        if abs(step) < s.tol_m:
             break
-    return a
+    return t
 
 
 def fit_ground(
@@ -208,27 +268,22 @@ def fit_ground(
         msg = f"settings must be RobustSettings, got {type(s).__name__}."
         raise TypeError(msg)
     design, part = equations.design, equations.partition
-    eq = equations
     if start_m is not None:
         a = np.asarray(start_m, dtype=np.float64)
         if a.shape != part.shape or not np.all(np.isfinite(a)):
             msg = f"start_m must be finite with shape {part.shape}, got shape {a.shape}."
             raise ValueError(msg)
-    points = Reweighting(part, design, equations.shift_m)  # cell order from here on
-    converged = False
-    iterations = 0
+    points = Reweighting(part, design, equations.shift_m, equations._unit_sums)  # cell order
+
+    def irls(a: NDArray[np.float64]) -> tuple[NDArray[np.float64], NormalEquations]:
+        r = points.residuals(a)
+        eq = points.equations(*_weights(r, _scale(r, s.min_scale_m), s))
+        return eq.solve(ridge=ridge, smoothing=smoothing), eq
+
     with one_blas_thread():  # once for all solves (each would limit BLAS again)
         if start_m is None:
             a = _envelope(points, ridge, smoothing, s)
-        for iterations in range(1, s.max_iterations + 1):  # noqa: B007 (reported)
-            r = points.residuals(a)
-            eq = points.equations(*_weights(r, _scale(r, s.min_scale_m), s))
-            a_new = eq.solve(ridge=ridge, smoothing=smoothing)
-            step = float(np.abs(a_new - a).max())
-            a = a_new
-            if step < s.tol_m:
-                converged = True
-                break
+        a, eq, iterations, converged = _fixed_point(irls, a, s)
     r = points.residuals(a)
     sigma = _scale(r, s.min_scale_m)
     w, _ = _weights(r, sigma, s)
