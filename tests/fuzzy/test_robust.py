@@ -240,3 +240,60 @@ def test_fit_ground__envelope_start_converges_in_fewer_iterations_to_the_same_fi
     assert default.converged and default.iterations <= 5  # measured 4 (LSE start, 1e-4 m: 8)
     err = np.abs(default.consequents - from_envelope.consequents).max()
     assert err <= RobustSettings().tol_m
+
+
+@pytest.mark.parametrize("person", [False, True])
+def test_fit_ground__acceleration_keeps_the_fixed_point_in_fewer_iterations(person: bool) -> None:
+    """Iterated to 1e-9 m, the accelerated fit equals the plain IRLS (``depth=0``) to 1e-6 m and
+    needs at most 60 % of its iterations (measured 14 of 25, person 10 of 24).
+
+    Catches an extrapolation that is never used (e.g. a history that never holds two moves) or a
+    wrong combination of the moves (slower than plain), and a step map that differs between the
+    two paths (another fixed point)."""
+    pts, _ = _walled(20000 if person else 30000, person=person)
+    plain = fit_ground(_neq(pts), settings=RobustSettings(tol_m=1e-9, max_iterations=1000, depth=0))
+    fast = fit_ground(_neq(pts), settings=RobustSettings(tol_m=1e-9, max_iterations=1000))
+    assert plain.converged and fast.converged
+    np.testing.assert_allclose(fast.consequents, plain.consequents, rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(fast.obstacle, plain.obstacle)
+    assert fast.iterations <= 0.6 * plain.iterations
+
+
+def test_fit_ground__default_is_within_a_millimetre_of_the_converged_fit() -> None:
+    """The default tolerance (5e-4 m on the last move) leaves the consequents within 1 mm of the
+    fit iterated to 1e-9 m, in fewer iterations than the plain IRLS at that tolerance (measured
+    5 and 8). Catches a lost acceleration and a stop long before the fit settles."""
+    pts, _ = _walled(30000)
+    converged = fit_ground(_neq(pts), settings=RobustSettings(tol_m=1e-9, max_iterations=1000))
+    fit = fit_ground(_neq(pts))
+    plain = fit_ground(_neq(pts), settings=RobustSettings(depth=0))
+    assert fit.converged and fit.iterations < plain.iterations
+    assert np.abs(fit.consequents - converged.consequents).max() < 1e-3
+
+
+def test_fixed_point__safeguard_falls_back_to_the_plain_step() -> None:
+    """On a map where the extrapolation overshoots, a move that grows after an accelerated step
+    is followed by the plain step from the last accepted iterate, and the iterations converge
+    (measured 50; without the safeguard they do not converge in 200)."""
+    from fuzzyterrain.fuzzy.robust import _fixed_point
+
+    def g(x: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.array([0.2 * np.sin(8 * x[1]) + 0.5, 0.2 * np.cos(8 * x[0])])
+
+    evaluated: list[NDArray[np.float64]] = []
+
+    def step(x: NDArray[np.float64]) -> tuple[NDArray[np.float64], NormalEquations]:
+        evaluated.append(x.copy())
+        return g(x), None  # type: ignore[return-value]
+
+    s = RobustSettings(tol_m=1e-9, max_iterations=200)
+    a, _, iterations, converged = _fixed_point(step, np.zeros(2), s)
+    assert converged and iterations < 200
+    assert np.abs(g(a) - a).max() < 1e-8
+    moves = [float(np.abs(g(x) - x).max()) for x in evaluated]
+    fallbacks = [
+        k
+        for k in range(2, len(evaluated) - 1)
+        if moves[k] > moves[k - 1] and np.array_equal(evaluated[k + 1], g(evaluated[k - 1]))
+    ]
+    assert fallbacks

@@ -340,16 +340,18 @@ class NormalEquations:
                 raise ValueError(msg)
         self._check_data()
         system = self.gram.copy()
-        system[np.diag_indices_from(system)] += ridge
+        system.flat[:: system.shape[0] + 1] += ridge  # the diagonal
         if smoothing > 0:
             system += (smoothing * self.weight_sum) * laplacian_gram(self.partition)
         mean = self.mean_m
         rhs = self.rhs_about_mean()
         try:
             with one_blas_thread():
-                if bounds is None:
-                    factor = scipy.linalg.cho_factor(system, check_finite=False)
-                    a = scipy.linalg.cho_solve(factor, rhs, check_finite=False) + mean
+                if bounds is None:  # LAPACK directly: scipy's cho_factor costs twice as much
+                    factor, info = scipy.linalg.lapack.dpotrf(system, lower=False, clean=False)
+                    if info:
+                        raise np.linalg.LinAlgError
+                    a = scipy.linalg.lapack.dpotrs(factor, rhs, lower=False)[0] + mean
                 else:
                     a = np.clip(solve_box_qp(system, rhs, lo - mean, hi - mean) + mean, lo, hi)
         except np.linalg.LinAlgError as exc:

@@ -125,12 +125,9 @@ def _scale(r: NDArray[np.float64], floor: float) -> float:
     k = int(np.count_nonzero(r < 0))  # the negative residuals are the k smallest
     if k == 0:
         return floor
-    h = k // 2  # the median of r[r < 0], as np.median computes it
-    if k % 2:
-        median = float(np.partition(r, h)[h])
-    else:
-        part = np.partition(r, (h - 1, h))
-        median = float((part[h - 1] + part[h]) / 2)
+    h = k // 2  # the median of r[r < 0], as np.median computes it (one partition: fast)
+    part = np.partition(r, h)
+    median = float(part[h] if k % 2 else (part[:h].max() + part[h]) / 2)
     return max(-median / _MAD_GAUSS, floor)  # median(−r | r < 0)
 
 
