@@ -274,11 +274,13 @@ def test_fit_ground__default_is_within_a_millimetre_of_the_converged_fit() -> No
 def test_fixed_point__safeguard_falls_back_to_the_plain_step() -> None:
     """On a map where the extrapolation overshoots, a move that grows after an accelerated step
     is followed by the plain step from the last accepted iterate, and the iterations converge
-    (measured 50; without the safeguard they do not converge in 200)."""
+    (measured 50; without the safeguard they do not converge in 200). Moves are below 5 mm, so
+    every step may be extrapolated."""
     from fuzzyterrain.fuzzy.robust import _fixed_point
 
     def g(x: NDArray[np.float64]) -> NDArray[np.float64]:
-        return np.array([0.2 * np.sin(8 * x[1]) + 0.5, 0.2 * np.cos(8 * x[0])])
+        u = x / 0.01  # a map on the scale of 1 cm
+        return 0.01 * np.array([0.2 * np.sin(8 * u[1]) + 0.5, 0.2 * np.cos(8 * u[0])])
 
     evaluated: list[NDArray[np.float64]] = []
 
@@ -286,10 +288,10 @@ def test_fixed_point__safeguard_falls_back_to_the_plain_step() -> None:
         evaluated.append(x.copy())
         return g(x), None  # type: ignore[return-value]
 
-    s = RobustSettings(tol_m=1e-9, max_iterations=200)
+    s = RobustSettings(tol_m=1e-11, max_iterations=200)
     a, _, iterations, converged = _fixed_point(step, np.zeros(2), s)
     assert converged and iterations < 200
-    assert np.abs(g(a) - a).max() < 1e-8
+    assert np.abs(g(a) - a).max() < 1e-10
     moves = [float(np.abs(g(x) - x).max()) for x in evaluated]
     fallbacks = [
         k

@@ -18,13 +18,35 @@ least ``min_scale_m``). The weighted normal equations are re-solved with the sam
 moves by more than ``tol_m`` or ``max_iterations`` is reached. A point is labelled an *obstacle*
 when ``r > (c + t)·σ`` at the end (zero weight).
 
+Acceleration. One reweighted solve is a map ``a ↦ g(a)`` whose fixed point is the fit. The
+iterations extrapolate it (Anderson acceleration, type II, ``depth`` = 2): with the moves
+``f_k = g(a_k) − a_k`` of the last ``depth + 1`` iterates, ``a_{k+1} = g(a_k) − ΔG γ``, where
+``γ`` minimises ``‖f_k − ΔF γ‖`` and ``ΔF``, ``ΔG`` hold the differences of successive moves and
+of successive ``g``. Only moves below 1 cm are extrapolated, and only while they shrink: the
+first steps from a start are erratic on real scans (moves of 0.1–0.5 m that grow and shrink; an
+extrapolation of them wandered for 30 iterations where the plain ones settled). Safeguard: when
+the move after an extrapolated step is larger than the one before, that step is discarded, the
+history cleared and the plain step ``g`` of the last accepted iterate taken instead. The fixed
+point is the same (to 1e-9 m on the tests); the iterations drop from 12 to 4–6 on the simulated
+scans (with the start below), and the fit lies within 0.35 mm of the fit iterated to 1e-9 m
+(``tol_m`` = 5e-4: a stop at a 1 mm move left up to 1.5 mm). ``depth = 0`` gives the plain
+iterations.
+
 Start. The weights redescend, so the iterations find the ground only from a start near it. Plain
 least squares is pulled up by a dense wall or a near person: the wall's foot then lies inside the
 band, ``σ`` (from the ground points now below the surface) grows and the band keeps the wall. The
 start is instead the *lower envelope*: a Huber fit (``w = min(1, cσ/|r|)``, ``σ`` as above) to one
 low point per sub-cell (:meth:`~fuzzyterrain.fuzzy._reweighting.Reweighting.lows`: the
 ``quantile`` of ``z`` among the points of each of ``subcells × subcells`` parts of every cell).
-Obstacles lie above those low points; the Huber fit bounds the pull of sub-cells without ground.
+Obstacles lie above those low points; the Huber fit bounds the pull of sub-cells without ground
+(it is iterated to 5 mm only: a start). The envelope lies low by construction (≈ 2 cm on the
+simulated scans: the 5 % quantile, and the low side of each sub-cell's terrain), which left about
+half the points above the band in the first iterations. It is therefore *lifted* by the location
+``t`` of the ground above it: the same asymmetric estimator for one constant,
+``t ← t + Σ w u / Σ w`` with ``u = r − t`` and the weights and ``σ`` of ``u`` as above, on every
+``n // 4096``-th residual.
+Started at ``t = 0`` (below the walls) with weights that redescend, the lift stays with the ground
+even where a wall holds most points, unlike a median of all residuals.
 """
 
 from __future__ import annotations
@@ -45,6 +67,7 @@ __all__ = ["GroundFit", "RobustSettings", "fit_ground"]
 
 _MAD_GAUSS = 0.6744897501960817  # median of |N(0, 1)|
 _START_TOL_M = 5e-3  # the start needs no more precision
+_ACCELERATE_BELOW_M = 0.01  # extrapolate only moves smaller than this (larger ones are erratic)
 _LIFT_SAMPLE = 4096  # residuals the lift of the start is estimated from
 
 
@@ -169,11 +192,12 @@ def _fixed_point(
             return g, eq, it, True
         if it == s.max_iterations:
             break
-        if accelerated and move > last_move:  # the extrapolation did worse: plain step instead
-            x, accelerated = last_g, False
+        if move > last_move or move > _ACCELERATE_BELOW_M:  # not (yet) contracting smoothly
             xs.clear()
             fs.clear()
-            continue
+            if accelerated:  # the extrapolation did worse: the plain step instead
+                x, accelerated = last_g, False
+                continue
         keep = max(len(xs) - s.depth, 0)  # the last depth + 1 iterates
         xs, fs = [*xs[keep:], x.ravel()], [*fs[keep:], f.ravel()]
         last_move, last_g, accelerated = move, g, len(fs) > 1
