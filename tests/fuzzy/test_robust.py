@@ -227,7 +227,7 @@ def test_fit_ground__dense_wall_or_person_does_not_capture_the_ground(person: bo
 
 def test_fit_ground__envelope_start_converges_in_fewer_iterations_to_the_same_fit() -> None:
     """The lower-envelope start is nearer the answer than plain least squares: fewer iterations
-    at one tolerance, and the default fit (``tol_m`` = 1 mm) lies within ``tol_m`` of a fit
+    at one tolerance, and the default fit (``tol_m`` = 0.5 mm) lies within ``tol_m`` of a fit
     converged to 1e-9 m. Catches a start no better than the LSE, and a tolerance that stops
     before the consequents settle (e.g. a test of the step against σ instead of ``tol_m``)."""
     pts, _, _ = _scene(block=True)
@@ -237,7 +237,7 @@ def test_fit_ground__envelope_start_converges_in_fewer_iterations_to_the_same_fi
     from_envelope = fit_ground(_neq(pts), smoothing=1e-3, settings=tight)
     assert from_envelope.iterations < from_lse.iterations
     default = fit_ground(_neq(pts), smoothing=1e-3)
-    assert default.converged and default.iterations <= 5  # measured 4 (LSE start, 1e-4 m: 8)
+    assert default.converged and default.iterations <= 5  # measured 3 (LSE start, 1e-4 m: 8)
     err = np.abs(default.consequents - from_envelope.consequents).max()
     assert err <= RobustSettings().tol_m
 
@@ -299,3 +299,21 @@ def test_fixed_point__safeguard_falls_back_to_the_plain_step() -> None:
         if moves[k] > moves[k - 1] and np.array_equal(evaluated[k + 1], g(evaluated[k - 1]))
     ]
     assert fallbacks
+
+
+def test_fit_ground__lift_of_the_start_stays_below_a_wall_that_holds_most_points() -> None:
+    """Residuals about a low envelope: 16 000 ground returns 2 cm above it, 60 000 of a 3 m wall.
+    Their median (≈ 1.1 m) lies in the wall; the lift finds the ground (within 0.3 σ), and a fit
+    with such a wall stays within 3.5 σ of the ground (measured 3.10 σ; without a lift 3.13 σ).
+    Catches a lift by the median or the mean of all residuals (that fit ends 91 σ off, in the
+    wall)."""
+    from fuzzyterrain.fuzzy.robust import _lift
+
+    rng = np.random.default_rng(5)
+    ground = 0.02 + rng.normal(0, SIGMA, 16000)
+    r = rng.permutation(np.r_[ground, rng.uniform(0.0, 3.0, 60000)])
+    assert np.median(r) > 1.0
+    assert _lift(r, RobustSettings()) == pytest.approx(0.02, abs=0.3 * SIGMA)
+    pts, obstacle = _walled(60000)
+    fit = fit_ground(_neq(pts))
+    assert _surface_error(pts[~obstacle], fit.consequents) < 3.5
