@@ -317,3 +317,11 @@ def test_fit_ground__lift_of_the_start_stays_below_a_wall_that_holds_most_points
     pts, obstacle = _walled(60000)
     fit = fit_ground(_neq(pts))
     assert _surface_error(pts[~obstacle], fit.consequents) < 3.5
+
+
+def test_lift__residuals_all_far_above_lift_nothing() -> None:
+    """Every sampled residual 5 m above the envelope: all weights 0, the lift stays 0 (catches
+    a division by the zero weight sum: nan, and a RuntimeWarning)."""
+    from fuzzyterrain.fuzzy.robust import _lift
+
+    assert _lift(np.full(100, 5.0), RobustSettings()) == 0.0

@@ -171,11 +171,11 @@ def _weights(
     return w, off
 
 
-Step = Callable[[NDArray[np.float64]], tuple[NDArray[np.float64], NormalEquations]]
+_Step = Callable[[NDArray[np.float64]], tuple[NDArray[np.float64], NormalEquations]]
 
 
 def _fixed_point(
-    step: Step, a: NDArray[np.float64], s: RobustSettings
+    step: _Step, a: NDArray[np.float64], s: RobustSettings
 ) -> tuple[NDArray[np.float64], NormalEquations, int, bool]:
     """Iterate ``a ← step(a)`` until it moves less than ``tol_m``, Anderson-accelerated.
 
@@ -241,7 +241,10 @@ def _lift(r: NDArray[np.float64], s: RobustSettings) -> float:
     t = 0.0
     for _ in range(s.max_iterations):
         w, _ = _weights(u - t, _scale(u - t, s.min_scale_m), s)
-        step = float(w @ (u - t) / w.sum())
+        total = float(w.sum())
+        if total <= 0:  # every sampled point far above: nothing to lift to
+            break
+        step = float(w @ (u - t)) / total
         t += step
         if abs(step) < s.tol_m:
             break
