@@ -176,7 +176,8 @@ def test_fit_ground__equals_a_dense_irls_oracle(smoothing: float) -> None:
     pts, _, _ = _scene(seed=3)
     pts = pts[rng.permutation(pts.shape[0])[:6000]]  # unsorted points: order matters
     start = _neq(pts).solve(smoothing=smoothing)  # the oracle starts from the plain LSE
-    fit = fit_ground(_neq(pts), smoothing=smoothing, start_m=start)
+    plain = RobustSettings(depth=0)  # the oracle's iterations are not accelerated
+    fit = fit_ground(_neq(pts), smoothing=smoothing, start_m=start, settings=plain)
     a, w, sigma, iterations = _dense_irls(pts, smoothing)
     assert fit.iterations == iterations
     np.testing.assert_allclose(fit.consequents, a, rtol=1e-9, atol=1e-12)
@@ -226,7 +227,7 @@ def test_fit_ground__dense_wall_or_person_does_not_capture_the_ground(person: bo
 
 def test_fit_ground__envelope_start_converges_in_fewer_iterations_to_the_same_fit() -> None:
     """The lower-envelope start is nearer the answer than plain least squares: fewer iterations
-    at one tolerance, and the default fit (``tol_m`` = 1 mm) lies within ``tol_m`` of a fit
+    at one tolerance, and the default fit (``tol_m`` = 0.5 mm) lies within ``tol_m`` of a fit
     converged to 1e-9 m. Catches a start no better than the LSE, and a tolerance that stops
     before the consequents settle (e.g. a test of the step against σ instead of ``tol_m``)."""
     pts, _, _ = _scene(block=True)
@@ -236,6 +237,91 @@ def test_fit_ground__envelope_start_converges_in_fewer_iterations_to_the_same_fi
     from_envelope = fit_ground(_neq(pts), smoothing=1e-3, settings=tight)
     assert from_envelope.iterations < from_lse.iterations
     default = fit_ground(_neq(pts), smoothing=1e-3)
-    assert default.converged and default.iterations <= 5  # measured 4 (LSE start, 1e-4 m: 8)
+    assert default.converged and default.iterations <= 5  # measured 3 (LSE start, 1e-4 m: 8)
     err = np.abs(default.consequents - from_envelope.consequents).max()
     assert err <= RobustSettings().tol_m
+
+
+@pytest.mark.parametrize("person", [False, True])
+def test_fit_ground__acceleration_keeps_the_fixed_point_in_fewer_iterations(person: bool) -> None:
+    """Iterated to 1e-9 m, the accelerated fit equals the plain IRLS (``depth=0``) to 1e-6 m and
+    needs at most 60 % of its iterations (measured 14 of 25, person 10 of 24).
+
+    Catches an extrapolation that is never used (e.g. a history that never holds two moves) or a
+    wrong combination of the moves (slower than plain), and a step map that differs between the
+    two paths (another fixed point)."""
+    pts, _ = _walled(20000 if person else 30000, person=person)
+    plain = fit_ground(_neq(pts), settings=RobustSettings(tol_m=1e-9, max_iterations=1000, depth=0))
+    fast = fit_ground(_neq(pts), settings=RobustSettings(tol_m=1e-9, max_iterations=1000))
+    assert plain.converged and fast.converged
+    np.testing.assert_allclose(fast.consequents, plain.consequents, rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(fast.obstacle, plain.obstacle)
+    assert fast.iterations <= 0.6 * plain.iterations
+
+
+def test_fit_ground__default_is_within_a_millimetre_of_the_converged_fit() -> None:
+    """The default tolerance (5e-4 m on the last move) leaves the consequents within 1 mm of the
+    fit iterated to 1e-9 m, in fewer iterations than the plain IRLS at that tolerance (measured
+    5 and 8). Catches a lost acceleration and a stop long before the fit settles."""
+    pts, _ = _walled(30000)
+    converged = fit_ground(_neq(pts), settings=RobustSettings(tol_m=1e-9, max_iterations=1000))
+    fit = fit_ground(_neq(pts))
+    plain = fit_ground(_neq(pts), settings=RobustSettings(depth=0))
+    assert fit.converged and fit.iterations < plain.iterations
+    assert np.abs(fit.consequents - converged.consequents).max() < 1e-3
+
+
+def test_fixed_point__safeguard_falls_back_to_the_plain_step() -> None:
+    """On a map where the extrapolation overshoots, a move that grows after an accelerated step
+    is followed by the plain step from the last accepted iterate, and the iterations converge
+    (measured 50; without the safeguard they do not converge in 200). Moves are below 5 mm, so
+    every step may be extrapolated."""
+    from fuzzyterrain.fuzzy.robust import _fixed_point
+
+    def g(x: NDArray[np.float64]) -> NDArray[np.float64]:
+        u = x / 0.01  # a map on the scale of 1 cm
+        return 0.01 * np.array([0.2 * np.sin(8 * u[1]) + 0.5, 0.2 * np.cos(8 * u[0])])
+
+    evaluated: list[NDArray[np.float64]] = []
+
+    def step(x: NDArray[np.float64]) -> tuple[NDArray[np.float64], NormalEquations]:
+        evaluated.append(x.copy())
+        return g(x), None  # type: ignore[return-value]
+
+    s = RobustSettings(tol_m=1e-11, max_iterations=200)
+    a, _, iterations, converged = _fixed_point(step, np.zeros(2), s)
+    assert converged and iterations < 200
+    assert np.abs(g(a) - a).max() < 1e-10
+    moves = [float(np.abs(g(x) - x).max()) for x in evaluated]
+    fallbacks = [
+        k
+        for k in range(2, len(evaluated) - 1)
+        if moves[k] > moves[k - 1] and np.array_equal(evaluated[k + 1], g(evaluated[k - 1]))
+    ]
+    assert fallbacks
+
+
+def test_fit_ground__lift_of_the_start_stays_below_a_wall_that_holds_most_points() -> None:
+    """Residuals about a low envelope: 16 000 ground returns 2 cm above it, 60 000 of a 3 m wall.
+    Their median (≈ 1.1 m) lies in the wall; the lift finds the ground (within 0.3 σ), and a fit
+    with such a wall stays within 3.5 σ of the ground (measured 3.10 σ; without a lift 3.13 σ).
+    Catches a lift by the median or the mean of all residuals (that fit ends 91 σ off, in the
+    wall)."""
+    from fuzzyterrain.fuzzy.robust import _lift
+
+    rng = np.random.default_rng(5)
+    ground = 0.02 + rng.normal(0, SIGMA, 16000)
+    r = rng.permutation(np.r_[ground, rng.uniform(0.0, 3.0, 60000)])
+    assert np.median(r) > 1.0
+    assert _lift(r, RobustSettings()) == pytest.approx(0.02, abs=0.3 * SIGMA)
+    pts, obstacle = _walled(60000)
+    fit = fit_ground(_neq(pts))
+    assert _surface_error(pts[~obstacle], fit.consequents) < 3.5
+
+
+def test_lift__residuals_all_far_above_lift_nothing() -> None:
+    """Every sampled residual 5 m above the envelope: all weights 0, the lift stays 0 (catches
+    a division by the zero weight sum: nan, and a RuntimeWarning)."""
+    from fuzzyterrain.fuzzy.robust import _lift
+
+    assert _lift(np.full(100, 5.0), RobustSettings()) == 0.0
