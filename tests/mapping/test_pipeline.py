@@ -14,7 +14,7 @@ from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.fuzzy.training import fit_elevation
 from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
-from fuzzyterrain.mapping.metrics import evaluate
+from fuzzyterrain.mapping.metrics import evaluate, evaluate_inside
 from fuzzyterrain.mapping.pipeline import build_map
 from fuzzyterrain.mapping.reliability import fit_reliability
 from fuzzyterrain.mapping.training_checks import elevation_limits
@@ -165,6 +165,23 @@ def test_evaluate__rmse_against_all_raw_points() -> None:
     assert ev.max_abs_error_m == pytest.approx(0.4)
     with pytest.raises(TrainingError, match="no raw point"):
         evaluate(m, pts[2:])
+
+
+def test_evaluate_inside__a_given_elevation_is_used_as_h() -> None:
+    """The pipeline passes ``H`` at the raw returns, evaluated once: the RMSE is that of the
+    given elevations (a wrong one gives a wrong RMSE), V still the map's own."""
+    part = UnevenPartition.geometric(k=3)
+    h = SugenoSurface(part, np.zeros(part.shape))
+    v_part = UnevenPartition.from_peaks(np.linspace(-10, 10, 9), np.linspace(0, 10, 5))
+    m = FuzzyElevationMap(h, SugenoSurface(v_part, np.ones(v_part.shape)))
+    pts = np.array([[0.0, 1.0, 0.3], [1.0, 2.0, -0.4]])
+    own = evaluate_inside(m, pts)
+    same = evaluate_inside(m, pts, elevation_m=m.elevation(pts[:, 0], pts[:, 1]))
+    assert same == own
+    shifted = evaluate_inside(m, pts, elevation_m=np.array([0.3, -0.4]))
+    assert shifted.rmse_m == 0.0 and shifted.reliable_points == 2
+    with pytest.raises(ValueError, match=r"elevation_m must have shape \(2,\), got \(3,\)"):
+        evaluate_inside(m, pts, elevation_m=np.zeros(3))
 
 
 def test_fuzzy_elevation_map__validates() -> None:

@@ -199,7 +199,8 @@ def test_ground_returns__keeps_the_band_about_h_and_nothing_outside() -> None:
     flat = _flat_ground()[1]
     z = [0.0, 0.04, -0.04, 0.0401, -0.0401, 2.0, -1.0]
     pts = np.c_[np.zeros(len(z)), np.full(len(z), 5.0), z]
-    got = ground_returns(np.r_[pts, [[0.0, -1.0, 0.0]]], flat, tolerance_m=0.04)
+    pts = np.r_[pts, [[0.0, -1.0, 0.0]]]
+    got = ground_returns(pts, flat(pts[:, 0], pts[:, 1]), tolerance_m=0.04)
     np.testing.assert_array_equal(got, [True, True, True, False, False, False, False, False])
 
 
@@ -210,24 +211,24 @@ def test_ground_returns__returns_far_below_h_do_not_make_it_seen() -> None:
     part, flat, pts = _flat_ground()
     strip = np.abs(pts[:, 0] - 2.0) <= 0.5
     pts[strip, 2] = -1.0
-    v = fit_seen(pts[ground_returns(pts, flat, tolerance_m=0.05)], part)
+    v = fit_seen(pts[ground_returns(pts, flat(pts[:, 0], pts[:, 1]), tolerance_m=0.05)], part)
     assert v(2.0, 5.0) < 0.1 and v(0.0, 5.0) > 0.99 and v(4.0, 5.0) > 0.99
     assert fit_seen(pts, part)(2.0, 5.0) > 0.99  # all returns: the strip is "seen"
 
 
 @pytest.mark.parametrize(
-    ("points", "surface", "tol", "exc", "match"),
+    ("points", "elevation", "tol", "exc", "match"),
     [
-        (np.zeros((2, 2)), "flat", 0.1, ValueError, r"points_m must have shape \(n, 3\)"),
-        ([[0.0, 5.0, np.nan]], "flat", 0.1, ValueError, "points_m must be finite"),
-        (np.zeros((1, 3)), None, 0.1, TypeError, "surface must be a SugenoSurface, got NoneType"),
-        (np.zeros((1, 3)), "flat", 0.0, ValueError, "tolerance_m must be"),
-        (np.zeros((1, 3)), "flat", np.nan, ValueError, "tolerance_m must be"),
+        (np.zeros((2, 2)), [0.0, 0.0], 0.1, ValueError, r"points_m must have shape \(n, 3\)"),
+        ([[0.0, 5.0, np.nan]], [0.0], 0.1, ValueError, "points_m must be finite"),
+        (np.zeros((2, 3)), [0.0], 0.1, ValueError, r"elevation_m must have shape \(2,\).*\(1,\)"),
+        (np.zeros((1, 3)), None, 0.1, ValueError, r"elevation_m must have shape \(1,\)"),
+        (np.zeros((1, 3)), [0.0], 0.0, ValueError, "tolerance_m must be"),
+        (np.zeros((1, 3)), [0.0], np.nan, ValueError, "tolerance_m must be"),
     ],
 )
 def test_ground_returns__rejects_bad_input(
-    points: object, surface: object, tol: float, exc: type[Exception], match: str
+    points: object, elevation: object, tol: float, exc: type[Exception], match: str
 ) -> None:
-    flat = _flat_ground()[1] if surface == "flat" else surface
     with pytest.raises(exc, match=match):
-        ground_returns(points, flat, tolerance_m=tol)  # type: ignore[arg-type]
+        ground_returns(points, elevation, tolerance_m=tol)  # type: ignore[arg-type]

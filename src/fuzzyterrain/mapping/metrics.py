@@ -58,12 +58,24 @@ def evaluate(fuzzy_map: FuzzyElevationMap, raw_points_m: ArrayLike) -> Evaluatio
     return evaluate_inside(fuzzy_map, pts if inside.all() else pts[inside])
 
 
-def evaluate_inside(fuzzy_map: FuzzyElevationMap, sel: NDArray[np.float64]) -> Evaluation:
-    """:func:`evaluate` for finite ``(n, 3)`` points already known to lie in the universe."""
+def evaluate_inside(
+    fuzzy_map: FuzzyElevationMap,
+    sel: NDArray[np.float64],
+    *,
+    elevation_m: NDArray[np.float64] | None = None,
+) -> Evaluation:
+    """:func:`evaluate` for finite ``(n, 3)`` points already known to lie in the universe;
+    ``elevation_m``, ``(n,)``: ``H`` at those points when the caller has it already."""
     if sel.shape[0] == 0:
         msg = "no raw point lies inside the map's universe; cannot compute an RMSE."
         raise TrainingError(msg)
-    z, v = fuzzy_map.elevation_and_reliability(sel[:, 0], sel[:, 1])
+    if elevation_m is None:
+        z, v = fuzzy_map.elevation_and_reliability(sel[:, 0], sel[:, 1])
+    elif elevation_m.shape != (sel.shape[0],):
+        msg = f"elevation_m must have shape ({sel.shape[0]},), got {elevation_m.shape}."
+        raise ValueError(msg)
+    else:
+        z, v = elevation_m, fuzzy_map.reliability(sel[:, 0], sel[:, 1])
     err = sel[:, 2] - z
     sq = err * err
     reliable = fuzzy_map.trusted(z, v)

@@ -262,10 +262,12 @@ def build_map(
             FitWarning,
             stacklevel=2,
         )
+    h_raw = None  # H at the raw returns, evaluated once for the seen V and the RMSE
     if config.reliability == "seen":
         seen = raw  # with a ground model, only the returns on it (mapping.reliability)
         if fit.ground is not None:
-            seen = raw[ground_returns(raw, surface, tolerance_m=SEEN_BAND * fit.ground.scale_m)]
+            h_raw = surface(raw[:, 0], raw[:, 1])
+            seen = raw[ground_returns(raw, h_raw, tolerance_m=SEEN_BAND * fit.ground.scale_m)]
         mask = fit_seen(seen, surface.partition, cell_m=cell_m)
     else:
         mask = fit_reliability(train, surface.partition, cell_m=cell_m, ridge=config.ridge)
@@ -284,7 +286,7 @@ def build_map(
         fuzzy_map = with_ground_layers(
             fuzzy_map, train, fit.ground, smoothing=fit.smoothing, ridge=config.ridge
         )
-    evaluation = evaluate_inside(fuzzy_map, raw) if evaluate else None
+    evaluation = evaluate_inside(fuzzy_map, raw, elevation_m=h_raw) if evaluate else None
     t4 = time.perf_counter()
     timings = {
         "subsample_time_s": t1 - t0,

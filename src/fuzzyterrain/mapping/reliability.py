@@ -232,29 +232,32 @@ def fit_seen(
 
 
 def ground_returns(
-    points_m: ArrayLike, surface: SugenoSurface, *, tolerance_m: float
+    points_m: ArrayLike, elevation_m: ArrayLike, *, tolerance_m: float
 ) -> NDArray[np.bool_]:
     """Which points confirm the surface: ``|z − H(x, y)| <= tolerance_m`` (module docstring).
 
     Parameters
     ----------
     points_m : (n, 3) array_like of float
-        Raw returns inside the universe of ``surface``, metres.
-    surface : SugenoSurface
-        The ground surface ``H``.
+        Raw returns, metres.
+    elevation_m : (n,) array_like of float
+        The ground surface ``H`` at each point's ``(x, y)``, metres (e.g.
+        ``SugenoSurface.__call__``; NaN outside its universe). The caller evaluates it, so that
+        the pipeline evaluates ``H`` at the raw returns once for this and for the RMSE.
     tolerance_m : float
         Largest distance above or below ``H``, metres (> 0; the pipeline uses ``(c + t)·σ``).
 
     Returns
     -------
     (n,) bool
-        ``True`` for the returns on the ground; ``False`` above it, below it, or outside the
-        universe.
+        ``True`` for the returns on the ground; ``False`` above it, below it, or where ``H`` is
+        NaN (outside the universe).
     """
     pts = validate_points(points_m)
-    if not isinstance(surface, SugenoSurface):
-        msg = f"surface must be a SugenoSurface, got {type(surface).__name__}."
-        raise TypeError(msg)
+    h = np.asarray(elevation_m, dtype=np.float64)
+    if h.shape != (pts.shape[0],):
+        msg = f"elevation_m must have shape ({pts.shape[0]},) (one per point), got {h.shape}."
+        raise ValueError(msg)
     tol = real("tolerance_m", tolerance_m, lo=0.0, lo_open=True)
     with np.errstate(invalid="ignore"):  # NaN outside the universe compares False
-        return np.asarray(np.abs(pts[:, 2] - surface(pts[:, 0], pts[:, 1])) <= tol)
+        return np.asarray(np.abs(pts[:, 2] - h) <= tol)
