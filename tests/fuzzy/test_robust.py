@@ -273,9 +273,11 @@ def test_fit_ground__default_is_within_a_millimetre_of_the_converged_fit() -> No
 
 def test_fixed_point__safeguard_falls_back_to_the_plain_step() -> None:
     """On a map where the extrapolation overshoots, a move that grows after an accelerated step
-    is followed by the plain step from the last accepted iterate, and the iterations converge
-    (measured 50; without the safeguard they do not converge in 200). Moves are below 5 mm, so
-    every step may be extrapolated."""
+    is followed by the plain step from the last accepted iterate (the assertion on
+    ``fallbacks``: it fails with the safeguard removed), and the iterations still reach the
+    fixed point. Moves are below 1 cm, so every step may be extrapolated. (The safeguard is
+    there for the real scans' erratic steps, not for speed: on this map it converges in 82
+    steps, the plain iterations in 71, without the fallback in 34.)"""
     from fuzzyterrain.fuzzy.robust import _fixed_point
 
     def g(x: NDArray[np.float64]) -> NDArray[np.float64]:

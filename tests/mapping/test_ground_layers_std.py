@@ -171,8 +171,10 @@ def test_local_residual_variance__validation() -> None:
     g = fit_ground(eq)
     with pytest.raises(TypeError, match="ground must be a GroundFit, got dict"):
         local_residual_variance({}, smoothing_path(g.equations), smoothing=0.0)  # type: ignore[arg-type]
-    with pytest.raises(ValueError, match=r"path must be the SmoothingPath of ground\.equations"):
+    with pytest.raises(ValueError, match=r"path must factorise ground\.equations, got .* other"):
         local_residual_variance(g, smoothing_path(eq), smoothing=0.0)
+    with pytest.raises(TypeError, match="path must be a SmoothingPath, got NormalEquations"):
+        local_residual_variance(g, g.equations, smoothing=0.0)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="smoothing must be"):
         local_residual_variance(g, smoothing_path(g.equations), smoothing=-1.0)
     no_design = NormalEquations.from_points(
@@ -198,3 +200,14 @@ def test_with_ground_layers__validation() -> None:
         with_ground_layers(base, train, g, smoothing=-0.01, ridge=1e-6)
     with pytest.raises(TypeError, match="ground must be a GroundFit, got NoneType"):
         with_ground_layers(base, train, None, smoothing=0.01, ridge=1e-6)  # type: ignore[arg-type]
+
+
+def test_local_residual_variance__noise_free_plane_keeps_the_scale_floor() -> None:
+    """A noise-free plane: every residual is ~0, so the local variance is the robust scale's
+    floor ``min_scale_m²`` (1 mm), not ~1e-19 m² (a layer no error of the fit lies within)."""
+    rng = np.random.default_rng(3)
+    x, y = rng.uniform(-10, 10, 3000), rng.uniform(0, 10, 3000)
+    eq = NormalEquations.from_points(PART, x, y, 0.1 * x - 0.05 * y + 2.0)
+    g = fit_ground(eq)
+    var = local_residual_variance(g, smoothing_path(g.equations), smoothing=0.0)
+    np.testing.assert_array_equal(var, np.full(PART.shape, RobustSettings().min_scale_m ** 2))

@@ -182,6 +182,10 @@ def test_evaluate_inside__a_given_elevation_is_used_as_h() -> None:
     assert shifted.rmse_m == 0.0 and shifted.reliable_points == 2
     with pytest.raises(ValueError, match=r"elevation_m must have shape \(2,\), got \(3,\)"):
         evaluate_inside(m, pts, elevation_m=np.zeros(3))
+    with pytest.raises(ValueError, match=r"elevation_m must be finite .*got 1 non-finite"):
+        evaluate_inside(m, pts, elevation_m=np.array([0.0, np.nan]))
+    listed = evaluate_inside(m, pts, elevation_m=[0.3, -0.4])  # type: ignore[arg-type]
+    assert listed == shifted
 
 
 def test_fuzzy_elevation_map__validates() -> None:

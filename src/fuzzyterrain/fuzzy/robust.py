@@ -22,13 +22,15 @@ Acceleration. One reweighted solve is a map ``a ↦ g(a)`` whose fixed point is 
 iterations extrapolate it (Anderson acceleration, type II, ``depth`` = 2): with the moves
 ``f_k = g(a_k) − a_k`` of the last ``depth + 1`` iterates, ``a_{k+1} = g(a_k) − ΔG γ``, where
 ``γ`` minimises ``‖f_k − ΔF γ‖`` and ``ΔF``, ``ΔG`` hold the differences of successive moves and
-of successive ``g``. Only moves below 1 cm are extrapolated, and only while they shrink: the
+of successive ``g``. Only moves below 1 cm are extrapolated, and only while they shrink (the
+history restarts at the iterate of a move that grew or exceeded 1 cm): the
 first steps from a start are erratic on real scans (moves of 0.1–0.5 m that grow and shrink; an
 extrapolation of them wandered for 30 iterations where the plain ones settled). Safeguard: when
 the move after an extrapolated step is larger than the one before, that step is discarded, the
 history cleared and the plain step ``g`` of the last accepted iterate taken instead. The fixed
-point is the same (to 1e-9 m on the tests); the iterations drop from 12 to 4–6 on the simulated
-scans (with the start below), and the fit lies within 0.35 mm of the fit iterated to 1e-9 m
+point is the same (1e-6 m asserted in the tests, 1e-10 m measured); the iterations drop from 12
+to 4–6 on the simulated scans (with the start below), and the fit lies within 0.31 mm (0.35 mm
+on the real scan002) of the fit iterated to 1e-9 m
 (``tol_m`` = 5e-4: a stop at a 1 mm move left up to 1.5 mm). ``depth = 0`` gives the plain
 iterations.
 

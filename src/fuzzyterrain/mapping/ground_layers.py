@@ -20,9 +20,11 @@
     :meth:`~fuzzyterrain.fuzzy.smoothing_path.SmoothingPath.noise_variance`, for weights 0 and 1
     exactly). A rough patch raises ``σ`` in the rules around it only; rules with no residual
     degree of freedom take the harmonic extension of their neighbours
-    (:func:`~fuzzyterrain.fuzzy.extension.follow_neighbours`, within their range). Against the
-    true ground, which holds no sensor noise, the layer is too large by the vertical sensor
-    noise only (a few millimetres at grazing incidence beside centimetres of roughness; the
+    (:func:`~fuzzyterrain.fuzzy.extension.follow_neighbours`, within their range). ``σⱼ`` is at
+    least the robust fit's floor of its scale, ``RobustSettings.min_scale_m`` (1 mm): a
+    noise-free scan would otherwise give a layer of 0 that no error of the fit lies within.
+    Against the true ground, which holds no sensor noise, the layer is too large by the vertical
+    sensor noise only (a few millimetres at grazing incidence beside centimetres of roughness; the
     residuals cannot tell the two apart). Measured (``tools/measure_calibration.py``: the
     simulated scenes, seeds 0–4, reliable nodes 0.3 m off obstacles): at p = 0.5 62.9–65.5 %
     of the true-ground errors lie within ±1 std and 92.4–94.0 % within ±2 std, in the targets
@@ -46,7 +48,7 @@ from fuzzyterrain._checks import real
 from fuzzyterrain.fuzzy.design import corner_rules
 from fuzzyterrain.fuzzy.extension import follow_neighbours
 from fuzzyterrain.fuzzy.partition import UnevenPartition
-from fuzzyterrain.fuzzy.robust import GroundFit
+from fuzzyterrain.fuzzy.robust import GroundFit, RobustSettings
 from fuzzyterrain.fuzzy.smoothing_path import SmoothingPath, posterior_std, smoothing_path
 from fuzzyterrain.fuzzy.sugeno import activations, combine
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
@@ -93,8 +95,11 @@ def local_residual_variance(
     if not isinstance(ground, GroundFit):
         msg = f"ground must be a GroundFit, got {type(ground).__name__}."
         raise TypeError(msg)
-    if not isinstance(path, SmoothingPath) or path.equations is not ground.equations:
-        msg = f"path must be the SmoothingPath of ground.equations, got {type(path).__name__}."
+    if not isinstance(path, SmoothingPath):
+        msg = f"path must be a SmoothingPath, got {type(path).__name__}."
+        raise TypeError(msg)
+    if path.equations is not ground.equations:
+        msg = "path must factorise ground.equations, got the SmoothingPath of other equations."
         raise ValueError(msg)
     design, part = ground.equations.design, ground.equations.partition
     if design is None:
@@ -121,7 +126,8 @@ def local_residual_variance(
         return np.full(part.shape, np.nan)
     supported = dof > 0
     var = np.divide(rss, dof, out=np.zeros_like(rss), where=supported)
-    return follow_neighbours(part, var.reshape(part.shape), supported.reshape(part.shape))
+    var = follow_neighbours(part, var.reshape(part.shape), supported.reshape(part.shape))
+    return np.maximum(var, RobustSettings().min_scale_m ** 2)
 
 
 def obstacle_heights(

@@ -71,11 +71,16 @@ def evaluate_inside(
         raise TrainingError(msg)
     if elevation_m is None:
         z, v = fuzzy_map.elevation_and_reliability(sel[:, 0], sel[:, 1])
-    elif elevation_m.shape != (sel.shape[0],):
-        msg = f"elevation_m must have shape ({sel.shape[0]},), got {elevation_m.shape}."
-        raise ValueError(msg)
     else:
-        z, v = elevation_m, fuzzy_map.reliability(sel[:, 0], sel[:, 1])
+        z = np.asarray(elevation_m, dtype=np.float64)
+        if z.shape != (sel.shape[0],):
+            msg = f"elevation_m must have shape ({sel.shape[0]},), got {z.shape}."
+            raise ValueError(msg)
+        bad = int(np.count_nonzero(~np.isfinite(z)))
+        if bad:
+            msg = f"elevation_m must be finite (H inside the universe), got {bad} non-finite."
+            raise ValueError(msg)
+        v = fuzzy_map.reliability(sel[:, 0], sel[:, 1])
     err = sel[:, 2] - z
     sq = err * err
     reliable = fuzzy_map.trusted(z, v)
