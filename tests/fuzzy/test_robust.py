@@ -278,7 +278,7 @@ def test_fixed_point__safeguard_falls_back_to_the_plain_step() -> None:
     fixed point. Moves are below 1 cm, so every step may be extrapolated. (The safeguard is
     there for the real scans' erratic steps, not for speed: on this map it converges in 82
     steps, the plain iterations in 71, without the fallback in 34.)"""
-    from fuzzyterrain.fuzzy.robust import _fixed_point
+    from fuzzyterrain.fuzzy._anderson import fixed_point
 
     def g(x: NDArray[np.float64]) -> NDArray[np.float64]:
         u = x / 0.01  # a map on the scale of 1 cm
@@ -286,12 +286,12 @@ def test_fixed_point__safeguard_falls_back_to_the_plain_step() -> None:
 
     evaluated: list[NDArray[np.float64]] = []
 
-    def step(x: NDArray[np.float64]) -> tuple[NDArray[np.float64], NormalEquations]:
+    def step(x: NDArray[np.float64]) -> tuple[NDArray[np.float64], None]:
         evaluated.append(x.copy())
-        return g(x), None  # type: ignore[return-value]
+        return g(x), None
 
     s = RobustSettings(tol_m=1e-11, max_iterations=200)
-    a, _, iterations, converged = _fixed_point(step, np.zeros(2), s)
+    a, _, iterations, converged = fixed_point(step, np.zeros(2), s.tol_m, s.max_iterations, s.depth)
     assert converged and iterations < 200
     assert np.abs(g(a) - a).max() < 1e-10
     moves = [float(np.abs(g(x) - x).max()) for x in evaluated]

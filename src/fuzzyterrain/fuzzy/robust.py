@@ -18,21 +18,16 @@ least ``min_scale_m``). The weighted normal equations are re-solved with the sam
 moves by more than ``tol_m`` or ``max_iterations`` is reached. A point is labelled an *obstacle*
 when ``r > (c + t)·σ`` at the end (zero weight).
 
-Acceleration. One reweighted solve is a map ``a ↦ g(a)`` whose fixed point is the fit. The
-iterations extrapolate it (Anderson acceleration, type II, ``depth`` = 2): with the moves
-``f_k = g(a_k) − a_k`` of the last ``depth + 1`` iterates, ``a_{k+1} = g(a_k) − ΔG γ``, where
-``γ`` minimises ``‖f_k − ΔF γ‖`` and ``ΔF``, ``ΔG`` hold the differences of successive moves and
-of successive ``g``. Only moves below 1 cm are extrapolated, and only while they shrink (the
-history restarts at the iterate of a move that grew or exceeded 1 cm): the
-first steps from a start are erratic on real scans (moves of 0.1–0.5 m that grow and shrink; an
-extrapolation of them wandered for 30 iterations where the plain ones settled). Safeguard: when
-the move after an extrapolated step is larger than the one before, that step is discarded, the
-history cleared and the plain step ``g`` of the last accepted iterate taken instead. The fixed
-point is the same (1e-6 m asserted in the tests, 1e-10 m measured); the iterations drop from 12
-to 4–6 on the simulated scans (with the start below), and the fit lies within 0.31 mm (0.35 mm
-on the real scan002) of the fit iterated to 1e-9 m
-(``tol_m`` = 5e-4: a stop at a 1 mm move left up to 1.5 mm). ``depth = 0`` gives the plain
-iterations.
+Acceleration. One reweighted solve is a map ``a ↦ g(a)`` whose fixed point is the fit; the
+iterations extrapolate it (:func:`~fuzzyterrain.fuzzy._anderson.fixed_point`: type-II Anderson
+acceleration, ``depth`` = 2, only once the moves are below 1 cm and shrinking — the first steps
+from a start are erratic on real scans, moves of 0.1–0.5 m that grow and shrink, and an
+extrapolation of them wandered for 30 iterations where the plain ones settled — with a
+safeguard that falls back to the plain step). The fixed point is the same (1e-6 m asserted in
+the tests, 1e-10 m measured); the iterations drop from 12 to 4–6 on the simulated scans (with
+the start below), and the fit lies within 0.31 mm (0.35 mm on the real scan002) of the fit
+iterated to 1e-9 m (``tol_m`` = 5e-4: a stop at a 1 mm move left up to 1.5 mm). ``depth = 0``
+gives the plain iterations.
 
 Start. The weights redescend, so the iterations find the ground only from a start near it. Plain
 least squares is pulled up by a dense wall or a near person: the wall's foot then lies inside the
@@ -53,14 +48,14 @@ even where a wall holds most points, unlike a median of all residuals.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._checks import checked_field, validate_fields
 from fuzzyterrain._constraints import Integer, Real
+from fuzzyterrain.fuzzy._anderson import fixed_point
 from fuzzyterrain.fuzzy._reweighting import Reweighting
 from fuzzyterrain.fuzzy._threads import one_blas_thread
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
@@ -69,7 +64,6 @@ __all__ = ["GroundFit", "RobustSettings", "fit_ground"]
 
 _MAD_GAUSS = 0.6744897501960817  # median of |N(0, 1)|
 _START_TOL_M = 5e-3  # the start needs no more precision
-_ACCELERATE_BELOW_M = 0.01  # extrapolate only moves smaller than this (larger ones are erratic)
 _LIFT_SAMPLE = 4096  # residuals the lift of the start is estimated from
 
 
@@ -173,46 +167,6 @@ def _weights(
     return w, off
 
 
-_Step = Callable[[NDArray[np.float64]], tuple[NDArray[np.float64], NormalEquations]]
-
-
-def _fixed_point(
-    step: _Step, a: NDArray[np.float64], s: RobustSettings
-) -> tuple[NDArray[np.float64], NormalEquations, int, bool]:
-    """Iterate ``a ← step(a)`` until it moves less than ``tol_m``, Anderson-accelerated.
-
-    Returns the last ``step(a)``, its equations, the number of steps and whether it converged.
-    """
-    xs: list[NDArray[np.float64]] = []  # recent iterates and their moves f = step(x) − x
-    fs: list[NDArray[np.float64]] = []
-    x, accelerated, last_move, last_g = a, False, np.inf, a
-    for it in range(1, s.max_iterations + 1):
-        g, eq = step(x)
-        f = g - x
-        move = float(np.abs(f).max())
-        if move < s.tol_m:
-            return g, eq, it, True
-        if it == s.max_iterations:
-            break
-        if move > last_move or move > _ACCELERATE_BELOW_M:  # not (yet) contracting smoothly
-            xs.clear()
-            fs.clear()
-            if accelerated:  # the extrapolation did worse: the plain step instead
-                x, accelerated = last_g, False
-                continue
-        keep = max(len(xs) - s.depth, 0)  # the last depth + 1 iterates
-        xs, fs = [*xs[keep:], x.ravel()], [*fs[keep:], f.ravel()]
-        last_move, last_g, accelerated = move, g, len(fs) > 1
-        if accelerated:  # type-II Anderson: the combination of moves of least norm
-            d_f = np.diff(np.array(fs), axis=0).T
-            d_g = d_f + np.diff(np.array(xs), axis=0).T
-            gamma = np.linalg.lstsq(d_f, f.ravel(), rcond=None)[0]
-            x = g - (d_g @ gamma).reshape(g.shape)
-        else:
-            x = g
-    return g, eq, s.max_iterations, False
-
-
 def _envelope(
     points: Reweighting, ridge: float, smoothing: float, s: RobustSettings
 ) -> NDArray[np.float64]:
@@ -232,7 +186,7 @@ def _envelope(
         eq = low.equations(w, off)
         return eq.solve(ridge=ridge, smoothing=smoothing), eq
 
-    a = _fixed_point(huber, a, replace(s, tol_m=max(s.tol_m, _START_TOL_M)))[0]
+    a = fixed_point(huber, a, max(s.tol_m, _START_TOL_M), s.max_iterations, s.depth)[0]
     return a + _lift(points.residuals(a), s)
 
 
@@ -309,7 +263,7 @@ def fit_ground(
     with one_blas_thread():  # once for all solves (each would limit BLAS again)
         if start_m is None:
             a = _envelope(points, ridge, smoothing, s)
-        a, eq, iterations, converged = _fixed_point(irls, a, s)
+        a, eq, iterations, converged = fixed_point(irls, a, s.tol_m, s.max_iterations, s.depth)
     r = points.residuals(a)
     sigma = _scale(r, s.min_scale_m)
     w, _ = _weights(r, sigma, s)
