@@ -209,21 +209,27 @@ def test_shared_scans__map_with_no_options_without_wild_consequents(sub: str) ->
 
 
 _CLIMBS = (
-    "H climbs the wall where no ground return exists: the masked map reaches -1.38 and 9.46 m "
-    "where the ground's 1-99 % range is -0.15 ... 1.43 m. V counts only the returns within "
-    "4 sigma of H (was: every return, -1.68 ... 10.44 m, 54 % reliable), but at x < -4, y > 2 m "
-    "the only returns are the wall's at 2-10 m, 21-38 deg above the sensor's horizon (its foot "
-    "hidden by the bushes): the robust fit gives their lowest full weight and H rests on them, "
-    "so they confirm it (x in [-10, -8], y in [4, 6] m: 47 of 145 returns in the band). At "
-    "y < -6 m H follows a few returns 0.8-1.4 m below the near ground, seen 7-13 deg below the "
-    "horizon past the bushes (x in [0, 2], y in [-8, -6] m: 18 of 471 in the band)"
+    "H climbs the wall where no ground return exists: the masked map reaches 9.46 m where the "
+    "ground's 99 % quantile is 1.43 m. V counts only the returns within 4 sigma of H (was: every "
+    "return, 10.44 m, 54 % reliable), but at x < -4, y > 2 m the only returns are the wall's at "
+    "2-10 m, 21-38 deg above the sensor's horizon (its foot hidden by the bushes): the robust fit "
+    "gives their lowest full weight and H rests on them, so they confirm it (x in [-10, -8], "
+    "y in [4, 6] m: 47 of 145 returns in the band)"
 )
 
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason=_CLIMBS)
 def test_tradr2024__reliable_elevations_stay_within_the_grounds_range() -> None:
-    """The wall beside the litter stands in the universe: the masked map must not climb it."""
+    """The wall beside the litter stands in the universe: the masked map must not climb it.
+
+    The ground's range is that of the returns the fit kept as ground: up to their 99 % quantile
+    (the lowest returns of a wall or a crown may be among them: what this test is about), down to
+    their lowest. A return is an upper bound on the ground under it, so low returns are ground or
+    a rare multipath return, never an obstacle: the map's low end (-1.38 m at y = -9.8 m, a drop
+    seen 7-13 deg below the horizon past the bushes) lies on returns at -1.45 ... -1.1 m within
+    0.5 m of it; the 1 % quantile (-0.15 m) this test took before excluded that ground.
+    """
     d = _data("ouster-offroad")
     tf = d / "tradr2024.base_link_from_sensor.txt"
     cloud = read_point_cloud(d / "tradr2024.pcd", transform=tf, frame="rep103", min_range_m=0.5)
@@ -231,7 +237,9 @@ def test_tradr2024__reliable_elevations_stay_within_the_grounds_range() -> None:
     pts = result.sample.points_m
     train = pts[result.map.partition.contains(pts[:, 0], pts[:, 1])]
     assert result.ground is not None
-    q_lo, q_hi = np.quantile(train[result.ground.weights == 1, 2], [0.01, 0.99])
+    ground = train[result.ground.weights == 1, 2]
+    lo, hi = float(ground.min()), float(np.quantile(ground, 0.99))  # measured: -1.33, 1.43 m
     z = _masked(result)
     assert z.size >= 0.2 * 201**2  # measured: 24 % (54 % when every return counted)
-    assert q_lo - 0.5 <= z.min() and z.max() <= q_hi + 0.5  # measured: -1.38 ... 9.46 m
+    assert lo - 0.5 <= z.min()  # measured: -1.38 m
+    assert z.max() <= hi + 0.5  # measured: 9.46 m
