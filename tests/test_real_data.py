@@ -208,6 +208,21 @@ def test_shared_scans__map_with_no_options_without_wild_consequents(sub: str) ->
     assert _default_map(sub).wild_consequents == 0
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["cloud00000.xyz", "cloud00002.ply"])
+def test_rotating_sick__masked_map_lies_on_the_ground(name: str) -> None:
+    """The data's README puts the ground at z = -1.0 m. Was, on cloud00000 (returns mostly
+    crowns and facades): robust scale 4.05 m, no obstacle point, masked map -2.13 ... 9.03 m
+    (H through the trees); the scale's upper bound (0.2 m) gives 6 mm and the ground."""
+    result = _default_map(f"rotating-sick-outdoor/{name}")
+    z = _masked(result)
+    assert result.ground is not None
+    assert result.ground.scale_m < 0.05  # measured: 6 mm, 5 mm
+    assert result.ground.obstacle.mean() > 0.5  # measured: 74 %, 70 %
+    assert z.size >= 0.1 * 201**2  # measured: 14 %, 20 %
+    assert z.min() >= -1.6 and z.max() <= -0.2  # measured: -1.39 ... -0.48, -1.13 ... -0.29 m
+
+
 _CLIMBS = (
     "H climbs the wall where no ground return exists: the masked map reaches 9.46 m where the "
     "ground's 99 % quantile is 1.43 m. V counts only the returns within 4 sigma of H (was: every "

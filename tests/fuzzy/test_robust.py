@@ -114,8 +114,29 @@ def test_fit_ground__bad_input() -> None:
         RobustSettings(band=0.0)
     with pytest.raises(ValueError, match="max_iterations"):
         RobustSettings(max_iterations=0)
+    with pytest.raises(ValueError, match=r"max_scale_m must be at least min_scale_m = 0.01 m"):
+        RobustSettings(min_scale_m=0.01, max_scale_m=0.005)
     with pytest.raises(TrainingError, match="no training point inside the universe"):
         fit_ground(_neq(np.zeros((0, 3))))  # not the envelope's "zero-size array" ValueError
+
+
+def test_fit_ground__scale_is_clipped_to_max_scale_m() -> None:
+    """Ground noise of 0.5 m: the scale stops at the bound (0.2 m by default) and follows the
+    data under a wider one (catches a bound that is not applied, or applied as a floor)."""
+    rng = np.random.default_rng(3)
+    x, y = rng.uniform(-10, 10, 20000), rng.uniform(0, 10, 20000)
+    z = _ground(x, y) + rng.normal(0, 0.5, x.size)
+    pts = np.column_stack([x, y, z])
+    assert fit_ground(_neq(pts)).scale_m == RobustSettings().max_scale_m == 0.2
+    wide = fit_ground(_neq(pts), settings=RobustSettings(max_scale_m=2.0)).scale_m
+    assert 0.45 < wide < 0.55
+
+
+def test_fit_ground__a_fit_stopped_at_the_cap_says_so() -> None:
+    pts, _, _ = _scene(block=True)
+    stopped = fit_ground(_neq(pts), settings=RobustSettings(max_iterations=1))
+    assert stopped.iterations == 1 and not stopped.converged
+    assert fit_ground(_neq(pts)).converged
 
 
 def test_fit_ground__a_start_near_the_solution_converges_to_it_in_fewer_iterations() -> None:
@@ -148,7 +169,8 @@ def _dense_irls(
         return np.asarray(np.linalg.solve(system, A.T @ (w * z) + ridge * mean))
 
     def weights(r: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
-        sigma = max(float(np.median(-r[r < 0])) / 0.6744897501960817, s.min_scale_m)
+        sigma = float(np.median(-r[r < 0])) / 0.6744897501960817
+        sigma = min(max(sigma, s.min_scale_m), s.max_scale_m)
         c, t = s.band * sigma, s.taper * sigma
         w = np.where(r > c, (1 - np.minimum((r - c) / t, 1) ** 2) ** 2, 1.0)
         return np.where(r < -c, c / np.abs(r), w), sigma

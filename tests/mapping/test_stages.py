@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pytest
@@ -52,7 +53,24 @@ def test_build_map__robust_fit_ignores_an_obstacle_and_labels_it() -> None:
     summary = robust.summary()
     assert summary["obstacle_points"] == int(g.obstacle.sum())
     assert summary["ground_scale_m"] == g.scale_m
+    assert summary["ground_iterations"] == g.iterations and summary["ground_converged"] is True
     assert "obstacle_points" not in lse.summary()
+
+
+def test_build_map__a_ground_fit_stopped_at_its_cap_warns(monkeypatch: pytest.MonkeyPatch) -> None:
+    import fuzzyterrain.mapping.stages as stages
+    from fuzzyterrain.errors import FitWarning
+    from fuzzyterrain.fuzzy.robust import RobustSettings, fit_ground
+
+    def capped(*args: Any, **kwargs: Any) -> Any:
+        return fit_ground(*args, **kwargs, settings=RobustSettings(max_iterations=1))
+
+    monkeypatch.setattr(stages, "fit_ground", capped)
+    cloud = PointCloud(_ground_with_person())
+    match = r"^the robust ground fit stopped after 1 reweighted solves without converging"
+    with pytest.warns(FitWarning, match=match):
+        result = build_map(cloud, MapConfig.paper(k=3, p=None, train="robust"))
+    assert result.summary()["ground_converged"] is False
 
 
 @dataclass(frozen=True)

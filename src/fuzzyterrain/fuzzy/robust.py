@@ -12,8 +12,14 @@ current surface and a robust scale ``σ``, each point gets the weight ::
 so ground points keep full weight inside the band, points high above the surface lose all pull,
 and gross returns below it keep a bounded pull. ``σ`` is estimated from the points *below* the
 surface only, which obstacles never reach: for a symmetric noise distribution the median of
-``−r`` over ``r < 0`` is ``0.6745 σ`` (Gaussian), hence ``σ = median(−r | r < 0) / 0.6745`` (at
-least ``min_scale_m``). The weighted normal equations are re-solved with the same located points
+``−r`` over ``r < 0`` is ``0.6745 σ`` (Gaussian), hence ``σ = median(−r | r < 0) / 0.6745``,
+clipped to ``[min_scale_m, max_scale_m]``. The upper bound (0.2 m, four times the largest
+scale on any file of ``../shared/data``, 0.045 m on an airborne survey) is a prior on ground
+noise and roughness: without it a scan whose returns are mostly crowns and façades (the rotating
+SICK's ``cloud00000.xyz``: ground near the scanner only) settled at ``σ = 4.05 m`` with ``H``
+through the trees and no obstacle; with it the iterations find the ground and ``σ`` falls to
+6 mm, so the bound shapes the path, not the final scale. The weighted normal equations are
+re-solved with the same located points
 (:meth:`~fuzzyterrain.fuzzy.normal_equations.NormalEquations.reweighted`) until no consequent
 moves by more than ``tol_m`` or ``max_iterations`` is reached. A point is labelled an *obstacle*
 when ``r > (c + t)·σ`` at the end (zero weight).
@@ -36,10 +42,10 @@ start is instead the *lower envelope*: a Huber fit (``w = min(1, cσ/|r|)``, ``�
 low point per sub-cell (:meth:`~fuzzyterrain.fuzzy._reweighting.Reweighting.lows`: the
 ``quantile`` of ``z`` among the points of each of ``subcells × subcells`` parts of every cell).
 Obstacles lie above those low points; the Huber fit bounds the pull of sub-cells without ground
-(it is iterated to 5 mm only: a start). The envelope lies low by construction (≈ 2 cm on the
-simulated scans: the 5 % quantile, and the low side of each sub-cell's terrain), which left about
-half the points above the band in the first iterations. It is therefore *lifted* by the location
-``t`` of the ground above it: the same asymmetric estimator for one constant,
+(it is iterated to 5 mm or 30 solves only: a start). The envelope lies low by construction (≈ 2 cm
+on the simulated scans: the 5 % quantile, and the low side of each sub-cell's terrain), which left
+about half the points above the band in the first iterations. It is therefore *lifted* by the
+location ``t`` of the ground above it: the same asymmetric estimator for one constant,
 ``t ← t + Σ w u / Σ w`` with ``u = r − t`` and the weights and ``σ`` of ``u`` as above, on every
 ``n // 4096``-th residual.
 Started at ``t = 0`` (below the walls) with weights that redescend, the lift stays with the ground
@@ -64,6 +70,9 @@ __all__ = ["GroundFit", "RobustSettings", "fit_ground"]
 
 _MAD_GAUSS = 0.6744897501960817  # median of |N(0, 1)|
 _START_TOL_M = 5e-3  # the start needs no more precision
+_START_ITERATIONS = (
+    30  # nor more solves (run on to 5 mm, a simulated rock's start led the fit onto its top)
+)
 _LIFT_SAMPLE = 4096  # residuals the lift of the start is estimated from
 
 
@@ -77,7 +86,10 @@ class RobustSettings:
         Half-width ``c`` of the full-weight band, in units of ``σ``.
     taper : float, default 2
         Width ``t`` of the taper above the band, in units of ``σ``; obstacles lie above ``c + t``.
-    max_iterations : int, default 30
+    max_iterations : int, default 200
+        Reweighted solves at most. Real scans need up to 104 (an airborne survey whose rules
+        hold roofs: the fit peels them slowly); a cap of 30 left maps 0.1–0.49 m from the
+        converged fit on 5 of 13 shared files. :attr:`GroundFit.converged` tells.
     tol_m : float, default 5e-4
         Convergence: largest change of a consequent between iterations, metres.
     subcells : int, default 2
@@ -88,6 +100,8 @@ class RobustSettings:
         persons, yet not a single multipath return).
     min_scale_m : float, default 1e-3
         Lower bound of ``σ`` (a noise-free scan would otherwise give ``σ = 0``).
+    max_scale_m : float, default 0.2
+        Upper bound of ``σ`` (module docstring); at least ``min_scale_m``.
     depth : int, default 2
         Anderson acceleration of the iterations: extrapolate from the last ``depth`` steps
         (module docstring); 0 gives the plain iterations.
@@ -95,15 +109,22 @@ class RobustSettings:
 
     band: float = checked_field(2.0, Real(lo=0.5, hi=10.0))
     taper: float = checked_field(2.0, Real(lo=0.5, hi=20.0))
-    max_iterations: int = checked_field(30, Integer(lo=1, hi=1000))
+    max_iterations: int = checked_field(200, Integer(lo=1, hi=10_000))
     tol_m: float = checked_field(5e-4, Real(lo=0.0, lo_open=True))
     subcells: int = checked_field(2, Integer(lo=1, hi=1000))
     quantile: float = checked_field(0.05, Real(lo=0.0, hi=1.0))
     min_scale_m: float = checked_field(1e-3, Real(lo=0.0, lo_open=True))
+    max_scale_m: float = checked_field(0.2, Real(lo=0.0, lo_open=True))
     depth: int = checked_field(2, Integer(lo=0, hi=20))
 
     def __post_init__(self) -> None:
         validate_fields(self)
+        if self.max_scale_m < self.min_scale_m:
+            msg = (
+                f"max_scale_m must be at least min_scale_m = {self.min_scale_m:g} m, got "
+                f"{self.max_scale_m:g} m."
+            )
+            raise ValueError(msg)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -140,14 +161,14 @@ class GroundFit:
     equations: NormalEquations
 
 
-def _scale(r: NDArray[np.float64], floor: float) -> float:
+def _scale(r: NDArray[np.float64], s: RobustSettings) -> float:
     k = int(np.count_nonzero(r < 0))  # the negative residuals are the k smallest
     if k == 0:
-        return floor
+        return s.min_scale_m
     h = k // 2  # the median of r[r < 0], as np.median computes it (one partition: fast)
     part = np.partition(r, h)
     median = float(part[h] if k % 2 else (part[:h].max() + part[h]) / 2)
-    return max(-median / _MAD_GAUSS, floor)  # median(−r | r < 0)
+    return min(max(-median / _MAD_GAUSS, s.min_scale_m), s.max_scale_m)  # median(−r | r < 0)
 
 
 def _weights(
@@ -179,14 +200,14 @@ def _envelope(
 
     def huber(a: NDArray[np.float64]) -> tuple[NDArray[np.float64], NormalEquations]:
         r = low.residuals(a)
-        c = s.band * _scale(r, s.min_scale_m)
+        c = s.band * _scale(r, s)
         off = np.flatnonzero(np.abs(r) > c)
         w = np.ones_like(r)
         w[off] = c / np.abs(r[off])
         eq = low.equations(w, off)
         return eq.solve(ridge=ridge, smoothing=smoothing), eq
 
-    a = fixed_point(huber, a, max(s.tol_m, _START_TOL_M), s.max_iterations, s.depth)[0]
+    a = fixed_point(huber, a, max(s.tol_m, _START_TOL_M), _START_ITERATIONS, s.depth)[0]
     return a + _lift(points.residuals(a), s)
 
 
@@ -195,8 +216,8 @@ def _lift(r: NDArray[np.float64], s: RobustSettings) -> float:
     one constant (``t ← t + Σ w u / Σ w``, ``u = r − t``) on a strided sample of the residuals."""
     u = r[:: max(1, r.size // _LIFT_SAMPLE)]
     t = 0.0
-    for _ in range(s.max_iterations):
-        w, _ = _weights(u - t, _scale(u - t, s.min_scale_m), s)
+    for _ in range(_START_ITERATIONS):
+        w, _ = _weights(u - t, _scale(u - t, s), s)
         total = float(w.sum())
         if total <= 0:  # every sampled point far above: nothing to lift to
             break
@@ -257,7 +278,7 @@ def fit_ground(
 
     def irls(a: NDArray[np.float64]) -> tuple[NDArray[np.float64], NormalEquations]:
         r = points.residuals(a)
-        eq = points.equations(*_weights(r, _scale(r, s.min_scale_m), s))
+        eq = points.equations(*_weights(r, _scale(r, s), s))
         return eq.solve(ridge=ridge, smoothing=smoothing), eq
 
     with one_blas_thread():  # once for all solves (each would limit BLAS again)
@@ -265,7 +286,7 @@ def fit_ground(
             a = _envelope(points, ridge, smoothing, s)
         a, eq, iterations, converged = fixed_point(irls, a, s.tol_m, s.max_iterations, s.depth)
     r = points.residuals(a)
-    sigma = _scale(r, s.min_scale_m)
+    sigma = _scale(r, s)
     w, _ = _weights(r, sigma, s)
     r, w = points.in_design_order(r), points.in_design_order(w)
     obstacle = r > (s.band + s.taper) * sigma

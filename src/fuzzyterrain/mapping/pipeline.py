@@ -49,6 +49,7 @@ from fuzzyterrain.mapping.training_checks import (
     has_scanner,
     rules_without_data_follow_neighbours,
     training_problems,
+    unconverged_message,
     wild_consequents,
     wild_message,
 )
@@ -111,7 +112,8 @@ class MapResult:
         """The paper's figures under self-explaining keys (``summary.json``).
 
         The evaluation's keys are ``None`` without an evaluation; a robust fit adds
-        ``obstacle_points`` and ``ground_scale_m``. ``smoothing``, ``smoothing_criterion``,
+        ``obstacle_points``, ``ground_scale_m``, ``ground_iterations`` and ``ground_converged``
+        (of the final fit). ``smoothing``, ``smoothing_criterion``,
         ``universe`` (kind and reason) and ``cell_m`` record what was chosen; with
         ``structure="auto"``, ``structure_search`` records the search
         (:meth:`~fuzzyterrain.fuzzy.structure.StructureSearch.summary`).
@@ -140,6 +142,8 @@ class MapResult:
         if self.ground is not None:
             out["obstacle_points"] = int(np.count_nonzero(self.ground.obstacle))
             out["ground_scale_m"] = self.ground.scale_m
+            out["ground_iterations"] = self.ground.iterations
+            out["ground_converged"] = self.ground.converged
         if self.structure is not None:
             out["structure_search"] = self.structure.summary()
         return {**out, **self.timings_s, "config": asdict(self.config)}
@@ -256,12 +260,12 @@ def build_map(
         surface = rules_without_data_follow_neighbours(surface, train, fit.ground)
     t2 = time.perf_counter()
     wild = wild_consequents(surface.consequents, train[:, 2])
-    if wild:
-        warnings.warn(
-            wild_message(wild, surface.consequents.size, train, fit.smoothing),
-            FitWarning,
-            stacklevel=2,
-        )
+    fit_problems = [
+        wild_message(wild, surface.consequents.size, train, fit.smoothing) if wild else None,
+        None if fit.ground is None else unconverged_message(fit.ground),
+    ]
+    for problem in filter(None, fit_problems):
+        warnings.warn(problem, FitWarning, stacklevel=2)
     h_raw = None  # H at the raw returns, evaluated once for the seen V and the RMSE
     if config.reliability == "seen":
         seen = raw  # with a ground model, only the returns on it (mapping.reliability)

@@ -4,7 +4,8 @@
 fewer than :data:`MIN_TRAINING_POINTS` training points raise
 :class:`~fuzzyterrain.errors.TrainingError`; fewer training points than rules, training points
 below :data:`MIN_KEPT_FRACTION` · p² of the raw points in the universe (sub-sampling that lost
-nearly everything, typically through gross outliers) and wild consequents are reported as
+nearly everything, typically through gross outliers), wild consequents and a robust ground fit
+stopped at its cap of iterations (:func:`unconverged_message`) are reported as
 :class:`~fuzzyterrain.errors.FitWarning`.
 """
 
@@ -30,6 +31,7 @@ __all__ = [
     "has_scanner",
     "rules_without_data_follow_neighbours",
     "training_problems",
+    "unconverged_message",
     "wild_consequents",
     "wild_message",
 ]
@@ -71,6 +73,17 @@ def wild_message(wild: int, n_rules: int, train: NDArray[np.float64], smoothing:
         f"{wild} of {n_rules} elevation consequents lie far outside the training elevations "
         f"[{train[:, 2].min():.2f}, {train[:, 2].max():.2f}] m (rules with little data); the "
         f"masked elevation hides H outside [{low:.2f}, {high:.2f}] m; {remedy}."
+    )
+
+
+def unconverged_message(ground: GroundFit) -> str | None:
+    """The warning about a robust ground fit that stopped at its cap of iterations, or None."""
+    if ground.converged:
+        return None
+    return (
+        f"the robust ground fit stopped after {ground.iterations} reweighted solves without "
+        "converging (a consequent still moved by more than RobustSettings.tol_m): the ground "
+        "surface may lie centimetres from its fixed point where it still moved."
     )
 
 

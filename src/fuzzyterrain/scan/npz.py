@@ -128,7 +128,7 @@ def scan_from_arrays(
         elif value is None:
             limits[key] = defaults[key]
     scan = RangeScan(
-        range_m=arrays["range_m"],  # type: ignore[arg-type]  # any float: masked, then float32
+        range_m=arrays["range_m"],  # any float: masked, then float32
         phi_rad=np.asarray(arrays["phi_rad"], dtype=np.float64),
         psi_rad=np.asarray(arrays["psi_rad"], dtype=np.float64),
         sensor_height_m=height,
