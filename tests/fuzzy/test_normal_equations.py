@@ -8,7 +8,8 @@ import scipy.optimize
 from numpy.typing import NDArray
 
 from fuzzyterrain.errors import TrainingError
-from fuzzyterrain.fuzzy.normal_equations import NormalEquations, laplacian_gram, laplacian_matrix
+from fuzzyterrain.fuzzy.laplacian import laplacian_gram, laplacian_matrix
+from fuzzyterrain.fuzzy.normal_equations import NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.smoothing_path import smoothing_path
 from fuzzyterrain.fuzzy.sugeno import activations

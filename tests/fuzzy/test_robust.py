@@ -154,7 +154,7 @@ def _dense_irls(
     pts: NDArray[np.float64], smoothing: float, ridge: float = 1e-6
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], float, int]:
     """The module docstring's IRLS with a dense design and ``np.linalg.solve`` (the oracle)."""
-    from fuzzyterrain.fuzzy.normal_equations import laplacian_matrix
+    from fuzzyterrain.fuzzy.laplacian import laplacian_matrix
 
     x, y, z = pts.T
     mx, my = PART.x.memberships(x), PART.y.memberships(y)

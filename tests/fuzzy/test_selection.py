@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from fuzzyterrain.fuzzy.normal_equations import NormalEquations, laplacian_matrix
+from fuzzyterrain.fuzzy.laplacian import laplacian_matrix
+from fuzzyterrain.fuzzy.normal_equations import NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.selection import choose_smoothing
 from fuzzyterrain.fuzzy.smoothing_path import smoothing_path

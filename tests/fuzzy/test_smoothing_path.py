@@ -7,7 +7,8 @@ import pytest
 from numpy.typing import NDArray
 
 from fuzzyterrain.errors import TrainingError
-from fuzzyterrain.fuzzy.normal_equations import NormalEquations, laplacian_matrix
+from fuzzyterrain.fuzzy.laplacian import laplacian_matrix
+from fuzzyterrain.fuzzy.normal_equations import NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.smoothing_path import posterior_std, smoothing_path
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface, activations

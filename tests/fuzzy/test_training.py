@@ -5,7 +5,8 @@ import pytest
 from scipy.interpolate import LSQBivariateSpline
 
 from fuzzyterrain.errors import TrainingError
-from fuzzyterrain.fuzzy.normal_equations import NormalEquations, laplacian_matrix
+from fuzzyterrain.fuzzy.laplacian import laplacian_matrix
+from fuzzyterrain.fuzzy.normal_equations import NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.fuzzy.training import fit_elevation

@@ -24,7 +24,8 @@ from numpy.typing import ArrayLike, NDArray
 from fuzzyterrain._checks import real
 from fuzzyterrain.errors import TrainingError
 from fuzzyterrain.fuzzy._threads import one_blas_thread
-from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations, laplacian_gram
+from fuzzyterrain.fuzzy.laplacian import laplacian_gram
+from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.sugeno import activations
 
 __all__ = ["SmoothingPath", "posterior_std", "smoothing_path"]

@@ -14,7 +14,7 @@ pulls the consequents toward the mean ``z̄`` of the targets used, not toward 0,
 data take the mean elevation and translating the points and peaks in x, y or z translates the
 fitted surface (up to rounding); MATLAB's ridge toward 0 is not translation-invariant. ``L``
 stacks the discrete Laplacians along x and y of the consequent grid
-(:func:`~fuzzyterrain.fuzzy.normal_equations.laplacian_matrix`; a plane has ``L a = 0``, so
+(:func:`~fuzzyterrain.fuzzy.laplacian.laplacian_matrix`; a plane has ``L a = 0``, so
 smoothing never bends it); ``M`` is its number of rows, so ``smoothing`` weighs the mean squared
 Laplacian against the mean squared residual and is independent of the number of points.
 """
