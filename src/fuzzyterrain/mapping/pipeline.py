@@ -19,23 +19,20 @@ is optional (``build_map(..., evaluate=False)`` skips it). The robust fitter add
 
 from __future__ import annotations
 
-import math
 import time
 import warnings
-from dataclasses import asdict, dataclass, replace
-from typing import TYPE_CHECKING, Any
+from dataclasses import replace
 
 import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain.errors import FitWarning, InputWarning, ScanFormatError
 from fuzzyterrain.fuzzy.partition import UnevenPartition
-from fuzzyterrain.fuzzy.robust import GroundFit
 from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.frame import frame_of
 from fuzzyterrain.mapping.ground_layers import with_ground_layers
-from fuzzyterrain.mapping.metrics import Evaluation, evaluate_inside
+from fuzzyterrain.mapping.metrics import evaluate_inside
 from fuzzyterrain.mapping.reliability import (
     SEEN_BAND,
     check_cell_m,
@@ -43,6 +40,7 @@ from fuzzyterrain.mapping.reliability import (
     fit_seen,
     ground_returns,
 )
+from fuzzyterrain.mapping.result import MapResult
 from fuzzyterrain.mapping.stages import FITTERS, ScanSource, choose_structure, source_stages
 from fuzzyterrain.mapping.training_checks import (
     elevation_limits,
@@ -56,97 +54,11 @@ from fuzzyterrain.mapping.training_checks import (
 from fuzzyterrain.mapping.universe import choose_universe, universe_coverage_message
 from fuzzyterrain.subsample.result import Subsample
 
-if TYPE_CHECKING:
-    from fuzzyterrain.fuzzy.structure import StructureSearch
-
 __all__ = [
     "MapResult",
     "build_map",
     "universe_points",
 ]
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class MapResult:
-    """Output of :func:`build_map`.
-
-    Attributes
-    ----------
-    map : FuzzyElevationMap
-    sample : Subsample
-        The sub-sampled points (training points are those of them in the universe).
-    evaluation : Evaluation or None
-        Errors against all raw points in the universe; ``None`` with ``evaluate=False``.
-    config : MapConfig
-    timings_s : dict of str to float
-        Seconds per stage (see :func:`build_map`).
-    wild_consequents : int
-        Consequents far outside the training elevations (see
-        :func:`~fuzzyterrain.mapping.training_checks.wild_consequents`).
-    ground : GroundFit or None
-        With ``train="robust"``: per-training-point weights, residuals and obstacle labels (in the
-        order of the sample's points in the universe) and the noise scale ``σ``; else ``None``.
-    smoothing : float
-        The smoothing weight of the elevation fit.
-    smoothing_criterion : {"fixed", "reml"}
-        How it was chosen.
-    universe : str
-        How the universe and the cell were chosen (``kind: reason``).
-    structure : StructureSearch or None
-        The search of ``MapConfig.structure="auto"`` (``None`` for the fixed structure).
-    """
-
-    map: FuzzyElevationMap
-    sample: Subsample
-    evaluation: Evaluation | None
-    config: MapConfig
-    timings_s: dict[str, float]
-    wild_consequents: int = 0
-    ground: GroundFit | None = None
-    smoothing: float = 0.0
-    smoothing_criterion: str = "fixed"
-    universe: str = "not recorded"
-    structure: StructureSearch | None = None
-
-    def summary(self) -> dict[str, Any]:
-        """The paper's figures under self-explaining keys (``summary.json``).
-
-        The evaluation's keys are ``None`` without an evaluation; a robust fit adds
-        ``obstacle_points``, ``ground_scale_m``, ``ground_iterations`` and ``ground_converged``
-        (of the final fit). ``smoothing``, ``smoothing_criterion``,
-        ``universe`` (kind and reason) and ``cell_m`` record what was chosen; with
-        ``structure="auto"``, ``structure_search`` records the search
-        (:meth:`~fuzzyterrain.fuzzy.structure.StructureSearch.summary`).
-        """
-        ev = self.evaluation
-        part = self.map.partition
-        reliable_rmse = None if ev is None or math.isnan(ev.reliable_rmse_m) else ev.reliable_rmse_m
-        out: dict[str, Any] = {
-            "rmse_m": None if ev is None else ev.rmse_m,
-            "raw_points_in_universe": None if ev is None else ev.raw_points_in_universe,
-            "training_points": self.map.training_points,
-            "rules": part.n_rules,
-            "rule_grid": f"{part.shape[0]}x{part.shape[1]}",
-            "parameters": part.n_parameters,
-            "max_abs_error_m": None if ev is None else ev.max_abs_error_m,
-            "reliable_rmse_m": reliable_rmse,
-            "reliable_raw_points": None if ev is None else ev.reliable_points,
-            "subsample_method": self.sample.method,
-            "subsampled_points": self.sample.n_points,
-            "wild_consequents": self.wild_consequents,
-            "smoothing": self.smoothing,
-            "smoothing_criterion": self.smoothing_criterion,
-            "universe": self.universe,
-            "cell_m": self.map.cell_m,
-        }
-        if self.ground is not None:
-            out["obstacle_points"] = int(np.count_nonzero(self.ground.obstacle))
-            out["ground_scale_m"] = self.ground.scale_m
-            out["ground_iterations"] = self.ground.iterations
-            out["ground_converged"] = self.ground.converged
-        if self.structure is not None:
-            out["structure_search"] = self.structure.summary()
-        return {**out, **self.timings_s, "config": asdict(self.config)}
 
 
 def universe_points(source: ScanSource, partition: UnevenPartition) -> NDArray[np.float64]:
