@@ -2,14 +2,21 @@
 
 from __future__ import annotations
 
+import argparse
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from fuzzyterrain.cli.main import cli_message, main
-from fuzzyterrain.errors import OutputExistsError, ScanFormatError
+from fuzzyterrain.cli.main import build_parser, main
+from fuzzyterrain.cli.vocabulary import in_cli_terms, option_table
+
+
+def _map_table() -> dict[str, argparse.Action]:
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return option_table(sub.choices["map"])
 
 
 @pytest.mark.parametrize(
@@ -20,16 +27,65 @@ from fuzzyterrain.errors import OutputExistsError, ScanFormatError
             "output 'force=True' already exists; pass --force to replace it.",
         ),
         ("'s.npz' already exists (pass overwrite=True to replace it).", "(pass --force to"),
-        ("'a' exists and is not a file; not replacing it even with force=True.", "with --force."),
+        (
+            "use universe='extent' (the box) or u_max_m=20 (80 %)",
+            "use --universe extent (the box) or --u-max 20 (80 %)",
+        ),
+        (
+            "use fewer rules (k) or a smaller universe (u_max_m)",
+            "(--k) or a smaller universe (--u-max)",
+        ),
+        ("the scanner origin (origin_m, PCD VIEWPOINT)", "(--origin, PCD VIEWPOINT)"),
+        ("the scanner's position (origin_m) here", "the scanner's position (--origin) here"),
+        ("must be > 0, or None; cell_m=None", "or None; --cell none"),
+        ("a step (step_m) and ridge=1e-6", "a step (--grid-step) and ridge=1e-6"),
     ],
 )
-def test_cli_message__names_the_option_of_the_remedy(message: str, expected: str) -> None:
-    assert expected in cli_message(OutputExistsError(message))
+def test_in_cli_terms__names_the_option_of_each_parameter(message: str, expected: str) -> None:
+    """Catches a rewrite inside a quoted path, of a name no option sets (ridge), of prose
+    (None as a word), and a unit suffix or alias not followed to its option."""
+    assert expected in in_cli_terms(message, _map_table())
 
 
-def test_cli_message__leaves_other_errors_alone() -> None:
-    text = "s.pcd: bad header; force=True"
-    assert cli_message(ScanFormatError(text)) == text
+def test_option_table__every_model_option_of_map_config_is_found() -> None:
+    from dataclasses import fields
+
+    from fuzzyterrain._checks import field_option
+    from fuzzyterrain.mapping.config import MapConfig
+
+    table = _map_table()
+    for f in fields(MapConfig):
+        option = field_option(f)
+        if option is not None and option.cli is not None:
+            assert option.cli in table[f.name].option_strings
+
+
+def test_main__a_warning_names_the_option_not_the_parameter(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A cloud 40 m away from its origin: few returns in the universe; the remedy is an option."""
+    rng = np.random.default_rng(0)
+    xyz = np.c_[rng.uniform(-3, 3, 500), rng.uniform(1, 4, 500), rng.normal(-1, 0.01, 500)]
+    far = np.c_[rng.uniform(30, 40, 40000), rng.uniform(30, 40, 40000), rng.normal(-1, 0.01, 40000)]
+    path = tmp_path / "c.xyz"
+    np.savetxt(path, np.vstack([xyz, far]))
+    code = main(
+        [
+            "map",
+            str(path),
+            "--out",
+            str(tmp_path / "o"),
+            "--universe",
+            "around",
+            "--u-max",
+            "5",
+            "--format",
+            "json",
+        ]
+    )
+    err = capsys.readouterr().err
+    assert code == 0
+    assert "--u-max" in err and "u_max_m" not in err and "universe='" not in err
 
 
 def test_main__existing_output_names_the_flag(

@@ -46,6 +46,7 @@ def _usage_exit(
         ["--time", "2"],
         ["--rotation-axis", "x"],
         ["--resolution-deg", "0.25", "0.5"],
+        ["--units", "m"],
     ],
 )
 def test_map__cloud_options_on_npz_are_usage_errors_before_reading(
@@ -74,6 +75,7 @@ def test_map__cloud_options_on_npz_are_usage_errors_before_reading(
         ("c.e57", ["--index", "1", "--time", "2"], "--topic/--time apply to ROS bags"),
         ("c.ply", ["--rotation-axis", "0,0,0"], "--rotation-axis: rotation_axis must be a"),
         ("c.ply", ["--rotation-axis", "w"], "--rotation-axis: rotation_axis must be one of"),
+        ("c.pcd", ["--units", "ft"], "--units applies to LAS/LAZ files only."),
     ],
 )
 def test_map__contradictions_are_usage_errors_before_reading(
@@ -149,6 +151,13 @@ def test_reproduce__negative_min_range_is_refused_while_parsing(
         main(["reproduce", str(scan), "--out", str(out), "--min-range", "-0.5"])
     assert exc.value.code == 2 and "argument --min-range" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_units__cli_choices_are_the_las_readers() -> None:
+    from fuzzyterrain.cli.map_options import LAS_UNITS as CLI_UNITS
+    from fuzzyterrain.scan.readers._las_units import LAS_UNITS
+
+    assert CLI_UNITS == LAS_UNITS
 
 
 def test_range_limit__cli_and_library_agree() -> None:

@@ -64,19 +64,33 @@ def _se(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.asarray(np.sqrt(2 * s2) / s1).reshape(PART.shape)
 
 
-def test_local_residual_variance__unbiased_with_few_points_a_rule() -> None:
-    """Gaussian noise of σ = 2 cm, 15 points a rule (the fit takes 28 of 420 degrees of freedom,
-    6.7 %), 300 draws: the mean of σⱼ² / σ² over rules and draws is 1 within 3 standard errors
-    (sd 0.2 % here). Catches a missing leverage correction (RSS over Σ φ w: 0.93)."""
+def test_local_residual_variance__is_the_local_mean_of_refits_without_each_point() -> None:
+    """The oracle: 420 refits, each without one point, and that point's error under it; every
+    rule's variance is the strength-weighted mean of those squared errors (1e-6 relative: the
+    ridge's pull toward the data's mean changes a little without a point). Catches in-sample
+    residuals (their mean is 14 % lower here, 15 points a rule), a leverage of the wrong
+    point, and the residuals over residual degrees of freedom of the earlier layer."""
     rng = np.random.default_rng(0)
-    ratios = []
-    for _ in range(300):
-        x, y = rng.uniform(-10, 10, 420), rng.uniform(0, 10, 420)
-        z = 0.1 + 0.02 * x - 0.03 * y + rng.normal(0, 0.02, x.size)
-        g, path = _unit_fit(x, y, z)
-        ratios.append(local_residual_variance(g, path, smoothing=0.0).ravel() / 0.02**2)
-    r = np.concatenate(ratios)
-    assert abs(r.mean() - 1) < 3 * r.std() / np.sqrt(r.size)
+    x, y = rng.uniform(-10, 10, 420), rng.uniform(0, 10, 420)
+    z = 0.1 + 0.02 * x - 0.03 * y + 0.05 * np.sin(x) + rng.normal(0, 0.02, x.size)
+    g, path = _unit_fit(x, y, z)
+    loo = np.empty_like(z)
+    for i in range(z.size):
+        keep = np.arange(z.size) != i
+        a = NormalEquations.from_points(PART, x[keep], y[keep], z[keep]).solve(ridge=1e-9)
+        loo[i] = z[i] - combine(activations(PART, x[i : i + 1], y[i : i + 1]), a)[0]
+    act = activations(PART, x, y)
+    num, den = np.zeros(PART.n_rules), np.zeros(PART.n_rules)
+    for rule, strength in zip(act.rule, act.strength, strict=True):
+        num += np.bincount(rule, strength * loo**2, minlength=PART.n_rules)
+        den += np.bincount(rule, strength, minlength=PART.n_rules)
+    want = (num / den).reshape(PART.shape)
+    got = local_residual_variance(g, path, smoothing=0.0)
+    np.testing.assert_allclose(got, want, rtol=1e-6)
+    in_sample = np.zeros(PART.n_rules)
+    for rule, strength in zip(act.rule, act.strength, strict=True):
+        in_sample += np.bincount(rule, strength * g.residuals_m**2, minlength=PART.n_rules)
+    assert np.mean(in_sample / den) < 0.9 * np.mean(want)  # measured: 0.86
 
 
 def _halves(n: int, seed: int) -> np.ndarray:

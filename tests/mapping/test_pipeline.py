@@ -86,7 +86,7 @@ def test_build_map__no_point_in_universe_is_a_clear_error() -> None:
         ScanFormatError,
         match=r"<array>: the scan has no return inside the universe x in \[-5, 5\] m, y in "
         r"\[0, 5\] m; the data span x in \[-2\.01278, 1\.81325\], y in \[10\.7931, 11\.415\] m "
-        r"in the map frame: use universe='auto' \(from the data\) or a u_max_m that reaches",
+        r"in the map frame: use universe='auto' \(from the data\) or a universe that reaches",
     ):
         build_map(scan, MapConfig.paper(u_max_m=5.0))
 

@@ -26,6 +26,22 @@ def test_read_las__autzen_feet_are_converted_to_metres(real_data: Path) -> None:
     np.testing.assert_allclose(us, stored.xyz_m * 1200 / 3937, rtol=1e-15)
 
 
+def test_read__units_reach_the_las_reader(real_data: Path) -> None:
+    """``read(units=...)``, which the CLI's ``--units`` calls: the stored numbers, silently
+    (catches the option dropped on its way: the file would be converted, with a warning)."""
+    import warnings
+
+    from fuzzyterrain.scan.read import read
+
+    path = real_data / "third-party" / "autzen_trim.laz"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", InputWarning)  # no feet warning with units given
+        warnings.filterwarnings("ignore", ".*coordinates reach", InputWarning)
+        warnings.filterwarnings("ignore", ".*the scanner origin", InputWarning)
+        stored = read(path, units="m")
+    np.testing.assert_allclose(np.ptp(stored.points()[:, 0]), 1177.46, atol=0.01)  # feet
+
+
 def test_read_las__metre_files_are_not_scaled(real_data: Path) -> None:
     path = real_data / "third-party" / "lone-star.laz"  # GeoKeys without a unit: metres
     np.testing.assert_array_equal(read_las(path).xyz_m, read_las(path, units="m").xyz_m)

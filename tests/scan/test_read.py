@@ -76,6 +76,8 @@ def test_read__point_cloud_as_read_point_cloud(tmp_path: Path, writers: ModuleTy
         ("c.npy", {"index": 0}, r"^index applies to ROS bags and E57 files only\.$"),
         ("b.bag", {"index": 1, "time_s": 2.0}, r"^give index or time_s, not both\.$"),
         ("c.ply", {"rotation_axis": "w"}, r"^rotation_axis must be one of"),
+        ("c.pcd", {"units": "m"}, r"^units applies to LAS/LAZ files only\.$"),
+        ("s.npz", {"units": "m"}, r"^units: for point clouds and bags only"),
     ],
 )
 def test_read__options_that_do_not_apply_are_refused_before_reading(

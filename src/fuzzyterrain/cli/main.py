@@ -20,11 +20,11 @@ import signal
 import sys
 import threading
 import warnings
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from types import FrameType
 
-from fuzzyterrain.errors import OutputExistsError
+from fuzzyterrain.cli.vocabulary import in_cli_terms, option_table
 
 __all__ = ["main"]
 
@@ -123,23 +123,30 @@ class _Formatter(logging.Formatter):
         return f"fuzzyterrain: {record.levelname.lower()}: {' '.join(text.split())}"
 
 
-def _show_warning(
-    message: Warning | str,
-    category: type[Warning],
-    filename: str,
-    lineno: int,
-    file: object = None,
-    line: str | None = None,
-) -> None:
-    print(f"fuzzyterrain: warning: {' '.join(str(message).split())}", file=sys.stderr)
+def _warning_printer(table: dict[str, argparse.Action]) -> Callable[..., None]:
+    """A ``warnings.showwarning`` that prints one ``fuzzyterrain: warning: ...`` line in the
+    CLI's terms (:func:`~fuzzyterrain.cli.vocabulary.in_cli_terms`)."""
+
+    def show(
+        message: Warning | str,
+        category: type[Warning],
+        filename: str,
+        lineno: int,
+        file: object = None,
+        line: str | None = None,
+    ) -> None:
+        text = in_cli_terms(" ".join(str(message).split()), table)
+        print(f"fuzzyterrain: warning: {text}", file=sys.stderr)
+
+    return show
 
 
 @contextlib.contextmanager
-def _console(*, quiet: bool, debug: bool) -> Iterator[None]:
+def _console(*, quiet: bool, debug: bool, table: dict[str, argparse.Action]) -> Iterator[None]:
     """Log records and Python warnings to stderr for one run, then restore the previous state.
 
     ``quiet`` keeps errors only (no info, no warnings); ``debug`` leaves Python warnings in their
-    standard form (with file and line).
+    standard form (with file and line); else they name the options of ``table``.
     """
     root = logging.getLogger()
     handler = logging.StreamHandler(sys.stderr)
@@ -157,28 +164,11 @@ def _console(*, quiet: bool, debug: bool) -> Iterator[None]:
 
                 warnings.simplefilter("default", FuzzyTerrainWarning)
                 if not debug:
-                    warnings.showwarning = _show_warning
+                    warnings.showwarning = _warning_printer(table)
             yield
     finally:
         root.removeHandler(handler)
         root.setLevel(old_level)
-
-
-#: Library parameters named at the end of an error's message -> the option that sets them.
-_OPTION_OF = {OutputExistsError: (("force=True", "--force"), ("overwrite=True", "--force"))}
-
-
-def cli_message(exc: BaseException) -> str:
-    """The message of a library error in the CLI's terms: a remedy naming a parameter
-    (``pass force=True``) names the option instead (``pass --force``)."""
-    text = str(exc)
-    for cls, pairs in _OPTION_OF.items():
-        if isinstance(exc, cls):
-            for parameter, option in pairs:
-                head, found, tail = text.rpartition(parameter)  # the remedy ends the message
-                if found:
-                    return f"{head}{option}{tail}"
-    return text
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -188,11 +178,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help(sys.stderr)
         return 2
-    with _console(quiet=args.quiet, debug=args.debug):
-        return _run(args)
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    table = option_table(sub.choices[args.command])
+    with _console(quiet=args.quiet, debug=args.debug, table=table):
+        return _run(args, table)
 
 
-def _run(args: argparse.Namespace) -> int:
+def _run(args: argparse.Namespace, table: dict[str, argparse.Action]) -> int:
     """Run the chosen subcommand; its errors become one line on stderr and the exit code."""
     from fuzzyterrain.cli.usage import UsageError
     from fuzzyterrain.errors import FuzzyTerrainError
@@ -206,7 +198,7 @@ def _run(args: argparse.Namespace) -> int:
     except (FuzzyTerrainError, OSError, ValueError) as exc:
         if args.debug:
             raise
-        print(f"fuzzyterrain: error: {cli_message(exc)}", file=sys.stderr)
+        print(f"fuzzyterrain: error: {in_cli_terms(str(exc), table)}", file=sys.stderr)
         return 1
     except MemoryError as exc:
         if args.debug:

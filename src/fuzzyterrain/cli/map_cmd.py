@@ -54,6 +54,7 @@ _FLAGS = {
     "topic": "--topic",
     "index": "--index",
     "time_s": "--time",
+    "units": "--units",
 }
 
 
@@ -145,6 +146,7 @@ def run(args: argparse.Namespace) -> int:
         index=args.index,
         origin_m=args.origin,
         time_s=args.time,
+        units=args.units,
         min_range_m=args.min_range,
         max_range_m=args.max_range,
         max_height_m=args.max_height,
@@ -170,6 +172,7 @@ def map_command(
     index: int | None = None,
     origin_m: tuple[float, float, float] | None = None,
     time_s: float | None = None,
+    units: str | None = None,
     min_range_m: float | None = None,
     max_range_m: float | None = None,
     max_height_m: float | None = None,
@@ -230,6 +233,7 @@ def map_command(
         "topic": topic,
         "index": index,
         "time_s": time_s,
+        "units": units,
     }
     problem = _source_problem(scan, options)
     if problem is not None:

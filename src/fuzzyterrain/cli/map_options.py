@@ -26,6 +26,9 @@ _FORMAT_HELP = (
 )
 
 
+LAS_UNITS = ("auto", "m", "ft", "us-ft")
+
+
 def _triple(text: str) -> tuple[float, float, float]:
     try:
         values = tuple(float(v) for v in text.split(","))
@@ -61,6 +64,12 @@ def add_map_arguments(p: argparse.ArgumentParser) -> None:
         help="raw angular resolutions (default: inferred)",
     )
     c.add_argument("--topic", help="bag topic with sensor_msgs/PointCloud2")
+    c.add_argument(
+        "--units",
+        choices=LAS_UNITS,  # = scan.readers._las_units.LAS_UNITS (tested), not imported: slow
+        help="LAS/LAZ: unit of the stored coordinates, converted to metres (default auto: the "
+        "header's, metres if it declares none)",
+    )
     c.add_argument(
         "--index", type=argument_type(Integer(lo=0)), help="message index in the topic (default 0)"
     )

@@ -82,8 +82,8 @@ def unconverged_message(ground: GroundFit) -> str | None:
         return None
     return (
         f"the robust ground fit stopped after {ground.iterations} reweighted solves without "
-        "converging (a consequent still moved by more than RobustSettings.tol_m): the ground "
-        "surface may lie centimetres from its fixed point where it still moved."
+        "converging (a consequent still moved by more than the tolerance, 0.5 mm by default): "
+        "the ground surface may lie centimetres from its fixed point where it still moved."
     )
 
 
@@ -125,7 +125,7 @@ def training_problems(
             msg += (
                 f"; the data span x in [{lo[0]:.6g}, {hi[0]:.6g}], y in [{lo[1]:.6g}, "
                 f"{hi[1]:.6g}] m in the map frame: use universe='auto' (from the data) or a "
-                "u_max_m that reaches them"
+                "universe that reaches them (u_max_m)"
             )
         msg += "."
         raise ScanFormatError(msg)

@@ -34,6 +34,7 @@ CLOUD_OPTIONS = (
     "topic",
     "index",
     "time_s",
+    "units",
 )
 """Options of :func:`read` for point clouds and bags only."""
 
@@ -114,6 +115,9 @@ def check_read_options(
     if "index" in given and kind != "bag" and Path(path).suffix.lower() != ".e57":
         msg = f"{name('index')} applies to ROS bags and E57 files only."
         raise ValueError(msg)
+    if "units" in given and Path(path).suffix.lower() not in (".las", ".laz"):
+        msg = f"{name('units')} applies to LAS/LAZ files only."
+        raise ValueError(msg)
     axis = options.get("rotation_axis")
     if axis is not None:
         try:
@@ -137,6 +141,7 @@ def read(
     topic: str | None = None,
     index: int | None = None,
     time_s: float | None = None,
+    units: str | None = None,
     progress: Callable[[int, int, str], None] | None = None,
 ) -> RangeScan | PointCloud:
     """Read any supported scan file: a range image, a point cloud or a ROS bag.
@@ -153,10 +158,10 @@ def read(
         Range images only: drop returns farther than this (default the file's limit).
     max_height_m : float, optional
         Drop points higher than this above the map origin (ceilings, canopies), metres.
-    transform, frame, rotation_axis, resolution_rad, origin_m, topic, index, time_s
+    transform, frame, rotation_axis, resolution_rad, origin_m, topic, index, time_s, units
         Point clouds and bags only; see :func:`~fuzzyterrain.scan.readers.read_point_cloud`
         (``frame`` default ``"paper"``). ``topic`` and ``time_s`` apply to bags, ``index`` to
-        bags and E57 files.
+        bags and E57 files, ``units`` to LAS/LAZ files.
     progress : callable ``(done, total, label)``, optional
         Progress callback while a bag or a LAS/LAZ file is read.
 
@@ -184,6 +189,7 @@ def read(
         "topic": topic,
         "index": index,
         "time_s": time_s,
+        "units": units,
     }
     check_read_options(
         path,
@@ -209,6 +215,7 @@ def read(
             time_s=time_s,
             min_range_m=min_range_m,
             max_height_m=max_height_m,
+            units=units,
             progress=progress,
         )
     from fuzzyterrain.scan.npz import read_scan

@@ -50,6 +50,7 @@ def _read_input(
     topic: str | None,
     index: int | None,
     time_s: float | None,
+    units: str | None,
     progress: Callable[[int, int, str], None] | None,
 ) -> PointCloud:
     is_bag_dir = p.is_dir() and (p / "metadata.yaml").is_file()
@@ -69,13 +70,16 @@ def _read_input(
         if value is not None:
             msg = f"{name} applies to ROS bags only, got {name}={value!r} for {p}."
             raise ValueError(msg)
+    if units is not None and suffix not in (".las", ".laz"):
+        msg = f"units applies to LAS/LAZ files only, got units={units!r} for {p}."
+        raise ValueError(msg)
     if suffix == ".e57":
         return read_e57(p, index=index)
     if index is not None:
         msg = f"index applies to ROS bags and E57 files only, got index={index!r} for {p}."
         raise ValueError(msg)
     if suffix in (".las", ".laz"):
-        return read_las(p, progress=progress)  # chunked: reports progress
+        return read_las(p, units=units or "auto", progress=progress)  # chunked: reports progress
     reader = _PLAIN.get(suffix)
     if reader is None:
         msg = f"{p}: unknown point-cloud suffix {suffix!r}; must be one of {list(CLOUD_SUFFIXES)}."
@@ -114,6 +118,7 @@ def read_point_cloud(
     time_s: float | None = None,
     min_range_m: float | None = None,
     max_height_m: float | None = None,
+    units: str | None = None,
     progress: Callable[[int, int, str], None] | None = None,
 ) -> PointCloud:
     """Read a point cloud, move it to the map frame and filter it.
@@ -149,6 +154,9 @@ def read_point_cloud(
         Drop points closer than this to the scanner (robot self-hits).
     max_height_m : float, optional
         Drop points whose map-frame Z is above this (ceilings, canopies).
+    units : {"auto", "m", "ft", "us-ft"}, optional
+        LAS/LAZ only: the unit of the stored coordinates (see
+        :func:`~fuzzyterrain.scan.readers.las.read_las`); default ``"auto"``, the header's.
     progress : callable ``(done, total, label)``, optional
         Progress callback while a bag or a LAS/LAZ file is read (messages or points).
 
@@ -182,7 +190,7 @@ def read_point_cloud(
         msg = f"Point-cloud file {str(p)!r} does not exist."
         raise FileNotFoundError(msg)
     to_map = map_from_input(transform, frame=frame)
-    cloud = _read_input(p, topic=topic, index=index, time_s=time_s, progress=progress)
+    cloud = _read_input(p, topic=topic, index=index, time_s=time_s, units=units, progress=progress)
     if rotation_axis is not None or origin_m is not None or resolution_rad is not None:
         cloud = replace(
             cloud,
