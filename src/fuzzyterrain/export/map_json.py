@@ -132,6 +132,9 @@ def write_json_atomic(path: str | os.PathLike[str], payload: dict[str, Any]) -> 
 def save_map(path: str | os.PathLike[str], fuzzy_map: FuzzyElevationMap) -> Path:
     """Write ``map.json`` (atomically). Returns the path.
 
+    The file holds ``H``, ``V`` and the surface layers; function layers (the robust fit's
+    ``elevation_std_m`` and ``obstacle_height_m``) are not saved: the gridded outputs hold them.
+
     Raises
     ------
     TypeError
