@@ -54,7 +54,25 @@ def test_build_map__robust_fit_ignores_an_obstacle_and_labels_it() -> None:
     assert summary["obstacle_points"] == int(g.obstacle.sum())
     assert summary["ground_scale_m"] == g.scale_m
     assert summary["ground_iterations"] == g.iterations and summary["ground_converged"] is True
+    assert summary["universe_m"] == {"x": [-10.0, 10.0], "y": [0.0, 10.0]}
+    assert summary["frame"]["origin"] == "scanner" and summary["frame"]["convention"] == "paper"
+    assert summary["reliable_area_fraction"] > 0.95  # returns everywhere: measured 0.99
     assert "obstacle_points" not in lse.summary()
+
+
+def test_reliable_area_fraction__is_the_share_of_the_universe_seen() -> None:
+    """Returns on the left half only: half the universe is reliable with the seen V (measured
+    0.504; catches the share of nodes with any V > 0, 0.99)."""
+    from fuzzyterrain.mapping.result import reliable_area_fraction
+
+    pts = _ground_with_person()
+    config = MapConfig.paper(k=3, p=None, train="robust", reliability="seen")
+    left = build_map(PointCloud(pts[pts[:, 0] < 0]), config)
+    share = reliable_area_fraction(left.map)
+    assert 0.48 < share < 0.53
+    assert left.summary()["reliable_area_fraction"] == share
+    with pytest.raises(TypeError, match="fuzzy_map must be a FuzzyElevationMap"):
+        reliable_area_fraction(left)  # type: ignore[arg-type]
 
 
 def test_build_map__a_ground_fit_stopped_at_its_cap_warns(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -18,7 +18,22 @@ from fuzzyterrain.subsample.result import Subsample
 if TYPE_CHECKING:
     from fuzzyterrain.fuzzy.structure import StructureSearch
 
-__all__ = ["MapResult"]
+__all__ = ["MapResult", "reliable_area_fraction"]
+
+
+def reliable_area_fraction(fuzzy_map: FuzzyElevationMap) -> float:
+    """Share of the universe where ``V ≥ v_min``: of the centres of the occupancy cells (cells
+    of ``cell_m`` tiling the universe, at most 1000 a side)."""
+    if not isinstance(fuzzy_map, FuzzyElevationMap):
+        msg = f"fuzzy_map must be a FuzzyElevationMap, got {type(fuzzy_map).__name__}."
+        raise TypeError(msg)
+    x0, x1, y0, y1 = fuzzy_map.partition.bounds_m
+    nx, ny = (min(max(round((b - a) / fuzzy_map.cell_m), 1), 1000) for a, b in ((x0, x1), (y0, y1)))
+    x = x0 + (np.arange(nx) + 0.5) * (x1 - x0) / nx
+    y = y0 + (np.arange(ny) + 0.5) * (y1 - y0) / ny
+    gx, gy = np.meshgrid(x, y, indexing="ij")
+    v = fuzzy_map.reliability(gx.ravel(), gy.ravel())
+    return float(np.count_nonzero(v >= fuzzy_map.v_min) / v.size)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -68,8 +83,11 @@ class MapResult:
 
         The evaluation's keys are ``None`` without an evaluation; a robust fit adds
         ``obstacle_points``, ``ground_scale_m``, ``ground_iterations`` and ``ground_converged``
-        (of the final fit). ``smoothing``, ``smoothing_criterion``,
-        ``universe`` (kind and reason) and ``cell_m`` record what was chosen; with
+        (of the final fit). ``smoothing``, ``smoothing_criterion``, ``universe`` (kind and
+        reason), ``universe_m`` (its bounds), ``cell_m`` and ``frame`` (convention, origin,
+        frame id, the transform from the input's coordinates) record what was chosen;
+        ``reliable_area_fraction`` is the share of the universe where ``V ≥ v_min`` (at the
+        centres of the occupancy cells); with
         ``structure="auto"``, ``structure_search`` records the search
         (:meth:`~fuzzyterrain.fuzzy.structure.StructureSearch.summary`).
         """
@@ -92,7 +110,15 @@ class MapResult:
             "smoothing": self.smoothing,
             "smoothing_criterion": self.smoothing_criterion,
             "universe": self.universe,
+            "universe_m": {"x": list(part.bounds_m[:2]), "y": list(part.bounds_m[2:])},
             "cell_m": self.map.cell_m,
+            "reliable_area_fraction": reliable_area_fraction(self.map),
+            "frame": {
+                "convention": self.map.frame.convention,
+                "origin": self.map.frame.origin,
+                "frame_id": self.map.frame.frame_id,
+                "map_from_input": self.map.frame.map_from_input.tolist(),
+            },
         }
         if self.ground is not None:
             out["obstacle_points"] = int(np.count_nonzero(self.ground.obstacle))
