@@ -39,11 +39,20 @@ def _map_table() -> dict[str, argparse.Action]:
         ("the scanner's position (origin_m) here", "the scanner's position (--origin) here"),
         ("must be > 0, or None; cell_m=None", "or None; --cell none"),
         ("a step (step_m) and ridge=1e-6", "a step (--grid-step) and ridge=1e-6"),
+        ("p=0.5/s.xyz: expected points left", "p=0.5/s.xyz: expected points left"),
+        ("output 'runs/my p=0.1' already exists", "output 'runs/my p=0.1' already exists"),
+        ("not replacing it even with force=True.", "not replacing it even with --force."),
+        ("got force=False", "got force=False"),
+        ("smoothing=None.", "--smoothing none."),
+        ("u_max_m=20.", "--u-max 20."),
+        ("(k, p, r)", "(--k, --p, --r)"),
     ],
 )
 def test_in_cli_terms__names_the_option_of_each_parameter(message: str, expected: str) -> None:
-    """Catches a rewrite inside a quoted path, of a name no option sets (ridge), of prose
-    (None as a word), and a unit suffix or alias not followed to its option."""
+    """Catches a rewrite inside a quoted path (with or without spaces) or of an unquoted path
+    (p=0.5/s.xyz), of a name no option sets (ridge), of prose (None as a word), of a switch set
+    to False, a value that swallows the full stop, a list whose middle names are skipped, and a
+    unit suffix or alias not followed to its option."""
     assert expected in in_cli_terms(message, _map_table())
 
 

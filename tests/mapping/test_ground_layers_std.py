@@ -93,6 +93,57 @@ def test_local_residual_variance__is_the_local_mean_of_refits_without_each_point
     assert np.mean(in_sample / den) < 0.9 * np.mean(want)  # measured: 0.86
 
 
+def test_local_residual_variance__weighted_and_smoothed_equals_dense_refits() -> None:
+    """Robust-like weights in [0, 1] (ten of them 0) and λ = 0.05: every rule's variance is the
+    weighted mean of the errors of dense refits without each point (its weight 0; the penalty's
+    scale λW/M and the ridge's mean held fixed, as the leave-one-out identity assumes). Catches a
+    leverage without the weight (h = q), a covariance without the smoothing prior, and points of
+    weight 0 counted."""
+    from fuzzyterrain.fuzzy.laplacian import laplacian_gram
+
+    rng = np.random.default_rng(4)
+    x, y = rng.uniform(-10, 10, 300), rng.uniform(0, 10, 300)
+    z = 0.1 + 0.02 * x + 0.05 * np.sin(x) + rng.normal(0, 0.02, x.size)
+    w = rng.uniform(0.2, 1.0, x.size)
+    w[:10] = 0.0
+    lam, ridge = 0.05, 1e-6
+    eq = NormalEquations.from_points(PART, x, y, z).reweighted(w)
+    a = eq.solve(ridge=ridge, smoothing=lam)
+    r = z - combine(activations(PART, x, y), a)
+    g = GroundFit(a, w, r, w == 0, 0.02, 1, True, eq)
+    got = local_residual_variance(g, smoothing_path(eq, ridge=ridge), smoothing=lam)
+    mx, my = PART.x.memberships(x), PART.y.memberships(y)
+    A = (mx[:, :, None] * my[:, None, :]).reshape(x.size, -1)
+    prior = ridge * np.eye(A.shape[1]) + lam * w.sum() * laplacian_gram(PART)
+    mean = float(w @ z / w.sum())
+    loo = np.zeros_like(z)
+    for i in np.flatnonzero(w > 0):
+        wi = w.copy()
+        wi[i] = 0.0
+        ai = np.linalg.solve(A.T @ (wi[:, None] * A) + prior, A.T @ (wi * z) + ridge * mean)
+        loo[i] = z[i] - A[i] @ ai
+    num = A.T @ (w * loo**2)  # A's columns are the rule strengths of each point
+    want = (num / (A.T @ w)).reshape(PART.shape)
+    np.testing.assert_allclose(got, want, rtol=1e-6)
+
+
+def test_local_residual_variance__points_the_fit_interpolates_tell_nothing() -> None:
+    """One point per rule (120 points, 15 × 8 rules, λ = 0): the fit interpolates, no residual
+    degree of freedom: NaN, not the 1 mm floor (a guard on the leverage capped at 0.99 counted
+    1.2 degrees of freedom here and passed)."""
+    part = UnevenPartition.from_peaks(np.linspace(-10, 10, 15), np.linspace(0, 10, 8))
+    X, Y = np.meshgrid(part.x.peaks_m, part.y.peaks_m, indexing="ij")
+    x, y = X.ravel(), Y.ravel()
+    z = 0.05 * np.random.default_rng(5).normal(size=x.size)
+    eq = NormalEquations.from_points(part, x, y, z)
+    a = eq.solve(ridge=1e-9)
+    r = z - combine(activations(part, x, y), a)
+    ones = np.ones_like(z)
+    g = GroundFit(a, ones, r, ones == 0, 1.0, 1, True, eq)
+    var = local_residual_variance(g, smoothing_path(eq, ridge=1e-9), smoothing=0.0)
+    assert np.all(np.isnan(var))
+
+
 def _halves(n: int, seed: int) -> np.ndarray:
     """z = 0.02 y with Gaussian noise of 1 cm for x < 0 and 3 cm for x > 0."""
     rng = np.random.default_rng(seed)

@@ -92,6 +92,8 @@ def test_read__allowed_options_reach_the_reader(tmp_path: Path) -> None:
         ("c.e57", {"index": 1}),
         ("b.bag", {"topic": "/p", "time_s": 1.0}),
         ("s.npz", {"min_range_m": 0.2, "max_height_m": 1.0}),
+        ("c.xyz", {"units": "auto"}),  # the default, allowed everywhere
+        ("s.npz", {"units": "auto"}),
     ]:
         with pytest.raises(FileNotFoundError):
             read(tmp_path / name, **options)

@@ -8,7 +8,7 @@ the option of each parameter in a subcommand's parser: the action whose destinat
 parameter's name, or that name without its unit suffix (library names carry units, ``_m``,
 options need not: ``--origin`` sets ``origin_m``), or one of :data:`ALIASES`;
 :func:`in_cli_terms` rewrites a message with it. Names that no option sets stay as they are, and
-so does a quoted word without spaces (a path such as ``'force=True'``, as ``repr`` shows it).
+so does quoted text (a path such as ``'runs/my p=0.1'``, as ``repr`` shows it).
 """
 
 from __future__ import annotations
@@ -24,11 +24,14 @@ ALIASES = {"overwrite": "force", "step_m": "grid_step"}
 """Library parameter -> the destination of the option that sets it, where the two names differ
 by more than a unit suffix."""
 
+_NAME = r"[a-z][a-z0-9_]*"
 _TOKEN = re.compile(
-    r"(?<!\w)'[^'\s]*'|(?<!\w)\"[^\"\s]*\""  # a quoted word, e.g. a path: kept
-    r"|\b([a-z][a-z0-9_]*)=('[^']*'|\"[^\"]*\"|[^\s,;)]+)"  # name=value
-    r"|(?<=\()([a-z][a-z0-9_]*)(?=[,)])|(?<=, )([a-z][a-z0-9_]*)(?=\))"  # (name), (a, name)
+    r"(?<!\w)'[^'\n]*'(?!\w)|(?<!\w)\"[^\"\n]*\"(?!\w)"  # a quoted text, e.g. a path: kept
+    rf"|\b({_NAME})=('[^'\n]*'|\"[^\"\n]*\""  # name=value, the value a Python literal:
+    r"|-?\d+(?:\.\d+)?(?:[eE][+-]?\d+)?(?![\w/]|\.\w)|True\b|False\b|None\b)"  # not a path
+    rf"|(?<=\()({_NAME}(?:, {_NAME})*)(?=[,)])"  # (name), (a, b, c), (name, Other words)
 )
+_LIST_NAME = re.compile(_NAME)
 
 
 def option_table(parser: argparse.ArgumentParser) -> dict[str, argparse.Action]:
@@ -55,17 +58,23 @@ def _flag(action: argparse.Action) -> str:
 
 def in_cli_terms(text: str, table: dict[str, argparse.Action]) -> str:
     """``text`` with each ``name=value`` and each parenthesised ``name`` of a parameter in
-    ``table`` written as its option (``--flag value``; a flag without value for a switch;
-    ``None`` as ``none``)."""
+    ``table`` written as its option (``--flag value``; a switch's flag for ``=True``, nothing
+    rewritten for ``=False``; ``None`` as ``none``). Only Python literals count as values
+    (quoted text, numbers, ``True``, ``False``, ``None``): ``p=0.5/s.xyz`` is a path."""
 
     def rewrite(match: re.Match[str]) -> str:
-        name = match.group(1) or match.group(3) or match.group(4)
-        action = None if name is None else table.get(name)
-        if action is None:
-            return match.group(0)
-        if match.group(1) is None or action.nargs == 0:  # a bare name, or a switch (--force)
+        if match.group(3) is not None:  # parenthesised names
+            return _LIST_NAME.sub(lambda m: option(m.group(0)) or m.group(0), match.group(3))
+        action = None if match.group(1) is None else table.get(match.group(1))
+        value = (match.group(2) or "").strip("'\"")
+        if action is None or (action.nargs == 0 and value != "True"):
+            return match.group(0)  # a quoted text, an unknown name, a switch set to False
+        if action.nargs == 0:  # a switch: --force
             return _flag(action)
-        value = match.group(2).strip("'\"")
         return f"{_flag(action)} {'none' if value == 'None' else value}"
+
+    def option(name: str) -> str | None:
+        action = table.get(name)
+        return None if action is None else _flag(action)
 
     return _TOKEN.sub(rewrite, text)

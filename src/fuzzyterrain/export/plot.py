@@ -59,9 +59,9 @@ def axis_reference_m(lo_m: float, hi_m: float) -> float:
     """The round value an axis spanning ``[lo_m, hi_m]`` is drawn relative to.
 
     0 when both ends are within ± :data:`LOCAL_LIMIT_M`; otherwise ``lo_m`` rounded down to a
-    multiple of ``10 ** max(2, floor(log10(hi_m - lo_m)))`` metres, so that the drawn values run
-    from 0 to about 11 times the span (e.g. 515,372–515,400 m is drawn as 72–100 m relative to
-    515,300 m).
+    multiple of ``u = 10 ** max(2, floor(log10(hi_m - lo_m)))`` metres, so that the drawn values
+    stay below ``u`` plus the span: short numbers (e.g. 515,372–515,400 m is drawn as 72–100 m
+    relative to 515,300 m).
 
     Raises
     ------

@@ -122,7 +122,7 @@ class RobustSettings:
         if self.max_scale_m < self.min_scale_m:
             msg = (
                 f"max_scale_m must be at least min_scale_m = {self.min_scale_m:g} m, got "
-                f"{self.max_scale_m:g} m."
+                f"{self.max_scale_m:g} m (its default is 0.2 m: raise it with min_scale_m)."
             )
             raise ValueError(msg)
 

@@ -14,27 +14,27 @@
 
         σⱼ² = Σᵢ φⱼ(xᵢ) wᵢ (rᵢ / (1 − hᵢ))² / Σᵢ φⱼ(xᵢ) wᵢ,    hᵢ = wᵢ qᵢ
 
-    (``w`` the robust weights, so obstacles, of weight 0, add nothing; ``hᵢ`` the leverage of
-    point ``i``, at most 0.99; ``rᵢ / (1 − hᵢ)`` is the error of the fit without point ``i`` at
-    point ``i``, exactly for fixed weights). A new ground return is such a left-out point: where
-    the rules cannot follow the terrain between sparse scan lines, the fit passes near the few
-    points and their in-sample residuals hide that misfit, the left-out ones do not. With
-    in-sample residuals over residual degrees of freedom (``Σ φⱼ w r² / Σ φⱼ w (1 − h)``,
-    unbiased for the noise alone) the layer was too narrow at p = 0.1: seed 2 had 84.9–86.5 % of
-    the true-ground errors within ±2 std on every scene. For a model without misfit the
-    leave-one-out mean exceeds the noise variance by the factor ``1 / (1 − h)`` on average (below
-    1 % at p = 0.5, where ``h`` ≈ 0.004). A rough patch raises ``σ`` in the rules around it
-    only; rules without weighted support take the harmonic extension of their neighbours
+    (``w`` the robust weights, so obstacles, of weight 0, add nothing; ``hᵢ`` the leverage of point
+    ``i``; points of ``hᵢ > 0.99``, which the fit all but interpolates, are left out: their left-out
+    error is numerically unknown; ``rᵢ / (1 − hᵢ)`` is the error of the fit without point ``i`` at
+    point ``i``, exactly for fixed weights). A new ground return is such a left-out point: where the
+    rules cannot follow the terrain between sparse scan lines, the fit passes near the few points
+    and their in-sample residuals hide that misfit, the left-out ones do not. With in-sample
+    residuals over residual degrees of freedom (``Σ φⱼ w r² / Σ φⱼ w (1 − h)``, unbiased for the
+    noise alone) the layer was too narrow at p = 0.1: seed 2 had 84.9–86.5 % of the true-ground
+    errors within ±2 std on every scene. For a model without misfit the leave-one-out mean exceeds
+    the noise variance by the factor ``1 / (1 − h)`` on average (below 1 % at p = 0.5, where ``h`` ≈
+    0.004). A rough patch raises ``σ`` in the rules around it only; rules without weighted support
+    take the harmonic extension of their neighbours
     (:func:`~fuzzyterrain.fuzzy.extension.follow_neighbours`, within their range). ``σⱼ`` is at
-    least the robust fit's floor of its scale, ``RobustSettings.min_scale_m`` (1 mm): a
-    noise-free scan would otherwise give a layer of 0 that no error of the fit lies within.
-    Against the true ground, which holds no sensor noise, the layer is too large by the vertical
-    sensor noise (a few millimetres at grazing incidence beside centimetres of roughness; the
-    residuals cannot tell the two apart). Measured (``tools/measure_calibration.py``: the
-    simulated scenes, seeds 0–4, reliable nodes 0.3 m off obstacles): at p = 0.5 63.6–66.0 %
-    of the true-ground errors lie within ±1 std and 92.9–94.3 % within ±2 std; at p = 0.1 (10
-    points a rule) 65.5–76.8 % and 90.9–97.0 %: in the targets 55–80 % and 88–99 % on all 40
-    maps.
+    least the robust fit's floor of its scale, ``RobustSettings.min_scale_m`` (1 mm): a noise-free
+    scan would otherwise give a layer of 0 that no error of the fit lies within. Against the true
+    ground, which holds no sensor noise, the layer is too large by the vertical sensor noise (a few
+    millimetres at grazing incidence beside centimetres of roughness; the residuals cannot tell the
+    two apart). Measured (``tools/measure_calibration.py``: the simulated scenes, seeds 0–4,
+    reliable nodes 0.3 m off obstacles): at p = 0.5 63.6–66.0 % of the true-ground errors lie within
+    ±1 std and 92.9–94.3 % within ±2 std; at p = 0.1 (10 points a rule) 65.5–76.8 % and 90.9–97.0 %:
+    in the targets 55–80 % and 88–99 % on all 40 maps.
 ``obstacle_height_m``
     In each occupancy cell (the cells of the reliability mask), the largest height above ``H``
     of the training points the robust fit labelled obstacles; 0 in cells without one, NaN
@@ -61,7 +61,8 @@ from fuzzyterrain.mapping.reliability import check_cell_m
 __all__ = ["local_residual_variance", "obstacle_heights", "with_ground_layers"]
 
 _Grid = tuple[NDArray[np.float64], float, float]  # (n_cx, n_cy) heights, cell sizes x and y
-_MAX_LEVERAGE = 0.99  # a point alone in its rules has h → 1 and r → 0: no left-out error
+_MAX_LEVERAGE = 0.99  # above: the fit all but interpolates the point, r → 0, its left-out error
+# r / (1 − h) is numerically unknown; such points count for no rule (rules follow neighbours)
 
 
 def _check_points(points_m: NDArray[np.float64], ground: GroundFit) -> None:
@@ -122,10 +123,11 @@ def local_residual_variance(
             block = cov[cell_corners[a], cell_corners[b]] * (1.0 + (a != b))
             q += phi[a] * phi[b] * block[cell]
     w = ground.weights
-    h = np.minimum(w * q, _MAX_LEVERAGE)
+    h = np.minimum(w * q, 1.0)
     if float(w @ (1.0 - h)) < 1:  # as SmoothingPath.noise_variance: under one degree of freedom
         return np.full(part.shape, np.nan)
-    press_terms = w * (ground.residuals_m / (1.0 - h)) ** 2  # squared leave-one-out residuals
+    w = np.where(h <= _MAX_LEVERAGE, w, 0.0)  # a point the fit interpolates tells no error
+    press_terms = w * (ground.residuals_m / (1.0 - np.minimum(h, _MAX_LEVERAGE))) ** 2
     press, support = np.zeros(part.n_rules), np.zeros(part.n_rules)
     for corner, strength in zip(cell_corners, phi, strict=True):  # per cell, then per rule
         press[corner] += np.bincount(cell, strength * press_terms, minlength=n_cells)

@@ -85,9 +85,9 @@ class MapResult:
         ``obstacle_points``, ``ground_scale_m``, ``ground_iterations`` and ``ground_converged``
         (of the final fit). ``smoothing``, ``smoothing_criterion``, ``universe`` (kind and
         reason), ``universe_m`` (its bounds), ``cell_m`` and ``frame`` (convention, origin,
-        frame id, the transform from the input's coordinates) record what was chosen;
-        ``reliable_area_fraction`` is the share of the universe where ``V ≥ v_min`` (at the
-        centres of the occupancy cells); with
+        frame id, the scanner in the map frame, the transform from the input's coordinates)
+        record what was chosen; ``reliable_area_fraction`` is the share of the universe where
+        ``V ≥ v_min`` (at the centres of the occupancy cells); with
         ``structure="auto"``, ``structure_search`` records the search
         (:meth:`~fuzzyterrain.fuzzy.structure.StructureSearch.summary`).
         """
@@ -117,6 +117,7 @@ class MapResult:
                 "convention": self.map.frame.convention,
                 "origin": self.map.frame.origin,
                 "frame_id": self.map.frame.frame_id,
+                "scanner_origin_m": self.map.frame.scanner_origin_m.tolist(),
                 "map_from_input": self.map.frame.map_from_input.tolist(),
             },
         }

@@ -82,8 +82,9 @@ def unconverged_message(ground: GroundFit) -> str | None:
         return None
     return (
         f"the robust ground fit stopped after {ground.iterations} reweighted solves without "
-        "converging (a consequent still moved by more than the tolerance, 0.5 mm by default): "
-        "the ground surface may lie centimetres from its fixed point where it still moved."
+        "converging (a consequent still moved by more than 0.5 mm): the ground surface may lie "
+        "off its fixed point where it still moved (0.1-0.5 m on real scans stopped at 30 "
+        "solves); treat those parts of the map as approximate."
     )
 
 

@@ -83,7 +83,11 @@ def check_read_options(
     if unknown:
         msg = f"unknown read options {unknown}."
         raise TypeError(msg)
-    given = {key for key, value in options.items() if value is not None}
+    given = {  # units="auto" is the default: as if not given
+        key
+        for key, value in options.items()
+        if value is not None and not (key == "units" and value == "auto")
+    }
     lo, hi = options.get("min_range_m"), options.get("max_range_m")
     if isinstance(lo, int | float) and isinstance(hi, int | float) and lo >= hi:
         msg = f"{name('min_range_m')} {lo:g} must be below {name('max_range_m')} {hi:g}."

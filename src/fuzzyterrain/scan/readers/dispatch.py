@@ -70,7 +70,7 @@ def _read_input(
         if value is not None:
             msg = f"{name} applies to ROS bags only, got {name}={value!r} for {p}."
             raise ValueError(msg)
-    if units is not None and suffix not in (".las", ".laz"):
+    if units not in (None, "auto") and suffix not in (".las", ".laz"):
         msg = f"units applies to LAS/LAZ files only, got units={units!r} for {p}."
         raise ValueError(msg)
     if suffix == ".e57":
