@@ -28,6 +28,7 @@ __all__ = [
     "atomic_file",
     "checked_path",
     "current_umask",
+    "existing_input",
     "publish_mode",
     "read_npz_arrays",
     "shown_as",
@@ -56,6 +57,29 @@ def checked_path(name: str, value: object) -> Path:
         msg = f"{name} must be a path (str or os.PathLike), got {type(value).__name__}."
         raise TypeError(msg)
     return Path(value)
+
+
+def existing_input(
+    path: Path,
+    what: str,
+    *,
+    folder: bool = False,
+    error: type[FileNotFoundError] = FileNotFoundError,
+) -> Path:
+    """``path`` if it is a file (or, with ``folder``, a folder), else ``error`` in the one wording
+    every reader uses, ``what`` naming the input: ``"Scan file 'a.npz' does not exist."``,
+    ``"Scan file 'd' is a folder, not a file."``, ``"Bag 'b.db3' is not a regular file or
+    folder."``."""
+    if path.is_file() or (folder and path.is_dir()):
+        return path
+    if not path.exists():
+        problem = "does not exist"
+    elif path.is_dir():
+        problem = "is a folder, not a file"
+    else:
+        problem = f"is not a regular file{' or folder' if folder else ''}"
+    msg = f"{what} {str(path)!r} {problem}."
+    raise error(msg)
 
 
 def current_umask() -> int:
@@ -143,14 +167,11 @@ def read_npz_arrays(
     TypeError
         If ``path`` is not a str or path-like.
     FileNotFoundError
-        If ``path`` is not a file (the message says which ``what`` was expected).
+        If ``path`` is not a file (:func:`existing_input`, naming the ``what`` file).
     ScanFormatError
         If it is not a readable NPZ archive, or an array under ``keys`` cannot be read.
     """
-    p = checked_path("path", path)
-    if not p.is_file():
-        msg = f"{what} file {str(p)!r} does not exist or is not a file."
-        raise FileNotFoundError(msg)
+    p = existing_input(checked_path("path", path), f"{what} file")
     try:
         with open(p, "rb") as fh:
             magic = fh.read(len(_NPY_MAGIC))

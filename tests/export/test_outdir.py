@@ -19,7 +19,9 @@ from fuzzyterrain.export.grid import MapGrid
 from fuzzyterrain.export.mesh import write_mesh
 from fuzzyterrain.export.outdir import (
     OutputLayout,
+    check_can_create,
     check_inputs_outside,
+    check_output_dir,
     check_output_files,
     staged_output_dir,
 )
@@ -216,3 +218,72 @@ def test_check_output_files__never_an_input_and_force_replaces_files_only(tmp_pa
     ):
         check_output_files([tmp_path / "d.npz"], [], force=True)
     check_output_files([scan, tmp_path / "new.npz"], [tmp_path / "other.npz"], force=True)
+
+
+def _read_only(monkeypatch: pytest.MonkeyPatch, folder: Path) -> list[tuple[Path, int]]:
+    """Make ``os.access`` say that ``folder`` may not be written (tests may run as root, for whom
+    a mode-555 folder is writable); returns the calls it saw."""
+    real = os.access
+    seen: list[tuple[Path, int]] = []
+
+    def access(path: os.PathLike[str] | str, mode: int, **kwargs: object) -> bool:
+        seen.append((Path(path), mode))
+        if os.path.abspath(path) == str(folder):
+            return False
+        return real(path, mode, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(os, "access", access)
+    return seen
+
+
+def test_check_can_create__asks_the_nearest_existing_ancestor(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Catches a read-only location found only after the work (at the first write), and the
+    check of a folder that does not exist yet instead of the one that will receive it."""
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    seen = _read_only(monkeypatch, ro)
+    with pytest.raises(OutputWriteError, match=r"^could not write '.*out': no permission to "):
+        check_can_create(ro / "a" / "b" / "out")
+    assert seen == [(ro, os.W_OK | os.X_OK)]
+    with pytest.raises(OutputWriteError, match=r"no permission to write in the folder '.*ro'\.$"):
+        check_output_dir(ro / "out", layout=LAYOUT)
+    with pytest.raises(OutputWriteError, match="no permission to write in the folder"):
+        check_output_files([ro / "scan.npz"], [])
+    check_can_create(tmp_path / "ok" / "out")  # a writable ancestor
+    assert not (tmp_path / "ok").exists() and list(ro.iterdir()) == []
+
+
+def test_check_can_create__an_ancestor_that_is_a_file(tmp_path: Path) -> None:
+    (tmp_path / "f").write_text("x")
+    with pytest.raises(OutputWriteError, match=r"^could not write '.*out': '.*f' is not a folder"):
+        check_can_create(tmp_path / "f" / "sub" / "out")
+    with pytest.raises(OutputWriteError, match="is not a folder"):
+        check_output_files([tmp_path / "f" / "s.npz"], [])
+
+
+def test_check_can_create__names_the_folder_as_given(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "ro").mkdir()
+    _read_only(monkeypatch, tmp_path / "ro")
+    with pytest.raises(OutputWriteError) as info:
+        check_can_create("ro/new/out")
+    assert (
+        str(info.value)
+        == "could not write 'ro/new/out': no permission to write in the folder 'ro'."
+    )
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root may write in a mode-555 folder")
+def test_check_can_create__a_real_read_only_folder(tmp_path: Path) -> None:
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    try:
+        with pytest.raises(OutputWriteError, match="no permission to write in the folder"):
+            check_output_dir(ro / "out", layout=LAYOUT)
+    finally:
+        ro.chmod(0o755)

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain._files import checked_path
+from fuzzyterrain._files import checked_path, existing_input
 from fuzzyterrain.errors import MapFormatError
 from fuzzyterrain.export._json_fields import describe, integer, list_of, number, numbers, read_json
 from fuzzyterrain.export._map_v2 import frame_from_json, layers_from_json
@@ -157,9 +157,7 @@ def load_map(path: str | os.PathLike[str]) -> FuzzyElevationMap:
     """
     p = checked_path("path", path)
     src = str(p)
-    if not p.is_file():
-        msg = f"Map file {src!r} does not exist or is not a file."
-        raise FileNotFoundError(msg)
+    existing_input(p, "Map file")
     data = _header(_read_json(p), src)
     try:
         part = UnevenPartition.from_peaks(_peaks(data, "x_peaks_m"), _peaks(data, "y_peaks_m"))

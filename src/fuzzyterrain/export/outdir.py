@@ -4,7 +4,8 @@ A command's outputs are written to a hidden staging folder beside the target, wh
 target only when everything succeeded (:func:`staged_output_dir`). ``force`` replaces only an
 *earlier output of the same command*: a folder holding nothing but the files that command writes
 (its :class:`OutputLayout`) and a marker file carrying the command's format tag. No input may lie
-inside the output folder (:func:`check_inputs_outside`).
+inside the output folder (:func:`check_inputs_outside`). Before any work, the folder that will
+receive the output (the nearest existing ancestor) must be a folder the process may write in.
 """
 
 from __future__ import annotations
@@ -19,10 +20,16 @@ from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
 from fuzzyterrain._files import publish_mode, shown_as, write_error
-from fuzzyterrain.errors import FuzzyTerrainError, OutputExistsError, OutputOverlapError
+from fuzzyterrain.errors import (
+    FuzzyTerrainError,
+    OutputExistsError,
+    OutputOverlapError,
+    OutputWriteError,
+)
 
 __all__ = [
     "OutputLayout",
+    "check_can_create",
     "check_inputs_outside",
     "check_output_dir",
     "check_output_files",
@@ -104,6 +111,30 @@ def _inside(path: PathArg, folder: PathArg) -> bool:
     return any(f == p or f in p.parents for f in folders for p in paths)
 
 
+def check_can_create(path: PathArg) -> None:
+    """Check that ``path`` (a file or folder to be written) can be created: the nearest existing
+    folder above it must be a folder this process may write in and enter (``os.access``, which
+    a root process always passes).
+
+    Raises
+    ------
+    OutputWriteError
+        If that nearest existing ancestor is not a folder, or is not writable.
+    """
+    ancestor = Path(path).parent  # as given, so that messages name it as the user did
+    while not os.path.lexists(ancestor) and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        msg = f"could not write {str(path)!r}: {str(ancestor)!r} is not a folder."
+        raise OutputWriteError(msg)
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        msg = (
+            f"could not write {str(path)!r}: no permission to write in the folder "
+            f"{str(ancestor)!r}."
+        )
+        raise OutputWriteError(msg)
+
+
 def check_inputs_outside(out_dir: PathArg, inputs: Iterable[PathArg]) -> None:
     """Refuse inputs inside the output folder (``force`` would delete them with it).
 
@@ -132,6 +163,8 @@ def check_output_files(
         If an output is one of the ``inputs`` (as given or with symlinks resolved).
     OutputExistsError
         If an output exists and ``force`` is false, or it exists and is not a file.
+    OutputWriteError
+        If an output cannot be created (:func:`check_can_create`).
     """
     outs, given_inputs = list(outputs), list(inputs)
     for out in outs:
@@ -149,6 +182,7 @@ def check_output_files(
                     f"{str(out)!r} exists and is not a file; not replacing it even with force=True."
                 )
                 raise OutputExistsError(msg)
+        check_can_create(out)
 
 
 def check_output_dir(out_dir: PathArg, *, layout: OutputLayout, force: bool = False) -> Path:
@@ -160,6 +194,9 @@ def check_output_dir(out_dir: PathArg, *, layout: OutputLayout, force: bool = Fa
         If it exists and is not empty while ``force`` is false, if it is not a folder, a symbolic
         link, ``/`` or the current folder (or one above it), or if ``force`` would replace a
         folder that is not an earlier output of ``layout`` (the message says why).
+    OutputWriteError
+        If the folder cannot be created, or its staging folder beside it
+        (:func:`check_can_create`).
     """
     target = Path(os.path.abspath(out_dir))
     if target == target.parent or target == Path.cwd() or target in Path.cwd().parents:
@@ -183,6 +220,7 @@ def check_output_dir(out_dir: PathArg, *, layout: OutputLayout, force: bool = Fa
                     "not replacing it even with force=True (delete it yourself if it may go)."
                 )
                 raise OutputExistsError(msg)
+    check_can_create(out_dir)  # the staging folder goes beside it
     return target
 
 

@@ -70,9 +70,20 @@ def read_scan(
     FileNotFoundError
         If ``path`` does not exist.
     ScanFormatError
-        If the file is not a valid range-image NPZ (the message names the file and the problem).
+        If the file is not a valid range-image NPZ (the message names the file and the problem;
+        for a file not named ``.npz`` that is no NPZ archive, it points to
+        :func:`fuzzyterrain.read`, which reads every supported format).
     """
-    arrays = read_npz_arrays(path, "Scan", (*REQUIRED_KEYS, *OPTIONAL_KEYS))
+    try:
+        arrays = read_npz_arrays(path, "Scan", (*REQUIRED_KEYS, *OPTIONAL_KEYS))
+    except ScanFormatError as exc:
+        if Path(path).suffix.lower() == ".npz":
+            raise
+        msg = (
+            f"{exc} read_scan reads range-image .npz files only; fuzzyterrain.read reads every "
+            "supported format (point clouds, bags)."
+        )
+        raise ScanFormatError(msg) from exc
     src = str(Path(path))
     return scan_from_arrays(arrays, source=src, min_range_m=min_range_m, max_range_m=max_range_m)
 

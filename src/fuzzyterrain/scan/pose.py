@@ -19,6 +19,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._files import existing_input
 from fuzzyterrain.errors import ScanFormatError, TransformNotFoundError
 
 __all__ = [
@@ -159,10 +160,7 @@ def read_transform(path: str | os.PathLike[str]) -> NDArray[np.float64]:
     ScanFormatError
         If it does not hold a valid rigid transform (the message names the file).
     """
-    p = Path(path)
-    if not p.is_file():
-        msg = f"Transform file {str(p)!r} does not exist or is not a file."
-        raise TransformNotFoundError(msg)
+    p = existing_input(Path(path), "Transform file", error=TransformNotFoundError)
     src = str(p)
     try:
         text = p.read_text(encoding="utf-8")

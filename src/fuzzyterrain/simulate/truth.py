@@ -248,7 +248,7 @@ def read_ground_truth(path: str | os.PathLike[str]) -> GroundTruth:
     ScanFormatError
         If the file is not a valid ground-truth NPZ (the message names the file and the problem).
     """
-    data = read_npz_arrays(path, "ground-truth", _payload_keys())
+    data = read_npz_arrays(path, "Ground-truth", _payload_keys())
     src = str(Path(path))
     keys = list(_payload_keys())
     missing = [k for k in keys if k not in data]

@@ -12,6 +12,7 @@ from types import ModuleType
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._files import existing_input
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
 
@@ -19,12 +20,9 @@ __all__ = ["check_file", "decoding", "make_cloud", "require", "xyz_columns"]
 
 
 def check_file(path: str | os.PathLike[str], what: str = "Point-cloud file") -> Path:
-    """Return ``path`` as a :class:`Path`, raising FileNotFoundError if it is not a file."""
-    p = Path(path)
-    if not p.is_file():
-        msg = f"{what} {str(p)!r} does not exist or is not a file."
-        raise FileNotFoundError(msg)
-    return p
+    """Return ``path`` as a :class:`Path`, raising FileNotFoundError if it is not a file
+    (:func:`~fuzzyterrain._files.existing_input`)."""
+    return existing_input(Path(path), what)
 
 
 def require(module: str, *, package: str, what: str) -> ModuleType:

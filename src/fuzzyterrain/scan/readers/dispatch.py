@@ -10,8 +10,9 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._files import existing_input
 from fuzzyterrain.errors import InputWarning, ScanFormatError
 from fuzzyterrain.scan._suffixes import BAG_SUFFIXES
 from fuzzyterrain.scan.cloud import CloudPose, PointCloud
@@ -101,6 +102,38 @@ def _warn_large(cloud: PointCloud) -> None:
         warnings.warn(msg, InputWarning, stacklevel=3)
 
 
+def _metres(value: float) -> str:
+    """A coordinate to the millimetre, without trailing zeros (``1.5``, ``-0.012``, ``0``)."""
+    text = f"{value:.3f}".rstrip("0").rstrip(".")
+    return "0" if text == "-0" else text
+
+
+_AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
+
+
+def _axis(axis: NDArray[np.float64]) -> str:
+    """``x``/``y``/``z`` (or ``-x`` ...) for an axis along one of them, else the unit vector
+    with 3 significant digits."""
+    for name, unit in _AXES.items():
+        for sign, prefix in ((1.0, ""), (-1.0, "-")):
+            if np.allclose(axis, sign * np.asarray(unit), rtol=0.0, atol=1e-9):
+                return prefix + name
+    parts = (f"{v:.3g}" for v in axis + 0.0)  # + 0.0: no "-0"
+    return f"({', '.join(parts)})"
+
+
+def _summary(cloud: PointCloud) -> str:
+    """The line :func:`read_point_cloud` logs: ``scan.pcd: 24989 points (24989 finite),
+    unorganized, scanner origin (0, 0, 0) m, rotation axis z.``"""
+    shape = cloud.grid_shape
+    grid = "unorganized" if shape is None else f"organized {shape[0]} x {shape[1]}"
+    origin = ", ".join(_metres(float(v)) for v in cloud.origin_m)
+    return (
+        f"{cloud.source}: {cloud.n_points} points ({cloud.n_valid} finite), {grid}, scanner "
+        f"origin ({origin}) m, rotation axis {_axis(cloud.rotation_axis)}."
+    )
+
+
 def read_point_cloud(
     path: str | os.PathLike[str],
     *,
@@ -177,10 +210,7 @@ def read_point_cloud(
         If the scanner origin lies farther from the points' bounding box than its diagonal (a
         georeferenced cloud without ``origin_m``, a transform that translates only the points).
     """
-    p = Path(path)
-    if not p.exists():
-        msg = f"Point-cloud file {str(p)!r} does not exist."
-        raise FileNotFoundError(msg)
+    p = existing_input(Path(path), "Scan file", folder=True)  # a folder: a ROS 2 bag
     to_map = map_from_input(transform, frame=frame)
     cloud = _read_input(p, topic=topic, index=index, time_s=time_s, progress=progress)
     if rotation_axis is not None or origin_m is not None or resolution_rad is not None:
@@ -206,13 +236,5 @@ def read_point_cloud(
     cloud = replace(cloud, pose=pose)
     if min_range_m is not None or max_height_m is not None:
         cloud = cloud.filtered(min_range_m=min_range_m, max_height_m=max_height_m)
-    logger.info(
-        "%s: %d points (%d finite), grid %s, origin %s, axis %s.",
-        cloud.source,
-        cloud.n_points,
-        cloud.n_valid,
-        cloud.grid_shape,
-        cloud.origin_m.round(3).tolist(),
-        cloud.rotation_axis.round(4).tolist(),
-    )
+    logger.info("%s", _summary(cloud))
     return cloud
