@@ -9,7 +9,16 @@ import numpy as np
 import pytest
 
 from fuzzyterrain._checks import constraint, integer, real, validate_fields
-from fuzzyterrain._constraints import Integer, OneOf, Optional, Real, Seed, TupleOf
+from fuzzyterrain._constraints import (
+    Auto,
+    Constraint,
+    Integer,
+    OneOf,
+    Optional,
+    Real,
+    Seed,
+    TupleOf,
+)
 
 
 def test_real__accepts_python_and_numpy_scalars() -> None:
@@ -63,6 +72,69 @@ def test_optional_tuple_and_seed__messages_name_the_whole_expectation() -> None:
     assert Seed().check("seed", np.int64(3)) == 3
     with pytest.raises(ValueError, match=r"seed must be an int in \[0, 2\*\*63 - 1\]"):
         Seed().check("seed", 2**63)
+
+
+@pytest.mark.parametrize(
+    ("c", "python", "cli"),
+    [
+        (
+            Optional(Real(lo=0, lo_open=True)),
+            "a finite number > 0, or None",
+            "a finite number > 0, or 'none'",
+        ),
+        (Auto(Real(lo=0)), "'auto' or a finite number >= 0", "'auto' or a finite number >= 0"),
+        (
+            TupleOf(Optional(Integer(lo=1)), 2),
+            "a tuple of 2 (each an integer >= 1, or None)",
+            "a tuple of 2 (each an integer >= 1, or 'none')",
+        ),
+        (
+            Seed(),
+            "an int in [0, 2**63 - 1], a numpy Generator or None",
+            "an integer in [0, 2**63 - 1], or 'none'",
+        ),
+        (Real(lo=0, hi=1), "a finite number >= 0 and <= 1", "a finite number >= 0 and <= 1"),
+    ],
+)
+def test_describe__cli_spells_the_words_parse_reads(c: Constraint, python: str, cli: str) -> None:
+    """Catches Python's ``None`` in a command-line message; the library keeps it."""
+    assert c.describe() == python
+    assert c.describe(cli=True) == cli
+
+
+def test_cli_messages__show_the_value_as_typed() -> None:
+    import argparse
+
+    from fuzzyterrain.cli.options import argument_type, checked_option, typed
+
+    assert [typed(t) for t in ("0", "1e400", "nan", "-1.5", "abc_d")] == [
+        "0",
+        "1e400",
+        "nan",
+        "-1.5",
+        "abc_d",
+    ]
+    assert [typed(t) for t in (" 0", "a b", "", "x" * 33, "'")] == [
+        "' 0'",
+        "'a b'",
+        "''",
+        repr("x" * 33),
+        '"\'"',
+    ]
+    assert typed(0.0) == "0.0"  # a value already read: its repr
+    c = Optional(Real(lo=0, lo_open=True))
+    with pytest.raises(
+        ValueError, match=r"^--cell must be a finite number > 0, or 'none', got 0\.$"
+    ):
+        checked_option(c, "--cell", "0")
+    with pytest.raises(ValueError, match=r"^--cell must be .*, or 'none', got 0\.0\.$"):
+        checked_option(c, "--cell", 0.0)
+    assert checked_option(c, "--cell", "None") is None
+    assert checked_option(c, "--cell", "2") == 2.0
+    with pytest.raises(
+        argparse.ArgumentTypeError, match=r"expected a finite number > 0, or 'none', got '0'"
+    ):
+        argument_type(c)("0")
 
 
 @dataclass(frozen=True)

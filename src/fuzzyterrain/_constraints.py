@@ -5,8 +5,10 @@ A constraint (:class:`Real`, :class:`Integer`, :class:`OneOf`, :class:`Optional`
 ``check(name, value)``, which returns the value normalised (a ``float``, an ``int``, a ``tuple``) or
 raises ``TypeError`` (wrong type) / ``ValueError`` (out of bounds) with a message that says what was
 expected and what came: ``"MapConfig.r must be a finite number > 1, got 0.5."``. ``describe()`` is
-the expected part of that message and ``parse(text)`` reads a command-line value. Numbers accept
-Python and NumPy real scalars (and 0-d NumPy arrays), not ``bool``.
+the expected part of that message, ``parse(text)`` reads a command-line value and
+``describe(cli=True)`` says what such a value may be, in the command line's spelling (``'none'``
+where Python has ``None``). Numbers accept Python and NumPy real scalars (and 0-d NumPy arrays),
+not ``bool``.
 
 Config fields declare them and the one-call checks use them: :mod:`fuzzyterrain._checks`.
 """
@@ -69,8 +71,9 @@ class Constraint(ABC):
     __slots__ = ()
 
     @abstractmethod
-    def describe(self) -> str:
-        """The expectation, as it reads after "must be"."""
+    def describe(self, *, cli: bool = False) -> str:
+        """The expectation, as it reads after "must be"; with ``cli``, as a command-line value is
+        spelled (the word :meth:`parse` reads, such as ``'none'``, for a Python value)."""
 
     @abstractmethod
     def check(self, name: str, value: object) -> Any:
@@ -90,7 +93,7 @@ class Real(Constraint):
     lo_open: bool = False
     hi_open: bool = False
 
-    def describe(self) -> str:
+    def describe(self, *, cli: bool = False) -> str:
         bounds = _bounds(self.lo, self.hi, self.lo_open, self.hi_open)
         return f"a finite number{' ' + bounds if bounds else ''}"
 
@@ -122,7 +125,7 @@ class Integer(Constraint):
     lo: int | None = None
     hi: int | None = None
 
-    def describe(self) -> str:
+    def describe(self, *, cli: bool = False) -> str:
         bounds = _bounds(self.lo, self.hi, False, False)
         return f"an integer{' ' + bounds if bounds else ''}"
 
@@ -145,7 +148,7 @@ class OneOf(Constraint):
 
     choices: tuple[str, ...] | tuple[float, ...]
 
-    def describe(self) -> str:
+    def describe(self, *, cli: bool = False) -> str:
         return f"one of {list(self.choices)}"
 
     def _numeric(self) -> bool:
@@ -196,8 +199,8 @@ class Optional(_Either):
 
     WORD: ClassVar[str] = "none"
 
-    def describe(self) -> str:
-        return f"{self.inner.describe()}, or None"
+    def describe(self, *, cli: bool = False) -> str:
+        return f"{self.inner.describe(cli=cli)}, or {repr(self.WORD) if cli else 'None'}"
 
 
 @dataclass(frozen=True, slots=True)
@@ -210,8 +213,8 @@ class Auto(_Either):
     def is_special(self, value: object) -> bool:
         return isinstance(value, str) and value == "auto"
 
-    def describe(self) -> str:
-        return f"'auto' or {self.inner.describe()}"
+    def describe(self, *, cli: bool = False) -> str:
+        return f"'auto' or {self.inner.describe(cli=cli)}"
 
 
 @dataclass(frozen=True, slots=True)
@@ -220,7 +223,7 @@ class InstanceOf(Constraint):
 
     types: type | tuple[type, ...]
 
-    def describe(self) -> str:
+    def describe(self, *, cli: bool = False) -> str:
         names = [
             t.__name__ for t in (self.types if isinstance(self.types, tuple) else (self.types,))
         ]
@@ -241,9 +244,9 @@ class TupleOf(Constraint):
     item: Constraint
     length: int | None = None
 
-    def describe(self) -> str:
+    def describe(self, *, cli: bool = False) -> str:
         n = "" if self.length is None else f" of {self.length}"
-        return f"a tuple{n} (each {self.item.describe()})"
+        return f"a tuple{n} (each {self.item.describe(cli=cli)})"
 
     def check(self, name: str, value: object) -> tuple[Any, ...]:
         if isinstance(value, tuple | list):
@@ -262,7 +265,9 @@ class Seed(Constraint):
     """A source of randomness: an integer in ``[0, 2**63 - 1]``, a NumPy ``Generator`` or
     ``None`` (fresh entropy)."""
 
-    def describe(self) -> str:
+    def describe(self, *, cli: bool = False) -> str:
+        if cli:  # no Generator on the command line
+            return "an integer in [0, 2**63 - 1], or 'none'"
         return "an int in [0, 2**63 - 1], a numpy Generator or None"
 
     def check(self, name: str, value: object) -> Any:

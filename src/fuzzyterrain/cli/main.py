@@ -24,6 +24,7 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from types import FrameType
 
+from fuzzyterrain.cli.version import VersionAction
 from fuzzyterrain.errors import OutputExistsError
 
 __all__ = ["main"]
@@ -85,6 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="fuzzyterrain",
         description="Fuzzy elevation maps from one ground-based 3D laser scan.",
     )
+    parser.add_argument("--version", action=VersionAction)
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     parser.add_argument("--quiet", "-q", action="store_true", help="print nothing but errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)

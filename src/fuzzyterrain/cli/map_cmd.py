@@ -190,6 +190,8 @@ def map_command(
     UsageError
         If options contradict each other or the kind of ``scan`` (before anything is read).
     """
+    from fuzzyterrain.cli.map_options import GRID_STEP
+    from fuzzyterrain.cli.options import checked_option
     from fuzzyterrain.cli.safety import check_output_folder
     from fuzzyterrain.cli.usage import UsageError
     from fuzzyterrain.export.grid import check_grid_step, sample_grid
@@ -237,18 +239,21 @@ def map_command(
     check_output_folder(out, [scan, transform], force=force, layout=MAP_LAYOUT)
     fixed = config.universe == "front" and config.u_max_m is not None
     try:
-        if fixed and grid_step_m is not None:
-            check_grid_step(config.partition(), grid_step_m)
-    except ValueError as exc:
+        if grid_step_m is not None:
+            checked_option(GRID_STEP, "--grid-step", grid_step_m)
+            if fixed:  # the universe is known before the data
+                check_grid_step(config.partition(), grid_step_m, name="--grid-step")
+    except (TypeError, ValueError) as exc:
         raise UsageError(str(exc)) from exc
     source = _load_source(scan, options, quiet=quiet)
     result = build_map(source, config)
     fuzzy_map = result.map.with_frame(replace(result.map.frame, frame_id=frame_id))
     step_m = fuzzy_map.cell_m if grid_step_m is None else grid_step_m
+    name = "--grid-step" if grid_step_m is not None else "the grid step (--cell; see --grid-step)"
     try:
-        check_grid_step(fuzzy_map.partition, step_m)
+        check_grid_step(fuzzy_map.partition, step_m, name=name)
     except ValueError as exc:
-        raise UsageError(f"--grid-step: {exc}") from exc
+        raise UsageError(str(exc)) from exc
     grid = partial(sample_grid, fuzzy_map, step_m=step_m)  # sampled only if a format needs it
     summary = result.summary()
     summary["source"] = str(getattr(source, "source", scan))

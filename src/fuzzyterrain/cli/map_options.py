@@ -17,7 +17,11 @@ from fuzzyterrain.cli.options import (
 )
 from fuzzyterrain.mapping.config import MapConfig
 
-__all__ = ["add_map_arguments"]
+__all__ = ["GRID_STEP", "add_map_arguments"]
+
+GRID_STEP = Real(lo=0.0, lo_open=True)
+"""What ``--grid-step`` may be before the universe is known (then also at most its shorter
+side: :func:`fuzzyterrain.export.grid.check_grid_step`)."""
 
 _FORMAT_HELP = (
     "comma-separated outputs: json (map.json), grid (grid.npz), png (map.png), geotiff (map.tif), "
@@ -44,7 +48,7 @@ def _formats(text: str) -> list[str]:
 def add_map_arguments(p: argparse.ArgumentParser) -> None:
     """Add the arguments of ``fuzzyterrain map`` to its parser ``p``."""
     p.add_argument("scan", nargs="?", type=Path, metavar="SCAN", help="input scan (default: demo)")
-    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    p.add_argument("--out", "-o", type=Path, required=True, metavar="DIR", help="output folder")
     add_config_options(p.add_argument_group("model"), MapConfig)
     c = p.add_argument_group("point clouds and bags")
     add_pose_arguments(c)
@@ -60,7 +64,10 @@ def add_map_arguments(p: argparse.ArgumentParser) -> None:
         metavar=("A", "B"),
         help="raw angular resolutions (default: inferred)",
     )
-    c.add_argument("--topic", help="bag topic with sensor_msgs/PointCloud2")
+    c.add_argument(
+        "--topic",
+        help="bag topic with sensor_msgs/PointCloud2 (default: the bag's only such topic)",
+    )
     c.add_argument(
         "--index", type=argument_type(Integer(lo=0)), help="message index in the topic (default 0)"
     )
@@ -74,7 +81,7 @@ def add_map_arguments(p: argparse.ArgumentParser) -> None:
         "--time",
         type=argument_type(Real(lo=0.0)),
         metavar="S",
-        help="first message at or after S seconds from the bag start",
+        help="first message at or after S seconds from the bag start (default: by --index)",
     )
     f = p.add_argument_group("filters")
     f.add_argument(
@@ -88,7 +95,7 @@ def add_map_arguments(p: argparse.ArgumentParser) -> None:
     o.add_argument("--format", type=_formats, default=None, metavar="LIST", help=_FORMAT_HELP)
     o.add_argument(
         "--grid-step",
-        type=float,
+        type=argument_type(GRID_STEP),  # the universe's side bounds it once the data are known
         default=None,
         metavar="M",
         help="step of the gridded outputs, metres (default the mask cell)",
@@ -96,7 +103,7 @@ def add_map_arguments(p: argparse.ArgumentParser) -> None:
     o.add_argument(
         "--frame-id",
         default="map",
-        help="ROS frame id of the map, recorded in map.json and the GridMap message (map)",
+        help="ROS frame id of the map, recorded in map.json and the GridMap message (default map)",
     )
     o.add_argument("--no-plot", action="store_true", help="do not write map.png")
     o.add_argument(

@@ -93,21 +93,26 @@ def _axis(lo: float, hi: float, step: float) -> NDArray[np.float64]:
     return np.asarray(np.minimum(lo + np.arange(n) * step, hi), dtype=np.float64)
 
 
-def check_grid_step(partition: UnevenPartition, step_m: float) -> float:
-    """Validate a sampling step for the universe of ``partition`` (before any work is done).
+def check_grid_step(partition: UnevenPartition, step_m: float, *, name: str = "step_m") -> float:
+    """Validate a sampling step for the universe of ``partition`` (before any work is done);
+    messages call it ``name`` (a command-line tool passes its option, ``"--grid-step"``).
 
     Raises
     ------
     TypeError
-        If ``partition`` is not an :class:`UnevenPartition` or ``step_m`` not a number.
+        If ``partition`` is not an :class:`UnevenPartition`, ``step_m`` not a number or ``name``
+        not a str.
     ValueError
         If ``step_m`` is not in ``(0, shorter side]`` or gives more than ``MAX_NODES`` nodes.
     """
     if not isinstance(partition, UnevenPartition):
         msg = f"partition must be an UnevenPartition, got {type(partition).__name__}."
         raise TypeError(msg)
+    if not isinstance(name, str):
+        msg = f"name must be a str, got {type(name).__name__}."
+        raise TypeError(msg)
     return spacing(
-        "step_m", step_m, partition.bounds_m, max_count=MAX_NODES, what="grid nodes", nodes=True
+        name, step_m, partition.bounds_m, max_count=MAX_NODES, what="grid nodes", nodes=True
     )
 
 

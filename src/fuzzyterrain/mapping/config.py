@@ -174,7 +174,9 @@ class MapConfig:
     )
     v_min: float = field(
         default=DEFAULT_V_MIN,
-        metadata=constraint(Real(lo=0.0, hi=1.0), cli="--v-min", help="reliability threshold"),
+        metadata=constraint(
+            Real(lo=0.0, hi=1.0), cli="--v-min", help="reliability threshold in [0, 1]"
+        ),
     )
     smoothing: float | str = field(
         default="auto",

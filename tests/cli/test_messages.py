@@ -1,0 +1,316 @@
+"""What the CLI says, in the command line's own terms: ``'none'`` (not Python's ``None``), values
+as typed, option names (not parameter names), one wording for a missing input, a readable info
+line for point clouds, defaults in the help, ``--version`` and ``-o``."""
+
+from __future__ import annotations
+
+import importlib.metadata
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import fuzzyterrain
+from fuzzyterrain.cli.main import build_parser, main
+from fuzzyterrain.cli.version import version
+from fuzzyterrain.mapping.config import MapConfig
+
+
+def _garbage(tmp_path: Path, name: str) -> Path:
+    """A file that fails on reading: a check that comes first is seen instead."""
+    path = tmp_path / name
+    path.write_bytes(b"not a scan\n")
+    return path
+
+
+def _ground_cloud(tmp_path: Path) -> Path:
+    """A small .xyz cloud of flat ground 1 m below the scanner, ahead of it."""
+    x, y = np.meshgrid(np.linspace(-3.0, 3.0, 25), np.linspace(1.0, 7.0, 25))
+    xyz = np.stack([x.ravel(), y.ravel(), np.full(x.size, -1.0)], axis=1)
+    path = tmp_path / "ground.xyz"
+    np.savetxt(path, xyz, fmt="%.4f")
+    return path
+
+
+def _error(capsys: pytest.CaptureFixture[str]) -> str:
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert err.startswith("fuzzyterrain: error: "), err
+    return err.removeprefix("fuzzyterrain: error: ").rstrip("\n")
+
+
+# --- 'none' as the command line spells it, the value as typed ---------------------------------
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["--cell", "0"], "--cell must be a finite number > 0, or 'none', got 0."),
+        (
+            ["--u-max", "nan"],
+            "--u-max must be a finite number >= 0.001 and <= 1e+06, or 'none', got nan.",
+        ),
+        (["--p", "0"], "--p must be a finite number > 0 and <= 1, or 'none', got 0."),
+        (["--cell", "1e400"], "--cell must be a finite number > 0, or 'none', got 1e400."),
+        (["--v-min", "2"], "--v-min must be a finite number >= 0 and <= 1, got 2."),
+        (["--k", "0"], "--k must be an integer >= 1 and <= 1000, got 0."),
+        (["--smoothing", "-1"], "--smoothing must be 'auto' or a finite number >= 0, got -1."),
+        (["--r", " 0.5"], "--r must be a finite number > 1, got ' 0.5'."),
+    ],
+)
+def test_map__option_errors_spell_values_as_the_command_line_does(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], flags: list[str], message: str
+) -> None:
+    """Catches ``None`` (Python's spelling) in CLI messages and the parsed value (``0.0``,
+    ``inf``) shown instead of what was typed."""
+    out = tmp_path / "o"
+    assert main(["map", str(_garbage(tmp_path, "c.xyz")), "--out", str(out), *flags]) == 2
+    assert _error(capsys) == message
+    assert not out.exists()
+
+
+def test_map__config_errors_keep_python_spelling_in_the_library() -> None:
+    """The same constraint, raised by the library, names the field and Python's ``None``."""
+    with pytest.raises(ValueError, match=r"^MapConfig\.cell_m must be .*, or None, got 0\.0\.$"):
+        MapConfig(cell_m=0.0)
+
+
+def test_map__none_is_read_in_any_case() -> None:
+    from fuzzyterrain.cli.options import config_options
+
+    args = build_parser().parse_args(["map", "--out", "o", "--cell", "NONE", "--p", " none "])
+    assert config_options(args, MapConfig) == {"cell_m": None, "p": None}
+
+
+def test_map__unreadable_number_is_refused_while_parsing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(["map", str(_garbage(tmp_path, "c.xyz")), "--out", str(tmp_path / "o"), "--k", "x"])
+    assert info.value.code == 2
+    assert "argument --k: expected an integer >= 1 and <= 1000, got 'x'" in capsys.readouterr().err
+
+
+# --- --grid-step ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "nan", "inf"])
+def test_map__grid_step_not_positive_is_refused_while_parsing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], value: str
+) -> None:
+    """Catches ``--grid-step 0`` checked only after the scan was read, under ``step_m``."""
+    scan = _garbage(tmp_path, "c.xyz")  # reading it would fail with another message
+    with pytest.raises(SystemExit) as info:
+        main(["map", str(scan), "--out", str(tmp_path / "o"), "--grid-step", value])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert f"argument --grid-step: expected a finite number > 0, got '{value}'" in err
+    assert "step_m" not in err and "points" not in err
+
+
+def test_map_command__grid_step_is_checked_before_reading(tmp_path: Path) -> None:
+    from fuzzyterrain.cli.map_cmd import map_command
+    from fuzzyterrain.cli.usage import UsageError
+
+    missing = tmp_path / "missing.xyz"  # would fail on reading
+    with pytest.raises(UsageError, match=r"^--grid-step must be a finite number > 0, got 0\.0\.$"):
+        map_command(scan=missing, out=tmp_path / "o", config=MapConfig(), grid_step_m=0.0)
+
+
+def test_map__grid_step_beyond_the_universe_names_the_option(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The bound known only from the data is checked after the fit, under ``--grid-step``."""
+    out = tmp_path / "o"
+    argv = ["map", str(_ground_cloud(tmp_path)), "-o", str(out), "--k", "2", "--no-plot"]
+    assert main([*argv, "--format", "json", "--grid-step", "500", "-q"]) == 2
+    message = _error(capsys)
+    assert message.startswith("--grid-step (at most the universe's shorter side) must be a ")
+    assert message.endswith(", got 500.0.") and "step_m" not in message
+    assert not out.exists()
+
+
+# --- -o, --version ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("command", ["map", "reproduce", "simulate"])
+def test_cli__every_command_takes_o_for_out(command: str) -> None:
+    """Catches ``map`` without ``-o`` (``simulate`` and ``reproduce`` have it)."""
+    args = build_parser().parse_args([command, "-o", "x"])
+    assert str(args.out) == "x"
+
+
+def _installed_version() -> str:
+    try:
+        return importlib.metadata.version("fuzzyterrain")
+    except importlib.metadata.PackageNotFoundError:
+        return fuzzyterrain.__version__
+
+
+def test_cli__version_prints_the_installed_version(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(["--version"])
+    assert info.value.code == 0
+    assert capsys.readouterr() == (f"fuzzyterrain {_installed_version()}\n", "")
+
+
+def test_cli__version_imports_no_numpy() -> None:
+    """``--version`` in a fresh interpreter: exit 0, the version on stdout, numpy not imported."""
+    code = (
+        "import sys\n"
+        "from fuzzyterrain.cli.main import main\n"
+        "try:\n"
+        "    main(['--version'])\n"
+        "except SystemExit as exc:\n"
+        "    print(exc.code, 'numpy' in sys.modules, file=sys.stderr)\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(Path(fuzzyterrain.__file__).parents[1])}
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False
+    )
+    assert (done.stdout, done.stderr) == (f"fuzzyterrain {_installed_version()}\n", "0 False\n")
+
+
+def test_version__falls_back_to_the_source_tree(monkeypatch: pytest.MonkeyPatch) -> None:
+    def missing(name: str) -> str:
+        raise importlib.metadata.PackageNotFoundError(name)
+
+    monkeypatch.setattr(importlib.metadata, "version", missing)
+    assert version() == fuzzyterrain.__version__
+
+
+# --- a missing input: one wording -------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ["nope.pcd", "nope.NPZ", "nope.db3", "nope.xyz"])
+def test_map__missing_scan_is_worded_alike_for_every_kind(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], name: str
+) -> None:
+    """Catches "Point-cloud file 'x.pcd' does not exist." next to "Scan file 'x.npz' does not
+    exist or is not a file."."""
+    scan = tmp_path / name
+    assert main(["map", str(scan), "--out", str(tmp_path / "o")]) == 1
+    assert _error(capsys) == f"Scan file {str(scan)!r} does not exist."
+
+
+def test_map__missing_transform_is_worded_alike(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    tf = tmp_path / "tf.txt"
+    argv = ["map", str(_ground_cloud(tmp_path)), "--out", str(tmp_path / "o")]
+    assert main([*argv, "--transform", str(tf)]) == 1
+    assert _error(capsys) == f"Transform file {str(tf)!r} does not exist."
+
+
+# --- the point-cloud info line ----------------------------------------------------------------
+
+
+def test_map__point_cloud_info_line_reads_well(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Catches the Python reprs ``grid None, origin [0.0, 0.0, 0.0], axis [0.0, 0.0, 1.0]``."""
+    cloud, out = _ground_cloud(tmp_path), tmp_path / "o"
+    argv = ["map", str(cloud), "--out", str(out), "--k", "2", "--no-plot", "--format", "json"]
+    assert main(argv) == 0
+    first = capsys.readouterr().err.splitlines()[0]
+    assert first == (
+        f"{cloud}: 625 points (625 finite), unorganized, scanner origin (0, 0, 0) m, "
+        "rotation axis z."
+    )
+    assert json.loads((out / "summary.json").read_text())["source"] == str(cloud)
+
+
+# --- help -------------------------------------------------------------------------------------
+
+
+def _subcommands() -> dict[str, object]:
+    parser = build_parser()
+    return dict(parser._subparsers._group_actions[0].choices)  # type: ignore[union-attr]
+
+
+def test_help__every_option_with_a_value_states_its_default() -> None:
+    """Catches ``--max-height``, ``--transform``, ``--min-range`` (point clouds), ``--topic`` and
+    ``--time`` without a default, and ``--frame-id``'s bare ``(map)``. Exempt: repeatable
+    options (none by default) and ``simulate --out`` (required unless ``--list``)."""
+    missing = []
+    for name, sub in _subcommands().items():
+        for action in sub._actions:  # type: ignore[attr-defined]
+            if not action.option_strings or action.nargs == 0 or action.required:
+                continue
+            if action.help == "==SUPPRESS==" or action.__class__.__name__ == "_AppendAction":
+                continue
+            if (name, action.dest) == ("simulate", "out"):
+                continue
+            if "default" not in (action.help or ""):
+                missing.append((name, action.option_strings[0]))
+    assert missing == []
+
+
+def test_help__point_cloud_defaults_and_ranges_are_stated() -> None:
+    actions = {
+        a.option_strings[0]: a.help
+        for a in _subcommands()["map"]._actions  # type: ignore[attr-defined]
+        if a.option_strings
+    }
+    assert "point clouds and bags none (all kept)" in actions["--min-range"]
+    assert "default: none, all kept" in actions["--max-height"]
+    assert "(default: none; the map keeps the input's axes" in actions["--transform"]
+    assert actions["--frame-id"].endswith("(default map)")
+    assert actions["--v-min"].startswith("reliability threshold in [0, 1]")
+
+
+# --- a read-only output location, found before any work ---------------------------------------
+
+
+def test_map__read_only_output_location_fails_before_reading(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Catches a read-only ``--out`` location found only when the outputs are written (after
+    reading and mapping). ``os.access`` is patched: tests may run as root, who may write in a
+    mode-555 folder."""
+    import fuzzyterrain.scan.read
+
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    real = os.access
+    monkeypatch.setattr(
+        os, "access", lambda p, mode, **kw: os.path.abspath(p) != str(ro) and real(p, mode, **kw)
+    )
+    read_calls: list[object] = []
+    monkeypatch.setattr(fuzzyterrain.scan.read, "read", lambda *a, **k: read_calls.append(a))
+    out = ro / "out"
+    assert main(["map", str(_ground_cloud(tmp_path)), "--out", str(out)]) == 1
+    assert (
+        _error(capsys)
+        == f"could not write {str(out)!r}: no permission to write in the folder {str(ro)!r}."
+    )
+    assert read_calls == [] and list(ro.iterdir()) == []
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root may write in a mode-555 folder")
+def test_map__real_read_only_output_location(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    try:
+        assert main(["map", str(_ground_cloud(tmp_path)), "--out", str(ro / "out")]) == 1
+        assert "no permission to write in the folder" in _error(capsys)
+    finally:
+        ro.chmod(0o755)
+
+
+def test_simulate__output_under_a_file_fails_before_simulating(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    (tmp_path / "f").write_text("x")
+    out = tmp_path / "f" / "scan.npz"
+    assert main(["simulate", "none", "--out", str(out), "--dpsi-deg", "4.24"]) == 1
+    assert (
+        _error(capsys) == f"could not write {str(out)!r}: {str(tmp_path / 'f')!r} is not a folder."
+    )
