@@ -100,21 +100,42 @@ def _radians(pair: Sequence[float] | None) -> tuple[float, float] | None:
     return None if pair is None else (math.radians(pair[0]), math.radians(pair[1]))
 
 
+_ORIGINS = {
+    "scanner": "origin at the scanner",
+    "transform": "origin at the robot's (--transform)",
+    "input": "the input's coordinates",
+}
+
+
 def _report(summary: dict[str, Any], out: Path, written: list[str]) -> str:
     s = summary
-    reliable = s["reliable_rmse_m"]
+    (x0, x1), (y0, y1) = s["universe_m"]["x"], s["universe_m"]["y"]
+    frame = s["frame"]
     ground = ""
     if s.get("obstacle_points") is not None:
+        share = s["obstacle_points"] / max(s["training_points"], 1)
         ground = (
-            f"robust ground: {s['obstacle_points']} training points above it labelled obstacle "
-            f"(ground scale {s['ground_scale_m'] * 100:.2f} cm)\n"
+            f"robust ground: {s['obstacle_points']} of {s['training_points']} training points "
+            f"({share:.1%}) above it labelled obstacle; ground scale "
+            f"{s['ground_scale_m'] * 100:.2f} cm\n"
+        )
+    rmse = ""
+    if s["rmse_m"] is not None:
+        reliable = s["reliable_rmse_m"]
+        rmse = (
+            f"RMSE over all {s['raw_points_in_universe']} raw points in the universe (obstacles "
+            f"included, the paper's metric) {s['rmse_m'] * 100:.2f} cm; where reliable "
+            f"{'n/a' if reliable is None else f'{reliable * 100:.2f} cm'}\n"
         )
     return (
         f"fuzzy elevation map {s['rule_grid']} rules ({s['parameters']} parameters) "
-        f"from {s['training_points']} training points\n{ground}"
-        f"RMSE {s['rmse_m'] * 100:.2f} cm over {s['raw_points_in_universe']} raw points in the "
-        f"universe; reliable area RMSE {'n/a' if reliable is None else f'{reliable * 100:.2f} cm'}"
-        f"\ntimes: sub-sampling {s['subsample_time_s'] * 1e3:.1f} ms, training "
+        f"from {s['training_points']} training points\n"
+        f"universe x in [{x0:.6g}, {x1:.6g}] m, y in [{y0:.6g}, {y1:.6g}] m "
+        f"({s['universe'].split(':')[0]}); frame {frame['convention']}, "
+        f"{_ORIGINS.get(frame['origin'], frame['origin'])}\n{ground}"
+        f"reliable: {s['reliable_area_fraction']:.0%} of the universe (V >= "
+        f"{s['config']['v_min']:g})\n{rmse}"
+        f"times: sub-sampling {s['subsample_time_s'] * 1e3:.1f} ms, training "
         f"{s['train_time_s'] * 1e3:.1f} ms, mask {s['mask_time_s'] * 1e3:.1f} ms\n"
         f"wrote {out}/: {', '.join(sorted(written))}"
     )

@@ -87,9 +87,10 @@ class RobustSettings:
     taper : float, default 2
         Width ``t`` of the taper above the band, in units of ``σ``; obstacles lie above ``c + t``.
     max_iterations : int, default 200
-        Reweighted solves at most. Real scans need up to 104 (an airborne survey whose rules
-        hold roofs: the fit peels them slowly); a cap of 30 left maps 0.1–0.49 m from the
-        converged fit on 5 of 13 shared files. :attr:`GroundFit.converged` tells.
+        Reweighted solves at most. Real scans need up to 112 (an airborne survey whose rules
+        hold roofs: the fit peels them slowly); a cap of 30 left masked maps 0.1–0.49 m from
+        the converged fit on 4 of the 13 shared files (3–5 cm on 4 more).
+        :attr:`GroundFit.converged` tells.
     tol_m : float, default 5e-4
         Convergence: largest change of a consequent between iterations, metres.
     subcells : int, default 2
