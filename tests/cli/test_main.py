@@ -46,6 +46,10 @@ def _map_table() -> dict[str, argparse.Action]:
         ("smoothing=None.", "--smoothing none."),
         ("u_max_m=20.", "--u-max 20."),
         ("(k, p, r)", "(--k, --p, --r)"),
+        ("cell_m (at most the universe's shorter side) must be", "--cell (at most the"),
+        ("cell_m = 0.001 m gives 4e+08 cells", "--cell = 0.001 m gives"),
+        ("ridge must be a finite number", "ridge must be a finite number"),
+        ("the cell_m must be", "the cell_m must be"),
     ],
 )
 def test_in_cli_terms__names_the_option_of_each_parameter(message: str, expected: str) -> None:
