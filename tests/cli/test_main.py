@@ -46,6 +46,7 @@ def _map_table() -> dict[str, argparse.Action]:
         ("smoothing=None.", "--smoothing none."),
         ("u_max_m=20.", "--u-max 20."),
         ("(k, p, r)", "(--k, --p, --r)"),
+        ("raw resolutions (resolution_rad)", "raw resolutions (--resolution-deg)"),
         ("cell_m (at most the universe's shorter side) must be", "--cell (at most the"),
         ("cell_m = 0.001 m gives 4e+08 cells", "--cell = 0.001 m gives"),
         ("ridge must be a finite number", "ridge must be a finite number"),

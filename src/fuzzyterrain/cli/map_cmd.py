@@ -11,7 +11,7 @@ import logging
 import math
 from collections.abc import Sequence
 from dataclasses import replace
-from functools import partial
+from functools import cache, partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -41,21 +41,15 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(run=run)
 
 
-#: Options of ``fuzzyterrain.read`` -> the flags that set them.
-_FLAGS = {
-    "min_range_m": "--min-range",
-    "max_range_m": "--max-range",
-    "max_height_m": "--max-height",
-    "transform": "--transform",
-    "frame": "--frame",
-    "rotation_axis": "--rotation-axis",
-    "resolution_rad": "--resolution-deg",
-    "origin_m": "--origin",
-    "topic": "--topic",
-    "index": "--index",
-    "time_s": "--time",
-    "units": "--units",
-}
+@cache
+def _flags() -> dict[str, str]:
+    """Parameters of ``fuzzyterrain.read`` (and the model's) -> the flags of ``map`` that set
+    them (:func:`~fuzzyterrain.cli.vocabulary.option_flags`)."""
+    from fuzzyterrain.cli.vocabulary import option_flags
+
+    parser = argparse.ArgumentParser(add_help=False)
+    add_map_arguments(parser)
+    return option_flags(parser)
 
 
 def _load_source(scan: Path | None, options: dict[str, Any], *, quiet: bool) -> Any:
@@ -82,13 +76,13 @@ def _source_problem(scan: Path | None, options: dict[str, Any]) -> str | None:
 
     if scan is not None:
         try:
-            check_read_options(scan, options, names=_FLAGS)
+            check_read_options(scan, options, names=_flags())
         except ValueError as exc:
             return str(exc)
         return None
     if options["min_range_m"] is not None or options["max_range_m"] is not None:
         return "--min-range/--max-range apply to a SCAN, not to the built-in demo scene."
-    given = [_FLAGS[name] for name in CLOUD_OPTIONS if options[name] is not None]
+    given = [_flags()[name] for name in CLOUD_OPTIONS if options[name] is not None]
     return (
         f"{', '.join(given)}: for point clouds and bags only, not the built-in demo scene."
         if given

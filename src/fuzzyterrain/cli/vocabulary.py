@@ -17,11 +17,11 @@ from __future__ import annotations
 import argparse
 import re
 
-__all__ = ["ALIASES", "in_cli_terms", "option_table"]
+__all__ = ["ALIASES", "in_cli_terms", "option_flags", "option_table"]
 
 _UNIT_SUFFIXES = ("_m", "_s", "_deg", "_rad")
 
-ALIASES = {"overwrite": "force", "step_m": "grid_step"}
+ALIASES = {"overwrite": "force", "step_m": "grid_step", "resolution_rad": "resolution_deg"}
 """Library parameter -> the destination of the option that sets it, where the two names differ
 by more than a unit suffix."""
 
@@ -52,6 +52,11 @@ def option_table(parser: argparse.ArgumentParser) -> dict[str, argparse.Action]:
         if dest in by_dest:
             table[name] = by_dest[dest]
     return table
+
+
+def option_flags(parser: argparse.ArgumentParser) -> dict[str, str]:
+    """Library parameter name -> the long flag of the option of ``parser`` that sets it."""
+    return {name: _flag(action) for name, action in option_table(parser).items()}
 
 
 def _flag(action: argparse.Action) -> str:
