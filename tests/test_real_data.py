@@ -224,13 +224,29 @@ def test_rotating_sick__masked_map_lies_on_the_ground(name: str) -> None:
 
 
 _CLIMBS = (
-    "H climbs the wall where no ground return exists: the masked map reaches 9.46 m where the "
-    "ground's 99 % quantile is 1.43 m. V counts only the returns within 4 sigma of H (was: every "
-    "return, 10.44 m, 54 % reliable), but at x < -4, y > 2 m the only returns are the wall's at "
-    "2-10 m, 21-38 deg above the sensor's horizon (its foot hidden by the bushes): the robust fit "
-    "gives their lowest full weight and H rests on them, so they confirm it (x in [-10, -8], "
-    "y in [4, 6] m: 47 of 145 returns in the band)"
+    "the masked map reaches 2.38 m where the ground's 99 % quantile is 1.43 m (limit 1.93 m): 80 "
+    "of the 201 x 201 nodes, at x in [-8.8, 5.1] m, on slopes of 24-37 deg, sparse returns at "
+    "1.9-2.4 m near x = -8.7, y = 0.9 m that may be ground rising to the wall. Was 9.46 m: at "
+    "x < -4, y > 2 m the only returns are the wall's at 2-10 m, 21-38 deg above the sensor's "
+    "horizon (its foot hidden by the bushes), the robust fit gives their lowest full weight and H "
+    "rests on them at 40-55 deg; V no longer counts returns where H is steeper than 40 deg"
 )
+
+
+@cache
+def _tradr2024_base_link() -> MapResult:
+    d = _data("ouster-offroad")
+    tf = d / "tradr2024.base_link_from_sensor.txt"
+    cloud = read_point_cloud(d / "tradr2024.pcd", transform=tf, frame="rep103", min_range_m=0.5)
+    return build_map(cloud)
+
+
+@pytest.mark.slow
+def test_tradr2024__the_masked_map_does_not_climb_the_walls_face() -> None:
+    """Catches a pipeline whose seen ``V`` counts returns on ``H`` steeper than 40° (the masked
+    map then reaches 9.46 m on the face of the wall, 4.78 m in the sensor frame)."""
+    assert _masked(_tradr2024_base_link()).max() < 3.0  # measured: 2.38 m
+    assert _masked(_default_map("ouster-offroad/tradr2024.pcd")).max() < 4.0  # measured: 3.48 m
 
 
 @pytest.mark.slow
@@ -245,16 +261,13 @@ def test_tradr2024__reliable_elevations_stay_within_the_grounds_range() -> None:
     seen 7-13 deg below the horizon past the bushes) lies on returns at -1.45 ... -1.1 m within
     0.5 m of it; the 1 % quantile (-0.15 m) this test took before excluded that ground.
     """
-    d = _data("ouster-offroad")
-    tf = d / "tradr2024.base_link_from_sensor.txt"
-    cloud = read_point_cloud(d / "tradr2024.pcd", transform=tf, frame="rep103", min_range_m=0.5)
-    result = build_map(cloud)
+    result = _tradr2024_base_link()
     pts = result.sample.points_m
     train = pts[result.map.partition.contains(pts[:, 0], pts[:, 1])]
     assert result.ground is not None
     ground = train[result.ground.weights == 1, 2]
     lo, hi = float(ground.min()), float(np.quantile(ground, 0.99))  # measured: -1.33, 1.43 m
     z = _masked(result)
-    assert z.size >= 0.2 * 201**2  # measured: 24 % (54 % when every return counted)
+    assert z.size >= 0.2 * 201**2  # measured: 21.9 % (24.1 % without the slope limit)
     assert lo - 0.5 <= z.min()  # measured: -1.38 m
-    assert z.max() <= hi + 0.5  # measured: 9.46 m
+    assert z.max() <= hi + 0.5  # measured: 2.38 m (9.46 m without the slope limit)

@@ -217,6 +217,29 @@ def test_ground_returns__returns_far_below_h_do_not_make_it_seen() -> None:
 
 
 @pytest.mark.parametrize(
+    ("slope_deg", "kept"), [(0.0, True), (30.0, True), (39.5, True), (40.5, False)]
+)
+def test_ground_returns__a_surface_steeper_than_the_limit_confirms_nothing(
+    slope_deg: float, kept: bool
+) -> None:
+    """A plane rising diagonally (``∂H/∂x = ∂H/∂y``) with returns on it: confirmed up to 40°,
+    not beyond. Catches no slope test (tradr2024: a wall's face confirmed as ground, the masked
+    map at 9.46 m), the limit taken in radians (``tan(40 rad) < 0``: nothing kept) and a slope
+    from one component of the gradient (40.5° reads as 31.5°)."""
+    part = MapConfig.paper().partition()
+    t = np.tan(np.radians(slope_deg)) / np.sqrt(2.0)
+    px, py = np.meshgrid(part.x.peaks_m, part.y.peaks_m, indexing="ij")
+    plane = SugenoSurface(part, t * (px + py))  # piecewise bilinear: the plane exactly
+    pts = np.c_[np.random.default_rng(0).uniform([-9, 1], [9, 9], (200, 2)), np.zeros(200)]
+    pts[:, 2] = t * (pts[:, 0] + pts[:, 1])
+    h = plane(pts[:, 0], pts[:, 1])
+    got = ground_returns(pts, h, tolerance_m=0.01, surface=plane)
+    np.testing.assert_array_equal(got, np.full(200, kept))
+    assert ground_returns(pts, h, tolerance_m=0.01).all()  # no surface: no slope limit
+    assert ground_returns(pts, h, tolerance_m=0.01, surface=plane, max_slope_deg=90.0).all()
+
+
+@pytest.mark.parametrize(
     ("points", "elevation", "tol", "exc", "match"),
     [
         (np.zeros((2, 2)), [0.0, 0.0], 0.1, ValueError, r"points_m must have shape \(n, 3\)"),
@@ -232,3 +255,19 @@ def test_ground_returns__rejects_bad_input(
 ) -> None:
     with pytest.raises(exc, match=match):
         ground_returns(points, elevation, tolerance_m=tol)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("options", "exc", "match"),
+    [
+        ({"max_slope_deg": 0.0}, ValueError, "max_slope_deg must be"),
+        ({"max_slope_deg": 90.5}, ValueError, "max_slope_deg must be"),
+        ({"max_slope_deg": np.nan}, ValueError, "max_slope_deg must be"),
+        ({"surface": "H"}, TypeError, "surface must be a SugenoSurface or None, got str"),
+    ],
+)
+def test_ground_returns__rejects_a_bad_slope_limit(
+    options: dict[str, object], exc: type[Exception], match: str
+) -> None:
+    with pytest.raises(exc, match=match):
+        ground_returns(np.zeros((1, 3)), [0.0], tolerance_m=0.1, **options)  # type: ignore[arg-type]

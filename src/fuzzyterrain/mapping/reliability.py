@@ -7,8 +7,13 @@ the robust scale :attr:`~fuzzyterrain.fuzzy.robust.GroundFit.scale_m`, ``c + t =
 taper of :class:`~fuzzyterrain.fuzzy.robust.RobustSettings`). Returns higher above ``H`` are the
 robust fit's obstacles (a wall, a trunk, a person): they do not make the ground under or behind
 them seen. Returns as far below ``H`` contradict ``H`` (the surface passes above an observed
-point): they do not confirm it either. With ``train="lse"`` or ``"hybrid"`` there is no ground
-model to confirm, and every raw return counts (the occupancy of all returns).
+point): they do not confirm it either. Nor do returns where ``H`` is steeper than
+``SEEN_MAX_SLOPE_DEG`` (40°, about the angle of repose of gravel, the steepest loose ground): such
+a surface rests on the face of a structure (where the foot of a wall is hidden behind bushes, the
+lowest returns of its face rise at 40–55° and the robust fit takes them as the ground), or on
+ground too steep for any ground robot; ``V`` then says "not confirmed as ground" instead of
+certifying a climb up a wall. With ``train="lse"`` or ``"hybrid"`` there is no ground model to
+confirm, and every raw return counts (the occupancy of all returns).
 
 The occupancy grid of cell ``δ`` of those returns in the universe is fitted by least squares with
 a zero-order Sugeno model of its own: uniform triangular MFs ``m δ`` apart
@@ -52,6 +57,7 @@ from fuzzyterrain.fuzzy.training import validate_points
 __all__ = [
     "DEFAULT_CELL_M",
     "SEEN_BAND",
+    "SEEN_MAX_SLOPE_DEG",
     "SEEN_PEAK_CELLS",
     "OccupancyGrid",
     "check_cell_m",
@@ -68,6 +74,8 @@ _ROBUST = RobustSettings()  # the settings of the robust fitter (mapping.stages)
 SEEN_BAND = _ROBUST.band + _ROBUST.taper
 """Half-width of the band about the robust ``H``, in units of its scale ``σ``, of the returns
 that count as ground seen (``c + t``: the robust fit's obstacles lie above it)."""
+SEEN_MAX_SLOPE_DEG = 40.0
+"""Steepest ``H`` at which a return on it counts as ground seen, degrees (module docstring)."""
 SEEN_PEAK_CELLS = 3
 """Fewest occupancy cells between the peaks of the seen ``V`` (so that each MF's support, 6 δ
 wide, spans the gap between two scan lines of fully seen ground far from the scanner)."""
@@ -232,9 +240,15 @@ def fit_seen(
 
 
 def ground_returns(
-    points_m: ArrayLike, elevation_m: ArrayLike, *, tolerance_m: float
+    points_m: ArrayLike,
+    elevation_m: ArrayLike,
+    *,
+    tolerance_m: float,
+    surface: SugenoSurface | None = None,
+    max_slope_deg: float = SEEN_MAX_SLOPE_DEG,
 ) -> NDArray[np.bool_]:
-    """Which points confirm the surface: ``|z − H(x, y)| <= tolerance_m`` (module docstring).
+    """Which points confirm the surface: ``|z − H(x, y)| <= tolerance_m`` where ``H`` is no
+    steeper than ``max_slope_deg`` (module docstring).
 
     Parameters
     ----------
@@ -246,12 +260,17 @@ def ground_returns(
         the pipeline evaluates ``H`` at the raw returns once for this and for the RMSE.
     tolerance_m : float
         Largest distance above or below ``H``, metres (> 0; the pipeline uses ``(c + t)·σ``).
+    surface : SugenoSurface, optional
+        ``H`` itself, for its slope (its gradient is evaluated at the returns within the band
+        only); None: no slope limit.
+    max_slope_deg : float, default SEEN_MAX_SLOPE_DEG
+        Steepest ``H`` that a return confirms, degrees (in (0, 90]).
 
     Returns
     -------
     (n,) bool
-        ``True`` for the returns on the ground; ``False`` above it, below it, or where ``H`` is
-        NaN (outside the universe).
+        ``True`` for the returns on the ground; ``False`` above it, below it, where ``H`` is
+        steeper than ``max_slope_deg`` or NaN (outside the universe).
     """
     pts = validate_points(points_m)
     h = np.asarray(elevation_m, dtype=np.float64)
@@ -259,5 +278,15 @@ def ground_returns(
         msg = f"elevation_m must have shape ({pts.shape[0]},) (one per point), got {h.shape}."
         raise ValueError(msg)
     tol = real("tolerance_m", tolerance_m, lo=0.0, lo_open=True)
+    steepest = real("max_slope_deg", max_slope_deg, lo=0.0, lo_open=True, hi=90.0)
+    if surface is not None and not isinstance(surface, SugenoSurface):
+        msg = f"surface must be a SugenoSurface or None, got {type(surface).__name__}."
+        raise TypeError(msg)
     with np.errstate(invalid="ignore"):  # NaN outside the universe compares False
-        return np.asarray(np.abs(pts[:, 2] - h) <= tol)
+        on = np.asarray(np.abs(pts[:, 2] - h) <= tol)
+    if surface is None or steepest == 90.0:
+        return on
+    idx = np.flatnonzero(on)
+    gx, gy = surface.gradient(pts[idx, 0], pts[idx, 1])
+    on[idx] = np.hypot(gx, gy) <= np.tan(np.radians(steepest))
+    return on
