@@ -19,9 +19,11 @@ from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.pipeline import MapResult, build_map, universe_points
 from fuzzyterrain.mapping.reliability import (
+    cell_slopes,
     fit_reliability,
     fit_seen,
     ground_returns,
+    occupancy_grid,
     seen_partition,
 )
 from fuzzyterrain.scan.range_scan import RangeScan
@@ -217,26 +219,40 @@ def test_ground_returns__returns_far_below_h_do_not_make_it_seen() -> None:
 
 
 @pytest.mark.parametrize(
-    ("slope_deg", "kept"), [(0.0, True), (30.0, True), (39.5, True), (40.5, False)]
+    ("slope_deg", "seen"), [(0.0, True), (30.0, True), (39.5, True), (40.5, False)]
 )
-def test_ground_returns__a_surface_steeper_than_the_limit_confirms_nothing(
-    slope_deg: float, kept: bool
-) -> None:
-    """A plane rising diagonally (``∂H/∂x = ∂H/∂y``) with returns on it: confirmed up to 40°,
-    not beyond. Catches no slope test (tradr2024: a wall's face confirmed as ground, the masked
-    map at 9.46 m), the limit taken in radians (``tan(40 rad) < 0``: nothing kept) and a slope
-    from one component of the gradient (40.5° reads as 31.5°)."""
-    part = MapConfig.paper().partition()
+def test_fit_seen__ground_steeper_than_the_limit_is_not_seen(slope_deg: float, seen: bool) -> None:
+    """A plane rising diagonally (``∂H/∂x = ∂H/∂y``) with a return in every cell: seen up to
+    40°, not beyond. Catches no slope limit (tradr2024: a wall's face confirmed as ground, the
+    masked map at 9.46 m), the limit taken in radians (``tan(40 rad) < 0``: nothing seen) and a
+    slope from one component of the gradient (40.5° reads as 31.5°)."""
+    part, _, pts = _flat_ground()
     t = np.tan(np.radians(slope_deg)) / np.sqrt(2.0)
     px, py = np.meshgrid(part.x.peaks_m, part.y.peaks_m, indexing="ij")
     plane = SugenoSurface(part, t * (px + py))  # piecewise bilinear: the plane exactly
-    pts = np.c_[np.random.default_rng(0).uniform([-9, 1], [9, 9], (200, 2)), np.zeros(200)]
-    pts[:, 2] = t * (pts[:, 0] + pts[:, 1])
-    h = plane(pts[:, 0], pts[:, 1])
-    got = ground_returns(pts, h, tolerance_m=0.01, surface=plane)
-    np.testing.assert_array_equal(got, np.full(200, kept))
-    assert ground_returns(pts, h, tolerance_m=0.01).all()  # no surface: no slope limit
-    assert ground_returns(pts, h, tolerance_m=0.01, surface=plane, max_slope_deg=90.0).all()
+    v = fit_seen(pts, part, ground=plane)(pts[:, 0], pts[:, 1])
+    np.testing.assert_allclose(v, 1.0 if seen else 0.0, atol=1e-9)
+    assert fit_seen(pts, part, ground=plane, max_slope_deg=90.0)(0.0, 5.0) > 1 - 1e-9
+
+
+def test_cell_slopes__equal_the_gradient_at_the_centre_of_cells_within_one_patch() -> None:
+    """Oracle: ``H`` is bilinear between peaks, so the mean of each partial derivative over a
+    cell inside one patch is its value at the centre (``SugenoSurface.gradient``). Catches the
+    cell sizes swapped, differences along one edge only, a transposed grid or a forward
+    difference at the corner instead of the mean."""
+    part = UnevenPartition.from_peaks([-10.0, -3.05, 0.0, 2.95, 10.0], [0.0, 4.05, 10.25])
+    a = np.random.default_rng(1).normal(0.0, 2.0, part.shape)
+    surf = SugenoSurface(part, a)
+    grid = occupancy_grid(np.zeros((1, 3)), part, cell_m=0.1)
+    got = cell_slopes(surf, grid)
+    cx, cy = np.meshgrid(grid.x_centres_m, grid.y_centres_m, indexing="ij")
+    gx, gy = surf.gradient(cx, cy)
+    half_x, half_y = 20.0 / 200 / 2, 10.25 / 102 / 2  # cells of 0.1 and 0.1005 m
+    peak_x = np.abs(cx[..., None] - part.x.peaks_m).min(-1) <= half_x + 1e-9
+    peak_y = np.abs(cy[..., None] - part.y.peaks_m).min(-1) <= half_y + 1e-9
+    inner = ~(peak_x | peak_y)
+    assert got.shape == (200, 102) and inner.mean() > 0.9
+    np.testing.assert_allclose(got[inner], np.hypot(gx, gy)[inner], rtol=1e-9, atol=1e-12)
 
 
 @pytest.mark.parametrize(
@@ -263,11 +279,16 @@ def test_ground_returns__rejects_bad_input(
         ({"max_slope_deg": 0.0}, ValueError, "max_slope_deg must be"),
         ({"max_slope_deg": 90.5}, ValueError, "max_slope_deg must be"),
         ({"max_slope_deg": np.nan}, ValueError, "max_slope_deg must be"),
-        ({"surface": "H"}, TypeError, "surface must be a SugenoSurface or None, got str"),
+        ({"ground": "H"}, TypeError, "ground must be a SugenoSurface or None, got str"),
+        ({"ground": "small"}, ValueError, r"ground must cover the universe \[-10.0, 10.0, 0.0"),
     ],
 )
-def test_ground_returns__rejects_a_bad_slope_limit(
+def test_fit_seen__rejects_a_bad_slope_limit(
     options: dict[str, object], exc: type[Exception], match: str
 ) -> None:
+    part = _flat_ground()[0]
+    if options.get("ground") == "small":
+        small = UnevenPartition.from_peaks([0.0, 1.0], [0.0, 1.0])
+        options = {"ground": SugenoSurface(small, np.zeros(small.shape))}
     with pytest.raises(exc, match=match):
-        ground_returns(np.zeros((1, 3)), [0.0], tolerance_m=0.1, **options)  # type: ignore[arg-type]
+        fit_seen(np.zeros((1, 3)), part, **options)  # type: ignore[arg-type]

@@ -183,9 +183,9 @@ def build_map(
         seen = raw  # with a ground model, only the returns on it (mapping.reliability)
         if fit.ground is not None:
             h_raw = surface(raw[:, 0], raw[:, 1])
-            band_m = SEEN_BAND * fit.ground.scale_m
-            seen = raw[ground_returns(raw, h_raw, tolerance_m=band_m, surface=surface)]
-        mask = fit_seen(seen, surface.partition, cell_m=cell_m)
+            seen = raw[ground_returns(raw, h_raw, tolerance_m=SEEN_BAND * fit.ground.scale_m)]
+        ground = None if fit.ground is None else surface  # the slope limit of the ground seen
+        mask = fit_seen(seen, surface.partition, cell_m=cell_m, ground=ground)
     else:
         mask = fit_reliability(train, surface.partition, cell_m=cell_m, ridge=config.ridge)
     frame = frame_of(source, universe=universe)  # without a scanner: the input's coordinates

@@ -60,6 +60,7 @@ __all__ = [
     "SEEN_MAX_SLOPE_DEG",
     "SEEN_PEAK_CELLS",
     "OccupancyGrid",
+    "cell_slopes",
     "check_cell_m",
     "fit_reliability",
     "fit_seen",
@@ -209,7 +210,12 @@ def seen_partition(partition: UnevenPartition, cell_m: float) -> UnevenPartition
 
 
 def fit_seen(
-    points_m: ArrayLike, partition: UnevenPartition, *, cell_m: float = DEFAULT_CELL_M
+    points_m: ArrayLike,
+    partition: UnevenPartition,
+    *,
+    cell_m: float = DEFAULT_CELL_M,
+    ground: SugenoSurface | None = None,
+    max_slope_deg: float = SEEN_MAX_SLOPE_DEG,
 ) -> SugenoSurface:
     """The reliability ``V`` of where the ground was observed (module docstring).
 
@@ -223,32 +229,75 @@ def fit_seen(
         Defines the universe (the elevation map's).
     cell_m : float, default 0.1
         Occupancy cell δ, metres (> 0, at most the universe's smaller side).
+    ground : SugenoSurface, optional
+        The ground surface ``H`` (over the same universe): a cell where its mean slope (from
+        ``H`` at the cell's corners) exceeds ``max_slope_deg`` counts as not seen. None: no
+        slope limit.
+    max_slope_deg : float, default SEEN_MAX_SLOPE_DEG
+        Steepest ground that returns confirm, degrees (in (0, 90]; 90: no limit).
 
     Returns
     -------
     SugenoSurface
         ``V`` on :func:`seen_partition`, consequents in ``[0, 1]``.
     """
+    steepest = real("max_slope_deg", max_slope_deg, lo=0.0, lo_open=True, hi=90.0)
     grid = occupancy_grid(points_m, partition, cell_m=cell_m)
+    occupied = grid.occupied
+    if ground is not None:
+        if not isinstance(ground, SugenoSurface):
+            msg = f"ground must be a SugenoSurface or None, got {type(ground).__name__}."
+            raise TypeError(msg)
+        if not np.array_equal(ground.partition.bounds_m, partition.bounds_m):
+            msg = (
+                f"ground must cover the universe {list(partition.bounds_m)}, got one on "
+                f"{list(ground.partition.bounds_m)}."
+            )
+            raise ValueError(msg)
+        if steepest < 90.0:
+            occupied = occupied & (cell_slopes(ground, grid) <= np.tan(np.radians(steepest)))
     part = seen_partition(partition, cell_m)
     mx, my = part.x.memberships(grid.x_centres_m), part.y.memberships(grid.y_centres_m)
     # the least-squares (minimum-norm) a of (Mx ⊗ My) vec(a) = vec(O) is Mx⁺ O (My⁺)ᵀ
     with one_blas_thread():  # small SVDs: 2 threads on a busy 2-core machine cost 100x
-        a = np.linalg.lstsq(mx, grid.occupied.astype(np.float64), rcond=None)[0]
+        a = np.linalg.lstsq(mx, occupied.astype(np.float64), rcond=None)[0]
         a = np.linalg.lstsq(my, a.T, rcond=None)[0].T
     return SugenoSurface(part, np.clip(a, 0.0, 1.0))
 
 
+def cell_slopes(surface: SugenoSurface, grid: OccupancyGrid) -> NDArray[np.float64]:
+    """Mean slope of ``surface`` over each cell of ``grid``, as ``|∇H|`` (dimensionless).
+
+    ``H`` is evaluated at the cells' corners as ``Mx A Myᵀ`` (``Mx``, ``My`` the 1-D memberships
+    of the corners, ``A`` the consequents); the mean of each partial derivative over a cell is
+    the mean of the differences along its two edges (exact for ``H`` bilinear within the cell).
+
+    Parameters
+    ----------
+    surface : SugenoSurface
+        Over the grid's universe.
+    grid : OccupancyGrid
+
+    Returns
+    -------
+    (n_cx, n_cy) float64
+        ``hypot`` of the mean ``∂H/∂x`` and ``∂H/∂y`` of each cell.
+    """
+    (xc, yc), part = (grid.x_centres_m, grid.y_centres_m), surface.partition
+    sx = (part.x.upper_m - part.x.lower_m) / xc.size
+    sy = (part.y.upper_m - part.y.lower_m) / yc.size
+    xs = np.minimum(part.x.lower_m + np.arange(xc.size + 1) * sx, part.x.upper_m)
+    ys = np.minimum(part.y.lower_m + np.arange(yc.size + 1) * sy, part.y.upper_m)
+    corners = part.x.memberships(xs) @ surface.consequents @ part.y.memberships(ys).T
+    dx = (corners[1:, :-1] - corners[:-1, :-1] + corners[1:, 1:] - corners[:-1, 1:]) / (2 * sx)
+    dy = (corners[:-1, 1:] - corners[:-1, :-1] + corners[1:, 1:] - corners[1:, :-1]) / (2 * sy)
+    return np.asarray(np.hypot(dx, dy))
+
+
 def ground_returns(
-    points_m: ArrayLike,
-    elevation_m: ArrayLike,
-    *,
-    tolerance_m: float,
-    surface: SugenoSurface | None = None,
-    max_slope_deg: float = SEEN_MAX_SLOPE_DEG,
+    points_m: ArrayLike, elevation_m: ArrayLike, *, tolerance_m: float
 ) -> NDArray[np.bool_]:
-    """Which points confirm the surface: ``|z − H(x, y)| <= tolerance_m`` where ``H`` is no
-    steeper than ``max_slope_deg`` (module docstring).
+    """Which points lie on the surface: ``|z − H(x, y)| <= tolerance_m`` (module docstring).
 
     Parameters
     ----------
@@ -260,17 +309,12 @@ def ground_returns(
         the pipeline evaluates ``H`` at the raw returns once for this and for the RMSE.
     tolerance_m : float
         Largest distance above or below ``H``, metres (> 0; the pipeline uses ``(c + t)·σ``).
-    surface : SugenoSurface, optional
-        ``H`` itself, for its slope (its gradient is evaluated at the returns within the band
-        only); None: no slope limit.
-    max_slope_deg : float, default SEEN_MAX_SLOPE_DEG
-        Steepest ``H`` that a return confirms, degrees (in (0, 90]).
 
     Returns
     -------
     (n,) bool
-        ``True`` for the returns on the ground; ``False`` above it, below it, where ``H`` is
-        steeper than ``max_slope_deg`` or NaN (outside the universe).
+        ``True`` for the returns on the ground; ``False`` above it, below it, or where ``H`` is
+        NaN (outside the universe).
     """
     pts = validate_points(points_m)
     h = np.asarray(elevation_m, dtype=np.float64)
@@ -278,15 +322,5 @@ def ground_returns(
         msg = f"elevation_m must have shape ({pts.shape[0]},) (one per point), got {h.shape}."
         raise ValueError(msg)
     tol = real("tolerance_m", tolerance_m, lo=0.0, lo_open=True)
-    steepest = real("max_slope_deg", max_slope_deg, lo=0.0, lo_open=True, hi=90.0)
-    if surface is not None and not isinstance(surface, SugenoSurface):
-        msg = f"surface must be a SugenoSurface or None, got {type(surface).__name__}."
-        raise TypeError(msg)
     with np.errstate(invalid="ignore"):  # NaN outside the universe compares False
-        on = np.asarray(np.abs(pts[:, 2] - h) <= tol)
-    if surface is None or steepest == 90.0:
-        return on
-    idx = np.flatnonzero(on)
-    gx, gy = surface.gradient(pts[idx, 0], pts[idx, 1])
-    on[idx] = np.hypot(gx, gy) <= np.tan(np.radians(steepest))
-    return on
+        return np.asarray(np.abs(pts[:, 2] - h) <= tol)
