@@ -268,6 +268,6 @@ def test_tradr2024__reliable_elevations_stay_within_the_grounds_range() -> None:
     ground = train[result.ground.weights == 1, 2]
     lo, hi = float(ground.min()), float(np.quantile(ground, 0.99))  # measured: -1.33, 1.43 m
     z = _masked(result)
-    assert z.size >= 0.2 * 201**2  # measured: 21.9 % (24.1 % without the slope limit)
+    assert z.size >= 0.2 * 201**2  # measured: 21.8 % (24.1 % without the slope limit)
     assert lo - 0.5 <= z.min()  # measured: -1.38 m
     assert z.max() <= hi + 0.5  # measured: 2.38 m (9.46 m without the slope limit)

@@ -7,13 +7,14 @@ the robust scale :attr:`~fuzzyterrain.fuzzy.robust.GroundFit.scale_m`, ``c + t =
 taper of :class:`~fuzzyterrain.fuzzy.robust.RobustSettings`). Returns higher above ``H`` are the
 robust fit's obstacles (a wall, a trunk, a person): they do not make the ground under or behind
 them seen. Returns as far below ``H`` contradict ``H`` (the surface passes above an observed
-point): they do not confirm it either. Nor do returns where ``H`` is steeper than
-``SEEN_MAX_SLOPE_DEG`` (40°, about the angle of repose of gravel, the steepest loose ground): such
-a surface rests on the face of a structure (where the foot of a wall is hidden behind bushes, the
-lowest returns of its face rise at 40–55° and the robust fit takes them as the ground), or on
-ground too steep for any ground robot; ``V`` then says "not confirmed as ground" instead of
-certifying a climb up a wall. With ``train="lse"`` or ``"hybrid"`` there is no ground model to
-confirm, and every raw return counts (the occupancy of all returns).
+point): they do not confirm it either. Nor do returns in occupancy cells where ``H`` is steeper
+on average (:func:`cell_slopes`) than ``SEEN_MAX_SLOPE_DEG`` (40°, about the angle of repose of
+gravel, the steepest loose ground): such a surface rests on the face of a structure (where the
+foot of a wall is hidden behind bushes, the lowest returns of its face rise at 40–55° and the
+robust fit takes them as the ground), or on ground too steep for any ground robot; ``V`` then
+says "not confirmed as ground" instead of certifying a climb up a wall. With ``train="lse"`` or
+``"hybrid"`` there is no ground model to confirm, and every raw return counts (the occupancy of
+all returns).
 
 The occupancy grid of cell ``δ`` of those returns in the universe is fitted by least squares with
 a zero-order Sugeno model of its own: uniform triangular MFs ``m δ`` apart
