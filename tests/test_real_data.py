@@ -244,8 +244,11 @@ def _tradr2024_base_link() -> MapResult:
 @pytest.mark.slow
 def test_tradr2024__the_masked_map_does_not_climb_the_walls_face() -> None:
     """Catches a pipeline whose seen ``V`` counts returns on ``H`` steeper than 40° (the masked
-    map then reaches 9.46 m on the face of the wall, 4.78 m in the sensor frame)."""
-    assert _masked(_tradr2024_base_link()).max() < 3.0  # measured: 2.38 m
+    map then reaches 9.46 m on the face of the wall, 4.78 m in the sensor frame) and a limit so
+    low that it drops the ground too."""
+    z = _masked(_tradr2024_base_link())
+    assert z.max() < 3.0  # measured: 2.38 m (45 deg: 3.25 m)
+    assert z.size >= 0.21 * 201**2  # measured: 21.8 % (30 deg: 20.9 %, 20 deg: 15.8 %)
     assert _masked(_default_map("ouster-offroad/tradr2024.pcd")).max() < 4.0  # measured: 3.48 m
 
 

@@ -160,6 +160,7 @@ MAP_OPTIONS: dict[str, Opt] = {
     "--p": number("0.5", "1", "0.2", "none", "all", "NONE"),
     "--cell": number("0.1", "0.25", "0.5"),
     "--v-min": number("0.1", "0", "1", "0.5"),
+    "--max-ground-slope": number("40", "90", "30", "1"),
     "--smoothing": number("0", "0.1", "10", "1e-3"),
     "--train": (choice("lse", "hybrid"), choice("LSE", "")),
     "--epochs": (choice("1", "2"), choice(*(v for v in NASTY_INT if v != "1000"))),  # slow

@@ -57,6 +57,10 @@ def _error(capsys: pytest.CaptureFixture[str]) -> str:
         (["--p", "0"], "--p must be a finite number > 0 and <= 1, or 'none', got 0."),
         (["--cell", "1e400"], "--cell must be a finite number > 0, or 'none', got 1e400."),
         (["--v-min", "2"], "--v-min must be a finite number >= 0 and <= 1, got 2."),
+        (
+            ["--max-ground-slope", "95"],
+            "--max-ground-slope must be a finite number > 0 and <= 90, got 95.",
+        ),
         (["--k", "0"], "--k must be an integer >= 1 and <= 1000, got 0."),
         (["--smoothing", "-1"], "--smoothing must be 'auto' or a finite number >= 0, got -1."),
         (["--r", " 0.5"], "--r must be a finite number > 1, got ' 0.5'."),

@@ -26,6 +26,7 @@ from fuzzyterrain.mapping.reliability import (
     occupancy_grid,
     seen_partition,
 )
+from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.range_scan import RangeScan
 from fuzzyterrain.simulate import SimulationConfig, simulate_scan
 from fuzzyterrain.simulate.obstacles import Rock
@@ -225,7 +226,7 @@ def test_fit_seen__ground_steeper_than_the_limit_is_not_seen(slope_deg: float, s
     """A plane rising diagonally (``∂H/∂x = ∂H/∂y``) with a return in every cell: seen up to
     40°, not beyond. Catches no slope limit (tradr2024: a wall's face confirmed as ground, the
     masked map at 9.46 m), the limit taken in radians (``tan(40 rad) < 0``: nothing seen) and a
-    slope from one component of the gradient (40.5° reads as 31.5°)."""
+    slope from one component of the gradient (40.5° reads as 31.1°)."""
     part, _, pts = _flat_ground()
     t = np.tan(np.radians(slope_deg)) / np.sqrt(2.0)
     px, py = np.meshgrid(part.x.peaks_m, part.y.peaks_m, indexing="ij")
@@ -292,3 +293,31 @@ def test_fit_seen__rejects_a_bad_slope_limit(
         options = {"ground": SugenoSurface(small, np.zeros(small.shape))}
     with pytest.raises(exc, match=match):
         fit_seen(np.zeros((1, 3)), part, **options)  # type: ignore[arg-type]
+
+
+def _ground_and_face(limit_deg: float) -> FuzzyElevationMap:
+    """Ground at z = 0 for y < 6 m, then a 50° face (one return per 0.1 m cell everywhere)."""
+    xs, ys = np.meshgrid(np.arange(-9.95, 10, 0.1), np.arange(0.05, 10, 0.1), indexing="ij")
+    z = np.tan(np.radians(50.0)) * np.maximum(ys - 6.0, 0.0)
+    cloud = PointCloud(np.c_[xs.ravel(), ys.ravel(), z.ravel()], origin_m=[0.0, 0.0, 1.0])
+    config = MapConfig(
+        p=None, universe="front", u_max_m=10.0, cell_m=0.1, max_ground_slope_deg=limit_deg
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FitWarning)
+        return build_map(cloud, config, evaluate=False).map
+
+
+def test_build_map__the_seen_v_of_ground_steeper_than_the_limit_is_zero() -> None:
+    """Where the robust ``H`` lies on the face (its outer parts; in the middle, on finer rules,
+    the fit takes the face as an obstacle above the ground and the returns do not confirm it),
+    the returns make it reliable without the limit and not with it. Catches a pipeline that does
+    not hand ``H`` and ``max_ground_slope_deg`` to ``fit_seen`` (no other fast test sees it: the
+    simulated ground is 12° at most) and a limit that drops gentle ground too."""
+    xs, on_face = np.linspace(-8.0, 8.0, 33), np.full(33, 8.5)
+    limited, unlimited = _ground_and_face(40.0), _ground_and_face(90.0)
+    confirmed = unlimited.reliability(xs, on_face) > 0.99
+    assert confirmed.sum() >= 8  # measured: 10 of 33 (|x| >= 6 m)
+    assert np.all(limited.reliability(xs, on_face)[confirmed] < 1e-4)  # measured: 4e-13 at most
+    for fmap in (limited, unlimited):  # the ground: measured 0.970 at least in both
+        assert np.all(fmap.reliability(xs, np.full(33, 3.0)) > 0.95)

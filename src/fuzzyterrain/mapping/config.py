@@ -9,6 +9,7 @@ from fuzzyterrain._checks import constraint, validate_fields
 from fuzzyterrain._constraints import Auto, Integer, OneOf, Optional, Real
 from fuzzyterrain._limits import (
     DEFAULT_CELL_M,
+    DEFAULT_MAX_GROUND_SLOPE_DEG,
     DEFAULT_RIDGE,
     DEFAULT_V_MIN,
     MAX_STRUCTURE_PARAMETERS,
@@ -75,13 +76,20 @@ class MapConfig:
         Cell δ of the reliability mask's grid, metres; ``None``: from the universe.
     reliability : {"seen", "paper"}, default "seen"
         ``"seen"``: the fit of the occupancy grid of the raw returns on the ground ``H`` (within
-        ``4 σ`` of the robust fit; every raw return with ``"lse"``, ``"hybrid"``) on fine peaks of
+        ``4 σ`` of the robust fit where it is no steeper than ``max_ground_slope_deg``; every raw
+        return with ``"lse"``, ``"hybrid"``) on fine peaks of
         its own (≥ 3 δ apart), near 1 wherever the ground was observed
         (:func:`~fuzzyterrain.mapping.reliability.fit_seen`); ``"paper"``: the bounded fit of
         the training points' occupancy grid on ``H``'s partition (section 2.3,
         :func:`~fuzzyterrain.mapping.reliability.fit_reliability`), which measures density.
     v_min : float, default 0.1
         Reliability threshold of the masked elevation.
+    max_ground_slope_deg : float, default 40
+        With ``reliability="seen"`` and ``train="robust"``: returns confirm ``H`` only in the
+        occupancy cells where it is no steeper than this (degrees in ``(0, 90]``; 90: no limit),
+        so that an ``H`` resting on the face of a wall whose foot is hidden is not reliable
+        (:func:`~fuzzyterrain.mapping.reliability.fit_seen`). The slope is measured against the
+        map frame's Z axis: give a transform to a gravity-aligned frame.
     smoothing : float or "auto", default "auto"
         Laplacian smoothness weight of the elevation fit; ``"auto"`` chooses it by REML
         (:func:`~fuzzyterrain.fuzzy.selection.choose_smoothing`), for the robust fit on its
@@ -176,6 +184,16 @@ class MapConfig:
         default=DEFAULT_V_MIN,
         metadata=constraint(
             Real(lo=0.0, hi=1.0), cli="--v-min", help="reliability threshold in [0, 1]"
+        ),
+    )
+    max_ground_slope_deg: float = field(
+        default=DEFAULT_MAX_GROUND_SLOPE_DEG,
+        metadata=constraint(
+            Real(lo=0.0, lo_open=True, hi=90.0),
+            cli="--max-ground-slope",
+            metavar="DEG",
+            help="with the seen mask and the robust fit: steepest ground H that returns confirm, "
+            "degrees in (0, 90] (90: no limit)",
         ),
     )
     smoothing: float | str = field(

@@ -5,7 +5,8 @@ Stages. A *source* (:class:`ScanSource`: a :class:`~fuzzyterrain.scan.range_scan
 registered for its type in :data:`SOURCE_STAGES`; the elevation is fitted by the *fitter* named by
 ``MapConfig.train`` in :data:`FITTERS` (``"lse"``, ``"hybrid"``, ``"robust"``); the reliability
 mask is fitted to the raw points in the universe (``MapConfig.reliability="seen"``; with the robust
-fitter to those within ``SEEN_BAND · σ`` of ``H``, see :mod:`~fuzzyterrain.mapping.reliability`)
+fitter to those within ``SEEN_BAND · σ`` of ``H`` where ``H`` is no steeper than
+``MapConfig.max_ground_slope_deg``, see :mod:`~fuzzyterrain.mapping.reliability`)
 or to the training points (``"paper"``); the universe, its peaks and the occupancy cell come
 from :func:`~fuzzyterrain.mapping.universe.choose_universe` on the sub-sampled points unless
 ``MapConfig`` fixes them all (``universe="front"`` with ``u_max_m`` and ``cell_m``, the paper's
@@ -185,7 +186,13 @@ def build_map(
             h_raw = surface(raw[:, 0], raw[:, 1])
             seen = raw[ground_returns(raw, h_raw, tolerance_m=SEEN_BAND * fit.ground.scale_m)]
         ground = None if fit.ground is None else surface  # the slope limit of the ground seen
-        mask = fit_seen(seen, surface.partition, cell_m=cell_m, ground=ground)
+        mask = fit_seen(
+            seen,
+            surface.partition,
+            cell_m=cell_m,
+            ground=ground,
+            max_slope_deg=config.max_ground_slope_deg,
+        )
     else:
         mask = fit_reliability(train, surface.partition, cell_m=cell_m, ridge=config.ridge)
     frame = frame_of(source, universe=universe)  # without a scanner: the input's coordinates

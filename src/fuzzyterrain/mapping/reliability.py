@@ -8,13 +8,13 @@ taper of :class:`~fuzzyterrain.fuzzy.robust.RobustSettings`). Returns higher abo
 robust fit's obstacles (a wall, a trunk, a person): they do not make the ground under or behind
 them seen. Returns as far below ``H`` contradict ``H`` (the surface passes above an observed
 point): they do not confirm it either. Nor do returns in occupancy cells where ``H`` is steeper
-on average (:func:`cell_slopes`) than ``SEEN_MAX_SLOPE_DEG`` (40°, about the angle of repose of
-gravel, the steepest loose ground): such a surface rests on the face of a structure (where the
-foot of a wall is hidden behind bushes, the lowest returns of its face rise at 40–55° and the
-robust fit takes them as the ground), or on ground too steep for any ground robot; ``V`` then
-says "not confirmed as ground" instead of certifying a climb up a wall. With ``train="lse"`` or
-``"hybrid"`` there is no ground model to confirm, and every raw return counts (the occupancy of
-all returns).
+on average (:func:`cell_slopes`) than ``MapConfig.max_ground_slope_deg`` (40°, about the angle of
+repose of gravel, the steepest loose ground; measured against the map frame's Z axis): such a
+surface rests on the face of a structure (where the foot of a wall is hidden behind bushes, the
+lowest returns of its face rise at 40–55° and the robust fit takes them as the ground), or on
+ground too steep for any ground robot; ``V`` then says "not confirmed as ground" instead of
+certifying a climb up a wall. With ``train="lse"`` or ``"hybrid"`` there is no ground model to
+confirm, and every raw return counts (the occupancy of all returns).
 
 The occupancy grid of cell ``δ`` of those returns in the universe is fitted by least squares with
 a zero-order Sugeno model of its own: uniform triangular MFs ``m δ`` apart
@@ -47,7 +47,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import real, spacing
-from fuzzyterrain._limits import DEFAULT_CELL_M
+from fuzzyterrain._limits import DEFAULT_CELL_M, DEFAULT_MAX_GROUND_SLOPE_DEG
 from fuzzyterrain.fuzzy._threads import one_blas_thread
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.partition import MAX_RULES, TriangularPartition, UnevenPartition
@@ -58,7 +58,6 @@ from fuzzyterrain.fuzzy.training import validate_points
 __all__ = [
     "DEFAULT_CELL_M",
     "SEEN_BAND",
-    "SEEN_MAX_SLOPE_DEG",
     "SEEN_PEAK_CELLS",
     "OccupancyGrid",
     "cell_slopes",
@@ -76,8 +75,6 @@ _ROBUST = RobustSettings()  # the settings of the robust fitter (mapping.stages)
 SEEN_BAND = _ROBUST.band + _ROBUST.taper
 """Half-width of the band about the robust ``H``, in units of its scale ``σ``, of the returns
 that count as ground seen (``c + t``: the robust fit's obstacles lie above it)."""
-SEEN_MAX_SLOPE_DEG = 40.0
-"""Steepest ``H`` at which a return on it counts as ground seen, degrees (module docstring)."""
 SEEN_PEAK_CELLS = 3
 """Fewest occupancy cells between the peaks of the seen ``V`` (so that each MF's support, 6 δ
 wide, spans the gap between two scan lines of fully seen ground far from the scanner)."""
@@ -216,7 +213,7 @@ def fit_seen(
     *,
     cell_m: float = DEFAULT_CELL_M,
     ground: SugenoSurface | None = None,
-    max_slope_deg: float = SEEN_MAX_SLOPE_DEG,
+    max_slope_deg: float = DEFAULT_MAX_GROUND_SLOPE_DEG,
 ) -> SugenoSurface:
     """The reliability ``V`` of where the ground was observed (module docstring).
 
@@ -234,8 +231,9 @@ def fit_seen(
         The ground surface ``H`` (over the same universe): a cell where its mean slope (from
         ``H`` at the cell's corners) exceeds ``max_slope_deg`` counts as not seen. None: no
         slope limit.
-    max_slope_deg : float, default SEEN_MAX_SLOPE_DEG
-        Steepest ground that returns confirm, degrees (in (0, 90]; 90: no limit).
+    max_slope_deg : float, default 40
+        Steepest ground that returns confirm, degrees (in (0, 90]; 90: no limit;
+        ``MapConfig.max_ground_slope_deg``).
 
     Returns
     -------
