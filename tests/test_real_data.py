@@ -224,12 +224,13 @@ def test_rotating_sick__masked_map_lies_on_the_ground(name: str) -> None:
 
 
 _CLIMBS = (
-    "the masked map reaches 2.38 m where the ground's 99 % quantile is 1.43 m (limit 1.93 m): 80 "
-    "of the 201 x 201 nodes, at x in [-8.8, 5.1] m, on slopes of 24-37 deg, sparse returns at "
-    "1.9-2.4 m near x = -8.7, y = 0.9 m that may be ground rising to the wall. Was 9.46 m: at "
-    "x < -4, y > 2 m the only returns are the wall's at 2-10 m, 21-38 deg above the sensor's "
-    "horizon (its foot hidden by the bushes), the robust fit gives their lowest full weight and H "
-    "rests on them at 40-55 deg; V no longer counts returns where H is steeper than 40 deg"
+    "the masked map reaches 2.52 m where the ground's 99 % quantile is 1.31 m (limit 1.81 m): 182 "
+    "of the 201 x 201 nodes, most at x in [-9.1, -5] m, y in [0.4, 2.5] m, on slopes of 23-39 deg "
+    "where a continuous band of ground returns rises at about 19 deg to 2.7 m (x = -9.2 m, "
+    "y = 0.4-1 m): real ground, it seems, which the check's 99 % quantile leaves out. Was 9.46 m: "
+    "at x < -4, y > 2 m the only returns are a wall's at 2-10 m (its foot hidden by the bushes), "
+    "the robust fit rested on their lowest at 40-55 deg; the fit now leaves out the ground points "
+    "where H is steeper than 40 deg (fuzzy.faces) and V does not count such cells"
 )
 
 
@@ -243,13 +244,14 @@ def _tradr2024_base_link() -> MapResult:
 
 @pytest.mark.slow
 def test_tradr2024__the_masked_map_does_not_climb_the_walls_face() -> None:
-    """Catches a pipeline whose seen ``V`` counts returns on ``H`` steeper than 40° (the masked
-    map then reaches 9.46 m on the face of the wall, 4.78 m in the sensor frame) and a limit so
-    low that it drops the ground too."""
+    """Catches a pipeline without the 40° limit (the masked map then reaches 9.46 m on the face of
+    the wall, 4.78 m in the sensor frame; with the limit in the seen ``V`` only, 2.38 m and
+    3.48 m, with 21.8 % reliable) and a limit so low that it drops the ground too (30°: 20.9 %
+    reliable, 20°: 15.8 %, measured with the limit in ``V``)."""
     z = _masked(_tradr2024_base_link())
-    assert z.max() < 3.0  # measured: 2.38 m (45 deg: 3.25 m)
-    assert z.size >= 0.21 * 201**2  # measured: 21.8 % (30 deg: 20.9 %, 20 deg: 15.8 %)
-    assert _masked(_default_map("ouster-offroad/tradr2024.pcd")).max() < 4.0  # measured: 3.48 m
+    assert z.max() < 3.0  # measured: 2.52 m
+    assert z.size >= 0.21 * 201**2  # measured: 22.0 %
+    assert _masked(_default_map("ouster-offroad/tradr2024.pcd")).max() < 4.0  # measured: 3.45 m
 
 
 @pytest.mark.slow
@@ -269,8 +271,8 @@ def test_tradr2024__reliable_elevations_stay_within_the_grounds_range() -> None:
     train = pts[result.map.partition.contains(pts[:, 0], pts[:, 1])]
     assert result.ground is not None
     ground = train[result.ground.weights == 1, 2]
-    lo, hi = float(ground.min()), float(np.quantile(ground, 0.99))  # measured: -1.33, 1.43 m
+    lo, hi = float(ground.min()), float(np.quantile(ground, 0.99))  # measured: -1.33, 1.31 m
     z = _masked(result)
-    assert z.size >= 0.2 * 201**2  # measured: 21.8 % (24.1 % without the slope limit)
+    assert z.size >= 0.2 * 201**2  # measured: 22.0 % (24.1 % without the slope limit)
     assert lo - 0.5 <= z.min()  # measured: -1.38 m
-    assert z.max() <= hi + 0.5  # measured: 2.38 m (9.46 m without the slope limit)
+    assert z.max() <= hi + 0.5  # measured: 2.52 m (9.46 m without the slope limit)

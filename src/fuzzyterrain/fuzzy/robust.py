@@ -236,6 +236,7 @@ def fit_ground(
     smoothing: float = 0.0,
     settings: RobustSettings | None = None,
     start_m: NDArray[np.float64] | None = None,
+    excluded: NDArray[np.bool_] | None = None,
 ) -> GroundFit:
     """Fit the ground surface of the module docstring to the points of ``equations``.
 
@@ -249,6 +250,10 @@ def fit_ground(
     start_m : (n_x, n_y) float64, optional
         Consequents to start the iterations from (e.g. a fit at a nearby smoothing weight);
         default the lower envelope of the module docstring.
+    excluded : (n,) bool, optional
+        Points (in the order of the equations' design) that are no ground whatever their
+        residual: weight 0 in every solve, left out of ``σ`` (e.g. the points on a surface too
+        steep to be ground). They are labelled obstacles if they lie above the band like others.
 
     Returns
     -------
@@ -276,10 +281,28 @@ def fit_ground(
             msg = f"start_m must be finite with shape {part.shape}, got shape {a.shape}."
             raise ValueError(msg)
     points = Reweighting(part, design, equations.shift_m, equations._unit_sums)  # cell order
+    out = np.zeros(0, dtype=np.intp)  # the excluded points, in cell order
+    if excluded is not None:
+        ex = np.asarray(excluded)
+        if ex.dtype != np.bool_ or ex.shape != (design.cell.size,):
+            msg = (
+                f"excluded must be a bool array of shape ({design.cell.size},) (one per point), "
+                f"got {ex.dtype} of shape {ex.shape}."
+            )
+            raise ValueError(msg)
+        out = np.flatnonzero(ex[design._order])
+    keep = np.ones(design.cell.size, dtype=bool)
+    keep[out] = False
+
+    def weights(r: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.intp]]:
+        if not out.size:
+            return _weights(r, _scale(r, s), s)
+        w, off = _weights(r, _scale(r[keep], s), s)
+        w[out] = 0.0
+        return w, np.union1d(off, out)
 
     def irls(a: NDArray[np.float64]) -> tuple[NDArray[np.float64], NormalEquations]:
-        r = points.residuals(a)
-        eq = points.equations(*_weights(r, _scale(r, s), s))
+        eq = points.equations(*weights(points.residuals(a)))
         return eq.solve(ridge=ridge, smoothing=smoothing), eq
 
     with one_blas_thread():  # once for all solves (each would limit BLAS again)
@@ -287,8 +310,8 @@ def fit_ground(
             a = _envelope(points, ridge, smoothing, s)
         a, eq, iterations, converged = fixed_point(irls, a, s.tol_m, s.max_iterations, s.depth)
     r = points.residuals(a)
-    sigma = _scale(r, s)
-    w, _ = _weights(r, sigma, s)
+    sigma = _scale(r[keep], s)
+    w, _ = weights(r)
     r, w = points.in_design_order(r), points.in_design_order(w)
     obstacle = r > (s.band + s.taper) * sigma
     return GroundFit(a, w, r, obstacle, sigma, iterations, converged, eq)

@@ -85,11 +85,12 @@ class MapConfig:
     v_min : float, default 0.1
         Reliability threshold of the masked elevation.
     max_ground_slope_deg : float, default 40
-        With ``reliability="seen"`` and ``train="robust"``: returns confirm ``H`` only in the
-        occupancy cells where it is no steeper than this (degrees in ``(0, 90]``; 90: no limit),
-        so that an ``H`` resting on the face of a wall whose foot is hidden is not reliable
-        (:func:`~fuzzyterrain.mapping.reliability.fit_seen`). The slope is measured against the
-        map frame's Z axis: give a transform to a gravity-aligned frame.
+        Steepest ground, degrees in ``(0, 90]`` (90: no limit). With ``train="robust"`` the fit
+        leaves out the ground points where ``H`` is steeper (the face of a wall whose foot is
+        hidden: :func:`~fuzzyterrain.fuzzy.faces.fit_off_faces`), and with
+        ``reliability="seen"`` too returns confirm ``H`` only in the occupancy cells where it is
+        no steeper (:func:`~fuzzyterrain.mapping.reliability.fit_seen`). The slope is measured
+        against the map frame's Z axis: give a transform to a gravity-aligned frame.
     smoothing : float or "auto", default "auto"
         Laplacian smoothness weight of the elevation fit; ``"auto"`` chooses it by REML
         (:func:`~fuzzyterrain.fuzzy.selection.choose_smoothing`), for the robust fit on its
@@ -192,8 +193,9 @@ class MapConfig:
             Real(lo=0.0, lo_open=True, hi=90.0),
             cli="--max-ground-slope",
             metavar="DEG",
-            help="with the seen mask and the robust fit: steepest ground H that returns confirm, "
-            "degrees in (0, 90] (90: no limit)",
+            help="steepest ground, degrees in (0, 90] (90: no limit): the robust fit leaves out "
+            "the ground points on a steeper H (a wall's face) and the seen mask does not count "
+            "them",
         ),
     )
     smoothing: float | str = field(

@@ -20,7 +20,10 @@ returns it holds and which of its points lie in the universe. Registered:
 With ``MapConfig.smoothing="auto"`` each fitter chooses the weight by REML
 (:func:`~fuzzyterrain.fuzzy.selection.choose_smoothing`) on the equations of its training points;
 the robust fitter fits once with that weight, chooses again on its final weighted equations (the
-obstacles' weights are 0 there) and refits with the second choice, starting from the first fit.
+obstacles' weights are 0 there) and refits with the second choice, starting from the first fit;
+then it refits without the ground points where ``H`` is steeper than
+``MapConfig.max_ground_slope_deg`` (:func:`~fuzzyterrain.fuzzy.faces.fit_off_faces`: a wall's
+face whose foot is hidden).
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain.fuzzy.faces import fit_off_faces
 from fuzzyterrain.fuzzy.normal_equations import NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.robust import GroundFit, fit_ground
@@ -203,6 +207,13 @@ def _fit_robust(
         lam = _reml(ground.equations, config)
         start = ground.consequents
         ground = fit_ground(equations, ridge=config.ridge, smoothing=lam, start_m=start)
+    ground = fit_off_faces(
+        equations,
+        ground,
+        max_slope_deg=config.max_ground_slope_deg,
+        ridge=config.ridge,
+        smoothing=lam,
+    )
     how = "reml" if auto else "fixed"
     return ElevationFit(SugenoSurface(partition, ground.consequents), ground, lam, how)
 

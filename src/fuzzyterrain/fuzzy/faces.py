@@ -1,0 +1,122 @@
+"""Steep faces: ground points on a surface too steep to be ground, and the ground fit without them.
+
+The robust fit (:mod:`~fuzzyterrain.fuzzy.robust`) starts from the lower envelope and gives the
+lowest returns full weight. Where the foot of a structure is hidden (a wall seen over bushes),
+its lowest visible returns form a surface rising at 40–55° and the fit rests on it: ``H`` climbs
+the wall, and the wall's returns are "ground". Ground is never that steep (40° is about the angle
+of repose of gravel, the steepest loose ground): :func:`fit_off_faces` refits with the ground
+points where ``H`` is steeper than the limit left out (weight 0, whatever their residual), so that
+``H`` follows the ground around them (the smoothing prior) and labels them obstacles; it repeats
+while a refit finds new ones (at most ``rounds`` refits). The slope is measured against the Z axis
+of the points' frame. Where no point is that steep (every simulated scene: 11.5° at most) the fit
+is returned unchanged, at the cost of one slope evaluation (:func:`point_slopes`: a few array
+operations on the located points, no new location).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzyterrain._checks import real
+from fuzzyterrain._constraints import Integer
+from fuzzyterrain.fuzzy.design import Design
+from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
+from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.robust import GroundFit, RobustSettings, fit_ground
+
+__all__ = ["fit_off_faces", "point_slopes"]
+
+
+def point_slopes(
+    design: Design, partition: UnevenPartition, consequents: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """``|∇H|`` at each located point of ``design``, for ``H`` with ``consequents``.
+
+    Parameters
+    ----------
+    design : Design
+        Points located on ``partition`` (their cell and memberships).
+    partition : UnevenPartition
+    consequents : (n_x, n_y) float64
+
+    Returns
+    -------
+    (n,) float64
+        The slope (dimensionless, ``tan`` of the angle) at each point, in design order; within a
+        cell ``H`` is bilinear, so this is ``SugenoSurface.gradient`` at the point.
+    """
+    a = np.asarray(consequents, dtype=np.float64)
+    if a.shape != partition.shape:
+        msg = f"consequents must have shape {partition.shape}, got {a.shape}."
+        raise ValueError(msg)
+    ix, iy = np.divmod(design.cell, partition.shape[1] - 1)
+    a00, a01, a10, a11 = a[ix, iy], a[ix, iy + 1], a[ix + 1, iy], a[ix + 1, iy + 1]
+    wx, wy = design.wx, design.wy
+    dx = np.diff(partition.x.peaks_m)[ix]
+    dy = np.diff(partition.y.peaks_m)[iy]
+    gx = ((a10 - a00) * (1.0 - wy) + (a11 - a01) * wy) / dx
+    gy = ((a01 - a00) * (1.0 - wx) + (a11 - a10) * wx) / dy
+    return np.asarray(np.hypot(gx, gy))
+
+
+def fit_off_faces(
+    equations: NormalEquations,
+    ground: GroundFit,
+    *,
+    max_slope_deg: float,
+    ridge: float = DEFAULT_RIDGE,
+    smoothing: float = 0.0,
+    settings: RobustSettings | None = None,
+    rounds: int = 5,
+) -> GroundFit:
+    """The robust fit without the ground points on steep faces (module docstring).
+
+    Parameters
+    ----------
+    equations : NormalEquations
+        The unweighted equations ``ground`` was fitted to (``keep_design=True``).
+    ground : GroundFit
+        Their robust fit (:func:`~fuzzyterrain.fuzzy.robust.fit_ground`).
+    max_slope_deg : float
+        Steepest ground, degrees in ``(0, 90]`` (90: ``ground`` is returned unchanged).
+    ridge, smoothing : float
+        As for :func:`~fuzzyterrain.fuzzy.robust.fit_ground` (those of ``ground``).
+    settings : RobustSettings, optional
+    rounds : int, default 5
+        Most refits (``>= 1``).
+
+    Returns
+    -------
+    GroundFit
+        ``ground`` itself if no ground point lies on ``H`` steeper than the limit; else the last
+        refit, whose weights are 0 on every point left out.
+    """
+    limit = real("max_slope_deg", max_slope_deg, lo=0.0, lo_open=True, hi=90.0)
+    n_rounds = Integer(lo=1).check("rounds", rounds)
+    if not isinstance(ground, GroundFit):
+        msg = f"ground must be a GroundFit, got {type(ground).__name__}."
+        raise TypeError(msg)
+    design = equations.design
+    if design is None or ground.weights.shape != (design.cell.size,):
+        msg = "ground must be the robust fit of equations (which keep their design)."
+        raise ValueError(msg)
+    if limit == 90.0:
+        return ground
+    tan = float(np.tan(np.radians(limit)))
+    steep = np.zeros(design.cell.size, dtype=bool)
+    for _ in range(n_rounds):
+        slopes = point_slopes(design, equations.partition, ground.consequents)
+        new = (ground.weights > 0) & (slopes > tan) & ~steep
+        if not new.any():
+            break
+        steep |= new
+        ground = fit_ground(
+            equations,
+            ridge=ridge,
+            smoothing=smoothing,
+            settings=settings,
+            start_m=ground.consequents,
+            excluded=steep,
+        )
+    return ground
