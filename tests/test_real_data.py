@@ -225,11 +225,13 @@ def test_rotating_sick__masked_map_lies_on_the_ground(name: str) -> None:
 
 _CLIMBS = (
     "the masked map reaches 2.52 m where the ground's 99 % quantile is 1.31 m (limit 1.81 m): 182 "
-    "of the 201 x 201 nodes, most at x in [-9.1, -5] m, y in [0.4, 2.5] m, on slopes of 23-39 deg "
-    "where a continuous band of ground returns rises at about 19 deg to 2.7 m (x = -9.2 m, "
-    "y = 0.4-1 m): real ground, it seems, which the check's 99 % quantile leaves out. Was 9.46 m: "
-    "at x < -4, y > 2 m the only returns are a wall's at 2-10 m (its foot hidden by the bushes), "
-    "the robust fit rested on their lowest at 40-55 deg; the fit now leaves out the ground points "
+    "of the 201 x 201 nodes. 67 at y < 1 m lie on a smooth surface of ground returns (beam rings "
+    "at steadily growing range, 2.5-8.5 m) rising at 15-21 deg to 2.7 m at x = -9.3 m: real "
+    "ground, it seems, which the 99 % quantile leaves out; 96 at y in [1, 2.5] m on H of 29-40 "
+    "deg (median 36), just under the limit: the foot of the wall or of a bank; 19 at x in "
+    "[4.5, 5.2], y in [7.7, 8.0] m, 1.82-1.93 m, where returns lie 0.13-0.15 m below H. Was "
+    "9.46 m: at x < -4, y > 2 m the only returns are a wall's (its foot hidden by the bushes), the "
+    "robust fit rested on their lowest at 40-55 deg; now the fit leaves out the ground points "
     "where H is steeper than 40 deg (fuzzy.faces) and V does not count such cells"
 )
 
@@ -245,12 +247,20 @@ def _tradr2024_base_link() -> MapResult:
 @pytest.mark.slow
 def test_tradr2024__the_masked_map_does_not_climb_the_walls_face() -> None:
     """Catches a pipeline without the 40° limit (the masked map then reaches 9.46 m on the face of
-    the wall, 4.78 m in the sensor frame; with the limit in the seen ``V`` only, 2.38 m and
-    3.48 m, with 21.8 % reliable) and a limit so low that it drops the ground too (30°: 20.9 %
-    reliable, 20°: 15.8 %, measured with the limit in ``V``)."""
-    z = _masked(_tradr2024_base_link())
+    the wall, 4.78 m in the sensor frame), one with the limit in the seen ``V`` only (the wall's
+    returns stay ground: 21 % of those above 3 m with full weight, ``H`` at 5.89 m under the
+    mask) and a limit so low that it drops the ground too (30°: 20.9 % reliable, 20°: 15.8 %,
+    measured with the limit in ``V``)."""
+    result = _tradr2024_base_link()
+    z = _masked(result)
     assert z.max() < 3.0  # measured: 2.52 m
     assert z.size >= 0.21 * 201**2  # measured: 22.0 %
+    pts = result.sample.points_m
+    train = pts[result.map.partition.contains(pts[:, 0], pts[:, 1])]
+    wall = (train[:, 0] < -4) & (train[:, 1] > 2) & (train[:, 2] > 3)  # 100 training points
+    assert result.ground is not None and wall.sum() >= 50
+    assert result.ground.obstacle[wall].all()  # without the refit: 72 %, 21 % full weight
+    assert result.map.elevation(-8.0, 5.0) < 3.5  # measured: 2.70 m (5.89 m without the refit)
     assert _masked(_default_map("ouster-offroad/tradr2024.pcd")).max() < 4.0  # measured: 3.45 m
 
 

@@ -377,3 +377,28 @@ def test_map__default_records_its_choices_and_writes_the_ground_layers(
     with np.load(out / "grid.npz") as grid:
         assert {"elevation_std_m", "obstacle_height_m"} <= set(grid.files)
         assert np.nanmax(grid["obstacle_height_m"]) > 1.0  # the person
+
+
+def test_map__report_says_how_many_points_the_slope_limit_left_out(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Ground for y < 6 m, then a 50° face with no ground under it: the report names the points
+    the fit left out and the limit; with ``--max-ground-slope 90`` it says nothing of it."""
+    xs, ys = np.meshgrid(np.arange(-9.95, 10, 0.1), np.arange(0.05, 10, 0.1), indexing="ij")
+    z = np.tan(np.radians(50.0)) * np.maximum(ys - 6.0, 0.0)
+    cloud = tmp_path / "face.xyz"
+    np.savetxt(cloud, np.c_[xs.ravel(), ys.ravel(), z.ravel()], fmt="%.3f")
+    args = ["map", str(cloud), "--universe", "front", "--u-max", "10", "--p", "none"]
+    opts = ["--format", "json", "--no-plot"]
+    assert main([*args, *opts, "--out", str(tmp_path / "o1")]) == 0
+    summary = json.loads((tmp_path / "o1" / "summary.json").read_text())
+    steep = summary["steep_ground_points"]
+    assert steep > 0 and summary["config"]["max_ground_slope_deg"] == 40.0
+    out = capsys.readouterr().out
+    assert (
+        f"{steep} training points left out of the ground fit as lying on H steeper than 40 deg"
+        in out
+    )
+    assert main([*args, *opts, "--max-ground-slope", "90", "--out", str(tmp_path / "o2")]) == 0
+    assert "left out of the ground fit" not in capsys.readouterr().out
+    assert json.loads((tmp_path / "o2" / "summary.json").read_text())["steep_ground_points"] == 0

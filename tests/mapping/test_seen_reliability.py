@@ -295,7 +295,7 @@ def test_fit_seen__rejects_a_bad_slope_limit(
         fit_seen(np.zeros((1, 3)), part, **options)  # type: ignore[arg-type]
 
 
-def _ground_and_face(limit_deg: float) -> FuzzyElevationMap:
+def _ground_and_face(limit_deg: float) -> MapResult:
     """Ground at z = 0 for y < 6 m, then a 50° face (one return per 0.1 m cell everywhere)."""
     xs, ys = np.meshgrid(np.arange(-9.95, 10, 0.1), np.arange(0.05, 10, 0.1), indexing="ij")
     z = np.tan(np.radians(50.0)) * np.maximum(ys - 6.0, 0.0)
@@ -305,19 +305,54 @@ def _ground_and_face(limit_deg: float) -> FuzzyElevationMap:
     )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FitWarning)
-        return build_map(cloud, config, evaluate=False).map
+        return build_map(cloud, config, evaluate=False)
 
 
-def test_build_map__the_seen_v_of_ground_steeper_than_the_limit_is_zero() -> None:
-    """Where the robust ``H`` lies on the face (its outer parts; in the middle, on finer rules,
-    the fit takes the face as an obstacle above the ground and the returns do not confirm it),
-    the returns make it reliable without the limit and not with it. Catches a pipeline that does
-    not hand ``H`` and ``max_ground_slope_deg`` to ``fit_seen`` (no other fast test sees it: the
-    simulated ground is 12° at most) and a limit that drops gentle ground too."""
+def test_build_map__ground_steeper_than_the_limit_is_neither_ground_nor_seen() -> None:
+    """Without the limit the robust ``H`` rests on the face (where its rules are coarse, |x| >=
+    6 m; in the middle the fit already takes the face as an obstacle) and the face's returns
+    make it reliable; with it, the face's points are obstacles of weight 0, ``H`` runs on at the
+    ground's level and nothing there is reliable. Catches a pipeline without the refit
+    (``fuzzy.faces``) or one that refits but keeps the face's weights, and a limit that drops
+    gentle ground too."""
     xs, on_face = np.linspace(-8.0, 8.0, 33), np.full(33, 8.5)
     limited, unlimited = _ground_and_face(40.0), _ground_and_face(90.0)
-    confirmed = unlimited.reliability(xs, on_face) > 0.99
+    confirmed = unlimited.map.reliability(xs, on_face) > 0.99
     assert confirmed.sum() >= 8  # measured: 10 of 33 (|x| >= 6 m)
-    assert np.all(limited.reliability(xs, on_face)[confirmed] < 1e-4)  # measured: 4e-13 at most
-    for fmap in (limited, unlimited):  # the ground: measured 0.970 at least in both
-        assert np.all(fmap.reliability(xs, np.full(33, 3.0)) > 0.95)
+    assert np.all(unlimited.map.elevation(xs, on_face)[confirmed] > 2.5)  # on the face: 2.98 m
+    assert np.abs(limited.map.elevation(xs, on_face)).max() < 0.05  # measured: 0.0
+    assert np.all(limited.map.reliability(xs, on_face) < 1e-4)  # measured: 5e-6 at most
+    for res in (limited, unlimited):  # the ground: measured 0.970 at least in both
+        assert np.all(res.map.reliability(xs, np.full(33, 3.0)) > 0.95)
+    face = limited.sample.points_m[:, 1] > 6.5
+    assert limited.ground is not None and unlimited.ground is not None
+    assert np.all(limited.ground.weights[face] == 0.0) and limited.ground.obstacle[face].all()
+    assert np.mean(unlimited.ground.weights[face] > 0) > 0.3  # measured: 0.49
+    assert limited.ground.excluded is not None and unlimited.ground.excluded is None
+    steep = int(np.count_nonzero(limited.ground.excluded))
+    assert steep > 0 and limited.summary()["steep_ground_points"] == steep
+    assert unlimited.summary()["steep_ground_points"] == 0
+
+
+def test_build_map__hands_h_and_the_slope_limit_to_the_seen_v(
+    scans: dict[str, RangeScan], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The seen ``V``'s own slope limit (a safety net behind the refit: where the refit leaves a
+    steep ``H``, its returns do not confirm it) gets the robust ``H`` and
+    ``max_ground_slope_deg``; with ``train="lse"`` there is no ground model and no limit."""
+    import fuzzyterrain.mapping.pipeline as pipeline
+
+    calls: list[dict[str, object]] = []
+
+    def spy(*args: object, **kwargs: object) -> SugenoSurface:
+        calls.append(kwargs)
+        return fit_seen(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(pipeline, "fit_seen", spy)
+    res = _build(scans["none"], MapConfig(p=0.5, max_ground_slope_deg=33.0))
+    assert calls[-1]["ground"] is not None and calls[-1]["max_slope_deg"] == 33.0
+    ground = calls[-1]["ground"]
+    assert isinstance(ground, SugenoSurface)
+    np.testing.assert_array_equal(ground.consequents, res.map.elevation_surface.consequents)
+    _build(scans["none"], MapConfig(p=0.5, **FAST))
+    assert calls[-1]["ground"] is None

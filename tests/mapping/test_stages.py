@@ -54,6 +54,7 @@ def test_build_map__robust_fit_ignores_an_obstacle_and_labels_it() -> None:
     assert summary["obstacle_points"] == int(g.obstacle.sum())
     assert summary["ground_scale_m"] == g.scale_m
     assert summary["ground_iterations"] == g.iterations and summary["ground_converged"] is True
+    assert summary["steep_ground_points"] == 0  # a person on a gentle plane: nothing steep
     assert summary["universe_m"] == {"x": [-10.0, 10.0], "y": [0.0, 10.0]}
     assert summary["frame"]["origin"] == "scanner" and summary["frame"]["convention"] == "paper"
     assert summary["reliable_area_fraction"] > 0.95  # returns everywhere: measured 0.99

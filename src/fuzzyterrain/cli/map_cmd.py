@@ -113,6 +113,11 @@ def _report(summary: dict[str, Any], out: Path, written: list[str]) -> str:
             f"({share:.1%}) above it labelled obstacle; ground scale "
             f"{s['ground_scale_m'] * 100:.2f} cm\n"
         )
+        if s.get("steep_ground_points"):
+            ground += (
+                f"{s['steep_ground_points']} training points left out of the ground fit as lying "
+                f"on H steeper than {s['config']['max_ground_slope_deg']:g} deg (a wall's face)\n"
+            )
     rmse = ""
     if s["rmse_m"] is not None:
         reliable = s["reliable_rmse_m"]

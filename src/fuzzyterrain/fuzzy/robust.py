@@ -150,6 +150,8 @@ class GroundFit:
         Whether the consequents moved by less than ``tol_m`` in the last iteration.
     equations : NormalEquations
         The final weighted equations (for smoothing searches and the posterior variance).
+    excluded : (n,) bool or None
+        The points given as ``excluded`` (weight 0 whatever their residual); None: none.
     """
 
     consequents: NDArray[np.float64]
@@ -160,6 +162,7 @@ class GroundFit:
     iterations: int
     converged: bool
     equations: NormalEquations
+    excluded: NDArray[np.bool_] | None = None
 
 
 def _scale(r: NDArray[np.float64], s: RobustSettings) -> float:
@@ -314,4 +317,5 @@ def fit_ground(
     w, _ = weights(r)
     r, w = points.in_design_order(r), points.in_design_order(w)
     obstacle = r > (s.band + s.taper) * sigma
-    return GroundFit(a, w, r, obstacle, sigma, iterations, converged, eq)
+    kept_out = None if excluded is None else np.asarray(excluded).copy()
+    return GroundFit(a, w, r, obstacle, sigma, iterations, converged, eq, kept_out)

@@ -82,7 +82,8 @@ class MapResult:
         """The paper's figures under self-explaining keys (``summary.json``).
 
         The evaluation's keys are ``None`` without an evaluation; a robust fit adds
-        ``obstacle_points``, ``ground_scale_m``, ``ground_iterations`` and ``ground_converged``
+        ``obstacle_points``, ``ground_scale_m``, ``ground_iterations``, ``ground_converged`` and
+        ``steep_ground_points``
         (of the final fit). ``smoothing``, ``smoothing_criterion``, ``universe`` (kind and
         reason), ``universe_m`` (its bounds), ``cell_m`` and ``frame`` (convention, origin,
         frame id, the scanner in the map frame, the transform from the input's coordinates)
@@ -126,6 +127,8 @@ class MapResult:
             out["ground_scale_m"] = self.ground.scale_m
             out["ground_iterations"] = self.ground.iterations
             out["ground_converged"] = self.ground.converged
+            steep = self.ground.excluded
+            out["steep_ground_points"] = 0 if steep is None else int(np.count_nonzero(steep))
         if self.structure is not None:
             out["structure_search"] = self.structure.summary()
         return {**out, **self.timings_s, "config": asdict(self.config)}
