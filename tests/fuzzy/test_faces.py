@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from fuzzyterrain.fuzzy.faces import fit_off_faces, point_slopes
+from fuzzyterrain.fuzzy.faces import fit_off_faces, point_slopes, steepest_in_cells
 from fuzzyterrain.fuzzy.normal_equations import NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.robust import fit_ground
@@ -38,6 +38,29 @@ def test_point_slopes__equal_the_analytic_gradient() -> None:
     gx, gy = SugenoSurface(PART, a).gradient(pts[:, 0], pts[:, 1])
     got = point_slopes(_neq(pts).design, PART, a)  # type: ignore[arg-type]
     np.testing.assert_allclose(got, np.hypot(gx, gy), rtol=1e-12, atol=1e-12)
+
+
+def test_steepest_in_cells__is_the_largest_slope_of_each_cell() -> None:
+    """Oracle: ``SugenoSurface.gradient`` at the four corners of every cell (just inside it) and
+    at random points within it. Catches an edge difference paired with the wrong corner, the
+    spacings swapped, or a mean instead of the maximum."""
+    rng = np.random.default_rng(4)
+    a = rng.normal(0.0, 2.0, PART.shape)
+    surf = SugenoSurface(PART, a)
+    got = steepest_in_cells(PART, a)
+    px, py = PART.x.peaks_m, PART.y.peaks_m
+    assert got.shape == (px.size - 1, py.size - 1)
+    eps = 1e-9
+    for i in range(px.size - 1):
+        for j in range(py.size - 1):
+            cx = np.array([px[i] + eps, px[i + 1] - eps])
+            cy = np.array([py[j] + eps, py[j + 1] - eps])
+            X, Y = np.meshgrid(cx, cy)
+            gx, gy = surf.gradient(X, Y)
+            assert got[i, j] == pytest.approx(np.hypot(gx, gy).max(), rel=1e-6)
+            ux, uy = rng.uniform(px[i], px[i + 1], 50), rng.uniform(py[j], py[j + 1], 50)
+            gx, gy = surf.gradient(ux, uy)
+            assert np.hypot(gx, gy).max() <= got[i, j] * (1 + 1e-12)
 
 
 def test_fit_off_faces__the_ground_goes_under_a_face_whose_foot_is_hidden() -> None:

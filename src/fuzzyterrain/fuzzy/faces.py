@@ -8,9 +8,10 @@ of repose of gravel, the steepest loose ground): :func:`fit_off_faces` refits wi
 points where ``H`` is steeper than the limit left out (weight 0, whatever their residual), so that
 ``H`` follows the ground around them (the smoothing prior) and labels them obstacles; it repeats
 while a refit finds new ones (at most ``rounds`` refits). The slope is measured against the Z axis
-of the points' frame. Where no point is that steep (every simulated scene: 11.5° at most) the fit
-is returned unchanged, at the cost of one slope evaluation (:func:`point_slopes`: a few array
-operations on the located points, no new location).
+of the points' frame. Where no cell of ``H`` is that steep anywhere (every simulated scene: 11.5° at
+most) the fit is returned unchanged, at the cost of :func:`steepest_in_cells` on the
+consequents; else :func:`point_slopes` finds the points (a few array operations on the located
+points, no new location).
 """
 
 from __future__ import annotations
@@ -25,7 +26,38 @@ from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.robust import GroundFit, RobustSettings, fit_ground
 
-__all__ = ["fit_off_faces", "point_slopes"]
+__all__ = ["fit_off_faces", "point_slopes", "steepest_in_cells"]
+
+
+def steepest_in_cells(
+    partition: UnevenPartition, consequents: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """The largest ``|∇H|`` within each cell of the partition.
+
+    Within a cell ``∂H/∂x`` is linear in ``y`` alone and ``∂H/∂y`` in ``x`` alone, so ``|∇H|²``
+    is a sum of convex functions of separate variables and its maximum lies at a corner: the
+    largest of the four corner slopes, from the consequents alone (no point needed).
+
+    Parameters
+    ----------
+    partition : UnevenPartition
+    consequents : (n_x, n_y) float64
+
+    Returns
+    -------
+    (n_x - 1, n_y - 1) float64
+        ``max |∇H|`` over each cell (dimensionless).
+    """
+    a = np.asarray(consequents, dtype=np.float64)
+    if a.shape != partition.shape:
+        msg = f"consequents must have shape {partition.shape}, got {a.shape}."
+        raise ValueError(msg)
+    gx = np.diff(a, axis=0) / np.diff(partition.x.peaks_m)[:, None]  # (n_x - 1, n_y)
+    gy = np.diff(a, axis=1) / np.diff(partition.y.peaks_m)[None, :]  # (n_x, n_y - 1)
+    nx, ny = gy.shape[0] - 1, gx.shape[1] - 1
+    # at the corner (i + p, j + q) of cell (i, j): dH/dx = gx[i, j + q], dH/dy = gy[i + p, j]
+    corners = [np.hypot(gx[:, q : q + ny], gy[p : p + nx, :]) for p in (0, 1) for q in (0, 1)]
+    return np.asarray(np.maximum.reduce(corners))
 
 
 def point_slopes(
@@ -106,6 +138,8 @@ def fit_off_faces(
     tan = float(np.tan(np.radians(limit)))
     steep = np.zeros(design.cell.size, dtype=bool)
     for _ in range(n_rounds):
+        if steepest_in_cells(equations.partition, ground.consequents).max() <= tan:
+            break  # no point can be steeper (all simulated scenes: the only cost of the rule)
         slopes = point_slopes(design, equations.partition, ground.consequents)
         new = (ground.weights > 0) & (slopes > tan) & ~steep
         if not new.any():

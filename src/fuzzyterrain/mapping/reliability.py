@@ -49,6 +49,7 @@ from numpy.typing import ArrayLike, NDArray
 from fuzzyterrain._checks import real, spacing
 from fuzzyterrain._limits import DEFAULT_CELL_M, DEFAULT_MAX_GROUND_SLOPE_DEG
 from fuzzyterrain.fuzzy._threads import one_blas_thread
+from fuzzyterrain.fuzzy.faces import steepest_in_cells
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.partition import MAX_RULES, TriangularPartition, UnevenPartition
 from fuzzyterrain.fuzzy.robust import RobustSettings
@@ -253,8 +254,9 @@ def fit_seen(
                 f"{list(ground.partition.bounds_m)}."
             )
             raise ValueError(msg)
-        if steepest < 90.0:
-            occupied = occupied & (cell_slopes(ground, grid) <= np.tan(np.radians(steepest)))
+        tan = np.tan(np.radians(steepest))
+        if steepest < 90.0 and steepest_in_cells(ground.partition, ground.consequents).max() > tan:
+            occupied = occupied & (cell_slopes(ground, grid) <= tan)
     part = seen_partition(partition, cell_m)
     mx, my = part.x.memberships(grid.x_centres_m), part.y.memberships(grid.y_centres_m)
     # the least-squares (minimum-norm) a of (Mx ⊗ My) vec(a) = vec(O) is Mx⁺ O (My⁺)ᵀ
