@@ -13,13 +13,13 @@ from scipy.spatial import cKDTree
 
 from fuzzyterrain.errors import FitWarning, MapFormatError
 from fuzzyterrain.export.map_json import load_map, save_map
+from fuzzyterrain.fuzzy.faces import cell_slopes
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.pipeline import MapResult, build_map, universe_points
 from fuzzyterrain.mapping.reliability import (
-    cell_slopes,
     fit_reliability,
     fit_seen,
     ground_returns,
@@ -245,7 +245,7 @@ def test_cell_slopes__equal_the_gradient_at_the_centre_of_cells_within_one_patch
     a = np.random.default_rng(1).normal(0.0, 2.0, part.shape)
     surf = SugenoSurface(part, a)
     grid = occupancy_grid(np.zeros((1, 3)), part, cell_m=0.1)
-    got = cell_slopes(surf, grid)
+    got = cell_slopes(surf, grid.x_centres_m.size, grid.y_centres_m.size)
     cx, cy = np.meshgrid(grid.x_centres_m, grid.y_centres_m, indexing="ij")
     gx, gy = surf.gradient(cx, cy)
     half_x, half_y = 20.0 / 200 / 2, 10.25 / 102 / 2  # cells of 0.1 and 0.1005 m

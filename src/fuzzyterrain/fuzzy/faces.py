@@ -25,8 +25,9 @@ from fuzzyterrain.fuzzy.design import Design
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.robust import GroundFit, RobustSettings, fit_ground
+from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 
-__all__ = ["fit_off_faces", "point_slopes", "steepest_in_cells"]
+__all__ = ["cell_slopes", "fit_off_faces", "point_slopes", "steepest_in_cells"]
 
 
 def steepest_in_cells(
@@ -58,6 +59,36 @@ def steepest_in_cells(
     # at the corner (i + p, j + q) of cell (i, j): dH/dx = gx[i, j + q], dH/dy = gy[i + p, j]
     corners = [np.hypot(gx[:, q : q + ny], gy[p : p + nx, :]) for p in (0, 1) for q in (0, 1)]
     return np.asarray(np.maximum.reduce(corners))
+
+
+def cell_slopes(surface: SugenoSurface, n_x: int, n_y: int) -> NDArray[np.float64]:
+    """Mean slope of ``surface`` over each cell of an ``n_x × n_y`` grid tiling its universe.
+
+    ``H`` is evaluated at the cells' corners as ``Mx A Myᵀ`` (``Mx``, ``My`` the 1-D memberships
+    of the corners, ``A`` the consequents); the mean of each partial derivative over a cell is
+    the mean of the differences along its two edges (exact for ``H`` bilinear within the cell).
+
+    Parameters
+    ----------
+    surface : SugenoSurface
+    n_x, n_y : int
+        Cells along x and y (``>= 1``), of equal size (e.g. an occupancy grid's).
+
+    Returns
+    -------
+    (n_x, n_y) float64
+        ``hypot`` of the mean ``∂H/∂x`` and ``∂H/∂y`` of each cell (dimensionless).
+    """
+    nx, ny = (Integer(lo=1).check(name, n) for name, n in (("n_x", n_x), ("n_y", n_y)))
+    part = surface.partition
+    sx = (part.x.upper_m - part.x.lower_m) / nx
+    sy = (part.y.upper_m - part.y.lower_m) / ny
+    xs = np.minimum(part.x.lower_m + np.arange(nx + 1) * sx, part.x.upper_m)
+    ys = np.minimum(part.y.lower_m + np.arange(ny + 1) * sy, part.y.upper_m)
+    corners = part.x.memberships(xs) @ surface.consequents @ part.y.memberships(ys).T
+    dx = (corners[1:, :-1] - corners[:-1, :-1] + corners[1:, 1:] - corners[:-1, 1:]) / (2 * sx)
+    dy = (corners[:-1, 1:] - corners[:-1, :-1] + corners[1:, 1:] - corners[1:, :-1]) / (2 * sy)
+    return np.asarray(np.hypot(dx, dy))
 
 
 def point_slopes(

@@ -255,8 +255,9 @@ def fit_ground(
         default the lower envelope of the module docstring.
     excluded : (n,) bool, optional
         Points (in the order of the equations' design) that are no ground whatever their
-        residual: weight 0 in every solve, left out of ``σ`` (e.g. the points on a surface too
-        steep to be ground). They are labelled obstacles if they lie above the band like others.
+        residual: weight 0 in every reweighted solve, left out of ``σ`` (e.g. the points on a
+        surface too steep to be ground; give ``start_m`` too: the lower envelope is built from
+        all points). They are labelled obstacles if they lie above the band like others.
 
     Returns
     -------

@@ -8,13 +8,14 @@ taper of :class:`~fuzzyterrain.fuzzy.robust.RobustSettings`). Returns higher abo
 robust fit's obstacles (a wall, a trunk, a person): they do not make the ground under or behind
 them seen. Returns as far below ``H`` contradict ``H`` (the surface passes above an observed
 point): they do not confirm it either. Nor do returns in occupancy cells where ``H`` is steeper
-on average (:func:`cell_slopes`) than ``MapConfig.max_ground_slope_deg`` (40°, about the angle of
-repose of gravel, the steepest loose ground; measured against the map frame's Z axis): such a
-surface rests on the face of a structure (where the foot of a wall is hidden behind bushes, the
-lowest returns of its face rise at 40–55° and the robust fit takes them as the ground), or on
-ground too steep for any ground robot; ``V`` then says "not confirmed as ground" instead of
-certifying a climb up a wall. With ``train="lse"`` or ``"hybrid"`` there is no ground model to
-confirm, and every raw return counts (the occupancy of all returns).
+on average (:func:`~fuzzyterrain.fuzzy.faces.cell_slopes`) than
+``MapConfig.max_ground_slope_deg`` (40°, about the angle of repose of gravel, the steepest loose
+ground; measured against the map frame's Z axis): such a surface rests on the face of a
+structure (where the foot of a wall is hidden behind bushes, the lowest returns of its face rise
+at 40–55° and the robust fit takes them as the ground), or on ground too steep for any ground
+robot; ``V`` then says "not confirmed as ground" instead of certifying a climb up a wall. With
+``train="lse"`` or ``"hybrid"`` there is no ground model to confirm, and every raw return counts
+(the occupancy of all returns).
 
 The occupancy grid of cell ``δ`` of those returns in the universe is fitted by least squares with
 a zero-order Sugeno model of its own: uniform triangular MFs ``m δ`` apart
@@ -49,7 +50,7 @@ from numpy.typing import ArrayLike, NDArray
 from fuzzyterrain._checks import real, spacing
 from fuzzyterrain._limits import DEFAULT_CELL_M, DEFAULT_MAX_GROUND_SLOPE_DEG
 from fuzzyterrain.fuzzy._threads import one_blas_thread
-from fuzzyterrain.fuzzy.faces import steepest_in_cells
+from fuzzyterrain.fuzzy.faces import cell_slopes, steepest_in_cells
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.partition import MAX_RULES, TriangularPartition, UnevenPartition
 from fuzzyterrain.fuzzy.robust import RobustSettings
@@ -61,7 +62,6 @@ __all__ = [
     "SEEN_BAND",
     "SEEN_PEAK_CELLS",
     "OccupancyGrid",
-    "cell_slopes",
     "check_cell_m",
     "fit_reliability",
     "fit_seen",
@@ -256,7 +256,8 @@ def fit_seen(
             raise ValueError(msg)
         tan = np.tan(np.radians(steepest))
         if steepest < 90.0 and steepest_in_cells(ground.partition, ground.consequents).max() > tan:
-            occupied = occupied & (cell_slopes(ground, grid) <= tan)
+            slopes = cell_slopes(ground, grid.x_centres_m.size, grid.y_centres_m.size)
+            occupied = occupied & (slopes <= tan)
     part = seen_partition(partition, cell_m)
     mx, my = part.x.memberships(grid.x_centres_m), part.y.memberships(grid.y_centres_m)
     # the least-squares (minimum-norm) a of (Mx ⊗ My) vec(a) = vec(O) is Mx⁺ O (My⁺)ᵀ
@@ -264,35 +265,6 @@ def fit_seen(
         a = np.linalg.lstsq(mx, occupied.astype(np.float64), rcond=None)[0]
         a = np.linalg.lstsq(my, a.T, rcond=None)[0].T
     return SugenoSurface(part, np.clip(a, 0.0, 1.0))
-
-
-def cell_slopes(surface: SugenoSurface, grid: OccupancyGrid) -> NDArray[np.float64]:
-    """Mean slope of ``surface`` over each cell of ``grid``, as ``|∇H|`` (dimensionless).
-
-    ``H`` is evaluated at the cells' corners as ``Mx A Myᵀ`` (``Mx``, ``My`` the 1-D memberships
-    of the corners, ``A`` the consequents); the mean of each partial derivative over a cell is
-    the mean of the differences along its two edges (exact for ``H`` bilinear within the cell).
-
-    Parameters
-    ----------
-    surface : SugenoSurface
-        Over the grid's universe.
-    grid : OccupancyGrid
-
-    Returns
-    -------
-    (n_cx, n_cy) float64
-        ``hypot`` of the mean ``∂H/∂x`` and ``∂H/∂y`` of each cell.
-    """
-    (xc, yc), part = (grid.x_centres_m, grid.y_centres_m), surface.partition
-    sx = (part.x.upper_m - part.x.lower_m) / xc.size
-    sy = (part.y.upper_m - part.y.lower_m) / yc.size
-    xs = np.minimum(part.x.lower_m + np.arange(xc.size + 1) * sx, part.x.upper_m)
-    ys = np.minimum(part.y.lower_m + np.arange(yc.size + 1) * sy, part.y.upper_m)
-    corners = part.x.memberships(xs) @ surface.consequents @ part.y.memberships(ys).T
-    dx = (corners[1:, :-1] - corners[:-1, :-1] + corners[1:, 1:] - corners[:-1, 1:]) / (2 * sx)
-    dy = (corners[:-1, 1:] - corners[:-1, :-1] + corners[1:, 1:] - corners[1:, :-1]) / (2 * sy)
-    return np.asarray(np.hypot(dx, dy))
 
 
 def ground_returns(
