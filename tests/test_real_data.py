@@ -261,7 +261,10 @@ def test_tradr2024__the_masked_map_does_not_climb_the_walls_face() -> None:
     assert result.ground is not None and wall.sum() >= 50
     assert result.ground.obstacle[wall].all()  # without the refit: 72 %, 21 % full weight
     assert result.map.elevation(-8.0, 5.0) < 3.5  # measured: 2.70 m (5.89 m without the refit)
-    assert _masked(_default_map("ouster-offroad/tradr2024.pcd")).max() < 4.0  # measured: 3.45 m
+    sensor_frame = _default_map("ouster-offroad/tradr2024.pcd")
+    assert _masked(sensor_frame).max() < 4.0  # measured: 3.45 m
+    # refits until none finds new steep points: 102 after the first, 133 after the third
+    assert sensor_frame.summary()["steep_ground_points"] >= 120  # measured: 133
 
 
 @pytest.mark.slow
