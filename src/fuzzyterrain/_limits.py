@@ -27,8 +27,9 @@ DPSI_MAX_DEG = 4.24
 DEFAULT_DPSI_DEG = 0.278
 """Pitch step of the paper's scans (degrees): 486 scan lines."""
 DEFAULT_MAX_GROUND_SLOPE_DEG = 40.0
-"""Steepest ground ``H`` that returns confirm in the seen ``V`` (degrees; about the angle of repose
-of gravel, the steepest loose ground; :mod:`fuzzyterrain.mapping.reliability`)."""
+"""Steepest ground, degrees (about the angle of repose of gravel, the steepest loose ground): the
+robust fit leaves out ground points on a steeper ``H`` (:mod:`fuzzyterrain.fuzzy.faces`) and the
+seen ``V`` does not count such cells (:mod:`fuzzyterrain.mapping.reliability`)."""
 DEFAULT_RIDGE = 1e-6
 """Ridge of MATLAB ``anfis``'s recursive least squares (initial covariance 1e6 · I)."""
 DEFAULT_V_MIN = 0.1

@@ -30,6 +30,16 @@ from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 __all__ = ["cell_slopes", "fit_off_faces", "point_slopes", "steepest_in_cells"]
 
 
+def _consequents(
+    partition: UnevenPartition, consequents: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    a = np.asarray(consequents, dtype=np.float64)
+    if a.shape != partition.shape:
+        msg = f"consequents must have shape {partition.shape}, got {a.shape}."
+        raise ValueError(msg)
+    return a
+
+
 def steepest_in_cells(
     partition: UnevenPartition, consequents: NDArray[np.float64]
 ) -> NDArray[np.float64]:
@@ -49,10 +59,7 @@ def steepest_in_cells(
     (n_x - 1, n_y - 1) float64
         ``max |∇H|`` over each cell (dimensionless).
     """
-    a = np.asarray(consequents, dtype=np.float64)
-    if a.shape != partition.shape:
-        msg = f"consequents must have shape {partition.shape}, got {a.shape}."
-        raise ValueError(msg)
+    a = _consequents(partition, consequents)
     gx = np.diff(a, axis=0) / np.diff(partition.x.peaks_m)[:, None]  # (n_x - 1, n_y)
     gy = np.diff(a, axis=1) / np.diff(partition.y.peaks_m)[None, :]  # (n_x, n_y - 1)
     nx, ny = gy.shape[0] - 1, gx.shape[1] - 1
@@ -109,10 +116,7 @@ def point_slopes(
         The slope (dimensionless, ``tan`` of the angle) at each point, in design order; within a
         cell ``H`` is bilinear, so this is ``SugenoSurface.gradient`` at the point.
     """
-    a = np.asarray(consequents, dtype=np.float64)
-    if a.shape != partition.shape:
-        msg = f"consequents must have shape {partition.shape}, got {a.shape}."
-        raise ValueError(msg)
+    a = _consequents(partition, consequents)
     ix, iy = np.divmod(design.cell, partition.shape[1] - 1)
     a00, a01, a10, a11 = a[ix, iy], a[ix, iy + 1], a[ix + 1, iy], a[ix + 1, iy + 1]
     wx, wy = design.wx, design.wy

@@ -285,28 +285,32 @@ def fit_ground(
             msg = f"start_m must be finite with shape {part.shape}, got shape {a.shape}."
             raise ValueError(msg)
     points = Reweighting(part, design, equations.shift_m, equations._unit_sums)  # cell order
-    out = np.zeros(0, dtype=np.intp)  # the excluded points, in cell order
-    if excluded is not None:
-        ex = np.asarray(excluded)
-        if ex.dtype != np.bool_ or ex.shape != (design.cell.size,):
-            msg = (
-                f"excluded must be a bool array of shape ({design.cell.size},) (one per point), "
-                f"got {ex.dtype} of shape {ex.shape}."
-            )
-            raise ValueError(msg)
-        out = np.flatnonzero(ex[design._order])
-    keep = np.ones(design.cell.size, dtype=bool)
+    ex = None if excluded is None else np.array(excluded)  # a copy: GroundFit keeps it
+    if ex is not None and (ex.dtype != np.bool_ or ex.shape != (design.cell.size,)):
+        msg = (
+            f"excluded must be a bool array of shape ({design.cell.size},) (one per point), "
+            f"got {ex.dtype} of shape {ex.shape}."
+        )
+        raise ValueError(msg)
+    out = np.zeros(0, dtype=np.intp) if ex is None else np.flatnonzero(ex[design._order])
+    keep = np.ones(design.cell.size, dtype=bool)  # cell order
     keep[out] = False
 
-    def weights(r: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.intp]]:
+    def scale(r: NDArray[np.float64]) -> float:  # σ of the points not excluded
+        return _scale(r[keep] if out.size else r, s)
+
+    def weights(
+        r: NDArray[np.float64], sigma: float
+    ) -> tuple[NDArray[np.float64], NDArray[np.intp]]:
+        w, off = _weights(r, sigma, s)
         if not out.size:
-            return _weights(r, _scale(r, s), s)
-        w, off = _weights(r, _scale(r[keep], s), s)
+            return w, off
         w[out] = 0.0
         return w, np.union1d(off, out)
 
     def irls(a: NDArray[np.float64]) -> tuple[NDArray[np.float64], NormalEquations]:
-        eq = points.equations(*weights(points.residuals(a)))
+        r = points.residuals(a)
+        eq = points.equations(*weights(r, scale(r)))
         return eq.solve(ridge=ridge, smoothing=smoothing), eq
 
     with one_blas_thread():  # once for all solves (each would limit BLAS again)
@@ -314,9 +318,8 @@ def fit_ground(
             a = _envelope(points, ridge, smoothing, s)
         a, eq, iterations, converged = fixed_point(irls, a, s.tol_m, s.max_iterations, s.depth)
     r = points.residuals(a)
-    sigma = _scale(r[keep], s)
-    w, _ = weights(r)
+    sigma = scale(r)
+    w, _ = weights(r, sigma)
     r, w = points.in_design_order(r), points.in_design_order(w)
     obstacle = r > (s.band + s.taper) * sigma
-    kept_out = None if excluded is None else np.asarray(excluded).copy()
-    return GroundFit(a, w, r, obstacle, sigma, iterations, converged, eq, kept_out)
+    return GroundFit(a, w, r, obstacle, sigma, iterations, converged, eq, ex)
