@@ -47,6 +47,29 @@ def median_s(fn: Callable[[], Any], repeat: int) -> float:
     return statistics.median(times)
 
 
+def paired_s(
+    fn: Callable[[], Any], base: Callable[[], Any], repeat: int
+) -> tuple[float, float, float]:
+    """Medians of ``fn`` and ``base`` run in alternation, and the median of their ratios.
+
+    Each repetition times ``fn`` and then ``base`` back to back, so a change of the machine's load
+    during the run weighs on both of a pair: the ratio of a pair is what this shared machine can
+    compare, the median over pairs what is quoted.
+    """
+    fn(), base()  # warm-up
+    pairs = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        t1 = time.perf_counter()
+        base()
+        t2 = time.perf_counter()
+        pairs.append((t1 - t0, t2 - t1))
+    a, b = zip(*pairs, strict=True)
+    ratio = statistics.median(x / y for x, y in pairs)
+    return statistics.median(a), statistics.median(b), ratio
+
+
 def row(name: str, seconds: float, target_s: float | None, note: str = "") -> bool:
     ok = target_s is None or seconds <= target_s
     target = f"≤ {target_s * 1e3:7.1f} ms" if target_s is not None else " " * 12
@@ -118,36 +141,46 @@ def main() -> int:
     ok &= row("whole pipeline: map + mask + RMSE", t_all, 25e-3, "paper's Matlab: 22 s")
     t_map = median_s(lambda: build_map(scan, config, evaluate=False), n)
     row("  the same, evaluate=False (no RMSE)", t_map, None, f"saves {1 - t_map / t_all:.0%}")
-    t_default = median_s(lambda: build_map(scan, MapConfig()), max(5, n // 3))
+    t_default, t_paper, r_default = paired_s(
+        lambda: build_map(scan, MapConfig()), lambda: build_map(scan, config), max(5, n // 3)
+    )
     ok &= row(
-        "default (robust, auto) pipeline", t_default, 3 * t_all, f"{t_default / t_all:.1f}x paper"
+        "default (robust, auto) pipeline",
+        r_default * t_paper,
+        3 * t_paper,
+        f"{r_default:.2f}x paper (median of paired runs; paper {t_paper * 1e3:.1f} ms, "
+        f"default {t_default * 1e3:.1f} ms)",
     )
     default = build_map(scan, MapConfig())
     dpart = default.map.partition
     dpts = default.sample.points_m
     dtrain = dpts[dpart.contains(dpts[:, 0], dpts[:, 1])]
     x, y, z = (c.copy() for c in dtrain.T)
-    t_plain = median_s(lambda: fit_elevation(dtrain, dpart), n)
-    row(f"  plain LSE training {dpart.shape[0]} x {dpart.shape[1]} (default's data)", t_plain, None)
     lam = default.smoothing
+
+    def plain() -> None:
+        fit_elevation(dtrain, dpart)
 
     def robust() -> int:
         return fit_ground(NormalEquations.from_points(dpart, x, y, z), smoothing=lam).iterations
 
-    t_robust = median_s(robust, max(5, n // 3))
-    ok &= row(
-        "  robust ground fit (at the chosen weight)",
-        t_robust,
-        5 * t_plain,
-        f"{t_robust / t_plain:.1f}x plain; {robust()} iterations",
-    )
-
     def auto() -> None:
         choose_smoothing(NormalEquations.from_points(dpart, x, y, z), criterion="reml")
 
-    t_auto = median_s(auto, max(5, n // 3))
+    t_robust, t_plain, r_robust = paired_s(robust, plain, n)
+    row(f"  plain LSE training {dpart.shape[0]} x {dpart.shape[1]} (default's data)", t_plain, None)
     ok &= row(
-        "  automatic smoothing (REML choice)", t_auto, 3 * t_plain, f"{t_auto / t_plain:.1f}x plain"
+        "  robust ground fit (at the chosen weight)",
+        r_robust * t_plain,
+        5 * t_plain,
+        f"{r_robust:.2f}x plain (paired); {robust()} iterations; {t_robust * 1e3:.1f} ms",
+    )
+    t_auto, t_plain2, r_auto = paired_s(auto, plain, n)
+    ok &= row(
+        "  automatic smoothing (REML choice)",
+        r_auto * t_plain2,
+        3 * t_plain2,
+        f"{r_auto:.2f}x plain (paired); {t_auto * 1e3:.1f} ms",
     )
     tracemalloc.start()
     build_map(scan, config)

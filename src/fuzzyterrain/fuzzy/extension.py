@@ -14,8 +14,7 @@ without any training point, so the fit to the data is exactly the same.
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse
-import scipy.sparse.linalg
+import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain.fuzzy.partition import UnevenPartition
@@ -83,9 +82,10 @@ def follow_neighbours(
             cols += [i, j[j >= 0]]
             vals += [we, -we[j >= 0]]
             np.add.at(rhs, i[j < 0], we[j < 0] * a[dst][at][j < 0])
-    n = rhs.size
-    system = scipy.sparse.csr_array(
-        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)
-    )
-    a[free] = scipy.sparse.linalg.spsolve(system.tocsc(), rhs)
+    i, j, v = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
+    upper = j >= i  # symmetric positive definite, and banded (free rules numbered along the
+    band = int((j - i)[upper].max())  # grid): a banded Cholesky solve, no sparse import
+    ab = np.zeros((band + 1, rhs.size))
+    np.add.at(ab, (band + i[upper] - j[upper], j[upper]), v[upper])
+    a[free] = scipy.linalg.solveh_banded(ab, rhs)
     return a
