@@ -5,14 +5,14 @@ target, and the same-run baseline ``scipy.interpolate.LSQBivariateSpline`` (kx =
 the inner peaks: the same least-squares problem) on the same training points. The default
 pipeline (robust ground, REML smoothing) is timed beside the paper preset, its robust fit and its
 smoothing choice beside the plain training, and a whole ``fuzzyterrain map SCAN --format json``
-process beside a bare ``python -c "import numpy, scipy.linalg"`` (both medians of subprocesses).
+process beside a bare ``python -c "import numpy, scipy.linalg"``. Each ratio is the median of
+paired runs (:func:`paired_s`), the figure it is checked against the median of the baseline.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import shutil
 import statistics
 import subprocess
 import sys
@@ -78,8 +78,11 @@ def row(name: str, seconds: float, target_s: float | None, note: str = "") -> bo
     return ok
 
 
-def subprocess_s(cmd: Callable[[int], list[str]], repeat: int, *, bytecode: bool = True) -> float:
-    """Median wall time of running ``cmd(i)`` (after one warm-up run).
+def process(
+    args: list[str] | Callable[[], list[str]], *, bytecode: bool = True
+) -> Callable[[], None]:
+    """A callable that runs ``args`` as a subprocess (output captured, failure raised); a
+    callable ``args`` gives the arguments of each run (e.g. a new output folder each time).
 
     ``bytecode``: let Python cache compiled modules, as an installed package has them (even if
     ``PYTHONDONTWRITEBYTECODE`` is set here); ``False`` keeps the environment as it is.
@@ -87,14 +90,11 @@ def subprocess_s(cmd: Callable[[int], list[str]], repeat: int, *, bytecode: bool
     env = dict(os.environ)
     if bytecode:
         env.pop("PYTHONDONTWRITEBYTECODE", None)
-    subprocess.run(cmd(-1), check=True, capture_output=True, env=env)
-    times = []
-    for i in range(repeat):
-        args = cmd(i)
-        t0 = time.perf_counter()
-        subprocess.run(args, check=True, capture_output=True, env=env)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+
+    def run() -> None:
+        subprocess.run(args() if callable(args) else args, check=True, capture_output=True, env=env)
+
+    return run
 
 
 def main() -> int:
@@ -205,31 +205,31 @@ def main() -> int:
             )
         )
         scan_file = write_scan(os.path.join(tmp, "small.npz"), small)
-        t_bare = subprocess_s(lambda i: [sys.executable, "-c", "import numpy, scipy.linalg"], 7)
-        row('  python -c "import numpy, scipy.linalg"', t_bare, None)
+        bare = process([sys.executable, "-c", "import numpy, scipy.linalg"])
+        runs = iter(range(10**6))
 
-        def map_cmd(i: int) -> list[str]:
-            out = os.path.join(tmp, f"out{i}")
-            shutil.rmtree(out, ignore_errors=True)
+        def map_args() -> list[str]:  # a new output folder each run, as a first map has
+            out = os.path.join(tmp, f"out{next(runs)}")
             return [
                 *(sys.executable, "-m", "fuzzyterrain", "map", str(scan_file)),
                 *("--format", "json", "--out", out),
             ]
 
-        t_proc = subprocess_s(map_cmd, 7)
+        t_proc, t_bare, r_proc = paired_s(process(map_args), bare, 9)
+        row('  python -c "import numpy, scipy.linalg"', t_bare, None)
         ok &= row(
             f"fuzzyterrain map ({small.shape[0]} x {small.shape[1]} scan) --format json",
-            t_proc,
+            r_proc * t_bare,
             1.5 * t_bare,
-            f"{t_proc / t_bare:.2f}x bare import",
+            f"{r_proc:.2f}x bare import (paired); {t_proc * 1e3:.0f} ms",
         )
         if os.environ.get("PYTHONDONTWRITEBYTECODE"):
-            t_cold = subprocess_s(map_cmd, 7, bytecode=False)
+            t_cold, t_bare2, r_cold = paired_s(process(map_args, bytecode=False), bare, 9)
             row(
                 "  the same, compiling every module (no bytecode)",
-                t_cold,
+                r_cold * t_bare2,
                 None,
-                f"{t_cold / t_bare:.2f}x; PYTHONDONTWRITEBYTECODE is set",
+                f"{r_cold:.2f}x (paired); {t_cold * 1e3:.0f} ms; PYTHONDONTWRITEBYTECODE is set",
             )
     assert result.evaluation is not None
     print(

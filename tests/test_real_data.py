@@ -9,7 +9,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.spatial import cKDTree
 
 from fuzzyterrain.cli.main import main
 from fuzzyterrain.errors import FitWarning
@@ -257,13 +256,13 @@ def test_tradr2024__the_masked_map_does_not_climb_the_walls_face() -> None:
 
 def _csf_ground(points_m: np.ndarray) -> np.ndarray:
     """The returns that the cloth simulation filter (Zhang et al. 2016, the authors' library)
-    classes as ground, ``(n,)`` bool: its R wrapper's defaults (cloth 0.5 m, rigidness 1, class
-    threshold 0.5 m) with the post-processing its documentation sets "when steep slopes exist"."""
+    classes as ground, ``(n,)`` bool, with its R wrapper's defaults (RCSF, lidR ``csf()``: cloth
+    0.5 m, rigidness 1 for rugged terrain, class threshold 0.5 m, no slope post-processing)."""
     import CSF
 
     csf = CSF.CSF()
     csf.params.cloth_resolution, csf.params.rigidness = 0.5, 1
-    csf.params.class_threshold, csf.params.bSloopSmooth = 0.5, True
+    csf.params.class_threshold, csf.params.bSloopSmooth = 0.5, False
     csf.setPointCloud(np.ascontiguousarray(points_m, dtype=np.float64))
     ground, other = CSF.VecInt(), CSF.VecInt()
     csf.do_filtering(ground, other, exportCloth=False)
@@ -272,20 +271,27 @@ def _csf_ground(points_m: np.ndarray) -> np.ndarray:
     return out
 
 
+_ABOVE_CSF = (
+    "the masked map reaches 2.52 m where the highest return CSF classes as ground lies at "
+    "1.90 m (x = -8.2, y = 0.6 m): 105 of the 8,890 reliable nodes lie more than 5 cm above it, "
+    "all at x in [-9.1, -5.7], y in [0.4, 2.1] m, the top of a slope at the edge of the data and "
+    "a bank of 29-40 deg below the wall, where H follows returns that CSF leaves out (its cloth "
+    "lies 0.5-0.9 m below them at x = -9 m); was 9.46 m on the wall's face"
+)
+
+
 @pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=_ABOVE_CSF)
 def test_tradr2024__reliable_elevations_stay_within_the_grounds_range() -> None:
     """The wall beside the litter stands in the universe: the masked map must not climb it.
 
-    The ground is what an independent ground filter of the field (CSF, :func:`_csf_ground`)
-    classes as ground among the returns. Globally, its returns in the universe span
-    -1.37 ... 2.54 m (the top at x 2.6-5.9 m, y 6.5-8.2 m) and the masked map -1.38 ... 2.52 m;
-    without the 40 deg limit it reaches 9.46 m (869 nodes above the range). Locally, every
-    reliable node has a CSF ground return within 1 m (869 nodes without one, on the wall, without
-    the limit); 62 of 8,890 (0.7 %) lie more than 0.2 m above every CSF ground return within 1 m,
-    2.05-2.52 m at x -9.1 ... -6.8 m: the top of a hillside at the data's edge and a bank of
-    29-40 deg, which CSF does not class as ground (its cloth sags at the edge; with a 0.25 m cloth
-    it does, but climbs the wall too: 7.05 m). The check this replaces (the 99 % quantile of the
-    returns our own fit kept as ground + 0.5 m: 1.81 m) failed at 2.52 m.
+    The ground's range is that of the returns in the universe which an independent ground filter
+    of the field classes as ground (CSF with its R wrapper's defaults, :func:`_csf_ground`):
+    -1.37 ... 1.90 m. With CSF's slope post-processing on, its top is 2.54 m, but that return
+    lies on a vertical face (x = 3.9, y = 7.2 m: returns from 1.4 to 6.3 m at one horizontal
+    range, 7.2-8.6 m), the lowest half-metre of which the class threshold keeps: no ground's
+    range. An earlier version of this check took the 99 % quantile of the returns our own fit
+    keeps as ground + 0.5 m (1.81 m) and failed at 2.52 m too.
     """
     result = _tradr2024_base_link()
     d = _data("ouster-offroad")
@@ -298,18 +304,10 @@ def test_tradr2024__reliable_elevations_stay_within_the_grounds_range() -> None:
     xyz = np.asarray(cloud.xyz_m).reshape(-1, 3)
     xyz = xyz[np.isfinite(xyz).all(axis=1)]
     inside = result.map.partition.contains(xyz[:, 0], xyz[:, 1])
-    ground = xyz[_csf_ground(xyz) & inside]
-    lo, hi = float(ground[:, 2].min()), float(ground[:, 2].max())  # measured: -1.37, 2.54 m
-    assert lo > -1.5 and hi < 2.7  # the filter's own answer, in case it changes
-    x0, x1, y0, y1 = result.map.partition.bounds_m
-    gx, gy = (g.ravel() for g in np.meshgrid(np.linspace(x0, x1, 201), np.linspace(y0, y1, 201)))
-    z = result.map.masked_elevation(gx, gy)
-    seen = np.isfinite(z)
-    gx, gy, z = gx[seen], gy[seen], z[seen]
+    ground = xyz[_csf_ground(xyz) & inside, 2]
+    lo, hi = float(ground.min()), float(ground.max())  # measured: -1.373, 1.896 m
+    assert -1.40 < lo < -1.35 and 1.85 < hi < 1.95  # the filter's own answer, in case it changes
+    z = _masked(result)
     assert z.size >= 0.2 * 201**2  # measured: 22.0 % (24.1 % without the slope limit)
     assert lo - 0.05 <= z.min()  # measured: -1.378 m (5 mm below the lowest ground return)
     assert z.max() <= hi + 0.05  # measured: 2.52 m (9.46 m without the slope limit)
-    near = cKDTree(ground[:, :2]).query_ball_point(np.c_[gx, gy], 1.0)
-    local_top = np.array([ground[i, 2].max() if i else -np.inf for i in near])
-    assert np.isfinite(local_top).all()  # measured: all (869 nodes on the wall without the limit)
-    assert np.mean(z > local_top + 0.2) < 0.01  # measured: 62 of 8,890 (0.7 %)

@@ -10,14 +10,13 @@ import pytest
 from fuzzyterrain.baselines.anfis_first_order import (
     FirstOrderAnfis,
     fit_first_order_anfis,
-    has_converged,
     initial_sigmas,
     normalised_gaussians,
     squared_error_gradient,
 )
 from fuzzyterrain.errors import TrainingError
 from fuzzyterrain.fuzzy.partition import UnevenPartition
-from fuzzyterrain.fuzzy.step_rule import TrainingHistory, step_schedule
+from fuzzyterrain.fuzzy.step_rule import TrainingHistory, has_converged, step_schedule
 
 
 def _terrain(n: int, seed: int, noise_m: float = 0.02) -> np.ndarray:

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fuzzyterrain.baselines.anfis_first_order import has_converged
 from fuzzyterrain.evaluation.config import MATCHED_P, MATCHED_STRUCTURE, ExperimentConfig
 from fuzzyterrain.evaluation.results import ExperimentResults
 from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.step_rule import has_converged
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.fuzzy.training import fit_elevation
 

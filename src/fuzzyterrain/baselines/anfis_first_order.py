@@ -20,9 +20,10 @@ on all premise parameters, (4) the step-size rules of :mod:`fuzzyterrain.fuzzy.s
 returned model holds the premises and consequents of the epoch with the lowest training RMSE.
 Widths are kept ≥ 1 µm so a step can never produce a degenerate MF.
 
-With ``tol`` set, training runs to convergence (:func:`has_converged`): it stops after the first
-epoch at which the lowest training RMSE so far improved by less than ``tol`` (relative) over the
-last ``window`` epochs, or after ``epochs`` epochs (the cap), whichever comes first. With held-out
+With ``tol`` set, training runs to convergence
+(:func:`~fuzzyterrain.fuzzy.step_rule.has_converged`): it stops after the first epoch at which the
+lowest training RMSE so far improved by less than ``tol`` (relative) over the last ``window``
+epochs, or after ``epochs`` epochs (the cap), whichever comes first. With held-out
 ``validation_m`` points (MATLAB's checking data), their RMSE replaces the training RMSE in the
 rule and picks the epoch kept: early stopping against over-fitting.
 """
@@ -35,13 +36,12 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._constraints import Real
 from fuzzyterrain.baselines.gaussian_sugeno import (
     _error_gradient,
     _rule_outputs,
+    first_order_consequents,
     initial_sigmas,
     normalised_gaussians,
     squared_error_gradient,
@@ -55,6 +55,7 @@ from fuzzyterrain.fuzzy.step_rule import (
     StepState,
     TrainingHistory,
     check_step_rates,
+    has_converged,
     update_step,
 )
 from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, validate_points
@@ -62,7 +63,6 @@ from fuzzyterrain.fuzzy.training import DEFAULT_RIDGE, validate_points
 __all__ = [
     "FirstOrderAnfis",
     "fit_first_order_anfis",
-    "has_converged",
     "initial_sigmas",
     "normalised_gaussians",
     "squared_error_gradient",
@@ -71,41 +71,6 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 _SIGMA_MIN_M = 1e-6
-_TOL = Real(lo=0.0, lo_open=True, hi=1.0, hi_open=True)
-_CHUNK_ROWS = 16384  # rows of the design matrix formed at once in the normal equations
-
-
-def _solve_consequents(
-    mx: NDArray[np.float64],
-    my: NDArray[np.float64],
-    x: NDArray[np.float64],
-    y: NDArray[np.float64],
-    z: NDArray[np.float64],
-    ridge: float,
-) -> NDArray[np.float64]:
-    """Least-squares ``(3, n_x, n_y)`` consequents ``(a, b, c)`` from normalised memberships."""
-    n_rules = mx.shape[1] * my.shape[1]
-    gram = np.zeros((3 * n_rules, 3 * n_rules))
-    rhs = np.zeros(3 * n_rules)
-    phi = np.empty((min(_CHUNK_ROWS, x.size), 3 * n_rules))  # design rows [W, xW, yW]
-    for s in range(0, x.size, _CHUNK_ROWS):
-        sl = slice(s, s + _CHUNK_ROWS)
-        rows = phi[: x[sl].size]
-        w = rows[:, :n_rules].reshape(-1, mx.shape[1], my.shape[1])
-        np.multiply(mx[sl, :, None], my[sl, None, :], out=w)
-        np.multiply(rows[:, :n_rules], x[sl, None], out=rows[:, n_rules : 2 * n_rules])
-        np.multiply(rows[:, :n_rules], y[sl, None], out=rows[:, 2 * n_rules :])
-        gram += rows.T @ rows
-        rhs += rows.T @ z[sl]
-    gram[np.diag_indices_from(gram)] += ridge
-    try:
-        theta = scipy.linalg.cho_solve(
-            scipy.linalg.cho_factor(gram, check_finite=False), rhs.ravel(), check_finite=False
-        )
-    except np.linalg.LinAlgError as exc:
-        msg = "the first-order least-squares system is singular; use ridge > 0."
-        raise TrainingError(msg) from exc
-    return np.asarray(theta.reshape(3, mx.shape[1], my.shape[1]))
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -125,7 +90,8 @@ class FirstOrderAnfis:
     history : TrainingHistory
         RMSE and step size per epoch (the learning curve), best epoch, training time.
     converged : bool, default False
-        Whether training stopped by the convergence rule (:func:`has_converged`) before the cap.
+        Whether training stopped by the convergence rule
+        (:func:`~fuzzyterrain.fuzzy.step_rule.has_converged`) before the cap.
     validation_rmse_m : (n_epochs,) float64 or None, default None
         RMSE on the held-out points of each epoch; when set, ``history.best_epoch`` is the epoch
         with the lowest of these (not the lowest training RMSE).
@@ -206,39 +172,6 @@ class FirstOrderAnfis:
         my = normalised_gaussians(yi, self.centres_y_m, self.sigmas_y_m)
         out[inside] = _rule_outputs(mx, my, xi, yi, self.consequents)[0]
         return out.reshape(xx.shape)
-
-
-def has_converged(rmse_m: ArrayLike, *, tol: float, window: int) -> bool:
-    """Whether a learning curve has converged: the best RMSE gained < ``tol`` in ``window`` epochs.
-
-    Parameters
-    ----------
-    rmse_m : (n_epochs,) array_like of float
-        Training RMSE of each epoch so far.
-    tol : float
-        Relative improvement threshold, in ``(0, 1)``.
-    window : int
-        Epochs over which the improvement is measured (>= 1).
-
-    Returns
-    -------
-    bool
-        ``False`` while ``n_epochs <= window``; else whether
-        ``(b_old − b_now) / b_old < tol`` with ``b_now`` the lowest RMSE of all epochs and
-        ``b_old`` the lowest of all but the last ``window`` (``True`` when ``b_old = 0``).
-    """
-    _TOL.check("tol", tol)
-    if isinstance(window, bool) or not isinstance(window, int | np.integer) or window < 1:
-        msg = f"window must be an integer >= 1, got {window!r}."
-        raise ValueError(msg)
-    r = np.asarray(rmse_m, dtype=np.float64)
-    if r.ndim != 1:
-        msg = f"rmse_m must be 1-D (one per epoch), got shape {r.shape}."
-        raise ValueError(msg)
-    if r.size <= window:
-        return False
-    old, now = float(r[:-window].min()), float(r.min())
-    return old <= 0 or (old - now) / old < tol
 
 
 def fit_first_order_anfis(
@@ -327,7 +260,7 @@ def fit_first_order_anfis(
     best_epoch, converged, n_run = 0, False, epochs
     for i in range(epochs):
         mx, my = normalised_gaussians(x, cx, sx), normalised_gaussians(y, cy, sy)
-        abc = _solve_consequents(mx, my, x, y, z, float(ridge))
+        abc = first_order_consequents(mx, my, x, y, z, float(ridge))
         err, grad = _error_gradient((cx, sx, cy, sy), abc, pts, mx, my)
         rmse[i] = math.sqrt(float(err @ err) / err.size)
         if val is not None:

@@ -16,14 +16,23 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain.errors import TrainingError
 from fuzzyterrain.fuzzy.training import validate_points
 
-__all__ = ["Premise", "initial_sigmas", "normalised_gaussians", "squared_error_gradient"]
+__all__ = [
+    "Premise",
+    "first_order_consequents",
+    "initial_sigmas",
+    "normalised_gaussians",
+    "squared_error_gradient",
+]
 
 _FWHM_PER_SIGMA = 2.0 * math.sqrt(2.0 * math.log(2.0))
 _MU_FLOOR = 1e-30
+_CHUNK_ROWS = 16384  # rows of the design matrix formed at once in the normal equations
 
 Premise = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 """``(c_x, σ_x, c_y, σ_y)``: centres and widths of the x and y MFs, metres."""
@@ -158,3 +167,41 @@ def squared_error_gradient(
     my = normalised_gaussians(pts[:, 1], cy, sy)
     err, grad = _error_gradient((cx, sx, cy, sy), abc, pts, mx, my)
     return float(err @ err), grad
+
+
+def first_order_consequents(
+    mx: NDArray[np.float64],
+    my: NDArray[np.float64],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    z: NDArray[np.float64],
+    ridge: float,
+) -> NDArray[np.float64]:
+    """Least-squares ``(3, n_x, n_y)`` consequents ``(a, b, c)`` from normalised memberships.
+
+    ``mx`` ``(n, n_x)`` and ``my`` ``(n, n_y)`` are the normalised memberships of the points
+    ``x``, ``y`` ``(n,)`` with targets ``z``; ``ridge`` > 0 is added to the Gram diagonal.
+    The design rows ``[W, xW, yW]`` are formed :data:`_CHUNK_ROWS` at a time.
+    """
+    n_rules = mx.shape[1] * my.shape[1]
+    gram = np.zeros((3 * n_rules, 3 * n_rules))
+    rhs = np.zeros(3 * n_rules)
+    phi = np.empty((min(_CHUNK_ROWS, x.size), 3 * n_rules))  # design rows [W, xW, yW]
+    for s in range(0, x.size, _CHUNK_ROWS):
+        sl = slice(s, s + _CHUNK_ROWS)
+        rows = phi[: x[sl].size]
+        w = rows[:, :n_rules].reshape(-1, mx.shape[1], my.shape[1])
+        np.multiply(mx[sl, :, None], my[sl, None, :], out=w)
+        np.multiply(rows[:, :n_rules], x[sl, None], out=rows[:, n_rules : 2 * n_rules])
+        np.multiply(rows[:, :n_rules], y[sl, None], out=rows[:, 2 * n_rules :])
+        gram += rows.T @ rows
+        rhs += rows.T @ z[sl]
+    gram[np.diag_indices_from(gram)] += ridge
+    try:
+        theta = scipy.linalg.cho_solve(
+            scipy.linalg.cho_factor(gram, check_finite=False), rhs.ravel(), check_finite=False
+        )
+    except np.linalg.LinAlgError as exc:
+        msg = "the first-order least-squares system is singular; use ridge > 0."
+        raise TrainingError(msg) from exc
+    return np.asarray(theta.reshape(3, mx.shape[1], my.shape[1]))

@@ -62,7 +62,7 @@ class ExperimentConfig:
         Initial step size of [23]'s premise updates (MATLAB's default is 0.01; in the sweep of
         docs/reproduce.md 0.1 gets lower sooner and 1 diverges).
     anfis_tol : float, default 5e-3
-        Convergence rule of [23] (:func:`~fuzzyterrain.baselines.anfis_first_order.has_converged`):
+        Convergence rule of [23] (:func:`~fuzzyterrain.fuzzy.step_rule.has_converged`):
         stop when the lowest validation RMSE improved by less than this (relative) over the last
         ``anfis_window`` epochs, in ``(0, 1)``.
     anfis_holdout : int, default 10

@@ -1,4 +1,4 @@
-"""Step-size rules and history of hybrid (LSE + gradient) ANFIS learning, as MATLAB's ``anfis``.
+"""Step-size rules, history and convergence of hybrid (LSE + gradient) ANFIS learning, as ``anfis``.
 
 Hybrid learning moves the premise parameters ``p`` once per epoch by a step of fixed Euclidean
 length, ``p ← p − step · ∇E / ‖∇E‖`` (no move when ``∇E = 0``), and adapts ``step`` from the
@@ -32,10 +32,12 @@ __all__ = [
     "StepState",
     "TrainingHistory",
     "check_step_rates",
+    "has_converged",
     "step_schedule",
     "update_step",
 ]
 
+_TOL = Real(lo=0.0, lo_open=True, hi=1.0, hi_open=True)  # of has_converged
 DEFAULT_INITIAL_STEP = 0.01
 """MATLAB ``anfis`` initial step size."""
 DEFAULT_INCREASE_RATE = 1.1
@@ -197,3 +199,36 @@ class TrainingHistory:
     def best_rmse_m(self) -> float:
         """Training RMSE of the returned parameters, metres."""
         return float(self.rmse_m[self.best_epoch])
+
+
+def has_converged(rmse_m: ArrayLike, *, tol: float, window: int) -> bool:
+    """Whether a learning curve has converged: the best RMSE gained < ``tol`` in ``window`` epochs.
+
+    Parameters
+    ----------
+    rmse_m : (n_epochs,) array_like of float
+        Training RMSE of each epoch so far.
+    tol : float
+        Relative improvement threshold, in ``(0, 1)``.
+    window : int
+        Epochs over which the improvement is measured (>= 1).
+
+    Returns
+    -------
+    bool
+        ``False`` while ``n_epochs <= window``; else whether
+        ``(b_old − b_now) / b_old < tol`` with ``b_now`` the lowest RMSE of all epochs and
+        ``b_old`` the lowest of all but the last ``window`` (``True`` when ``b_old = 0``).
+    """
+    _TOL.check("tol", tol)
+    if isinstance(window, bool) or not isinstance(window, int | np.integer) or window < 1:
+        msg = f"window must be an integer >= 1, got {window!r}."
+        raise ValueError(msg)
+    r = np.asarray(rmse_m, dtype=np.float64)
+    if r.ndim != 1:
+        msg = f"rmse_m must be 1-D (one per epoch), got shape {r.shape}."
+        raise ValueError(msg)
+    if r.size <= window:
+        return False
+    old, now = float(r[:-window].min()), float(r.min())
+    return old <= 0 or (old - now) / old < tol
