@@ -11,6 +11,7 @@ __all__ = [
     "DEFAULT_V_MIN",
     "DPSI_MAX_DEG",
     "DPSI_MIN_DEG",
+    "MAX_COORDINATE_M",
     "MAX_STRUCTURE_PARAMETERS",
     "MAX_U_MAX_M",
     "MIN_STRUCTURE_PARAMETERS",
@@ -36,6 +37,10 @@ DEFAULT_V_MIN = 0.1
 """Reliability threshold of the paper's Fig. 7."""
 DEFAULT_CELL_M = 0.1
 """Occupancy cell size of the paper, metres."""
+MAX_COORDINATE_M = 1e9
+"""Largest ``|coordinate|`` of a point, an origin or a map's peak, metres (far beyond UTM northings,
+< 1e7 m, and Earth-centred coordinates, ~6.4e6 m; squared distances stay far from float64
+overflow)."""
 MAX_U_MAX_M = 1e6
 """Largest universe half-width, metres."""
 MIN_U_MAX_M = 1e-3

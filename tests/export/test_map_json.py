@@ -67,6 +67,22 @@ def test_save_load__round_trip_is_exact(tmp_path: Path) -> None:
     np.testing.assert_array_equal(layer.surface.consequents, original.surface.consequents)
 
 
+def test_save_load__a_map_in_utm_coordinates_round_trips(tmp_path: Path) -> None:
+    """Was: a map of a UTM cloud (northings 4.9e6 m, an "extent" universe) was written but not
+    read back (peaks were limited to 1e6 m)."""
+    base = UnevenPartition.geometric()
+    x0, y0 = 515_386.0, 4_918_362.0
+    part = UnevenPartition.from_peaks(base.x.peaks_m + x0, base.y.peaks_m + y0)
+    m = FuzzyElevationMap(
+        SugenoSurface(part, np.full(part.shape, 2325.0)),
+        SugenoSurface(part, np.ones(part.shape)),
+        training_points=10,
+    )
+    back = load_map(save_map(tmp_path / "map.json", m))
+    np.testing.assert_array_equal(back.partition.y.peaks_m, part.y.peaks_m)
+    assert back.elevation(x0 + 1.0, y0 + 2.0) == pytest.approx(2325.0, abs=1e-9)
+
+
 def test_save__schema_is_the_documented_contract(tmp_path: Path) -> None:
     data = json.loads(save_map(tmp_path / "map.json", _map()).read_text())
     assert data["format"] == "fuzzyterrain.map" and data["version"] == 2
@@ -263,7 +279,7 @@ def _set(data: dict[str, Any], path: tuple[str | int, ...], value: object) -> No
         (("x_peaks_m", 3), [0.5], r"'x_peaks_m'\[3\] must be a number, got a list"),
         (("x_peaks_m",), [0.0], r"'x_peaks_m' must hold at least 2 peaks, got 1\."),
         (("x_peaks_m",), "-10..10", r"'x_peaks_m' must be a list of numbers, got a string"),
-        (("y_peaks_m", 0), -2e6, r"'y_peaks_m' must lie within ±1e\+06 m"),
+        (("y_peaks_m", 0), -2e9, r"'y_peaks_m' must lie within ±1e\+09 m"),
         (("y_peaks_m", 1), 1e-12, r"'y_peaks_m' must be strictly increasing in steps of at least"),
         (("elevation_limits_m",), [1.0, 0.0], r"elevation_limits_m\[1\] \(> 1\) must be"),
         (("elevation_limits_m",), ["0", "1"], r"'elevation_limits_m'\[0\] must be a number"),

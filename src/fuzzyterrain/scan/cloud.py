@@ -21,14 +21,12 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import real
 from fuzzyterrain._constraints import Real, TupleOf
+from fuzzyterrain._limits import MAX_COORDINATE_M
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.pose import validate_transform
 
 __all__ = ["MAX_COORDINATE_M", "RESOLUTION_RAD", "CloudPose", "PointCloud"]
 
-MAX_COORDINATE_M = 1e9
-"""Largest ``|coordinate|`` of a point or origin (far beyond Earth-centred coordinates, ~6.4e6 m;
-squared distances stay far from float64 overflow)."""
 RESOLUTION_RAD = TupleOf(Real(lo=0.0, lo_open=True, hi=math.pi), length=2)
 """Raw angular resolutions ``(along the 2D scan, of the extra rotation)``: two angles in
 ``(0, pi]`` radians (of a cloud, or given to spherical sub-sampling)."""
