@@ -97,6 +97,19 @@ def test_fit_off_faces__without_a_steep_point_the_fit_is_returned_unchanged() ->
     assert fit_off_faces(eq, ground, max_slope_deg=90.0, smoothing=1e-3) is ground
 
 
+def test_fit_off_faces__a_universe_of_nothing_but_a_face_keeps_its_fit() -> None:
+    """Was: every ground point lay on the 50° plane, all were left out and the refit had no
+    weight left (TrainingError: "no training point inside the universe", after the CLI had
+    counted 27 training points: husky.pcd with --u-max 0.3). Catches the refit run anyway."""
+    rng = np.random.default_rng(5)
+    x, y = rng.uniform(-10, 10, 3000), rng.uniform(0, 10, 3000)
+    z = np.tan(np.radians(FACE_DEG)) * y + rng.normal(0, 0.01, x.size)
+    eq = _neq(np.column_stack([x, y, z]))
+    ground = fit_ground(eq)
+    assert point_slopes(eq.design, PART, ground.consequents).min() > np.tan(np.radians(40))  # type: ignore[arg-type]
+    assert fit_off_faces(eq, ground, max_slope_deg=40.0) is ground
+
+
 def test_fit_ground__excluded_points_are_as_if_absent() -> None:
     """Oracle: the fit with points excluded equals the fit of the others alone, from one start.
     Catches excluded points that keep weight, or that count in the scale ``σ`` (here they are

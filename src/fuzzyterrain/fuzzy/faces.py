@@ -11,7 +11,9 @@ while a refit finds new ones (at most ``rounds`` refits). The slope is measured 
 of the points' frame. Where no cell of ``H`` is that steep anywhere (every simulated scene: 11.5° at
 most) the fit is returned unchanged, at the cost of :func:`steepest_in_cells` on the
 consequents; else :func:`point_slopes` finds the points (a few array operations on the located
-points, no new location).
+points, no new location). When every ground point lies on such a face (a universe that holds
+nothing but a slope, or a few points under a wild fit), there is no ground beside the face to
+follow: the refits stop and the last fit is kept.
 """
 
 from __future__ import annotations
@@ -156,8 +158,8 @@ def fit_off_faces(
     Returns
     -------
     GroundFit
-        ``ground`` itself if no ground point lies on ``H`` steeper than the limit; else the last
-        refit, whose weights are 0 on every point left out.
+        ``ground`` itself if no ground point lies on ``H`` steeper than the limit, or if every
+        one does; else the last refit, whose weights are 0 on every point left out.
     """
     limit = real("max_slope_deg", max_slope_deg, lo=0.0, lo_open=True, hi=90.0)
     n_rounds = Integer(lo=1).check("rounds", rounds)
@@ -177,8 +179,8 @@ def fit_off_faces(
             break  # no point can be steeper (all simulated scenes: the only cost of the rule)
         slopes = point_slopes(design, equations.partition, ground.consequents)
         new = (ground.weights > 0) & (slopes > tan) & ~steep
-        if not new.any():
-            break
+        if not new.any() or not np.any((ground.weights > 0) & ~new & ~steep):
+            break  # nothing new, or nothing but faces: no ground to follow beside them
         steep |= new
         ground = fit_ground(
             equations,
