@@ -40,9 +40,24 @@ def test_map_force__refuses_a_folder_with_foreign_files(
     done = run_cli([*MAP, "scan.npz", "--out", "u", "--force"])
     assert done.returncode == 1
     line = error_line(done.stderr)
-    assert "output 'u' is not an earlier fuzzyterrain output: it holds 'raw';" in line
+    assert "output 'u' already exists and is not an earlier fuzzyterrain output: it holds" in line
     assert hashes(tmp_path) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["scan.npz", "u"]
+
+
+def test_map__a_foreign_folder_is_refused_without_suggesting_force(
+    tmp_path: Path, small_scan: Path, run_cli: RunCli, hashes: Hashes, error_line: ErrorLine
+) -> None:
+    """Was: "already exists; pass --force to replace it", and --force then refused it too."""
+    (tmp_path / "myproj").mkdir()
+    (tmp_path / "myproj" / "notes.txt").write_text("mine\n")
+    before = hashes(tmp_path)
+    done = run_cli([*MAP, "scan.npz", "--out", "myproj"])
+    assert done.returncode == 1
+    line = error_line(done.stderr)
+    assert "'myproj' already exists and is not an earlier fuzzyterrain output" in line
+    assert "choose a new folder" in line and "pass --force" not in line
+    assert hashes(tmp_path) == before
 
 
 @pytest.mark.parametrize("content", ["{}", '{"format": "fuzzyterrain-results/1"}'])

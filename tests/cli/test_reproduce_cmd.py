@@ -91,7 +91,9 @@ def test_reproduce__refuses_to_overwrite_without_force(
     (out / "keep.txt").write_text("mine")
     base = ["-q", "reproduce", "--out", str(out), "--dpsi-deg", "4.24", "--scenes", "none"]
     assert main([*base, "--no-figures", "--no-qslim"]) == 1
-    assert "already exists; pass --force to replace it" in capsys.readouterr().err
+    err = capsys.readouterr().err  # a foreign folder: --force would not help, so not suggested
+    assert "already exists and is not an earlier fuzzyterrain output" in err
+    assert "pass --force" not in err
     assert (out / "keep.txt").read_text() == "mine"
     assert main([*base, "--no-figures", "--no-qslim", "--force"]) == 1  # not an earlier output
     assert "not an earlier fuzzyterrain output" in capsys.readouterr().err

@@ -93,7 +93,7 @@ def test_staged_output_dir__force_refuses_anything_but_an_earlier_output(
     change(out)  # type: ignore[operator]
     before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file() and not p.is_symlink()}
     with (
-        pytest.raises(OutputExistsError, match=f"{reason}.*not replacing it even with force=True"),
+        pytest.raises(OutputExistsError, match=f"{reason}.*not replaced even with force=True"),
         staged_output_dir(out, layout=LAYOUT, force=True),
     ):
         pass

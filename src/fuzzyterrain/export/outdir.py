@@ -210,15 +210,16 @@ def check_output_dir(out_dir: PathArg, *, layout: OutputLayout, force: bool = Fa
             msg = f"output {str(out_dir)!r} exists and is not a folder."
             raise OutputExistsError(msg)
         if any(target.iterdir()):
+            reason = _not_replaceable(target, layout)
+            if reason is not None:  # said first: force=True would not help
+                msg = (
+                    f"output {str(out_dir)!r} already exists and is not an earlier fuzzyterrain "
+                    f"output: {reason}; choose a new folder (it is not replaced even with "
+                    "force=True; delete it yourself if it may go)."
+                )
+                raise OutputExistsError(msg)
             if not force:
                 msg = f"output {str(out_dir)!r} already exists; pass force=True to replace it."
-                raise OutputExistsError(msg)
-            reason = _not_replaceable(target, layout)
-            if reason is not None:
-                msg = (
-                    f"output {str(out_dir)!r} is not an earlier fuzzyterrain output: {reason}; "
-                    "not replacing it even with force=True (delete it yourself if it may go)."
-                )
                 raise OutputExistsError(msg)
     check_can_create(out_dir)  # the staging folder goes beside it
     return target
