@@ -169,3 +169,27 @@ def test_map__warnings_name_the_final_path_not_the_staging_folder(
     warning = "fuzzyterrain: warning: o1/map.ply: no grid cell is reliable; writing an empty mesh."
     assert warning in done.stderr.splitlines()
     assert ".partial" not in done.stderr
+
+
+def test_map__the_input_given_as_the_output_folder_is_named_so(
+    tmp_path: Path, small_scan: Path, run_cli: RunCli, hashes: Hashes, error_line: ErrorLine
+) -> None:
+    """Was: "the input 'scan.npz' lies inside the output folder 'scan.npz'"."""
+    before = hashes(tmp_path)
+    done = run_cli([*MAP, "scan.npz", "--out", "scan.npz"])
+    assert done.returncode == 2
+    assert "the input 'scan.npz' is the output folder 'scan.npz'" in error_line(done.stderr)
+    assert hashes(tmp_path) == before
+
+
+@pytest.mark.parametrize("command", ["map", "reproduce"])
+@pytest.mark.parametrize("out", ["", " "])
+def test_out__an_empty_folder_name_is_a_usage_error(
+    tmp_path: Path, small_scan: Path, run_cli: RunCli, hashes: Hashes, command: str, out: str
+) -> None:
+    """Was: ``--out ""`` named the current folder ("refusing to write into '/…'", exit 1)."""
+    before = hashes(tmp_path)
+    done = run_cli([command, "scan.npz", "--out", out])
+    assert done.returncode == 2
+    assert f"argument --out/-o: expected a folder name, got {out!r}" in done.stderr
+    assert hashes(tmp_path) == before

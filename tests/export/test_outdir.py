@@ -191,9 +191,12 @@ def test_check_inputs_outside__refuses_inputs_in_the_folder_also_through_symlink
     out = tmp_path / "prev"
     (out / "sub").mkdir(parents=True)
     (tmp_path / "link").symlink_to(out)
-    inside = [out / "scan.npz", out / "sub" / "scan.npz", out, tmp_path / "link" / "T.txt"]
+    inside = [out / "scan.npz", out / "sub" / "scan.npz", tmp_path / "link" / "T.txt"]
     for path in inside:
         with pytest.raises(OutputOverlapError, match="lies inside the output folder"):
+            check_inputs_outside(out, [tmp_path / "other.npz", path])
+    for path in (out, tmp_path / "link"):  # the folder itself, as given or through a link
+        with pytest.raises(OutputOverlapError, match="is the output folder"):
             check_inputs_outside(out, [tmp_path / "other.npz", path])
     with pytest.raises(OutputOverlapError, match="lies inside"):  # the output given via a link
         check_inputs_outside(tmp_path / "link", [out / "scan.npz"])

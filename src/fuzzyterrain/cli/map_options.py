@@ -14,6 +14,7 @@ from fuzzyterrain.cli.options import (
     add_filter_arguments,
     add_pose_arguments,
     argument_type,
+    folder_path,
 )
 from fuzzyterrain.mapping.config import MapConfig
 
@@ -51,7 +52,9 @@ def _formats(text: str) -> list[str]:
 def add_map_arguments(p: argparse.ArgumentParser) -> None:
     """Add the arguments of ``fuzzyterrain map`` to its parser ``p``."""
     p.add_argument("scan", nargs="?", type=Path, metavar="SCAN", help="input scan (default: demo)")
-    p.add_argument("--out", "-o", type=Path, required=True, metavar="DIR", help="output folder")
+    p.add_argument(
+        "--out", "-o", type=folder_path, required=True, metavar="DIR", help="output folder"
+    )
     add_config_options(p.add_argument_group("model"), MapConfig)
     c = p.add_argument_group("point clouds and bags")
     add_pose_arguments(c)

@@ -25,6 +25,7 @@ __all__ = [
     "argument_type",
     "checked_option",
     "config_options",
+    "folder_path",
     "typed",
 ]
 
@@ -55,6 +56,15 @@ def argument_type(constraint: Constraint, *, check: bool = True) -> Callable[[st
             raise argparse.ArgumentTypeError(msg) from None
 
     return parse
+
+
+def folder_path(text: str) -> Path:
+    """An argparse ``type`` for ``--out DIR``: a path that is not empty (``--out ""`` would name
+    the current folder)."""
+    if not text.strip():
+        msg = f"expected a folder name, got {text!r}"
+        raise argparse.ArgumentTypeError(msg)
+    return Path(text)
 
 
 def _readable(constraint: Constraint) -> Callable[[str], str]:

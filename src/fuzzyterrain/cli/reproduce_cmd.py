@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from fuzzyterrain._limits import DEFAULT_DPSI_DEG, SEED_MAX
-from fuzzyterrain.cli.options import add_filter_arguments, add_pose_arguments
+from fuzzyterrain.cli.options import add_filter_arguments, add_pose_arguments, folder_path
 from fuzzyterrain.cli.simulate_cmd import SCENE_NAMES, dpsi_deg_type, seed_type
 
 if TYPE_CHECKING:
@@ -75,7 +75,9 @@ def add_parser(subparsers: Any) -> None:
         metavar="SCAN",
         help="range images, point clouds or ROS bags; default: the simulated scenes",
     )
-    p.add_argument("--out", "-o", type=Path, required=True, metavar="DIR", help="output folder")
+    p.add_argument(
+        "--out", "-o", type=folder_path, required=True, metavar="DIR", help="output folder"
+    )
     p.add_argument(
         "--seed", type=seed_type, help=f"(first) simulation seed (default {_DEFAULT_SEED})"
     )

@@ -145,8 +145,13 @@ def check_inputs_outside(out_dir: PathArg, inputs: Iterable[PathArg]) -> None:
     """
     for given in inputs:
         if _inside(given, out_dir):
+            where = (
+                "is the output folder"
+                if os.path.realpath(given) == os.path.realpath(out_dir)
+                else "lies inside the output folder"
+            )
             msg = (
-                f"the input {str(given)!r} lies inside the output folder {str(out_dir)!r}; "
+                f"the input {str(given)!r} {where} {str(out_dir)!r}; "
                 "write the output to another folder."
             )
             raise OutputOverlapError(msg)
