@@ -229,8 +229,10 @@ def test_bag__selection_errors(tmp_path: Path, writers: ModuleType) -> None:
         topic="/scan",
     )
     _raises(path, "topic '/chatter' is not a PointCloud2 topic", topic="/chatter")
-    _raises(path, "topic '/points' has no message number 1", index=1)
-    _raises(path, "has no message at or after 5.0 s", time_s=5.0)
+    _raises(
+        path, r"topic '/points' has no message number 1 \(it has 1 message\(s\), numbered", index=1
+    )
+    _raises(path, r"has no message at or after 5 s \(it has 1 message", time_s=5.0)
     with pytest.raises(ValueError, match="give a message index or a time, not both"):
         read_point_cloud(path, index=0, time_s=0.0)
     with pytest.raises(ValueError, match="index must be an integer >= 0, got -1"):
@@ -250,7 +252,7 @@ def test_bag__topic_must_be_chosen_among_several(tmp_path: Path, writers: Module
         for topic in ("/a", "/b"):
             conn = writer.add_connection(topic, msg.__msgtype__, typestore=store)
             writer.write(conn, 10**9, store.serialize_ros1(msg, msg.__msgtype__))
-    _raises(path, r"expected one sensor_msgs/msg/PointCloud2 topic, got several: \['/a', '/b'\]")
+    _raises(path, r"expected one sensor_msgs/msg/PointCloud2 topic, got 2: \['/a', '/b'\]")
     assert read_point_cloud(path, topic="/b").n_points == 24
 
 
@@ -264,7 +266,9 @@ def test_bag__without_pointclouds_and_nan_only(tmp_path: Path, writers: ModuleTy
     with Writer(path) as writer:
         conn = writer.add_connection("/chatter", "std_msgs/msg/String", typestore=store)
         writer.write(conn, 1, store.serialize_ros1(text, "std_msgs/msg/String"))
-    _raises(path, r"got no: \[\]; choose a topic \(the bag has \['/chatter \(std_msgs/msg/String\)")
+    _raises(
+        path, r"PointCloud2 topic, found none \(the bag has \['/chatter \(std_msgs/msg/String\)'\]"
+    )
     nan = writers.write_bag(tmp_path / "nan.bag", [np.full((24, 3), np.nan)], ros1=True, grid=GRID)
     _raises(nan, "at least one finite point, got none of 24")
 

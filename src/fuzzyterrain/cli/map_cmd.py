@@ -33,7 +33,7 @@ def add_parser(sub: Any) -> None:
         help="build a fuzzy elevation map from one scan",
         description=(
             "Build a fuzzy elevation map z = H(x, y) with reliability mask v = V(x, y) from one "
-            "scan: a range-image .npz, a point cloud (.pcd .ply .las .laz .e57 .xyz .txt .csv "
+            "scan: a range-image .npz, a point cloud (.pcd .ply .las .laz .e57 .xyz .txt .csv .asc "
             ".npy) or a ROS bag. With no SCAN, maps the simulated close-front scene."
         ),
     )

@@ -110,11 +110,16 @@ def read_bag(
         if topic is None:
             if len(clouds) != 1:
                 others = sorted({f"{c.topic} ({c.msgtype})" for c in reader.connections})
-                what = "no" if not clouds else "several"
-                msg = (
-                    f"{src}: expected one {POINTCLOUD2} topic, got {what}: {clouds}; "
-                    f"choose a topic (the bag has {others})."
-                )
+                if not clouds:
+                    msg = (
+                        f"{src}: expected a {POINTCLOUD2} topic, found none "
+                        f"(the bag has {others or 'no topic'})."
+                    )
+                else:
+                    msg = (
+                        f"{src}: expected one {POINTCLOUD2} topic, got {len(clouds)}: "
+                        f"{clouds}; choose one by its topic."
+                    )
                 raise ScanFormatError(msg)
             topic = clouds[0]
         elif topic not in clouds:
@@ -131,8 +136,12 @@ def read_bag(
                 found = (conn, stamp_ns, raw)
                 break
         if found is None:
-            where = f"at or after {time_s} s" if time_s is not None else f"number {skip}"
-            msg = f"{src}: topic {topic!r} has no message {where}."
+            total = sum(c.msgcount for c in conns)
+            where = f"at or after {time_s:g} s" if time_s is not None else f"number {skip}"
+            msg = (
+                f"{src}: topic {topic!r} has no message {where} (it has {total} message(s), "
+                f"numbered from 0)."
+            )
             raise ScanFormatError(msg)
         conn, stamp_ns, raw = found
         message = reader.deserialize(raw, conn.msgtype)
