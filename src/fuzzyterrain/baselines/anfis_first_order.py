@@ -40,8 +40,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain.baselines.gaussian_sugeno import (
     _error_gradient,
+    _first_order_consequents,
     _rule_outputs,
-    first_order_consequents,
     initial_sigmas,
     normalised_gaussians,
     squared_error_gradient,
@@ -260,7 +260,7 @@ def fit_first_order_anfis(
     best_epoch, converged, n_run = 0, False, epochs
     for i in range(epochs):
         mx, my = normalised_gaussians(x, cx, sx), normalised_gaussians(y, cy, sy)
-        abc = first_order_consequents(mx, my, x, y, z, float(ridge))
+        abc = _first_order_consequents(mx, my, x, y, z, float(ridge))
         err, grad = _error_gradient((cx, sx, cy, sy), abc, pts, mx, my)
         rmse[i] = math.sqrt(float(err @ err) / err.size)
         if val is not None:

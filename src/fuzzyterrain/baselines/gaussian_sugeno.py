@@ -22,13 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 from fuzzyterrain.errors import TrainingError
 from fuzzyterrain.fuzzy.training import validate_points
 
-__all__ = [
-    "Premise",
-    "first_order_consequents",
-    "initial_sigmas",
-    "normalised_gaussians",
-    "squared_error_gradient",
-]
+__all__ = ["Premise", "initial_sigmas", "normalised_gaussians", "squared_error_gradient"]
 
 _FWHM_PER_SIGMA = 2.0 * math.sqrt(2.0 * math.log(2.0))
 _MU_FLOOR = 1e-30
@@ -169,7 +163,7 @@ def squared_error_gradient(
     return float(err @ err), grad
 
 
-def first_order_consequents(
+def _first_order_consequents(
     mx: NDArray[np.float64],
     my: NDArray[np.float64],
     x: NDArray[np.float64],
