@@ -137,11 +137,11 @@ def read_bag(
                 break
         if found is None:
             total = sum(c.msgcount for c in conns)
-            where = f"at or after {time_s:g} s" if time_s is not None else f"number {skip}"
-            msg = (
-                f"{src}: topic {topic!r} has no message {where} (it has {total} message(s), "
-                f"numbered from 0)."
-            )
+            if time_s is not None:
+                where, count = f"at or after {time_s:g} s", f"{total} message(s)"
+            else:
+                where, count = f"number {skip}", f"{total} message(s), numbered from 0"
+            msg = f"{src}: topic {topic!r} has no message {where} (it has {count})."
             raise ScanFormatError(msg)
         conn, stamp_ns, raw = found
         message = reader.deserialize(raw, conn.msgtype)
