@@ -176,6 +176,20 @@ def test_third_party__maps_with_no_options_without_wild_consequents(name: str) -
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", THIRD_PARTY)
+def test_third_party__map_json_reads_back(name: str, tmp_path: Path) -> None:
+    """Was: lone-star's map (UTM, northings 4.9e6 m) was written and refused by load_map."""
+    from fuzzyterrain.export.map_json import load_map, save_map
+
+    fmap = _default_map(f"third-party/{name}").map
+    back = load_map(save_map(tmp_path / "map.json", fmap))
+    np.testing.assert_array_equal(back.partition.y.peaks_m, fmap.partition.y.peaks_m)
+    x0, x1, y0, y1 = fmap.partition.bounds_m
+    x, y = np.linspace(x0, x1, 7), np.linspace(y0, y1, 7)
+    np.testing.assert_array_equal(back.elevation(x, y), fmap.elevation(x, y))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", THIRD_PARTY)
 def test_third_party__masked_map_lies_within_the_ground_range(name: str) -> None:
     """Was: lone-star's masked map reached 6.7 m above its highest ground point (the robust fit
     started from least squares kept tree crowns in its band); measured now 0.07 m."""
