@@ -62,6 +62,25 @@ def test_grid_mesh__crafted_region_counts_and_orientation() -> None:
     np.testing.assert_allclose(mesh.reliability, 0.8 + 0.001 * ((x + 1.0) / 0.5), atol=1e-12)
 
 
+def test_write_mesh__ply_keeps_utm_coordinates_exact(tmp_path: Path) -> None:
+    """Was: float32 vertices rounded a northing of 4.9e6 m to 0.5 m steps (a 0.1 m grid's rows
+    collapsed)."""
+    plyfile = pytest.importorskip("plyfile", reason="the PLY round trip reads with plyfile")
+    g = crafted_grid(step_m=0.1)
+    grid = MapGrid(
+        g.x_m + 515_386.0,
+        g.y_m + 4_918_362.0,
+        g.elevation_m,
+        g.reliability,
+        g.masked_elevation_m,
+        0.1,
+    )
+    write_mesh(tmp_path / "map.ply", grid)
+    vertex = plyfile.PlyData.read(str(tmp_path / "map.ply"))["vertex"].data
+    got = np.column_stack([vertex["x"], vertex["y"], vertex["z"]])
+    np.testing.assert_array_equal(got, grid_mesh(grid).vertices_m)
+
+
 def test_grid_mesh__unmasked_covers_every_cell() -> None:
     mesh = grid_mesh(crafted_grid(), masked=False)
     assert mesh.faces.shape == (2 * 5 * 4, 3) and mesh.vertices_m.shape == (30, 3)
@@ -82,7 +101,7 @@ def test_write_mesh__ply_round_trip_with_plyfile(tmp_path: Path) -> None:
     assert np.all(np.isfinite(vertices))
     assert np.all(face_normals(vertices, faces)[:, 2] > 0)
     mesh = grid_mesh(grid)
-    np.testing.assert_allclose(vertices, mesh.vertices_m, atol=1e-6)  # float32 storage
+    np.testing.assert_array_equal(vertices, mesh.vertices_m)  # double x, y, z
     np.testing.assert_array_equal(faces, mesh.faces)
     np.testing.assert_allclose(vertex["reliability"], mesh.reliability, atol=1e-7)
     np.testing.assert_array_equal(vertex["quality"], vertex["reliability"])

@@ -37,6 +37,7 @@ logger = logging.getLogger(__name__)
 MESH_SUFFIXES = (".ply", ".obj")
 
 _PLY_VERTEX_NAMES = ("x", "y", "z", "reliability", "quality")
+_PLY_XYZ = ("x", "y", "z")  # double: float32 would round a UTM northing (4.9e6 m) to 0.5 m
 _PLY_FACE = np.dtype([("n", "u1"), ("vertex_indices", "<i4", (3,))])
 
 
@@ -125,7 +126,7 @@ def _ply_header(mesh: GridMesh, names: tuple[str, ...], n_faces: int, masked: bo
         "comment reliability: V in [0, 1]; quality: the same values (for MeshLab)",
         *(f"comment layer {name}: unit {unit or '1'}" for name, unit, _ in mesh.extra),
         f"element vertex {mesh.vertices_m.shape[0]}",
-        *(f"property float {name}" for name in names),
+        *(f"property {'double' if name in _PLY_XYZ else 'float'} {name}" for name in names),
         f"element face {n_faces}",
         "property list uchar int vertex_indices",
         "end_header",
@@ -135,7 +136,8 @@ def _ply_header(mesh: GridMesh, names: tuple[str, ...], n_faces: int, masked: bo
 
 def _write_ply(fh: BinaryIO, mesh: GridMesh, masked: bool) -> None:
     names = (*_PLY_VERTEX_NAMES, *(name for name, _, _ in mesh.extra))
-    vertices = np.empty(mesh.vertices_m.shape[0], dtype=[(name, "<f4") for name in names])
+    kinds = [(name, "<f8" if name in _PLY_XYZ else "<f4") for name in names]
+    vertices = np.empty(mesh.vertices_m.shape[0], dtype=kinds)
     for k, name in enumerate(("x", "y", "z")):
         vertices[name] = mesh.vertices_m[:, k]
     vertices["reliability"] = mesh.reliability
