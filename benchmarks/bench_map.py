@@ -5,8 +5,8 @@ target, and the same-run baseline ``scipy.interpolate.LSQBivariateSpline`` (kx =
 the inner peaks: the same least-squares problem) on the same training points. The default
 pipeline (robust ground, REML smoothing) is timed beside the paper preset, its robust fit and its
 smoothing choice beside the plain training, and a whole ``fuzzyterrain map SCAN --format json``
-process beside a bare ``python -c "import numpy, scipy.linalg"``. Each ratio is the median of
-paired runs (:func:`paired_s`), the figure it is checked against the median of the baseline.
+process beside a bare ``python -c "import numpy, scipy.linalg"``. A ratio target is decided on
+the median of paired runs (:func:`paired_s`); its row prints the measured median time.
 """
 
 from __future__ import annotations
@@ -50,24 +50,37 @@ def median_s(fn: Callable[[], Any], repeat: int) -> float:
 def paired_s(
     fn: Callable[[], Any], base: Callable[[], Any], repeat: int
 ) -> tuple[float, float, float]:
-    """Medians of ``fn`` and ``base`` run in alternation, and the median of their ratios.
+    """Medians of ``fn`` and ``base`` run in pairs, and the median of the pairs' ratios.
 
-    Each repetition times ``fn`` and then ``base`` back to back, so a change of the machine's load
+    Each repetition times ``fn`` and ``base`` back to back, so a change of the machine's load
     during the run weighs on both of a pair: the ratio of a pair is what this shared machine can
-    compare, the median over pairs what is quoted.
+    compare, the median over pairs what is quoted. The order alternates from pair to pair (``fn``
+    first, then ``base`` first), so that a steady drift does not favour either.
     """
     fn(), base()  # warm-up
     pairs = []
-    for _ in range(repeat):
+    for k in range(repeat):
+        first, second = (fn, base) if k % 2 == 0 else (base, fn)
         t0 = time.perf_counter()
-        fn()
+        first()
         t1 = time.perf_counter()
-        base()
+        second()
         t2 = time.perf_counter()
-        pairs.append((t1 - t0, t2 - t1))
+        pairs.append((t1 - t0, t2 - t1) if k % 2 == 0 else (t2 - t1, t1 - t0))
     a, b = zip(*pairs, strict=True)
     ratio = statistics.median(x / y for x, y in pairs)
     return statistics.median(a), statistics.median(b), ratio
+
+
+def ratio_row(name: str, seconds: float, ratio: float, limit: float, base: str, note: str) -> bool:
+    """A row whose target is a ratio: the measured median, then ``ratio <= limit`` decided."""
+    ok = ratio <= limit
+    target = f"≤ {limit:g}x {base}"
+    print(
+        f"{name:<44} {seconds * 1e3:9.2f} ms   {target:>12}  {'PASS' if ok else 'FAIL'}  "
+        f"{ratio:.2f}x {base} (median of paired runs); {note}"
+    )
+    return ok
 
 
 def row(name: str, seconds: float, target_s: float | None, note: str = "") -> bool:
@@ -144,12 +157,13 @@ def main() -> int:
     t_default, t_paper, r_default = paired_s(
         lambda: build_map(scan, MapConfig()), lambda: build_map(scan, config), max(5, n // 3)
     )
-    ok &= row(
+    ok &= ratio_row(
         "default (robust, auto) pipeline",
-        r_default * t_paper,
-        3 * t_paper,
-        f"{r_default:.2f}x paper (median of paired runs; paper {t_paper * 1e3:.1f} ms, "
-        f"default {t_default * 1e3:.1f} ms)",
+        t_default,
+        r_default,
+        3,
+        "paper",
+        f"paper preset {t_paper * 1e3:.1f} ms",
     )
     default = build_map(scan, MapConfig())
     dpart = default.map.partition
@@ -169,18 +183,22 @@ def main() -> int:
 
     t_robust, t_plain, r_robust = paired_s(robust, plain, n)
     row(f"  plain LSE training {dpart.shape[0]} x {dpart.shape[1]} (default's data)", t_plain, None)
-    ok &= row(
+    ok &= ratio_row(
         "  robust ground fit (at the chosen weight)",
-        r_robust * t_plain,
-        5 * t_plain,
-        f"{r_robust:.2f}x plain (paired); {robust()} iterations; {t_robust * 1e3:.1f} ms",
+        t_robust,
+        r_robust,
+        5,
+        "plain",
+        f"{robust()} iterations",
     )
     t_auto, t_plain2, r_auto = paired_s(auto, plain, n)
-    ok &= row(
+    ok &= ratio_row(
         "  automatic smoothing (REML choice)",
-        r_auto * t_plain2,
-        3 * t_plain2,
-        f"{r_auto:.2f}x plain (paired); {t_auto * 1e3:.1f} ms",
+        t_auto,
+        r_auto,
+        3,
+        "plain",
+        f"plain {t_plain2 * 1e3:.2f} ms",
     )
     tracemalloc.start()
     build_map(scan, config)
@@ -217,19 +235,21 @@ def main() -> int:
 
         t_proc, t_bare, r_proc = paired_s(process(map_args), bare, 9)
         row('  python -c "import numpy, scipy.linalg"', t_bare, None)
-        ok &= row(
+        ok &= ratio_row(
             f"fuzzyterrain map ({small.shape[0]} x {small.shape[1]} scan) --format json",
-            r_proc * t_bare,
-            1.5 * t_bare,
-            f"{r_proc:.2f}x bare import (paired); {t_proc * 1e3:.0f} ms",
+            t_proc,
+            r_proc,
+            1.5,
+            "bare",
+            "bare: the import above",
         )
         if os.environ.get("PYTHONDONTWRITEBYTECODE"):
-            t_cold, t_bare2, r_cold = paired_s(process(map_args, bytecode=False), bare, 9)
+            t_cold, _, r_cold = paired_s(process(map_args, bytecode=False), bare, 9)
             row(
                 "  the same, compiling every module (no bytecode)",
-                r_cold * t_bare2,
+                t_cold,
                 None,
-                f"{r_cold:.2f}x (paired); {t_cold * 1e3:.0f} ms; PYTHONDONTWRITEBYTECODE is set",
+                f"{r_cold:.2f}x bare (paired); PYTHONDONTWRITEBYTECODE is set",
             )
     assert result.evaluation is not None
     print(

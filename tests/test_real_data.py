@@ -294,19 +294,9 @@ _ABOVE_CSF = (
 )
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=_ABOVE_CSF)
-def test_tradr2024__reliable_elevations_stay_within_the_grounds_range() -> None:
-    """The wall beside the litter stands in the universe: the masked map must not climb it.
-
-    The ground's range is that of the returns in the universe which an independent ground filter
-    of the field classes as ground (CSF with its R wrapper's defaults, :func:`_csf_ground`):
-    -1.37 ... 1.90 m. With CSF's slope post-processing on, its top is 2.54 m, but that return
-    lies on a vertical face (x = 3.9, y = 7.2 m: returns from 1.4 to 6.3 m at one horizontal
-    range, 7.2-8.6 m), the lowest half-metre of which the class threshold keeps: no ground's
-    range. An earlier version of this check took the 99 % quantile of the returns our own fit
-    keeps as ground + 0.5 m (1.81 m) and failed at 2.52 m too.
-    """
+@cache
+def _tradr2024_csf_range() -> tuple[float, float]:
+    """``(lo, hi)``: the range of the returns in the universe that CSF classes as ground."""
     result = _tradr2024_base_link()
     d = _data("ouster-offroad")
     cloud = read_point_cloud(
@@ -319,9 +309,33 @@ def test_tradr2024__reliable_elevations_stay_within_the_grounds_range() -> None:
     xyz = xyz[np.isfinite(xyz).all(axis=1)]
     inside = result.map.partition.contains(xyz[:, 0], xyz[:, 1])
     ground = xyz[_csf_ground(xyz) & inside, 2]
-    lo, hi = float(ground.min()), float(ground.max())  # measured: -1.373, 1.896 m
-    assert -1.40 < lo < -1.35 and 1.85 < hi < 1.95  # the filter's own answer, in case it changes
-    z = _masked(result)
+    return float(ground.min()), float(ground.max())
+
+
+@pytest.mark.slow
+def test_tradr2024__csf_ground_and_the_maps_low_end() -> None:
+    """The reference of the next test, pinned (a change of the filter must be seen), and what
+    of the range the map meets: its low end and its reliable share."""
+    lo, hi = _tradr2024_csf_range()
+    assert -1.40 < lo < -1.35 and 1.85 < hi < 1.95  # measured: -1.373, 1.896 m
+    z = _masked(_tradr2024_base_link())
     assert z.size >= 0.2 * 201**2  # measured: 22.0 % (24.1 % without the slope limit)
     assert lo - 0.05 <= z.min()  # measured: -1.378 m (5 mm below the lowest ground return)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=_ABOVE_CSF)
+def test_tradr2024__reliable_elevations_stay_within_the_grounds_range() -> None:
+    """The wall beside the litter stands in the universe: the masked map must not climb it.
+
+    The ground's range is that of the returns in the universe which an independent ground filter
+    of the field classes as ground (CSF with its R wrapper's defaults, :func:`_csf_ground`):
+    -1.37 ... 1.90 m. With CSF's slope post-processing on, its top is 2.54 m, but that return
+    lies on a vertical face (x = 3.9, y = 7.2 m: returns from 1.4 to 6.3 m at one horizontal
+    range, 7.2-8.6 m), the lowest half-metre of which the class threshold keeps: no ground's
+    range. An earlier version of this check took the 99 % quantile of the returns our own fit
+    keeps as ground + 0.5 m (1.81 m) and failed at 2.52 m too.
+    """
+    _, hi = _tradr2024_csf_range()
+    z = _masked(_tradr2024_base_link())
     assert z.max() <= hi + 0.05  # measured: 2.52 m (9.46 m without the slope limit)

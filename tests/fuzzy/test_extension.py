@@ -71,3 +71,53 @@ def test_follow_neighbours__bad_inputs() -> None:
         follow_neighbours(part, np.zeros((3, 2)), ok.astype(np.int64))
     with pytest.raises(ValueError, match="consequents_m must be finite"):
         follow_neighbours(part, np.full((3, 2), np.nan), ok)
+
+
+@pytest.mark.parametrize("shape", [(9, 4), (4, 9), (2, 25)])
+def test_follow_neighbours__equals_a_dense_solve_of_the_harmonic_equations(
+    shape: tuple[int, int],
+) -> None:
+    """Oracle: each free rule equal to the 1/h²-weighted mean of its grid neighbours, solved
+    densely. Catches the free rules numbered in one order and written back in another (the
+    banded solve numbers them along the longer axis), and a wrong band."""
+    rng = np.random.default_rng(sum(shape))
+    part = UnevenPartition.from_peaks(
+        np.cumsum(rng.uniform(0.5, 2.0, shape[0])), np.cumsum(rng.uniform(0.5, 2.0, shape[1]))
+    )
+    a = rng.normal(0.0, 1.0, shape)
+    supported = rng.uniform(size=shape) < 0.3
+    supported[0, 0] = True
+    free = np.flatnonzero(~supported.ravel())
+    n = free.size
+    system, rhs = np.zeros((n, n)), np.zeros(n)
+    where = {int(f): k for k, f in enumerate(free)}
+    gx, gy = np.diff(part.x.peaks_m), np.diff(part.y.peaks_m)
+    for k, f in enumerate(free):
+        i, j = divmod(int(f), shape[1])
+        for di, dj in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+            ni, nj = i + di, j + dj
+            if not (0 <= ni < shape[0] and 0 <= nj < shape[1]):
+                continue
+            w = 1.0 / (gx[min(i, ni)] ** 2 if di else gy[min(j, nj)] ** 2)
+            system[k, k] += w
+            nb = ni * shape[1] + nj
+            if nb in where:
+                system[k, where[nb]] -= w
+            else:
+                rhs[k] += w * a[ni, nj]
+    expected = a.copy()
+    expected.ravel()[free] = np.linalg.solve(system, rhs)
+    out = follow_neighbours(part, a, supported)
+    np.testing.assert_allclose(out, expected, rtol=0.0, atol=1e-10)
+
+
+def test_follow_neighbours__a_singular_system_is_a_training_error() -> None:
+    """Peaks 1e-8 m beside ones 1 m apart: the system is singular in floating point (was a bare
+    numpy LinAlgError)."""
+    from fuzzyterrain.errors import TrainingError
+
+    part = UnevenPartition.from_peaks(np.array([0.0, 1.0, 1.0 + 1e-8]), np.array([0.0, 1e-8]))
+    supported = np.zeros((3, 2), dtype=bool)
+    supported[0] = True
+    with pytest.raises(TrainingError, match=r"could not follow their neighbours.*1e-08 m to 1 m"):
+        follow_neighbours(part, np.array([[1.0, 2.0], [0.0, 0.0], [0.0, 0.0]]), supported)

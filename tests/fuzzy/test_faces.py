@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
+from fuzzyterrain.errors import FitWarning
 from fuzzyterrain.fuzzy.faces import fit_off_faces, point_slopes, steepest_in_cells
 from fuzzyterrain.fuzzy.normal_equations import NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
@@ -107,7 +108,8 @@ def test_fit_off_faces__a_universe_of_nothing_but_a_face_keeps_its_fit() -> None
     eq = _neq(np.column_stack([x, y, z]))
     ground = fit_ground(eq)
     assert point_slopes(eq.design, PART, ground.consequents).min() > np.tan(np.radians(40))  # type: ignore[arg-type]
-    assert fit_off_faces(eq, ground, max_slope_deg=40.0) is ground
+    with pytest.warns(FitWarning, match=r"^every ground point lies on H steeper than 40 deg: "):
+        assert fit_off_faces(eq, ground, max_slope_deg=40.0) is ground
 
 
 def test_fit_ground__excluded_points_are_as_if_absent() -> None:

@@ -13,10 +13,13 @@ without any training point, so the fit to the data is exactly the same.
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain.errors import TrainingError
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 
 __all__ = ["follow_neighbours"]
@@ -45,6 +48,8 @@ def follow_neighbours(
     ------
     ValueError
         If the arrays do not have the partition's shape or the consequents are not finite.
+    TrainingError
+        If the system is singular in floating point (peaks about 1e-8 of the universe apart).
     """
     if not isinstance(partition, UnevenPartition):
         msg = f"partition must be an UnevenPartition, got {type(partition).__name__}."
@@ -64,8 +69,11 @@ def follow_neighbours(
     free = ~keep
     if not free.any() or not keep.any():
         return a
-    index = np.full(a.shape, -1, dtype=np.intp)
-    index[free] = np.arange(np.count_nonzero(free))
+    # free rules numbered along the longer axis, so that the band is the shorter side
+    order: Literal["C", "F"] = "C" if a.shape[1] <= a.shape[0] else "F"
+    numbers = np.full(a.size, -1, dtype=np.intp)
+    numbers[np.flatnonzero(free.ravel(order=order))] = np.arange(np.count_nonzero(free))
+    index = numbers.reshape(a.shape, order=order)
     rows, cols, vals = [], [], []
     rhs = np.zeros(np.count_nonzero(free))
     for axis, peaks in ((0, partition.x.peaks_m), (1, partition.y.peaks_m)):
@@ -83,9 +91,19 @@ def follow_neighbours(
             vals += [we, -we[j >= 0]]
             np.add.at(rhs, i[j < 0], we[j < 0] * a[dst][at][j < 0])
     i, j, v = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
-    upper = j >= i  # symmetric positive definite, and banded (free rules numbered along the
-    band = int((j - i)[upper].max())  # grid): a banded Cholesky solve, no sparse import
+    upper = j >= i  # symmetric positive definite (every free rule is linked to a supported one
+    band = int((j - i)[upper].max())  # on the connected grid) and banded: a banded Cholesky
     ab = np.zeros((band + 1, rhs.size))
     np.add.at(ab, (band + i[upper] - j[upper], j[upper]), v[upper])
-    a[free] = scipy.linalg.solveh_banded(ab, rhs)
+    try:
+        solution = scipy.linalg.solveh_banded(ab, rhs)
+    except np.linalg.LinAlgError as exc:  # only with peaks ~1e-8 of the universe apart
+        gaps = np.concatenate([np.diff(partition.x.peaks_m), np.diff(partition.y.peaks_m)])
+        msg = (
+            "the rules without data could not follow their neighbours: the system is singular "
+            f"in floating point (peaks from {gaps.min():g} m to {gaps.max():g} m apart); use "
+            "more evenly spaced peaks."
+        )
+        raise TrainingError(msg) from exc
+    a[free] = solution[index[free]]
     return a

@@ -13,16 +13,20 @@ most) the fit is returned unchanged, at the cost of :func:`steepest_in_cells` on
 consequents; else :func:`point_slopes` finds the points (a few array operations on the located
 points, no new location). When every ground point lies on such a face (a universe that holds
 nothing but a slope, or a few points under a wild fit), there is no ground beside the face to
-follow: the refits stop and the last fit is kept.
+follow: the refits stop, the last fit is kept and a :class:`~fuzzyterrain.errors.FitWarning`
+says so.
 """
 
 from __future__ import annotations
+
+import warnings
 
 import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._checks import real
 from fuzzyterrain._constraints import Integer
+from fuzzyterrain.errors import FitWarning
 from fuzzyterrain.fuzzy.design import Design
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
@@ -158,8 +162,9 @@ def fit_off_faces(
     Returns
     -------
     GroundFit
-        ``ground`` itself if no ground point lies on ``H`` steeper than the limit, or if every
-        one does; else the last refit, whose weights are 0 on every point left out.
+        ``ground`` itself if no ground point lies on ``H`` steeper than the limit; else the last
+        refit, whose weights are 0 on every point left out (the fit before the refit that would
+        leave out every ground point, with a ``FitWarning``).
     """
     limit = real("max_slope_deg", max_slope_deg, lo=0.0, lo_open=True, hi=90.0)
     n_rounds = Integer(lo=1).check("rounds", rounds)
@@ -179,8 +184,15 @@ def fit_off_faces(
             break  # no point can be steeper (all simulated scenes: the only cost of the rule)
         slopes = point_slopes(design, equations.partition, ground.consequents)
         new = (ground.weights > 0) & (slopes > tan) & ~steep
-        if not new.any() or not np.any((ground.weights > 0) & ~new & ~steep):
-            break  # nothing new, or nothing but faces: no ground to follow beside them
+        if not new.any():
+            break
+        if not np.any((ground.weights > 0) & ~new):  # nothing but faces: no ground beside them
+            msg = (
+                f"every ground point lies on H steeper than {limit:g} deg: there is no ground "
+                "beside the faces to follow, so none is left out of the ground fit."
+            )
+            warnings.warn(msg, FitWarning, stacklevel=2)
+            break
         steep |= new
         ground = fit_ground(
             equations,
