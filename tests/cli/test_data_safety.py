@@ -182,14 +182,28 @@ def test_map__the_input_given_as_the_output_folder_is_named_so(
     assert hashes(tmp_path) == before
 
 
-@pytest.mark.parametrize("command", ["map", "reproduce"])
+@pytest.mark.parametrize(
+    ("command", "what"),
+    [
+        (["map", "scan.npz"], "folder"),
+        (["reproduce", "scan.npz"], "folder"),
+        (["simulate"], "file"),
+    ],
+)
 @pytest.mark.parametrize("out", ["", " "])
-def test_out__an_empty_folder_name_is_a_usage_error(
-    tmp_path: Path, small_scan: Path, run_cli: RunCli, hashes: Hashes, command: str, out: str
+def test_out__an_empty_name_is_a_usage_error(
+    tmp_path: Path,
+    small_scan: Path,
+    run_cli: RunCli,
+    hashes: Hashes,
+    command: list[str],
+    what: str,
+    out: str,
 ) -> None:
-    """Was: ``--out ""`` named the current folder ("refusing to write into '/…'", exit 1)."""
+    """Was: ``--out ""`` named the current folder ("refusing to write into '/…'", exit 1), or
+    ``simulate`` said "got '.'"."""
     before = hashes(tmp_path)
-    done = run_cli([command, "scan.npz", "--out", out])
+    done = run_cli([*command, "--out", out])
     assert done.returncode == 2
-    assert f"argument --out/-o: expected a folder name, got {out!r}" in done.stderr
+    assert f"argument --out/-o: expected a {what} name, got {out!r}" in done.stderr
     assert hashes(tmp_path) == before

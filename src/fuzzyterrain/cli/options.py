@@ -25,6 +25,7 @@ __all__ = [
     "argument_type",
     "checked_option",
     "config_options",
+    "file_path",
     "folder_path",
     "typed",
 ]
@@ -61,8 +62,17 @@ def argument_type(constraint: Constraint, *, check: bool = True) -> Callable[[st
 def folder_path(text: str) -> Path:
     """An argparse ``type`` for ``--out DIR``: a path that is not empty (``--out ""`` would name
     the current folder)."""
+    return _named(text, "a folder name")
+
+
+def file_path(text: str) -> Path:
+    """An argparse ``type`` for ``--out FILE``: a path that is not empty."""
+    return _named(text, "a file name")
+
+
+def _named(text: str, what: str) -> Path:
     if not text.strip():
-        msg = f"expected a folder name, got {text!r}"
+        msg = f"expected {what}, got {text!r}"
         raise argparse.ArgumentTypeError(msg)
     return Path(text)
 

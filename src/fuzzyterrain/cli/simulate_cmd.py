@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from fuzzyterrain._limits import DEFAULT_DPSI_DEG, DPSI_MAX_DEG, DPSI_MIN_DEG, SEED_MAX
+from fuzzyterrain.cli.options import file_path
 
 __all__ = ["SCENE_NAMES", "add_parser", "dpsi_deg_type", "run", "seed_type", "simulate_command"]
 
@@ -70,7 +71,9 @@ def add_parser(subparsers: Any) -> None:
         help=f"scene to simulate: {', '.join(SCENE_NAMES)}",
     )
     p.add_argument("--list", action="store_true", help="list the scenes and exit")
-    p.add_argument("--out", "-o", metavar="SCAN.npz", help="output scan file (.npz)")
+    p.add_argument(
+        "--out", "-o", type=file_path, metavar="SCAN.npz", help="output scan file (.npz)"
+    )
     p.add_argument("--seed", type=seed_type, default=0, help="random seed (default 0)")
     p.add_argument(
         "--dpsi-deg",
@@ -133,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``fuzzyterrain simulate`` from parsed arguments; returns the exit code."""
     return simulate_command(
         scene=args.scene,
-        out=None if args.out is None else Path(args.out),
+        out=args.out,
         list_only=args.list,
         seed=args.seed,
         dpsi_deg=args.dpsi_deg,
