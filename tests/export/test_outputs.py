@@ -90,12 +90,13 @@ def test_write_outputs__every_writer_writes_the_extra_layers(tmp_path: Path) -> 
 
     ply = (tmp_path / "map.ply").read_bytes()
     head, body = ply.split(b"end_header\n")
-    names = [
-        line.split()[-1] for line in head.decode().splitlines() if line.startswith("property float")
-    ]
+    props = [line.split()[1:] for line in head.decode().splitlines() if line.startswith("property")]
+    names = [name for _, name in props[:-1]]  # the last is the faces' list
     assert names == ["x", "y", "z", "reliability", "quality", "obstacle_height_m", "ramp_deg"]
+    assert [kind for kind, _ in props[:-1]] == ["double"] * 3 + ["float"] * 4
     assert "comment layer ramp_deg: unit deg" in head.decode()
-    vertices = np.frombuffer(body[: 15 * 4 * 7], dtype=[(n, "<f4") for n in names])
+    kinds = [(n, "<f8" if n in ("x", "y", "z") else "<f4") for n in names]
+    vertices = np.frombuffer(body[: 15 * (3 * 8 + 4 * 4)], dtype=kinds)
     np.testing.assert_array_equal(vertices["obstacle_height_m"], np.float32(0.25))
     np.testing.assert_array_equal(vertices["ramp_deg"], vertices["x"] + 2 * vertices["y"])
 
