@@ -15,6 +15,7 @@ from fuzzyterrain.errors import FitWarning
 from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.pipeline import MapResult, build_map
 from fuzzyterrain.scan import read_scan
+from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.pose import map_from_input, read_transform
 from fuzzyterrain.scan.range_scan import drop_above
 from fuzzyterrain.scan.read import read
@@ -238,11 +239,15 @@ def test_rotating_sick__masked_map_lies_on_the_ground(name: str) -> None:
 
 
 @cache
-def _tradr2024_base_link() -> MapResult:
+def _tradr2024_cloud() -> PointCloud:
     d = _data("ouster-offroad")
     tf = d / "tradr2024.base_link_from_sensor.txt"
-    cloud = read_point_cloud(d / "tradr2024.pcd", transform=tf, frame="rep103", min_range_m=0.5)
-    return build_map(cloud)
+    return read_point_cloud(d / "tradr2024.pcd", transform=tf, frame="rep103", min_range_m=0.5)
+
+
+@cache
+def _tradr2024_base_link() -> MapResult:
+    return build_map(_tradr2024_cloud())
 
 
 @pytest.mark.slow
@@ -298,14 +303,7 @@ _ABOVE_CSF = (
 def _tradr2024_csf_range() -> tuple[float, float]:
     """``(lo, hi)``: the range of the returns in the universe that CSF classes as ground."""
     result = _tradr2024_base_link()
-    d = _data("ouster-offroad")
-    cloud = read_point_cloud(
-        d / "tradr2024.pcd",
-        transform=d / "tradr2024.base_link_from_sensor.txt",
-        frame="rep103",
-        min_range_m=0.5,
-    )
-    xyz = np.asarray(cloud.xyz_m).reshape(-1, 3)
+    xyz = np.asarray(_tradr2024_cloud().xyz_m).reshape(-1, 3)
     xyz = xyz[np.isfinite(xyz).all(axis=1)]
     inside = result.map.partition.contains(xyz[:, 0], xyz[:, 1])
     ground = xyz[_csf_ground(xyz) & inside, 2]
