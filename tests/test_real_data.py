@@ -17,7 +17,7 @@ from fuzzyterrain.mapping.pipeline import MapResult, build_map
 from fuzzyterrain.scan import read_scan
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.pose import map_from_input, read_transform
-from fuzzyterrain.scan.range_scan import drop_above
+from fuzzyterrain.scan.range_scan import RangeScan, drop_above
 from fuzzyterrain.scan.read import read
 from fuzzyterrain.scan.readers import read_point_cloud
 
@@ -142,12 +142,20 @@ THIRD_PARTY = [
 
 
 @cache
-def _default_map(sub: str) -> MapResult:
-    """``fuzzyterrain map FILE`` with no options: read and map with the defaults."""
+def _default_source(sub: str) -> RangeScan | PointCloud:
+    """``fuzzyterrain map FILE``'s input with no options."""
     path = _data(sub)
     with warnings.catch_warnings():  # feet, far origin, large coordinates: tested elsewhere
         warnings.simplefilter("ignore")
-        return build_map(read(path))
+        return read(path)
+
+
+@cache
+def _default_map(sub: str) -> MapResult:
+    """``fuzzyterrain map FILE`` with no options: read and map with the defaults."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return build_map(_default_source(sub))
 
 
 def _ground_z(result: MapResult) -> np.ndarray:
@@ -239,15 +247,16 @@ def test_rotating_sick__masked_map_lies_on_the_ground(name: str) -> None:
 
 
 @cache
-def _tradr2024_cloud() -> PointCloud:
+def _base_link_cloud(robot: str) -> PointCloud:
+    """An Ouster cloud in its robot's gravity-aligned base_link frame (REP-103)."""
     d = _data("ouster-offroad")
-    tf = d / "tradr2024.base_link_from_sensor.txt"
-    return read_point_cloud(d / "tradr2024.pcd", transform=tf, frame="rep103", min_range_m=0.5)
+    tf = d / f"{robot}.base_link_from_sensor.txt"
+    return read_point_cloud(d / f"{robot}.pcd", transform=tf, frame="rep103", min_range_m=0.5)
 
 
 @cache
-def _tradr2024_base_link() -> MapResult:
-    return build_map(_tradr2024_cloud())
+def _base_link_map(robot: str) -> MapResult:
+    return build_map(_base_link_cloud(robot))
 
 
 @pytest.mark.slow
@@ -257,7 +266,7 @@ def test_tradr2024__the_masked_map_does_not_climb_the_walls_face() -> None:
     returns stay ground: 21 % of those above 3 m with full weight, ``H`` at 5.89 m under the
     mask) and a limit so low that it drops the ground too (30°: 20.9 % reliable, 20°: 15.8 %,
     measured with the limit in ``V``)."""
-    result = _tradr2024_base_link()
+    result = _base_link_map("tradr2024")
     z = _masked(result)
     assert z.max() < 3.0  # measured: 2.52 m
     assert z.size >= 0.21 * 201**2  # measured: 22.0 %
@@ -273,37 +282,45 @@ def test_tradr2024__the_masked_map_does_not_climb_the_walls_face() -> None:
     assert sensor_frame.summary()["steep_ground_points"] >= 120  # measured: 133
 
 
+# ------------------------------------- the ground's range, from an independent ground filter
+
+
 def _csf_ground(points_m: np.ndarray) -> np.ndarray:
     """The returns that the cloth simulation filter (Zhang et al. 2016, the authors' library)
     classes as ground, ``(n,)`` bool, with its R wrapper's defaults (RCSF, lidR ``csf()``: cloth
-    0.5 m, rigidness 1 for rugged terrain, class threshold 0.5 m, no slope post-processing)."""
+    0.5 m, rigidness 1 for rugged terrain, class threshold 0.5 m, no slope post-processing).
+    On one OpenMP thread: CSF's parallel loops classify a few hundred returns differently from
+    one thread count to another (husky.pcd: 54,982 ground returns on one thread, 54,287 or
+    another count on two), on one thread it is repeatable."""
     import CSF
+    from threadpoolctl import threadpool_limits
 
     csf = CSF.CSF()
     csf.params.cloth_resolution, csf.params.rigidness = 0.5, 1
     csf.params.class_threshold, csf.params.bSloopSmooth = 0.5, False
     csf.setPointCloud(np.ascontiguousarray(points_m, dtype=np.float64))
     ground, other = CSF.VecInt(), CSF.VecInt()
-    csf.do_filtering(ground, other, exportCloth=False)
+    with threadpool_limits(1, user_api="openmp"):
+        csf.do_filtering(ground, other, exportCloth=False)
     out = np.zeros(points_m.shape[0], dtype=bool)
     out[np.asarray(ground, dtype=np.intp)] = True
     return out
 
 
-_ABOVE_CSF = (
-    "the masked map reaches 2.52 m where the highest return CSF classes as ground lies at "
-    "1.90 m (x = -8.2, y = 0.6 m): 105 of the 8,890 reliable nodes lie more than 5 cm above it, "
-    "all at x in [-9.1, -5.7], y in [0.4, 2.1] m, the top of a slope at the edge of the data and "
-    "a bank of 29-40 deg below the wall, where H follows returns that CSF leaves out (its cloth "
-    "lies 0.5-0.9 m below them at x = -9 m); was 9.46 m on the wall's face"
-)
+def _case(case: str) -> tuple[RangeScan | PointCloud, MapResult]:
+    """``"robot base_link"`` (an Ouster cloud in base_link) or a file mapped with no options."""
+    if case.endswith(" base_link"):
+        robot = case.removesuffix(" base_link")
+        return _base_link_cloud(robot), _base_link_map(robot)
+    return _default_source(case), _default_map(case)
 
 
 @cache
-def _tradr2024_csf_range() -> tuple[float, float]:
+def _csf_range(case: str) -> tuple[float, float]:
     """``(lo, hi)``: the range of the returns in the universe that CSF classes as ground."""
-    result = _tradr2024_base_link()
-    xyz = np.asarray(_tradr2024_cloud().xyz_m).reshape(-1, 3)
+    source, result = _case(case)
+    assert isinstance(source, PointCloud)
+    xyz = np.asarray(source.xyz_m, dtype=np.float64).reshape(-1, 3)
     xyz = xyz[np.isfinite(xyz).all(axis=1)]
     inside = result.map.partition.contains(xyz[:, 0], xyz[:, 1])
     ground = xyz[_csf_ground(xyz) & inside, 2]
@@ -312,28 +329,99 @@ def _tradr2024_csf_range() -> tuple[float, float]:
 
 @pytest.mark.slow
 def test_tradr2024__csf_ground_and_the_maps_low_end() -> None:
-    """The reference of the next test, pinned (a change of the filter must be seen), and what
-    of the range the map meets: its low end and its reliable share."""
-    lo, hi = _tradr2024_csf_range()
+    """The reference of the tradr2024 check below, pinned (a change of the filter must be seen),
+    and what of the range the map meets: its low end and its reliable share."""
+    lo, hi = _csf_range("tradr2024 base_link")
     assert -1.40 < lo < -1.35 and 1.85 < hi < 1.95  # measured: -1.373, 1.896 m
-    z = _masked(_tradr2024_base_link())
+    z = _masked(_base_link_map("tradr2024"))
     assert z.size >= 0.2 * 201**2  # measured: 22.0 % (24.1 % without the slope limit)
     assert lo - 0.05 <= z.min()  # measured: -1.378 m (5 mm below the lowest ground return)
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=_ABOVE_CSF)
-def test_tradr2024__reliable_elevations_stay_within_the_grounds_range() -> None:
-    """The wall beside the litter stands in the universe: the masked map must not climb it.
+def _outside(reason: str) -> pytest.MarkDecorator:
+    return pytest.mark.xfail(strict=True, raises=AssertionError, reason=reason)
 
-    The ground's range is that of the returns in the universe which an independent ground filter
-    of the field classes as ground (CSF with its R wrapper's defaults, :func:`_csf_ground`):
-    -1.37 ... 1.90 m. With CSF's slope post-processing on, its top is 2.54 m, but that return
+
+_GROUND_RANGE_CASES = [
+    # measured: masked map vs CSF's ground in the universe (m; autzen: US survey feet)
+    pytest.param("tradr base_link", id="tradr-base_link"),  # -0.272 ... 0.667 vs -0.270 ... 0.918
+    pytest.param("ouster-offroad/tradr.pcd", id="tradr"),  # -2.059 ... 1.431 vs -2.106 ... 1.423
+    pytest.param("rotating-sick-outdoor/cloud00000.xyz", id="cloud00000"),  # -1.39 ... -0.48
+    pytest.param("rotating-sick-outdoor/cloud00002.ply", id="cloud00002"),  # -1.13 ... -0.29
+    pytest.param("third-party/velodyne_251370668.pcd", id="velodyne"),  # vs -2.728 ... -0.613
+    pytest.param("third-party/lone-star.laz", id="lone-star"),  # 2323.16 ... 2325.47
+    pytest.param(
+        "tradr2024 base_link",
+        id="tradr2024-base_link",
+        marks=_outside(
+            "the masked map reaches 2.52 m where the highest return CSF classes as ground lies "
+            "at 1.90 m (x = -8.2, y = 0.6 m): 105 of the 8,890 reliable nodes lie more than "
+            "5 cm above it, all at x in [-9.1, -5.7], y in [0.4, 2.1] m, the top of a slope at "
+            "the edge of the data and a bank of 29-40 deg below the wall, where H follows "
+            "returns that CSF leaves out (its cloth lies 0.5-0.9 m below them at x = -9 m); "
+            "was 9.46 m on the wall's face"
+        ),
+    ),
+    pytest.param(
+        "ouster-offroad/tradr2024.pcd",
+        id="tradr2024",
+        marks=_outside(
+            "sensor frame: 3.45 m vs CSF's top 1.94 m; 53 of the 7,125 reliable nodes, at "
+            "x in [-2.1, -0.9], y in [5.8, 8.6] m, where H rests on the lowest returns (2.0 m) "
+            "of the wall, its foot unseen"
+        ),
+    ),
+    pytest.param(
+        "husky base_link",
+        id="husky-base_link",
+        marks=_outside(
+            "1.37 m vs CSF's top 0.67 m: 126 of the 28,640 reliable nodes, in islands at "
+            "x in [-4.9, -2.4], y in [-5.0, -1.9] m, where H rests on bushes (returns 1.05-1.45 "
+            "m; CSF's ground beside them at 0.5-0.6 m), V 0.10-0.39"
+        ),
+    ),
+    pytest.param(
+        "ouster-offroad/husky.pcd",
+        id="husky",
+        marks=_outside(
+            "one of the 29,807 reliable nodes, the universe's corner (0, 5 m): 1.00 m vs CSF's "
+            "top 0.86 m (V 0.11, returns 0.77-1.07 m there, none classed ground)"
+        ),
+    ),
+    pytest.param(
+        "third-party/cloudini_lidar.pcd",
+        id="cloudini",
+        marks=_outside(
+            "-3.02 ... 0.77 m vs CSF's -2.34 ... 0.08 m: 26 of the 16,059 reliable nodes lie "
+            "below, at x in [4.2, 5.4], y in [-7.4, -6.6] m, where H follows the lowest returns "
+            "(to -3.04 m) at the foot of a structure; 9 lie above, at the universe's edge "
+            "(y = -20 m, V 0.10-0.17 from two returns)"
+        ),
+    ),
+    pytest.param(
+        "third-party/autzen_trim.laz",
+        id="autzen",
+        marks=_outside(
+            "122.99 ft vs CSF's lowest 123.83 ft: 32 of the 22,068 reliable nodes lie below, "
+            "under buildings and trees toward the universe's north edge (V 0.10-0.42)"
+        ),
+    ),
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", _GROUND_RANGE_CASES)
+def test_outdoor__reliable_elevations_stay_within_the_grounds_range(case: str) -> None:
+    """Issue 9: trunks, crowns, walls and bushes stand in the universes of the outdoor clouds;
+    the masked map must not climb them (nor sink below the ground). The ground's range is that
+    of the returns in the universe which an independent ground filter of the field classes as
+    ground (CSF with its R wrapper's defaults, :func:`_csf_ground`), with 5 cm (file units)
+    to spare. On tradr2024, CSF's slope post-processing puts its top at 2.54 m, but that return
     lies on a vertical face (x = 3.9, y = 7.2 m: returns from 1.4 to 6.3 m at one horizontal
     range, 7.2-8.6 m), the lowest half-metre of which the class threshold keeps: no ground's
-    range. An earlier version of this check took the 99 % quantile of the returns our own fit
-    keeps as ground + 0.5 m (1.81 m) and failed at 2.52 m too.
+    range. Catches a masked map through the crowns (cloud00000: was -2.13 ... 9.03 m), up the
+    walls (velodyne: was up to 2.74 m; tradr2024: 9.46 m) or the trees (lone-star: 2335.68 m).
     """
-    _, hi = _tradr2024_csf_range()
-    z = _masked(_tradr2024_base_link())
-    assert z.max() <= hi + 0.05  # measured: 2.52 m (9.46 m without the slope limit)
+    lo, hi = _csf_range(case)
+    z = _masked(_case(case)[1])
+    assert lo - 0.05 <= z.min() and z.max() <= hi + 0.05
