@@ -89,10 +89,19 @@ def test_points_in_box__equals_filtered_points(make_ground_scan: Callable[..., R
     pts = scan.points()
     keep = (np.abs(pts[:, 0]) <= 5) & (pts[:, 1] >= 0) & (pts[:, 1] <= 8)
     box = points_in_box(scan, (-5.0, 5.0, 0.0, 8.0))
-    assert abs(box.shape[0] - keep.sum()) <= 2  # float32 rounding at the edges only
-    ref = pts[keep]
-    if box.shape == ref.shape:
-        np.testing.assert_allclose(box, ref, atol=1e-5)
+    np.testing.assert_array_equal(box, pts[keep])  # float32 coordinates: 1e-7 off, 2 at the edges
+
+
+def test_points_in_box__keeps_a_point_on_the_box_drawn_through_it() -> None:
+    """Was: the box test ran on float32 coordinates, the universe from the float64 ones; a return
+    whose y is the universe's lower bound (y = 1.4858946... < 1.4858947...) fell outside, and a
+    one-return scan failed with "no return inside the universe"."""
+    rng = np.full((4, 5), np.nan, dtype=np.float32)
+    rng[2, 2] = 2.0
+    scan = RangeScan(range_m=rng, phi_rad=np.linspace(-1, 1, 5), psi_rad=np.linspace(-1.2, -0.5, 4))
+    ((x, y, _),) = scan.points()
+    for box in [(x, x + 1.0, y, y + 1.0), (x - 1.0, x, y - 1.0, y)]:
+        np.testing.assert_array_equal(points_in_box(scan, box), scan.points())
 
 
 def test_drop_above__removes_high_returns(make_ground_scan: Callable[..., RangeScan]) -> None:

@@ -176,8 +176,9 @@ def points_in_box(
 ) -> NDArray[np.float64]:
     """Cartesian coordinates of every valid return whose XY lies in a rectangle.
 
-    Vectorised over the whole range image in float32 (returns are float32 to begin with; the
-    coordinates carry < 1e-6 relative rounding), then converted to float64.
+    The coordinates of :func:`beam_points` (float64), tested in float64: a point that the universe
+    was drawn through (bounds from the points' extent) is inside. (Vectorised in float32, the
+    coordinates carried up to ``2e-7 · range`` of rounding, and such a point could fall outside.)
 
     Parameters
     ----------
@@ -190,23 +191,20 @@ def points_in_box(
     (n, 3) float64
         Points in range-image (row-major) order.
     """
-    # float64 bounds: comparing float32 coordinates with them is exact (no float32 rounding of the
-    # bounds), so every point returned lies in the closed rectangle in float64 too.
     x0, x1, y0, y1 = (np.float64(b) for b in bounds_m)
     sin_phi, cos_phi, sin_psi, cos_psi = scan._trig
     r = scan.range_m
-    x = r * sin_phi.astype(np.float32)
-    rc = r * cos_phi.astype(np.float32)
-    y = rc * cos_psi.astype(np.float32)[:, None]
+    x = r * sin_phi
+    rc = r * cos_phi
+    y = rc * cos_psi[:, None]
     inside = x >= x0
     inside &= x <= x1
     inside &= y >= y0
     inside &= y <= y1  # NaN (no return) compares false
-    z = rc * sin_psi.astype(np.float32)[:, None]
     out = np.empty((3, int(np.count_nonzero(inside))), dtype=np.float64)
     out[0] = x[inside]
     out[1] = y[inside]
-    out[2] = z[inside]
+    out[2] = rc[inside] * sin_psi[np.nonzero(inside)[0]]
     return out.T  # (n, 3) view with contiguous columns (fast per-coordinate passes)
 
 
