@@ -80,6 +80,9 @@ def test_fit_elevation__rules_without_data_do_not_break_the_solve() -> None:
     np.testing.assert_allclose(surf.consequents[-1], -1.0, atol=1e-12)
     with pytest.raises(TrainingError, match=r"singular \(\d+ rules without data\)"):
         fit_elevation(pts, PART, ridge=0.0)
+    # was: "singular ...; use a ridge or smoothing weight > 0" with the smoothing weight at 1e16
+    with pytest.raises(TrainingError, match=r"smoothing weight 1e\+16 is too large for the data"):
+        fit_elevation(pts, PART, smoothing=1e16)
 
 
 def test_fit_elevation__smoothing_keeps_planes_and_fills_gaps_smoothly() -> None:
