@@ -52,10 +52,14 @@ _NPZ_ERRORS = (
 
 
 def checked_path(name: str, value: object) -> Path:
-    """``value`` as a :class:`~pathlib.Path`, or ``TypeError`` naming the parameter ``name``."""
+    """``value`` as a :class:`~pathlib.Path`, or ``TypeError`` naming the parameter ``name`` (or
+    ``ValueError`` for an empty path, which :class:`~pathlib.Path` would read as ``"."``)."""
     if not isinstance(value, str | os.PathLike):
         msg = f"{name} must be a path (str or os.PathLike), got {type(value).__name__}."
         raise TypeError(msg)
+    if not os.fspath(value):
+        msg = f"{name} must not be empty (a file or folder name)."
+        raise ValueError(msg)
     return Path(value)
 
 

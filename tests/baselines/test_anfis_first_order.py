@@ -228,7 +228,7 @@ def test_fit_first_order_anfis__rejects_bad_options(
 def test_fit_first_order_anfis__rejects_bad_points() -> None:
     with pytest.raises(ValueError, match=r"shape \(n, 3\).*got \(10, 2\)"):
         fit_first_order_anfis(np.zeros((10, 2)))
-    with pytest.raises(ValueError, match="must be finite; 1 of 2 rows"):
+    with pytest.raises(ValueError, match=r"must be finite and within ±1e\+09 m; 1 of 2 rows"):
         fit_first_order_anfis([[0.0, 1.0, np.nan], [0.0, 1.0, 0.0]])
     with pytest.raises(TrainingError, match="no training point inside the universe"):
         fit_first_order_anfis([[50.0, 1.0, 0.0]])

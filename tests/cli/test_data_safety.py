@@ -207,3 +207,29 @@ def test_out__an_empty_name_is_a_usage_error(
     assert done.returncode == 2
     assert f"argument --out/-o: expected a {what} name, got {out!r}" in done.stderr
     assert hashes(tmp_path) == before
+
+
+@pytest.mark.parametrize(
+    ("args", "argument", "what"),
+    [
+        (["map", "", "--out", "m"], "SCAN", "file or folder"),
+        (["reproduce", "", "--out", "r"], "SCAN", "file or folder"),
+        (["map", "scan.npz", "--transform", "", "--out", "m"], "--transform", "file"),
+    ],
+)
+def test_inputs__an_empty_name_is_a_usage_error(
+    tmp_path: Path,
+    small_scan: Path,
+    run_cli: RunCli,
+    hashes: Hashes,
+    args: list[str],
+    argument: str,
+    what: str,
+) -> None:
+    """Was: ``map ""`` read the current folder ("'.': a directory is read only as a ROS 2 bag",
+    exit 1)."""
+    before = hashes(tmp_path)
+    done = run_cli(args)
+    assert done.returncode == 2
+    assert f"argument {argument}: expected a {what} name, got ''" in done.stderr
+    assert hashes(tmp_path) == before

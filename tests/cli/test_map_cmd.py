@@ -402,3 +402,16 @@ def test_map__report_says_how_many_points_the_slope_limit_left_out(
     assert main([*args, *opts, "--max-ground-slope", "90", "--out", str(tmp_path / "o2")]) == 0
     assert "left out of the ground fit" not in capsys.readouterr().out
     assert json.loads((tmp_path / "o2" / "summary.json").read_text())["steep_ground_points"] == 0
+
+
+@pytest.mark.parametrize("text", ["", " , "])
+def test_map__an_empty_format_list_is_a_usage_error(
+    tmp_path: Path, scan_file: Path, capsys: pytest.CaptureFixture[str], text: str
+) -> None:
+    """Was: ``--format ""`` went on to "unknown output format(s) ['']" (exit 1)."""
+    with pytest.raises(SystemExit) as exc:
+        main(["map", str(scan_file), "--out", str(tmp_path / "o"), "--format", text])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert f"argument --format: expected a comma-separated list of formats, got {text!r}" in err
+    assert not (tmp_path / "o").exists()

@@ -131,7 +131,7 @@ def _shifted(grid: MapGrid, dx_m: float) -> MapGrid:
     [
         ({"path": "map.png"}, ValueError, r"must end in one of \['.tif', '.tiff'\]"),
         ({"path": "missing/map.tif"}, FileNotFoundError, "does not exist"),
-        ({"path": 3}, TypeError, "path must be a str or os.PathLike"),
+        ({"path": 3}, TypeError, r"path must be a path \(str or os.PathLike\), got int"),
         ({"grid": np.zeros((5, 4))}, TypeError, "grid must be a MapGrid"),
         ({"fuzzy_map": "map.json"}, TypeError, "fuzzy_map must be a FuzzyElevationMap"),
         (

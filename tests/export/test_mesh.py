@@ -155,7 +155,7 @@ def test_write_mesh__no_reliable_cell_gives_an_empty_valid_mesh(
     [
         ({"path": "map.stl"}, ValueError, r"must end in one of \['.ply', '.obj'\]"),
         ({"path": "missing/map.ply"}, FileNotFoundError, "does not exist"),
-        ({"path": ""}, ValueError, "must name a file"),
+        ({"path": ""}, ValueError, "path must not be empty"),
         ({"grid": None}, TypeError, "grid must be a MapGrid"),
         ({"masked": "yes"}, TypeError, "masked must be a bool"),
     ],

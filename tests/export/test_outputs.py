@@ -44,6 +44,26 @@ def test_exports__registry_names_every_format_once() -> None:
     assert "map.tif" in MAP_LAYOUT.files and "map_gridmap/metadata.yaml" in MAP_LAYOUT.files
     with pytest.raises(ValueError, match=r"unknown output format\(s\) \['tif'\]; choose from"):
         check_formats(["tif"])
+    assert check_formats([" JSON", "grid", "json", ""]) == ("json", "grid")
+
+
+@pytest.mark.parametrize(
+    ("formats", "error", "match"),
+    [
+        ("grid", TypeError, r"^formats must be a sequence of format names .* got 'grid' \(str\)"),
+        (None, TypeError, r"^formats must be a sequence of format names .* got None \(NoneType\)"),
+        ([1], TypeError, r"^formats must hold format names \(str\), got \[1\]"),
+        ([], ValueError, r"^formats must name at least one output format of \['json'"),
+        ([" "], ValueError, r"^formats must name at least one output format of \['json'"),
+    ],
+)
+def test_check_formats__refuses_what_names_no_format(
+    formats: object, error: type[Exception], match: str
+) -> None:
+    """Was: ``"grid"`` was read letter by letter ("unknown output format(s) ['g', 'r', 'i',
+    'd']"), ``[]`` was "unknown output format(s) []" and ``None`` a bare "not iterable"."""
+    with pytest.raises(error, match=match):
+        check_formats(formats)  # type: ignore[arg-type]
 
 
 def test_write_outputs__every_writer_writes_the_extra_layers(tmp_path: Path) -> None:

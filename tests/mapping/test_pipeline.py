@@ -188,6 +188,30 @@ def test_evaluate_inside__a_given_elevation_is_used_as_h() -> None:
     assert listed == shifted
 
 
+@pytest.mark.parametrize(
+    ("sel", "error", "match"),
+    [
+        ([[100.0, 100.0, 0.0]], ValueError, r"^sel must lie in the universe x in \[-10, 10\] m"),
+        ([[0.0, 2.0, np.nan]], ValueError, r"^sel must be finite .* 1 of 1 rows"),
+        ([[0.0, 2.0, 1e200]], ValueError, r"^sel must be finite and within ±1e\+09 m"),
+        ([[True, True, False]], TypeError, r"^sel must be real numbers .* got dtype bool"),
+        ([[0.0, 2.0]], ValueError, r"^sel must have shape \(n, 3\)"),
+    ],
+)
+def test_evaluate_inside__refuses_points_it_cannot_score(
+    sel: list[list[float]], error: type[Exception], match: str
+) -> None:
+    """Was: a point outside the universe or a NaN gave ``rmse_m = nan``, 1e200 gave ``inf``, a
+    list an AttributeError, all silently or unclearly."""
+    part = UnevenPartition.geometric(k=3)
+    m = FuzzyElevationMap(
+        SugenoSurface(part, np.zeros(part.shape)), SugenoSurface(part, np.ones(part.shape))
+    )
+    with pytest.raises(error, match=match):
+        evaluate_inside(m, sel)  # type: ignore[arg-type]
+    assert evaluate_inside(m, [[0.0, 2.0, 0.5]]).rmse_m == 0.5  # type: ignore[arg-type]
+
+
 def test_fuzzy_elevation_map__validates() -> None:
     part = UnevenPartition.geometric(k=3)
     other = UnevenPartition.geometric(k=2, u_max_m=5.0)

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import math
-from pathlib import Path
 
 from fuzzyterrain._constraints import Integer, Real
 from fuzzyterrain.cli.options import (
@@ -15,6 +14,7 @@ from fuzzyterrain.cli.options import (
     add_pose_arguments,
     argument_type,
     folder_path,
+    input_path,
 )
 from fuzzyterrain.mapping.config import MapConfig
 
@@ -46,12 +46,18 @@ def _triple(text: str) -> tuple[float, float, float]:
 
 
 def _formats(text: str) -> list[str]:
-    return [part.strip() for part in text.split(",")]
+    names = [part.strip() for part in text.split(",") if part.strip()]
+    if not names:
+        msg = f"expected a comma-separated list of formats, got {text!r}"
+        raise argparse.ArgumentTypeError(msg)
+    return names
 
 
 def add_map_arguments(p: argparse.ArgumentParser) -> None:
     """Add the arguments of ``fuzzyterrain map`` to its parser ``p``."""
-    p.add_argument("scan", nargs="?", type=Path, metavar="SCAN", help="input scan (default: demo)")
+    p.add_argument(
+        "scan", nargs="?", type=input_path, metavar="SCAN", help="input scan (default: demo)"
+    )
     p.add_argument(
         "--out", "-o", type=folder_path, required=True, metavar="DIR", help="output folder"
     )

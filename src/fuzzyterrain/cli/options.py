@@ -27,6 +27,7 @@ __all__ = [
     "config_options",
     "file_path",
     "folder_path",
+    "input_path",
     "typed",
 ]
 
@@ -68,6 +69,12 @@ def folder_path(text: str) -> Path:
 def file_path(text: str) -> Path:
     """An argparse ``type`` for ``--out FILE``: a path that is not empty."""
     return _named(text, "a file name")
+
+
+def input_path(text: str) -> Path:
+    """An argparse ``type`` for an input (a SCAN file or ROS 2 bag folder): not empty (``""`` would
+    name the current folder)."""
+    return _named(text, "a file or folder name")
 
 
 def _named(text: str, what: str) -> Path:
@@ -163,7 +170,7 @@ def add_pose_arguments(group: argparse._ArgumentGroup) -> None:
     """``--transform FILE`` and ``--frame paper|rep103`` (the input's pose in the robot frame)."""
     group.add_argument(
         "--transform",
-        type=Path,
+        type=file_path,
         metavar="FILE",
         help="4x4 text matrix from the input's frame to the robot frame (default: none; the map "
         "keeps the input's axes, centred at the scanner)",

@@ -15,7 +15,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from fuzzyterrain._limits import DEFAULT_DPSI_DEG, SEED_MAX
-from fuzzyterrain.cli.options import add_filter_arguments, add_pose_arguments, folder_path
+from fuzzyterrain.cli.options import (
+    add_filter_arguments,
+    add_pose_arguments,
+    folder_path,
+    input_path,
+)
 from fuzzyterrain.cli.simulate_cmd import SCENE_NAMES, dpsi_deg_type, seed_type
 
 if TYPE_CHECKING:
@@ -71,7 +76,7 @@ def add_parser(subparsers: Any) -> None:
     p.add_argument(
         "scans",
         nargs="*",
-        type=Path,
+        type=input_path,
         metavar="SCAN",
         help="range images, point clouds or ROS bags; default: the simulated scenes",
     )

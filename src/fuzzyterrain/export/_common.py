@@ -10,7 +10,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from fuzzyterrain._files import atomic_file, publish_mode, write_error
+from fuzzyterrain._files import atomic_file, checked_path, publish_mode, write_error
 from fuzzyterrain.errors import FuzzyTerrainError, OutputExistsError, OutputWriteError
 
 __all__ = [
@@ -46,10 +46,7 @@ def check_path(path: object, suffixes: tuple[str, ...], what: str) -> Path:
     FileNotFoundError
         If the parent folder does not exist.
     """
-    if not isinstance(path, str | os.PathLike):
-        msg = f"path must be a str or os.PathLike, got {type(path).__name__}."
-        raise TypeError(msg)
-    p = Path(path)
+    p = checked_path("path", path)
     if p.name in {"", ".", ".."}:
         msg = f"{what} path must name a file, got {str(p)!r}."
         raise ValueError(msg)

@@ -174,15 +174,29 @@ def check_formats(formats: Sequence[str]) -> tuple[str, ...]:
 
     Raises
     ------
+    TypeError
+        If ``formats`` is not a sequence of ``str`` (a single ``str`` included: ``["grid"]``).
     ValueError
-        For an unknown name (the message lists the known ones).
+        For an unknown name (the message lists the known ones), or none.
     FuzzyTerrainError
         When a format's library is missing (with the ``pip install`` hint).
     """
+    if isinstance(formats, str) or not isinstance(formats, Sequence):
+        msg = (
+            "formats must be a sequence of format names (e.g. ['json', 'grid']), "
+            f"got {formats!r} ({type(formats).__name__})."
+        )
+        raise TypeError(msg)
+    if not all(isinstance(f, str) for f in formats):
+        msg = f"formats must hold format names (str), got {list(formats)!r}."
+        raise TypeError(msg)
     chosen = tuple(dict.fromkeys(f.strip().lower() for f in formats if f.strip()))
+    if not chosen:
+        msg = f"formats must name at least one output format of {list(EXPORTS)}, got {formats!r}."
+        raise ValueError(msg)
     unknown = [f for f in chosen if f not in EXPORTS]
-    if unknown or not chosen:
-        msg = f"unknown output format(s) {unknown or list(formats)}; choose from {list(EXPORTS)}."
+    if unknown:
+        msg = f"unknown output format(s) {unknown}; choose from {list(EXPORTS)}."
         raise ValueError(msg)
     for name in chosen:
         export = EXPORTS[name]

@@ -24,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._limits import MAX_COORDINATE_M
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
@@ -32,16 +33,26 @@ __all__ = ["DEFAULT_RIDGE", "fit_elevation", "validate_points"]
 
 
 def validate_points(points_m: ArrayLike, *, name: str = "points_m") -> NDArray[np.float64]:
-    """Convert to a finite ``(n, 3)`` float64 array or raise ``ValueError`` saying why."""
-    pts = np.asarray(points_m, dtype=np.float64)
+    """Convert to a finite ``(n, 3)`` float64 array or raise ``ValueError`` saying why.
+
+    Coordinates must be finite and at most ``MAX_COORDINATE_M`` (1e9 m) in magnitude: beyond, no
+    point lies on a planet, and squares of errors overflow.
+    """
+    arr = np.asarray(points_m)
+    if arr.dtype.kind not in "fiu":  # bool, str, object: no coordinates
+        msg = f"{name} must be real numbers (x, y, z in metres), got dtype {arr.dtype}."
+        raise TypeError(msg)
+    pts = np.asarray(arr, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] != 3:
         msg = f"{name} must have shape (n, 3) (rows x, y, z in metres), got {pts.shape}."
         raise ValueError(msg)
-    if not np.isfinite(pts.sum()):  # one fast pass; look at the rows only if it fails
-        bad = int(np.count_nonzero(~np.isfinite(pts).all(axis=1)))
-        if bad:
-            msg = f"{name} must be finite; {bad} of {len(pts)} rows hold NaN or inf."
-            raise ValueError(msg)
+    if pts.size and not np.abs(pts).max() <= MAX_COORDINATE_M:  # one pass; NaN compares False
+        bad = int(np.count_nonzero(~(np.abs(pts) <= MAX_COORDINATE_M).all(axis=1)))
+        msg = (
+            f"{name} must be finite and within ±{MAX_COORDINATE_M:g} m; {bad} of {len(pts)} rows "
+            "hold NaN, inf or larger values."
+        )
+        raise ValueError(msg)
     return pts
 
 

@@ -65,7 +65,31 @@ def evaluate_inside(
     elevation_m: NDArray[np.float64] | None = None,
 ) -> Evaluation:
     """:func:`evaluate` for finite ``(n, 3)`` points already known to lie in the universe;
-    ``elevation_m``, ``(n,)``: ``H`` at those points when the caller has it already."""
+    ``elevation_m``, ``(n,)``: ``H`` at those points when the caller has it already.
+
+    Raises
+    ------
+    ValueError
+        If ``sel`` is not such an array (not finite, or a point outside the universe).
+    TrainingError
+        If ``sel`` is empty.
+    """
+    if not isinstance(fuzzy_map, FuzzyElevationMap):
+        msg = f"fuzzy_map must be a FuzzyElevationMap, got {type(fuzzy_map).__name__}."
+        raise TypeError(msg)
+    sel = validate_points(sel, name="sel")
+    x0, x1, y0, y1 = fuzzy_map.partition.bounds_m
+    if sel.shape[0] and not (
+        x0 <= sel[:, 0].min()
+        and sel[:, 0].max() <= x1
+        and y0 <= sel[:, 1].min()
+        and sel[:, 1].max() <= y1
+    ):
+        msg = (
+            f"sel must lie in the universe x in [{x0:g}, {x1:g}] m, y in [{y0:g}, {y1:g}] m; "
+            "use evaluate() for points anywhere."
+        )
+        raise ValueError(msg)
     if sel.shape[0] == 0:
         msg = "no raw point lies inside the map's universe; cannot compute an RMSE."
         raise TrainingError(msg)

@@ -14,6 +14,8 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Literal
 
+from fuzzyterrain._files import checked_path
+
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
@@ -43,7 +45,7 @@ def scan_kind(path: str | os.PathLike[str]) -> ScanKind:
     """What :func:`read` reads ``path`` as, from its name (a folder is a ROS 2 bag)."""
     from fuzzyterrain.scan._suffixes import BAG_SUFFIXES
 
-    p = Path(path)
+    p = checked_path("path", path)
     if p.is_dir() or p.suffix.lower() in BAG_SUFFIXES:
         return "bag"
     return "range image" if p.suffix.lower() == ".npz" else "point cloud"

@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from fuzzyterrain._checks import constraint, validate_fields
 from fuzzyterrain._constraints import InstanceOf, Seed, TupleOf
-from fuzzyterrain._files import shown_as, write_error
+from fuzzyterrain._files import checked_path, shown_as, write_error
 from fuzzyterrain._limits import SEED_MAX
 from fuzzyterrain.errors import OutputExistsError, OutputWriteError
 from fuzzyterrain.scan import RangeScan, write_scan
@@ -254,7 +254,7 @@ def write_simulation(
     OutputWriteError
         If the disk is full or another I/O error stops the write.
     """
-    scan_path = Path(path)
+    scan_path = checked_path("path", path)
     truth_path = truth_path_for(scan_path)
     if not overwrite:
         for p in (scan_path, truth_path):

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._files import atomic_file, read_npz_arrays
+from fuzzyterrain._files import atomic_file, checked_path, read_npz_arrays
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.npz import write_npz
 from fuzzyterrain.simulate.heightfield import HeightField
@@ -188,7 +188,7 @@ class GroundTruth:
 
 def truth_path_for(scan_path: str | os.PathLike[str]) -> Path:
     """``dir/name.npz`` -> ``dir/name.truth.npz``."""
-    p = Path(scan_path)
+    p = checked_path("scan_path", scan_path)
     if p.suffix.lower() != ".npz":
         msg = f"scan files must end in '.npz', got {str(p)!r}."
         raise ValueError(msg)
@@ -213,7 +213,7 @@ def _payload(truth: GroundTruth) -> dict[str, NDArray[np.generic]]:
 
 def write_ground_truth(path: str | os.PathLike[str], truth: GroundTruth) -> Path:
     """Write ``truth`` atomically (temporary file, then rename); returns the path."""
-    p = Path(path)
+    p = checked_path("path", path)
     if p.suffix.lower() != ".npz":
         msg = f"ground-truth files must end in '.npz', got {str(p)!r}."
         raise ValueError(msg)

@@ -12,7 +12,7 @@ from types import ModuleType
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._files import existing_input
+from fuzzyterrain._files import checked_path, existing_input
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
 
@@ -22,7 +22,7 @@ __all__ = ["check_file", "decoding", "make_cloud", "require", "xyz_columns"]
 def check_file(path: str | os.PathLike[str], what: str = "Point-cloud file") -> Path:
     """Return ``path`` as a :class:`Path`, raising FileNotFoundError if it is not a file
     (:func:`~fuzzyterrain._files.existing_input`)."""
-    return existing_input(Path(path), what)
+    return existing_input(checked_path("path", path), what)
 
 
 def require(module: str, *, package: str, what: str) -> ModuleType:

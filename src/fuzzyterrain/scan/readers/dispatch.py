@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._files import existing_input
+from fuzzyterrain._files import checked_path, existing_input
 from fuzzyterrain.errors import InputWarning, ScanFormatError
 from fuzzyterrain.scan._suffixes import BAG_SUFFIXES
 from fuzzyterrain.scan.cloud import CloudPose, PointCloud
@@ -218,7 +218,8 @@ def read_point_cloud(
         If the scanner origin lies farther from the points' bounding box than its diagonal (a
         georeferenced cloud without ``origin_m``, a transform that translates only the points).
     """
-    p = existing_input(Path(path), "Scan file", folder=True)  # a folder: a ROS 2 bag
+    # a folder: a ROS 2 bag
+    p = existing_input(checked_path("path", path), "Scan file", folder=True)
     to_map = map_from_input(transform, frame=frame)
     cloud = _read_input(p, topic=topic, index=index, time_s=time_s, units=units, progress=progress)
     if rotation_axis is not None or origin_m is not None or resolution_rad is not None:

@@ -13,7 +13,7 @@ import os
 from collections.abc import Callable
 from pathlib import Path
 
-from fuzzyterrain._files import existing_input
+from fuzzyterrain._files import checked_path, existing_input
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.readers._common import decoding, make_cloud, require
@@ -28,7 +28,7 @@ POINTCLOUD2 = "sensor_msgs/msg/PointCloud2"
 
 
 def _bag_path(path: str | os.PathLike[str]) -> Path:
-    return existing_input(Path(path), "Bag", folder=True)
+    return existing_input(checked_path("path", path), "Bag", folder=True)
 
 
 def pointcloud2_topics(path: str | os.PathLike[str]) -> dict[str, int]:
