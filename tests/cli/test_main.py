@@ -51,6 +51,12 @@ def _map_table() -> dict[str, argparse.Action]:
         ("cell_m = 0.001 m gives 4e+08 cells", "--cell = 0.001 m gives"),
         ("ridge must be a finite number", "ridge must be a finite number"),
         ("the cell_m must be", "the cell_m must be"),
+        (
+            "MapConfig.max_parameters needs structure='auto', got max_parameters=143.",
+            "--max-parameters needs --structure auto, got --max-parameters 143.",
+        ),
+        ("MapConfig.ridge must be", "MapConfig.ridge must be"),
+        ("see fuzzyterrain.cli for more", "see fuzzyterrain.cli for more"),
     ],
 )
 def test_in_cli_terms__names_the_option_of_each_parameter(message: str, expected: str) -> None:

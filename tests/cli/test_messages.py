@@ -318,3 +318,68 @@ def test_simulate__output_under_a_file_fails_before_simulating(
     assert (
         _error(capsys) == f"could not write {str(out)!r}: {str(tmp_path / 'f')!r} is not a folder."
     )
+
+
+# --- a missing optional reader: one line, exit 1 --------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("module", "suffix", "what"),
+    [
+        ("laspy", ".las", "LAS/LAZ files"),
+        ("plyfile", ".ply", "PLY files"),
+        ("pye57", ".e57", "E57 files"),
+    ],
+)
+def test_map__a_missing_reader_library_is_one_line(
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    module: str,
+    suffix: str,
+    what: str,
+) -> None:
+    """Was: a traceback ending in ``ImportError`` (the readers raised a plain ImportError, the
+    CLI reports only the package's own errors)."""
+    import sys
+
+    from fuzzyterrain.errors import MissingDependencyError
+
+    for name in [m for m in sys.modules if m == module or m.startswith(f"{module}.")]:
+        monkeypatch.setitem(sys.modules, name, None)
+    monkeypatch.setitem(sys.modules, module, None)
+    scan = tmp_path / f"scan{suffix}"
+    scan.write_bytes(b"not read: the library is missing")
+    assert main(["map", str(scan), "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err
+    assert err.splitlines() == [
+        f"fuzzyterrain: error: Reading {what} needs the optional package {module!r}: "
+        f"pip install 'fuzzyterrain[io]' (or pip install {module})."
+    ]
+    assert "Traceback" not in err and not (tmp_path / "o").exists()
+    assert issubclass(MissingDependencyError, ImportError)  # callers catching ImportError still do
+
+
+@pytest.mark.parametrize(
+    ("args", "line"),
+    [
+        (
+            ["--max-parameters", "143"],
+            "fuzzyterrain: error: --max-parameters needs --structure auto (the fixed structure has "
+            "(2k+1) x (k+1) MFs), got --structure fixed with --max-parameters 143.",
+        ),
+        (
+            ["--target-rmse", "0.05"],
+            "fuzzyterrain: error: --target-rmse needs --structure auto (the fixed structure has "
+            "(2k+1) x (k+1) MFs), got --structure fixed with --target-rmse 0.05.",
+        ),
+    ],
+)
+def test_map__usage_errors_name_options(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], args: list[str], line: str
+) -> None:
+    """Was: "MapConfig.max_parameters needs structure='auto' ..." (usage errors were printed
+    without the CLI's vocabulary)."""
+    assert main(["map", *args, "--out", str(tmp_path / "o")]) == 2
+    assert capsys.readouterr().err.splitlines() == [line]
+    assert not (tmp_path / "o").exists()

@@ -195,7 +195,7 @@ def _run(args: argparse.Namespace, table: dict[str, argparse.Action]) -> int:
         with _stop_signals_raise():
             code: int = args.run(args)
     except UsageError as exc:
-        print(f"fuzzyterrain: error: {exc}", file=sys.stderr)
+        print(f"fuzzyterrain: error: {in_cli_terms(str(exc), table)}", file=sys.stderr)
         return 2
     except (FuzzyTerrainError, OSError, ValueError) as exc:
         if args.debug:

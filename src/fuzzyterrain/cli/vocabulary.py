@@ -2,9 +2,10 @@
 
 The library's errors and warnings name the settings that fix a problem as Python does:
 ``name=value`` (``universe='extent'``, ``u_max_m=20``, ``force=True``), a bare name in parentheses
-(``(origin_m)``, ``(k, r)``), or the name a check's message starts with (``cell_m (at most the
-universe's shorter side) must be …``). On the command line the same setting is an option:
-``--universe extent``, ``--u-max 20``, ``--force``, ``(--origin)``. :func:`option_table` finds the
+(``(origin_m)``, ``(k, r)``), the name a check's message starts with (``cell_m (at most the
+universe's shorter side) must be …``) or a dataclass field (``MapConfig.max_parameters needs
+…``). On the command line the same setting is an option: ``--universe extent``, ``--u-max 20``,
+``--force``, ``(--origin)``, ``--max-parameters needs …``. :func:`option_table` finds the
 option of each parameter in a subcommand's parser: the action whose destination is the parameter's
 name, or that name without its unit suffix (library names carry units, ``_m``, options need not:
 ``--origin`` sets ``origin_m``), or one of :data:`ALIASES`; :func:`in_cli_terms` rewrites a message
@@ -32,6 +33,7 @@ _TOKEN = re.compile(
     r"|-?\d+(?:\.\d+)?(?:[eE][+-]?\d+)?(?![\w/]|\.\w)|True\b|False\b|None\b)"  # not a path
     rf"|(?<=\()({_NAME}(?:, {_NAME})*)(?=[,)])"  # (name), (a, b, c), (name, Other words)
     rf"|^({_NAME})(?= must\b| \(| = )"  # a check's message: "cell_m (at most ...) must be ..."
+    rf"|\b[A-Z]\w*\.({_NAME})\b"  # a dataclass field: "MapConfig.max_parameters needs ..."
 )
 _LIST_NAME = re.compile(_NAME)
 
@@ -74,6 +76,8 @@ def in_cli_terms(text: str, table: dict[str, argparse.Action]) -> str:
             return _LIST_NAME.sub(lambda m: option(m.group(0)) or m.group(0), match.group(3))
         if match.group(4) is not None:  # the name a message starts with
             return option(match.group(4)) or match.group(0)
+        if match.group(5) is not None:  # Class.field
+            return option(match.group(5)) or match.group(0)
         action = None if match.group(1) is None else table.get(match.group(1))
         value = (match.group(2) or "").strip("'\"")
         if action is None or (action.nargs == 0 and value != "True"):

@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 
 from fuzzyterrain._checks import spacing
 from fuzzyterrain._files import atomic_file, checked_path
-from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.partition import UnevenPartition, checked_partition
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.frame import MapFrame
 from fuzzyterrain.mapping.layers import check_layer_name
@@ -105,9 +105,7 @@ def check_grid_step(partition: UnevenPartition, step_m: float, *, name: str = "s
     ValueError
         If ``step_m`` is not in ``(0, shorter side]`` or gives more than ``MAX_NODES`` nodes.
     """
-    if not isinstance(partition, UnevenPartition):
-        msg = f"partition must be an UnevenPartition, got {type(partition).__name__}."
-        raise TypeError(msg)
+    checked_partition(partition)
     if not isinstance(name, str):
         msg = f"name must be a str, got {type(name).__name__}."
         raise TypeError(msg)

@@ -20,7 +20,7 @@ import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain.errors import TrainingError
-from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.partition import UnevenPartition, checked_partition
 
 __all__ = ["follow_neighbours"]
 
@@ -51,9 +51,7 @@ def follow_neighbours(
     TrainingError
         If the system is singular in floating point (peaks about 1e-8 of the universe apart).
     """
-    if not isinstance(partition, UnevenPartition):
-        msg = f"partition must be an UnevenPartition, got {type(partition).__name__}."
-        raise TypeError(msg)
+    checked_partition(partition)
     a = np.array(consequents_m, dtype=np.float64)
     keep = np.asarray(supported)
     for name, arr in (("consequents_m", a), ("supported", keep)):

@@ -34,7 +34,7 @@ from numpy.typing import ArrayLike, NDArray
 from fuzzyterrain._constraints import Integer, Real
 from fuzzyterrain.errors import TrainingError
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
-from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.partition import UnevenPartition, checked_partition
 from fuzzyterrain.fuzzy.step_rule import (
     DEFAULT_DECREASE_RATE,
     DEFAULT_INCREASE_RATE,
@@ -199,9 +199,7 @@ def fit_elevation_hybrid(
         If no point lies in the universe.
     """
     t_start = time.perf_counter()
-    if not isinstance(partition, UnevenPartition):
-        msg = f"partition must be an UnevenPartition, got {type(partition).__name__}."
-        raise TypeError(msg)
+    checked_partition(partition)
     epochs = Integer(lo=1).check("epochs", epochs)
     check_step_rates(initial_step, increase_rate, decrease_rate)
     min_gap_fraction = Real(lo=0.0, lo_open=True, hi=1.0).check(

@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain.fuzzy._threads import one_blas_thread
-from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.partition import UnevenPartition, checked_partition
 
 __all__ = ["laplacian_gram", "laplacian_matrix"]
 
@@ -35,6 +35,7 @@ def _second_difference(peaks: NDArray[np.float64]) -> NDArray[np.float64]:
 
 def laplacian_matrix(partition: UnevenPartition) -> NDArray[np.float64]:
     """Discrete Laplacian ``L`` of the consequent grid: ``(M, R)``, rows for x then y."""
+    checked_partition(partition)
     return _laplacian(partition.x.peaks_m, partition.y.peaks_m)
 
 
@@ -43,6 +44,7 @@ def laplacian_gram(partition: UnevenPartition) -> NDArray[np.float64]:
 
     Cached per peak grid, so that the solves of a robust fit or a smoothing search share it.
     """
+    checked_partition(partition)
     return _laplacian_gram(tuple(partition.x.peaks_m), tuple(partition.y.peaks_m))
 
 

@@ -37,7 +37,7 @@ from fuzzyterrain.fuzzy._threads import one_blas_thread
 from fuzzyterrain.fuzzy.box_qp import solve_box_qp
 from fuzzyterrain.fuzzy.design import Design, accumulate, as_vector, locate
 from fuzzyterrain.fuzzy.laplacian import laplacian_gram
-from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.partition import UnevenPartition, checked_partition
 
 __all__ = ["DEFAULT_RIDGE", "NormalEquations"]
 
@@ -104,9 +104,7 @@ class NormalEquations:
         keep_design : bool, default True
             Keep the located points so that :meth:`reweighted` can be used.
         """
-        if not isinstance(partition, UnevenPartition):
-            msg = f"partition must be an UnevenPartition, got {type(partition).__name__}."
-            raise TypeError(msg)
+        checked_partition(partition)
         design, inside = locate(partition, x_m, y_m, z_m)
         w = None
         if weights is not None:
@@ -142,9 +140,7 @@ class NormalEquations:
         values : (n_cx, n_cy) array_like of float
             Finite targets at the grid points.
         """
-        if not isinstance(partition, UnevenPartition):
-            msg = f"partition must be an UnevenPartition, got {type(partition).__name__}."
-            raise TypeError(msg)
+        checked_partition(partition)
         x, y = as_vector("x_m", x_m), as_vector("y_m", y_m)
         d = np.array(values, dtype=np.float64)  # a copy: shifted in place below
         if d.shape != (x.size, y.size) or not np.isfinite(d).all():

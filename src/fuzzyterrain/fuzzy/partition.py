@@ -25,6 +25,7 @@ __all__ = [
     "MIN_U_MAX_M",
     "TriangularPartition",
     "UnevenPartition",
+    "checked_partition",
     "uneven_peaks",
 ]
 
@@ -274,3 +275,11 @@ class UnevenPartition:
         yy = np.asarray(y, dtype=np.float64)
         x0, x1, y0, y1 = self.bounds_m
         return np.asarray((xx >= x0) & (xx <= x1) & (yy >= y0) & (yy <= y1))
+
+
+def checked_partition(value: object, name: str = "partition") -> UnevenPartition:
+    """``value`` if it is an :class:`UnevenPartition`, else ``TypeError`` naming ``name``."""
+    if not isinstance(value, UnevenPartition):
+        msg = f"{name} must be an UnevenPartition, got {type(value).__name__}."
+        raise TypeError(msg)
+    return value

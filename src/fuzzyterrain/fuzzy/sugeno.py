@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.partition import UnevenPartition, checked_partition
 
 MAX_ABS_CONSEQUENT = 1e300
 """Largest ``|a_ij|`` accepted (the cell coefficients, sums of four consequents, stay finite)."""
@@ -131,9 +131,7 @@ class SugenoSurface:
     _coef: NDArray[np.float64] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.partition, UnevenPartition):
-            msg = f"partition must be an UnevenPartition, got {type(self.partition).__name__}."
-            raise TypeError(msg)
+        checked_partition(self.partition)
         raw = np.asarray(self.consequents)
         if raw.dtype.kind not in "fiu":
             msg = f"consequents must be a real (int or float) array, got dtype {raw.dtype}."

@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._limits import MAX_COORDINATE_M
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
-from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.partition import UnevenPartition, checked_partition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 
 __all__ = ["DEFAULT_RIDGE", "fit_elevation", "validate_points"]
@@ -90,9 +90,7 @@ def fit_elevation(
         When no point lies in the universe, or the system is singular (``ridge = 0`` and
         ``smoothing = 0`` with rules that no point touches).
     """
-    if not isinstance(partition, UnevenPartition):
-        msg = f"partition must be an UnevenPartition, got {type(partition).__name__}."
-        raise TypeError(msg)
+    checked_partition(partition)
     pts = validate_points(points_m)
     equations = NormalEquations.from_points(
         partition, pts[:, 0], pts[:, 1], pts[:, 2], keep_design=False

@@ -108,7 +108,8 @@ class MapConfig:
     structure : {"fixed", "auto"}, default "fixed"
         ``"fixed"``: the ``(2k+1) × (k+1)`` MFs of the universe (eq. 3 on a front box);
         ``"auto"``: MFs per axis and peak positions chosen from the training points
-        (:func:`~fuzzyterrain.fuzzy.structure.search_structure`, scored by GCV), on the same
+        (:func:`~fuzzyterrain.fuzzy.structure.search_structure`, scored by the exact leave-one-out
+        error), on the same
         universe; ``train`` then fits the chosen structure (``"hybrid"`` tunes its peaks further).
     max_parameters : int or None, default None
         ``structure="auto"`` only: the budget, ``8 <= max_parameters <= 2000``, counted as the
@@ -116,7 +117,7 @@ class MapConfig:
         to 2000 with ``target_rmse_m``.
     target_rmse_m : float or None, default None
         ``structure="auto"`` only, not with ``max_parameters``: the smallest structure whose
-        predicted RMSE (``sqrt`` of the GCV score) is at most this, metres (finite, > 0).
+        predicted RMSE (``sqrt`` of the leave-one-out score) is at most this, metres (finite, > 0).
 
     Raises
     ------
@@ -229,7 +230,7 @@ class MapConfig:
             OneOf(STRUCTURES),
             cli="--structure",
             help="rule structure: the paper's (2k+1)x(k+1) (fixed) or MFs and peaks chosen from "
-            "the data by GCV (auto)",
+            "the data by leave-one-out error (auto)",
         ),
     )
     max_parameters: int | None = field(
@@ -249,7 +250,7 @@ class MapConfig:
             cli="--target-rmse",
             metavar="M",
             help="with --structure auto, instead of --max-parameters: the smallest structure "
-            "whose GCV-predicted RMSE is at most M metres",
+            "whose leave-one-out RMSE is at most M metres",
         ),
     )
 

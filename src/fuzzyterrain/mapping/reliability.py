@@ -52,7 +52,12 @@ from fuzzyterrain._limits import DEFAULT_CELL_M, DEFAULT_MAX_GROUND_SLOPE_DEG
 from fuzzyterrain.fuzzy._threads import one_blas_thread
 from fuzzyterrain.fuzzy.faces import cell_slopes, steepest_in_cells
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
-from fuzzyterrain.fuzzy.partition import MAX_RULES, TriangularPartition, UnevenPartition
+from fuzzyterrain.fuzzy.partition import (
+    MAX_RULES,
+    TriangularPartition,
+    UnevenPartition,
+    checked_partition,
+)
 from fuzzyterrain.fuzzy.robust import RobustSettings
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.fuzzy.training import validate_points
@@ -116,7 +121,7 @@ def check_cell_m(partition: UnevenPartition, cell_m: float) -> float:
     return spacing(
         "cell_m",
         cell_m,
-        partition.bounds_m,
+        checked_partition(partition).bounds_m,
         max_count=MAX_CELLS,
         what="occupancy cells over the universe",
         nodes=False,

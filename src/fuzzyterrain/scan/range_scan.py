@@ -27,6 +27,7 @@ __all__ = [
     "MAX_RANGE_LIMIT_M",
     "RangeScan",
     "beam_points",
+    "checked_scan",
     "drop_above",
     "points_in_box",
 ]
@@ -159,13 +160,21 @@ class RangeScan:
         return beam_points(self, rows, cols)
 
 
+def checked_scan(value: object, name: str = "scan") -> RangeScan:
+    """``value`` if it is a :class:`RangeScan`, else ``TypeError`` naming ``name``."""
+    if not isinstance(value, RangeScan):
+        msg = f"{name} must be a RangeScan, got {type(value).__name__}."
+        raise TypeError(msg)
+    return value
+
+
 def drop_above(scan: RangeScan, max_height_m: float) -> RangeScan:
     """A copy of ``scan`` whose returns higher than ``max_height_m`` (z, metres) are no-returns.
 
     Removes ceilings, canopies and overhangs before mapping (z is measured from the optical centre).
     """
     max_height_m = real("max_height_m", max_height_m)
-    _, cos_phi, sin_psi, _ = scan._trig
+    _, cos_phi, sin_psi, _ = checked_scan(scan)._trig
     z = scan.range_m * (cos_phi[None, :] * sin_psi[:, None])
     rng = np.where(z > max_height_m, np.float32(np.nan), scan.range_m)
     return dataclasses.replace(scan, range_m=rng)
@@ -191,7 +200,14 @@ def points_in_box(
     (n, 3) float64
         Points in range-image (row-major) order.
     """
-    x0, x1, y0, y1 = (np.float64(b) for b in bounds_m)
+    checked_scan(scan)
+    if not isinstance(bounds_m, tuple | list) or len(bounds_m) != 4:
+        msg = f"bounds_m must be (x_min, x_max, y_min, y_max), got {bounds_m!r}."
+        raise ValueError(msg)
+    x0, x1, y0, y1 = (np.float64(real("bounds_m", b)) for b in bounds_m)
+    if not (x0 <= x1 and y0 <= y1):
+        msg = f"bounds_m must have x_min <= x_max and y_min <= y_max, got {bounds_m!r}."
+        raise ValueError(msg)
     sin_phi, cos_phi, sin_psi, cos_psi = scan._trig
     r = scan.range_m
     x = r * sin_phi
@@ -224,7 +240,8 @@ def beam_points(
     (n, 3) float64
         ``range * (sin phi, cos phi cos psi, cos phi sin psi)``; NaN rows for no-returns.
     """
-    sin_phi, cos_phi, sin_psi, cos_psi = scan._trig
+    sin_phi, cos_phi, sin_psi, cos_psi = checked_scan(scan)._trig
+    rows, cols = _indices(scan, rows, cols)
     r = scan.range_m[rows, cols].astype(np.float64)
     rc = r * cos_phi[cols]
     out = np.empty((3, r.size), dtype=np.float64)
@@ -232,3 +249,23 @@ def beam_points(
     np.multiply(rc, cos_psi[rows], out=out[1])
     np.multiply(rc, sin_psi[rows], out=out[2])
     return out.T  # (n, 3) view with contiguous columns
+
+
+def _indices(
+    scan: RangeScan, rows: ArrayLike, cols: ArrayLike
+) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    r, c = np.asarray(rows), np.asarray(cols)
+    if r.dtype.kind not in "iu" or c.dtype.kind not in "iu" or r.shape != c.shape or r.ndim != 1:
+        msg = (
+            f"rows and cols must be 1-D integer arrays of one length, got {r.dtype} {r.shape} "
+            f"and {c.dtype} {c.shape}."
+        )
+        raise ValueError(msg)
+    n_psi, n_phi = scan.shape
+    if r.size and not (r.min() >= 0 and r.max() < n_psi and c.min() >= 0 and c.max() < n_phi):
+        msg = (
+            f"rows must be in [0, {n_psi}) and cols in [0, {n_phi}) (the range image's shape), "
+            f"got rows {r.min()}...{r.max()}, cols {c.min()}...{c.max()}."
+        )
+        raise ValueError(msg)
+    return r.astype(np.intp, copy=False), c.astype(np.intp, copy=False)

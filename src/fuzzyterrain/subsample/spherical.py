@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from fuzzyterrain._checks import real
 from fuzzyterrain.errors import ScanFormatError
-from fuzzyterrain.scan.range_scan import RangeScan, beam_points
+from fuzzyterrain.scan.range_scan import RangeScan, beam_points, checked_scan
 from fuzzyterrain.subsample.result import Subsample
 
 __all__ = ["angular_step_rad", "spherical_subsample", "spherical_targets"]
@@ -45,6 +45,7 @@ def angular_step_rad(scan: RangeScan, p: float) -> float:
     contributes a spacing of 0.
     """
     p = _check_p(p)
+    checked_scan(scan)
     step = max(_mean_step(scan.phi_rad), _mean_step(scan.psi_rad)) / p
     if step <= 0:
         msg = f"{scan.source}: a scan of shape {scan.shape} has no angular resolution."
@@ -135,10 +136,7 @@ def spherical_subsample(scan: RangeScan, p: float) -> Subsample:
         (``rows``/``cols`` give the pair), ``points_m`` the Cartesian points of the selected
         beams that have a return.
     """
-    if not isinstance(scan, RangeScan):
-        msg = f"scan must be a RangeScan, got {type(scan).__name__}."
-        raise TypeError(msg)
-    rows, cols = spherical_targets(scan, p)
+    rows, cols = spherical_targets(checked_scan(scan), p)
     keep = ~np.isnan(scan.range_m[rows, cols])
     rows, cols = rows[keep], cols[keep]
     return Subsample(

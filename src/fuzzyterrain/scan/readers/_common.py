@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._files import checked_path, existing_input
-from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.errors import MissingDependencyError, ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
 
 __all__ = ["check_file", "decoding", "make_cloud", "require", "xyz_columns"]
@@ -30,8 +30,9 @@ def require(module: str, *, package: str, what: str) -> ModuleType:
 
     Raises
     ------
-    ImportError
-        If ``module`` is missing; the message names ``package`` and the ``io`` extra.
+    MissingDependencyError
+        If ``module`` is missing (an ``ImportError``); the message names ``package`` and the
+        ``io`` extra.
     """
     try:
         return importlib.import_module(module)
@@ -40,7 +41,7 @@ def require(module: str, *, package: str, what: str) -> ModuleType:
             f"Reading {what} needs the optional package {package!r}: "
             f"pip install 'fuzzyterrain[io]' (or pip install {package})."
         )
-        raise ImportError(msg) from exc
+        raise MissingDependencyError(msg) from exc
 
 
 SMALL_INPUT_BYTES = 64 * 2**20

@@ -1,0 +1,93 @@
+"""Public functions that take a partition or a range scan refuse anything else by name."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+
+from fuzzyterrain.fuzzy.laplacian import laplacian_gram, laplacian_matrix
+from fuzzyterrain.mapping.reliability import (
+    check_cell_m,
+    fit_reliability,
+    fit_seen,
+    occupancy_grid,
+    seen_partition,
+)
+from fuzzyterrain.scan.range_scan import RangeScan, beam_points, drop_above, points_in_box
+from fuzzyterrain.subsample.spherical import angular_step_rad, spherical_targets
+
+PTS = np.random.default_rng(0).uniform(0.0, 5.0, (50, 3))
+
+PARTITION_CALLS: list[Callable[[object], object]] = [
+    lambda u: occupancy_grid(PTS, u),  # type: ignore[arg-type]
+    lambda u: fit_reliability(PTS, u),  # type: ignore[arg-type]
+    lambda u: fit_seen(PTS, u),  # type: ignore[arg-type]
+    lambda u: seen_partition(u, 0.1),  # type: ignore[arg-type]
+    lambda u: check_cell_m(u, 0.1),  # type: ignore[arg-type]
+    laplacian_matrix,  # type: ignore[list-item]
+    laplacian_gram,  # type: ignore[list-item]
+]
+SCAN_CALLS: list[Callable[[object], object]] = [
+    lambda s: drop_above(s, 1.0),  # type: ignore[arg-type]
+    lambda s: points_in_box(s, (0.0, 1.0, 0.0, 1.0)),  # type: ignore[arg-type]
+    lambda s: beam_points(s, np.array([0]), np.array([0])),  # type: ignore[arg-type]
+    lambda s: angular_step_rad(s, 0.5),  # type: ignore[arg-type]
+    lambda s: spherical_targets(s, 0.5),  # type: ignore[arg-type]
+]
+
+
+@pytest.mark.parametrize("call", PARTITION_CALLS)
+def test_partition_arguments__refuse_other_types(call: Callable[[object], object]) -> None:
+    """Was: AttributeError "'str' object has no attribute 'bounds_m'" (or ``'x'``)."""
+    with pytest.raises(TypeError, match=r"^partition must be an UnevenPartition, got str\.$"):
+        call("u")
+
+
+@pytest.mark.parametrize("call", SCAN_CALLS)
+def test_scan_arguments__refuse_other_types(call: Callable[[object], object]) -> None:
+    """Was: AttributeError "'str' object has no attribute '_trig'" (or ``'phi_rad'``)."""
+    with pytest.raises(TypeError, match=r"^scan must be a RangeScan, got str\.$"):
+        call("s")
+
+
+def _scan() -> RangeScan:
+    rng = np.full((4, 5), 2.0, dtype=np.float32)
+    return RangeScan(range_m=rng, phi_rad=np.linspace(-1, 1, 5), psi_rad=np.linspace(-1.2, -0.5, 4))
+
+
+@pytest.mark.parametrize(
+    ("bounds", "match"),
+    [
+        (
+            (-5.0, 5.0, 0.0),
+            r"bounds_m must be \(x_min, x_max, y_min, y_max\), got \(-5.0, 5.0, 0.0\)",
+        ),
+        (None, r"bounds_m must be \(x_min, x_max, y_min, y_max\), got None"),
+        ((1.0, 0.0, 0.0, 1.0), r"bounds_m must have x_min <= x_max and y_min <= y_max"),
+        ((0.0, 1.0, np.nan, 1.0), r"bounds_m must be a finite number, got nan"),
+    ],
+)
+def test_points_in_box__refuses_bad_bounds(bounds: object, match: str) -> None:
+    """Was: "not enough values to unpack", "'NoneType' object is not iterable", or an empty
+    array for reversed or NaN bounds, silently."""
+    with pytest.raises(ValueError, match=match):
+        points_in_box(_scan(), bounds)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("rows", "cols", "match"),
+    [
+        ([4], [0], r"rows must be in \[0, 4\) and cols in \[0, 5\) .* got rows 4\.\.\.4"),
+        ([-1], [0], r"rows must be in \[0, 4\) .* got rows -1\.\.\.-1"),  # was: wrapped around
+        ([0.5], [0], r"rows and cols must be 1-D integer arrays of one length, got float64"),
+        ([0, 1], [0], r"rows and cols must be 1-D integer arrays of one length"),
+    ],
+)
+def test_beam_points__refuses_indices_outside_the_image(
+    rows: list[float], cols: list[int], match: str
+) -> None:
+    with pytest.raises(ValueError, match=match):
+        beam_points(_scan(), np.array(rows), np.array(cols))
+    np.testing.assert_array_equal(beam_points(_scan(), [3], [4]), _scan().points()[-1:])  # type: ignore[arg-type]
