@@ -110,7 +110,7 @@ def test_map__invalid_option_values_exit_2(
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--r", "1e45"], "r (expansion ratio) must be in (1, 31.6228] for k = 7 (the widest"),
+        (["--r", "1e45"], "--r (expansion ratio) must be in (1, 31.6228] for k = 7 (the widest"),
         (["--k", "2", "--r", "1e200"], "must be in (1, 1e+09] for k = 2 (the widest peak"),
     ],
 )
@@ -121,7 +121,7 @@ def test_map__huge_expansion_ratio_is_one_line_usage_error_before_reading(
     for scan in ([], [str(missing)]):
         assert main(["map", *scan, *args, "--out", str(tmp_path / "o")]) == 2
         err = capsys.readouterr().err
-        assert err.startswith("fuzzyterrain: error: r (expansion ratio) must be in (1, ")
+        assert err.startswith("fuzzyterrain: error: --r (expansion ratio) must be in (1, ")
         assert message in err and err.count("\n") == 1
     assert not (tmp_path / "o").exists()
 

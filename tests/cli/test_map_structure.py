@@ -44,11 +44,11 @@ def test_map__structure_auto_writes_the_chosen_peaks_and_the_search(
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
-        (["--max-parameters", "50"], "MapConfig.max_parameters needs structure='auto'"),
-        (["--target-rmse", "0.01"], "MapConfig.target_rmse_m needs structure='auto'"),
+        (["--max-parameters", "50"], "error: --max-parameters needs --structure auto"),
+        (["--target-rmse", "0.01"], "error: --target-rmse needs --structure auto"),
         (
             ["--structure", "auto", "--max-parameters", "50", "--target-rmse", "0.01"],
-            "max_parameters and MapConfig.target_rmse_m exclude each other",
+            "error: --max-parameters and --target-rmse exclude each other",
         ),
         (["--structure", "auto", "--max-parameters", "7"], "--max-parameters must be"),
         (["--structure", "auto", "--max-parameters", "2001"], "--max-parameters must be"),

@@ -173,6 +173,17 @@ def test_mixed_rankings__states_a_win_on_one_rmse_and_a_loss_on_another() -> Non
     ]
 
 
+def test_extra_lines__a_scan_file_has_no_seed() -> None:
+    """Was: "worst cell of seed None" for ``reproduce J.NPZ``."""
+    scene = _scene(
+        None,
+        _model("7x4 p=1", rmse_m=0.19),
+        _model("7x4 p=1 auto", "auto_smoothing", rmse_m=0.2),
+    )
+    smooth = extra_lines(_results(scene))[0]
+    assert "(worst cell: 7x4 p=1); does not hold (≤ 1.01) on 0 of 1 seeds" in smooth
+
+
 def test_extra_lines__smoothing_check_and_sigma_calibration() -> None:
     """Worst REML/unsmoothed ratio 0.2/0.19 = 1.0526 > 1.01 fails on both seeds (seed 1's worst is
     1.02); the σ shares (0.6, 0.9) and (0.5, 0.9) are in both targets on 1 of 2 seeds.

@@ -275,7 +275,11 @@ def _set(data: dict[str, Any], path: tuple[str | int, ...], value: object) -> No
         (("reliability_consequents", 0, 0), 1.5, r"reliability consequents must lie in \[0, 1\]"),
         (("reliability_consequents", 0, 0), None, r"'reliability_consequents'\[0\]\[0\] must be"),
         (("x_peaks_m", 3), "0.5", r"'x_peaks_m'\[3\] must be a number, got a string"),
-        (("x_peaks_m", 3), -20.0, r"'x_peaks_m' must be strictly increasing .* after"),
+        (
+            ("x_peaks_m", 3),
+            -20.0,
+            r"'x_peaks_m' must be strictly increasing .* got -20.0 after -\d",
+        ),
         (("x_peaks_m", 3), [0.5], r"'x_peaks_m'\[3\] must be a number, got a list"),
         (("x_peaks_m",), [0.0], r"'x_peaks_m' must hold at least 2 peaks, got 1\."),
         (("x_peaks_m",), "-10..10", r"'x_peaks_m' must be a list of numbers, got a string"),

@@ -131,6 +131,9 @@ def test_with_layer__names_are_checked() -> None:
         m.with_layer("ramp_deg", lambda x, y: x, unit="deg")
     with pytest.raises(ValueError, match="layer name 'elevation_m' is reserved"):
         m.with_layer("elevation_m", lambda x, y: x, unit="m")
+    for name in ("elevation", "masked_elevation"):  # was: a second GeoTIFF band / GridMap layer
+        with pytest.raises(ValueError, match=f"layer name '{name}' is reserved"):
+            m.with_layer(name, lambda x, y: x, unit="m")
     other = UnevenPartition.geometric(k=2, u_max_m=2.0)
     with pytest.raises(ValueError, match="layer 'bad' must be on the partition of the map"):
         m.with_layer("bad", SugenoSurface(other, np.zeros(other.shape)), unit="")

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from fuzzyterrain.cli.main import main
+from fuzzyterrain.errors import InputWarning
 from fuzzyterrain.mapping.config import MapConfig
 from fuzzyterrain.mapping.frame import MapFrame, frame_of
 from fuzzyterrain.mapping.pipeline import build_map
@@ -53,6 +54,38 @@ def test_frame_of__a_transform_sets_the_origin_and_is_recorded(tmp_path: Path) -
     assert frame.universe == (
         "front: fixed, x in [-u_max_m, u_max_m], y in [0, u_max_m], u_max_m = 10 m; cell 0.1 m"
     )
+
+
+def test_build_map__a_far_origin_given_is_the_maps_origin(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """An origin too far from the points to be a scanner's: the map uses all points, about that
+    origin (the reader moved them by -origin). Was: "origin at the origin of the input's
+    coordinates" in map.json and "the input's coordinates" in the CLI, with the universe at
+    x = -505 ... -495 m."""
+    path = _cloud_file(tmp_path)
+    with pytest.warns(
+        InputWarning,
+        match=r"no scanner position: a map uses all points, on their "
+        r"extent, about that origin\.",
+    ):
+        cloud = read_point_cloud(path, origin_m=(500.0, 0.0, 0.0))
+    frame = build_map(cloud).map.frame
+    assert frame.origin == "input"
+    np.testing.assert_array_equal(frame.map_from_input[:3, 3], [-500.0, 0.0, 0.0])
+    assert "origin at the input's point X, Y, Z = 500, 0, 0 m" in frame.description
+    for origin, words in [
+        ("500,0,0", "the input's coordinates about the origin given (--origin)"),
+        ("0,0,0", "origin at the scanner"),
+    ]:
+        out = tmp_path / origin
+        args = ["map", str(path), "--origin", origin, "--out", str(out), "--format", "json"]
+        assert main(args) == 0
+        assert f"frame paper, {words}\n" in capsys.readouterr().out
+    description = json.loads((tmp_path / "500,0,0" / "map.json").read_text())["frame"][
+        "description"
+    ]
+    assert "origin at the input's point X, Y, Z = 500, 0, 0 m" in description
 
 
 def test_frame_of__an_array_cloud_is_in_its_own_coordinates() -> None:

@@ -252,7 +252,11 @@ def test_bag__topic_must_be_chosen_among_several(tmp_path: Path, writers: Module
         for topic in ("/a", "/b"):
             conn = writer.add_connection(topic, msg.__msgtype__, typestore=store)
             writer.write(conn, 10**9, store.serialize_ros1(msg, msg.__msgtype__))
-    _raises(path, r"expected one sensor_msgs/msg/PointCloud2 topic, got 2: \['/a', '/b'\]")
+    _raises(
+        path,
+        r"expected one sensor_msgs/msg/PointCloud2 topic, got 2: \['/a', '/b'\]; choose one by "
+        r"its topic \(topic\)\.",  # the CLI: (--topic)
+    )
     assert read_point_cloud(path, topic="/b").n_points == 24
 
 

@@ -101,6 +101,13 @@ _ORIGINS = {
 }
 
 
+def _origin_words(frame: dict[str, Any]) -> str:
+    moved = any(row[3] != 0 for row in frame["map_from_input"][:3])
+    if frame["origin"] == "input" and moved:  # the reader moved the points to --origin
+        return "the input's coordinates about the origin given (--origin)"
+    return _ORIGINS.get(frame["origin"], frame["origin"])
+
+
 def _report(summary: dict[str, Any], out: Path, written: list[str]) -> str:
     s = summary
     (x0, x1), (y0, y1) = s["universe_m"]["x"], s["universe_m"]["y"]
@@ -131,7 +138,7 @@ def _report(summary: dict[str, Any], out: Path, written: list[str]) -> str:
         f"from {s['training_points']} training points\n"
         f"universe x in [{x0:.6g}, {x1:.6g}] m, y in [{y0:.6g}, {y1:.6g}] m "
         f"({s['universe'].split(':')[0]}); frame {frame['convention']}, "
-        f"{_ORIGINS.get(frame['origin'], frame['origin'])}\n{ground}"
+        f"{_origin_words(frame)}\n{ground}"
         f"reliable: {s['reliable_area_fraction']:.0%} of the universe (V >= "
         f"{s['config']['v_min']:g})\n{rmse}"
         f"times: sub-sampling {s['subsample_time_s'] * 1e3:.1f} ms, training "

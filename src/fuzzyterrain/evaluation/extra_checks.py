@@ -248,9 +248,10 @@ def extra_lines(results: ExperimentResults) -> list[str]:
             ok = sum(w <= 1 + SMOOTHING_TOLERANCE for w in worst)
             seed, first = next((s.seed, r) for s, r in zip(scenes, ratios, strict=True) if r)
             cell = max(first, key=lambda k: first[k])
+            of_seed = "" if seed is None else f" of seed {seed}"  # None: a scan file
             out.append(
                 f"{name}: REML smoothing vs none on the p ≥ 0.5 cells: worst raw RMSE ratio "
-                f"{_ms(worst, '.4f')} (worst cell of seed {seed}: {cell}); "
+                f"{_ms(worst, '.4f')} (worst cell{of_seed}: {cell}); "
                 f"{'holds' if ok == len(worst) else 'does not hold'} (≤ "
                 f"{1 + SMOOTHING_TOLERANCE:g}) on {ok} of {len(worst)} seeds"
             )

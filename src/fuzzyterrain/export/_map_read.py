@@ -65,7 +65,7 @@ def _peaks(data: dict[str, Any], key: str) -> NDArray[np.float64]:
         i = int(bad[0]) + 1
         msg = (
             f"{key!r} must be strictly increasing in steps of at least {MIN_PEAK_GAP_M:g} m, "
-            f"got {peaks[i]!r} after {peaks[i - 1]!r}."
+            f"got {float(peaks[i])!r} after {float(peaks[i - 1])!r}."
         )
         raise ValueError(msg)
     return peaks

@@ -115,11 +115,13 @@ class MapFrame:
             return f"{AXES}; origin at the scanner's optical centre; metres"
         where = ", ".join(f"{v:g}" for v in self.scanner_origin_m.tolist())
         robot = "REP-103 (x forward, y left, z up) " if self.convention == "rep103" else ""
-        origin = (
-            f"the origin of the {robot}frame of the transform"
-            if self.origin == "transform"
-            else "the origin of the input's coordinates"
-        )
+        if self.origin == "transform":
+            origin = f"the origin of the {robot}frame of the transform"
+        elif np.any(self.map_from_input[:3, 3] != 0.0):  # the reader moved the points
+            at = -self.map_from_input[:3, :3].T @ self.map_from_input[:3, 3]
+            origin = f"the input's point X, Y, Z = {', '.join(f'{v:g}' for v in at.tolist())} m"
+        else:
+            origin = "the origin of the input's coordinates"
         return f"{AXES}; origin at {origin} (the scanner at X, Y, Z = {where} m); metres"
 
     @property

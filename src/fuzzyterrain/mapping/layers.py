@@ -30,9 +30,22 @@ __all__ = [
 MAIN_LAYERS = ("elevation_m", "reliability")
 """The two layers every map has, in this order."""
 RESERVED_NAMES = frozenset(
-    {*MAIN_LAYERS, "masked_elevation_m", "x_m", "y_m", "step_m", "x", "y", "z", "quality"}
+    {
+        *MAIN_LAYERS,
+        "masked_elevation_m",
+        "x_m",
+        "y_m",
+        "step_m",
+        "x",
+        "y",
+        "z",
+        "quality",
+        "elevation",
+        "masked_elevation",
+    }
 )
-"""Names an extra layer cannot take (keys of ``grid.npz``, PLY vertex properties)."""
+"""Names an extra layer cannot take (keys of ``grid.npz``, PLY vertex properties, the GeoTIFF
+bands' and GridMap layers' names of the main layers)."""
 _NAME_RE = re.compile(r"[a-z][a-z0-9_]{0,63}")
 
 

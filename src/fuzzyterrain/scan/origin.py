@@ -76,11 +76,12 @@ def check_origin(cloud: PointCloud, *, warn: bool = False) -> None:
         )
         raise ScanFormatError(msg)
     if warn and dist > scale:
+        where = "in the file's coordinates" if not any(origin) else "about that origin"
         msg = (
             f"{cloud.source}: the scanner origin {origin} lies {dist:.3g} m from the points' "
             f"bounding box, farther than its diagonal ({diag:.3g} m), so it is no scanner "
-            "position: a map uses all points, on their extent, in the file's coordinates. To "
-            "sub-sample the scan as its scanner saw it, give the scanner position in the file's "
-            "coordinates (origin_m)."
+            f"position: a map uses all points, on their extent, {where}. To sub-sample the scan "
+            "as its scanner saw it, give the scanner position in the file's coordinates "
+            "(origin_m)."
         )
         warnings.warn(msg, InputWarning, stacklevel=3)

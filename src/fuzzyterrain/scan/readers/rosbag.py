@@ -118,7 +118,7 @@ def read_bag(
                 else:
                     msg = (
                         f"{src}: expected one {POINTCLOUD2} topic, got {len(clouds)}: "
-                        f"{clouds}; choose one by its topic."
+                        f"{clouds}; choose one by its topic (topic)."
                     )
                 raise ScanFormatError(msg)
             topic = clouds[0]
