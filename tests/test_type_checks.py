@@ -1,4 +1,4 @@
-"""Public functions that take a partition or a range scan refuse anything else by name."""
+"""Public functions refuse arguments of the wrong type or shape by name, with what they expected."""
 
 from __future__ import annotations
 
@@ -7,7 +7,11 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
+from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.fuzzy.laplacian import laplacian_gram, laplacian_matrix
+from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.sugeno import SugenoSurface
+from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.reliability import (
     check_cell_m,
     fit_reliability,
@@ -91,3 +95,64 @@ def test_beam_points__refuses_indices_outside_the_image(
     with pytest.raises(ValueError, match=match):
         beam_points(_scan(), np.array(rows), np.array(cols))
     np.testing.assert_array_equal(beam_points(_scan(), [3], [4]), _scan().points()[-1:])  # type: ignore[arg-type]
+
+
+def _map() -> FuzzyElevationMap:
+    u = UnevenPartition.geometric(k=2, u_max_m=5.0)
+    return FuzzyElevationMap(
+        SugenoSurface(u, np.zeros(u.shape)), SugenoSurface(u, np.ones(u.shape))
+    )
+
+
+_XY_CALLS: list[Callable[[object, object], object]] = [
+    lambda x, y: _map().elevation(x, y),  # type: ignore[arg-type]
+    lambda x, y: _map().reliability(x, y),  # type: ignore[arg-type]
+    lambda x, y: _map().masked_elevation(x, y),  # type: ignore[arg-type]
+    lambda x, y: _map().elevation_and_reliability(x, y),  # type: ignore[arg-type]
+    lambda x, y: _map().sample(x, y),  # type: ignore[arg-type]
+    lambda x, y: _map().gradient(x, y),  # type: ignore[arg-type]
+    lambda x, y: _map().partition.contains(x, y),  # type: ignore[arg-type]
+    lambda x, y: _map().elevation_surface(x, y),  # type: ignore[arg-type]
+]
+
+
+@pytest.mark.parametrize("call", _XY_CALLS)
+def test_coordinates__one_shape_of_real_numbers(call: Callable[[object, object], object]) -> None:
+    """Was: numpy's "shape mismatch: objects cannot be broadcast", "could not convert string to
+    float", and numeric strings ("1", "2") or bools taken as coordinates silently."""
+    with pytest.raises(
+        ValueError,
+        match=r"^x and y must have shapes that broadcast to one, got "
+        r"\(3,\) and \(2,\)\.$",
+    ):
+        call([1.0, 2.0, 3.0], [1.0, 2.0])
+    with pytest.raises(TypeError, match=r"^x must be real coordinates in metres, got dtype <U1\.$"):
+        call("1", 2.0)
+    with pytest.raises(
+        TypeError, match=r"^y must be real coordinates in metres, got dtype bool\.$"
+    ):
+        call(1.0, [True])
+    call(np.float32(1.0), np.array([[1.0], [2.0]]))  # float32 and broadcasting shapes: fine
+
+
+def test_trusted__z_and_v_of_one_shape() -> None:
+    with pytest.raises(ValueError, match=r"^z and v must have shapes .* got \(3,\) and \(2,\)"):
+        _map().trusted(np.zeros(3), np.zeros(2))
+    with pytest.raises(TypeError, match=r"^z must be real numbers, got dtype <U1"):
+        _map().trusted("a", np.zeros(2))  # type: ignore[arg-type]
+    np.testing.assert_array_equal(_map().trusted(np.zeros(2), np.array([0.0, 1.0])), [False, True])
+
+
+@pytest.mark.parametrize("height", ["abc", None, np.array([1.0, 2.0]), True, np.inf])
+def test_range_scan__sensor_height_is_a_number_or_nan(height: object) -> None:
+    """Was: numpy's "could not convert string to float", or True and inf stored silently."""
+    rng = np.full((4, 5), 2.0, dtype=np.float32)
+    with pytest.raises(ScanFormatError, match=r"^<array>: sensor_height_m must be a finite number"):
+        RangeScan(rng, np.linspace(-1, 1, 5), np.linspace(-1.2, -0.5, 4), sensor_height_m=height)  # type: ignore[arg-type]
+    for unknown in (np.nan, np.float32(np.nan)):
+        scan = RangeScan(
+            rng, np.linspace(-1, 1, 5), np.linspace(-1.2, -0.5, 4), sensor_height_m=unknown
+        )  # type: ignore[arg-type]
+        assert type(scan.sensor_height_m) is float and np.isnan(scan.sensor_height_m)
+    with pytest.raises(TypeError, match=r"^source must be a str .* got NoneType\.$"):
+        RangeScan(rng, np.linspace(-1, 1, 5), np.linspace(-1.2, -0.5, 4), source=None)  # type: ignore[arg-type]

@@ -27,6 +27,7 @@ __all__ = [
     "UnevenPartition",
     "checked_partition",
     "uneven_peaks",
+    "xy_arrays",
 ]
 
 _LUT_SIZE_MAX = 1 << 18
@@ -271,8 +272,7 @@ class UnevenPartition:
 
     def contains(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.bool_]:
         """Whether each ``(x, y)`` lies in the universe (closed rectangle)."""
-        xx = np.asarray(x, dtype=np.float64)
-        yy = np.asarray(y, dtype=np.float64)
+        xx, yy = xy_arrays(x, y)
         x0, x1, y0, y1 = self.bounds_m
         return np.asarray((xx >= x0) & (xx <= x1) & (yy >= y0) & (yy <= y1))
 
@@ -283,3 +283,35 @@ def checked_partition(value: object, name: str = "partition") -> UnevenPartition
         msg = f"{name} must be an UnevenPartition, got {type(value).__name__}."
         raise TypeError(msg)
     return value
+
+
+def xy_arrays(
+    x: ArrayLike, y: ArrayLike, *, names: tuple[str, str] = ("x", "y")
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``x`` and ``y`` as float64 arrays of their broadcast shape (read-only views); ``names``
+    name them in messages.
+
+    Raises
+    ------
+    TypeError
+        If either is not real numbers (a str, bool or object array).
+    ValueError
+        If their shapes do not broadcast to one.
+    """
+    xa, ya = np.asarray(x), np.asarray(y)
+    for name, arr in zip(names, (xa, ya), strict=True):
+        if arr.dtype.kind not in "fiu":
+            what = "coordinates in metres" if names == ("x", "y") else "numbers"
+            msg = f"{name} must be real {what}, got dtype {arr.dtype}."
+            raise TypeError(msg)
+    try:
+        xx, yy = np.broadcast_arrays(
+            xa.astype(np.float64, copy=False), ya.astype(np.float64, copy=False)
+        )
+    except ValueError:
+        msg = (
+            f"{names[0]} and {names[1]} must have shapes that broadcast to one, got {xa.shape} "
+            f"and {ya.shape}."
+        )
+        raise ValueError(msg) from None
+    return xx, yy

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain.fuzzy.partition import UnevenPartition, checked_partition
+from fuzzyterrain.fuzzy.partition import UnevenPartition, checked_partition, xy_arrays
 
 MAX_ABS_CONSEQUENT = 1e300
 """Largest ``|a_ij|`` accepted (the cell coefficients, sums of four consequents, stay finite)."""
@@ -64,7 +64,7 @@ def activations(partition: UnevenPartition, x: ArrayLike, y: ArrayLike) -> RuleA
     RuleActivations
         Arrays of length ``n = size of the broadcast shape``.
     """
-    xx, yy = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+    xx, yy = xy_arrays(x, y)
     ix, wx, in_x = partition.x.locate(xx.ravel())
     iy, wy, in_y = partition.y.locate(yy.ravel())
     ny = partition.y.size
@@ -98,7 +98,7 @@ class CellLocation:
 
 def locate_cells(partition: UnevenPartition, x: ArrayLike, y: ArrayLike) -> CellLocation:
     """Locate points (any broadcastable shapes; results are flattened) in the peak grid."""
-    xx, yy = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+    xx, yy = xy_arrays(x, y)
     ix, wx, in_x = partition.x.locate(xx.ravel())
     iy, wy, in_y = partition.y.locate(yy.ravel())
     cell = ix * (partition.y.size - 1)
@@ -174,9 +174,7 @@ class SugenoSurface:
         ndarray of float64, broadcast shape of ``x`` and ``y``
             ``H(x, y)``; NaN outside the universe.
         """
-        xx, yy = np.broadcast_arrays(
-            np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
-        )
+        xx, yy = xy_arrays(x, y)
         return self.at_cells(locate_cells(self.partition, xx, yy)).reshape(xx.shape)
 
     def gradient(
@@ -191,9 +189,7 @@ class SugenoSurface:
         -------
         dz_dx, dz_dy : ndarray of float64, broadcast shape of ``x`` and ``y``
         """
-        xx, yy = np.broadcast_arrays(
-            np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
-        )
+        xx, yy = xy_arrays(x, y)
         act = activations(self.partition, xx, yy)
         a = self.consequents
         px, py = self.partition.x.peaks_m, self.partition.y.peaks_m

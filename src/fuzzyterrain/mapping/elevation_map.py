@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import integer, real
 from fuzzyterrain._limits import DEFAULT_V_MIN
-from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.partition import UnevenPartition, xy_arrays
 from fuzzyterrain.fuzzy.sugeno import CellLocation, SugenoSurface, locate_cells
 from fuzzyterrain.mapping.frame import MapFrame
 from fuzzyterrain.mapping.layers import FunctionLayer, Layer, SurfaceLayer, check_layer_name
@@ -165,9 +165,7 @@ class FuzzyElevationMap:
     def sample(self, x: ArrayLike, y: ArrayLike) -> dict[str, NDArray[np.float64]]:
         """Every layer at ``(x, y)`` and ``"masked_elevation_m"`` after ``"reliability"``
         (broadcast shape; surfaces share one membership evaluation)."""
-        xx, yy = np.broadcast_arrays(
-            np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
-        )
+        xx, yy = xy_arrays(x, y)
         loc = locate_cells(self.partition, xx, yy)
         z = self.elevation_surface.at_cells(loc).reshape(xx.shape)
         v = self._reliability_at(loc, xx, yy)
@@ -181,7 +179,9 @@ class FuzzyElevationMap:
         return out
 
     def trusted(self, z: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.bool_]:
-        """Where ``H = z`` may be used: ``V = v >= v_min`` and ``z`` within the elevation limits."""
+        """Where ``H = z`` may be used: ``V = v >= v_min`` and ``z`` within the elevation limits
+        (``z`` and ``v``: elevations and reliabilities of one broadcast shape)."""
+        z, v = xy_arrays(z, v, names=("z", "v"))
         ok = v >= self.v_min
         if self.elevation_limits_m is not None:
             low, high = self.elevation_limits_m
@@ -210,9 +210,7 @@ class FuzzyElevationMap:
         self, x: ArrayLike, y: ArrayLike
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(H(x, y), V(x, y))`` sharing one membership evaluation (broadcast shape)."""
-        xx, yy = np.broadcast_arrays(
-            np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
-        )
+        xx, yy = xy_arrays(x, y)
         loc = locate_cells(self.partition, xx, yy)
         z = self.elevation_surface.at_cells(loc).reshape(xx.shape)
         return z, self._reliability_at(loc, xx, yy)

@@ -104,6 +104,9 @@ class RangeScan:
 
     def __post_init__(self) -> None:
         src = self.source
+        if not isinstance(src, str):
+            msg = f"source must be a str (where the scan came from), got {type(src).__name__}."
+            raise TypeError(msg)
         phi = _angles("phi_rad", self.phi_rad, src)
         psi = _angles("psi_rad", self.psi_rad, src)
         raw = np.asarray(self.range_m)
@@ -128,7 +131,15 @@ class RangeScan:
             valid = (raw >= lo) & (raw <= hi) & (raw > 0)
         rng = np.where(valid, raw, np.nan).astype(np.float32)
         rng.setflags(write=False)
-        height = float(self.sensor_height_m)
+        height = self.sensor_height_m
+        if isinstance(height, float | np.floating) and np.isnan(height):  # NaN: unknown
+            height = math.nan
+        else:
+            try:
+                height = real("sensor_height_m", height)
+            except (TypeError, ValueError) as exc:
+                msg = f"{src}: {str(exc).rstrip('.')}; NaN means unknown."
+                raise ScanFormatError(msg) from None
         object.__setattr__(self, "range_m", rng)
         object.__setattr__(self, "phi_rad", phi)
         object.__setattr__(self, "psi_rad", psi)
