@@ -156,3 +156,36 @@ def test_range_scan__sensor_height_is_a_number_or_nan(height: object) -> None:
         assert type(scan.sensor_height_m) is float and np.isnan(scan.sensor_height_m)
     with pytest.raises(TypeError, match=r"^source must be a str .* got NoneType\.$"):
         RangeScan(rng, np.linspace(-1, 1, 5), np.linspace(-1.2, -0.5, 4), source=None)  # type: ignore[arg-type]
+
+
+def test_hybrid_helpers__name_what_is_wrong() -> None:
+    """Was: project_peaks([1, .5, 0], .1) said "min_gap_m must be in (0, -0.5]" (the peaks were
+    at fault), and peak_gradient("s", ...) reached str.partition ("no attribute 'contains'")."""
+    from fuzzyterrain.fuzzy.hybrid import peak_gradient, project_peaks
+
+    with pytest.raises(ValueError, match=r"^peaks_m must end above where they start"):
+        project_peaks([1.0, 0.5, 0.0], 0.1)
+    with pytest.raises(TypeError, match=r"^min_gap_m must be a finite number > 0, got 'a'"):
+        project_peaks([0.0, 0.5, 1.0], "a")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"^min_gap_m must be in \(0, 0.5\] for these 3 peaks"):
+        project_peaks([0.0, 0.5, 1.0], 0.6)
+    with pytest.raises(TypeError, match=r"^surface must be a SugenoSurface, got str\.$"):
+        peak_gradient("s", PTS)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("weights", "match"),
+    [
+        (-np.ones(50), r"^weights must be finite and >= 0, got 50 of 50 values that are not\.$"),
+        (np.r_[np.nan, np.ones(49)], r"^weights must be finite and >= 0, got 1 of 50 values"),
+        (np.ones(3), r"^weights must be 50 values \(one per point\), got shape \(3,\)\.$"),
+    ],
+)
+def test_search_structure__weights_messages_say_what_is_wrong(
+    weights: np.ndarray, match: str
+) -> None:
+    """Was: "weights must be 300 finite values >= 0, got shape (300,)" for negative weights."""
+    from fuzzyterrain.fuzzy.structure import search_structure
+
+    with pytest.raises(ValueError, match=match):
+        search_structure(PTS, UnevenPartition.geometric(k=2, u_max_m=5.0), weights=weights)

@@ -69,7 +69,7 @@ def test_project_peaks__two_peaks_and_bad_gaps() -> None:
         ValueError, match=r"min_gap_m must be in \(0, 0.5\] for these 3 peaks, got 0.6"
     ):
         project_peaks([0.0, 0.2, 1.0], 0.6)
-    with pytest.raises(ValueError, match=r"min_gap_m must be in \(0, 0.5\]"):
+    with pytest.raises(ValueError, match=r"min_gap_m must be a finite number > 0, got 0\.0"):
         project_peaks([0.0, 0.2, 1.0], 0.0)
     with pytest.raises(ValueError, match=r"1-D, finite, with n >= 2, got shape \(1,\)"):
         project_peaks([0.0], 0.1)

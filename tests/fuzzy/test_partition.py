@@ -165,3 +165,23 @@ def test_locate__both_paths_are_exercised() -> None:
 def test_memberships__tiny_gaps() -> None:
     part = TriangularPartition(np.array([0.0, 1e-6, 2e-6, 3e-6, 10.0]))
     np.testing.assert_allclose(part.memberships(2.5e-6), [0.0, 0.0, 0.5, 0.5, 0.0], atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("peaks", "match"),
+    [
+        ([0.0, 1e-310, 1.0], r"at least 1e-12 of their span \(1 m\) apart, got 1e-310 after 0\.0"),
+        ([0.0, 5e-13, 1.0], r"at least 1e-12 of their span \(1 m\) apart, got 5e-13 after 0\.0"),
+        ([-1e308, 1e308], r"peaks_m must be finite and within ±1e\+09 m"),
+        ([0.0, np.nan], r"peaks_m must be finite and within ±1e\+09 m"),
+    ],
+)
+def test_triangular_partition__refuses_peaks_it_cannot_resolve(
+    peaks: list[float], match: str
+) -> None:
+    """Was: OverflowError "cannot convert float infinity to integer" (a 1e-310 m gap) and
+    "cannot convert float NaN to integer" with overflow warnings (peaks at ±1e308 m)."""
+    with pytest.raises(ValueError, match=match):
+        TriangularPartition(np.array(peaks))
+    TriangularPartition(np.array([0.0, 1e-12, 1.0]))  # 1e-12 of the span: accepted
+    TriangularPartition(np.array([-1e9, 1e9]))

@@ -152,9 +152,13 @@ def test_sample_shares__raw_and_area_weights() -> None:
         ({"max_parameters": 20.5}, TypeError, "max_parameters must be"),
         ({"target_rmse_m": 0.0}, ValueError, "target_rmse_m must be"),
         ({"target_rmse_m": float("inf")}, ValueError, "target_rmse_m must be"),
-        ({"weights": np.ones(3)}, ValueError, "weights must be 10 finite values"),
+        ({"weights": np.ones(3)}, ValueError, r"weights must be 10 values \(one per point\)"),
         ({"weights": np.zeros(10)}, TrainingError, "no training point with a weight > 0"),
-        ({"score_weights": -np.ones(10)}, ValueError, "score_weights must be 10 finite"),
+        (
+            {"score_weights": -np.ones(10)},
+            ValueError,
+            "score_weights must be finite and >= 0, got 10 of",
+        ),
         ({"ridge": 0.0}, ValueError, "ridge must be"),
     ],
 )

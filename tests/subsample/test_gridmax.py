@@ -121,3 +121,19 @@ def test_grid_max_subsample__rejects_bad_input(
     args: dict[str, object] = {"points_m": np.zeros((4, 3))} | kwargs
     with pytest.raises(error, match=match):
         grid_max_subsample(**args)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("cell_m", "cells"), [(1e-9, r"2e\+20"), (1e-310, "inf"), (1e-3, r"2e\+08")]
+)
+def test_grid_cell_counts__refuses_a_grid_too_fine(cell_m: float, cells: str) -> None:
+    """Was: grid_cell_counts(1e-12) returned (19999999980000, 9999999990000), and
+    grid_max_subsample(cell_m=1e-9) failed in numpy ("Maximum allowed dimension exceeded")."""
+    match = (
+        rf"^cell_m = {cell_m:g} m gives {cells} grid-max cells over the universe; at most 5e\+07"
+    )
+    with pytest.raises(ValueError, match=match):
+        grid_cell_counts(cell_m)
+    with pytest.raises(ValueError, match=match):
+        grid_max_subsample(np.zeros((5, 3)), cell_m=cell_m)
+    assert grid_cell_counts(0.0025) == (8000, 4000)  # 3.2e7 cells: accepted

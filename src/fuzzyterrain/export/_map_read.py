@@ -11,7 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._files import checked_path, existing_input
-from fuzzyterrain._limits import MAX_COORDINATE_M
+from fuzzyterrain._limits import MAX_COORDINATE_M, MIN_PEAK_GAP_M
 from fuzzyterrain.errors import MapFormatError
 from fuzzyterrain.export._json_fields import describe, integer, list_of, number, numbers, read_json
 from fuzzyterrain.export._map_v2 import frame_from_json, layers_from_json
@@ -29,8 +29,6 @@ FRAME_V1 = "X right, Y forward, Z up; origin at the scanner's optical centre; me
 MAX_PEAK_M = MAX_COORDINATE_M
 """Largest ``|peak|`` accepted in a file: that of a point's coordinate (a map in UTM coordinates,
 northings up to 1e7 m, is read back)."""
-MIN_PEAK_GAP_M = 1e-9
-"""Smallest distance between adjacent peaks accepted in a file."""
 
 
 def _reliability_partition(data: dict[str, Any], part: UnevenPartition) -> UnevenPartition:

@@ -102,7 +102,11 @@ def project_peaks(peaks_m: ArrayLike, min_gap_m: float) -> NDArray[np.float64]:
         raise ValueError(msg)
     n = p.size
     span = float(p[-1] - p[0])
-    if not (math.isfinite(min_gap_m) and min_gap_m > 0 and (n - 1) * min_gap_m <= span):
+    if not span > 0:
+        msg = f"peaks_m must end above where they start (the ends are kept), got {p.tolist()}."
+        raise ValueError(msg)
+    min_gap_m = Real(lo=0.0, lo_open=True).check("min_gap_m", min_gap_m)
+    if not (n - 1) * min_gap_m <= span:
         msg = (
             f"min_gap_m must be in (0, {span / (n - 1):g}] for these {n} peaks, got {min_gap_m!r}."
         )
@@ -135,6 +139,9 @@ def peak_gradient(
     grad_y : (n_y,) float64
         ``∂E/∂g`` for the y peaks, m.
     """
+    if not isinstance(surface, SugenoSurface):
+        msg = f"surface must be a SugenoSurface, got {type(surface).__name__}."
+        raise TypeError(msg)
     pts = validate_points(points_m)
     part = surface.partition
     pts = pts[part.contains(pts[:, 0], pts[:, 1])]

@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import integer, real
-from fuzzyterrain._limits import MAX_U_MAX_M, MIN_U_MAX_M
+from fuzzyterrain._limits import MAX_COORDINATE_M, MAX_U_MAX_M, MIN_U_MAX_M
 
 __all__ = [
     "MAX_RULES",
@@ -31,6 +31,7 @@ __all__ = [
 ]
 
 _LUT_SIZE_MAX = 1 << 18
+_MIN_GAP_RATIO = 1e-12  # the closest peaks, as a share of the span (uneven_peaks: >= 1.5e-11)
 MAX_RULES = 2500
 """Largest rule grid accepted (the dense normal matrix alone takes 50 MB at this size)."""
 MAX_SPACING_RATIO = 1e9
@@ -100,18 +101,28 @@ class TriangularPartition:
         if peaks.ndim != 1 or peaks.size < 2:
             msg = f"peaks_m must be a 1-D list of at least 2 peaks, got shape {peaks.shape}."
             raise ValueError(msg)
-        if not np.all(np.isfinite(peaks)):
-            msg = f"peaks_m must be finite, got {peaks.tolist()}."
+        if not np.all(np.abs(peaks) <= MAX_COORDINATE_M):  # NaN compares False
+            msg = (
+                f"peaks_m must be finite and within ±{MAX_COORDINATE_M:g} m, got {peaks.tolist()}."
+            )
             raise ValueError(msg)
         if not np.all(np.diff(peaks) > 0):
             msg = f"peaks_m must be strictly increasing, got {peaks.tolist()}."
+            raise ValueError(msg)
+        span = float(peaks[-1] - peaks[0])
+        if np.diff(peaks).min() < _MIN_GAP_RATIO * span:  # 1 / gap would lose all precision
+            i = int(np.argmin(np.diff(peaks)))
+            msg = (
+                f"peaks_m must be at least {_MIN_GAP_RATIO:g} of their span ({span:g} m) apart, "
+                f"got {float(peaks[i + 1])!r} after {float(peaks[i])!r}."
+            )
             raise ValueError(msg)
         peaks.setflags(write=False)
         object.__setattr__(self, "peaks_m", peaks)
         # Lookup table from a uniform bin to the interval holding the bin's left edge; bins are no
         # wider than the narrowest interval, so one comparison corrects the estimate (O(1)/point).
-        span = float(peaks[-1] - peaks[0])
-        n_bins = math.ceil(2 * span / float(np.diff(peaks).min())) + 1
+        bins = 2 * span / float(np.diff(peaks).min())  # inf for a gap of 1e-310 m
+        n_bins = math.ceil(bins) + 1 if bins < _LUT_SIZE_MAX else _LUT_SIZE_MAX + 1
         if not n_bins <= _LUT_SIZE_MAX:  # very uneven peaks: exact binary search instead
             object.__setattr__(self, "_lut", None)
             object.__setattr__(self, "_inv_h", 0.0)

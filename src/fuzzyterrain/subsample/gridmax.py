@@ -21,13 +21,15 @@ from numpy.typing import ArrayLike
 from fuzzyterrain._constraints import Real
 from fuzzyterrain.subsample.result import Subsample
 
-__all__ = ["DEFAULT_BOUNDS_M", "grid_cell_counts", "grid_max_subsample"]
+__all__ = ["DEFAULT_BOUNDS_M", "MAX_GRID_CELLS", "grid_cell_counts", "grid_max_subsample"]
 
 logger = logging.getLogger(__name__)
 
 DEFAULT_BOUNDS_M: tuple[float, float, float, float] = (-10.0, 10.0, 0.0, 10.0)
 """The paper's universe ``(x_min, x_max, y_min, y_max)``: 20 m × 10 m ahead of the sensor."""
 
+MAX_GRID_CELLS = 5e7
+"""Most grid-max cells accepted (their top elevations alone take 400 MB)."""
 _CELL = Real(lo=0.0, lo_open=True)
 _CELL_ROUNDING = 1e-9  # a span within this fraction of a whole number of cells is that number
 
@@ -71,7 +73,16 @@ def grid_cell_counts(
     counts = []
     for span in (x1 - x0, y1 - y0):
         q = span / cell
+        if not q <= MAX_GRID_CELLS:  # inf: a denormal cell
+            break
         counts.append(max(1, math.ceil(q - _CELL_ROUNDING * max(1.0, q))))
+    if len(counts) < 2 or counts[0] * counts[1] > MAX_GRID_CELLS:
+        n = ((x1 - x0) / cell) * ((y1 - y0) / cell)
+        msg = (
+            f"cell_m = {cell:g} m gives {n:.3g} grid-max cells over the universe; at most "
+            f"{MAX_GRID_CELLS:.0e} are supported (use a larger value)."
+        )
+        raise ValueError(msg)
     return counts[0], counts[1]
 
 
