@@ -189,3 +189,75 @@ def test_search_structure__weights_messages_say_what_is_wrong(
 
     with pytest.raises(ValueError, match=match):
         search_structure(PTS, UnevenPartition.geometric(k=2, u_max_m=5.0), weights=weights)
+
+
+def test_simulation_helpers__refuse_bad_arguments_by_name() -> None:
+    """Was: numpy's "SeedSequence expects int", "'<=' not supported between 'float' and 'str'",
+    ufunc 'sin' TypeError, "'str' object is not callable", "cannot reshape array of size 7"."""
+    from fuzzyterrain.simulate import (
+        Rock,
+        beam_directions,
+        make_terrain,
+        obstacle_to_dict,
+        place_obstacle,
+        scan_time_s,
+        simulate_scan,
+    )
+
+    cases: list[tuple[Callable[[], object], type[Exception], str]] = [
+        (lambda: make_terrain(seed="a"), TypeError, r"^seed must be an int in \[0, 2\*\*63 - 1\]"),  # type: ignore[arg-type]
+        (lambda: make_terrain(seed=-1), ValueError, r"^seed must be an int in \[0, 2\*\*63 - 1\]"),
+        (lambda: make_terrain("cfg"), TypeError, r"^config must be a TerrainConfig or None"),  # type: ignore[arg-type]
+        (lambda: simulate_scan("cfg"), TypeError, r"^config must be a SimulationConfig or None"),  # type: ignore[arg-type]
+        (lambda: scan_time_s("a"), TypeError, r"^dpsi_deg must be a finite number, got 'a'"),  # type: ignore[arg-type]
+        (
+            lambda: beam_directions(np.zeros((2, 2)), np.zeros(3)),
+            ValueError,
+            r"^phi_rad must be a 1-D",
+        ),
+        (
+            lambda: place_obstacle(Rock(x_m=1, y_m=2), "f"),
+            TypeError,
+            r"^ground_z_m must be a function",
+        ),  # type: ignore[arg-type]
+        (
+            lambda: place_obstacle(Rock(x_m=1, y_m=2), lambda x, y: np.zeros(7)),
+            ValueError,
+            r"^ground_z_m\(x, y\) must return one height, got float64 \(7,\)",
+        ),
+        (
+            lambda: obstacle_to_dict("r"),
+            TypeError,
+            r"^obstacle must be a Person, Rock or TreeTrunk",
+        ),  # type: ignore[arg-type]
+    ]
+    for call, error, match in cases:
+        with pytest.raises(error, match=match):
+            call()
+    assert place_obstacle(Rock(x_m=1, y_m=2), lambda x, y: np.float32(-1.5)).base_z_m == -1.5
+
+
+def test_check_grid__names_a_layer_or_step_that_is_no_number() -> None:
+    """Was: ``step_m=np.float32(0.5)`` refused as "must be a finite number > 0, got 0.5",
+    ``step_m=True`` taken as 1, string axes a numpy UFuncTypeError, string layers written."""
+    import dataclasses
+
+    from fuzzyterrain.export.geotiff import band_names, raster_bands
+    from fuzzyterrain.export.grid import check_grid, sample_grid
+
+    grid = sample_grid(_map(), step_m=1.0)
+    check_grid(dataclasses.replace(grid, step_m=np.float32(1.0)))  # type: ignore[arg-type]
+    cases: list[tuple[dict[str, object], str]] = [
+        ({"step_m": True}, r"^grid.step_m must be a finite number > 0, got True \(bool\)"),
+        ({"x_m": grid.x_m.astype(str)}, r"^grid.x_m must be a numpy array of real numbers, got <U"),
+        ({"x_m": list(grid.x_m)}, r"^grid.x_m must be a numpy array of real numbers, got list"),
+        ({"elevation_m": grid.elevation_m.astype(str)}, r"^grid.elevation_m must be a numpy array"),
+    ]
+    for change, match in cases:
+        with pytest.raises(TypeError, match=match):
+            check_grid(dataclasses.replace(grid, **change))  # type: ignore[arg-type]
+    for call in (band_names, raster_bands):
+        with pytest.raises(
+            TypeError, match=r"^grid must be a MapGrid \(see sample_grid\), got str"
+        ):
+            call("g")  # type: ignore[arg-type]

@@ -167,9 +167,16 @@ def test_axis_reference_m__known_answers(lo: float, hi: float, reference: float)
     assert axis_reference_m(lo, hi) == reference
 
 
-@pytest.mark.parametrize(("lo", "hi"), [(1.0, 0.0), (math.nan, 1.0), (0.0, math.inf)])
-def test_axis_reference_m__bad_ends(lo: float, hi: float) -> None:
-    with pytest.raises(ValueError, match=r"axis ends must be finite with lo_m <= hi_m"):
+@pytest.mark.parametrize(
+    ("lo", "hi", "match"),
+    [
+        (1.0, 0.0, r"^the axis ends must have lo_m <= hi_m, got 1.0, 0.0\.$"),
+        (math.nan, 1.0, r"^lo_m must be a finite number >= -1e\+09 and <= 1e\+09, got nan\.$"),
+        (0.0, math.inf, r"^hi_m must be a finite number >= -1e\+09 and <= 1e\+09, got inf\.$"),
+    ],
+)
+def test_axis_reference_m__bad_ends(lo: float, hi: float, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
         axis_reference_m(lo, hi)
 
 
@@ -190,4 +197,15 @@ def test_plot_map__writes_a_png_and_bad_arguments_leave_no_file(tmp_path: Path) 
         plot_map(tmp_path / "map.png", grid, title=1)  # type: ignore[arg-type]
     with pytest.raises(TypeError, match=r"path must be a path \(str or os\.PathLike\)"):
         plot_map(None, grid)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"plot path must end in one of \['.png'\]"):
+        plot_map(tmp_path / "out.xyz", grid)  # was: a PNG written under the .xyz name
     assert list(tmp_path.iterdir()) == []
+
+
+def test_axis_reference_m__refuses_ends_beyond_any_coordinate() -> None:
+    """Was: OverflowError "cannot convert float infinity to integer" for ±1e308."""
+    with pytest.raises(ValueError, match=r"^lo_m must be a finite number >= -1e\+09"):
+        axis_reference_m(-1e308, 1e308)
+    with pytest.raises(ValueError, match=r"lo_m <= hi_m"):
+        axis_reference_m(2.0, 1.0)
+    assert axis_reference_m(515_372.0, 515_400.0) == 515_300.0

@@ -66,11 +66,13 @@ def geotiff_available() -> bool:
 
 def band_names(grid: MapGrid) -> tuple[str, ...]:
     """The band descriptions: :data:`BAND_NAMES`, then the grid's extra layers by name."""
+    check_grid(grid)
     return (*BAND_NAMES, *(g.name for g in grid.extra))
 
 
 def raster_bands(grid: MapGrid) -> NDArray[np.float32]:
     """Every layer as a ``(n_layers, n_y, n_x)`` float32 array, row 0 = largest ``y``."""
+    check_grid(grid)
     layers = [g.values for g in grid.layers.values()]
     return np.stack([np.asarray(a, dtype=np.float32).T[::-1, :] for a in layers])
 

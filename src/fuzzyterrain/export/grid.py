@@ -13,7 +13,7 @@ from types import MappingProxyType
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain._checks import spacing
+from fuzzyterrain._checks import real, spacing
 from fuzzyterrain._files import atomic_file, checked_path
 from fuzzyterrain.fuzzy.partition import UnevenPartition, checked_partition
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
@@ -179,12 +179,10 @@ def check_grid(grid: object) -> MapGrid:
     if not isinstance(grid, MapGrid):
         msg = f"grid must be a MapGrid (see sample_grid), got {type(grid).__name__}."
         raise TypeError(msg)
-    step = grid.step_m
-    if not (isinstance(step, int | float) and math.isfinite(step) and step > 0):
-        msg = f"grid.step_m must be a finite number > 0, got {step!r}."
-        raise ValueError(msg)
+    step = real("grid.step_m", grid.step_m, lo=0.0, lo_open=True)
+    sizes = []
     for name in ("x_m", "y_m"):
-        axis = np.asarray(getattr(grid, name))
+        axis = _numeric(f"grid.{name}", getattr(grid, name))
         if axis.ndim != 1 or axis.size < 2:
             msg = f"grid.{name} must have shape (n,) with n >= 2, got {axis.shape}."
             raise ValueError(msg)
@@ -192,9 +190,10 @@ def check_grid(grid: object) -> MapGrid:
         if not (np.all(np.isfinite(axis)) and np.allclose(d, step, rtol=_STEP_RTOL, atol=0.0)):
             msg = f"grid.{name} must be finite and equally spaced by step_m = {step:g} m."
             raise ValueError(msg)
-    shape = (grid.x_m.size, grid.y_m.size)
+        sizes.append(axis.size)
+    shape = (sizes[0], sizes[1])
     for name in ("elevation_m", "reliability", "masked_elevation_m"):
-        got = np.shape(getattr(grid, name))
+        got = np.shape(_numeric(f"grid.{name}", getattr(grid, name)))
         if got != shape:
             msg = f"grid.{name} must have shape (n_x, n_y) = {shape}, got {got}."
             raise ValueError(msg)
@@ -206,7 +205,7 @@ def check_grid(grid: object) -> MapGrid:
         raise ValueError(msg)
     for g in grid.extra:
         check_layer_name(g.name)
-        if np.shape(g.values) != shape:
+        if np.shape(_numeric(f"grid layer {g.name!r}", g.values)) != shape:
             got = np.shape(g.values)
             msg = f"grid layer {g.name!r} must have shape (n_x, n_y) = {shape}, got {got}."
             raise ValueError(msg)
@@ -214,3 +213,11 @@ def check_grid(grid: object) -> MapGrid:
         msg = f"grid.frame must be a MapFrame, got {type(grid.frame).__name__}."
         raise TypeError(msg)
     return grid
+
+
+def _numeric(name: str, values: object) -> NDArray[np.float64]:
+    if not isinstance(values, np.ndarray) or values.dtype.kind not in "fiu":
+        got = values.dtype if isinstance(values, np.ndarray) else type(values).__name__
+        msg = f"{name} must be a numpy array of real numbers, got {got}."
+        raise TypeError(msg)
+    return values.astype(np.float64, copy=False)

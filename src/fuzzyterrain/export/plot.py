@@ -16,8 +16,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain._files import atomic_file, checked_path
+from fuzzyterrain._checks import real
+from fuzzyterrain._files import atomic_file
+from fuzzyterrain._limits import MAX_COORDINATE_M
 from fuzzyterrain.errors import FuzzyTerrainError
+from fuzzyterrain.export._common import check_path
 from fuzzyterrain.export.grid import MapGrid, check_grid
 
 if TYPE_CHECKING:
@@ -65,12 +68,15 @@ def axis_reference_m(lo_m: float, hi_m: float) -> float:
 
     Raises
     ------
-    ValueError
-        If the ends are not finite numbers with ``lo_m <= hi_m``.
+    TypeError, ValueError
+        If the ends are not numbers within ``±MAX_COORDINATE_M`` with ``lo_m <= hi_m``.
     """
-    lo, hi = float(lo_m), float(hi_m)
-    if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
-        msg = f"the axis ends must be finite with lo_m <= hi_m, got {lo_m!r}, {hi_m!r}."
+    lo, hi = (
+        real("lo_m", lo_m, lo=-MAX_COORDINATE_M, hi=MAX_COORDINATE_M),
+        real("hi_m", hi_m, lo=-MAX_COORDINATE_M, hi=MAX_COORDINATE_M),
+    )
+    if not lo <= hi:
+        msg = f"the axis ends must have lo_m <= hi_m, got {lo_m!r}, {hi_m!r}."
         raise ValueError(msg)
     if max(abs(lo), abs(hi)) < LOCAL_LIMIT_M:
         return 0.0
@@ -244,10 +250,14 @@ def plot_map(path: str | os.PathLike[str], grid: MapGrid, *, title: str = "") ->
     ------
     TypeError
         If ``path`` is not a path; otherwise as :func:`map_figure`.
-    FuzzyTerrainError, ValueError
+    ValueError
+        If ``path`` does not end in ``.png``; otherwise as :func:`map_figure`.
+    FileNotFoundError
+        If its folder does not exist.
+    FuzzyTerrainError
         As :func:`map_figure`.
     """
-    p = checked_path("path", path)
+    p = check_path(path, (".png",), "plot")
     fig = map_figure(grid, title=title)
     import matplotlib.pyplot as plt
 

@@ -243,9 +243,17 @@ def place_obstacle(
     Obstacle
         A copy with every placement field set.
     """
+    _check_obstacle(obstacle)
+    if not callable(ground_z_m):
+        msg = f"ground_z_m must be a function (x, y) -> z, got {type(ground_z_m).__name__}."
+        raise TypeError(msg)
     out = obstacle
     if out.base_z_m is None:
-        z = float(np.asarray(ground_z_m(out.x_m, out.y_m)).reshape(()))
+        ground = np.asarray(ground_z_m(out.x_m, out.y_m))
+        if ground.size != 1 or ground.dtype.kind not in "fiu":
+            msg = f"ground_z_m(x, y) must return one height, got {ground.dtype} {ground.shape}."
+            raise ValueError(msg)
+        z = float(ground.reshape(()))
         if not math.isfinite(z):
             msg = f"{out.kind} at XY ({out.x_m:g}, {out.y_m:g}) m lies outside the terrain."
             raise ValueError(msg)
@@ -257,6 +265,7 @@ def place_obstacle(
 
 def obstacle_to_dict(obstacle: Obstacle) -> dict[str, Any]:
     """A JSON-ready dict: ``{"kind": ..., <field>: <value>, ...}``."""
+    _check_obstacle(obstacle)
     out: dict[str, Any] = {"kind": obstacle.kind}
     out.update({f.name: getattr(obstacle, f.name) for f in fields(obstacle)})
     return out
@@ -300,3 +309,9 @@ def footprint_mask(
         for solid in obstacle.solids():
             out |= solid.footprint(x, y, margin_m)
     return out
+
+
+def _check_obstacle(obstacle: object) -> None:
+    if not isinstance(obstacle, Person | Rock | TreeTrunk):
+        msg = f"obstacle must be a Person, Rock or TreeTrunk, got {type(obstacle).__name__}."
+        raise TypeError(msg)

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._checks import checked_field, validate_fields
+from fuzzyterrain._checks import checked_field, real, validate_fields
 from fuzzyterrain._constraints import Real
 from fuzzyterrain._limits import DEFAULT_DPSI_DEG, DPSI_MAX_DEG, DPSI_MIN_DEG
 
@@ -72,6 +72,7 @@ def scan_time_s(dpsi_deg: float, n_lines: int | None = None) -> float:
     float
         Seconds; reproduces the paper's 1.54 s, 12.43 s and 95.75 s for the full field.
     """
+    dpsi_deg = real("dpsi_deg", dpsi_deg)
     if not DPSI_MIN_DEG - 1e-12 <= dpsi_deg <= DPSI_MAX_DEG + 1e-12:
         msg = f"dpsi_deg must be in [{DPSI_MIN_DEG}, {DPSI_MAX_DEG}] degrees, got {dpsi_deg!r}."
         raise ValueError(msg)
@@ -197,6 +198,7 @@ def beam_directions(
     (n_psi * n_phi, 3) float64
         ``(sin phi, cos phi cos psi, cos phi sin psi)`` in row-major (line, beam) order.
     """
+    phi_rad, psi_rad = _angle_axis("phi_rad", phi_rad), _angle_axis("psi_rad", psi_rad)
     sp, cp = np.sin(phi_rad)[None, :], np.cos(phi_rad)[None, :]
     cs, ss = np.cos(psi_rad)[:, None], np.sin(psi_rad)[:, None]
     out = np.empty((psi_rad.size, phi_rad.size, 3), dtype=np.float64)
@@ -204,3 +206,11 @@ def beam_directions(
     out[..., 1] = cp * cs
     out[..., 2] = cp * ss
     return out.reshape(-1, 3)
+
+
+def _angle_axis(name: str, values: ArrayLike) -> NDArray[np.float64]:
+    arr = np.asarray(values)
+    if arr.ndim != 1 or arr.dtype.kind not in "fiu" or not np.all(np.isfinite(arr)):
+        msg = f"{name} must be a 1-D array of finite angles (rad), got {arr.dtype} {arr.shape}."
+        raise ValueError(msg)
+    return arr.astype(np.float64, copy=False)

@@ -140,6 +140,9 @@ def simulate_scan(config: SimulationConfig | None = None) -> tuple[RangeScan, Gr
     truth : GroundTruth
         Terrain, placed obstacles, per-beam surface ids and the simulation info.
     """
+    if config is not None and not isinstance(config, SimulationConfig):
+        msg = f"config must be a SimulationConfig or None, got {type(config).__name__}."
+        raise TypeError(msg)
     cfg = config if config is not None else SimulationConfig()
     sc = cfg.scanner
     seed = _resolve_seed(cfg.seed)

@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._checks import checked_field, validate_fields
-from fuzzyterrain._constraints import Integer, Real, TupleOf
+from fuzzyterrain._constraints import Integer, Real, Seed, TupleOf
 from fuzzyterrain.simulate.heightfield import HeightField
 
 __all__ = ["TerrainConfig", "make_terrain"]
@@ -256,9 +256,12 @@ def make_terrain(
     HeightField
         ``(n, n)`` nodes with ``n = 2 half_extent_m / cell_m + 1``.
     """
+    if config is not None and not isinstance(config, TerrainConfig):
+        msg = f"config must be a TerrainConfig or None, got {type(config).__name__}."
+        raise TypeError(msg)
     cfg = config if config is not None else TerrainConfig()
     _POSITIVE.check("sensor_height_m", sensor_height_m)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(Seed().check("seed", seed))
     relief_rng, rough_rng, rock_rng = rng.spawn(3)
     half = round(cfg.half_extent_m / cfg.cell_m)
     axis = cfg.cell_m * np.arange(-half, half + 1, dtype=np.float64)
