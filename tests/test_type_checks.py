@@ -261,3 +261,54 @@ def test_check_grid__names_a_layer_or_step_that_is_no_number() -> None:
             TypeError, match=r"^grid must be a MapGrid \(see sample_grid\), got str"
         ):
             call("g")  # type: ignore[arg-type]
+
+
+def test_small_helpers__validate_what_they_were_given() -> None:
+    """Was: a step of 0.0 after update_step(increase_rate=0), StepState(-1.0) and ("a")
+    accepted, choose_smoothing(refine_steps=-1) and fit_first_order_anfis(window=0) accepted,
+    uneven_peaks(symmetric="no") taken as True, occupancy_grid dropping NaN points silently."""
+    from fuzzyterrain.baselines.anfis_first_order import fit_first_order_anfis
+    from fuzzyterrain.fuzzy.normal_equations import NormalEquations
+    from fuzzyterrain.fuzzy.partition import uneven_peaks
+    from fuzzyterrain.fuzzy.selection import choose_smoothing
+    from fuzzyterrain.fuzzy.step_rule import StepState, update_step
+
+    u = UnevenPartition.geometric(k=2, u_max_m=5.0)
+    errors = [1.0, 0.9, 0.8, 0.7, 0.6]
+    cases: list[tuple[Callable[[], object], type[Exception], str]] = [
+        (
+            lambda: update_step(errors, StepState(0.01), increase_rate=0),
+            ValueError,
+            r"^increase_rate",
+        ),
+        (lambda: update_step(errors, "s"), TypeError, r"^state must be a StepState, got str"),  # type: ignore[arg-type]
+        (lambda: update_step([1.0, np.nan], StepState(0.01)), ValueError, r"^errors must be a 1-D"),
+        (lambda: StepState(-1.0), ValueError, r"^step must be a finite number > 0, got -1\.0"),
+        (lambda: StepState("a"), TypeError, r"^step must be a finite number > 0, got 'a'"),  # type: ignore[arg-type]
+        (lambda: StepState(0.1, last_increase=-1), ValueError, r"^last_increase must be"),
+        (
+            lambda: choose_smoothing(
+                NormalEquations.from_points(u, PTS[:, 0], PTS[:, 1], PTS[:, 2]), refine_steps=-1
+            ),
+            ValueError,
+            r"^refine_steps must be an integer >= 0",
+        ),
+        (
+            lambda: fit_first_order_anfis(PTS, window=0),
+            ValueError,
+            r"^window must be an integer >= 1",
+        ),
+        (
+            lambda: uneven_peaks(3, 1.3, 10.0, symmetric="no"),
+            TypeError,
+            r"^symmetric must be a bool",
+        ),  # type: ignore[arg-type]
+        (
+            lambda: occupancy_grid(np.r_[PTS, [[np.nan, 1.0, 0.0]]], u),
+            ValueError,
+            r"^points_m must have finite x, y; 1 of 51 rows",
+        ),
+    ]
+    for call, error, match in cases:
+        with pytest.raises(error, match=match):
+            call()

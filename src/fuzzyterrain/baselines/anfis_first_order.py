@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._checks import integer
 from fuzzyterrain.baselines.gaussian_sugeno import (
     _error_gradient,
     _first_order_consequents,
@@ -245,8 +246,9 @@ def fit_first_order_anfis(
     n_x, n_y = part.shape
     cx, cy = part.x.peaks_m.copy(), part.y.peaks_m.copy()
     sx, sy = initial_sigmas(cx), initial_sigmas(cy)
+    window = integer("window", window, lo=1)
     if tol is not None:
-        has_converged([], tol=tol, window=window)  # validates tol and window
+        has_converged([], tol=tol, window=window)  # validates tol
     val = None if validation_m is None else validate_points(validation_m, name="validation_m")
     if val is not None:
         val = val[part.contains(val[:, 0], val[:, 1])]

@@ -17,6 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import integer, real
 from fuzzyterrain._limits import MAX_COORDINATE_M, MAX_U_MAX_M, MIN_U_MAX_M
+from fuzzyterrain.fuzzy.coordinates import xy_arrays
 
 __all__ = [
     "MAX_RULES",
@@ -27,7 +28,6 @@ __all__ = [
     "UnevenPartition",
     "checked_partition",
     "uneven_peaks",
-    "xy_arrays",
 ]
 
 _LUT_SIZE_MAX = 1 << 18
@@ -63,6 +63,9 @@ def uneven_peaks(k: int, r: float, u_max_m: float, *, symmetric: bool) -> NDArra
         Strictly increasing peaks.
     """
     k = integer("k", k, lo=1, hi=1000)
+    if not isinstance(symmetric, bool | np.bool_):
+        msg = f"symmetric must be a bool, got {symmetric!r} ({type(symmetric).__name__})."
+        raise TypeError(msg)
     r = real("r (expansion ratio)", r, lo=1.0, lo_open=True)
     r_max = 10.0 ** (math.log10(MAX_SPACING_RATIO) / max(k - 1, 1))
     if r > r_max:
@@ -294,35 +297,3 @@ def checked_partition(value: object, name: str = "partition") -> UnevenPartition
         msg = f"{name} must be an UnevenPartition, got {type(value).__name__}."
         raise TypeError(msg)
     return value
-
-
-def xy_arrays(
-    x: ArrayLike, y: ArrayLike, *, names: tuple[str, str] = ("x", "y")
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """``x`` and ``y`` as float64 arrays of their broadcast shape (read-only views); ``names``
-    name them in messages.
-
-    Raises
-    ------
-    TypeError
-        If either is not real numbers (a str, bool or object array).
-    ValueError
-        If their shapes do not broadcast to one.
-    """
-    xa, ya = np.asarray(x), np.asarray(y)
-    for name, arr in zip(names, (xa, ya), strict=True):
-        if arr.dtype.kind not in "fiu":
-            what = "coordinates in metres" if names == ("x", "y") else "numbers"
-            msg = f"{name} must be real {what}, got dtype {arr.dtype}."
-            raise TypeError(msg)
-    try:
-        xx, yy = np.broadcast_arrays(
-            xa.astype(np.float64, copy=False), ya.astype(np.float64, copy=False)
-        )
-    except ValueError:
-        msg = (
-            f"{names[0]} and {names[1]} must have shapes that broadcast to one, got {xa.shape} "
-            f"and {ya.shape}."
-        )
-        raise ValueError(msg) from None
-    return xx, yy

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain._checks import real
+from fuzzyterrain._checks import integer, real
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.smoothing_path import SmoothingPath, smoothing_path
 
@@ -87,6 +87,7 @@ def choose_smoothing(
         msg = f"equations must be NormalEquations, got {type(equations).__name__}."
         raise TypeError(msg)
     ridge = real("ridge", ridge, lo=0.0)
+    refine_steps = integer("refine_steps", refine_steps, lo=0)
     if criterion not in CRITERIA:
         msg = f"criterion must be one of {list(CRITERIA)}, got {criterion!r}."
         raise ValueError(msg)

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._constraints import Real
+from fuzzyterrain._constraints import Integer, Real
 
 __all__ = [
     "DEFAULT_DECREASE_RATE",
@@ -49,6 +49,7 @@ _MIN_GAP = 4  # epochs between two changes by the same rule
 _INITIAL_STEP = Real(lo=0.0, lo_open=True)
 _INCREASE_RATE = Real(lo=1.0)
 _DECREASE_RATE = Real(lo=0.0, lo_open=True, hi=1.0)
+_EPOCH = Integer(lo=0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -68,6 +69,11 @@ class StepState:
     step: float
     last_increase: int = 0
     last_decrease: int = 0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "step", _INITIAL_STEP.check("step", self.step))
+        for name in ("last_increase", "last_decrease"):
+            object.__setattr__(self, name, _EPOCH.check(name, getattr(self, name)))
 
 
 def check_step_rates(initial_step: float, increase_rate: float, decrease_rate: float) -> None:
@@ -103,7 +109,15 @@ def update_step(
     StepState
         State for epoch ``i + 1``.
     """
+    if not isinstance(state, StepState):
+        msg = f"state must be a StepState, got {type(state).__name__}."
+        raise TypeError(msg)
+    _INCREASE_RATE.check("increase_rate", increase_rate)
+    _DECREASE_RATE.check("decrease_rate", decrease_rate)
     e = np.asarray(errors, dtype=np.float64)
+    if e.ndim != 1 or not np.all(np.isfinite(e)):
+        msg = f"errors must be a 1-D sequence of finite numbers, got shape {e.shape}."
+        raise ValueError(msg)
     i = e.size - 1
     if i < _MIN_GAP:
         return state

@@ -12,7 +12,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import integer, real
 from fuzzyterrain._limits import DEFAULT_V_MIN
-from fuzzyterrain.fuzzy.partition import UnevenPartition, xy_arrays
+from fuzzyterrain.fuzzy.coordinates import xy_arrays
+from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import CellLocation, SugenoSurface, locate_cells
 from fuzzyterrain.mapping.frame import MapFrame
 from fuzzyterrain.mapping.layers import FunctionLayer, Layer, SurfaceLayer, check_layer_name

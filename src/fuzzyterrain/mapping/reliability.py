@@ -152,6 +152,10 @@ def occupancy_grid(
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
         msg = f"points_m must have shape (n, 2) or (n, 3), got {pts.shape}."
         raise ValueError(msg)
+    if not np.isfinite(pts[:, :2].sum()):  # one pass; as fit_reliability, never dropped silently
+        bad = int(np.count_nonzero(~np.isfinite(pts[:, :2]).all(axis=1)))
+        msg = f"points_m must have finite x, y; {bad} of {len(pts)} rows hold NaN or inf."
+        raise ValueError(msg)
     xc, sx = _centres(partition.x, float(cell_m))
     yc, sy = _centres(partition.y, float(cell_m))
     x, y = pts[:, 0], pts[:, 1]
