@@ -11,7 +11,7 @@ import pytest
 from fuzzyterrain.cli.main import main
 from fuzzyterrain.errors import InputWarning
 from fuzzyterrain.mapping.config import MapConfig
-from fuzzyterrain.mapping.frame import MapFrame, frame_of
+from fuzzyterrain.mapping.frame import MapFrame, frame_of, moved_origin_m
 from fuzzyterrain.mapping.pipeline import build_map
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.readers import read_point_cloud
@@ -75,7 +75,7 @@ def test_build_map__a_far_origin_given_is_the_maps_origin(
     np.testing.assert_array_equal(frame.map_from_input[:3, 3], [-500.0, 0.0, 0.0])
     assert "origin at the input's point X, Y, Z = 500, 0, 0 m" in frame.description
     for origin, words in [
-        ("500,0,0", "the input's coordinates about the origin given (--origin)"),
+        ("500,0,0", "the input's coordinates about their point X, Y, Z = 500, 0, 0 m"),
         ("0,0,0", "origin at the scanner"),
     ]:
         out = tmp_path / origin
@@ -128,3 +128,31 @@ def test_map_cmd__frame_id_and_transform_end_up_in_map_json(tmp_path: Path) -> N
     assert data["frame"]["scanner_origin_input_m"] == [0.0, 0.0, 0.0]
     assert data["frame"]["scanner_origin_m"] == [0.0, 0.0, 1.25]
     assert data["frame"]["map_from_input"] == _SHIFT
+
+
+def test_map__a_far_pcd_viewpoint_is_named_as_the_files_own_origin(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Without --origin the reader moves the points by the file's VIEWPOINT; the CLI line names
+    the point, not --origin (was: "about the origin given (--origin)")."""
+    pts = np.loadtxt(_cloud_file(tmp_path))
+    header = (
+        "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+        f"WIDTH {len(pts)}\nHEIGHT 1\nVIEWPOINT 500 0 0 1 0 0 0\nPOINTS {len(pts)}\nDATA ascii\n"
+    )
+    pcd = tmp_path / "far.pcd"
+    pcd.write_text(header + "\n".join(" ".join(f"{v:g}" for v in p) for p in pts) + "\n")
+    assert main(["map", str(pcd), "--out", str(tmp_path / "o"), "--format", "json"]) == 0
+    out, err = capsys.readouterr()
+    assert "a map uses all points, on their extent, about that origin." in err
+    assert "frame paper, the input's coordinates about their point X, Y, Z = 500, 0, 0 m\n" in out
+    assert "--origin" not in out
+
+
+def test_moved_origin_m__is_the_input_point_mapped_to_zero() -> None:
+    c, s = np.cos(0.5), np.sin(0.5)
+    matrix = np.array([[c, -s, 0, 1.0], [s, c, 0, 2.0], [0, 0, 1, 3.0], [0, 0, 0, 1]])
+    at = moved_origin_m(matrix)
+    assert at is not None
+    np.testing.assert_allclose(matrix[:3, :3] @ at + matrix[:3, 3], 0.0, atol=1e-15)
+    assert moved_origin_m(np.eye(4)) is None

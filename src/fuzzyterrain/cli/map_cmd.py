@@ -102,9 +102,12 @@ _ORIGINS = {
 
 
 def _origin_words(frame: dict[str, Any]) -> str:
-    moved = any(row[3] != 0 for row in frame["map_from_input"][:3])
-    if frame["origin"] == "input" and moved:  # the reader moved the points to --origin
-        return "the input's coordinates about the origin given (--origin)"
+    from fuzzyterrain.mapping.frame import moved_origin_m  # the map is built: imported already
+
+    at = moved_origin_m(frame["map_from_input"])
+    if frame["origin"] == "input" and at is not None:  # moved by --origin or the file's origin
+        xyz = ", ".join(f"{v:g}" for v in at.tolist())
+        return f"the input's coordinates about their point X, Y, Z = {xyz} m"
     return _ORIGINS.get(frame["origin"], frame["origin"])
 
 

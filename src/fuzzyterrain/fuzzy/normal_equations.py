@@ -312,16 +312,17 @@ class NormalEquations:
                     a = np.clip(solve_box_qp(system, rhs, lo - mean, hi - mean) + mean, lo, hi)
         except np.linalg.LinAlgError as exc:
             empty = int(np.count_nonzero(np.diag(self.gram) <= 0))
-            if smoothing > 0:  # the Laplacian, singular on its own, swamps the data's terms
+            if smoothing > 0 and ridge > 0:  # the Laplacian swamps the data's and ridge's terms
                 msg = (
                     f"the least-squares system is numerically singular: the smoothing weight "
                     f"{smoothing:g} is too large for the data ({empty} rules without data); "
                     "use a smaller smoothing weight."
                 )
-            else:
+            else:  # without a ridge, the data (and the Laplacian) leave consequents free
+                also = "" if smoothing > 0 else " or a smoothing weight"
                 msg = (
                     f"the least-squares system is singular ({empty} rules without data); "
-                    "use a ridge or smoothing weight > 0."
+                    f"use a ridge{also} > 0."
                 )
             raise TrainingError(msg) from exc
         return np.asarray(a, dtype=np.float64).reshape(self.partition.shape)

@@ -113,13 +113,12 @@ class MapFrame:
         the scanner)."""
         if self.origin == "scanner":
             return f"{AXES}; origin at the scanner's optical centre; metres"
-        where = ", ".join(f"{v:g}" for v in self.scanner_origin_m.tolist())
+        where = _xyz(self.scanner_origin_m)
         robot = "REP-103 (x forward, y left, z up) " if self.convention == "rep103" else ""
         if self.origin == "transform":
             origin = f"the origin of the {robot}frame of the transform"
-        elif np.any(self.map_from_input[:3, 3] != 0.0):  # the reader moved the points
-            at = -self.map_from_input[:3, :3].T @ self.map_from_input[:3, 3]
-            origin = f"the input's point X, Y, Z = {', '.join(f'{v:g}' for v in at.tolist())} m"
+        elif (at := moved_origin_m(self.map_from_input)) is not None:
+            origin = f"the input's point X, Y, Z = {_xyz(at)} m"
         else:
             origin = "the origin of the input's coordinates"
         return f"{AXES}; origin at {origin} (the scanner at X, Y, Z = {where} m); metres"
@@ -140,6 +139,30 @@ class MapFrame:
             and np.array_equal(self.scanner_origin_m, other.scanner_origin_m)
             and np.array_equal(self.map_from_input, other.map_from_input)
         )
+
+
+def moved_origin_m(map_from_input: ArrayLike) -> NDArray[np.float64] | None:
+    """The input's point at the map's origin when the map frame moves it, else ``None``.
+
+    Parameters
+    ----------
+    map_from_input : array_like, shape (4, 4)
+        The rigid transform from the input's coordinates to the map frame.
+
+    Returns
+    -------
+    ndarray, shape (3,), or None
+        ``−Rᵀ t`` (input coordinates, metres) when the translation ``t`` is not zero: the reader
+        moved the points by the scanner origin it was given (``--origin``, a PCD ``VIEWPOINT``).
+    """
+    matrix = _array("map_from_input", map_from_input, (4, 4))
+    if not np.any(matrix[:3, 3] != 0.0):
+        return None
+    return np.asarray(-matrix[:3, :3].T @ matrix[:3, 3])
+
+
+def _xyz(point: NDArray[np.float64]) -> str:
+    return ", ".join(f"{v:g}" for v in point.tolist())
 
 
 def frame_of(source: Any, *, universe: str) -> MapFrame:
