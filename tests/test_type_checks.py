@@ -62,39 +62,59 @@ def _scan() -> RangeScan:
 
 
 @pytest.mark.parametrize(
-    ("bounds", "match"),
+    ("bounds", "error", "match"),
     [
         (
             (-5.0, 5.0, 0.0),
-            r"bounds_m must be \(x_min, x_max, y_min, y_max\), got \(-5.0, 5.0, 0.0\)",
+            TypeError,
+            r"bounds_m must be 4 numbers \(x_min, x_max, y_min, y_max\), got \(-5.0, 5.0, 0.0\)",
         ),
-        (None, r"bounds_m must be \(x_min, x_max, y_min, y_max\), got None"),
-        ((1.0, 0.0, 0.0, 1.0), r"bounds_m must have x_min <= x_max and y_min <= y_max"),
-        ((0.0, 1.0, np.nan, 1.0), r"bounds_m must be a finite number, got nan"),
+        (None, TypeError, r"bounds_m must be 4 numbers \(x_min, x_max, y_min, y_max\), got None"),
+        ("abcd", TypeError, r"bounds_m must be 4 numbers .*, got 'abcd'"),
+        ((1.0, 0.0, 0.0, 1.0), ValueError, r"bounds_m must have x_min <= x_max and y_min <= y_max"),
+        ((0.0, 1.0, np.nan, 1.0), ValueError, r"bounds_m must be a finite number, got nan"),
     ],
 )
-def test_points_in_box__refuses_bad_bounds(bounds: object, match: str) -> None:
+def test_points_in_box__refuses_bad_bounds(bounds: object, error: type, match: str) -> None:
     """Was: "not enough values to unpack", "'NoneType' object is not iterable", or an empty
     array for reversed or NaN bounds, silently."""
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(error, match=match):
         points_in_box(_scan(), bounds)  # type: ignore[arg-type]
 
 
+def test_points_in_box__bounds_as_an_array_or_degenerate() -> None:
+    """An array of 4 bounds is a rectangle as a tuple is (was refused); a closed degenerate
+    rectangle holds the returns on it."""
+    scan = _scan()
+    box = (-10.0, 10.0, 0.0, 10.0)
+    np.testing.assert_array_equal(points_in_box(scan, np.array(box)), points_in_box(scan, box))  # type: ignore[arg-type]
+    assert points_in_box(scan, box).shape == (20, 3)
+    x, y = points_in_box(scan, box)[0, :2]
+    np.testing.assert_array_equal(points_in_box(scan, (x, x, y, y))[:, :2], [[x, y]])
+
+
 @pytest.mark.parametrize(
-    ("rows", "cols", "match"),
+    ("rows", "cols", "error", "match"),
     [
-        ([4], [0], r"rows must be in \[0, 4\) and cols in \[0, 5\) .* got rows 4\.\.\.4"),
-        ([-1], [0], r"rows must be in \[0, 4\) .* got rows -1\.\.\.-1"),  # was: wrapped around
-        ([0.5], [0], r"rows and cols must be 1-D integer arrays of one length, got float64"),
-        ([0, 1], [0], r"rows and cols must be 1-D integer arrays of one length"),
+        (
+            [4],
+            [0],
+            ValueError,
+            r"rows must be in \[0, 4\) and cols in \[0, 5\) .* got rows 4\.\.\.4",
+        ),
+        ([-1], [0], ValueError, r"rows must be in \[0, 4\) .* got rows -1\.\.\.-1"),  # was: wrapped
+        ([0.5], [0], TypeError, r"rows and cols must be integer arrays, got float64 \(1,\)"),
+        ([0, 1], [0], ValueError, r"rows and cols must be 1-D arrays of one length"),
+        ([[0]], [[0]], ValueError, r"rows and cols must be 1-D arrays of one length"),
     ],
 )
 def test_beam_points__refuses_indices_outside_the_image(
-    rows: list[float], cols: list[int], match: str
+    rows: list[float], cols: list[int], error: type, match: str
 ) -> None:
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(error, match=match):
         beam_points(_scan(), np.array(rows), np.array(cols))
     np.testing.assert_array_equal(beam_points(_scan(), [3], [4]), _scan().points()[-1:])  # type: ignore[arg-type]
+    assert beam_points(_scan(), [], []).shape == (0, 3)  # type: ignore[arg-type]  # [] is float64
 
 
 def _map() -> FuzzyElevationMap:
@@ -143,13 +163,23 @@ def test_trusted__z_and_v_of_one_shape() -> None:
     np.testing.assert_array_equal(_map().trusted(np.zeros(2), np.array([0.0, 1.0])), [False, True])
 
 
-@pytest.mark.parametrize("height", ["abc", None, np.array([1.0, 2.0]), True, np.inf])
-def test_range_scan__sensor_height_is_a_number_or_nan(height: object) -> None:
-    """Was: numpy's "could not convert string to float", or True and inf stored silently."""
+@pytest.mark.parametrize(
+    ("height", "error"),
+    [
+        ("abc", TypeError),
+        (None, TypeError),
+        (np.array([1.0, 2.0]), TypeError),
+        (True, TypeError),
+        (np.inf, ScanFormatError),
+    ],
+)
+def test_range_scan__sensor_height_is_a_number_or_nan(height: object, error: type) -> None:
+    """Was: numpy's "could not convert string to float", or True and inf stored silently; a
+    0-d NaN array (as an .npz holds it) was refused as "must be a finite number, got nan"."""
     rng = np.full((4, 5), 2.0, dtype=np.float32)
-    with pytest.raises(ScanFormatError, match=r"^<array>: sensor_height_m must be a finite number"):
+    with pytest.raises(error, match=r"^<array>: sensor_height_m must be a finite number"):
         RangeScan(rng, np.linspace(-1, 1, 5), np.linspace(-1.2, -0.5, 4), sensor_height_m=height)  # type: ignore[arg-type]
-    for unknown in (np.nan, np.float32(np.nan)):
+    for unknown in (np.nan, np.float32(np.nan), np.array(np.nan)):
         scan = RangeScan(
             rng, np.linspace(-1, 1, 5), np.linspace(-1.2, -0.5, 4), sensor_height_m=unknown
         )  # type: ignore[arg-type]

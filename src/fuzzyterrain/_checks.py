@@ -30,6 +30,7 @@ __all__ = [
     "field_option",
     "integer",
     "real",
+    "rectangle",
     "spacing",
     "validate_fields",
 ]
@@ -99,6 +100,24 @@ def real(
 ) -> float:
     """``Real(lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open).check(name, value)``."""
     return Real(lo, hi, lo_open, hi_open).check(name, value)
+
+
+def rectangle(
+    name: str, value: object, *, closed: bool = False
+) -> tuple[float, float, float, float]:
+    """An axis-aligned rectangle ``(x_min, x_max, y_min, y_max)``: 4 finite numbers (a tuple, a
+    list or an array) with ``x_min < x_max`` and ``y_min < y_max`` (``<=`` when ``closed``: a
+    degenerate rectangle is allowed). Raises TypeError for anything but 4 real numbers, ValueError
+    for NaN, infinities or reversed sides."""
+    expected = f"{name} must be 4 numbers (x_min, x_max, y_min, y_max)"
+    if isinstance(value, str | bytes) or not hasattr(value, "__len__") or len(value) != 4:
+        raise TypeError(f"{expected}, got {value!r}.")
+    x0, x1, y0, y1 = (real(name, v) for v in value)  # TypeError or ValueError, naming the value
+    le = "<=" if closed else "<"
+    if not (x0 <= x1 and y0 <= y1) or (not closed and not (x0 < x1 and y0 < y1)):
+        msg = f"{name} must have x_min {le} x_max and y_min {le} y_max, got {(x0, x1, y0, y1)}."
+        raise ValueError(msg)
+    return (x0, x1, y0, y1)
 
 
 def integer(name: str, value: object, *, lo: int | None = None, hi: int | None = None) -> int:

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._checks import real
+from fuzzyterrain._checks import rectangle
 from fuzzyterrain.fuzzy._structure_fit import AxisLocation, fit_candidate, locate_axis
 from fuzzyterrain.fuzzy.partition import UnevenPartition, uneven_peaks
 
@@ -254,10 +254,7 @@ def sample_shares(
         Shares ``>= 0``.
     """
     t = _xy("train_m", train_m)
-    x0, x1, y0, y1 = (real("bounds_m", b) for b in bounds_m)
-    if not (x0 < x1 and y0 < y1):
-        msg = f"bounds_m must be (x_min, x_max, y_min, y_max) with min < max, got {bounds_m}."
-        raise ValueError(msg)
+    x0, x1, y0, y1 = rectangle("bounds_m", bounds_m)
     side = math.sqrt((x1 - x0) * (y1 - y0) * POINTS_PER_SHARE_CELL / max(t.shape[0], 1))
     nx, ny = max(math.ceil((x1 - x0) / side), 1), max(math.ceil((y1 - y0) / side), 1)
 

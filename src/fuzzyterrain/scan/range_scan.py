@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._checks import real
+from fuzzyterrain._checks import real, rectangle
 from fuzzyterrain.errors import ScanFormatError
 
 __all__ = [
@@ -132,12 +132,16 @@ class RangeScan:
         rng = np.where(valid, raw, np.nan).astype(np.float32)
         rng.setflags(write=False)
         height = self.sensor_height_m
+        if isinstance(height, np.ndarray) and height.ndim == 0:  # as read from an .npz
+            height = height[()]
         if isinstance(height, float | np.floating) and np.isnan(height):  # NaN: unknown
             height = math.nan
         else:
             try:
                 height = real("sensor_height_m", height)
-            except (TypeError, ValueError) as exc:
+            except TypeError as exc:
+                raise TypeError(f"{src}: {str(exc).rstrip('.')}; NaN means unknown.") from None
+            except ValueError as exc:
                 msg = f"{src}: {str(exc).rstrip('.')}; NaN means unknown."
                 raise ScanFormatError(msg) from None
         object.__setattr__(self, "range_m", rng)
@@ -212,13 +216,7 @@ def points_in_box(
         Points in range-image (row-major) order.
     """
     checked_scan(scan)
-    if not isinstance(bounds_m, tuple | list) or len(bounds_m) != 4:
-        msg = f"bounds_m must be (x_min, x_max, y_min, y_max), got {bounds_m!r}."
-        raise ValueError(msg)
-    x0, x1, y0, y1 = (np.float64(real("bounds_m", b)) for b in bounds_m)
-    if not (x0 <= x1 and y0 <= y1):
-        msg = f"bounds_m must have x_min <= x_max and y_min <= y_max, got {bounds_m!r}."
-        raise ValueError(msg)
+    x0, x1, y0, y1 = rectangle("bounds_m", bounds_m, closed=True)
     sin_phi, cos_phi, sin_psi, cos_psi = scan._trig
     r = scan.range_m
     x = r * sin_phi
@@ -266,12 +264,11 @@ def _indices(
     scan: RangeScan, rows: ArrayLike, cols: ArrayLike
 ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
     r, c = np.asarray(rows), np.asarray(cols)
-    if r.dtype.kind not in "iu" or c.dtype.kind not in "iu" or r.shape != c.shape or r.ndim != 1:
-        msg = (
-            f"rows and cols must be 1-D integer arrays of one length, got {r.dtype} {r.shape} "
-            f"and {c.dtype} {c.shape}."
-        )
-        raise ValueError(msg)
+    got = f"got {r.dtype} {r.shape} and {c.dtype} {c.shape}"
+    if r.shape != c.shape or r.ndim != 1:
+        raise ValueError(f"rows and cols must be 1-D arrays of one length, {got}.")
+    if r.size and (r.dtype.kind not in "iu" or c.dtype.kind not in "iu"):  # [] is float64
+        raise TypeError(f"rows and cols must be integer arrays, {got}.")
     n_psi, n_phi = scan.shape
     if r.size and not (r.min() >= 0 and r.max() < n_psi and c.min() >= 0 and c.max() < n_phi):
         msg = (

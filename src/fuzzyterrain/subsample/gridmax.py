@@ -18,6 +18,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
+from fuzzyterrain._checks import rectangle
 from fuzzyterrain._constraints import Real
 from fuzzyterrain.subsample.result import Subsample
 
@@ -32,22 +33,6 @@ MAX_GRID_CELLS = 5e7
 """Most grid-max cells accepted (their top elevations alone take 400 MB)."""
 _CELL = Real(lo=0.0, lo_open=True)
 _CELL_ROUNDING = 1e-9  # a span within this fraction of a whole number of cells is that number
-
-
-def _check_bounds(bounds_m: object) -> tuple[float, float, float, float]:
-    try:
-        b = np.asarray(bounds_m, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        msg = f"bounds_m must be 4 numbers (x_min, x_max, y_min, y_max), got {bounds_m!r}."
-        raise TypeError(msg) from exc
-    if b.shape != (4,) or not np.all(np.isfinite(b)):
-        msg = f"bounds_m must be 4 finite numbers (x_min, x_max, y_min, y_max), got {bounds_m!r}."
-        raise ValueError(msg)
-    x0, x1, y0, y1 = (float(v) for v in b)
-    if not (x0 < x1 and y0 < y1):
-        msg = f"bounds_m must have x_min < x_max and y_min < y_max, got {(x0, x1, y0, y1)}."
-        raise ValueError(msg)
-    return (x0, x1, y0, y1)
 
 
 def grid_cell_counts(
@@ -69,7 +54,7 @@ def grid_cell_counts(
         as that number (so 20 m / 0.1 m gives 200, not 201).
     """
     cell = _CELL.check("cell_m", cell_m)
-    x0, x1, y0, y1 = _check_bounds(bounds_m)
+    x0, x1, y0, y1 = rectangle("bounds_m", bounds_m)
     counts = []
     for span in (x1 - x0, y1 - y0):
         q = span / cell
@@ -116,7 +101,7 @@ def grid_max_subsample(
         If ``points_m`` does not end in an axis of 3, or ``cell_m`` / ``bounds_m`` are invalid.
     """
     cell = _CELL.check("cell_m", cell_m)
-    x0, x1, y0, y1 = _check_bounds(bounds_m)
+    x0, x1, y0, y1 = rectangle("bounds_m", bounds_m)
     n_x, n_y = grid_cell_counts(cell, (x0, x1, y0, y1))
     pts = np.asarray(points_m, dtype=np.float64)
     if pts.ndim < 2 or pts.shape[-1] != 3:
