@@ -110,9 +110,13 @@ def rectangle(
     degenerate rectangle is allowed). Raises TypeError for anything but 4 real numbers, ValueError
     for NaN, infinities or reversed sides."""
     expected = f"{name} must be 4 numbers (x_min, x_max, y_min, y_max)"
-    if isinstance(value, str | bytes) or not hasattr(value, "__len__") or len(value) != 4:
+    try:  # a 0-d array is Iterable but does not iterate
+        items = None if isinstance(value, str | bytes) else list(value)  # type: ignore[call-overload]
+    except TypeError:
+        items = None
+    if items is None or len(items) != 4:
         raise TypeError(f"{expected}, got {value!r}.")
-    x0, x1, y0, y1 = (real(name, v) for v in value)  # TypeError or ValueError, naming the value
+    x0, x1, y0, y1 = (real(name, v) for v in items)  # TypeError or ValueError, naming the value
     le = "<=" if closed else "<"
     if not (x0 <= x1 and y0 <= y1) or (not closed and not (x0 < x1 and y0 < y1)):
         msg = f"{name} must have x_min {le} x_max and y_min {le} y_max, got {(x0, x1, y0, y1)}."
