@@ -243,7 +243,17 @@ def test_simulation_helpers__refuse_bad_arguments_by_name() -> None:
         (
             lambda: beam_directions(np.zeros((2, 2)), np.zeros(3)),
             ValueError,
-            r"^phi_rad must be a 1-D",
+            r"^phi_rad must be a 1-D array of angles \(rad\), got shape \(2, 2\)",
+        ),
+        (
+            lambda: beam_directions(np.zeros(2), np.array([0.0, np.nan])),
+            ValueError,
+            r"^psi_rad must be finite, got 1 of 2 NaN or infinite\.$",
+        ),
+        (
+            lambda: beam_directions(np.array(["a"]), np.zeros(2)),
+            TypeError,
+            r"^phi_rad must be real numbers \(angles, rad\), got dtype <U1",
         ),
         (
             lambda: place_obstacle(Rock(x_m=1, y_m=2), "f"),
@@ -301,7 +311,7 @@ def test_small_helpers__validate_what_they_were_given() -> None:
     from fuzzyterrain.fuzzy.normal_equations import NormalEquations
     from fuzzyterrain.fuzzy.partition import uneven_peaks
     from fuzzyterrain.fuzzy.selection import choose_smoothing
-    from fuzzyterrain.fuzzy.step_rule import StepState, update_step
+    from fuzzyterrain.fuzzy.step_rule import StepState, step_schedule, update_step
 
     u = UnevenPartition.geometric(k=2, u_max_m=5.0)
     errors = [1.0, 0.9, 0.8, 0.7, 0.6]
@@ -312,7 +322,16 @@ def test_small_helpers__validate_what_they_were_given() -> None:
             r"^increase_rate",
         ),
         (lambda: update_step(errors, "s"), TypeError, r"^state must be a StepState, got str"),  # type: ignore[arg-type]
-        (lambda: update_step([1.0, np.nan], StepState(0.01)), ValueError, r"^errors must be a 1-D"),
+        (
+            lambda: update_step([1.0, np.nan], StepState(0.01)),
+            ValueError,
+            r"^errors must be finite, got 1 of 2 NaN or infinite\.$",
+        ),
+        (
+            lambda: step_schedule([1.0, np.inf, 2.0]),
+            ValueError,
+            r"^errors must be finite, got 1 of 3 NaN or infinite\.$",
+        ),
         (lambda: StepState(-1.0), ValueError, r"^step must be a finite number > 0, got -1\.0"),
         (lambda: StepState("a"), TypeError, r"^step must be a finite number > 0, got 'a'"),  # type: ignore[arg-type]
         (lambda: StepState(0.1, last_increase=-1), ValueError, r"^last_increase must be"),

@@ -14,7 +14,6 @@ __all__ = [
     "MAX_COORDINATE_M",
     "MAX_STRUCTURE_PARAMETERS",
     "MAX_U_MAX_M",
-    "MIN_PEAK_GAP_M",
     "MIN_STRUCTURE_PARAMETERS",
     "MIN_U_MAX_M",
     "SEED_MAX",
@@ -44,8 +43,6 @@ MAX_COORDINATE_M = 1e9
 overflow)."""
 MAX_U_MAX_M = 1e6
 """Largest universe half-width, metres."""
-MIN_PEAK_GAP_M = 1e-9
-"""Smallest distance between adjacent peaks accepted in a ``map.json`` file, metres."""
 MIN_U_MAX_M = 1e-3
 """Smallest universe half-width, metres (see :data:`fuzzyterrain.fuzzy.partition.MAX_SPACING_RATIO`
 for why the peaks of eq. 3 then stay at least 1e-15 m apart)."""

@@ -572,3 +572,20 @@ def test_load__mutated_files_load_the_same_map_or_raise_map_format_error(
         loaded = load_map(p)
     expected = dataclasses.replace(_MAPS[version], **changes)  # type: ignore[arg-type]
     assert _same_map(loaded, expected)
+
+
+def test_save_load__a_tiny_universe_with_its_narrowest_peaks(tmp_path: Path) -> None:
+    """The reader applies the partition's own gap rule (a share of the span): a map on the
+    smallest universe (1 mm) at r = 2 has gaps of 9.5e-10 m (4.8e-7 of its span), and was
+    refused ("steps of at least 1e-09 m") though the partition built it."""
+    part = UnevenPartition.geometric(k=20, u_max_m=1e-3, r=2.0)
+    assert np.diff(part.x.peaks_m).min() < 1e-9
+    fmap = FuzzyElevationMap(
+        SugenoSurface(part, np.full(part.shape, -0.5)), SugenoSurface(part, np.ones(part.shape))
+    )
+    save_map(tmp_path / "map.json", fmap)
+    back = load_map(tmp_path / "map.json")
+    np.testing.assert_array_equal(back.partition.x.peaks_m, part.x.peaks_m)
+    np.testing.assert_array_equal(
+        back.elevation_surface.consequents, fmap.elevation_surface.consequents
+    )

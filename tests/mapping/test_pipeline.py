@@ -194,6 +194,7 @@ def test_evaluate_inside__a_given_elevation_is_used_as_h() -> None:
         ([[100.0, 100.0, 0.0]], ValueError, r"^sel must lie in the universe x in \[-10, 10\] m"),
         ([[0.0, 2.0, np.nan]], ValueError, r"^sel must be finite .* 1 of 1 rows"),
         ([[0.0, 2.0, 1e200]], ValueError, r"^sel must be finite and within ±1e\+09 m"),
+        ([[0.0, 2.0, -2e9]], ValueError, r"^sel must be finite and within ±1e\+09 m; 1 of 1"),
         ([[True, True, False]], TypeError, r"^sel must be real numbers .* got dtype bool"),
         ([[0.0, 2.0]], ValueError, r"^sel must have shape \(n, 3\)"),
     ],

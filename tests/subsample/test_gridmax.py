@@ -124,16 +124,24 @@ def test_grid_max_subsample__rejects_bad_input(
 
 
 @pytest.mark.parametrize(
-    ("cell_m", "cells"), [(1e-9, r"2e\+20"), (1e-310, "inf"), (1e-3, r"2e\+08")]
+    ("cell_m", "cells"), [(1e-9, r"2e\+20"), (1e-310, "inf"), (1e-3, "200,000,000")]
 )
 def test_grid_cell_counts__refuses_a_grid_too_fine(cell_m: float, cells: str) -> None:
     """Was: grid_cell_counts(1e-12) returned (19999999980000, 9999999990000), and
     grid_max_subsample(cell_m=1e-9) failed in numpy ("Maximum allowed dimension exceeded")."""
     match = (
-        rf"^cell_m = {cell_m:g} m gives {cells} grid-max cells over the universe; at most 5e\+07"
+        rf"^cell_m = {cell_m:g} m gives {cells} grid-max cells over the universe; at most "
+        r"50,000,000 are"
     )
     with pytest.raises(ValueError, match=match):
         grid_cell_counts(cell_m)
     with pytest.raises(ValueError, match=match):
         grid_max_subsample(np.zeros((5, 3)), cell_m=cell_m)
     assert grid_cell_counts(0.0025) == (8000, 4000)  # 3.2e7 cells: accepted
+
+
+def test_grid_cell_counts__one_cell_over_the_limit_is_counted_exactly() -> None:
+    """Was: "gives 5e+07 grid-max cells …; at most 5e+07" for 50,000,001 cells."""
+    assert grid_cell_counts(0.1, (0.0, 5e6, 0.0, 0.1)) == (50_000_000, 1)  # at the limit
+    with pytest.raises(ValueError, match=r"gives 50,000,001 grid-max cells .* at most 50,000,000"):
+        grid_cell_counts(0.1, (0.0, 5e6 + 0.05, 0.0, 0.1))

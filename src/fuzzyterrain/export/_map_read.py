@@ -11,16 +11,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._files import checked_path, existing_input
-from fuzzyterrain._limits import MAX_COORDINATE_M, MIN_PEAK_GAP_M
+from fuzzyterrain._limits import MAX_COORDINATE_M
 from fuzzyterrain.errors import MapFormatError
 from fuzzyterrain.export._json_fields import describe, integer, list_of, number, numbers, read_json
 from fuzzyterrain.export._map_v2 import frame_from_json, layers_from_json
-from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.partition import MIN_PEAK_GAP_RATIO, UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 from fuzzyterrain.mapping.frame import MapFrame
 
-__all__ = ["MAP_FORMAT", "MAP_VERSIONS", "MAX_PEAK_M", "MIN_PEAK_GAP_M", "load_map"]
+__all__ = ["MAP_FORMAT", "MAP_VERSIONS", "MAX_PEAK_M", "load_map"]
 
 MAP_FORMAT = "fuzzyterrain.map"
 MAP_VERSIONS = (1, 2)
@@ -58,12 +58,13 @@ def _peaks(data: dict[str, Any], key: str) -> NDArray[np.float64]:
     if np.abs(peaks).max() > MAX_PEAK_M:
         msg = f"{key!r} must lie within ±{MAX_PEAK_M:g} m, got {np.abs(peaks).max():g}."
         raise ValueError(msg)
-    bad = np.flatnonzero(np.diff(peaks) < MIN_PEAK_GAP_M)
-    if bad.size:
+    gaps, span = np.diff(peaks), float(peaks[-1] - peaks[0])
+    bad = np.flatnonzero(~(gaps > 0) | (gaps < MIN_PEAK_GAP_RATIO * span))
+    if bad.size:  # the partition's own rule: a map it built is read back
         i = int(bad[0]) + 1
         msg = (
-            f"{key!r} must be strictly increasing in steps of at least {MIN_PEAK_GAP_M:g} m, "
-            f"got {float(peaks[i])!r} after {float(peaks[i - 1])!r}."
+            f"{key!r} must be strictly increasing in steps of at least {MIN_PEAK_GAP_RATIO:g} of "
+            f"their span ({span:g} m), got {float(peaks[i])!r} after {float(peaks[i - 1])!r}."
         )
         raise ValueError(msg)
     return peaks

@@ -29,7 +29,9 @@ Floats are written with ``repr`` precision, so a save/load round trip is exact.
 
 :func:`load_map` reads versions 1 and 2 and is strict: numbers are JSON numbers (not strings or
 booleans) and finite; ``version``, ``sugeno_order`` and ``training_points`` are JSON integers;
-peaks are strictly increasing (steps of at least ``MIN_PEAK_GAP_M``) within ``±MAX_PEAK_M``; the
+peaks are strictly increasing (steps of at least
+:data:`~fuzzyterrain.fuzzy.partition.MIN_PEAK_GAP_RATIO` of their span, as a partition's) within
+``±MAX_PEAK_M``; the
 matrices are ``n_x`` rows of ``n_y`` numbers. ``cell_m`` (default 0.1), ``training_points``
 (default 0) and ``elevation_limits_m`` (default null) may be absent; ``u_max_m``, ``rules`` and
 ``parameters`` may be absent but, if present, must agree with the peaks. Version 1: ``frame`` may
@@ -58,7 +60,6 @@ from fuzzyterrain.export._map_read import (
     MAP_FORMAT,
     MAP_VERSIONS,
     MAX_PEAK_M,
-    MIN_PEAK_GAP_M,
     load_map,
 )
 from fuzzyterrain.export._map_v2 import frame_to_json, layers_to_json
@@ -69,7 +70,6 @@ __all__ = [
     "MAP_VERSION",
     "MAP_VERSIONS",
     "MAX_PEAK_M",
-    "MIN_PEAK_GAP_M",
     "load_map",
     "map_to_dict",
     "save_map",

@@ -11,8 +11,10 @@ __all__ = ["xy_arrays"]
 def xy_arrays(
     x: ArrayLike, y: ArrayLike, *, names: tuple[str, str] = ("x", "y")
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """``x`` and ``y`` as float64 arrays of their broadcast shape (read-only views); ``names``
-    name them in messages.
+    """``x`` and ``y`` as float64 arrays of their broadcast shape; ``names`` name them in messages.
+
+    Do not write to the results: they may be the caller's own arrays (float64 of the broadcast
+    shape already) or broadcast views of them.
 
     Raises
     ------

@@ -23,6 +23,7 @@ __all__ = [
     "MAX_RULES",
     "MAX_SPACING_RATIO",
     "MAX_U_MAX_M",
+    "MIN_PEAK_GAP_RATIO",
     "MIN_U_MAX_M",
     "TriangularPartition",
     "UnevenPartition",
@@ -31,7 +32,9 @@ __all__ = [
 ]
 
 _LUT_SIZE_MAX = 1 << 18
-_MIN_GAP_RATIO = 1e-12  # the closest peaks, as a share of the span (uneven_peaks: >= 1.5e-11)
+MIN_PEAK_GAP_RATIO = 1e-12
+"""Smallest distance between adjacent peaks, as a share of their span (``1 / gap`` would lose all
+precision below it; :func:`uneven_peaks` keeps at least 1.0e-11)."""
 MAX_RULES = 2500
 """Largest rule grid accepted (the dense normal matrix alone takes 50 MB at this size)."""
 MAX_SPACING_RATIO = 1e9
@@ -113,19 +116,18 @@ class TriangularPartition:
             msg = f"peaks_m must be strictly increasing, got {peaks.tolist()}."
             raise ValueError(msg)
         span = float(peaks[-1] - peaks[0])
-        if np.diff(peaks).min() < _MIN_GAP_RATIO * span:  # 1 / gap would lose all precision
+        if np.diff(peaks).min() < MIN_PEAK_GAP_RATIO * span:  # 1 / gap would lose all precision
             i = int(np.argmin(np.diff(peaks)))
             msg = (
-                f"peaks_m must be at least {_MIN_GAP_RATIO:g} of their span ({span:g} m) apart, "
-                f"got {float(peaks[i + 1])!r} after {float(peaks[i])!r}."
+                f"peaks_m must be at least {MIN_PEAK_GAP_RATIO:g} of their span ({span:g} m) "
+                f"apart, got {float(peaks[i + 1])!r} after {float(peaks[i])!r}."
             )
             raise ValueError(msg)
         peaks.setflags(write=False)
         object.__setattr__(self, "peaks_m", peaks)
         # Lookup table from a uniform bin to the interval holding the bin's left edge; bins are no
         # wider than the narrowest interval, so one comparison corrects the estimate (O(1)/point).
-        bins = 2 * span / float(np.diff(peaks).min())  # inf for a gap of 1e-310 m
-        n_bins = math.ceil(bins) + 1 if bins < _LUT_SIZE_MAX else _LUT_SIZE_MAX + 1
+        n_bins = math.ceil(2 * span / float(np.diff(peaks).min())) + 1  # <= 2e12 + 2 (gap check)
         if not n_bins <= _LUT_SIZE_MAX:  # very uneven peaks: exact binary search instead
             object.__setattr__(self, "_lut", None)
             object.__setattr__(self, "_inv_h", 0.0)

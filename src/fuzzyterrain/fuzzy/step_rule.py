@@ -115,9 +115,9 @@ def update_step(
     _INCREASE_RATE.check("increase_rate", increase_rate)
     _DECREASE_RATE.check("decrease_rate", decrease_rate)
     e = np.asarray(errors, dtype=np.float64)
-    if e.ndim != 1 or not np.all(np.isfinite(e)):
-        msg = f"errors must be a 1-D sequence of finite numbers, got shape {e.shape}."
-        raise ValueError(msg)
+    if e.ndim != 1:
+        raise ValueError(f"errors must be a 1-D sequence of numbers, got shape {e.shape}.")
+    _check_finite(e)
     i = e.size - 1
     if i < _MIN_GAP:
         return state
@@ -128,6 +128,12 @@ def update_step(
     if bool(np.all(d < 0)) and increase_rate != 1 and i - state.last_increase >= _MIN_GAP:
         return StepState(state.step * increase_rate, i, state.last_decrease)
     return state
+
+
+def _check_finite(errors: NDArray[np.float64]) -> None:
+    if not np.all(np.isfinite(errors)):
+        bad = int(np.count_nonzero(~np.isfinite(errors)))
+        raise ValueError(f"errors must be finite, got {bad} of {errors.size} NaN or infinite.")
 
 
 def step_schedule(
@@ -150,12 +156,18 @@ def step_schedule(
     -------
     (n_epochs,) float64
         ``step[i]`` is the step applied after epoch ``i``'s error was measured.
+
+    Raises
+    ------
+    ValueError
+        If a rule parameter is out of range, or ``errors`` is not 1-D or holds NaN or infinities.
     """
     check_step_rates(initial_step, increase_rate, decrease_rate)
     e = np.asarray(errors, dtype=np.float64)
     if e.ndim != 1:
         msg = f"errors must be 1-D (one per epoch), got shape {e.shape}."
         raise ValueError(msg)
+    _check_finite(e)
     state = StepState(float(initial_step))
     out = np.empty(e.size)
     for i in range(e.size):

@@ -33,7 +33,8 @@ __all__ = ["DEFAULT_RIDGE", "fit_elevation", "validate_points"]
 
 
 def validate_points(points_m: ArrayLike, *, name: str = "points_m") -> NDArray[np.float64]:
-    """Convert to a finite ``(n, 3)`` float64 array or raise ``ValueError`` saying why.
+    """Convert to a finite ``(n, 3)`` float64 array, or raise saying why: ``TypeError`` for
+    values that are not real numbers, ``ValueError`` for a wrong shape, NaN or infinities.
 
     Coordinates must be finite and at most ``MAX_COORDINATE_M`` (1e9 m) in magnitude: beyond, no
     point lies on a planet, and squares of errors overflow.
@@ -46,7 +47,8 @@ def validate_points(points_m: ArrayLike, *, name: str = "points_m") -> NDArray[n
     if pts.ndim != 2 or pts.shape[1] != 3:
         msg = f"{name} must have shape (n, 3) (rows x, y, z in metres), got {pts.shape}."
         raise ValueError(msg)
-    if pts.size and not np.abs(pts).max() <= MAX_COORDINATE_M:  # one pass; NaN compares False
+    if pts.size and not (pts.min() >= -MAX_COORDINATE_M and pts.max() <= MAX_COORDINATE_M):
+        # no temporary array; NaN compares False
         bad = int(np.count_nonzero(~(np.abs(pts) <= MAX_COORDINATE_M).all(axis=1)))
         msg = (
             f"{name} must be finite and within ±{MAX_COORDINATE_M:g} m; {bad} of {len(pts)} rows "

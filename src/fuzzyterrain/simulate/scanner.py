@@ -210,7 +210,11 @@ def beam_directions(
 
 def _angle_axis(name: str, values: ArrayLike) -> NDArray[np.float64]:
     arr = np.asarray(values)
-    if arr.ndim != 1 or arr.dtype.kind not in "fiu" or not np.all(np.isfinite(arr)):
-        msg = f"{name} must be a 1-D array of finite angles (rad), got {arr.dtype} {arr.shape}."
-        raise ValueError(msg)
+    if arr.dtype.kind not in "fiu":
+        raise TypeError(f"{name} must be real numbers (angles, rad), got dtype {arr.dtype}.")
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be a 1-D array of angles (rad), got shape {arr.shape}.")
+    if not np.all(np.isfinite(arr)):
+        bad = int(np.count_nonzero(~np.isfinite(arr)))
+        raise ValueError(f"{name} must be finite, got {bad} of {arr.size} NaN or infinite.")
     return arr.astype(np.float64, copy=False)

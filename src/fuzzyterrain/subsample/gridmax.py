@@ -55,20 +55,21 @@ def grid_cell_counts(
     """
     cell = _CELL.check("cell_m", cell_m)
     x0, x1, y0, y1 = rectangle("bounds_m", bounds_m)
-    counts = []
+    counts: list[float] = []
     for span in (x1 - x0, y1 - y0):
-        q = span / cell
-        if not q <= MAX_GRID_CELLS:  # inf: a denormal cell
-            break
-        counts.append(max(1, math.ceil(q - _CELL_ROUNDING * max(1.0, q))))
-    if len(counts) < 2 or counts[0] * counts[1] > MAX_GRID_CELLS:
-        n = ((x1 - x0) / cell) * ((y1 - y0) / cell)
+        q = span / cell  # inf for a denormal cell
+        whole = q - _CELL_ROUNDING * max(1.0, q)
+        counts.append(max(1, math.ceil(whole)) if math.isfinite(q) else math.inf)
+    n_x, n_y = counts
+    if n_x * n_y > MAX_GRID_CELLS:
+        n = n_x * n_y
+        shown = f"{n:,}" if n < 1e12 else f"{float(n):.3g}"
         msg = (
-            f"cell_m = {cell:g} m gives {n:.3g} grid-max cells over the universe; at most "
-            f"{MAX_GRID_CELLS:.0e} are supported (use a larger value)."
+            f"cell_m = {cell:g} m gives {shown} grid-max cells over the universe; at most "
+            f"{MAX_GRID_CELLS:,.0f} are supported (use a larger value)."
         )
         raise ValueError(msg)
-    return counts[0], counts[1]
+    return int(n_x), int(n_y)
 
 
 def grid_max_subsample(

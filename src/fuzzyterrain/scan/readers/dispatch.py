@@ -216,7 +216,8 @@ def read_point_cloud(
     -----
     InputWarning
         If the scanner origin lies farther from the points' bounding box than its diagonal (a
-        georeferenced cloud without ``origin_m``, a transform that translates only the points).
+        georeferenced cloud without ``origin_m``; the check is made in the file's coordinates,
+        before any ``transform``).
     """
     # a folder: a ROS 2 bag
     p = existing_input(checked_path("path", path), "Scan file", folder=True)
