@@ -319,7 +319,8 @@ def _case(case: str) -> tuple[RangeScan | PointCloud, MapResult]:
 def _csf_range(case: str) -> tuple[float, float]:
     """``(lo, hi)``: the range of the returns in the universe that CSF classes as ground."""
     source, result = _case(case)
-    assert isinstance(source, PointCloud)
+    if not isinstance(source, PointCloud):  # not an AssertionError: the xfails expect one
+        raise TypeError(f"{case}: expected a PointCloud, got {type(source).__name__}")
     xyz = np.asarray(source.xyz_m, dtype=np.float64).reshape(-1, 3)
     xyz = xyz[np.isfinite(xyz).all(axis=1)]
     inside = result.map.partition.contains(xyz[:, 0], xyz[:, 1])
@@ -338,8 +339,12 @@ def test_tradr2024__csf_ground_and_the_maps_low_end() -> None:
     assert lo - 0.05 <= z.min()  # measured: -1.378 m (5 mm below the lowest ground return)
 
 
+class OutsideGroundRangeError(AssertionError):
+    """The masked map leaves the ground's range: the one failure the strict xfails expect."""
+
+
 def _outside(reason: str) -> pytest.MarkDecorator:
-    return pytest.mark.xfail(strict=True, raises=AssertionError, reason=reason)
+    return pytest.mark.xfail(strict=True, raises=OutsideGroundRangeError, reason=reason)
 
 
 _GROUND_RANGE_CASES = [
@@ -424,4 +429,9 @@ def test_outdoor__reliable_elevations_stay_within_the_grounds_range(case: str) -
     """
     lo, hi = _csf_range(case)
     z = _masked(_case(case)[1])
-    assert lo - 0.05 <= z.min() and z.max() <= hi + 0.05
+    if not (lo - 0.05 <= z.min() and z.max() <= hi + 0.05):
+        below, above = int(np.sum(z < lo - 0.05)), int(np.sum(z > hi + 0.05))
+        raise OutsideGroundRangeError(
+            f"masked map {z.min():.3f} ... {z.max():.3f} vs CSF's ground {lo:.3f} ... {hi:.3f}: "
+            f"{below} nodes below, {above} above, of {z.size} reliable"
+        )

@@ -296,6 +296,16 @@ def test_check_grid__names_a_layer_or_step_that_is_no_number() -> None:
     for change, match in cases:
         with pytest.raises(TypeError, match=match):
             check_grid(dataclasses.replace(grid, **change))  # type: ignore[arg-type]
+    # float32 axes 1 km from the origin, 0.1 m apart: equally spaced within their own rounding
+    # (6e-5 m; was refused as "must be finite and equally spaced"); a 1 mm slip is refused
+    fine = sample_grid(_map(), step_m=0.1)
+    far = dataclasses.replace(fine, x_m=(fine.x_m + 1000.0).astype(np.float32))
+    assert not np.allclose(np.diff(far.x_m.astype(np.float64)), 0.1, rtol=1e-6, atol=0.0)
+    check_grid(far)
+    slipped = far.x_m.copy()
+    slipped[3:] += np.float32(0.001)
+    with pytest.raises(ValueError, match=r"^grid.x_m must be finite and equally spaced"):
+        check_grid(dataclasses.replace(far, x_m=slipped))
     for call in (band_names, raster_bands):
         with pytest.raises(
             TypeError, match=r"^grid must be a MapGrid \(see sample_grid\), got str"

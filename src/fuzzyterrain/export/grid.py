@@ -9,6 +9,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -186,8 +187,11 @@ def check_grid(grid: object) -> MapGrid:
         if axis.ndim != 1 or axis.size < 2:
             msg = f"grid.{name} must have shape (n,) with n >= 2, got {axis.shape}."
             raise ValueError(msg)
-        d = np.diff(axis)
-        if not (np.all(np.isfinite(axis)) and np.allclose(d, step, rtol=_STEP_RTOL, atol=0.0)):
+        d = np.diff(axis.astype(np.float64))
+        # the axis's own rounding on top (float32 axes: 6e-8 of the coordinates)
+        scale = float(np.abs(axis).max()) if np.all(np.isfinite(axis)) else 0.0
+        atol = 4.0 * float(np.finfo(axis.dtype).eps) * scale if axis.dtype.kind == "f" else 0.0
+        if not (np.all(np.isfinite(axis)) and np.allclose(d, step, rtol=_STEP_RTOL, atol=atol)):
             msg = f"grid.{name} must be finite and equally spaced by step_m = {step:g} m."
             raise ValueError(msg)
         sizes.append(axis.size)
@@ -215,9 +219,10 @@ def check_grid(grid: object) -> MapGrid:
     return grid
 
 
-def _numeric(name: str, values: object) -> NDArray[np.float64]:
+def _numeric(name: str, values: object) -> NDArray[Any]:
+    """``values`` itself, if it is a numpy array of real numbers (no copy)."""
     if not isinstance(values, np.ndarray) or values.dtype.kind not in "fiu":
         got = values.dtype if isinstance(values, np.ndarray) else type(values).__name__
         msg = f"{name} must be a numpy array of real numbers, got {got}."
         raise TypeError(msg)
-    return values.astype(np.float64, copy=False)
+    return values

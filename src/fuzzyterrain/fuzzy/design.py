@@ -101,8 +101,13 @@ def _scatter_index(nx: int, ny: int) -> tuple[NDArray[np.intp], NDArray[np.intp]
 
 
 def as_vector(name: str, value: ArrayLike) -> NDArray[np.float64]:
-    """``value`` as a 1-D float64 array, or ``ValueError`` naming ``name``."""
-    arr = np.asarray(value, dtype=np.float64)
+    """``value`` as a 1-D float64 array; ``TypeError`` (not real numbers: bool, str, object) or
+    ``ValueError`` (not 1-D) naming ``name``."""
+    raw = np.asarray(value)
+    if raw.dtype.kind not in "fiu":
+        msg = f"{name} must be real numbers, got dtype {raw.dtype}."
+        raise TypeError(msg)
+    arr = raw.astype(np.float64, copy=False)
     if arr.ndim != 1:
         msg = f"{name} must be a 1-D array, got shape {arr.shape}."
         raise ValueError(msg)

@@ -57,7 +57,7 @@ from fuzzyterrain.fuzzy._structure_steps import (
     sample_shares,
     sweeps,
 )
-from fuzzyterrain.fuzzy.partition import UnevenPartition
+from fuzzyterrain.fuzzy.partition import UnevenPartition, checked_partition
 from fuzzyterrain.fuzzy.training import validate_points
 
 __all__ = [
@@ -192,9 +192,7 @@ def search_structure(
         When no point with a positive weight lies in the universe.
     """
     t0 = time.perf_counter()
-    if not isinstance(reference, UnevenPartition):
-        msg = f"reference must be an UnevenPartition, got {type(reference).__name__}."
-        raise TypeError(msg)
+    checked_partition(reference, "reference")
     pts = validate_points(points_m)
     budget = _budget(reference, max_parameters, target_rmse_m)
     target = (

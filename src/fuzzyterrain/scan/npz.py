@@ -27,6 +27,7 @@ from fuzzyterrain.scan.range_scan import (
     DEFAULT_MIN_RANGE_M,
     MAX_RANGE_LIMIT_M,
     RangeScan,
+    checked_scan,
 )
 
 __all__ = [
@@ -197,9 +198,7 @@ def write_scan(
         If ``path`` does not end in ``.npz``, or an extra key collides or holds objects.
     """
     p = checked_path("path", path)
-    if not isinstance(scan, RangeScan):
-        msg = f"scan must be a RangeScan, got {type(scan).__name__}."
-        raise TypeError(msg)
+    checked_scan(scan)
     if extra is not None and not isinstance(extra, Mapping):
         msg = f"extra must be None or a mapping of str to array, got {type(extra).__name__}."
         raise TypeError(msg)
