@@ -221,6 +221,26 @@ def test_search_structure__weights_messages_say_what_is_wrong(
         search_structure(PTS, UnevenPartition.geometric(k=2, u_max_m=5.0), weights=weights)
 
 
+def test_normal_equations__weights_messages_are_those_of_the_structure_search() -> None:
+    """One check (``point_weights``): was "weights must be finite and >= 0." without a count,
+    and "weights must be 50 finite values >= 0, got 50 values" for a NaN in ``reweighted``."""
+    from fuzzyterrain.fuzzy.normal_equations import NormalEquations
+
+    part = UnevenPartition.geometric(k=2, u_max_m=5.0)
+    x, y, z = PTS.T
+    bad = np.r_[np.nan, np.ones(PTS.shape[0] - 1)]
+    n = PTS.shape[0]
+    with pytest.raises(ValueError, match=rf"^weights must be finite and >= 0, got 1 of {n} "):
+        NormalEquations.from_points(part, x, y, z, weights=bad)
+    with pytest.raises(TypeError, match=r"^weights must be real numbers, got dtype bool"):
+        NormalEquations.from_points(part, x, y, z, weights=np.ones(n, dtype=bool))
+    ne = NormalEquations.from_points(part, x, y, z)
+    with pytest.raises(ValueError, match=rf"^weights must be finite and >= 0, got 1 of {n} "):
+        ne.reweighted(bad)
+    with pytest.raises(ValueError, match=rf"^weights must be {n} values \(one per point\)"):
+        ne.reweighted(np.ones(3))
+
+
 def test_simulation_helpers__refuse_bad_arguments_by_name() -> None:
     """Was: numpy's "SeedSequence expects int", "'<=' not supported between 'float' and 'str'",
     ufunc 'sin' TypeError, "'str' object is not callable", "cannot reshape array of size 7"."""

@@ -18,7 +18,15 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 
-__all__ = ["Design", "accumulate", "as_vector", "corner_rules", "locate", "scatter"]
+__all__ = [
+    "Design",
+    "accumulate",
+    "as_vector",
+    "corner_rules",
+    "locate",
+    "point_weights",
+    "scatter",
+]
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -112,6 +120,24 @@ def as_vector(name: str, value: ArrayLike) -> NDArray[np.float64]:
         msg = f"{name} must be a 1-D array, got shape {arr.shape}."
         raise ValueError(msg)
     return arr
+
+
+def point_weights(name: str, values: ArrayLike, n: int) -> NDArray[np.float64]:
+    """``values`` as ``n`` finite weights ``>= 0`` (one per point), or an error naming ``name``,
+    the expected count and how many values are bad."""
+    raw = np.asarray(values)
+    if raw.dtype.kind not in "fiu":
+        msg = f"{name} must be real numbers, got dtype {raw.dtype}."
+        raise TypeError(msg)
+    w = raw.astype(np.float64, copy=False)
+    if w.shape != (n,):
+        msg = f"{name} must be {n} values (one per point), got shape {w.shape}."
+        raise ValueError(msg)
+    bad = int(np.count_nonzero(~(w >= 0) | ~np.isfinite(w)))  # NaN fails w >= 0
+    if bad:
+        msg = f"{name} must be finite and >= 0, got {bad} of {n} values that are not."
+        raise ValueError(msg)
+    return w
 
 
 def locate(

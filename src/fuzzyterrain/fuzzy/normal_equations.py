@@ -35,7 +35,7 @@ from fuzzyterrain._limits import DEFAULT_RIDGE
 from fuzzyterrain.errors import TrainingError
 from fuzzyterrain.fuzzy._threads import one_blas_thread
 from fuzzyterrain.fuzzy.box_qp import solve_box_qp
-from fuzzyterrain.fuzzy.design import Design, accumulate, as_vector, locate
+from fuzzyterrain.fuzzy.design import Design, accumulate, as_vector, locate, point_weights
 from fuzzyterrain.fuzzy.laplacian import laplacian_gram
 from fuzzyterrain.fuzzy.partition import UnevenPartition, checked_partition
 
@@ -108,14 +108,7 @@ class NormalEquations:
         design, inside = locate(partition, x_m, y_m, z_m)
         w = None
         if weights is not None:
-            w = as_vector("weights", weights)
-            if w.shape != inside.shape:
-                msg = f"weights must have one value per point ({inside.size}), got {w.size}."
-                raise ValueError(msg)
-            if not (np.isfinite(w).all() and (w >= 0).all()):
-                msg = "weights must be finite and >= 0."
-                raise ValueError(msg)
-            w = w[inside]
+            w = point_weights("weights", weights, inside.size)[inside]
         return cls._build(partition, design, w, keep_design=keep_design)
 
     @classmethod
@@ -200,10 +193,7 @@ class NormalEquations:
         if self.design is None:
             msg = "these normal equations keep no design (built with keep_design=False or summed)."
             raise ValueError(msg)
-        w = as_vector("weights", weights)
-        if w.size != self.n_points or not (np.isfinite(w).all() and (w >= 0).all()):
-            msg = f"weights must be {self.n_points} finite values >= 0, got {w.size} values."
-            raise ValueError(msg)
+        w = point_weights("weights", weights, self.n_points)
         return self._build(self.partition, self.design, w, keep_design=True, shift_m=self.shift_m)
 
     def shifted_to(self, shift_m: float) -> NormalEquations:

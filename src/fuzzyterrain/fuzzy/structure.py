@@ -35,7 +35,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from fuzzyterrain._checks import integer, real
 from fuzzyterrain._limits import (
@@ -57,6 +57,7 @@ from fuzzyterrain.fuzzy._structure_steps import (
     sample_shares,
     sweeps,
 )
+from fuzzyterrain.fuzzy.design import point_weights
 from fuzzyterrain.fuzzy.partition import UnevenPartition, checked_partition
 from fuzzyterrain.fuzzy.training import validate_points
 
@@ -201,7 +202,11 @@ def search_structure(
         else real("target_rmse_m", target_rmse_m, lo=0.0, lo_open=True)
     )
     ridge = real("ridge", ridge, lo=0.0, lo_open=True)
-    w = np.ones(pts.shape[0]) if weights is None else _weights("weights", weights, pts.shape[0])
+    w = (
+        np.ones(pts.shape[0])
+        if weights is None
+        else point_weights("weights", weights, pts.shape[0])
+    )
     inside = reference.contains(pts[:, 0], pts[:, 1]) & (w > 0)
     if not inside.any():
         msg = "no training point with a weight > 0 lies inside the universe."
@@ -209,7 +214,7 @@ def search_structure(
     x, y, z = (np.ascontiguousarray(c) for c in pts[inside].T)
     v = None
     if score_weights is not None:
-        v = _weights("score_weights", score_weights, w.size)
+        v = point_weights("score_weights", score_weights, w.size)
         v = np.ascontiguousarray(v[inside])
         if not v.sum() > 0:
             msg = "score_weights must be > 0 for some training point in the universe."
@@ -248,15 +253,3 @@ def _budget(reference: UnevenPartition, max_parameters: int | None, target: floa
     return integer(
         "max_parameters", max_parameters, lo=MIN_STRUCTURE_PARAMETERS, hi=MAX_STRUCTURE_PARAMETERS
     )
-
-
-def _weights(name: str, values: ArrayLike, n: int) -> NDArray[np.float64]:
-    w = np.asarray(values, dtype=np.float64)
-    if w.shape != (n,):
-        msg = f"{name} must be {n} values (one per point), got shape {w.shape}."
-        raise ValueError(msg)
-    bad = int(np.count_nonzero(~(w >= 0) | ~np.isfinite(w)))  # NaN fails w >= 0
-    if bad:
-        msg = f"{name} must be finite and >= 0, got {bad} of {n} values that are not."
-        raise ValueError(msg)
-    return w
