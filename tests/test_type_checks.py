@@ -152,7 +152,11 @@ def test_coordinates__one_shape_of_real_numbers(call: Callable[[object, object],
         TypeError, match=r"^y must be real coordinates in metres, got dtype bool\.$"
     ):
         call(1.0, [True])
-    call(np.float32(1.0), np.array([[1.0], [2.0]]))  # float32 and broadcasting shapes: fine
+    out = call(np.float32(1.0), np.array([[1.0], [2.0]]))  # float32, broadcasting shapes: fine
+    arrays = (
+        list(out.values()) if isinstance(out, dict) else out if isinstance(out, tuple) else [out]
+    )
+    assert [np.shape(a) for a in arrays] == [(2, 1)] * len(arrays)
 
 
 def test_trusted__z_and_v_of_one_shape() -> None:

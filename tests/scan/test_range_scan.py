@@ -89,7 +89,7 @@ def test_points_in_box__equals_filtered_points(make_ground_scan: Callable[..., R
     pts = scan.points()
     keep = (np.abs(pts[:, 0]) <= 5) & (pts[:, 1] >= 0) & (pts[:, 1] <= 8)
     box = points_in_box(scan, (-5.0, 5.0, 0.0, 8.0))
-    np.testing.assert_array_equal(box, pts[keep])  # float32 coordinates: 1e-7 off, 2 at the edges
+    np.testing.assert_array_equal(box, pts[keep])  # the same float64 coordinates, exactly
 
 
 def test_points_in_box__keeps_a_point_on_the_box_drawn_through_it() -> None:
