@@ -167,10 +167,17 @@ def _ground_z(result: MapResult) -> np.ndarray:
 
 
 def _masked(result: MapResult) -> np.ndarray:
+    return _masked_nodes(result)[1]
+
+
+def _masked_nodes(result: MapResult) -> tuple[np.ndarray, np.ndarray]:
+    """``(xy, z)``: the reliable nodes of a 201 × 201 grid of the universe, ``(n, 2)`` and
+    ``(n,)``, metres."""
     x0, x1, y0, y1 = result.map.partition.bounds_m
     gx, gy = np.meshgrid(np.linspace(x0, x1, 201), np.linspace(y0, y1, 201))
     z = result.map.masked_elevation(gx.ravel(), gy.ravel())
-    return z[np.isfinite(z)]
+    keep = np.isfinite(z)
+    return np.c_[gx.ravel(), gy.ravel()][keep], z[keep]
 
 
 @pytest.mark.slow
@@ -316,16 +323,21 @@ def _case(case: str) -> tuple[RangeScan | PointCloud, MapResult]:
 
 
 @cache
-def _csf_range(case: str) -> tuple[float, float]:
-    """``(lo, hi)``: the range of the returns in the universe that CSF classes as ground."""
+def _csf_ground_in_universe(case: str) -> np.ndarray:
+    """``(n, 3)``: the returns in the universe that CSF classes as ground, metres."""
     source, result = _case(case)
     if not isinstance(source, PointCloud):  # not an AssertionError: the xfails expect one
         raise TypeError(f"{case}: expected a PointCloud, got {type(source).__name__}")
     xyz = np.asarray(source.xyz_m, dtype=np.float64).reshape(-1, 3)
     xyz = xyz[np.isfinite(xyz).all(axis=1)]
     inside = result.map.partition.contains(xyz[:, 0], xyz[:, 1])
-    ground = xyz[_csf_ground(xyz) & inside, 2]
-    return float(ground.min()), float(ground.max())
+    return xyz[_csf_ground(xyz) & inside]
+
+
+def _csf_range(case: str) -> tuple[float, float]:
+    """``(lo, hi)``: the range of the returns in the universe that CSF classes as ground."""
+    z = _csf_ground_in_universe(case)[:, 2]
+    return float(z.min()), float(z.max())
 
 
 @pytest.mark.slow
@@ -348,7 +360,7 @@ def _outside(reason: str) -> pytest.MarkDecorator:
 
 
 _GROUND_RANGE_CASES = [
-    # measured: masked map vs CSF's ground in the universe (m; autzen: US survey feet)
+    # measured: masked map vs CSF's ground in the universe, m (autzen: converted from feet)
     pytest.param("tradr base_link", id="tradr-base_link"),  # -0.272 ... 0.667 vs -0.270 ... 0.918
     pytest.param("ouster-offroad/tradr.pcd", id="tradr"),  # -2.059 ... 1.431 vs -2.106 ... 1.423
     pytest.param("rotating-sick-outdoor/cloud00000.xyz", id="cloud00000"),  # -1.39 ... -0.48
@@ -407,7 +419,7 @@ _GROUND_RANGE_CASES = [
         "third-party/autzen_trim.laz",
         id="autzen",
         marks=_outside(
-            "122.99 ft vs CSF's lowest 123.83 ft: 32 of the 22,068 reliable nodes lie below, "
+            "122.99 m vs CSF's lowest 123.83 m: 32 of the 22,068 reliable nodes lie below, "
             "under buildings and trees toward the universe's north edge (V 0.10-0.42)"
         ),
     ),
@@ -420,7 +432,7 @@ def test_outdoor__reliable_elevations_stay_within_the_grounds_range(case: str) -
     """Issue 9: trunks, crowns, walls and bushes stand in the universes of the outdoor clouds;
     the masked map must not climb them (nor sink below the ground). The ground's range is that
     of the returns in the universe which an independent ground filter of the field classes as
-    ground (CSF with its R wrapper's defaults, :func:`_csf_ground`), with 5 cm (file units)
+    ground (CSF with its R wrapper's defaults, :func:`_csf_ground`), with 5 cm
     to spare. On tradr2024, CSF's slope post-processing puts its top at 2.54 m, but that return
     lies on a vertical face (x = 3.9, y = 7.2 m: returns from 1.4 to 6.3 m at one horizontal
     range, 7.2-8.6 m), the lowest half-metre of which the class threshold keeps: no ground's
@@ -434,4 +446,69 @@ def test_outdoor__reliable_elevations_stay_within_the_grounds_range(case: str) -
         raise OutsideGroundRangeError(
             f"masked map {z.min():.3f} ... {z.max():.3f} vs CSF's ground {lo:.3f} ... {hi:.3f}: "
             f"{below} nodes below, {above} above, of {z.size} reliable"
+        )
+
+
+_LOCAL_RADIUS_M = 2.0
+_LOCAL_TOLERANCE_M = 0.1
+
+
+def _off_local_ground(case: str) -> tuple[np.ndarray, np.ndarray, int]:
+    """``(xy, off_m, unchecked)``: how far each reliable node of the case's map lies outside the
+    range of CSF's ground returns within ``_LOCAL_RADIUS_M`` of it (0 inside that range), and
+    how many nodes have no such return (those only the global range above checks)."""
+    from scipy.spatial import cKDTree
+
+    ground = _csf_ground_in_universe(case)
+    xy, z = _masked_nodes(_case(case)[1])
+    near = cKDTree(ground[:, :2]).query_ball_point(xy, _LOCAL_RADIUS_M)
+    off = np.zeros(z.size)
+    unchecked = 0
+    for i, idx in enumerate(near):
+        if not idx:
+            unchecked += 1
+            continue
+        g = ground[idx, 2]
+        off[i] = max(g.min() - z[i], z[i] - g.max(), 0.0)
+    return xy, off, unchecked
+
+
+_LOCAL_MISSES = {  # measured: nodes > 10 cm outside CSF's ground within 2 m / reliable nodes
+    "tradr": "1 of 22,633 (0.148 m, at x = -4.2, y = -1.2 m)",
+    "lone-star": "2 of 23,724 (0.119 m, at one spot)",
+    "tradr2024-base_link": "90 of 8,890 (worst 0.627 m, x -9.1 ... 0.2, y -3.1 ... 2.1 m)",
+    "tradr2024": "303 of 7,125 (worst 1.322 m; 856 nodes without CSF ground within 2 m)",
+    "husky-base_link": "104 of 28,640 (worst 0.706 m: the bush islands above)",
+    "husky": "3 of 29,807 (worst 0.239 m, the universe's corner (0, 5 m))",
+    "cloudini": "102 of 16,059 (worst 0.818 m; 41 nodes without CSF ground within 2 m)",
+    "autzen": "2,574 of 22,068 (worst 2.124 m, under buildings and trees; 1,062 without; "
+    "rules 24.4 m apart: relief the map's resolution cannot follow)",
+}
+_LOCAL_GROUND_CASES = [
+    pytest.param(
+        p.values[0],
+        id=p.id,
+        marks=[_outside(_LOCAL_MISSES[p.id])] if p.id in _LOCAL_MISSES else [],
+    )
+    for p in _GROUND_RANGE_CASES
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", _LOCAL_GROUND_CASES)
+def test_outdoor__reliable_elevations_follow_the_local_ground(case: str) -> None:
+    """The ground's range above is global: on cloud00000 CSF's ground reaches 0.79 m and the
+    masked map only -0.48 m, so a map 1.2 m up a crown there would pass it. Here each reliable
+    node must lie within the range of CSF's ground returns within 2 m of it, with 10 cm to spare
+    (twice the largest robust ground scale of these clouds, 4.5 cm); a node with no CSF ground
+    return within 2 m is left to the global check."""
+    xy, off, unchecked = _off_local_ground(case)
+    bad = off > _LOCAL_TOLERANCE_M
+    if bad.any():
+        (x0, y0), (x1, y1) = xy[bad].min(axis=0), xy[bad].max(axis=0)
+        raise OutsideGroundRangeError(
+            f"{int(bad.sum())} of {off.size} reliable nodes lie more than "
+            f"{_LOCAL_TOLERANCE_M:g} m outside CSF's ground within {_LOCAL_RADIUS_M:g} m "
+            f"(worst {off.max():.3f} m; x {x0:.1f} ... {x1:.1f}, y {y0:.1f} ... {y1:.1f} m; "
+            f"{unchecked} nodes without CSF ground nearby)"
         )
