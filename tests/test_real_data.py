@@ -359,6 +359,29 @@ def _outside(reason: str) -> pytest.MarkDecorator:
     return pytest.mark.xfail(strict=True, raises=OutsideGroundRangeError, reason=reason)
 
 
+# measured misses of the strict xfails below: (nodes outside, worst distance outside, m)
+_RANGE_MISSES = {
+    "tradr2024 base_link": (105, 0.627),
+    "ouster-offroad/tradr2024.pcd": (53, 1.507),
+    "husky base_link": (126, 0.696),
+    "ouster-offroad/husky.pcd": (1, 0.144),
+    "third-party/cloudini_lidar.pcd": (35, 0.690),
+    "third-party/autzen_trim.laz": (32, 0.84),
+}
+
+
+def _miss(
+    case: str, count: int, worst_m: float, measured: dict[str, tuple[float, ...]], text: str
+) -> None:
+    """Raise the expected failure while the count of nodes outside stays within 1.5 times its
+    measured value plus 2 and the worst distance within 0.1 m of its, else a plain
+    AssertionError: a strict xfail then fails when the map gets worse, not only better."""
+    known = measured.get(case)
+    if known is not None and count <= 1.5 * known[0] + 2 and worst_m <= known[1] + 0.1:
+        raise OutsideGroundRangeError(text)
+    raise AssertionError(f"{text}; measured before: {known} (worse, or not expected)")
+
+
 _GROUND_RANGE_CASES = [
     # measured: masked map vs CSF's ground in the universe, m (autzen: converted from feet)
     pytest.param("tradr base_link", id="tradr-base_link"),  # -0.272 ... 0.667 vs -0.270 ... 0.918
@@ -443,10 +466,12 @@ def test_outdoor__reliable_elevations_stay_within_the_grounds_range(case: str) -
     z = _masked(_case(case)[1])
     if not (lo - 0.05 <= z.min() and z.max() <= hi + 0.05):
         below, above = int(np.sum(z < lo - 0.05)), int(np.sum(z > hi + 0.05))
-        raise OutsideGroundRangeError(
+        worst = max(lo - z.min(), z.max() - hi)
+        text = (
             f"masked map {z.min():.3f} ... {z.max():.3f} vs CSF's ground {lo:.3f} ... {hi:.3f}: "
             f"{below} nodes below, {above} above, of {z.size} reliable"
         )
+        _miss(case, below + above, worst, _RANGE_MISSES, text)
 
 
 _LOCAL_RADIUS_M = 2.0
@@ -473,22 +498,33 @@ def _off_local_ground(case: str) -> tuple[np.ndarray, np.ndarray, int]:
     return xy, off, unchecked
 
 
-_LOCAL_MISSES = {  # measured: nodes > 10 cm outside CSF's ground within 2 m / reliable nodes
-    "tradr": "1 of 22,633 (0.148 m, at x = -4.2, y = -1.2 m)",
-    "lone-star": "2 of 23,724 (0.119 m, at one spot)",
-    "tradr2024-base_link": "90 of 8,890 (worst 0.627 m, x -9.1 ... 0.2, y -3.1 ... 2.1 m)",
-    "tradr2024": "303 of 7,125 (worst 1.322 m; 856 nodes without CSF ground within 2 m)",
-    "husky-base_link": "104 of 28,640 (worst 0.706 m: the bush islands above)",
-    "husky": "3 of 29,807 (worst 0.239 m, the universe's corner (0, 5 m))",
-    "cloudini": "102 of 16,059 (worst 0.818 m; 41 nodes without CSF ground within 2 m)",
-    "autzen": "2,574 of 22,068 (worst 2.124 m, under buildings and trees; 1,062 without; "
-    "rules 24.4 m apart: relief the map's resolution cannot follow)",
+# measured: (nodes > 10 cm outside CSF's ground within 2 m, worst m, nodes without such ground)
+_LOCAL_MISSES = {
+    "ouster-offroad/tradr.pcd": (1, 0.148, 0),  # at x = -4.2, y = -1.2 m
+    "third-party/lone-star.laz": (2, 0.119, 0),  # one spot
+    "tradr2024 base_link": (90, 0.627, 0),  # x -9.1 ... 0.2, y -3.1 ... 2.1 m
+    "ouster-offroad/tradr2024.pcd": (303, 1.322, 856),  # the wall
+    "husky base_link": (104, 0.706, 0),  # the bush islands
+    "ouster-offroad/husky.pcd": (3, 0.239, 0),  # the universe's corner (0, 5 m)
+    "third-party/cloudini_lidar.pcd": (102, 0.818, 41),
+    # under buildings and trees; rules 24.4 m apart, relief the map's resolution cannot follow
+    "third-party/autzen_trim.laz": (2574, 2.124, 1062),
 }
+
+
+def _local_reason(case: str) -> str:
+    off, worst, unchecked = _LOCAL_MISSES[case]
+    return (
+        f"{off} reliable nodes more than 10 cm outside CSF's ground within 2 m (worst "
+        f"{worst:.3f} m; {unchecked} nodes without CSF ground within 2 m)"
+    )
+
+
 _LOCAL_GROUND_CASES = [
     pytest.param(
         p.values[0],
         id=p.id,
-        marks=[_outside(_LOCAL_MISSES[p.id])] if p.id in _LOCAL_MISSES else [],
+        marks=[_outside(_local_reason(p.values[0]))] if p.values[0] in _LOCAL_MISSES else [],
     )
     for p in _GROUND_RANGE_CASES
 ]
@@ -500,15 +536,34 @@ def test_outdoor__reliable_elevations_follow_the_local_ground(case: str) -> None
     """The ground's range above is global: on cloud00000 CSF's ground reaches 0.79 m and the
     masked map only -0.48 m, so a map 1.2 m up a crown there would pass it. Here each reliable
     node must lie within the range of CSF's ground returns within 2 m of it, with 10 cm to spare
-    (twice the largest robust ground scale of these clouds, 4.5 cm); a node with no CSF ground
-    return within 2 m is left to the global check."""
+    (more than twice the largest robust ground scale of these clouds, 4.46 cm on autzen); a node
+    with no CSF ground return within 2 m is left to the global check, and their number may not
+    grow (2 at most where none was measured)."""
     xy, off, unchecked = _off_local_ground(case)
     bad = off > _LOCAL_TOLERANCE_M
+    measured = _LOCAL_MISSES.get(case, (0, 0.0, 0))
+    assert unchecked <= 1.5 * measured[2] + 2, f"{unchecked} nodes unchecked, was {measured[2]}"
     if bad.any():
         (x0, y0), (x1, y1) = xy[bad].min(axis=0), xy[bad].max(axis=0)
-        raise OutsideGroundRangeError(
+        text = (
             f"{int(bad.sum())} of {off.size} reliable nodes lie more than "
             f"{_LOCAL_TOLERANCE_M:g} m outside CSF's ground within {_LOCAL_RADIUS_M:g} m "
             f"(worst {off.max():.3f} m; x {x0:.1f} ... {x1:.1f}, y {y0:.1f} ... {y1:.1f} m; "
             f"{unchecked} nodes without CSF ground nearby)"
         )
+        _miss(case, int(bad.sum()), float(off.max()), _LOCAL_MISSES, text)
+
+
+def test_miss__a_strict_xfail_fails_when_the_map_gets_worse() -> None:
+    """The guard of the xfails above: the expected failure within the measured figures, a plain
+    AssertionError (which the xfails do not expect) beyond them or for an unlisted case."""
+    measured = {"c": (100, 0.5)}
+    with pytest.raises(OutsideGroundRangeError):
+        _miss("c", 152, 0.6, measured, "t")  # 1.5 x 100 + 2, 0.5 + 0.1
+    for count, worst in [(153, 0.5), (10, 0.61)]:
+        with pytest.raises(AssertionError) as info:
+            _miss("c", count, worst, measured, "t")
+        assert type(info.value) is AssertionError
+    with pytest.raises(AssertionError) as info:
+        _miss("other", 1, 0.0, measured, "t")
+    assert type(info.value) is AssertionError

@@ -67,10 +67,15 @@ def _scan() -> RangeScan:
         (
             (-5.0, 5.0, 0.0),
             TypeError,
-            r"bounds_m must be 4 numbers \(x_min, x_max, y_min, y_max\), got \(-5.0, 5.0, 0.0\)",
+            r"bounds_m must be a sequence of 4 numbers \(x_min, x_max, y_min, y_max\), got \(-5.0, 5.0, 0.0\)",
         ),
-        (None, TypeError, r"bounds_m must be 4 numbers \(x_min, x_max, y_min, y_max\), got None"),
-        ("abcd", TypeError, r"bounds_m must be 4 numbers .*, got 'abcd'"),
+        (
+            None,
+            TypeError,
+            r"bounds_m must be a sequence of 4 numbers \(x_min, x_max, y_min, y_max\), got None",
+        ),
+        ("abcd", TypeError, r"bounds_m must be a sequence of 4 numbers .*, got 'abcd'"),
+        ({3.0, 0.0, 1.0, 2.0}, TypeError, r"bounds_m must be a sequence of 4 numbers"),  # unordered
         ((1.0, 0.0, 0.0, 1.0), ValueError, r"bounds_m must have x_min <= x_max and y_min <= y_max"),
         ((0.0, 1.0, np.nan, 1.0), ValueError, r"bounds_m must be a finite number, got nan"),
     ],
@@ -330,6 +335,15 @@ def test_check_grid__names_a_layer_or_step_that_is_no_number() -> None:
     slipped[3:] += np.float32(0.001)
     with pytest.raises(ValueError, match=r"^grid.x_m must be finite and equally spaced"):
         check_grid(dataclasses.replace(far, x_m=slipped))
+    # float32 too coarse for the step (5e6 m: 0.5 m steps of rounding), constant or reversed
+    utm = dataclasses.replace(fine, x_m=(fine.x_m + 5e6).astype(np.float32))
+    with pytest.raises(ValueError, match=r"^grid.x_m \(float32\) rounds its coordinates by up"):
+        check_grid(utm)
+    for bad_axis in (np.full(fine.x_m.size, 1000.0, np.float32), far.x_m[::-1].copy()):
+        with pytest.raises(ValueError, match=r"^grid.x_m must be finite and equally spaced"):
+            check_grid(dataclasses.replace(far, x_m=bad_axis))
+    ints = sample_grid(_map(), step_m=1.0)
+    check_grid(dataclasses.replace(ints, x_m=ints.x_m.astype(np.int64)))  # exact integer axes
     for call in (band_names, raster_bands):
         with pytest.raises(
             TypeError, match=r"^grid must be a MapGrid \(see sample_grid\), got str"

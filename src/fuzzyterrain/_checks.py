@@ -13,7 +13,7 @@ follow it as explicit code. A plain argument is checked in one call: :func:`real
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import Field, dataclass, field, fields, is_dataclass
 from typing import Any, TypeVar
 
@@ -109,11 +109,10 @@ def rectangle(
     list or an array) with ``x_min < x_max`` and ``y_min < y_max`` (``<=`` when ``closed``: a
     degenerate rectangle is allowed). Raises TypeError for anything but 4 real numbers, ValueError
     for NaN, infinities or reversed sides."""
-    expected = f"{name} must be 4 numbers (x_min, x_max, y_min, y_max)"
-    try:  # a 0-d array is Iterable but does not iterate
-        items = None if isinstance(value, str | bytes) else list(value)  # type: ignore[call-overload]
-    except TypeError:
-        items = None
+    expected = f"{name} must be a sequence of 4 numbers (x_min, x_max, y_min, y_max)"
+    # a sequence or a 1-D array (numpy not imported here: the CLI's start); not a set or a str
+    ordered = isinstance(value, Sequence) and not isinstance(value, str | bytes)
+    items = list(value) if ordered or getattr(value, "ndim", None) == 1 else None  # type: ignore[call-overload]
     if items is None or len(items) != 4:
         raise TypeError(f"{expected}, got {value!r}.")
     x0, x1, y0, y1 = (real(name, v) for v in items)  # TypeError or ValueError, naming the value

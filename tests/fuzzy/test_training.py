@@ -80,12 +80,13 @@ def test_fit_elevation__rules_without_data_do_not_break_the_solve() -> None:
     np.testing.assert_allclose(surf.consequents[-1], -1.0, atol=1e-12)
     with pytest.raises(TrainingError, match=r"singular \(\d+ rules without data\); use a ridge or"):
         fit_elevation(pts, PART, ridge=0.0)
-    # two points on a line, no ridge: the Laplacian (planes in its null space) leaves
-    # consequents free whatever its weight, so the message asks for a ridge, not less smoothing
+    # 50 points on a line, no ridge: the Laplacian (planes in its null space) leaves
+    # consequents free whatever its weight; the message names both causes and both remedies
     on_line = np.linspace(-9.0, 9.0, 50)
     line = np.c_[on_line, np.full(50, 5.0), on_line]
-    with pytest.raises(TrainingError, match=r"without data\); use a ridge > 0\.$"):
+    with pytest.raises(TrainingError, match=r"leave consequents free, or the smoothing weight 1 "):
         fit_elevation(line, PART, ridge=0.0, smoothing=1.0)
+    assert np.all(np.isfinite(fit_elevation(line, PART, smoothing=1.0).consequents))  # a ridge
     # was: "singular ...; use a ridge or smoothing weight > 0" with the smoothing weight at 1e16
     with pytest.raises(TrainingError, match=r"smoothing weight 1e\+16 is too large for the data"):
         fit_elevation(pts, PART, smoothing=1e16)

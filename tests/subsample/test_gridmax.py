@@ -109,7 +109,11 @@ def test_grid_max_subsample__empty_universe_gives_empty_subsample() -> None:
         ({"cell_m": np.nan}, ValueError, "cell_m must be a finite number > 0"),
         ({"cell_m": True}, TypeError, r"cell_m must be a finite number > 0, got True \(bool\)"),
         ({"cell_m": "0.1"}, TypeError, "cell_m must be a finite number"),
-        ({"bounds_m": (0.0, 1.0, 0.0)}, TypeError, r"bounds_m must be 4 numbers \(x_min"),
+        (
+            {"bounds_m": (0.0, 1.0, 0.0)},
+            TypeError,
+            r"bounds_m must be a sequence of 4 numbers \(x_min",
+        ),
         ({"bounds_m": (1.0, 0.0, 0.0, 1.0)}, ValueError, "x_min < x_max and y_min < y_max"),
         ({"bounds_m": (0.0, 1.0, 0.0, np.inf)}, ValueError, "bounds_m must be a finite number"),
         ({"bounds_m": ("a", 1, 2, 3)}, TypeError, "bounds_m must be a finite number, got 'a'"),

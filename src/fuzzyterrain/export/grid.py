@@ -23,6 +23,7 @@ from fuzzyterrain.mapping.layers import check_layer_name
 from fuzzyterrain.scan.npz import write_npz
 
 _STEP_RTOL = 1e-6  # tolerance of the equal axis spacing check
+_MAX_ROUNDING_SHARE = 0.01  # largest rounding of an axis's coordinates, as a share of the step
 
 __all__ = [
     "DEFAULT_GRID_STEP_M",
@@ -187,11 +188,23 @@ def check_grid(grid: object) -> MapGrid:
         if axis.ndim != 1 or axis.size < 2:
             msg = f"grid.{name} must have shape (n,) with n >= 2, got {axis.shape}."
             raise ValueError(msg)
+        if not np.all(np.isfinite(axis)):
+            raise ValueError(
+                f"grid.{name} must be finite and equally spaced by step_m = {step:g} m."
+            )
         d = np.diff(axis.astype(np.float64))
-        # the axis's own rounding on top (float32 axes: 6e-8 of the coordinates)
-        scale = float(np.abs(axis).max()) if np.all(np.isfinite(axis)) else 0.0
-        atol = 4.0 * float(np.finfo(axis.dtype).eps) * scale if axis.dtype.kind == "f" else 0.0
-        if not (np.all(np.isfinite(axis)) and np.allclose(d, step, rtol=_STEP_RTOL, atol=atol)):
+        # the axis's own rounding on top (float32 axes: 6e-8 of the coordinates), at most
+        # 1 % of the step: an axis too coarse to hold its step is refused
+        rounding = 0.0  # integer axes are exact
+        if axis.dtype.kind == "f":
+            rounding = 4.0 * float(np.finfo(axis.dtype).eps) * float(np.abs(axis).max())
+        if rounding > _MAX_ROUNDING_SHARE * step:
+            msg = (
+                f"grid.{name} ({axis.dtype}) rounds its coordinates by up to {rounding:.2g} m, "
+                f"more than {_MAX_ROUNDING_SHARE:.0%} of step_m = {step:g} m; use float64 axes."
+            )
+            raise ValueError(msg)
+        if not np.allclose(d, step, rtol=_STEP_RTOL, atol=rounding):
             msg = f"grid.{name} must be finite and equally spaced by step_m = {step:g} m."
             raise ValueError(msg)
         sizes.append(axis.size)

@@ -252,6 +252,14 @@ def sample_shares(
     -------
     (n,) float64
         Shares ``>= 0``.
+
+    Raises
+    ------
+    TypeError
+        If ``bounds_m`` is not a sequence of 4 numbers.
+    ValueError
+        If the points are not ``(n, 2)`` or ``(n, 3)``, or ``bounds_m`` is not finite with
+        ``min < max``.
     """
     t = _xy("train_m", train_m)
     x0, x1, y0, y1 = rectangle("bounds_m", bounds_m)

@@ -274,8 +274,10 @@ class NormalEquations:
         Raises
         ------
         TrainingError
-            When no point (or no weight) lies in the universe, or the system is singular
-            (``ridge = 0`` and ``smoothing = 0`` with rules that no point touches).
+            When no point (or no weight) lies in the universe, or the system is singular:
+            ``ridge = 0`` with consequents that neither the data nor the smoothing determine
+            (rules that no point touches, points on a line), or a smoothing weight that swamps
+            the data's terms.
         """
         ridge = real("ridge", ridge, lo=0.0)
         smoothing = real("smoothing", smoothing, lo=0.0)
@@ -308,11 +310,16 @@ class NormalEquations:
                     f"{smoothing:g} is too large for the data ({empty} rules without data); "
                     "use a smaller smoothing weight."
                 )
-            else:  # without a ridge, the data (and the Laplacian) leave consequents free
-                also = "" if smoothing > 0 else " or a smoothing weight"
+            elif smoothing > 0:  # no ridge: consequents left free, or the Laplacian swamps the data
+                msg = (
+                    f"the least-squares system is singular ({empty} rules without data): the data "
+                    f"and the smoothing leave consequents free, or the smoothing weight "
+                    f"{smoothing:g} swamps the data; use a ridge > 0 or a smaller smoothing weight."
+                )
+            else:
                 msg = (
                     f"the least-squares system is singular ({empty} rules without data); "
-                    f"use a ridge{also} > 0."
+                    "use a ridge or smoothing weight > 0."
                 )
             raise TrainingError(msg) from exc
         return np.asarray(a, dtype=np.float64).reshape(self.partition.shape)

@@ -89,8 +89,8 @@ def fit_elevation(
     Raises
     ------
     TrainingError
-        When no point lies in the universe, or the system is singular (``ridge = 0`` and
-        ``smoothing = 0`` with rules that no point touches).
+        When no point lies in the universe, or the system is singular (see
+        :meth:`~fuzzyterrain.fuzzy.normal_equations.NormalEquations.solve`).
     """
     checked_partition(partition)
     pts = validate_points(points_m)

@@ -15,7 +15,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["AXES", "ORIGINS", "MapFrame", "frame_of"]
+__all__ = ["AXES", "ORIGINS", "MapFrame", "frame_of", "moved_origin_m"]
 
 AXES = "X right, Y forward, Z up"
 """The map frame's axes (the paper's), whatever the input's convention was."""

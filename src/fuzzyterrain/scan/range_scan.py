@@ -214,6 +214,13 @@ def points_in_box(
     -------
     (n, 3) float64
         Points in range-image (row-major) order.
+
+    Raises
+    ------
+    TypeError
+        If ``scan`` is not a :class:`RangeScan` or ``bounds_m`` not a sequence of 4 numbers.
+    ValueError
+        If a bound is not finite or ``x_min > x_max`` or ``y_min > y_max``.
     """
     checked_scan(scan)
     x0, x1, y0, y1 = rectangle("bounds_m", bounds_m, closed=True)

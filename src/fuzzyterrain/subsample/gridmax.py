@@ -98,6 +98,8 @@ def grid_max_subsample(
 
     Raises
     ------
+    TypeError
+        If ``cell_m`` is not a number or ``bounds_m`` not a sequence of 4 numbers.
     ValueError
         If ``points_m`` does not end in an axis of 3, or ``cell_m`` / ``bounds_m`` are invalid.
     """
