@@ -209,3 +209,23 @@ def test_axis_reference_m__refuses_ends_beyond_any_coordinate() -> None:
     with pytest.raises(ValueError, match=r"lo_m <= hi_m"):
         axis_reference_m(2.0, 1.0)
     assert axis_reference_m(515_372.0, 515_400.0) == 515_300.0
+
+
+@pytest.mark.parametrize(
+    ("title", "shown"),
+    [
+        ("a$\\foo$b.xyz", "a$\\foo$b.xyz"),  # was: matplotlib's ParseFatalException (mathtext)
+        ("a$^$b.xyz", "a$^$b.xyz"),
+        ("lat\udce9.xyz", "lat\\udce9.xyz"),  # a non-UTF-8 file name; was: a TypeError traceback
+    ],
+)
+def test_plot_map__a_file_name_is_the_title_as_typed(
+    tmp_path: Path, title: str, shown: str
+) -> None:
+    path = plot_map(tmp_path / "map.png", _grid(*LOCAL), title=title)
+    assert path.read_bytes()[:8] == PNG_MAGIC
+    fig = map_figure(_grid(*LOCAL), title=title)
+    try:
+        assert fig.get_suptitle() == shown
+    finally:
+        plt.close(fig)

@@ -224,8 +224,9 @@ def map_figure(grid: MapGrid, *, title: str = "") -> Figure:
             im3 = ax3.imshow(masked, origin="lower", extent=extent, cmap="terrain", aspect="equal")
             fig.colorbar(im3, ax=ax3, shrink=0.8, label="z (m)")
             ax3.set(xlabel=xlabel, ylabel=ylabel, title="masked elevation (V ≥ v_min)")
-            if title:
-                fig.suptitle(title)
+            if title:  # as typed: no mathtext ("$" in a file name), undecodable bytes escaped
+                text = title.encode("utf-8", "backslashreplace").decode("utf-8")
+                fig.suptitle(text, parse_math=False)
             fig.tight_layout()  # (which leaves 3D axis labels out of account)
             _clear_3d_labels(fig, ax)
         except BaseException:
