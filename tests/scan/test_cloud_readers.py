@@ -299,3 +299,29 @@ def test_las__progress_callback_reports_points(writers: ModuleType, tmp_path: Pa
     cloud = read_point_cloud(path, progress=lambda d, t, label: calls.append((d, t, label)))
     assert calls[-1][:2] == (len(xyz), len(xyz)) == (cloud.n_points, cloud.n_points)
     assert calls[-1][2] == "reading p.las"
+
+
+@pytest.mark.parametrize("grid", [GRID, None])
+def test_read_point_cloud__zero_filled_returns_are_no_returns(
+    writers: ModuleType,
+    tmp_path: Path,
+    grid: tuple[int, int] | None,
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    """Drivers fill missing returns with (0, 0, 0); they were counted as finite points (a husky
+    copy with zeros for NaN: "131072 points (131072 finite)", RMSE over 123,823 raw points
+    49.64 cm instead of 57,950 and 19.02 cm). A point with one zero coordinate stays."""
+    xyz = writers.sample_xyz(organized=grid is not None)
+    filled = xyz.copy()
+    filled[[3, 10, 17]] = 0.0
+    filled[5, 0] = 0.0  # x = 0 alone is a return
+    expected = filled.copy()
+    expected[[3, 10, 17]] = np.nan
+    path = writers.write_pcd(tmp_path / "z.pcd", filled, encoding="binary", grid=grid)
+    with caplog.at_level("INFO", logger="fuzzyterrain"):
+        cloud = read_point_cloud(path)
+    _check(cloud, expected, grid, ATOL)
+    assert cloud.n_valid == xyz.shape[0] - 3
+    assert "3 points at exactly (0, 0, 0) taken as no-returns" in caplog.text
+    with pytest.raises(ScanFormatError, match=r"every point is at \(0, 0, 0\): a zero-filled"):
+        read_point_cloud(writers.write_pcd(tmp_path / "all.pcd", np.zeros((6, 3)), grid=None))

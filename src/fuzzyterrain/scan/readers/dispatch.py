@@ -126,6 +126,23 @@ def _axis(axis: NDArray[np.float64]) -> str:
     return f"({', '.join(parts)})"
 
 
+def _zero_fill_as_no_returns(cloud: PointCloud) -> PointCloud:
+    """``cloud`` with its points at exactly (0, 0, 0) in the file's coordinates as no-returns:
+    drivers (Ouster's, many PCD writers) fill missing returns with zeros, and the scanner's
+    own position is never a return."""
+    zero = np.all(cloud.xyz_m == 0.0, axis=1)
+    n = int(np.count_nonzero(zero))
+    if not n:
+        return cloud
+    if n == np.count_nonzero(np.isfinite(cloud.xyz_m).all(axis=1)):
+        msg = f"{cloud.source}: every point is at (0, 0, 0): a zero-filled cloud, no return."
+        raise ScanFormatError(msg)
+    xyz = cloud.xyz_m.copy()
+    xyz[zero] = np.nan
+    logger.info("%s: %d points at exactly (0, 0, 0) taken as no-returns.", cloud.source, n)
+    return replace(cloud, xyz_m=xyz)
+
+
 def _summary(cloud: PointCloud) -> str:
     """The line :func:`read_point_cloud` logs: ``scan.pcd: 24989 points (24989 finite),
     unorganized, scanner origin (0, 0, 0) m, rotation axis z.``"""
@@ -222,7 +239,9 @@ def read_point_cloud(
     # a folder: a ROS 2 bag
     p = existing_input(checked_path("path", path), "Scan file", folder=True)
     to_map = map_from_input(transform, frame=frame)
-    cloud = _read_input(p, topic=topic, index=index, time_s=time_s, units=units, progress=progress)
+    cloud = _zero_fill_as_no_returns(
+        _read_input(p, topic=topic, index=index, time_s=time_s, units=units, progress=progress)
+    )
     if rotation_axis is not None or origin_m is not None or resolution_rad is not None:
         cloud = replace(
             cloud,
