@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fuzzyterrain.errors import TrainingError
+from fuzzyterrain.errors import FitWarning, TrainingError
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.structure import (
     MAX_STRUCTURE_PARAMETERS,
@@ -109,6 +109,17 @@ def test_search_structure__target_gives_the_smallest_structure_that_meets_it() -
     smaller = [c for c in search.candidates if c.parameters < search.chosen.parameters]
     assert smaller and all(c.rmse_estimate_m > 0.02 for c in smaller)
     assert search.stop_reason.startswith("target met")
+
+
+def test_search_structure__a_target_out_of_reach_warns_and_takes_the_lowest_score() -> None:
+    """Was: the lowest-score candidate returned silently (only ``stop_reason`` in summary.json
+    told), for ``--target-rmse 0.001`` on 1 cm noise."""
+    rng = np.random.default_rng(4)
+    pts = _points(rng, 3000, lambda x, y: 0.1 * x, 0.01)
+    with pytest.warns(FitWarning, match=r"reaches the target RMSE 0\.001 m: chose the lowest"):
+        search = search_structure(pts, BOX, target_rmse_m=0.001, max_parameters=None)
+    assert search.chosen.rmse_estimate_m > 0.001
+    assert search.chosen.score_m2 == min(c.score_m2 for c in search.candidates)
 
 
 def test_search_structure__summary_records_candidates_scores_and_time() -> None:

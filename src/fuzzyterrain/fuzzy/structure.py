@@ -22,7 +22,8 @@ The score is the exact leave-one-out mean squared error of the candidate's least
 (:mod:`~fuzzyterrain.fuzzy._structure_fit`), never the training error: an insertion that only
 fits noise raises it, and so do rules that rest on a handful of points. Without a target the
 chosen structure is the candidate with the lowest score in the budget; with ``target_rmse_m`` it
-is the smallest candidate whose ``sqrt(score)`` meets the target (the lowest score if none does).
+is the smallest candidate whose ``sqrt(score)`` meets the target (the lowest score if none does,
+with a :class:`~fuzzyterrain.errors.FitWarning`).
 Parameters are counted as the paper does (:attr:`UnevenPartition.n_parameters
 <fuzzyterrain.fuzzy.partition.UnevenPartition.n_parameters>`: ``n_x n_y + n_x + n_y``, 143 for
 15 × 8). Every candidate is an SFP on the same universe, with strictly increasing peaks.
@@ -31,6 +32,7 @@ Parameters are counted as the paper does (:attr:`UnevenPartition.n_parameters
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -43,7 +45,7 @@ from fuzzyterrain._limits import (
     MAX_STRUCTURE_PARAMETERS,
     MIN_STRUCTURE_PARAMETERS,
 )
-from fuzzyterrain.errors import TrainingError
+from fuzzyterrain.errors import FitWarning, TrainingError
 from fuzzyterrain.fuzzy._structure_fit import one_blas_thread
 from fuzzyterrain.fuzzy._structure_steps import (
     CANDIDATE_INTERVALS,
@@ -231,6 +233,13 @@ def search_structure(
         chosen = min(met, key=lambda c: (c.parameters, c.score_m2))
     else:
         chosen = min(s.candidates, key=lambda c: c.score_m2)
+        if target is not None:
+            msg = (
+                f"no structure within the budget of {budget} parameters reaches the target RMSE "
+                f"{target:g} m: chose the lowest estimate, {chosen.rmse_estimate_m:.4g} m with "
+                f"{chosen.parameters} parameters."
+            )
+            warnings.warn(msg, FitWarning, stacklevel=2)
     return StructureSearch(
         chosen.partition(),
         chosen,
