@@ -206,6 +206,18 @@ def test_check_inputs_outside__refuses_inputs_in_the_folder_also_through_symlink
     check_inputs_outside(out, [tmp_path / "prev2" / "scan.npz", tmp_path / "scan.txt"])
 
 
+def test_check_inputs_outside__no_output_inside_an_input_folder(tmp_path: Path) -> None:
+    """A ROS 2 bag is a folder: ``--out bag/out`` wrote into the user's bag (was accepted)."""
+    bag = tmp_path / "bag"
+    bag.mkdir()
+    (tmp_path / "bag_link").symlink_to(bag)
+    for out in (bag / "out", bag / "a" / "b", tmp_path / "bag_link" / "out"):
+        with pytest.raises(OutputOverlapError, match=r"lies inside the input folder .*bag"):
+            check_inputs_outside(out, [bag])
+    check_inputs_outside(tmp_path / "out", [bag])  # beside it: fine
+    check_inputs_outside(bag / "out", [bag / "metadata.yaml"])  # a file input: no folder to spare
+
+
 def test_check_output_files__never_an_input_and_force_replaces_files_only(tmp_path: Path) -> None:
     scan = tmp_path / "s.npz"
     scan.write_text("input")

@@ -136,14 +136,22 @@ def check_can_create(path: PathArg) -> None:
 
 
 def check_inputs_outside(out_dir: PathArg, inputs: Iterable[PathArg]) -> None:
-    """Refuse inputs inside the output folder (``force`` would delete them with it).
+    """Refuse inputs inside the output folder (``force`` would delete them with it), and an
+    output folder inside an input folder (a ROS 2 bag: writing there changes the user's bag).
 
     Raises
     ------
     OutputOverlapError
-        If an input is ``out_dir`` or lies inside it, as given or with symlinks resolved.
+        If an input is ``out_dir`` or lies inside it, or ``out_dir`` lies inside an input that is
+        a folder, as given or with symlinks resolved.
     """
     for given in inputs:
+        if os.path.isdir(given) and _inside(out_dir, given) and not _inside(given, out_dir):
+            msg = (
+                f"the output folder {str(out_dir)!r} lies inside the input folder "
+                f"{str(given)!r}; write the output to another folder."
+            )
+            raise OutputOverlapError(msg)
         if _inside(given, out_dir):
             where = (
                 "is the output folder"
