@@ -151,6 +151,11 @@ def test_e57__bad_files(tmp_path: Path, writers: ModuleType) -> None:
     path.write_bytes(b"\0" * 2048)
     _raises(path, "not a readable E57 file")
     _raises(tmp_path / "ok.e57", r"scan index must be in \[0, 0\], got 3", index=3)
+    # was: "not a readable E57 file (TypeError: __getitem__(): incompatible function arguments"
+    with pytest.raises(TypeError, match=r"^index must be an integer >= 0, got 0\.0 \(float\)"):
+        read_point_cloud(tmp_path / "ok.e57", index=0.0)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"^index must be an integer >= 0, got -1"):
+        read_point_cloud(tmp_path / "ok.e57", index=-1)
 
 
 @pytest.mark.parametrize(
@@ -237,6 +242,8 @@ def test_bag__selection_errors(tmp_path: Path, writers: ModuleType) -> None:
         read_point_cloud(path, index=0, time_s=0.0)
     with pytest.raises(ValueError, match="index must be an integer >= 0, got -1"):
         read_point_cloud(path, index=-1)
+    with pytest.raises(TypeError, match=r"index must be an integer >= 0, got 0\.0 \(float\)"):
+        read_point_cloud(path, index=0.0)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="time_s must be a finite number of seconds >= 0"):
         read_point_cloud(path, time_s=float("nan"))
 

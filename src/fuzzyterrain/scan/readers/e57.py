@@ -14,6 +14,7 @@ import os
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain._checks import integer
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.readers._common import check_file, decoding, make_cloud, require
@@ -85,6 +86,7 @@ def read_e57(path: str | os.PathLike[str], *, index: int | None = None) -> Point
     ScanFormatError
         If the file is not a valid E57 file, has no such scan, or the scan holds no point.
     """
+    i = 0 if index is None else integer("index", index, lo=0)  # before the file: a clear message
     p = check_file(path)
     src = str(p)
     pye57 = require("pye57", package="pye57", what="E57 files")
@@ -92,8 +94,7 @@ def read_e57(path: str | os.PathLike[str], *, index: int | None = None) -> Point
         e57 = pye57.E57(str(p), mode="r")
         try:
             count = int(e57.scan_count)
-            i = 0 if index is None else index
-            if not 0 <= i < count:
+            if not i < count:
                 msg = f"{src}: scan index must be in [0, {count - 1}], got {i}."
                 raise ScanFormatError(msg)
             header = e57.get_header(i)

@@ -13,6 +13,7 @@ import os
 from collections.abc import Callable
 from pathlib import Path
 
+from fuzzyterrain._checks import integer
 from fuzzyterrain._files import checked_path, existing_input
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
@@ -92,9 +93,8 @@ def read_bag(
     if index is not None and time_s is not None:
         msg = f"give a message index or a time, not both (got index={index}, time_s={time_s})."
         raise ValueError(msg)
-    if index is not None and (isinstance(index, bool) or not isinstance(index, int) or index < 0):
-        msg = f"index must be an integer >= 0, got {index!r}."
-        raise ValueError(msg)
+    if index is not None:
+        index = integer("index", index, lo=0)
     if time_s is not None and not (math.isfinite(time_s) and time_s >= 0.0):
         msg = f"time_s must be a finite number of seconds >= 0, got {time_s!r}."
         raise ValueError(msg)
