@@ -383,3 +383,20 @@ def test_map__usage_errors_name_options(
     assert main(["map", *args, "--out", str(tmp_path / "o")]) == 2
     assert capsys.readouterr().err.splitlines() == [line]
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--person", "nan", "1"], "--person nan 1: x_m must be a finite number, got nan."),
+        (["--rock", "1", "1", "-1", "1"], "--rock 1 1 -1 1: radius_m must be a finite number > 0"),
+    ],
+)
+def test_simulate__a_bad_obstacle_is_named_by_its_option(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], args: list[str], message: str
+) -> None:
+    """Was: "Person.x_m must be a finite number, got nan." (exit 1), the Python name."""
+    out = tmp_path / "s.npz"
+    assert main(["simulate", "none", "--out", str(out), "--dpsi-deg", "4.24", *args]) == 2
+    assert _error(capsys).startswith(f"simulate: {message}")
+    assert not out.exists()

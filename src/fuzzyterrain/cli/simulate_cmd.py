@@ -189,9 +189,19 @@ def simulate_command(
     from fuzzyterrain.cli.safety import check_output_files
 
     check_output_files((out, sim.truth_path_for(out)), (), force=force)
-    extra: list[sim.Obstacle] = [sim.Person(x_m=x, y_m=y) for x, y in persons]
-    extra += [sim.Rock(x_m=x, y_m=y, radius_m=r, height_m=h) for x, y, r, h in rocks]
-    extra += [sim.TreeTrunk(x_m=x, y_m=y) for x, y in trees]
+    extra: list[sim.Obstacle] = []
+    try:  # in the option's terms: "--person nan 1: x_m must be …", not "Person.x_m must be …"
+        for flag, kind, given in (
+            ("--person", sim.Person, persons),
+            ("--rock", sim.Rock, rocks),
+            ("--tree", sim.TreeTrunk, trees),
+        ):
+            for values in given:
+                where = f"{flag} {' '.join(f'{v:g}' for v in values)}"
+                names = ("x_m", "y_m", "radius_m", "height_m")[: len(values)]
+                extra.append(kind(**dict(zip(names, values, strict=True))))
+    except (TypeError, ValueError) as exc:
+        return _usage(f"{where}: {str(exc).replace(kind.__name__ + '.', '')}")
     quiet_scanner = {"noise_sigma_near_m": 0.0, "noise_sigma_far_m": 0.0} if not noise else {}
     config = sim.SimulationConfig(
         scene=scene,
