@@ -56,7 +56,9 @@ def test_map__cloud_options_on_npz_are_usage_errors_before_reading(
     _usage_exit(
         ["map", str(scan), "--out", str(out), *flags],
         out,
-        f"{flags[0]}: for point clouds and bags only, not range images (.npz).",
+        f"{flags[0]}: for "
+        f"{'LAS/LAZ files' if flags[0] == '--units' else 'point clouds and bags'} only, not "
+        "range images (.npz).",
         capsys,
     )
 

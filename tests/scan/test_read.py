@@ -77,7 +77,11 @@ def test_read__point_cloud_as_read_point_cloud(tmp_path: Path, writers: ModuleTy
         ("b.bag", {"index": 1, "time_s": 2.0}, r"^give index or time_s, not both\.$"),
         ("c.ply", {"rotation_axis": "w"}, r"^rotation_axis must be one of"),
         ("c.pcd", {"units": "m"}, r"^units applies to LAS/LAZ files only\.$"),
-        ("s.npz", {"units": "m"}, r"^units: for point clouds and bags only"),
+        (
+            "s.npz",
+            {"units": "m"},
+            r"^units: for LAS/LAZ files only, not range images \(\.npz\)\.$",
+        ),  # was: "for point clouds and bags"
     ],
 )
 def test_read__options_that_do_not_apply_are_refused_before_reading(

@@ -72,7 +72,7 @@ def _load_source(scan: Path | None, options: dict[str, Any], *, quiet: bool) -> 
 
 def _source_problem(scan: Path | None, options: dict[str, Any]) -> str | None:
     """What contradicts the kind of SCAN (known from its name, before it is read), or ``None``."""
-    from fuzzyterrain.scan.read import CLOUD_OPTIONS, check_read_options
+    from fuzzyterrain.scan.read import CLOUD_OPTIONS, check_read_options, cloud_only_message
 
     if scan is not None:
         try:
@@ -82,12 +82,8 @@ def _source_problem(scan: Path | None, options: dict[str, Any]) -> str | None:
         return None
     if options["min_range_m"] is not None or options["max_range_m"] is not None:
         return "--min-range/--max-range apply to a SCAN, not to the built-in demo scene."
-    given = [_flags()[name] for name in CLOUD_OPTIONS if options[name] is not None]
-    return (
-        f"{', '.join(given)}: for point clouds and bags only, not the built-in demo scene."
-        if given
-        else None
-    )
+    given = [name for name in CLOUD_OPTIONS if options[name] is not None]
+    return cloud_only_message(given, _flags(), "the built-in demo scene") if given else None
 
 
 def _radians(pair: Sequence[float] | None) -> tuple[float, float] | None:

@@ -10,7 +10,7 @@ before anything is read (:func:`check_read_options`).
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Literal
 
@@ -23,7 +23,14 @@ if TYPE_CHECKING:
     from fuzzyterrain.scan.pose import Frame
     from fuzzyterrain.scan.range_scan import RangeScan
 
-__all__ = ["CLOUD_OPTIONS", "ScanKind", "check_read_options", "read", "scan_kind"]
+__all__ = [
+    "CLOUD_OPTIONS",
+    "ScanKind",
+    "check_read_options",
+    "cloud_only_message",
+    "read",
+    "scan_kind",
+]
 
 ScanKind = Literal["range image", "point cloud", "bag"]
 
@@ -39,6 +46,19 @@ CLOUD_OPTIONS = (
     "units",
 )
 """Options of :func:`read` for point clouds and bags only."""
+
+
+def cloud_only_message(options: Sequence[str], names: Mapping[str, str], what: str) -> str:
+    """``"--frame, --topic: for point clouds and bags only, not <what>."`` for the given
+    ``options`` (of :data:`CLOUD_OPTIONS`, named by ``names``); ``units`` is named apart, as for
+    LAS/LAZ files only."""
+    parts = []
+    general = [names.get(o, o) for o in options if o != "units"]
+    if general:
+        parts.append(f"{', '.join(general)}: for point clouds and bags only")
+    if "units" in options:
+        parts.append(f"{names.get('units', 'units')}: for LAS/LAZ files only")
+    return f"{'; '.join(parts)}, not {what}."
 
 
 def scan_kind(path: str | os.PathLike[str]) -> ScanKind:
@@ -96,12 +116,10 @@ def check_read_options(
         raise ValueError(msg)
     kind = scan_kind(path)
     if kind == "range image":
-        cloud_only = [name(option) for option in CLOUD_OPTIONS if option in given]
+        cloud_only = [option for option in CLOUD_OPTIONS if option in given]
         if cloud_only:
-            msg = (
-                f"{', '.join(cloud_only)}: for point clouds and bags only, not range images (.npz)."
-            )
-            raise ValueError(msg)
+            shown = {option: name(option) for option in cloud_only}
+            raise ValueError(cloud_only_message(cloud_only, shown, "range images (.npz)"))
         return
     if "max_range_m" in given:
         msg = (
