@@ -289,6 +289,11 @@ def _set(data: dict[str, Any], path: tuple[str | int, ...], value: object) -> No
         (("elevation_limits_m",), ["0", "1"], r"'elevation_limits_m'\[0\] must be a number"),
         (("elevation_limits_m",), 2.0, r"'elevation_limits_m' must be a list of numbers"),
         (("rules",), 99, r"'rules' must be 120 \(it follows from the peaks\), got 99\."),
+        (
+            ("training_points",),
+            10**400,
+            r"'training_points' must be an integer of at most 2\*\*53 .* 401 digits",
+        ),
         (("rules",), 120.0, r"'rules' must be 120 \(it follows from the peaks\), got 120\.0\."),
         (("parameters",), "143", r"'parameters' must be 143 .* got a string '143'\."),
         (("u_max_m",), 12.0, r"'u_max_m' must be 10\.0 .* got 12\.0\."),

@@ -50,10 +50,14 @@ def number(name: str, value: object) -> float:
 
 
 def integer(name: str, value: object) -> int:
-    """A JSON integer (not bool, not ``3.0``)."""
+    """A JSON integer (not bool, not ``3.0``) of at most 2**53 in magnitude (RFC 8259's range of
+    exchangeable integers; a float64 holds each exactly)."""
     if isinstance(value, bool) or not isinstance(value, int):
         msg = f"{name} must be an integer, got {describe(value)}."
         raise TypeError(msg)
+    if abs(value) > 2**53:
+        msg = f"{name} must be an integer of at most 2**53 in magnitude, got one of {len(str(abs(value)))} digits."
+        raise ValueError(msg)
     return value
 
 
