@@ -83,6 +83,22 @@ def test_reproduce__bad_scan_exits_1_without_output(
     assert "does not exist" in capsys.readouterr().err and not out.exists()
 
 
+def test_reproduce__scans_of_one_name_are_a_usage_error_before_reading(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Was: both files read, then "scene names must be distinct for each seed, got
+    [('s', None), ('s', None)]" (exit 1)."""
+    (tmp_path / "dup").mkdir()
+    first, second = tmp_path / "s.ply", tmp_path / "dup" / "s.xyz"
+    first.write_bytes(b"not a ply")  # never read: the names are checked first
+    second.write_text("not points")
+    out = tmp_path / "out"
+    assert main(["reproduce", str(first), str(second), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"the SCAN files {first}, {second} would be scenes of one name, 's'" in err
+    assert "rename one" in err and not out.exists()
+
+
 def test_reproduce__refuses_to_overwrite_without_force(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

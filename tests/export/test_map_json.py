@@ -292,7 +292,7 @@ def _set(data: dict[str, Any], path: tuple[str | int, ...], value: object) -> No
         (
             ("training_points",),
             10**400,
-            r"'training_points' must be an integer of at most 2\*\*53 .* 401 digits",
+            r"'training_points' must be an integer of at most 2\*\*53 .* about 10\*\*400",
         ),
         (("rules",), 120.0, r"'rules' must be 120 \(it follows from the peaks\), got 120\.0\."),
         (("parameters",), "143", r"'parameters' must be 143 .* got a string '143'\."),

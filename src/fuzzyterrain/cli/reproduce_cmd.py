@@ -175,6 +175,16 @@ def _usage_error(
             return (
                 f"{', '.join(given['simulation'])} apply to the simulated scenes, not to SCAN files"
             )
+        by_name: dict[str, list[str]] = {}
+        for p in scans:  # each scene is named after its file's stem (the tables' rows)
+            by_name.setdefault(p.stem or p.name, []).append(str(p))
+        same = next((files for files in by_name.values() if len(files) > 1), None)
+        if same is not None:
+            return (
+                f"the SCAN files {', '.join(same)} would be scenes of one name, "
+                f"{Path(same[0]).stem or same[0]!r} (the file name without its suffix); "
+                "rename one"
+            )
         images = [str(p) for p in scans if p.suffix.lower() == ".npz" and not p.is_dir()]
         if given["pose"] and images:
             return (

@@ -56,7 +56,8 @@ def integer(name: str, value: object) -> int:
         msg = f"{name} must be an integer, got {describe(value)}."
         raise TypeError(msg)
     if abs(value) > 2**53:
-        msg = f"{name} must be an integer of at most 2**53 in magnitude, got one of {len(str(abs(value)))} digits."
+        about = f"10**{int(abs(value).bit_length() * 0.30103)}"  # str() of it may be refused
+        msg = f"{name} must be an integer of at most 2**53 in magnitude, got about {about}."
         raise ValueError(msg)
     return value
 
