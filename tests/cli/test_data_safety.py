@@ -118,7 +118,7 @@ def test_reproduce_force__refuses_a_folder_with_foreign_files(
         ["map", "cloud.xyz", "--out", "prev", "--force", "--transform", "prev/T.txt"],
         ["map", "cloud.xyz", "--out", "prev", "--transform", "prev/T.txt"],  # without --force
         ["reproduce", "prev/myscan.npz", "--out", "prev", "--force"],
-        ["reproduce", "myscan.npz", "par/sub/myscan.npz", "--out", "par", "--force"],
+        ["reproduce", "cloud.xyz", "par/sub/myscan.npz", "--out", "par", "--force"],
         ["reproduce", "cloud.xyz", "--out", "prev", "--force", "--transform", "prev/T.txt"],
     ],
 )

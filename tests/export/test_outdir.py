@@ -82,7 +82,14 @@ def test_staged_output_dir__force_replaces_an_earlier_output(tmp_path: Path) -> 
         (lambda d: write_marker(d, {}), 'its summary.json has no "format": "fuzzyterrain-test/1"'),
         (lambda d: write_marker(d, {"format": "x/1"}), 'has no "format"'),
         (lambda d: write_marker(d, [TAG]), 'has no "format"'),
-        (lambda d: (d / "summary.json").write_bytes(b"\xff{"), 'has no "format"'),
+        (
+            lambda d: (d / "summary.json").write_bytes(b"\xff{"),
+            r"its summary.json is not readable JSON \(UnicodeDecodeError\)",
+        ),
+        (
+            lambda d: (d / "summary.json").write_text("{not json"),
+            r"its summary.json is not readable JSON \(JSONDecodeError\)",
+        ),
     ],
 )
 def test_staged_output_dir__force_refuses_anything_but_an_earlier_output(
@@ -132,9 +139,13 @@ def test_staged_output_dir__refuses_cwd_root_and_files(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.chdir(tmp_path)
-    for bad in (".", "/", ".."):
+    for bad, what in (
+        (".", "the current folder"),
+        ("/", "/"),
+        ("..", "a folder above the current"),
+    ):
         with (
-            pytest.raises(OutputExistsError, match="refusing to write into"),
+            pytest.raises(OutputExistsError, match=rf"refusing to write into .* \({what}"),
             staged_output_dir(bad, layout=LAYOUT, force=True),
         ):
             pass

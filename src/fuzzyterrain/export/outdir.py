@@ -81,12 +81,15 @@ def _first_foreign(folder: Path, layout: OutputLayout, prefix: str = "") -> str 
     return None
 
 
-def _has_tag(marker: Path, tag: str) -> bool:
+def _tag_problem(marker: Path, tag: str) -> str | None:
+    """Why ``marker`` does not mark an output tagged ``tag``, or ``None`` if it does."""
     try:
         data = json.loads(marker.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
-        return False
-    return isinstance(data, dict) and data.get("format") == tag
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        return f"its {marker.name} is not readable JSON ({type(exc).__name__})"
+    if isinstance(data, dict) and data.get("format") == tag:
+        return None
+    return f'its {marker.name} has no "format": "{tag}" (older versions of fuzzyterrain wrote none)'
 
 
 def _not_replaceable(folder: Path, layout: OutputLayout) -> str | None:
@@ -96,12 +99,7 @@ def _not_replaceable(folder: Path, layout: OutputLayout) -> str | None:
         return f"it holds {foreign!r}"
     if not (folder / layout.marker).is_file():
         return f"it has no {layout.marker}"
-    if not _has_tag(folder / layout.marker, layout.tag):
-        return (
-            f'its {layout.marker} has no "format": "{layout.tag}" (older versions of '
-            "fuzzyterrain wrote none)"
-        )
-    return None
+    return _tag_problem(folder / layout.marker, layout.tag)
 
 
 def _inside(path: PathArg, folder: PathArg) -> bool:
@@ -213,7 +211,12 @@ def check_output_dir(out_dir: PathArg, *, layout: OutputLayout, force: bool = Fa
     """
     target = Path(os.path.abspath(out_dir))
     if target == target.parent or target == Path.cwd() or target in Path.cwd().parents:
-        msg = f"refusing to write into {str(target)!r}: choose a new folder for the output."
+        what = "/" if target == target.parent else "the current folder"
+        if target != target.parent and target != Path.cwd():
+            what = "a folder above the current one"
+        msg = (
+            f"refusing to write into {str(target)!r} ({what}): choose a new folder for the output."
+        )
         raise OutputExistsError(msg)
     if target.is_symlink():
         msg = f"output {str(out_dir)!r} is a symbolic link; give the folder it points to."
