@@ -409,3 +409,21 @@ def test_small_helpers__validate_what_they_were_given() -> None:
     for call, error, match in cases:
         with pytest.raises(error, match=match):
             call()
+
+
+def test_map_queries__scalars_give_0d_arrays_and_far_points_nan_without_warnings() -> None:
+    """Was: ``reliability(20.0, 10.0)`` an ``np.float64`` where ``elevation`` gives a 0-d array,
+    and ``elevation(1e308, 1.0)`` a RuntimeWarning (overflow in the partition's lookup)."""
+    import warnings
+
+    u = UnevenPartition.geometric(k=7, u_max_m=10.0)  # gaps < 1 m: the lookup scales by > 2
+    fmap = FuzzyElevationMap(
+        SugenoSurface(u, np.zeros(u.shape)), SugenoSurface(u, np.ones(u.shape))
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for call in (fmap.elevation, fmap.reliability, fmap.masked_elevation):
+            inside, outside = call(1.0, 1.0), call(20.0, 10.0)
+            assert type(inside) is np.ndarray and inside.shape == ()
+            assert type(outside) is np.ndarray and np.isnan(outside)
+            assert np.isnan(call(1e308, 1.0)) and np.isnan(call(-1e308, 1e308))

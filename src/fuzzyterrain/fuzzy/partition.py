@@ -186,8 +186,9 @@ class TriangularPartition:
             idx = np.searchsorted(peaks, np.where(inside, uu, peaks[0]), side="right") - 1
             np.clip(idx, 0, peaks.size - 2, out=idx)
         else:
-            t = uu - peaks[0]
-            t *= self._inv_h
+            with np.errstate(over="ignore"):  # far outside (1e308): inf, zeroed below
+                t = uu - peaks[0]
+                t *= self._inv_h
             if not all_inside:
                 t[~inside] = 0.0
             idx = self._lut.take(t.astype(np.intp))

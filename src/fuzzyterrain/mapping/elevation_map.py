@@ -205,7 +205,7 @@ class FuzzyElevationMap:
 
     def reliability(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:
         """``V(x, y)`` in ``[0, 1]`` (broadcast shape; NaN outside the universe)."""
-        return np.clip(self.reliability_surface(x, y), 0.0, 1.0)
+        return np.asarray(np.clip(self.reliability_surface(x, y), 0.0, 1.0))  # 0-d stays an array
 
     def elevation_and_reliability(
         self, x: ArrayLike, y: ArrayLike
