@@ -128,10 +128,14 @@ def test_map_command__grid_step_is_checked_before_reading(tmp_path: Path) -> Non
 def test_map__grid_step_beyond_the_universe_names_the_option(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """The bound known only from the data is checked after the fit, under ``--grid-step``."""
+    """The bound known only from the data is checked after the fit, under ``--grid-step``, and
+    exits 1 as ``--cell`` against the data's universe does (exit 2 is for what is checked before
+    any file is read; was 2)."""
     out = tmp_path / "o"
     argv = ["map", str(_ground_cloud(tmp_path)), "-o", str(out), "--k", "2", "--no-plot"]
-    assert main([*argv, "--format", "json", "--grid-step", "500", "-q"]) == 2
+    assert main([*argv, "--format", "json", "--cell", "500", "-q"]) == 1
+    assert _error(capsys).startswith("--cell (at most the universe's shorter side) must be a ")
+    assert main([*argv, "--format", "json", "--grid-step", "500", "-q"]) == 1
     message = _error(capsys)
     assert message.startswith("--grid-step (at most the universe's shorter side) must be a ")
     assert message.endswith(", got 500.0.") and "step_m" not in message

@@ -280,10 +280,7 @@ def map_command(
     fuzzy_map = result.map.with_frame(replace(result.map.frame, frame_id=frame_id))
     step_m = fuzzy_map.cell_m if grid_step_m is None else grid_step_m
     name = "--grid-step" if grid_step_m is not None else "the grid step (--cell; see --grid-step)"
-    try:
-        check_grid_step(fuzzy_map.partition, step_m, name=name)
-    except ValueError as exc:
-        raise UsageError(str(exc)) from exc
+    check_grid_step(fuzzy_map.partition, step_m, name=name)  # against the data's universe: exit 1
     grid = partial(sample_grid, fuzzy_map, step_m=step_m)  # sampled only if a format needs it
     summary = result.summary()
     summary["source"] = str(getattr(source, "source", scan))
