@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from types import ModuleType, SimpleNamespace
 
 import numpy as np
 import pytest
 
-from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.errors import InputWarning, ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.readers import (
     CLOUD_SUFFIXES,
@@ -325,3 +326,16 @@ def test_read_point_cloud__zero_filled_returns_are_no_returns(
     assert "3 points at exactly (0, 0, 0) taken as no-returns" in caplog.text
     with pytest.raises(ScanFormatError, match=r"every point is at \(0, 0, 0\): a zero-filled"):
         read_point_cloud(writers.write_pcd(tmp_path / "all.pcd", np.zeros((6, 3)), grid=None))
+
+
+def test_read_point_cloud__a_resolution_coarser_than_any_lidar_warns(
+    writers: ModuleType, tmp_path: Path
+) -> None:
+    """Was: (0.681, 0.352) rad, husky's degrees given as radians, read silently, and the map
+    failed later with "2 of the 5 sub-sampled points …; raise p"."""
+    path = writers.write_pcd(tmp_path / "c.pcd", writers.sample_xyz(), encoding="binary")
+    with pytest.warns(InputWarning, match=r"is \(39, 20\.2\) degrees, coarser than 10 degrees"):
+        read_point_cloud(path, resolution_rad=(0.681, 0.352))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", InputWarning)
+        read_point_cloud(path, resolution_rad=(0.0061, 0.0061))  # 0.35 degrees: no warning

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import math
 import os
 import warnings
 from collections.abc import Callable
@@ -124,6 +125,23 @@ def _axis(axis: NDArray[np.float64]) -> str:
                 return prefix + name
     parts = (f"{v:.3g}" for v in axis + 0.0)  # + 0.0: no "-0"
     return f"({', '.join(parts)})"
+
+
+_COARSEST_RESOLUTION_DEG = 10.0  # far coarser than any lidar's raw step (a few degrees at most)
+
+
+def _warn_coarse_resolution(cloud: PointCloud) -> None:
+    """Warn when a given resolution is coarser than any scanner's: degrees taken as radians?"""
+    res = cloud.resolution_rad
+    if res is None or max(res) <= math.radians(_COARSEST_RESOLUTION_DEG):
+        return
+    deg = ", ".join(f"{math.degrees(v):.3g}" for v in res)
+    msg = (
+        f"{cloud.source}: the angular resolution given (resolution_rad) is ({deg}) degrees, "
+        f"coarser than {_COARSEST_RESOLUTION_DEG:g} degrees and any lidar's raw step (a few "
+        "degrees at most): check its unit (radians in Python, degrees on the command line)."
+    )
+    warnings.warn(msg, InputWarning, stacklevel=3)
 
 
 def _zero_fill_as_no_returns(cloud: PointCloud) -> PointCloud:
@@ -251,6 +269,8 @@ def read_point_cloud(
             origin_m=cloud.origin_m if origin_m is None else np.asarray(origin_m),
             resolution_rad=cloud.resolution_rad if resolution_rad is None else resolution_rad,
         )
+    if resolution_rad is not None:
+        _warn_coarse_resolution(cloud)
     check_origin(cloud, warn=True)
     shift = np.eye(4)
     if transform is None:  # the map frame is centred at the scanner
