@@ -337,8 +337,12 @@ def test_check_grid__names_a_layer_or_step_that_is_no_number() -> None:
         check_grid(dataclasses.replace(far, x_m=slipped))
     # float32 too coarse for the step (5e6 m: 0.5 m steps of rounding), constant or reversed
     utm = dataclasses.replace(fine, x_m=(fine.x_m + 5e6).astype(np.float32))
-    with pytest.raises(ValueError, match=r"^grid.x_m \(float32\) rounds its coordinates by up"):
+    with pytest.raises(
+        ValueError, match=r"^grid.x_m \(float32\) resolves its coordinates only to 0.5 m"
+    ):
         check_grid(utm)
+    at_3_km = dataclasses.replace(fine, x_m=(fine.x_m + 3000.0).astype(np.float32))
+    check_grid(at_3_km)  # last place 2.4e-4 m: 0.24 % of the step (was refused at 0.0014 m)
     for bad_axis in (np.full(fine.x_m.size, 1000.0, np.float32), far.x_m[::-1].copy()):
         with pytest.raises(ValueError, match=r"^grid.x_m must be finite and equally spaced"):
             check_grid(dataclasses.replace(far, x_m=bad_axis))

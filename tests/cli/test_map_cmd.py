@@ -137,8 +137,12 @@ def test_map__fit_warnings_are_one_line_on_stderr(
     err = capsys.readouterr().err
     lines = err.splitlines()
     warned = [line for line in lines if line.startswith("fuzzyterrain: warning: ")]
-    assert len(warned) == 1
-    assert warned[0].startswith(f"fuzzyterrain: warning: {cloud}: 13 of the 13 sub-sampled points")
+    assert len(warned) == 2  # 15 degrees: coarser than any lidar's step, then the fit's warning
+    assert warned[0].startswith(
+        f"fuzzyterrain: warning: {cloud}: the angular resolution given (--resolution-deg) is "
+        "(15, 15) degrees"
+    )
+    assert warned[1].startswith(f"fuzzyterrain: warning: {cloud}: 13 of the 13 sub-sampled points")
     assert "FitWarning" not in err
 
 

@@ -141,7 +141,7 @@ def test_staged_output_dir__refuses_cwd_root_and_files(
     monkeypatch.chdir(tmp_path)
     for bad, what in (
         (".", "the current folder"),
-        ("/", "/"),
+        ("/", "the root folder"),
         ("..", "a folder above the current"),
     ):
         with (
@@ -226,7 +226,12 @@ def test_check_inputs_outside__no_output_inside_an_input_folder(tmp_path: Path) 
         with pytest.raises(OutputOverlapError, match=r"lies inside the input folder .*bag"):
             check_inputs_outside(out, [bag])
     check_inputs_outside(tmp_path / "out", [bag])  # beside it: fine
-    check_inputs_outside(bag / "out", [bag / "metadata.yaml"])  # a file input: no folder to spare
+    (bag / "metadata.yaml").write_text("rosbag2_bagfile_information: {}")
+    (bag / "b_0.mcap").write_bytes(b"")
+    with pytest.raises(OutputOverlapError, match=r"lies inside the input folder .*bag'"):
+        check_inputs_outside(bag / "out", [bag / "b_0.mcap"])  # a bag's storage file
+    (tmp_path / "scan.pcd").write_text("")
+    check_inputs_outside(tmp_path / "out", [tmp_path / "scan.pcd"])  # a file in the parent
 
 
 def test_check_output_files__never_an_input_and_force_replaces_files_only(tmp_path: Path) -> None:

@@ -226,6 +226,24 @@ def test_plot_map__a_file_name_is_the_title_as_typed(
     assert path.read_bytes()[:8] == PNG_MAGIC
     fig = map_figure(_grid(*LOCAL), title=title)
     try:
-        assert fig.get_suptitle() == shown
+        assert fig.get_suptitle() == shown.replace("$", r"\$")  # drawn as the "$" typed
     finally:
         plt.close(fig)
+
+
+def test_plain_text__draws_any_file_name_as_typed() -> None:
+    """reproduce's figures title and label them with scene names (file stems): the same
+    escaping keeps them drawable (was: ParseFatalException, or a TypeError traceback)."""
+    import io
+
+    from fuzzyterrain.export.plot import plain_text
+
+    for name in ("a$\\foo$b", "a$^$b", "lat\udce9", "100% $5"):
+        fig = plt.figure()
+        try:
+            fig.suptitle(plain_text(name))
+            fig.add_subplot().set_title(plain_text(name))
+            fig.savefig(io.BytesIO(), format="png")
+        finally:
+            plt.close(fig)
+    assert plain_text("lat\udce9") == "lat\\udce9" and plain_text("a$b") == "a\\$b"

@@ -326,6 +326,10 @@ def test_read_point_cloud__zero_filled_returns_are_no_returns(
     assert "3 points at exactly (0, 0, 0) taken as no-returns" in caplog.text
     with pytest.raises(ScanFormatError, match=r"every point is at \(0, 0, 0\): a zero-filled"):
         read_point_cloud(writers.write_pcd(tmp_path / "all.pcd", np.zeros((6, 3)), grid=None))
+    # a registered cloud whose scanner stood elsewhere keeps a point at (0, 0, 0)
+    registered = writers.write_pcd(tmp_path / "r.pcd", filled, viewpoint="5 5 1.5 1 0 0 0")
+    assert read_point_cloud(registered).n_valid == np.isfinite(filled).all(axis=1).sum()
+    assert read_point_cloud(path, origin_m=(5.0, 5.0, 1.5)).n_valid == cloud.n_valid + 3
 
 
 def test_read_point_cloud__a_resolution_coarser_than_any_lidar_warns(

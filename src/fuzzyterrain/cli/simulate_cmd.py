@@ -186,9 +186,6 @@ def simulate_command(
         return _usage(f"--out must end in '.npz', got {str(out)!r}")
     if psi_min_deg > psi_max_deg:
         return _usage(f"--psi-min-deg {psi_min_deg:g} exceeds --psi-max-deg {psi_max_deg:g}")
-    from fuzzyterrain.cli.safety import check_output_files
-
-    check_output_files((out, sim.truth_path_for(out)), (), force=force)
     extra: list[sim.Obstacle] = []
     try:  # in the option's terms: "--person nan 1: x_m must be …", not "Person.x_m must be …"
         for flag, kind, given in (
@@ -202,6 +199,9 @@ def simulate_command(
                 extra.append(kind(**dict(zip(names, values, strict=True))))
     except (TypeError, ValueError) as exc:
         return _usage(f"{where}: {str(exc).replace(kind.__name__ + '.', '')}")
+    from fuzzyterrain.cli.safety import check_output_files  # after the usage errors above
+
+    check_output_files((out, sim.truth_path_for(out)), (), force=force)
     quiet_scanner = {"noise_sigma_near_m": 0.0, "noise_sigma_far_m": 0.0} if not noise else {}
     config = sim.SimulationConfig(
         scene=scene,

@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 from fuzzyterrain._files import atomic_file
 from fuzzyterrain.errors import FuzzyTerrainError
 from fuzzyterrain.evaluation.results import ExperimentResults, FigureData
+from fuzzyterrain.export.plot import plain_text
 
 __all__ = [
     "FIGURE_FILES",
@@ -66,7 +67,7 @@ def _pyplot() -> Any:
 def _figure(plt: Any, title: str) -> tuple[Any, list[Any]]:
     fig = plt.figure(figsize=(9, 10), dpi=100)
     axes = [fig.add_subplot(2, 1, i, projection="3d") for i in (1, 2)]
-    fig.suptitle(title)
+    fig.suptitle(plain_text(title))
     return fig, axes
 
 
@@ -82,7 +83,7 @@ def _save(plt: Any, fig: Any, path: str | os.PathLike[str]) -> Path:
 
 
 def _label(ax: Any, title: str) -> None:
-    ax.set(xlabel="x (m)", ylabel="y (m)", zlabel="z (m)", title=title)
+    ax.set(xlabel="x (m)", ylabel="y (m)", zlabel="z (m)", title=plain_text(title))
     ax.view_init(**_VIEW)
 
 
@@ -195,14 +196,14 @@ def plot_anfis_learning_curves(path: str | os.PathLike[str], results: Experiment
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(9, 8), dpi=100, sharex=True)
     for scene, m in rows:
         epochs = np.arange(1, len(m.learning_curve_rmse_m) + 1)
-        (line,) = top.plot(epochs, m.learning_curve_rmse_m, label=f"{scene} training")
+        (line,) = top.plot(epochs, m.learning_curve_rmse_m, label=plain_text(f"{scene} training"))
         if m.learning_curve_validation_rmse_m:
             top.plot(
                 epochs,
                 m.learning_curve_validation_rmse_m,
                 "--",
                 color=line.get_color(),
-                label=f"{scene} validation",
+                label=plain_text(f"{scene} validation"),
             )
         bottom.plot(epochs, m.learning_curve_step, color=line.get_color())
     top.set(yscale="log", ylabel="RMSE (m)", title="[23] hybrid learning, per epoch")

@@ -27,6 +27,7 @@ import numpy as np
 from fuzzyterrain.evaluation.config import ExperimentConfig
 from fuzzyterrain.evaluation.results import ExperimentResults, SceneResult
 from fuzzyterrain.evaluation.scenes import SceneInput, SimulatedScene
+from fuzzyterrain.export.plot import plain_text
 
 if TYPE_CHECKING:
     from fuzzyterrain.fuzzy.structure import StructureSearch
@@ -226,7 +227,7 @@ def _figure(scenes: tuple[ParetoScene, ...], path: Path) -> None:
         ax.set_xscale("log")
         ax.set_xlabel("parameters")
         ax.set_ylabel("RMSE (cm)")
-        ax.set_title(sc.scene)
+        ax.set_title(plain_text(sc.scene))
         ax.grid(True, which="both", alpha=0.3)
     axes[0][0].legend(fontsize=7)
     fig.tight_layout()

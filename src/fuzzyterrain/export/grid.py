@@ -193,14 +193,15 @@ def check_grid(grid: object) -> MapGrid:
                 f"grid.{name} must be finite and equally spaced by step_m = {step:g} m."
             )
         d = np.diff(axis.astype(np.float64))
-        # the axis's own rounding on top (float32 axes: 6e-8 of the coordinates), at most
-        # 1 % of the step: an axis too coarse to hold its step is refused
+        # the axis's own rounding on top: a difference of two coordinates is off by at most one
+        # unit in the last place of the largest (float32: 6e-8 of it); an axis whose last place
+        # exceeds 1 % of the step cannot hold it and is refused
         rounding = 0.0  # integer axes are exact
         if axis.dtype.kind == "f":
-            rounding = 4.0 * float(np.finfo(axis.dtype).eps) * float(np.abs(axis).max())
+            rounding = float(np.spacing(np.abs(axis).max()))
         if rounding > _MAX_ROUNDING_SHARE * step:
             msg = (
-                f"grid.{name} ({axis.dtype}) rounds its coordinates by up to {rounding:.2g} m, "
+                f"grid.{name} ({axis.dtype}) resolves its coordinates only to {rounding:.2g} m, "
                 f"more than {_MAX_ROUNDING_SHARE:.0%} of step_m = {step:g} m; use float64 axes."
             )
             raise ValueError(msg)

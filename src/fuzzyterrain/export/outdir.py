@@ -133,6 +133,17 @@ def check_can_create(path: PathArg) -> None:
         raise OutputWriteError(msg)
 
 
+def _input_folder(given: PathArg) -> Path | None:
+    """The folder an input is: itself (a ROS 2 bag), or the bag a storage file lies in (a file
+    beside a ``metadata.yaml``), else ``None``."""
+    path = Path(given)
+    if path.is_dir():
+        return path
+    if path.is_file() and (path.parent / "metadata.yaml").is_file():
+        return path.parent
+    return None
+
+
 def check_inputs_outside(out_dir: PathArg, inputs: Iterable[PathArg]) -> None:
     """Refuse inputs inside the output folder (``force`` would delete them with it), and an
     output folder inside an input folder (a ROS 2 bag: writing there changes the user's bag).
@@ -141,13 +152,15 @@ def check_inputs_outside(out_dir: PathArg, inputs: Iterable[PathArg]) -> None:
     ------
     OutputOverlapError
         If an input is ``out_dir`` or lies inside it, or ``out_dir`` lies inside an input that is
-        a folder, as given or with symlinks resolved.
+        a folder or inside the bag folder of an input storage file, as given or with symlinks
+        resolved.
     """
     for given in inputs:
-        if os.path.isdir(given) and _inside(out_dir, given) and not _inside(given, out_dir):
+        folder = _input_folder(given)
+        if folder is not None and _inside(out_dir, folder) and not _inside(folder, out_dir):
             msg = (
                 f"the output folder {str(out_dir)!r} lies inside the input folder "
-                f"{str(given)!r}; write the output to another folder."
+                f"{str(folder)!r}; write the output to another folder."
             )
             raise OutputOverlapError(msg)
         if _inside(given, out_dir):
@@ -211,7 +224,7 @@ def check_output_dir(out_dir: PathArg, *, layout: OutputLayout, force: bool = Fa
     """
     target = Path(os.path.abspath(out_dir))
     if target == target.parent or target == Path.cwd() or target in Path.cwd().parents:
-        what = "/" if target == target.parent else "the current folder"
+        what = "the root folder" if target == target.parent else "the current folder"
         if target != target.parent and target != Path.cwd():
             what = "a folder above the current one"
         msg = (

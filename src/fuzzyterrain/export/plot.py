@@ -36,6 +36,7 @@ __all__ = [
     "axis_label",
     "axis_reference_m",
     "map_figure",
+    "plain_text",
     "plot_available",
     "plot_map",
 ]
@@ -149,6 +150,13 @@ def _clear_3d_labels(fig: Figure, ax: Axes3D) -> None:
             axis.labelpad += _LABELPAD_STEP_PT
 
 
+def plain_text(text: str) -> str:
+    """``text`` (a file or scene name) for matplotlib, drawn as typed: ``$`` escaped (no
+    mathtext: ``a$\\foo$b`` failed to draw) and undecodable bytes of a file name shown as
+    ``\\udcXX`` (a TypeError in matplotlib otherwise)."""
+    return text.encode("utf-8", "backslashreplace").decode("utf-8").replace("$", r"\$")
+
+
 def map_figure(grid: MapGrid, *, title: str = "") -> Figure:
     """The three panels of a sampled map as a matplotlib figure (what :func:`plot_map` saves).
 
@@ -224,9 +232,8 @@ def map_figure(grid: MapGrid, *, title: str = "") -> Figure:
             im3 = ax3.imshow(masked, origin="lower", extent=extent, cmap="terrain", aspect="equal")
             fig.colorbar(im3, ax=ax3, shrink=0.8, label="z (m)")
             ax3.set(xlabel=xlabel, ylabel=ylabel, title="masked elevation (V ≥ v_min)")
-            if title:  # as typed: no mathtext ("$" in a file name), undecodable bytes escaped
-                text = title.encode("utf-8", "backslashreplace").decode("utf-8")
-                fig.suptitle(text, parse_math=False)
+            if title:
+                fig.suptitle(plain_text(title))
             fig.tight_layout()  # (which leaves 3D axis labels out of account)
             _clear_3d_labels(fig, ax)
         except BaseException:

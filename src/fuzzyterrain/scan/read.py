@@ -45,7 +45,7 @@ CLOUD_OPTIONS = (
     "time_s",
     "units",
 )
-"""Options of :func:`read` for point clouds and bags only."""
+"""Options of :func:`read` for point clouds and bags only (``units`` for LAS/LAZ files only)."""
 
 
 def cloud_only_message(options: Sequence[str], names: Mapping[str, str], what: str) -> str:

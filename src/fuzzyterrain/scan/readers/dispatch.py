@@ -139,15 +139,18 @@ def _warn_coarse_resolution(cloud: PointCloud) -> None:
     msg = (
         f"{cloud.source}: the angular resolution given (resolution_rad) is ({deg}) degrees, "
         f"coarser than {_COARSEST_RESOLUTION_DEG:g} degrees and any lidar's raw step (a few "
-        "degrees at most): check its unit (radians in Python, degrees on the command line)."
+        "degrees at most): check the value and its unit."
     )
     warnings.warn(msg, InputWarning, stacklevel=3)
 
 
 def _zero_fill_as_no_returns(cloud: PointCloud) -> PointCloud:
-    """``cloud`` with its points at exactly (0, 0, 0) in the file's coordinates as no-returns:
-    drivers (Ouster's, many PCD writers) fill missing returns with zeros, and the scanner's
-    own position is never a return."""
+    """``cloud`` with its points at exactly (0, 0, 0) in the file's coordinates as no-returns,
+    when the scanner sits there (its origin, given or from the file, is (0, 0, 0)): drivers
+    (Ouster's, many PCD writers) fill missing returns with zeros, and the scanner's own position
+    is never a return. A registered cloud with its scanner elsewhere keeps such a point."""
+    if np.any(cloud.origin_m != 0.0):
+        return cloud
     zero = np.all(cloud.xyz_m == 0.0, axis=1)
     n = int(np.count_nonzero(zero))
     if not n:
@@ -257,9 +260,7 @@ def read_point_cloud(
     # a folder: a ROS 2 bag
     p = existing_input(checked_path("path", path), "Scan file", folder=True)
     to_map = map_from_input(transform, frame=frame)
-    cloud = _zero_fill_as_no_returns(
-        _read_input(p, topic=topic, index=index, time_s=time_s, units=units, progress=progress)
-    )
+    cloud = _read_input(p, topic=topic, index=index, time_s=time_s, units=units, progress=progress)
     if rotation_axis is not None or origin_m is not None or resolution_rad is not None:
         cloud = replace(
             cloud,
@@ -269,6 +270,7 @@ def read_point_cloud(
             origin_m=cloud.origin_m if origin_m is None else np.asarray(origin_m),
             resolution_rad=cloud.resolution_rad if resolution_rad is None else resolution_rad,
         )
+    cloud = _zero_fill_as_no_returns(cloud)
     if resolution_rad is not None:
         _warn_coarse_resolution(cloud)
     check_origin(cloud, warn=True)

@@ -83,6 +83,10 @@ def read_e57(path: str | os.PathLike[str], *, index: int | None = None) -> Point
     ------
     FileNotFoundError
         If the file does not exist.
+    TypeError
+        If ``index`` is not an integer.
+    ValueError
+        If ``index`` is negative.
     ScanFormatError
         If the file is not a valid E57 file, has no such scan, or the scan holds no point.
     """

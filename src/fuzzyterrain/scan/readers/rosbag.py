@@ -83,6 +83,8 @@ def read_bag(
     ------
     FileNotFoundError
         If the bag does not exist.
+    TypeError
+        If ``index`` is not an integer.
     ValueError
         If both ``index`` and ``time_s`` are given, or either is negative.
     ScanFormatError
