@@ -20,11 +20,11 @@ from fuzzyterrain.export.mesh import write_mesh
 from fuzzyterrain.export.outdir import (
     OutputLayout,
     check_can_create,
-    check_inputs_outside,
     check_output_dir,
     check_output_files,
     staged_output_dir,
 )
+from fuzzyterrain.export.overlap import check_inputs_outside
 
 TAG = "fuzzyterrain-test/1"
 LAYOUT = OutputLayout(

@@ -28,7 +28,8 @@ def check_output_folder(
         If ``out`` may not be written or replaced (exit code 1).
     """
     from fuzzyterrain.errors import OutputOverlapError
-    from fuzzyterrain.export.outdir import check_inputs_outside, check_output_dir
+    from fuzzyterrain.export.outdir import check_output_dir
+    from fuzzyterrain.export.overlap import check_inputs_outside
 
     try:
         check_inputs_outside(out, [p for p in inputs if p is not None])

@@ -3,9 +3,10 @@
 A command's outputs are written to a hidden staging folder beside the target, which replaces the
 target only when everything succeeded (:func:`staged_output_dir`). ``force`` replaces only an
 *earlier output of the same command*: a folder holding nothing but the files that command writes
-(its :class:`OutputLayout`) and a marker file carrying the command's format tag. No input may lie
-inside the output folder (:func:`check_inputs_outside`). Before any work, the folder that will
-receive the output (the nearest existing ancestor) must be a folder the process may write in.
+(its :class:`OutputLayout`) and a marker file carrying the command's format tag. Inputs and the
+output folder may not hold each other (:mod:`fuzzyterrain.export.overlap`). Before any work, the
+folder that will receive the output (the nearest existing ancestor) must be a folder the process
+may write in.
 """
 
 from __future__ import annotations
@@ -30,7 +31,6 @@ from fuzzyterrain.errors import (
 __all__ = [
     "OutputLayout",
     "check_can_create",
-    "check_inputs_outside",
     "check_output_dir",
     "check_output_files",
     "staged_output_dir",
@@ -102,13 +102,6 @@ def _not_replaceable(folder: Path, layout: OutputLayout) -> str | None:
     return _tag_problem(folder / layout.marker, layout.tag)
 
 
-def _inside(path: PathArg, folder: PathArg) -> bool:
-    """Whether ``path`` is ``folder`` or lies inside it, as given or with symlinks resolved."""
-    paths = {Path(os.path.abspath(path)), Path(os.path.realpath(path))}
-    folders = {Path(os.path.abspath(folder)), Path(os.path.realpath(folder))}
-    return any(f == p or f in p.parents for f in folders for p in paths)
-
-
 def check_can_create(path: PathArg) -> None:
     """Check that ``path`` (a file or folder to be written) can be created: the nearest existing
     folder above it must be a folder this process may write in and enter (``os.access``, which
@@ -131,49 +124,6 @@ def check_can_create(path: PathArg) -> None:
             f"{str(ancestor)!r}."
         )
         raise OutputWriteError(msg)
-
-
-def _input_folder(given: PathArg) -> Path | None:
-    """The folder an input is: itself (a ROS 2 bag), or the bag a storage file lies in (a file
-    beside a ``metadata.yaml``), else ``None``."""
-    path = Path(given)
-    if path.is_dir():
-        return path
-    if path.is_file() and (path.parent / "metadata.yaml").is_file():
-        return path.parent
-    return None
-
-
-def check_inputs_outside(out_dir: PathArg, inputs: Iterable[PathArg]) -> None:
-    """Refuse inputs inside the output folder (``force`` would delete them with it), and an
-    output folder inside an input folder (a ROS 2 bag: writing there changes the user's bag).
-
-    Raises
-    ------
-    OutputOverlapError
-        If an input is ``out_dir`` or lies inside it, or ``out_dir`` lies inside an input that is
-        a folder or inside the bag folder of an input storage file, as given or with symlinks
-        resolved.
-    """
-    for given in inputs:
-        folder = _input_folder(given)
-        if folder is not None and _inside(out_dir, folder) and not _inside(folder, out_dir):
-            msg = (
-                f"the output folder {str(out_dir)!r} lies inside the input folder "
-                f"{str(folder)!r}; write the output to another folder."
-            )
-            raise OutputOverlapError(msg)
-        if _inside(given, out_dir):
-            where = (
-                "is the output folder"
-                if os.path.realpath(given) == os.path.realpath(out_dir)
-                else "lies inside the output folder"
-            )
-            msg = (
-                f"the input {str(given)!r} {where} {str(out_dir)!r}; "
-                "write the output to another folder."
-            )
-            raise OutputOverlapError(msg)
 
 
 def check_output_files(
