@@ -188,10 +188,9 @@ def check_grid(grid: object) -> MapGrid:
         if axis.ndim != 1 or axis.size < 2:
             msg = f"grid.{name} must have shape (n,) with n >= 2, got {axis.shape}."
             raise ValueError(msg)
+        spaced = f"grid.{name} must be finite and equally spaced by step_m = {step:g} m."
         if not np.all(np.isfinite(axis)):
-            raise ValueError(
-                f"grid.{name} must be finite and equally spaced by step_m = {step:g} m."
-            )
+            raise ValueError(spaced)
         d = np.diff(axis.astype(np.float64))
         # the axis's own rounding on top: a difference of two coordinates is off by at most one
         # unit in the last place of the largest (float32: 6e-8 of it); an axis whose last place
@@ -206,8 +205,7 @@ def check_grid(grid: object) -> MapGrid:
             )
             raise ValueError(msg)
         if not np.allclose(d, step, rtol=_STEP_RTOL, atol=rounding):
-            msg = f"grid.{name} must be finite and equally spaced by step_m = {step:g} m."
-            raise ValueError(msg)
+            raise ValueError(spaced)
         sizes.append(axis.size)
     shape = (sizes[0], sizes[1])
     for name in ("elevation_m", "reliability", "masked_elevation_m"):

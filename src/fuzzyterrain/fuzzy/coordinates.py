@@ -5,7 +5,18 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["xy_arrays"]
+__all__ = ["real_array", "xy_arrays"]
+
+
+def real_array(name: str, value: ArrayLike, what: str = "numbers") -> NDArray[np.float64]:
+    """``value`` as a float64 array (no copy when it is one), or ``TypeError`` when it does not
+    hold real numbers (a str, bool or object array): ``"<name> must be real <what>, got dtype
+    …"``."""
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "fiu":
+        msg = f"{name} must be real {what}, got dtype {arr.dtype}."
+        raise TypeError(msg)
+    return arr.astype(np.float64, copy=False)
 
 
 def xy_arrays(
@@ -23,16 +34,10 @@ def xy_arrays(
     ValueError
         If their shapes do not broadcast to one.
     """
-    xa, ya = np.asarray(x), np.asarray(y)
-    for name, arr in zip(names, (xa, ya), strict=True):
-        if arr.dtype.kind not in "fiu":
-            what = "coordinates in metres" if names == ("x", "y") else "numbers"
-            msg = f"{name} must be real {what}, got dtype {arr.dtype}."
-            raise TypeError(msg)
+    what = "coordinates in metres" if names == ("x", "y") else "numbers"
+    xa, ya = real_array(names[0], x, what), real_array(names[1], y, what)
     try:
-        xx, yy = np.broadcast_arrays(
-            xa.astype(np.float64, copy=False), ya.astype(np.float64, copy=False)
-        )
+        xx, yy = np.broadcast_arrays(xa, ya)
     except ValueError:
         msg = (
             f"{names[0]} and {names[1]} must have shapes that broadcast to one, got {xa.shape} "

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain.fuzzy.coordinates import real_array
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 
 __all__ = [
@@ -111,11 +112,7 @@ def _scatter_index(nx: int, ny: int) -> tuple[NDArray[np.intp], NDArray[np.intp]
 def as_vector(name: str, value: ArrayLike) -> NDArray[np.float64]:
     """``value`` as a 1-D float64 array; ``TypeError`` (not real numbers: bool, str, object) or
     ``ValueError`` (not 1-D) naming ``name``."""
-    raw = np.asarray(value)
-    if raw.dtype.kind not in "fiu":
-        msg = f"{name} must be real numbers, got dtype {raw.dtype}."
-        raise TypeError(msg)
-    arr = raw.astype(np.float64, copy=False)
+    arr = real_array(name, value)
     if arr.ndim != 1:
         msg = f"{name} must be a 1-D array, got shape {arr.shape}."
         raise ValueError(msg)
@@ -125,11 +122,7 @@ def as_vector(name: str, value: ArrayLike) -> NDArray[np.float64]:
 def point_weights(name: str, values: ArrayLike, n: int) -> NDArray[np.float64]:
     """``values`` as ``n`` finite weights ``>= 0`` (one per point), or an error naming ``name``,
     the expected count and how many values are bad."""
-    raw = np.asarray(values)
-    if raw.dtype.kind not in "fiu":
-        msg = f"{name} must be real numbers, got dtype {raw.dtype}."
-        raise TypeError(msg)
-    w = raw.astype(np.float64, copy=False)
+    w = real_array(name, values)
     if w.shape != (n,):
         msg = f"{name} must be {n} values (one per point), got shape {w.shape}."
         raise ValueError(msg)

@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._limits import MAX_COORDINATE_M
+from fuzzyterrain.fuzzy.coordinates import real_array
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition, checked_partition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
@@ -39,11 +40,7 @@ def validate_points(points_m: ArrayLike, *, name: str = "points_m") -> NDArray[n
     Coordinates must be finite and at most ``MAX_COORDINATE_M`` (1e9 m) in magnitude: beyond, no
     point lies on a planet, and squares of errors overflow.
     """
-    arr = np.asarray(points_m)
-    if arr.dtype.kind not in "fiu":  # bool, str, object: no coordinates
-        msg = f"{name} must be real numbers (x, y, z in metres), got dtype {arr.dtype}."
-        raise TypeError(msg)
-    pts = np.asarray(arr, dtype=np.float64)
+    pts = real_array(name, points_m, "numbers (x, y, z in metres)")
     if pts.ndim != 2 or pts.shape[1] != 3:
         msg = f"{name} must have shape (n, 3) (rows x, y, z in metres), got {pts.shape}."
         raise ValueError(msg)

@@ -109,8 +109,8 @@ class MapConfig:
         ``"fixed"``: the ``(2k+1) × (k+1)`` MFs of the universe (eq. 3 on a front box);
         ``"auto"``: MFs per axis and peak positions chosen from the training points
         (:func:`~fuzzyterrain.fuzzy.structure.search_structure`, scored by the exact leave-one-out
-        error), on the same
-        universe; ``train`` then fits the chosen structure (``"hybrid"`` tunes its peaks further).
+        error), on the same universe; ``train`` then fits the chosen structure (``"hybrid"`` tunes
+        its peaks further).
     max_parameters : int or None, default None
         ``structure="auto"`` only: the budget, ``8 <= max_parameters <= 2000``, counted as the
         paper does (rules plus MFs: 143 for 15 × 8); ``None``: the fixed structure's count, or up

@@ -55,7 +55,7 @@ def evaluate(fuzzy_map: FuzzyElevationMap, raw_points_m: ArrayLike) -> Evaluatio
         raise TypeError(msg)
     pts = validate_points(raw_points_m, name="raw_points_m")
     inside = fuzzy_map.partition.contains(pts[:, 0], pts[:, 1])
-    return evaluate_inside(fuzzy_map, pts if inside.all() else pts[inside])
+    return _scores(fuzzy_map, pts if inside.all() else pts[inside], None)
 
 
 def evaluate_inside(
@@ -90,6 +90,15 @@ def evaluate_inside(
             "use evaluate() for points anywhere."
         )
         raise ValueError(msg)
+    return _scores(fuzzy_map, sel, elevation_m)
+
+
+def _scores(
+    fuzzy_map: FuzzyElevationMap,
+    sel: NDArray[np.float64],
+    elevation_m: NDArray[np.float64] | None,
+) -> Evaluation:
+    """The :class:`Evaluation` of validated points in the universe (``elevation_m`` checked)."""
     if sel.shape[0] == 0:
         msg = "no raw point lies inside the map's universe; cannot compute an RMSE."
         raise TrainingError(msg)

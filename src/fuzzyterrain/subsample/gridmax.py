@@ -61,8 +61,8 @@ def grid_cell_counts(
         whole = q - _CELL_ROUNDING * max(1.0, q)
         counts.append(max(1, math.ceil(whole)) if math.isfinite(q) else math.inf)
     n_x, n_y = counts
-    if n_x * n_y > MAX_GRID_CELLS:
-        n = n_x * n_y
+    n = n_x * n_y
+    if n > MAX_GRID_CELLS:
         shown = f"{n:,}" if n < 1e12 else f"{float(n):.3g}"
         msg = (
             f"cell_m = {cell:g} m gives {shown} grid-max cells over the universe; at most "

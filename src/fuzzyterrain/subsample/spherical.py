@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from fuzzyterrain._checks import real
 from fuzzyterrain.errors import ScanFormatError
-from fuzzyterrain.scan.range_scan import RangeScan, beam_points, checked_scan
+from fuzzyterrain.scan.range_scan import RangeScan, _beam_points, checked_scan
 from fuzzyterrain.subsample.result import Subsample
 
 __all__ = ["angular_step_rad", "spherical_subsample", "spherical_targets"]
@@ -142,6 +142,6 @@ def spherical_subsample(scan: RangeScan, p: float) -> Subsample:
     return Subsample(
         index=rows * scan.shape[1] + cols,
         source_shape=scan.shape,
-        points_m=beam_points(scan, rows, cols),
+        points_m=_beam_points(scan, rows, cols),  # indices of the scan's own shape
         method="spherical",
     )
