@@ -1,4 +1,5 @@
-"""Shared fixtures: synthetic range images with a known ground truth."""
+"""Shared fixtures: synthetic range images with a known ground truth, and the independent
+ground filter (CSF) of the ground checks."""
 
 from __future__ import annotations
 
@@ -48,3 +49,31 @@ def make_ground_scan() -> Callable[..., RangeScan]:
 def full_res_ground_scan() -> RangeScan:
     """A full-resolution (486 × 1081 beams) noisy scan of flat ground 1 m below the sensor."""
     return ground_scan(noise_m=0.01)
+
+
+def csf_ground_mask(points_m: np.ndarray) -> np.ndarray:
+    """The returns that the cloth simulation filter (Zhang et al. 2016, the authors' library)
+    classes as ground, ``(n,)`` bool, with its R wrapper's defaults (RCSF, lidR ``csf()``: cloth
+    0.5 m, rigidness 1 for rugged terrain, class threshold 0.5 m, no slope post-processing).
+    On one OpenMP thread: CSF's parallel loops classify a few hundred returns differently from
+    one thread count to another (husky.pcd: 54,982 ground returns on one thread, 54,287 or
+    another count on two), on one thread it is repeatable."""
+    import CSF
+    from threadpoolctl import threadpool_limits
+
+    csf = CSF.CSF()
+    csf.params.cloth_resolution, csf.params.rigidness = 0.5, 1
+    csf.params.class_threshold, csf.params.bSloopSmooth = 0.5, False
+    csf.setPointCloud(np.ascontiguousarray(points_m, dtype=np.float64))
+    ground, other = CSF.VecInt(), CSF.VecInt()
+    with threadpool_limits(1, user_api="openmp"):
+        csf.do_filtering(ground, other, exportCloth=False)
+    out = np.zeros(points_m.shape[0], dtype=bool)
+    out[np.asarray(ground, dtype=np.intp)] = True
+    return out
+
+
+@pytest.fixture(scope="session")
+def csf_ground() -> Callable[[np.ndarray], np.ndarray]:
+    """The independent ground filter of the ground's-range checks (:func:`csf_ground_mask`)."""
+    return csf_ground_mask

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import warnings
+from collections.abc import Callable
 from functools import cache
 from pathlib import Path
 
@@ -20,6 +21,8 @@ from fuzzyterrain.scan.pose import map_from_input, read_transform
 from fuzzyterrain.scan.range_scan import RangeScan, drop_above
 from fuzzyterrain.scan.read import read
 from fuzzyterrain.scan.readers import read_point_cloud
+
+CsfGround = Callable[[np.ndarray], np.ndarray]
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 
@@ -292,28 +295,6 @@ def test_tradr2024__the_masked_map_does_not_climb_the_walls_face() -> None:
 # ------------------------------------- the ground's range, from an independent ground filter
 
 
-def _csf_ground(points_m: np.ndarray) -> np.ndarray:
-    """The returns that the cloth simulation filter (Zhang et al. 2016, the authors' library)
-    classes as ground, ``(n,)`` bool, with its R wrapper's defaults (RCSF, lidR ``csf()``: cloth
-    0.5 m, rigidness 1 for rugged terrain, class threshold 0.5 m, no slope post-processing).
-    On one OpenMP thread: CSF's parallel loops classify a few hundred returns differently from
-    one thread count to another (husky.pcd: 54,982 ground returns on one thread, 54,287 or
-    another count on two), on one thread it is repeatable."""
-    import CSF
-    from threadpoolctl import threadpool_limits
-
-    csf = CSF.CSF()
-    csf.params.cloth_resolution, csf.params.rigidness = 0.5, 1
-    csf.params.class_threshold, csf.params.bSloopSmooth = 0.5, False
-    csf.setPointCloud(np.ascontiguousarray(points_m, dtype=np.float64))
-    ground, other = CSF.VecInt(), CSF.VecInt()
-    with threadpool_limits(1, user_api="openmp"):
-        csf.do_filtering(ground, other, exportCloth=False)
-    out = np.zeros(points_m.shape[0], dtype=bool)
-    out[np.asarray(ground, dtype=np.intp)] = True
-    return out
-
-
 def _case(case: str) -> tuple[RangeScan | PointCloud, MapResult]:
     """``"robot base_link"`` (an Ouster cloud in base_link) or a file mapped with no options."""
     if case.endswith(" base_link"):
@@ -323,28 +304,29 @@ def _case(case: str) -> tuple[RangeScan | PointCloud, MapResult]:
 
 
 @cache
-def _csf_ground_in_universe(case: str) -> np.ndarray:
-    """``(n, 3)``: the returns in the universe that CSF classes as ground, metres."""
+def _csf_ground_in_universe(case: str, csf: CsfGround) -> np.ndarray:
+    """``(n, 3)``: the returns in the universe that ``csf`` (the fixture) classes as ground,
+    metres."""
     source, result = _case(case)
     if not isinstance(source, PointCloud):  # not an AssertionError: the xfails expect one
         raise TypeError(f"{case}: expected a PointCloud, got {type(source).__name__}")
     xyz = np.asarray(source.xyz_m, dtype=np.float64).reshape(-1, 3)
     xyz = xyz[np.isfinite(xyz).all(axis=1)]
     inside = result.map.partition.contains(xyz[:, 0], xyz[:, 1])
-    return xyz[_csf_ground(xyz) & inside]
+    return xyz[csf(xyz) & inside]
 
 
-def _csf_range(case: str) -> tuple[float, float]:
+def _csf_range(case: str, csf: CsfGround) -> tuple[float, float]:
     """``(lo, hi)``: the range of the returns in the universe that CSF classes as ground."""
-    z = _csf_ground_in_universe(case)[:, 2]
+    z = _csf_ground_in_universe(case, csf)[:, 2]
     return float(z.min()), float(z.max())
 
 
 @pytest.mark.slow
-def test_tradr2024__csf_ground_and_the_maps_low_end() -> None:
+def test_tradr2024__csf_ground_and_the_maps_low_end(csf_ground: CsfGround) -> None:
     """The reference of the tradr2024 check below, pinned (a change of the filter must be seen),
     and what of the range the map meets: its low end and its reliable share."""
-    lo, hi = _csf_range("tradr2024 base_link")
+    lo, hi = _csf_range("tradr2024 base_link", csf_ground)
     assert -1.40 < lo < -1.35 and 1.85 < hi < 1.95  # measured: -1.373, 1.896 m
     z = _masked(_base_link_map("tradr2024"))
     assert z.size >= 0.2 * 201**2  # measured: 22.0 % (24.1 % without the slope limit)
@@ -451,18 +433,20 @@ _GROUND_RANGE_CASES = [
 
 @pytest.mark.slow
 @pytest.mark.parametrize("case", _GROUND_RANGE_CASES)
-def test_outdoor__reliable_elevations_stay_within_the_grounds_range(case: str) -> None:
+def test_outdoor__reliable_elevations_stay_within_the_grounds_range(
+    case: str, csf_ground: CsfGround
+) -> None:
     """Issue 9: trunks, crowns, walls and bushes stand in the universes of the outdoor clouds;
     the masked map must not climb them (nor sink below the ground). The ground's range is that
     of the returns in the universe which an independent ground filter of the field classes as
-    ground (CSF with its R wrapper's defaults, :func:`_csf_ground`), with 5 cm
+    ground (CSF with its R wrapper's defaults, the fixture ``csf_ground``), with 5 cm
     to spare. On tradr2024, CSF's slope post-processing puts its top at 2.54 m, but that return
     lies on a vertical face (x = 3.9, y = 7.2 m: returns from 1.4 to 6.3 m at one horizontal
     range, 7.2-8.6 m), the lowest half-metre of which the class threshold keeps: no ground's
     range. Catches a masked map through the crowns (cloud00000: was -2.13 ... 9.03 m), up the
     walls (velodyne: was up to 2.74 m; tradr2024: 9.46 m) or the trees (lone-star: 2335.68 m).
     """
-    lo, hi = _csf_range(case)
+    lo, hi = _csf_range(case, csf_ground)
     z = _masked(_case(case)[1])
     if not (lo - 0.05 <= z.min() and z.max() <= hi + 0.05):
         below, above = int(np.sum(z < lo - 0.05)), int(np.sum(z > hi + 0.05))
@@ -478,13 +462,13 @@ _LOCAL_RADIUS_M = 2.0
 _LOCAL_TOLERANCE_M = 0.1
 
 
-def _off_local_ground(case: str) -> tuple[np.ndarray, np.ndarray, int]:
+def _off_local_ground(case: str, csf: CsfGround) -> tuple[np.ndarray, np.ndarray, int]:
     """``(xy, off_m, unchecked)``: how far each reliable node of the case's map lies outside the
     range of CSF's ground returns within ``_LOCAL_RADIUS_M`` of it (0 inside that range), and
     how many nodes have no such return (those only the global range above checks)."""
     from scipy.spatial import cKDTree
 
-    ground = _csf_ground_in_universe(case)
+    ground = _csf_ground_in_universe(case, csf)
     xy, z = _masked_nodes(_case(case)[1])
     near = cKDTree(ground[:, :2]).query_ball_point(xy, _LOCAL_RADIUS_M)
     off = np.zeros(z.size)
@@ -532,14 +516,16 @@ _LOCAL_GROUND_CASES = [
 
 @pytest.mark.slow
 @pytest.mark.parametrize("case", _LOCAL_GROUND_CASES)
-def test_outdoor__reliable_elevations_follow_the_local_ground(case: str) -> None:
+def test_outdoor__reliable_elevations_follow_the_local_ground(
+    case: str, csf_ground: CsfGround
+) -> None:
     """The ground's range above is global: on cloud00000 CSF's ground reaches 0.79 m and the
     masked map only -0.48 m, so a map 1.2 m up a crown there would pass it. Here each reliable
     node must lie within the range of CSF's ground returns within 2 m of it, with 10 cm to spare
     (more than twice the largest robust ground scale of these clouds, 4.46 cm on autzen); a node
     with no CSF ground return within 2 m is left to the global check, and their number may not
     grow (2 at most where none was measured)."""
-    xy, off, unchecked = _off_local_ground(case)
+    xy, off, unchecked = _off_local_ground(case, csf_ground)
     bad = off > _LOCAL_TOLERANCE_M
     measured = _LOCAL_MISSES.get(case, (0, 0.0, 0))
     assert unchecked <= 1.5 * measured[2] + 2, f"{unchecked} nodes unchecked, was {measured[2]}"
