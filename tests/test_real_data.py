@@ -466,20 +466,29 @@ def _off_local_ground(case: str, csf: CsfGround) -> tuple[np.ndarray, np.ndarray
     """``(xy, off_m, unchecked)``: how far each reliable node of the case's map lies outside the
     range of CSF's ground returns within ``_LOCAL_RADIUS_M`` of it (0 inside that range), and
     how many nodes have no such return (those only the global range above checks)."""
+    xy, z = _masked_nodes(_case(case)[1])
+    return xy, *_off_local(_csf_ground_in_universe(case, csf), xy, z)
+
+
+def _off_local(ground: np.ndarray, xy: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, int]:
+    """``(off_m, unchecked)`` of :func:`_off_local_ground` for nodes ``xy`` ``(n, 2)`` at
+    elevations ``z`` ``(n,)`` against ``ground`` ``(m, 3)``. In blocks of nodes: the index lists
+    of all nodes at once held 4-5 GB on the dense Ouster clouds (22,000 nodes, thousands of
+    returns within 2 m of each)."""
     from scipy.spatial import cKDTree
 
-    ground = _csf_ground_in_universe(case, csf)
-    xy, z = _masked_nodes(_case(case)[1])
-    near = cKDTree(ground[:, :2]).query_ball_point(xy, _LOCAL_RADIUS_M)
+    tree = cKDTree(ground[:, :2])
     off = np.zeros(z.size)
     unchecked = 0
-    for i, idx in enumerate(near):
-        if not idx:
-            unchecked += 1
-            continue
-        g = ground[idx, 2]
-        off[i] = max(g.min() - z[i], z[i] - g.max(), 0.0)
-    return xy, off, unchecked
+    for start in range(0, z.size, 1000):
+        block = tree.query_ball_point(xy[start : start + 1000], _LOCAL_RADIUS_M)
+        for i, idx in enumerate(block, start):
+            if not idx:
+                unchecked += 1
+                continue
+            g = ground[idx, 2]
+            off[i] = max(g.min() - z[i], z[i] - g.max(), 0.0)
+    return off, unchecked
 
 
 # measured: (nodes > 10 cm outside CSF's ground within 2 m, worst m, nodes without such ground)
