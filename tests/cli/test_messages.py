@@ -377,6 +377,11 @@ def test_map__a_missing_reader_library_is_one_line(
             "fuzzyterrain: error: --target-rmse needs --structure auto (the fixed structure has "
             "(2k+1) x (k+1) MFs), got --structure fixed with --target-rmse 0.05.",
         ),
+        (  # was: --u-max ignored, summary.json recording it
+            ["--universe", "extent", "--u-max", "5"],
+            "fuzzyterrain: error: --u-max is the half-width of a front or around box; "
+            "--universe extent takes the data's bounding box, got --u-max 5.",
+        ),
     ],
 )
 def test_map__usage_errors_name_options(
@@ -404,3 +409,59 @@ def test_simulate__a_bad_obstacle_is_named_by_its_option(
     assert main(["simulate", "none", "--out", str(out), "--dpsi-deg", "4.24", *args]) == 2
     assert _error(capsys).startswith(f"simulate: {message}")
     assert not out.exists()
+
+
+def test_map__u_max_with_an_extent_the_data_chose(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A georeferenced cloud gets its extent; ``--u-max`` then names the boxes it applies to
+    (was: ignored silently)."""
+    rng = np.random.default_rng(0)
+    xyz = np.c_[rng.uniform(0, 30, (2000, 2)), rng.normal(0, 0.01, 2000)] + [5e5, 5e6, 300.0]
+    scan = tmp_path / "utm.xyz"
+    np.savetxt(scan, xyz)
+    assert main(["map", str(scan), "--u-max", "5", "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err.splitlines()[-1]  # after the far-origin warnings
+    assert "--u-max 5 is the half-width of a front or around box, but the universe is the " in err
+    assert "use --universe around or --universe front with it, or leave it out." in err
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(
+    ("p", "near", "remedy"),
+    [  # 20 returns in the universe, which sub-sampling merges; 3 returns: too few in any case
+        ("0.5", 20, "use a larger p or all points (--p none), or check the input"),
+        ("none", 3, "use a universe holding more returns (--universe extent), or check the"),
+        ("0.5", 3, "use a universe holding more returns (--universe extent), or check the"),
+    ],
+)
+def test_map__too_few_training_points_name_the_option(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], p: str, near: int, remedy: str
+) -> None:
+    """Was: "raise p (or use all points)", also with ``--p none``, where all points are used,
+    and where the universe holds too few returns for any p."""
+    rng = np.random.default_rng(0)
+    patch = np.c_[rng.uniform(-0.01, 0.01, (near, 2)), np.full(near, -1.0)] + [0.0, 2.0, 0.0]
+    far = np.c_[rng.uniform(-300, 300, (400, 2)), np.full(400, -1.0)] + [0.0, 500.0, 0.0]
+    scan = tmp_path / "few.xyz"
+    np.savetxt(scan, np.r_[patch, far])
+    args = ["map", str(scan), "--universe", "front", "--u-max", "5", "--p", p, "--resolution-deg"]
+    assert main([*args, "1", "1", "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err.splitlines()[-1]  # after the coverage warning
+    assert err.startswith("fuzzyterrain: error: ") and "Traceback" not in err
+    assert "at least 4 training points are needed: " + remedy in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_map__resolution_remedy_names_the_option(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Was: "... pass resolution_rad." on the command line."""
+    scan = tmp_path / "five.xyz"  # around the scanner, too few to estimate the resolution from
+    np.savetxt(scan, [[1, 2, -1], [-1, 2, -1], [1, -2, -1], [-1, -2, -1], [0, 3, -1]])
+    assert main(["map", str(scan), "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err.splitlines()[-1]  # after the reader's line
+    assert err.startswith("fuzzyterrain: error: ") and err.endswith(
+        "cannot estimate the angular resolution from 5 points (need more than 16); give the "
+        "resolution (--resolution-deg)."
+    )

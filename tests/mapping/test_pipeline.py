@@ -121,7 +121,8 @@ def test_build_map__tiny_p_without_training_points_says_raise_p(
     with pytest.raises(
         TrainingError,
         match=r"0 of the 1 sub-sampled points lie in the universe .*, which holds \d+ of the "
-        r"\d+ valid returns; at least 4 training points are needed: raise p",
+        r"\d+ valid returns; at least 4 training points are needed: use a larger p or all points "
+        r"\(p=None\)",
     ):
         build_map(scan, MapConfig.paper(p=0.02, k=1, u_max_m=1.0))
 
@@ -314,7 +315,7 @@ def test_build_map__warns_when_sub_sampling_keeps_almost_nothing(fan_scan: Range
         "[0, 10] m, which holds 10219 of the 10663 valid returns: only 0.127% of the raw points "
         "there are training points, less than 0.01 x p² = 0.250%; sub-sampling kept almost none "
         "of them (gross outliers far from the scanner or a wrong angular resolution do this): "
-        "check the input, or use all points (p = None)."
+        "check the input, or use all points (p=None)."
     ]
     assert record[0].filename == __file__  # points at the caller of build_map
     assert result.map.training_points == 13

@@ -262,7 +262,7 @@ def test_cell_slopes__equal_the_gradient_at_the_centre_of_cells_within_one_patch
         (np.zeros((2, 2)), [0.0, 0.0], 0.1, ValueError, r"points_m must have shape \(n, 3\)"),
         ([[0.0, 5.0, np.nan]], [0.0], 0.1, ValueError, "points_m must be finite"),
         (np.zeros((2, 3)), [0.0], 0.1, ValueError, r"elevation_m must have shape \(2,\).*\(1,\)"),
-        (np.zeros((1, 3)), None, 0.1, ValueError, r"elevation_m must have shape \(1,\)"),
+        (np.zeros((1, 3)), None, 0.1, TypeError, "elevation_m must be real elevations in metres"),
         (np.zeros((1, 3)), [0.0], 0.0, ValueError, "tolerance_m must be"),
         (np.zeros((1, 3)), [0.0], np.nan, ValueError, "tolerance_m must be"),
     ],

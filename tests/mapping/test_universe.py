@@ -146,6 +146,31 @@ def test_universe_coverage_message__names_the_extent_and_the_fix() -> None:
         universe_coverage_message(pts, "front")  # type: ignore[arg-type]
 
 
+def test_universe_coverage_message__no_u_max_beyond_its_limit() -> None:
+    """Was: ``u_max_m=1e+09`` suggested for returns 5e8 m away, which MapConfig then refused
+    (``u_max_m <= 1e6``); the extent stays the fix."""
+    far = _ring(1000, 5e8, -30.0, 30.0)
+    msg = universe_coverage_message(far, choose_universe(far, np.zeros(3), kind="front"))
+    assert msg is not None and "universe='extent'" in msg and "u_max_m=" not in msg
+    near = _ring(1000, 5e5, -30.0, 30.0)  # 80 % within 4.5e5 m: 5e5 <= 1e6 is still suggested
+    msg = universe_coverage_message(near, choose_universe(near, np.zeros(3), u_max_m=5.0))
+    assert msg is not None and "u_max_m=500000 (80 % of the returns" in msg
+
+
+def test_choose_universe__u_max_with_an_extent_universe_is_an_error() -> None:
+    """Was: ignored silently (the map took the data's extent, summary.json recorded the u_max)."""
+    with pytest.raises(
+        ValueError,
+        match=r"^u_max_m=5 is the half-width of a front or around box, "
+        r"but the universe is the data's extent \(kind 'extent' was given\)",
+    ):
+        choose_universe(_ring(100, 5.0, -180, 180), np.zeros(3), kind="extent", u_max_m=5.0)
+    utm = _ring(1000, 30.0, -180.0, 180.0) + np.array([500_000.0, 5_000_000.0, 300.0])
+    with pytest.raises(ValueError, match=r"a georeferenced cloud\); use universe='around' or "):
+        choose_universe(utm, np.zeros(3), u_max_m=5.0)  # auto chooses the extent
+    assert choose_universe(utm, np.zeros(3), kind="around", u_max_m=5.0).u_max_m == 5.0
+
+
 # ---------------------------------------------------------------- real files of other projects
 
 _WALLS = (

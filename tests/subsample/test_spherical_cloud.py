@@ -148,7 +148,9 @@ def test_resolution__unorganized_is_the_equivalent_square_spacing() -> None:
     xyz = np.stack([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)], -1)
     spacing = estimate_resolution_rad(PointCloud(xyz.reshape(-1, 3)))
     assert spacing[0] == spacing[1] == pytest.approx(step, rel=0.1)
-    with pytest.raises(ValueError, match=r"from 10 points .* pass resolution_rad"):
+    with pytest.raises(
+        ValueError, match=r"from 10 points .* give the resolution \(resolution_rad\)"
+    ):
         estimate_resolution_rad(PointCloud(xyz.reshape(-1, 3)[:10], source="few"))
 
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain.fuzzy.coordinates import real_array
+from fuzzyterrain._coordinates import real_array
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 
 __all__ = [

@@ -16,8 +16,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import integer, real
+from fuzzyterrain._coordinates import real_array, xy_arrays
 from fuzzyterrain._limits import MAX_COORDINATE_M, MAX_U_MAX_M, MIN_U_MAX_M
-from fuzzyterrain.fuzzy.coordinates import xy_arrays
 
 __all__ = [
     "MAX_RULES",
@@ -103,7 +103,7 @@ class TriangularPartition:
     _inv_width: NDArray[np.float64] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        peaks = np.array(self.peaks_m, dtype=np.float64)
+        peaks = real_array("peaks_m", self.peaks_m, "peak positions in metres").copy()
         if peaks.ndim != 1 or peaks.size < 2:
             msg = f"peaks_m must be a 1-D list of at least 2 peaks, got shape {peaks.shape}."
             raise ValueError(msg)

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain.fuzzy.coordinates import xy_arrays
+from fuzzyterrain._coordinates import xy_arrays
 from fuzzyterrain.fuzzy.partition import UnevenPartition, checked_partition
 
 MAX_ABS_CONSEQUENT = 1e300

@@ -24,8 +24,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._coordinates import real_array
 from fuzzyterrain._limits import MAX_COORDINATE_M
-from fuzzyterrain.fuzzy.coordinates import real_array
 from fuzzyterrain.fuzzy.normal_equations import DEFAULT_RIDGE, NormalEquations
 from fuzzyterrain.fuzzy.partition import UnevenPartition, checked_partition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface

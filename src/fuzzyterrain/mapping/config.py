@@ -280,6 +280,13 @@ class MapConfig:
                 f"budget or a target), got {self.max_parameters!r} and {self.target_rmse_m!r}."
             )
             raise ValueError(msg)
+        if self.universe == "extent" and self.u_max_m is not None:
+            msg = (
+                "MapConfig.u_max_m is the half-width of a front or around box; "
+                "universe='extent' takes the data's bounding box, got u_max_m="
+                f"{self.u_max_m:g}."
+            )
+            raise ValueError(msg)
         u_max_m = 10.0 if self.u_max_m is None else self.u_max_m
         part = UnevenPartition.geometric(k=self.k, r=self.r, u_max_m=u_max_m)  # r with k
         if self.universe == "front" and self.u_max_m is not None and self.cell_m is not None:

@@ -11,8 +11,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import integer, real
+from fuzzyterrain._coordinates import xy_arrays
 from fuzzyterrain._limits import DEFAULT_V_MIN
-from fuzzyterrain.fuzzy.coordinates import xy_arrays
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import CellLocation, SugenoSurface, locate_cells
 from fuzzyterrain.mapping.frame import MapFrame

@@ -48,6 +48,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import real, spacing
+from fuzzyterrain._coordinates import real_array
 from fuzzyterrain._limits import DEFAULT_CELL_M, DEFAULT_MAX_GROUND_SLOPE_DEG
 from fuzzyterrain.fuzzy._threads import one_blas_thread
 from fuzzyterrain.fuzzy.faces import cell_slopes, steepest_in_cells
@@ -148,7 +149,7 @@ def occupancy_grid(
     """
     cell_m = check_cell_m(partition, cell_m)
     x0, _, y0, _ = partition.bounds_m
-    pts = np.asarray(points_m, dtype=np.float64)
+    pts = real_array("points_m", points_m, "coordinates in metres")
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
         msg = f"points_m must have shape (n, 2) or (n, 3), got {pts.shape}."
         raise ValueError(msg)
@@ -299,7 +300,7 @@ def ground_returns(
         NaN (outside the universe).
     """
     pts = validate_points(points_m)
-    h = np.asarray(elevation_m, dtype=np.float64)
+    h = real_array("elevation_m", elevation_m, "elevations in metres")
     if h.shape != (pts.shape[0],):
         msg = f"elevation_m must have shape ({pts.shape[0]},) (one per point), got {h.shape}."
         raise ValueError(msg)

@@ -136,9 +136,14 @@ def training_problems(
         f"{n_valid} valid returns"
     )
     if n < MIN_TRAINING_POINTS:
+        fix = (
+            "a universe holding more returns (universe='extent')"
+            if n_raw < MIN_TRAINING_POINTS  # also with all points (p None): n == n_raw
+            else "a larger p or all points (p=None)"
+        )
         msg = (
-            f"{name}: {counts}; at least {MIN_TRAINING_POINTS} training points are needed: raise "
-            "p (or use all points), or check the input for gross outliers."
+            f"{name}: {counts}; at least {MIN_TRAINING_POINTS} training points are needed: use "
+            f"{fix}, or check the input for gross outliers."
         )
         raise TrainingError(msg)
     problems = []
@@ -148,7 +153,7 @@ def training_problems(
             f"{name}: {counts}: only {n / n_raw:.3%} of the raw points there are training "
             f"points, less than {MIN_KEPT_FRACTION:g} x p² = {MIN_KEPT_FRACTION * share:.3%}; "
             "sub-sampling kept almost none of them (gross outliers far from the scanner or a "
-            "wrong angular resolution do this): check the input, or use all points (p = None)."
+            "wrong angular resolution do this): check the input, or use all points (p=None)."
         )
     if n < partition.n_rules:
         problems.append(

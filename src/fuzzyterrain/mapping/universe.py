@@ -42,6 +42,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import integer, real
+from fuzzyterrain._limits import MAX_U_MAX_M, MIN_U_MAX_M
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.training import validate_points
 from fuzzyterrain.mapping._universe_kind import (
@@ -130,8 +131,8 @@ def choose_universe(
     r : float, default 1.3
         Expansion ratio of eq. 3 (front, around).
     u_max_m : float, optional
-        Box half-width (front, around) instead of the one derived from the ranges; ignored for
-        extent.
+        Box half-width (front, around) instead of the one derived from the ranges; an error
+        with an extent universe (given or chosen).
     cell_m : float, optional
         Occupancy cell instead of the derived one.
     angular_step_rad : float, optional
@@ -144,7 +145,8 @@ def choose_universe(
     Raises
     ------
     ValueError
-        If ``kind`` is unknown, a number is out of range, or the points are not ``(n, 3)`` finite.
+        If ``kind`` is unknown, a number is out of range, the points are not ``(n, 3)`` finite,
+        or ``u_max_m`` is given for an extent universe.
     """
     pts = validate_points(points_m)
     if pts.shape[0] == 0:
@@ -159,7 +161,7 @@ def choose_universe(
         raise ValueError(msg)
     k = integer("k", k, lo=1, hi=1000)
     if u_max_m is not None:
-        u_max_m = real("u_max_m", u_max_m, lo=1e-3, hi=1e6)
+        u_max_m = real("u_max_m", u_max_m, lo=MIN_U_MAX_M, hi=MAX_U_MAX_M)
     if angular_step_rad is not None:
         angular_step_rad = real(
             "angular_step_rad", angular_step_rad, lo=0.0, lo_open=True, hi=math.pi
@@ -170,6 +172,13 @@ def choose_universe(
         chosen, why = auto_kind(s)
     else:
         chosen, why = kind, f"kind {kind!r} was given"  # type: ignore[assignment]
+    if chosen == "extent" and u_max_m is not None:
+        msg = (
+            f"u_max_m={u_max_m:g} is the half-width of a front or around box, but the universe is "
+            f"the data's extent ({why}); use universe='around' or universe='front' with it, or "
+            "leave it out."
+        )
+        raise ValueError(msg)
     x, y, u_max, size = box_peaks(pts, origin, s, chosen, k=k, r=r, u_max_m=u_max_m)
     cell, cell_why = occupancy_cell(
         chosen, u_max, x, y, s, cell_m=cell_m, angular_step_rad=angular_step_rad
@@ -215,7 +224,7 @@ def universe_coverage_message(points_m: ArrayLike, choice: UniverseChoice) -> st
     s = choice.statistics
     if choice.kind != "extent":
         need = nice_value(max(s.range_q80_m, 1e-9), up=True)
-        if need > (choice.u_max_m or 0.0):
+        if (choice.u_max_m or 0.0) < need <= MAX_U_MAX_M:
             fixes.append(f"u_max_m={need:g} (80 % of the returns lie within {s.range_q80_m:.4g} m)")
         if choice.kind == "front":
             fixes.append("universe='around' (a box around the scanner)")

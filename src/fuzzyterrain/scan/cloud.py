@@ -25,7 +25,7 @@ from fuzzyterrain._limits import MAX_COORDINATE_M
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.pose import validate_transform
 
-__all__ = ["MAX_COORDINATE_M", "RESOLUTION_RAD", "CloudPose", "PointCloud"]
+__all__ = ["MAX_COORDINATE_M", "RESOLUTION_RAD", "CloudPose", "PointCloud", "checked_cloud"]
 
 RESOLUTION_RAD = TupleOf(Real(lo=0.0, lo_open=True, hi=math.pi), length=2)
 """Raw angular resolutions ``(along the 2D scan, of the extra rotation)``: two angles in
@@ -279,3 +279,17 @@ class PointCloud:
         xyz = np.array(self.xyz_m)
         xyz[~keep] = np.nan
         return replace(self, xyz_m=xyz)
+
+
+def checked_cloud(value: object, name: str = "cloud") -> PointCloud:
+    """``value`` if it is a :class:`PointCloud`, else ``TypeError`` naming ``name`` (an array of
+    points is wrapped as ``PointCloud(xyz_m, origin_m=...)``)."""
+    if not isinstance(value, PointCloud):
+        hint = (
+            ": wrap the points as PointCloud(xyz_m, origin_m=...)"
+            if isinstance(value, np.ndarray)
+            else ""
+        )
+        msg = f"{name} must be a PointCloud, got {type(value).__name__}{hint}."
+        raise TypeError(msg)
+    return value

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._coordinates import xy_arrays
 from fuzzyterrain._files import atomic_file, checked_path, read_npz_arrays
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.npz import write_npz
@@ -161,7 +162,8 @@ class GroundTruth:
         ndarray of float64
             The broadcast shape; NaN outside the terrain grid.
         """
-        return self.terrain.height_m(x_m, y_m)
+        x, y = xy_arrays(x_m, y_m, names=("x_m", "y_m"))
+        return self.terrain.height_m(x, y)
 
     def obstacle_mask(
         self, x_m: ArrayLike, y_m: ArrayLike, *, margin_m: float = 0.0
@@ -183,7 +185,8 @@ class GroundTruth:
         if not (math.isfinite(margin_m) and margin_m >= 0):
             msg = f"margin_m must be finite and >= 0, got {margin_m!r}."
             raise ValueError(msg)
-        return footprint_mask(self.obstacles, x_m, y_m, margin_m)
+        x, y = xy_arrays(x_m, y_m, names=("x_m", "y_m"))
+        return footprint_mask(self.obstacles, x, y, margin_m)
 
 
 def truth_path_for(scan_path: str | os.PathLike[str]) -> Path:

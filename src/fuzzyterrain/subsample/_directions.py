@@ -11,7 +11,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.scan.cloud import PointCloud, checked_cloud
 from fuzzyterrain.scan.origin import check_origin
 
 __all__ = ["directions", "wrap"]
@@ -41,7 +41,7 @@ def directions(
 ) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.float64]]:
     """Flat index, latitude and longitude (radians) of every point with a direction; of an
     unorganized cloud's exactly equal points only the first counts."""
-    check_origin(cloud)
+    check_origin(checked_cloud(cloud))
     vec = cloud.xyz_m - cloud.origin_m
     norm = np.linalg.norm(vec, axis=1)
     with np.errstate(invalid="ignore"):

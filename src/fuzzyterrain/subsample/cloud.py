@@ -107,9 +107,6 @@ def spherical_subsample_cloud(
         (:func:`fuzzyterrain.scan.origin.check_origin`).
     """
     p = real("p (equalisation factor)", p, lo=0.0, hi=1.0, lo_open=True)
-    if not isinstance(cloud, PointCloud):
-        msg = f"cloud must be a PointCloud, got {type(cloud).__name__}."
-        raise TypeError(msg)
     index, lat, lon = directions(cloud)
     if resolution_rad is not None:
         res = RESOLUTION_RAD.check("resolution_rad", resolution_rad)

@@ -52,7 +52,7 @@ def _knn_spacing(lat: NDArray[np.float64], lon: NDArray[np.float64], source: str
     if lat.size <= k:
         msg = (
             f"{source}: cannot estimate the angular resolution from {lat.size} points (need more "
-            f"than {k}); pass resolution_rad."
+            f"than {k}); give the resolution (resolution_rad)."
         )
         raise ValueError(msg)
     cl = np.cos(lat)
@@ -63,7 +63,7 @@ def _knn_spacing(lat: NDArray[np.float64], lon: NDArray[np.float64], source: str
     theta = 2.0 * np.arcsin(np.clip(chord[:, k] / 2.0, 0.0, 1.0))
     theta = theta[theta > 0.0]
     if not theta.size:
-        msg = f"{source}: all points share one direction; pass resolution_rad."
+        msg = f"{source}: all points share one direction; give the resolution (resolution_rad)."
         raise ValueError(msg)
     return float(np.median(np.sqrt(math.pi * theta**2 / (k - 1))))
 

@@ -14,7 +14,10 @@ def real_array(name: str, value: ArrayLike, what: str = "numbers") -> NDArray[np
     …"``."""
     arr = np.asarray(value)
     if arr.dtype.kind not in "fiu":
-        msg = f"{name} must be real {what}, got dtype {arr.dtype}."
+        got = f"dtype {arr.dtype}"
+        if callable(getattr(value, "points", None)):  # a RangeScan or PointCloud
+            got = f"a {type(value).__name__} (pass its points: .points())"
+        msg = f"{name} must be real {what}, got {got}."
         raise TypeError(msg)
     return arr.astype(np.float64, copy=False)
 
