@@ -17,6 +17,8 @@ from fuzzyterrain.mapping.pipeline import build_map
 from fuzzyterrain.simulate import SimulationConfig, simulate_scan
 from fuzzyterrain.simulate.scenes import list_scenes
 
+if len(sys.argv) != 3:
+    sys.exit("usage: python tools/measure_defaults.py SEEDS P (e.g. 0,1,2,3,4 0.5,0.1)")
 seeds = [int(s) for s in sys.argv[1].split(",")]
 ps = [float(p) for p in sys.argv[2].split(",")]
 rows = []

@@ -294,7 +294,7 @@ def test_map__default_demo_scene_is_the_main_job(
         (["--epochs", "3"], "--epochs applies to --train hybrid only"),
         (["--format", "png", "--no-plot"], "--no-plot contradicts --format png"),
         (["--format", "json, PNG", "--no-plot"], "--no-plot contradicts --format png"),
-        (["--format", "json,gridmap", "--frame-id", " "], "--frame-id: frame_id must not start"),
+        (["--format", "json,gridmap", "--frame-id", " "], "--frame-id must not start"),
     ],
 )
 def test_map__contradictory_options_are_usage_errors(

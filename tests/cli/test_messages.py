@@ -397,8 +397,8 @@ def test_map__usage_errors_name_options(
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--person", "nan", "1"], "--person nan 1: x_m must be a finite number, got nan."),
-        (["--rock", "1", "1", "-1", "1"], "--rock 1 1 -1 1: radius_m must be a finite number > 0"),
+        (["--person", "nan", "1"], "--person nan 1: X_M must be a finite number, got nan."),
+        (["--rock", "1", "1", "-1", "1"], "--rock 1 1 -1 1: RADIUS_M must be a finite number > 0"),
     ],
 )
 def test_simulate__a_bad_obstacle_is_named_by_its_option(

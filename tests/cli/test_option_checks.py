@@ -67,7 +67,7 @@ def test_map__cloud_options_on_npz_are_usage_errors_before_reading(
     ("name", "flags", "message"),
     [
         ("s.npz", ["--min-range", "5", "--max-range", "2"], "--min-range 5 must be below"),
-        ("s.npz", ["--frame-id", "/weird/frame"], "--frame-id: frame_id must not start with '/'"),
+        ("s.npz", ["--frame-id", "/weird/frame"], "--frame-id must not start with '/'"),
         ("s.npz", ["--frame-id", "a b", "--format", "json"], "nor contain whitespace"),
         ("c.xyz", ["--max-range", "20"], "--max-range applies to range images"),
         ("c.xyz", ["--topic", "/points"], "--topic/--time apply to ROS bags"),
@@ -75,8 +75,8 @@ def test_map__cloud_options_on_npz_are_usage_errors_before_reading(
         ("c.npy", ["--index", "0"], "--index applies to ROS bags and E57 files only"),
         ("c.bag", ["--index", "1", "--time", "2"], "give --index or --time, not both"),
         ("c.e57", ["--index", "1", "--time", "2"], "--topic/--time apply to ROS bags"),
-        ("c.ply", ["--rotation-axis", "0,0,0"], "--rotation-axis: rotation_axis must be a"),
-        ("c.ply", ["--rotation-axis", "w"], "--rotation-axis: rotation_axis must be one of"),
+        ("c.ply", ["--rotation-axis", "0,0,0"], "--rotation-axis must be a"),
+        ("c.ply", ["--rotation-axis", "w"], "--rotation-axis must be one of"),
         ("c.pcd", ["--units", "ft"], "--units applies to LAS/LAZ files only."),
     ],
 )

@@ -136,7 +136,7 @@ def test_gridmap_typestore__hash_matches_the_stored_definition(tmp_path: Path) -
         ({"path": "map.mcap"}, ValueError, "a ROS 2 bag is a folder"),
         ({"path": "missing/bag"}, FileNotFoundError, "does not exist"),
         ({"grid": "grid.npz"}, TypeError, "grid must be a MapGrid"),
-        ({"frame_id": ""}, ValueError, "frame_id must be a non-empty str"),
+        ({"frame_id": ""}, ValueError, "frame_id must be a non-empty frame name"),
         ({"frame_id": "/map"}, ValueError, "must not start with '/'"),
         ({"frame_id": "my map"}, ValueError, "whitespace"),
         ({"stamp_ns": -1}, ValueError, r"stamp_ns must be in \[0"),

@@ -299,7 +299,7 @@ def _set(data: dict[str, Any], path: tuple[str | int, ...], value: object) -> No
         (("u_max_m",), 12.0, r"'u_max_m' must be 10\.0 .* got 12\.0\."),
         (("frame",), "Z down", r"'frame' must be an object, got a string 'Z down'\."),
         (("frame", "frame_id"), 3, r"'frame'\['frame_id'\] must be a string, got 3\."),
-        (("frame", "frame_id"), "", r"'frame': frame_id must be a non-empty str"),
+        (("frame", "frame_id"), "", r"'frame': frame_id must be a non-empty frame name"),
         (("frame", "origin"), "robot", r"'frame': origin must be one of \['scanner', "),
         (("frame", "convention"), None, r"'frame'\['convention'\] must be a string, got null"),
         (("frame", "map_from_input", 0, 0), 2.0, r"'frame': map_from_input must be a rigid"),

@@ -101,7 +101,7 @@ def test_frame_of__an_array_cloud_is_in_its_own_coordinates() -> None:
         ({"convention": "enu"}, ValueError, r"convention must be one of \['paper', 'rep103'\]"),
         ({"origin": "robot"}, ValueError, r"origin must be one of \['scanner', 'transform'"),
         ({"frame_id": 3}, TypeError, "frame_id must be a str, got int"),
-        ({"frame_id": ""}, ValueError, "frame_id must be a non-empty str"),
+        ({"frame_id": ""}, ValueError, "frame_id must be a non-empty frame name"),
         ({"scanner_origin_m": [1.0, 0, 0]}, ValueError, "must be 0 when origin is 'scanner'"),
         ({"scanner_origin_m": [np.nan, 0, 0]}, ValueError, "scanner_origin_m must be finite"),
         ({"map_from_input": np.eye(3)}, ValueError, r"map_from_input must be a real \(4, 4\)"),

@@ -215,5 +215,8 @@ def test_simulate__obstacle_on_the_scanner_is_refused() -> None:
     config = SimulationConfig(
         scene="none", obstacles=(Person(x_m=0.0, y_m=0.0),), scanner=ScannerConfig(dpsi_deg=4.24)
     )
-    with pytest.raises(ValueError, match=r"stands on the scanner"):
+    with pytest.raises(  # was: "obstacle Person(x_m=0.0, ...) stands on the scanner", a repr
+        ValueError,
+        match=r"^the person at XY \(0, 0\) m stands on the scanner \(its footprint covers",
+    ):
         simulate_scan(config)

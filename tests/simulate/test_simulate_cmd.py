@@ -135,7 +135,8 @@ def test_simulate_cmd__library_errors_exit_1(
 ) -> None:
     argv = ["simulate", "none", "--out", str(tmp_path / "s.npz"), "--person", "80", "0", *FAST]
     assert main(argv) == 1
-    assert "lies outside the terrain" in capsys.readouterr().err
+    err = capsys.readouterr().err  # with the terrain's extent (was: without)
+    assert "the person at XY (80, 0) m lies outside the terrain, x in [-31, 31] m, y in" in err
     assert list(tmp_path.iterdir()) == []
 
 

@@ -247,8 +247,7 @@ def map_command(
     try:
         check_frame_id(frame_id)
     except ValueError as exc:
-        msg = f"--frame-id: {exc}"
-        raise UsageError(msg) from None
+        raise UsageError(str(exc)) from None  # "frame_id must ...": the CLI says --frame-id
     options = {
         "min_range_m": min_range_m,
         "max_range_m": max_range_m,

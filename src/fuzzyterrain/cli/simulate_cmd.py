@@ -187,7 +187,7 @@ def simulate_command(
     if psi_min_deg > psi_max_deg:
         return _usage(f"--psi-min-deg {psi_min_deg:g} exceeds --psi-max-deg {psi_max_deg:g}")
     extra: list[sim.Obstacle] = []
-    try:  # in the option's terms: "--person nan 1: x_m must be …", not "Person.x_m must be …"
+    try:  # in the option's terms: "--person nan 1: X_M must be …", not "Person.x_m must be …"
         for flag, kind, given in (
             ("--person", sim.Person, persons),
             ("--rock", sim.Rock, rocks),
@@ -198,7 +198,11 @@ def simulate_command(
                 names = ("x_m", "y_m", "radius_m", "height_m")[: len(values)]
                 extra.append(kind(**dict(zip(names, values, strict=True))))
     except (TypeError, ValueError) as exc:
-        return _usage(f"{where}: {str(exc).replace(kind.__name__ + '.', '')}")
+        text = str(exc).replace(kind.__name__ + ".", "")  # "x_m must be ...": as the metavar
+        field_name = text.split(" ", 1)[0]
+        if field_name in names:
+            text = field_name.upper() + text[len(field_name) :]
+        return _usage(f"{where}: {text}")
     from fuzzyterrain.cli.safety import check_output_files  # after the usage errors above
 
     check_output_files((out, sim.truth_path_for(out)), (), force=force)

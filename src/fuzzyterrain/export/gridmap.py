@@ -135,7 +135,7 @@ def check_frame_id(frame_id: object) -> str:
     """``frame_id`` if tf2 accepts it as a frame name: a non-empty str, no leading '/', no
     whitespace; else ``ValueError``."""
     if not isinstance(frame_id, str) or not frame_id:
-        msg = f"frame_id must be a non-empty str, got {frame_id!r}."
+        msg = f"frame_id must be a non-empty frame name (a str), got {frame_id!r}."
         raise ValueError(msg)
     if frame_id.startswith("/") or any(ch.isspace() for ch in frame_id):
         msg = f"frame_id must not start with '/' nor contain whitespace (tf2), got {frame_id!r}."

@@ -90,7 +90,7 @@ class MapFrame:
                 msg = f"{name} must be a str, got {type(getattr(self, name)).__name__}."
                 raise TypeError(msg)
         if not self.frame_id:
-            msg = "frame_id must be a non-empty str, got ''."
+            msg = "frame_id must be a non-empty frame name (a str), got ''."
             raise ValueError(msg)
         origin = _array("scanner_origin_m", self.scanner_origin_m, (3,))
         matrix = _array("map_from_input", self.map_from_input, (4, 4))

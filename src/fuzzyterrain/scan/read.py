@@ -147,8 +147,8 @@ def check_read_options(
         try:
             axis_vector(axis)  # type: ignore[arg-type]
         except ValueError as exc:
-            label = name("rotation_axis")
-            raise ValueError(str(exc) if label == "rotation_axis" else f"{label}: {exc}") from None
+            text = str(exc).removeprefix("rotation_axis ")  # "rotation_axis must be ..."
+            raise ValueError(f"{name('rotation_axis')} {text}") from None
 
 
 def read(

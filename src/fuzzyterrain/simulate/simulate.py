@@ -148,10 +148,21 @@ def simulate_scan(config: SimulationConfig | None = None) -> tuple[RangeScan, Gr
     seed = _resolve_seed(cfg.seed)
     hf, tracer = _terrain(cfg.terrain, seed, sc.sensor_height_m)
     scene = cfg.scene if isinstance(cfg.scene, Scene) else get_scene(cfg.scene)
+    x0, x1, y0, y1 = hf.bounds_m
+    for ob in (*scene.obstacles, *cfg.obstacles):
+        if not (x0 <= ob.x_m <= x1 and y0 <= ob.y_m <= y1):
+            msg = (
+                f"the {ob.kind} at XY ({ob.x_m:g}, {ob.y_m:g}) m lies outside the terrain, x in "
+                f"[{x0:g}, {x1:g}] m, y in [{y0:g}, {y1:g}] m."
+            )
+            raise ValueError(msg)
     obstacles = tuple(place_obstacle(ob, hf.height_m) for ob in (*scene.obstacles, *cfg.obstacles))
     for ob in obstacles:
         if footprint_mask((ob,), 0.0, 0.0, margin_m=0.05):
-            msg = f"obstacle {ob!r} stands on the scanner (its footprint covers XY (0, 0))."
+            msg = (
+                f"the {ob.kind} at XY ({ob.x_m:g}, {ob.y_m:g}) m stands on the scanner (its "
+                "footprint covers XY (0, 0))."
+            )
             raise ValueError(msg)
     solids: list[Solid] = []
     owner: list[int] = []
