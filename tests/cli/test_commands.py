@@ -41,6 +41,6 @@ def test_reproduce_command__usage_error_returns_2(
     code = reproduce_command(scans=[tmp_path / "s.npz"], out=tmp_path / "o", seed=1)
     assert code == 2
     assert capsys.readouterr().err == (
-        "fuzzyterrain: error: --seed apply to the simulated scenes, not to SCAN files\n"
+        "fuzzyterrain: error: --seed applies to the simulated scenes, not to SCAN files\n"
     )
     assert list(tmp_path.iterdir()) == []

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fuzzyterrain._text import counted
 from fuzzyterrain.cli.main import main
 from fuzzyterrain.export.map_json import load_map
 from fuzzyterrain.scan import RangeScan, write_scan
@@ -399,10 +400,8 @@ def test_map__report_says_how_many_points_the_slope_limit_left_out(
     steep = summary["steep_ground_points"]
     assert steep > 0 and summary["config"]["max_ground_slope_deg"] == 40.0
     out = capsys.readouterr().out
-    assert (
-        f"{steep} training points left out of the ground fit as lying on H steeper than 40 deg"
-        in out
-    )
+    line = "left out of the ground fit as lying on H steeper than 40 deg"
+    assert f"{counted(steep, 'training point')} {line}" in out
     assert main([*args, *opts, "--max-ground-slope", "90", "--out", str(tmp_path / "o2")]) == 0
     assert "left out of the ground fit" not in capsys.readouterr().out
     assert json.loads((tmp_path / "o2" / "summary.json").read_text())["steep_ground_points"] == 0

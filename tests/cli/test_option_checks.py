@@ -132,7 +132,7 @@ def test_map__bad_numbers_are_refused_while_parsing(
     ("flags", "message"),
     [
         (["--seed", "3", "--dpsi-deg", "1"], "--seed, --dpsi-deg apply to the simulated scenes"),
-        (["--dpsi-deg", "0.278"], "--dpsi-deg apply to the simulated scenes, not to SCAN files"),
+        (["--dpsi-deg", "0.278"], "--dpsi-deg applies to the simulated scenes, not to SCAN files"),
         (["--transform", "tf.txt"], "--transform apply to point clouds and bags, not range"),
     ],
 )

@@ -155,7 +155,9 @@ def test_reproduce__seeds_with_scan_files_or_past_the_last_seed_exit_2(
     out = tmp_path / "out"
     assert main(["reproduce", str(tmp_path / "a.npz"), "--seeds", "2", "-o", str(out)]) == 2
     err = capsys.readouterr().err
-    assert err == "fuzzyterrain: error: --seeds apply to the simulated scenes, not to SCAN files\n"
+    assert (
+        err == "fuzzyterrain: error: --seeds applies to the simulated scenes, not to SCAN files\n"
+    )
     last = str(2**63 - 1)
     assert main(["reproduce", "--seed", last, "--seeds", "2", "-o", str(out)]) == 2
     assert "goes past the largest seed" in capsys.readouterr().err

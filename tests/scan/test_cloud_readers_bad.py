@@ -150,7 +150,11 @@ def test_e57__bad_files(tmp_path: Path, writers: ModuleType) -> None:
     _raises(path, "not a readable E57 file")
     path.write_bytes(b"\0" * 2048)
     _raises(path, "not a readable E57 file")
-    _raises(tmp_path / "ok.e57", r"scan index must be in \[0, 0\], got 3", index=3)
+    _raises(
+        tmp_path / "ok.e57",
+        r"no scan number 3 \(index\); the file holds 1 scan, numbered from 0\.",
+        index=3,
+    )
     # was: "not a readable E57 file (TypeError: __getitem__(): incompatible function arguments"
     with pytest.raises(TypeError, match=r"^index must be an integer >= 0, got 0\.0 \(float\)"):
         read_point_cloud(tmp_path / "ok.e57", index=0.0)  # type: ignore[arg-type]
@@ -234,9 +238,7 @@ def test_bag__selection_errors(tmp_path: Path, writers: ModuleType) -> None:
         topic="/scan",
     )
     _raises(path, "topic '/chatter' is not a PointCloud2 topic", topic="/chatter")
-    _raises(
-        path, r"topic '/points' has no message number 1 \(it has 1 message\(s\), numbered", index=1
-    )
+    _raises(path, r"topic '/points' has no message number 1 \(it has 1 message, numbered", index=1)
     _raises(path, r"has no message at or after 5 s \(it has 1 message", time_s=5.0)
     with pytest.raises(ValueError, match="give a message index or a time, not both"):
         read_point_cloud(path, index=0, time_s=0.0)

@@ -107,7 +107,7 @@ def test_check_read_options__names_options_as_asked() -> None:
     names = {"max_range_m": "--max-range", "max_height_m": "--max-height"}
     with pytest.raises(ValueError, match=r"^--max-range applies .* with --max-height\.$"):
         check_read_options("c.pcd", {"max_range_m": 1.0}, names=names)
-    with pytest.raises(ValueError, match=r"^--axis: rotation_axis must be one of"):
+    with pytest.raises(ValueError, match=r"^--axis must be one of"):
         check_read_options("c.pcd", {"rotation_axis": "w"}, names={"rotation_axis": "--axis"})
 
 

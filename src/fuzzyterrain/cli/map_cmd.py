@@ -15,6 +15,7 @@ from functools import cache, partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from fuzzyterrain._text import counted
 from fuzzyterrain.cli.map_options import add_map_arguments
 
 if TYPE_CHECKING:
@@ -121,7 +122,8 @@ def _report(summary: dict[str, Any], out: Path, written: list[str]) -> str:
         )
         if s.get("steep_ground_points"):
             ground += (
-                f"{s['steep_ground_points']} training points left out of the ground fit as lying "
+                f"{counted(s['steep_ground_points'], 'training point')} left out of the ground "
+                "fit as lying "
                 f"on H steeper than {s['config']['max_ground_slope_deg']:g} deg (a wall's face)\n"
             )
     rmse = ""

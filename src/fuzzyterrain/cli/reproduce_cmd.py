@@ -173,7 +173,9 @@ def _usage_error(
     if scans:
         if given["simulation"]:
             return (
-                f"{', '.join(given['simulation'])} apply to the simulated scenes, not to SCAN files"
+                f"{', '.join(given['simulation'])} "
+                + ("applies" if len(given["simulation"]) == 1 else "apply")
+                + " to the simulated scenes, not to SCAN files"
             )
         by_name: dict[str, list[str]] = {}
         for p in scans:  # each scene is named after its file's stem (the tables' rows)

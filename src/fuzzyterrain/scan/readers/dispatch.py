@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._files import checked_path, existing_input
+from fuzzyterrain._text import counted
 from fuzzyterrain.errors import InputWarning, ScanFormatError
 from fuzzyterrain.scan._suffixes import BAG_SUFFIXES
 from fuzzyterrain.scan.cloud import CloudPose, PointCloud
@@ -160,7 +161,9 @@ def _zero_fill_as_no_returns(cloud: PointCloud) -> PointCloud:
         raise ScanFormatError(msg)
     xyz = cloud.xyz_m.copy()
     xyz[zero] = np.nan
-    logger.info("%s: %d points at exactly (0, 0, 0) taken as no-returns.", cloud.source, n)
+    logger.info(
+        "%s: %s at exactly (0, 0, 0) taken as no-returns.", cloud.source, counted(n, "point")
+    )
     return replace(cloud, xyz_m=xyz)
 
 

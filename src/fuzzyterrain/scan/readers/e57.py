@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzyterrain._checks import integer
+from fuzzyterrain._text import counted
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.readers._common import check_file, decoding, make_cloud, require
@@ -99,7 +100,10 @@ def read_e57(path: str | os.PathLike[str], *, index: int | None = None) -> Point
         try:
             count = int(e57.scan_count)
             if not i < count:
-                msg = f"{src}: scan index must be in [0, {count - 1}], got {i}."
+                msg = (
+                    f"{src}: no scan number {i} (index); the file holds "
+                    f"{counted(count, 'scan')}, numbered from 0."
+                )
                 raise ScanFormatError(msg)
             header = e57.get_header(i)
             if header.point_count == 0:

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from fuzzyterrain._checks import integer
 from fuzzyterrain._files import checked_path, existing_input
+from fuzzyterrain._text import counted
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.readers._common import decoding, make_cloud, require
@@ -139,10 +140,11 @@ def read_bag(
                 break
         if found is None:
             total = sum(c.msgcount for c in conns)
+            count = counted(total, "message")
             if time_s is not None:
-                where, count = f"at or after {time_s:g} s", f"{total} message(s)"
+                where = f"at or after {time_s:g} s"
             else:
-                where, count = f"number {skip}", f"{total} message(s), numbered from 0"
+                where, count = f"number {skip}", count + (", numbered from 0" if total else "")
             msg = f"{src}: topic {topic!r} has no message {where} (it has {count})."
             raise ScanFormatError(msg)
         conn, stamp_ns, raw = found

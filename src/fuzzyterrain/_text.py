@@ -1,0 +1,12 @@
+"""Counts in messages: ``counted(1, "point")`` is "1 point", ``counted(3, "point")`` "3 points"."""
+
+from __future__ import annotations
+
+__all__ = ["counted"]
+
+
+def counted(n: int, noun: str) -> str:
+    """``n`` and ``noun``, plural (``noun + "s"``) unless ``n`` is 1, with thousands separators
+    from 10,000 on."""
+    number = f"{n:,}" if abs(n) >= 10_000 else str(n)
+    return f"{number} {noun}" if n == 1 else f"{number} {noun}s"
