@@ -135,8 +135,12 @@ def atomic_file(path: Path) -> Iterator[Path]:
     Raises
     ------
     OutputWriteError
-        For an ``OSError`` while writing or renaming (disk full, file too large, ...).
+        For an ``OSError`` while writing or renaming (disk full, file too large, ...), or when
+        ``path`` is a folder.
     """
+    if path.is_dir():  # was: "Device or resource busy" for '.', "Is a directory" after the write
+        msg = f"could not write {str(shown_path(path))!r}: it is a folder; give a file's path."
+        raise OutputWriteError(msg)
     try:
         path.absolute().parent.mkdir(parents=True, exist_ok=True)
         fd, name = tempfile.mkstemp(

@@ -40,7 +40,9 @@ def test_map_force__refuses_a_folder_with_foreign_files(
     done = run_cli([*MAP, "scan.npz", "--out", "u", "--force"])
     assert done.returncode == 1
     line = error_line(done.stderr)
-    assert "output 'u' already exists and is not an earlier fuzzyterrain output: it holds" in line
+    assert (
+        "output 'u' already exists and is not an earlier output of this command: it holds" in line
+    )
     assert hashes(tmp_path) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["scan.npz", "u"]
 
@@ -55,7 +57,7 @@ def test_map__a_foreign_folder_is_refused_without_suggesting_force(
     done = run_cli([*MAP, "scan.npz", "--out", "myproj"])
     assert done.returncode == 1
     line = error_line(done.stderr)
-    assert "'myproj' already exists and is not an earlier fuzzyterrain output" in line
+    assert "'myproj' already exists and is not an earlier output of this command" in line
     assert "choose a new folder" in line and "pass --force" not in line
     assert hashes(tmp_path) == before
 

@@ -108,11 +108,11 @@ def test_reproduce__refuses_to_overwrite_without_force(
     base = ["-q", "reproduce", "--out", str(out), "--dpsi-deg", "4.24", "--scenes", "none"]
     assert main([*base, "--no-figures", "--no-qslim"]) == 1
     err = capsys.readouterr().err  # a foreign folder: --force would not help, so not suggested
-    assert "already exists and is not an earlier fuzzyterrain output" in err
+    assert "already exists and is not an earlier output of this command" in err
     assert "pass --force" not in err
     assert (out / "keep.txt").read_text() == "mine"
     assert main([*base, "--no-figures", "--no-qslim", "--force"]) == 1  # not an earlier output
-    assert "not an earlier fuzzyterrain output" in capsys.readouterr().err
+    assert "not an earlier output of this command" in capsys.readouterr().err
     (out / "results.json").write_text("{}")  # a results.json does not make it an earlier output
     assert main([*base, "--no-figures", "--no-qslim", "--force"]) == 1
     assert "it holds 'keep.txt'" in capsys.readouterr().err

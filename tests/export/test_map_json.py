@@ -67,6 +67,21 @@ def test_save_load__round_trip_is_exact(tmp_path: Path) -> None:
     np.testing.assert_array_equal(layer.surface.consequents, original.surface.consequents)
 
 
+def test_save__a_folder_is_named_as_one(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Was: "could not write '.': Device or resource busy." (and "Is a directory" for another
+    folder), after the temporary file was written beside it."""
+    from fuzzyterrain.errors import OutputWriteError
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "out").mkdir()
+    for folder in (".", "out"):
+        with pytest.raises(OutputWriteError, match=rf"^could not write '{folder}': it is a folder"):
+            save_map(folder, _map())
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"] and not any(
+        (tmp_path / "out").iterdir()
+    )
+
+
 def test_save_load__a_map_in_utm_coordinates_round_trips(tmp_path: Path) -> None:
     """Was: a map of a UTM cloud (northings 4.9e6 m, an "extent" universe) was written but not
     read back (peaks were limited to 1e6 m)."""

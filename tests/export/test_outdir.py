@@ -16,9 +16,9 @@ from fuzzyterrain.errors import (
     OutputWriteError,
 )
 from fuzzyterrain.export.grid import MapGrid
+from fuzzyterrain.export.layout import OutputLayout
 from fuzzyterrain.export.mesh import write_mesh
 from fuzzyterrain.export.outdir import (
-    OutputLayout,
     check_can_create,
     check_output_dir,
     check_output_files,
@@ -80,7 +80,10 @@ def test_staged_output_dir__force_replaces_an_earlier_output(tmp_path: Path) -> 
         ),
         (lambda d: (d / "summary.json").unlink(), "it has no summary.json"),
         (lambda d: write_marker(d, {}), 'its summary.json has no "format": "fuzzyterrain-test/1"'),
-        (lambda d: write_marker(d, {"format": "x/1"}), 'has no "format"'),
+        (
+            lambda d: write_marker(d, {"format": "x/1"}),
+            'has "format": "x/1", not "fuzzyterrain-test/1"',
+        ),
         (lambda d: write_marker(d, [TAG]), 'has no "format"'),
         (
             lambda d: (d / "summary.json").write_bytes(b"\xff{"),
@@ -318,3 +321,18 @@ def test_check_can_create__a_real_read_only_folder(tmp_path: Path) -> None:
             check_output_dir(ro / "out", layout=LAYOUT)
     finally:
         ro.chmod(0o755)
+
+
+def test_check_output_dir__another_commands_output_is_named(tmp_path: Path) -> None:
+    """Was: "is not an earlier fuzzyterrain output: it holds 'a.txt'" for ``reproduce --out`` a
+    ``map`` output, which is one."""
+    other = OutputLayout(
+        marker="results.json", tag="fuzzyterrain-other/1", files=frozenset({"results.json"})
+    )
+    earlier_output(tmp_path / "run")
+    with pytest.raises(
+        OutputExistsError,
+        match=r"is not an earlier output of this command: it is the output of another "
+        r"fuzzyterrain command \(summary\.json: 'fuzzyterrain-test/1'\); choose a new folder",
+    ):
+        check_output_dir(tmp_path / "run", layout=other, force=True)

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 from fuzzyterrain.cli.usage import UsageError
 
 if TYPE_CHECKING:
-    from fuzzyterrain.export.outdir import OutputLayout
+    from fuzzyterrain.export.layout import OutputLayout
 
 __all__ = ["check_output_files", "check_output_folder"]
 

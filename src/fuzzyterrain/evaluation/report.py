@@ -19,7 +19,7 @@ from fuzzyterrain.evaluation.pareto import PARETO_FILES
 from fuzzyterrain.evaluation.results import ExperimentResults
 from fuzzyterrain.evaluation.table_notes import retried_meshes, table_notes, wild_maps
 from fuzzyterrain.evaluation.tables import table1_rows, table2_rows, table_csv, table_markdown
-from fuzzyterrain.export.outdir import OutputLayout
+from fuzzyterrain.export.layout import OutputLayout
 
 __all__ = [
     "REPORT_LAYOUT",

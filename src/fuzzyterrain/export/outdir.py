@@ -1,24 +1,22 @@
-"""Output safety: all-or-nothing output folders, and what ``force=True`` may replace.
+"""Output safety: all-or-nothing output folders, and the checks before any work.
 
 A command's outputs are written to a hidden staging folder beside the target, which replaces the
 target only when everything succeeded (:func:`staged_output_dir`). ``force`` replaces only an
 *earlier output of the same command*: a folder holding nothing but the files that command writes
-(its :class:`OutputLayout`) and a marker file carrying the command's format tag. Inputs and the
-output folder may not hold each other (:mod:`fuzzyterrain.export.overlap`). Before any work, the
-folder that will receive the output (the nearest existing ancestor) must be a folder the process
-may write in.
+and a marker file carrying the command's format tag
+(:class:`~fuzzyterrain.export.layout.OutputLayout`). Inputs and the output folder may not hold
+each other (:mod:`fuzzyterrain.export.overlap`). Before any work, the folder that will receive
+the output (the nearest existing ancestor) must be a folder the process may write in.
 """
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import tempfile
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
-from pathlib import Path, PurePosixPath
+from pathlib import Path
 
 from fuzzyterrain._files import publish_mode, shown_as, write_error
 from fuzzyterrain.errors import (
@@ -27,9 +25,9 @@ from fuzzyterrain.errors import (
     OutputOverlapError,
     OutputWriteError,
 )
+from fuzzyterrain.export.layout import OutputLayout, not_replaceable
 
 __all__ = [
-    "OutputLayout",
     "check_can_create",
     "check_output_dir",
     "check_output_files",
@@ -37,69 +35,6 @@ __all__ = [
 ]
 
 PathArg = str | os.PathLike[str]
-
-
-@dataclass(frozen=True, slots=True, kw_only=True)
-class OutputLayout:
-    """Everything one command may write into its output folder.
-
-    Attributes
-    ----------
-    marker : str
-        The JSON file every output of the command holds; its ``"format"`` key is ``tag``.
-    tag : str
-        Format tag of the marker, e.g. ``"fuzzyterrain-summary/1"``.
-    files : frozenset of str
-        Every file the command may write, as POSIX paths relative to the folder (``marker`` and,
-        e.g., ``map_gridmap/metadata.yaml``); folders are the parents of these.
-    """
-
-    marker: str
-    tag: str
-    files: frozenset[str]
-
-    def __post_init__(self) -> None:
-        if self.marker not in self.files:
-            msg = f"marker {self.marker!r} must be one of the files, got {sorted(self.files)}."
-            raise ValueError(msg)
-
-    def _folders(self) -> frozenset[str]:
-        return frozenset(str(p) for f in self.files for p in PurePosixPath(f).parents) - {"."}
-
-
-def _first_foreign(folder: Path, layout: OutputLayout, prefix: str = "") -> str | None:
-    """The first entry (sorted, depth first) under ``folder`` that ``layout`` does not list."""
-    folders = layout._folders()
-    for entry in sorted(os.scandir(folder), key=lambda e: e.name):
-        rel = prefix + entry.name
-        if entry.is_dir(follow_symlinks=False) and rel in folders:
-            inner = _first_foreign(Path(entry.path), layout, rel + "/")
-            if inner is not None:
-                return inner
-        elif not (entry.is_file(follow_symlinks=False) and rel in layout.files):
-            return rel
-    return None
-
-
-def _tag_problem(marker: Path, tag: str) -> str | None:
-    """Why ``marker`` does not mark an output tagged ``tag``, or ``None`` if it does."""
-    try:
-        data = json.loads(marker.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        return f"its {marker.name} is not readable JSON ({type(exc).__name__})"
-    if isinstance(data, dict) and data.get("format") == tag:
-        return None
-    return f'its {marker.name} has no "format": "{tag}" (older versions of fuzzyterrain wrote none)'
-
-
-def _not_replaceable(folder: Path, layout: OutputLayout) -> str | None:
-    """Why ``folder`` is not an earlier output of ``layout``'s command, or ``None`` if it is."""
-    foreign = _first_foreign(folder, layout)
-    if foreign is not None:
-        return f"it holds {foreign!r}"
-    if not (folder / layout.marker).is_file():
-        return f"it has no {layout.marker}"
-    return _tag_problem(folder / layout.marker, layout.tag)
 
 
 def check_can_create(path: PathArg) -> None:
@@ -189,11 +124,11 @@ def check_output_dir(out_dir: PathArg, *, layout: OutputLayout, force: bool = Fa
             msg = f"output {str(out_dir)!r} exists and is not a folder."
             raise OutputExistsError(msg)
         if any(target.iterdir()):
-            reason = _not_replaceable(target, layout)
+            reason = not_replaceable(target, layout)
             if reason is not None:  # said first: force=True would not help
                 msg = (
-                    f"output {str(out_dir)!r} already exists and is not an earlier fuzzyterrain "
-                    f"output: {reason}; choose a new folder (it is not replaced even with "
+                    f"output {str(out_dir)!r} already exists and is not an earlier output of "
+                    f"this command: {reason}; choose a new folder (it is not replaced even with "
                     "force=True; delete it yourself if it may go)."
                 )
                 raise OutputExistsError(msg)
@@ -279,7 +214,7 @@ def staged_output_dir(
             raise write_error(out_dir, exc) from exc
         with shown_as(stage, Path(out_dir)):
             yield stage
-        problem = _not_replaceable(stage, layout)
+        problem = not_replaceable(stage, layout)
         if problem is not None:
             msg = f"internal error: the new output does not fit its layout: {problem}."
             raise FuzzyTerrainError(msg)

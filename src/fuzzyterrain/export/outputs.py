@@ -17,8 +17,8 @@ from typing import Any
 from fuzzyterrain.errors import FuzzyTerrainError
 from fuzzyterrain.export.grid import MapGrid, write_grid
 from fuzzyterrain.export.gridmap import bag_files
+from fuzzyterrain.export.layout import OutputLayout
 from fuzzyterrain.export.map_json import save_map, write_json_atomic
-from fuzzyterrain.export.outdir import OutputLayout
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
 
 __all__ = [
