@@ -135,11 +135,14 @@ def test_map__grid_step_beyond_the_universe_names_the_option(
     argv = ["map", str(_ground_cloud(tmp_path)), "-o", str(out), "--k", "2", "--no-plot"]
     assert main([*argv, "--format", "json", "--cell", "500", "-q"]) == 1
     assert _error(capsys).startswith("--cell (at most the universe's shorter side) must be a ")
-    assert main([*argv, "--format", "json", "--grid-step", "500", "-q"]) == 1
+    assert main([*argv, "--format", "json,grid", "--grid-step", "500", "-q"]) == 1
     message = _error(capsys)
     assert message.startswith("--grid-step (at most the universe's shorter side) must be a ")
     assert message.endswith(", got 500.0.") and "step_m" not in message
     assert not out.exists()
+    # map.json samples no grid: the step is not used, and not refused (was: exit 1)
+    assert main([*argv, "--format", "json", "--grid-step", "500", "-q"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["map.json", "summary.json"]
 
 
 # --- -o, --version ----------------------------------------------------------------------------

@@ -336,3 +336,32 @@ def test_check_output_dir__another_commands_output_is_named(tmp_path: Path) -> N
         r"fuzzyterrain command \(summary\.json: 'fuzzyterrain-test/1'\); choose a new folder",
     ):
         check_output_dir(tmp_path / "run", layout=other, force=True)
+
+
+def test_check_output_dir__a_symbolic_link_says_where_it_points(tmp_path: Path) -> None:
+    """Was: "give the folder it points to" also for a link to a file or to nothing."""
+    (tmp_path / "real").mkdir()
+    (tmp_path / "f.txt").write_text("mine")
+    for name, target, what in [
+        ("to_dir", "real", "give the folder it points to."),
+        ("to_file", "f.txt", r"give a folder \(it points to a file\)."),
+        ("dangling", "nowhere", r"give a folder \(it points nowhere\)."),
+    ]:
+        (tmp_path / name).symlink_to(tmp_path / target)
+        with pytest.raises(
+            OutputExistsError, match=rf"^output '.*{name}' is a symbolic link; {what}$"
+        ):
+            check_output_dir(tmp_path / name, layout=LAYOUT)
+    assert (tmp_path / "f.txt").read_text() == "mine"
+
+
+def test_check_inputs_outside__an_output_linked_to_the_input_is_named(tmp_path: Path) -> None:
+    """Was: "the input 's.npz' is the output folder 'hl.npz'" with no word of the link."""
+    scan = tmp_path / "s.npz"
+    scan.write_bytes(b"scan")
+    (tmp_path / "hl.npz").symlink_to(scan)
+    with pytest.raises(
+        OutputOverlapError,
+        match=r"is the output folder '.*hl\.npz' \(a symbolic link leads from one to the other\); ",
+    ):
+        check_inputs_outside(tmp_path / "hl.npz", [scan])

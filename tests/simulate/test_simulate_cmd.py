@@ -30,6 +30,16 @@ def test_simulate_cmd__scene_names_match_the_library() -> None:
     assert list_scenes() == SCENE_NAMES
 
 
+@pytest.mark.parametrize(("argv", "dropped"), [(["--out", "x.npz"], "--out"), (["none"], "SCENE")])
+def test_simulate_cmd__list_with_a_scene_or_output_is_a_usage_error(
+    capsys: pytest.CaptureFixture[str], argv: list[str], dropped: str
+) -> None:
+    """Was: ``--out`` (or the scene) ignored silently, nothing written, exit 0."""
+    assert main(["simulate", "--list", *argv]) == 2
+    err = capsys.readouterr().err
+    assert f"--list prints the scenes and writes nothing; drop {dropped}" in err
+
+
 def test_simulate_cmd__list(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["simulate", "--list"]) == 0
     out = capsys.readouterr().out

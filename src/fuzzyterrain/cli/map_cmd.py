@@ -230,6 +230,7 @@ def map_command(
     from fuzzyterrain.export.outdir import staged_output_dir
     from fuzzyterrain.export.outputs import (
         DEFAULT_FORMATS,
+        EXPORTS,
         MAP_LAYOUT,
         check_formats,
         write_outputs,
@@ -269,10 +270,11 @@ def map_command(
         raise UsageError(problem)
     check_output_folder(out, [scan, transform], force=force, layout=MAP_LAYOUT)
     fixed = config.universe == "front" and config.u_max_m is not None
+    gridded = any(EXPORTS[f].samples_grid for f in formats)  # else the step is not used
     try:
         if grid_step_m is not None:
             checked_option(GRID_STEP, "--grid-step", grid_step_m)
-            if fixed:  # the universe is known before the data
+            if fixed and gridded:  # the universe is known before the data
                 check_grid_step(config.partition(), grid_step_m, name="--grid-step")
     except (TypeError, ValueError) as exc:
         raise UsageError(str(exc)) from exc
@@ -281,7 +283,8 @@ def map_command(
     fuzzy_map = result.map.with_frame(replace(result.map.frame, frame_id=frame_id))
     step_m = fuzzy_map.cell_m if grid_step_m is None else grid_step_m
     name = "--grid-step" if grid_step_m is not None else "the grid step (--cell; see --grid-step)"
-    check_grid_step(fuzzy_map.partition, step_m, name=name)  # against the data's universe: exit 1
+    if gridded:
+        check_grid_step(fuzzy_map.partition, step_m, name=name)  # the data's universe: exit 1
     grid = partial(sample_grid, fuzzy_map, step_m=step_m)  # sampled only if a format needs it
     summary = result.summary()
     summary["source"] = str(getattr(source, "source", scan))

@@ -117,7 +117,14 @@ def check_output_dir(out_dir: PathArg, *, layout: OutputLayout, force: bool = Fa
         )
         raise OutputExistsError(msg)
     if target.is_symlink():
-        msg = f"output {str(out_dir)!r} is a symbolic link; give the folder it points to."
+        what = "the folder it points to"
+        if not target.is_dir():
+            what = (
+                "a folder (it points to a file)"
+                if target.exists()
+                else "a folder (it points nowhere)"
+            )
+        msg = f"output {str(out_dir)!r} is a symbolic link; give {what}."
         raise OutputExistsError(msg)
     if target.exists():
         if not target.is_dir():

@@ -59,6 +59,8 @@ class Export:
         The pip extra whose library it needs (``pip install 'fuzzyterrain[extra]'``).
     available : callable ``() -> bool`` or None
         Whether that library imports (None: always).
+    samples_grid : bool
+        Whether ``write`` samples the map on the grid (the grid step then matters).
     """
 
     file: str
@@ -66,6 +68,7 @@ class Export:
     description: str
     extra: str | None = None
     available: Callable[[], bool] | None = None
+    samples_grid: bool = True
 
 
 def _json(target: Path, fuzzy_map: FuzzyElevationMap, grid: GridSource, title: str) -> None:
@@ -120,7 +123,10 @@ def _gridmap_available() -> bool:
 
 EXPORTS: dict[str, Export] = {
     "json": Export(
-        "map.json", _json, "the model (peaks, consequents, frame), the contract other tools read"
+        "map.json",
+        _json,
+        "the model (peaks, consequents, frame), the contract other tools read",
+        samples_grid=False,
     ),
     "grid": Export("grid.npz", _grid, "every layer and the masked elevation on a regular grid"),
     "png": Export(

@@ -53,13 +53,13 @@ def check_inputs_outside(out_dir: PathArg, inputs: Iterable[PathArg]) -> None:
             )
             raise OutputOverlapError(msg)
         if _inside(given, out_dir):
-            where = (
-                "is the output folder"
-                if os.path.realpath(given) == os.path.realpath(out_dir)
-                else "lies inside the output folder"
-            )
+            same = os.path.realpath(given) == os.path.realpath(out_dir)
+            link = same and (os.path.islink(given) or os.path.islink(out_dir))
             msg = (
-                f"the input {str(given)!r} {where} {str(out_dir)!r}; "
-                "write the output to another folder."
+                f"the input {str(given)!r} "
+                + ("is the output folder" if same else "lies inside the output folder")
+                + f" {str(out_dir)!r}"
+                + (" (a symbolic link leads from one to the other)" if link else "")
+                + "; write the output to another folder."
             )
             raise OutputOverlapError(msg)
