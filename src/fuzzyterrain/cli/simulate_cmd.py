@@ -175,10 +175,10 @@ def simulate_command(
     from fuzzyterrain import simulate as sim
 
     if list_only:
-        given = [name for name, value in (("SCENE", scene), ("--out", out)) if value is not None]
-        if given:  # was: ignored silently
+        unused = [name for name, value in (("SCENE", scene), ("--out", out)) if value is not None]
+        if unused:  # was: ignored silently
             return _usage(
-                f"--list prints the scenes and writes nothing; drop {' and '.join(given)}"
+                f"--list prints the scenes and writes nothing; drop {' and '.join(unused)}"
             )
         for name in sim.list_scenes():
             print(f"{name:12s} {sim.get_scene(name).description}")
