@@ -365,3 +365,22 @@ def test_check_inputs_outside__an_output_linked_to_the_input_is_named(tmp_path: 
         match=r"is the output folder '.*hl\.npz' \(a symbolic link leads from one to the other\); ",
     ):
         check_inputs_outside(tmp_path / "hl.npz", [scan])
+
+
+def test_staged_output_dir__staging_folders_of_a_killed_run_are_named(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    """A SIGKILL leaves ``.run.*.partial`` beside the output (was: never mentioned); it is named,
+    and kept (another run may be writing it), as is a folder of another output's name."""
+    left = tmp_path / ".run.k3x9.partial"
+    left.mkdir()
+    (tmp_path / ".other.k3x9.partial").mkdir()
+    with caplog.at_level(logging.WARNING), staged_output_dir(tmp_path / "run", layout=LAYOUT) as st:
+        write_marker(st)
+    assert "a staging folder '.run.k3x9.partial' beside " in caplog.text
+    assert "left by an interrupted run; delete it when no other run writes there." in caplog.text
+    assert ".other" not in caplog.text and left.is_dir() and (tmp_path / "run").is_dir()
+    caplog.clear()
+    with caplog.at_level(logging.WARNING), staged_output_dir(tmp_path / "new", layout=LAYOUT) as st:
+        write_marker(st)
+    assert caplog.text == ""

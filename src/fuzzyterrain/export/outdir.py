@@ -11,6 +11,8 @@ the output (the nearest existing ancestor) must be a folder the process may writ
 
 from __future__ import annotations
 
+import glob
+import logging
 import os
 import shutil
 import tempfile
@@ -35,6 +37,7 @@ __all__ = [
 ]
 
 PathArg = str | os.PathLike[str]
+logger = logging.getLogger(__name__)
 
 
 def check_can_create(path: PathArg) -> None:
@@ -182,6 +185,28 @@ def _commit(stage: Path, target: Path) -> None:
             shutil.rmtree(old, ignore_errors=True)
 
 
+def _warn_of_leftovers(target: Path, shown: str) -> None:
+    """Log the staging folders that a killed run left beside ``target`` (named ``shown``; a
+    ``SIGKILL`` runs no clean-up); they are not deleted, since another run may be writing them."""
+    if not target.parent.is_dir():
+        return
+    left = sorted(
+        p.name
+        for suffix in (".partial", ".old")
+        for p in target.parent.glob(f".{glob.escape(target.name)}.*{suffix}")
+        if p.is_dir()
+    )
+    if left:
+        logger.warning(
+            "%s beside %r: left by an interrupted run; delete %s when no other run writes there.",
+            "a staging folder " + repr(left[0])
+            if len(left) == 1
+            else f"{len(left)} staging folders",
+            shown,
+            "it" if len(left) == 1 else "them",
+        )
+
+
 @contextmanager
 def staged_output_dir(
     out_dir: PathArg, *, layout: OutputLayout, force: bool = False
@@ -208,6 +233,7 @@ def staged_output_dir(
         If the staging folder cannot be created or moved into place (the earlier output stays).
     """
     target = check_output_dir(out_dir, layout=layout, force=force)
+    _warn_of_leftovers(target, str(out_dir))
     created = _missing_parents(target)
     stage: Path | None = None
     try:
