@@ -92,3 +92,16 @@ def test_evaluate__a_scan_passed_for_its_points_is_named() -> None:
     with pytest.raises(TypeError, match=r"got a RangeScan \(pass its points: \.points\(\)\)\.$"):
         ft.evaluate(fmap, scan)  # type: ignore[arg-type]
     assert ft.evaluate(fmap, scan.points()).rmse_m > 0
+
+
+def test_real_array__the_points_hint_only_where_points_are_expected() -> None:
+    """From a review: ``x must be real coordinates …, got a PointCloud (pass its points)`` was
+    wrong advice for ``x`` (``.points()`` is ``(n, 3)``)."""
+    from fuzzyterrain._coordinates import xy_arrays
+    from fuzzyterrain.scan.cloud import PointCloud
+
+    cloud = PointCloud(np.array([[1.0, 2.0, 0.0], [2.0, 2.0, 0.0]]))
+    with pytest.raises(TypeError, match=r"^x must be real coordinates in metres, got dtype object"):
+        xy_arrays(cloud, 0.0)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match=r"got a PointCloud \(pass its points: \.points\(\)\)\.$"):
+        occupancy_grid(cloud, UnevenPartition.geometric(k=2, r=1.3, u_max_m=5.0))  # type: ignore[arg-type]

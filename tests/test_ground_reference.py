@@ -3,12 +3,12 @@ wall on it (tradr2024's geometry, `docs/real-scans.md`), traced on a height fiel
 
 The real-data checks of ``tests/test_real_data.py`` take the ground's range from the cloth
 simulation filter (CSF, the fixture ``csf_ground``). Here the true ground is known: CSF leaves
-out the upper part of a 20-30° bank (its top ground return 1.5-1.9 m below the bank's), so on
-sloped clouds a map above CSF's range is not by itself a map above the ground; and a wall on the
-bank moves the default map by millimetres, while least squares climbs it. What the map does not
-meet is the strict range itself: at the bank's two kinks the fit's resolution (rules 1.6-2.1 m
-apart there) puts reliable elevations up to 0.27 m below the lowest ground return and 0.19 m above
-the highest, with or without the wall.
+out the upper part of a 20-30° bank (its highest ground return 1.5-1.9 m below the highest ground
+return in the universe), so on sloped clouds a map above CSF's range is not by itself a map above
+the ground; and a wall on the bank moves the default map by millimetres, while least squares
+climbs it. What the map does not meet is the strict range itself: at the bank's kinks the fit's
+resolution (rules 1.6 m apart about the foot, 2.75 m about the top) puts reliable elevations up
+to 0.27 m below the lowest ground return and 0.19 m above the highest, with or without the wall.
 """
 
 from __future__ import annotations
@@ -89,10 +89,11 @@ def test_csf_leaves_out_the_upper_bank_that_the_map_follows(
     slope_deg: float, csf_ground: Callable[[np.ndarray], np.ndarray]
 ) -> None:
     """Why a map above CSF's range is not by itself above the ground on sloped clouds: on a bank
-    whose ground is known, CSF's highest ground return lies 1.5-1.9 m below the bank's top (every
-    other setting tried, `docs/real-scans.md`, does no better without keeping the wall), while
-    the masked map follows the bank to within the fit's resolution at its two kinks. Catches a
-    map cut at the bank as CSF's ground is (top near -0.1 m) and a fit off the true ground."""
+    whose ground is known, CSF's highest ground return lies 1.5-1.9 m below the highest ground
+    return in the universe (no other setting tried, `docs/real-scans.md`, keeps all of the 30°
+    bank without keeping part of the wall), while the masked map follows the bank to within the
+    fit's resolution at its kinks. Catches a map cut at the bank as CSF's ground is (top near
+    -0.1 m) and a fit off the true ground. (35° is left out here: its kinks reach -0.288 m.)"""
     pts = _scan(slope_deg, False)
     ground = _true_ground_returns(slope_deg, False)
     assert float(pts[csf_ground(pts), 2].max()) < ground.max() - 1.0  # measured: 1.50, 1.93 m below
@@ -153,17 +154,21 @@ class _OutsideTrueRangeError(AssertionError):
         "above the highest"
     ),
 )
+@pytest.mark.parametrize("wall", [True, False], ids=["wall", "no-wall"])
 @pytest.mark.parametrize("slope_deg", [20.0, 30.0, 35.0])
-def test_the_masked_map_within_the_true_grounds_range(slope_deg: float) -> None:
+def test_the_masked_map_within_the_true_grounds_range(slope_deg: float, wall: bool) -> None:
     """Issue 9's check with the true ground for its reference: every reliable elevation within
     the range of the ground returns in the universe, 5 cm to spare. Fails (strict xfail) while
     the miss stays as measured (at most 0.3 m below, 0.25 m above); beyond that a plain
-    AssertionError, which the xfail does not expect."""
-    z = _nodes(_map(slope_deg, True))[2]
+    AssertionError, which the xfail does not expect. Without the wall it misses by as much: the
+    kinks, not the wall."""
+    z = _nodes(_map(slope_deg, wall))[2]
     z = z[np.isfinite(z)]
-    ground = _true_ground_returns(slope_deg, True)
+    ground = _true_ground_returns(slope_deg, wall)
     below, above = ground.min() - z.min(), z.max() - ground.max()
-    assert below < 0.3 and above < 0.25  # measured: 0.134 / 0.010, 0.215 / 0.054, 0.267 / 0.188
+    # measured below / above, wall: 0.134 / 0.010, 0.215 / 0.054, 0.267 / 0.188 m; without:
+    # 0.128 / 0.010, 0.222 / 0.166, 0.260 / 0.194 m (the lowest at x = -3.6 m, by the foot)
+    assert below < 0.3 and above < 0.25
     if below > 0.05 or above > 0.05:
         msg = f"masked map {below:.3f} m below the ground's range, {above:.3f} m above"
         raise _OutsideTrueRangeError(msg)

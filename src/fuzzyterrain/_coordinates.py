@@ -8,14 +8,17 @@ from numpy.typing import ArrayLike, NDArray
 __all__ = ["real_array", "xy_arrays"]
 
 
-def real_array(name: str, value: ArrayLike, what: str = "numbers") -> NDArray[np.float64]:
+def real_array(
+    name: str, value: ArrayLike, what: str = "numbers", *, points: bool = False
+) -> NDArray[np.float64]:
     """``value`` as a float64 array (no copy when it is one), or ``TypeError`` when it does not
     hold real numbers (a str, bool or object array): ``"<name> must be real <what>, got dtype
-    …"``."""
+    …"``. ``points``: ``value`` is an ``(n, 3)`` (or ``(n, 2)``) array of points, and a scan
+    passed instead is named with the hint to pass its ``.points()``."""
     arr = np.asarray(value)
     if arr.dtype.kind not in "fiu":
         got = f"dtype {arr.dtype}"
-        if callable(getattr(value, "points", None)):  # a RangeScan or PointCloud
+        if points and callable(getattr(value, "points", None)):  # a RangeScan or PointCloud
             got = f"a {type(value).__name__} (pass its points: .points())"
         msg = f"{name} must be real {what}, got {got}."
         raise TypeError(msg)

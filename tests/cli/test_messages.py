@@ -140,9 +140,13 @@ def test_map__grid_step_beyond_the_universe_names_the_option(
     assert message.startswith("--grid-step (at most the universe's shorter side) must be a ")
     assert message.endswith(", got 500.0.") and "step_m" not in message
     assert not out.exists()
-    # map.json samples no grid: the step is not used, and not refused (was: exit 1)
-    assert main([*argv, "--format", "json", "--grid-step", "500", "-q"]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["map.json", "summary.json"]
+    # map.json samples no grid: the step would not be used (was: exit 1 for the universe's size)
+    assert main([*argv, "--format", "json", "--grid-step", "0.5", "-q"]) == 2
+    assert _error(capsys) == (
+        "--grid-step is the step of the formats that sample the grid (grid, png, geotiff, "
+        "gridmap, ply, obj); --format json writes none of them."
+    )
+    assert not out.exists()
 
 
 # --- -o, --version ----------------------------------------------------------------------------
@@ -434,8 +438,8 @@ def test_map__u_max_with_an_extent_the_data_chose(
     ("p", "near", "remedy"),
     [  # 20 returns in the universe, which sub-sampling merges; 3 returns: too few in any case
         ("0.5", 20, "use a larger p or all points (--p none), or check the input"),
-        ("none", 3, "use a universe holding more returns (--universe extent), or check the"),
-        ("0.5", 3, "use a universe holding more returns (--universe extent), or check the"),
+        ("none", 3, "use a universe holding more of the returns (--universe extent, with no"),
+        ("0.5", 3, "use a universe holding more of the returns (--universe extent, with no"),
     ],
 )
 def test_map__too_few_training_points_name_the_option(

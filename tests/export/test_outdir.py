@@ -370,17 +370,44 @@ def test_check_inputs_outside__an_output_linked_to_the_input_is_named(tmp_path: 
 def test_staged_output_dir__staging_folders_of_a_killed_run_are_named(
     tmp_path: Path, caplog: pytest.LogCaptureFixture
 ) -> None:
-    """A SIGKILL leaves ``.run.*.partial`` beside the output (was: never mentioned); it is named,
-    and kept (another run may be writing it), as is a folder of another output's name."""
-    left = tmp_path / ".run.k3x9.partial"
-    left.mkdir()
-    (tmp_path / ".other.k3x9.partial").mkdir()
+    """A SIGKILL leaves ``.run.XXXXXXXX.partial`` beside the output (was: never mentioned); it is
+    named and kept (another run may be writing it), and so is an earlier output moved aside
+    (``.old``); a sibling output's folders (``run.v2``, another name) are not counted."""
+    left = tmp_path / ".run.k3x9ab_1.partial"
+    moved = tmp_path / ".run.zz99yy88.old"
+    for folder in (left, moved, tmp_path / ".other.k3x9ab_1.partial"):
+        folder.mkdir()
+    (tmp_path / ".run.v2.k3x9ab_1.partial").mkdir()  # run.v2's, 8 characters after "run.v2."
     with caplog.at_level(logging.WARNING), staged_output_dir(tmp_path / "run", layout=LAYOUT) as st:
         write_marker(st)
-    assert "a staging folder '.run.k3x9.partial' beside " in caplog.text
-    assert "left by an interrupted run; delete it when no other run writes there." in caplog.text
-    assert ".other" not in caplog.text and left.is_dir() and (tmp_path / "run").is_dir()
+    assert f"1 staging folder beside '{tmp_path / 'run'}': '.run.k3x9ab_1.partial', probably " in (
+        caplog.text
+    )
+    assert "delete it when no other run writes there." in caplog.text
+    assert (
+        "'.run.zz99yy88.old' beside " in caplog.text and "check it before you delete" in caplog.text
+    )
+    assert ".other" not in caplog.text and "v2" not in caplog.text
+    assert left.is_dir() and moved.is_dir() and (tmp_path / "run").is_dir()
     caplog.clear()
     with caplog.at_level(logging.WARNING), staged_output_dir(tmp_path / "new", layout=LAYOUT) as st:
         write_marker(st)
     assert caplog.text == ""
+
+
+def test_not_replaceable__a_deeply_nested_json_is_no_traceback(tmp_path: Path) -> None:
+    """From a review: ``json.loads`` of ``[[[…]]]`` 100,000 deep raised RecursionError, which
+    the replaceability check did not catch (a traceback in the CLI)."""
+    earlier_output(tmp_path / "run")
+    (tmp_path / "run" / "stray.json").write_text("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(OutputExistsError, match=r"it holds 'stray\.json'"):
+        check_output_dir(tmp_path / "run", layout=LAYOUT, force=True)
+    (tmp_path / "run" / "stray.json").unlink()
+    (tmp_path / "run" / "summary.json").write_text("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(
+        OutputExistsError, match=r"its summary\.json is not readable JSON \(Recursi"
+    ):
+        check_output_dir(tmp_path / "run", layout=LAYOUT, force=True)
+    (tmp_path / "run" / "summary.json").rename(tmp_path / "run" / "other.json")  # no marker
+    with pytest.raises(OutputExistsError, match=r"it holds 'other\.json'"):
+        check_output_dir(tmp_path / "run", layout=LAYOUT, force=True)

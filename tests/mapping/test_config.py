@@ -40,6 +40,23 @@ def test_map_config__default_is_the_terrain_model_and_paper_the_papers_setting()
     assert (paper.k, paper.r, paper.p, paper.v_min) == (7, 1.3, 0.5, 0.1)
 
 
+def test_map_config__paper_with_a_universe_from_the_data_drops_its_half_width() -> None:
+    """Was: ``MapConfig.paper(universe="extent")`` refused for the preset's own ``u_max_m=10``
+    (``--preset paper --universe extent`` exited 2 naming a ``--u-max 10`` nobody typed)."""
+    for universe in ("extent", "auto"):
+        paper = MapConfig.paper(universe=universe)
+        assert (paper.universe, paper.u_max_m, paper.cell_m, paper.train) == (
+            universe,
+            None,
+            0.1,
+            "lse",
+        )
+    assert MapConfig.paper(universe="around").u_max_m == 10.0
+    assert MapConfig.paper(universe="auto", u_max_m=5.0).u_max_m == 5.0
+    with pytest.raises(ValueError, match=r"^MapConfig\.u_max_m is the half-width of a front"):
+        MapConfig.paper(universe="extent", u_max_m=5.0)  # given by the user: refused
+
+
 def test_map_config__preset_overrides_replace_the_presets_fields() -> None:
     assert MapConfig.preset("paper", k=3, smoothing="auto") == MapConfig.paper(
         k=3, smoothing="auto"

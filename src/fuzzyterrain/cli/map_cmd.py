@@ -270,7 +270,14 @@ def map_command(
         raise UsageError(problem)
     check_output_folder(out, [scan, transform], force=force, layout=MAP_LAYOUT)
     fixed = config.universe == "front" and config.u_max_m is not None
-    gridded = any(EXPORTS[f].samples_grid for f in formats)  # else the step is not used
+    gridded = any(EXPORTS[f].samples_grid for f in formats)
+    if grid_step_m is not None and not gridded:  # was: checked against the universe, exit 1
+        sampled = ", ".join(name for name, export in EXPORTS.items() if export.samples_grid)
+        msg = (
+            f"--grid-step is the step of the formats that sample the grid ({sampled}); "
+            f"--format {','.join(formats)} writes none of them."
+        )
+        raise UsageError(msg)
     try:
         if grid_step_m is not None:
             checked_option(GRID_STEP, "--grid-step", grid_step_m)

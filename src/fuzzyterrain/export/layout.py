@@ -57,7 +57,7 @@ def _tag_problem(marker: Path, tag: str) -> str | None:
     """Why ``marker`` does not mark an output tagged ``tag``, or ``None`` if it does."""
     try:
         data = json.loads(marker.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
         return f"its {marker.name} is not readable JSON ({type(exc).__name__})"
     if isinstance(data, dict) and data.get("format") == tag:
         return None
@@ -76,7 +76,7 @@ def _other_command(folder: Path, layout: OutputLayout) -> str | None:
             continue
         try:
             tag = json.loads(Path(entry.path).read_text(encoding="utf-8")).get("format")
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError, AttributeError):
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError, AttributeError):
             continue
         if isinstance(tag, str) and tag.startswith("fuzzyterrain-") and tag != layout.tag:
             return f"it is the output of another fuzzyterrain command ({entry.name}: {tag!r})"

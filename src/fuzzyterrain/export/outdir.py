@@ -21,6 +21,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from fuzzyterrain._files import publish_mode, shown_as, write_error
+from fuzzyterrain._text import counted
 from fuzzyterrain.errors import (
     FuzzyTerrainError,
     OutputExistsError,
@@ -120,10 +121,13 @@ def check_output_dir(out_dir: PathArg, *, layout: OutputLayout, force: bool = Fa
         )
         raise OutputExistsError(msg)
     if target.is_symlink():
-        what = "the folder it points to"
-        if not target.is_dir():
+        if target.is_dir():
+            what = "the folder it points to"
+        elif target.is_file():
+            what = "a folder (it points to a file)"
+        else:
             what = (
-                "a folder (it points to a file)"
+                "a folder (it points to no folder)"
                 if target.exists()
                 else "a folder (it points nowhere)"
             )
@@ -186,24 +190,37 @@ def _commit(stage: Path, target: Path) -> None:
 
 
 def _warn_of_leftovers(target: Path, shown: str) -> None:
-    """Log the staging folders that a killed run left beside ``target`` (named ``shown``; a
-    ``SIGKILL`` runs no clean-up); they are not deleted, since another run may be writing them."""
+    """Log the folders that a killed run may have left beside ``target`` (named ``shown``; a
+    ``SIGKILL`` runs no clean-up): staging folders, and an earlier output moved aside while the
+    new one replaced it. Nothing is deleted: another run may be writing there right now."""
     if not target.parent.is_dir():
         return
-    left = sorted(
-        p.name
+    # mkdtemp's names: the prefix, 8 random characters, the suffix (not a sibling's ".run.v2.…")
+    names = {
+        suffix: sorted(
+            p.name
+            for p in target.parent.glob(f".{glob.escape(target.name)}.{'?' * 8}{suffix}")
+            if p.is_dir()
+        )
         for suffix in (".partial", ".old")
-        for p in target.parent.glob(f".{glob.escape(target.name)}.*{suffix}")
-        if p.is_dir()
-    )
-    if left:
+    }
+    if names[".partial"]:
+        left = names[".partial"]
         logger.warning(
-            "%s beside %r: left by an interrupted run; delete %s when no other run writes there.",
-            "a staging folder " + repr(left[0])
-            if len(left) == 1
-            else f"{len(left)} staging folders",
+            "%s beside %r: %s, probably left by an interrupted run; delete %s when no other run "
+            "writes there.",
+            counted(len(left), "staging folder"),
             shown,
+            ", ".join(map(repr, left)),
             "it" if len(left) == 1 else "them",
+        )
+    for name in names[".old"]:
+        logger.warning(
+            "%r beside %r may hold an earlier output (in %s/content) that an interrupted run "
+            "moved aside; check it before you delete it.",
+            name,
+            shown,
+            name,
         )
 
 

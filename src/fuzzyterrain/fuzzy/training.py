@@ -40,7 +40,7 @@ def validate_points(points_m: ArrayLike, *, name: str = "points_m") -> NDArray[n
     Coordinates must be finite and at most ``MAX_COORDINATE_M`` (1e9 m) in magnitude: beyond, no
     point lies on a planet, and squares of errors overflow.
     """
-    pts = real_array(name, points_m, "numbers (x, y, z in metres)")
+    pts = real_array(name, points_m, "numbers (x, y, z in metres)", points=True)
     if pts.ndim != 2 or pts.shape[1] != 3:
         msg = f"{name} must have shape (n, 3) (rows x, y, z in metres), got {pts.shape}."
         raise ValueError(msg)

@@ -296,7 +296,8 @@ class MapConfig:
     def paper(cls, **overrides: Any) -> MapConfig:
         """The paper's setting: ``train="lse"``, ``smoothing=0``, the front box with
         ``u_max_m=10``, ``cell_m=0.1`` and ``reliability="paper"``; ``overrides`` replace any
-        field."""
+        field. A ``universe`` of ``"auto"`` or ``"extent"`` takes its size from the data: the
+        preset's ``u_max_m`` is then dropped (an extent has no half-width), unless given too."""
         paper: dict[str, Any] = {
             "train": "lse",
             "reliability": "paper",
@@ -305,6 +306,8 @@ class MapConfig:
             "u_max_m": 10.0,
             "cell_m": DEFAULT_CELL_M,
         }
+        if overrides.get("universe", "front") in ("auto", "extent"):
+            paper["u_max_m"] = None  # was: kept, and refused with universe="extent"
         return cls(**{**paper, **overrides})
 
     @classmethod

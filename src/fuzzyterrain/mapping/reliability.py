@@ -149,7 +149,7 @@ def occupancy_grid(
     """
     cell_m = check_cell_m(partition, cell_m)
     x0, _, y0, _ = partition.bounds_m
-    pts = real_array("points_m", points_m, "coordinates in metres")
+    pts = real_array("points_m", points_m, "coordinates in metres", points=True)
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
         msg = f"points_m must have shape (n, 2) or (n, 3), got {pts.shape}."
         raise ValueError(msg)

@@ -136,15 +136,16 @@ def training_problems(
         f"{n_valid} valid returns"
     )
     if n < MIN_TRAINING_POINTS:
-        fix = (
-            "a universe holding more returns (universe='extent')"
-            if n_raw < MIN_TRAINING_POINTS  # also with all points (p None): n == n_raw
-            else "a larger p or all points (p=None)"
-        )
-        msg = (
-            f"{name}: {counts}; at least {MIN_TRAINING_POINTS} training points are needed: use "
-            f"{fix}, or check the input for gross outliers."
-        )
+        if n_raw >= MIN_TRAINING_POINTS:  # sub-sampling merged them
+            fix = "use a larger p or all points (p=None), or check the input for gross outliers"
+        elif n_raw < n_valid:  # also with all points (p None): n == n_raw
+            fix = (
+                "use a universe holding more of the returns (universe='extent', with no "
+                "u_max_m), or check the input for gross outliers"
+            )
+        else:  # the universe holds every return already
+            fix = "the scan holds too few returns to map; check the input"
+        msg = f"{name}: {counts}; at least {MIN_TRAINING_POINTS} training points are needed: {fix}."
         raise TrainingError(msg)
     problems = []
     share = 1.0 if p is None else p**2

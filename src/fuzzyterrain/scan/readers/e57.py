@@ -102,7 +102,7 @@ def read_e57(path: str | os.PathLike[str], *, index: int | None = None) -> Point
             if not i < count:
                 msg = (
                     f"{src}: no scan number {i} (index); the file holds "
-                    f"{counted(count, 'scan')}, numbered from 0."
+                    f"{counted(count, 'scan')}{', numbered from 0' if count else ''}."
                 )
                 raise ScanFormatError(msg)
             header = e57.get_header(i)
