@@ -473,8 +473,8 @@ def _off_local_ground(case: str, csf: CsfGround) -> tuple[np.ndarray, np.ndarray
 def _off_local(ground: np.ndarray, xy: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, int]:
     """``(off_m, unchecked)`` of :func:`_off_local_ground` for nodes ``xy`` ``(n, 2)`` at
     elevations ``z`` ``(n,)`` against ``ground`` ``(m, 3)``. In blocks of nodes: the index lists
-    of all nodes at once held 4-5 GB on the dense Ouster clouds (22,000 nodes, thousands of
-    returns within 2 m of each)."""
+    of all nodes at once peaked at 10.4 GB on ``tradr.pcd`` (217 million indices for its 22,633
+    nodes), in blocks of 1,000 at 1.6 GB (``ru_maxrss``, /work/scratch/mem_old.py)."""
     from scipy.spatial import cKDTree
 
     tree = cKDTree(ground[:, :2])
