@@ -474,7 +474,7 @@ def _off_local(ground: np.ndarray, xy: np.ndarray, z: np.ndarray) -> tuple[np.nd
     """``(off_m, unchecked)`` of :func:`_off_local_ground` for nodes ``xy`` ``(n, 2)`` at
     elevations ``z`` ``(n,)`` against ``ground`` ``(m, 3)``. In blocks of nodes: the index lists
     of all nodes at once peaked at 10.4 GB on ``tradr.pcd`` (217 million indices for its 22,633
-    nodes), in blocks of 1,000 at 1.6 GB (``ru_maxrss``, /work/scratch/mem_old.py)."""
+    nodes), in blocks of 1,000 at 1.6 GB (peak ``ru_maxrss`` of the process)."""
     from scipy.spatial import cKDTree
 
     tree = cKDTree(ground[:, :2])
