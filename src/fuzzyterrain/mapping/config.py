@@ -122,7 +122,9 @@ class MapConfig:
     Raises
     ------
     ValueError, TypeError
-        For a value outside its field's constraint, or a cell too small for a fixed front box.
+        For a value outside its field's constraint, or fields that contradict each other
+        (:func:`~fuzzyterrain.mapping._config_rules.check_combinations`: a cell too small for a
+        fixed front box, options that need or exclude another).
     """
 
     PRESETS: ClassVar[tuple[str, ...]] = PRESETS
@@ -255,42 +257,10 @@ class MapConfig:
     )
 
     def __post_init__(self) -> None:
-        from fuzzyterrain.fuzzy.partition import UnevenPartition
-        from fuzzyterrain.mapping.reliability import check_cell_m
+        from fuzzyterrain.mapping._config_rules import check_combinations
 
         validate_fields(self)
-        given = [
-            name
-            for name, value in (
-                ("max_parameters", self.max_parameters),
-                ("target_rmse_m", self.target_rmse_m),
-            )
-            if value is not None
-        ]
-        if self.structure == "fixed" and given:
-            msg = (
-                f"MapConfig.{given[0]} needs structure='auto' (the fixed structure has "
-                f"(2k+1) x (k+1) MFs), got structure='fixed' with {given[0]}="
-                f"{getattr(self, given[0])!r}."
-            )
-            raise ValueError(msg)
-        if len(given) == 2:
-            msg = (
-                "MapConfig.max_parameters and MapConfig.target_rmse_m exclude each other (a "
-                f"budget or a target), got {self.max_parameters!r} and {self.target_rmse_m!r}."
-            )
-            raise ValueError(msg)
-        if self.universe == "extent" and self.u_max_m is not None:
-            msg = (
-                "MapConfig.u_max_m is the half-width of a front or around box; "
-                "universe='extent' takes the data's bounding box, got u_max_m="
-                f"{self.u_max_m:g}."
-            )
-            raise ValueError(msg)
-        u_max_m = 10.0 if self.u_max_m is None else self.u_max_m
-        part = UnevenPartition.geometric(k=self.k, r=self.r, u_max_m=u_max_m)  # r with k
-        if self.universe == "front" and self.u_max_m is not None and self.cell_m is not None:
-            check_cell_m(part, self.cell_m)  # the cells of a fixed box
+        check_combinations(self)
 
     @classmethod
     def paper(cls, **overrides: Any) -> MapConfig:
