@@ -402,7 +402,7 @@ def test_small_helpers__validate_what_they_were_given() -> None:
         (
             lambda: uneven_peaks(3, 1.3, 10.0, symmetric="no"),
             TypeError,
-            r"^symmetric must be a bool",
+            r"^symmetric must be True or False",
         ),  # type: ignore[arg-type]
         (
             lambda: occupancy_grid(np.r_[PTS, [[np.nan, 1.0, 0.0]]], u),

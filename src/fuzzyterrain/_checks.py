@@ -25,6 +25,7 @@ from fuzzyterrain._constraints import (
 
 __all__ = [
     "Option",
+    "boolean",
     "checked_field",
     "constraint",
     "field_option",
@@ -121,6 +122,16 @@ def rectangle(
         msg = f"{name} must have x_min {le} x_max and y_min {le} y_max, got {(x0, x1, y0, y1)}."
         raise ValueError(msg)
     return (x0, x1, y0, y1)
+
+
+def boolean(name: str, value: object) -> bool:
+    """``value`` as a bool if it is one (Python's or numpy's), else ``TypeError`` naming ``name``:
+    no truthiness (``"no"`` is not False, ``None`` is not False)."""
+    kind = type(value)
+    if not (kind is bool or (kind.__module__ == "numpy" and kind.__name__ in ("bool", "bool_"))):
+        msg = f"{name} must be True or False, got {value!r} ({type(value).__name__})."
+        raise TypeError(msg)
+    return bool(value)
 
 
 def integer(name: str, value: object, *, lo: int | None = None, hi: int | None = None) -> int:

@@ -157,7 +157,7 @@ def test_write_mesh__no_reliable_cell_gives_an_empty_valid_mesh(
         ({"path": "missing/map.ply"}, FileNotFoundError, "does not exist"),
         ({"path": ""}, ValueError, "path must not be empty"),
         ({"grid": None}, TypeError, "grid must be a MapGrid"),
-        ({"masked": "yes"}, TypeError, "masked must be a bool"),
+        ({"masked": "yes"}, TypeError, "masked must be True or False"),
     ],
 )
 def test_write_mesh__rejects_bad_arguments(

@@ -80,7 +80,7 @@ def test_residuals__equal_the_surface_at_the_points() -> None:
     d = eq.design
     rw = Reweighting(PART, d, eq.shift_m)
     a = np.random.default_rng(5).normal(3.0, 1.0, PART.shape)
-    loc = CellLocation(d.cell, d.wx, d.wy, np.ones(d.cell.size, dtype=bool))
+    loc = CellLocation(d.cell, d.wx, d.wy, np.ones(d.cell.size, dtype=bool), PART)
     expected = d.z_m - SugenoSurface(PART, a).at_cells(loc)
     np.testing.assert_allclose(rw.in_design_order(rw.residuals(a)), expected, rtol=0, atol=1e-12)
 

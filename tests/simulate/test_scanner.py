@@ -84,5 +84,5 @@ def test_scanner_config__rejects_bad_values(kwargs: dict[str, float], match: str
 def test_scan_time__rejects_out_of_range_steps() -> None:
     with pytest.raises(ValueError, match=r"dpsi_deg must be in \[0.067, 4.24\] degrees, got 10"):
         scan_time_s(10)
-    with pytest.raises(ValueError, match="n_lines must be >= 1"):
+    with pytest.raises(ValueError, match="n_lines must be an integer >= 1"):
         scan_time_s(1.0, 0)

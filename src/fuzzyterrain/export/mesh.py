@@ -26,6 +26,7 @@ from typing import BinaryIO
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain._checks import boolean
 from fuzzyterrain._files import shown_path
 from fuzzyterrain.export._common import atomic_file, check_path
 from fuzzyterrain.export.grid import MapGrid, check_grid
@@ -83,9 +84,7 @@ def grid_mesh(grid: MapGrid, *, masked: bool = True) -> GridMesh:
         ``n_faces = 2 × (kept cells)``; empty arrays when no cell is kept.
     """
     check_grid(grid)
-    if not isinstance(masked, bool):
-        msg = f"masked must be a bool, got {masked!r}."
-        raise TypeError(msg)
+    masked = boolean("masked", masked)
     z = np.asarray(grid.masked_elevation_m if masked else grid.elevation_m, dtype=np.float64)
     n_x, n_y = z.shape
     ok = np.isfinite(z)

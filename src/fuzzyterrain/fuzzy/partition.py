@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._checks import integer, real
+from fuzzyterrain._checks import boolean, integer, real
 from fuzzyterrain._coordinates import real_array, xy_arrays
 from fuzzyterrain._limits import MAX_COORDINATE_M, MAX_U_MAX_M, MIN_U_MAX_M
 
@@ -66,9 +66,7 @@ def uneven_peaks(k: int, r: float, u_max_m: float, *, symmetric: bool) -> NDArra
         Strictly increasing peaks.
     """
     k = integer("k", k, lo=1, hi=1000)
-    if not isinstance(symmetric, bool | np.bool_):
-        msg = f"symmetric must be a bool, got {symmetric!r} ({type(symmetric).__name__})."
-        raise TypeError(msg)
+    symmetric = boolean("symmetric", symmetric)
     r = real("r (expansion ratio)", r, lo=1.0, lo_open=True)
     r_max = 10.0 ** (math.log10(MAX_SPACING_RATIO) / max(k - 1, 1))
     if r > r_max:
@@ -176,8 +174,9 @@ class TriangularPartition:
         inside : bool array, shape of ``u``
             ``peaks[0] <= u <= peaks[-1]`` (NaN is outside).
         """
-        shape = np.shape(u)
-        uu = np.asarray(u, dtype=np.float64).ravel()
+        arr = real_array("u", u, "coordinates in metres")  # was: None located as NaN, True as 1
+        shape = arr.shape
+        uu = arr.ravel()
         peaks = self.peaks_m
         inside = uu >= peaks[0]
         inside &= uu <= peaks[-1]
@@ -212,7 +211,7 @@ class TriangularPartition:
         (*u.shape, n) float64
             ``mu_i(u)``; rows sum to 1 inside the universe; NaN outside.
         """
-        uu = np.asarray(u, dtype=np.float64)
+        uu = real_array("u", u, "coordinates in metres")
         idx, w, inside = self.locate(uu)
         out = np.zeros((*uu.shape, self.size), dtype=np.float64)
         np.put_along_axis(out, idx[..., None], (1.0 - w)[..., None], axis=-1)
@@ -261,11 +260,20 @@ class UnevenPartition:
 
     @classmethod
     def from_peaks(cls, x_peaks_m: ArrayLike, y_peaks_m: ArrayLike) -> UnevenPartition:
-        """A partition from explicit, strictly increasing peak lists (they span the universe)."""
-        return cls(
-            x=TriangularPartition(np.asarray(x_peaks_m)),
-            y=TriangularPartition(np.asarray(y_peaks_m)),
-        )
+        """A partition from explicit, strictly increasing peak lists (they span the universe).
+
+        Raises
+        ------
+        TypeError, ValueError
+            As :class:`TriangularPartition`, the message naming ``x_peaks_m`` or ``y_peaks_m``.
+        """
+        axes = []
+        for name, peaks in (("x_peaks_m", x_peaks_m), ("y_peaks_m", y_peaks_m)):
+            try:
+                axes.append(TriangularPartition(peaks))  # type: ignore[arg-type]
+            except (TypeError, ValueError) as exc:  # was: "peaks_m must ..." for either axis
+                raise type(exc)(str(exc).replace("peaks_m", name, 1)) from None
+        return cls(x=axes[0], y=axes[1])
 
     @property
     def shape(self) -> tuple[int, int]:

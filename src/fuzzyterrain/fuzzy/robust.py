@@ -61,6 +61,7 @@ from numpy.typing import NDArray
 
 from fuzzyterrain._checks import checked_field, validate_fields
 from fuzzyterrain._constraints import Integer, Real
+from fuzzyterrain._coordinates import real_array
 from fuzzyterrain.fuzzy._anderson import fixed_point
 from fuzzyterrain.fuzzy._reweighting import Reweighting
 from fuzzyterrain.fuzzy._threads import one_blas_thread
@@ -280,7 +281,7 @@ def fit_ground(
         raise TypeError(msg)
     design, part = equations.design, equations.partition
     if start_m is not None:
-        a = np.asarray(start_m, dtype=np.float64)
+        a = real_array("start_m", start_m, "elevations in metres")
         if a.shape != part.shape or not np.all(np.isfinite(a)):
             msg = f"start_m must be finite with shape {part.shape}, got shape {a.shape}."
             raise ValueError(msg)

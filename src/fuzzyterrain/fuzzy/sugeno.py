@@ -65,6 +65,7 @@ def activations(partition: UnevenPartition, x: ArrayLike, y: ArrayLike) -> RuleA
     RuleActivations
         Arrays of length ``n = size of the broadcast shape``.
     """
+    checked_partition(partition)
     xx, yy = xy_arrays(x, y)
     ix, wx, in_x = partition.x.locate(xx.ravel())
     iy, wy, in_y = partition.y.locate(yy.ravel())
@@ -95,16 +96,24 @@ class CellLocation:
     wx: NDArray[np.float64]
     wy: NDArray[np.float64]
     inside: NDArray[np.bool_]
+    partition: UnevenPartition  # where they were located: a surface on another refuses them
 
 
 def locate_cells(partition: UnevenPartition, x: ArrayLike, y: ArrayLike) -> CellLocation:
     """Locate points (any broadcastable shapes; results are flattened) in the peak grid."""
+    checked_partition(partition)
     xx, yy = xy_arrays(x, y)
     ix, wx, in_x = partition.x.locate(xx.ravel())
     iy, wy, in_y = partition.y.locate(yy.ravel())
     cell = ix * (partition.y.size - 1)
     cell += iy
-    return CellLocation(cell, wx, wy, in_x & in_y)
+    return CellLocation(cell, wx, wy, in_x & in_y, partition)
+
+
+def _same_peaks(a: UnevenPartition, b: UnevenPartition) -> bool:
+    return a is b or (
+        np.array_equal(a.x.peaks_m, b.x.peaks_m) and np.array_equal(a.y.peaks_m, b.y.peaks_m)
+    )
 
 
 def _cell_coefficients(a: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -152,7 +161,24 @@ class SugenoSurface:
         """``H`` at pre-located points (see :func:`locate_cells`), shape ``(n,)``.
 
         Equal to the rule sum ``Σ μ_i ν_j a_ij`` (bilinear form inside each cell).
+
+        Raises
+        ------
+        TypeError
+            If ``loc`` is not a :class:`CellLocation`.
+        ValueError
+            If ``loc`` was located on another partition (its cells would be this one's, wrongly).
         """
+        if not isinstance(loc, CellLocation):
+            msg = f"loc must be a CellLocation (locate_cells), got {type(loc).__name__}."
+            raise TypeError(msg)
+        if not _same_peaks(loc.partition, self.partition):
+            msg = (
+                f"loc was located on another partition ({loc.partition.shape[0]} x "
+                f"{loc.partition.shape[1]} MFs) than this surface's "
+                f"({self.partition.shape[0]} x {self.partition.shape[1]})."
+            )
+            raise ValueError(msg)
         c = self._coef
         z = c[3].take(loc.cell)
         z *= loc.wx

@@ -76,11 +76,20 @@ def check_layer_name(name: object, *, extra: bool = True) -> str:
 
 
 def _check_text(layer: object, *names: str) -> None:
+    """Each of ``names`` a str of one line of printable ASCII (it goes into file headers: a PLY
+    header is ASCII and ends at a line ``end_header``; GeoTIFF band descriptions, map.json)."""
     for name in names:
         value = getattr(layer, name)
         if not isinstance(value, str):
             msg = f"{name} must be a str, got {type(value).__name__}."
             raise TypeError(msg)
+        if not (value.isascii() and value.isprintable()) or len(value) > 200:
+            # was: a newline broke map.ply's header, a non-ASCII letter failed its writer
+            msg = (
+                f"{name} must be one line of printable ASCII (at most 200 characters; 'm/s^2', "
+                f"not 'm/s²'), got {value[:80]!r}."
+            )
+            raise ValueError(msg)
 
 
 @dataclass(frozen=True, slots=True, eq=False)

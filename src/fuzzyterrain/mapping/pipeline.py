@@ -27,6 +27,7 @@ from dataclasses import replace
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain._checks import boolean
 from fuzzyterrain.errors import FitWarning, InputWarning, ScanFormatError
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.mapping.config import MapConfig
@@ -138,9 +139,7 @@ def build_map(
     if not isinstance(config, MapConfig):
         msg = f"config must be a MapConfig, got {type(config).__name__}."
         raise TypeError(msg)
-    if not isinstance(evaluate, bool):
-        msg = f"evaluate must be True or False, got {evaluate!r}."
-        raise TypeError(msg)
+    evaluate = boolean("evaluate", evaluate)
     stages = source_stages(source)
     t0 = time.perf_counter()
     scanner = has_scanner(source)

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._checks import checked_field, real, validate_fields
+from fuzzyterrain._checks import checked_field, integer, real, validate_fields
 from fuzzyterrain._constraints import Real
 from fuzzyterrain._limits import DEFAULT_DPSI_DEG, DPSI_MAX_DEG, DPSI_MIN_DEG
 
@@ -50,6 +50,11 @@ FULL_PITCH_FOV_DEG = 135.0
 PAPER_SCAN_TIMES_S: tuple[tuple[float, float], ...] = ((4.24, 1.54), (0.278, 12.43), (0.067, 95.75))
 
 _ANGLE_EPS = 1e-9
+
+
+MAX_BEAMS = 20_000_000
+"""Most beams a simulated scan may have (38x the full-resolution scan's 525,366; its float32
+ranges and float64 directions then take about 0.6 GB)."""
 
 
 def n_angles(lo_deg: float, hi_deg: float, step_deg: float) -> int:
@@ -79,10 +84,7 @@ def scan_time_s(dpsi_deg: float, n_lines: int | None = None) -> float:
     anchors = sorted((n_angles(0.0, FULL_PITCH_FOV_DEG, d), t) for d, t in PAPER_SCAN_TIMES_S)
     n_full = n_angles(0.0, FULL_PITCH_FOV_DEG, dpsi_deg)
     t_full = float(np.interp(n_full, [a[0] for a in anchors], [a[1] for a in anchors]))
-    lines = n_full if n_lines is None else n_lines
-    if lines < 1:
-        msg = f"n_lines must be >= 1, got {lines!r}."
-        raise ValueError(msg)
+    lines = n_full if n_lines is None else integer("n_lines", n_lines, lo=1)  # was: NaN, 2.5 in
     return t_full * lines / n_full
 
 
@@ -142,6 +144,13 @@ class ScannerConfig:
             msg = (
                 "need 0 < min_range_m < max_range_m, got "
                 f"{self.min_range_m!r}, {self.max_range_m!r}."
+            )
+            raise ValueError(msg)
+        beams = self.n_phi * self.n_psi
+        if beams > MAX_BEAMS:  # was: accepted, then gigabytes allocated by simulate_scan
+            msg = (
+                f"the scan would have {beams:,} beams ({self.n_psi:,} lines of {self.n_phi:,}), "
+                f"more than {MAX_BEAMS:,}: use a larger dphi_deg or dpsi_deg."
             )
             raise ValueError(msg)
 

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzyterrain._checks import constraint, validate_fields
+from fuzzyterrain._checks import boolean, constraint, validate_fields
 from fuzzyterrain._constraints import InstanceOf, Seed, TupleOf
 from fuzzyterrain._files import checked_path, shown_as, write_error
 from fuzzyterrain._limits import SEED_MAX
@@ -270,7 +270,7 @@ def write_simulation(
     """
     scan_path = checked_path("path", path)
     truth_path = truth_path_for(scan_path)
-    if not overwrite:
+    if not boolean("overwrite", overwrite):  # was: truthiness ("no" overwrote)
         for p in (scan_path, truth_path):
             if p.exists():
                 msg = f"{str(p)!r} already exists (pass overwrite=True to replace it)."

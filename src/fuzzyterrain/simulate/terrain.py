@@ -42,6 +42,9 @@ DEFAULT_KEEP_CLEAR: tuple[tuple[float, float, float], ...] = (
 
 _POSITIVE = Real(lo=0.0, lo_open=True)
 _PAIR = TupleOf(_POSITIVE, length=2)
+MAX_TERRAIN_NODES = 25_000_000
+"""Most nodes of a simulated terrain grid (16x the default 1,241 x 1,241; its float64 heights and
+relief then take a few hundred MB)."""
 
 
 def _check_pair(name: str, pair: tuple[float, float]) -> None:
@@ -118,6 +121,13 @@ class TerrainConfig:
             msg = (
                 f"half_extent_m must be a multiple of cell_m (so XY = 0 is a node), got "
                 f"{self.half_extent_m!r} / {self.cell_m!r} = {ratio:.6g}."
+            )
+            raise ValueError(msg)
+        nodes = (2 * round(ratio) + 1) ** 2
+        if nodes > MAX_TERRAIN_NODES:  # was: accepted, then a MemoryError (29 TiB at 1e5 m)
+            msg = (
+                f"the terrain grid would have {nodes:,} nodes ({2 * round(ratio) + 1:,} per side), "
+                f"more than {MAX_TERRAIN_NODES:,}: use a smaller half_extent_m or a larger cell_m."
             )
             raise ValueError(msg)
         _at_least(
