@@ -332,6 +332,11 @@ def _set(data: dict[str, Any], path: tuple[str | int, ...], value: object) -> No
         (("universe_m", "x"), [-10.0, 9.0], r"'universe_m'\['x'\] must be \[-10\.0, 10\.0\]"),
         (("layers",), ["roughness_m"], r"'layers' must be an object, got a list of length 1\."),
         (("layers", "roughness_m", "unit"), None, r"'layers'\['roughness_m'\]\['unit'\] must be"),
+        (  # was: a raw ValueError without the key (since units are one line of ASCII)
+            ("layers", "roughness_m", "unit"),
+            "m\nend_header",
+            r"'layers'\['roughness_m'\]: unit must be one line of printable ASCII",
+        ),
         (
             ("layers", "roughness_m", "consequents", 14),
             [0.0],

@@ -155,5 +155,9 @@ def layers_from_json(data: dict[str, Any], part: UnevenPartition) -> tuple[Surfa
             raise ValueError(msg) from exc
         unit = _text(f"{key}['unit']", e["unit"])
         text = _text(f"{key}['description']", e["description"])
-        out.append(SurfaceLayer(name, surface, unit, text))
+        try:
+            out.append(SurfaceLayer(name, surface, unit, text))
+        except ValueError as exc:  # a unit of several lines or not ASCII
+            msg = f"{key}: {exc}"
+            raise ValueError(msg) from exc
     return tuple(out)
