@@ -60,3 +60,17 @@ def test_map_json__imports_nothing_the_run_does_not_use(
     assert "fuzzyterrain.mapping.pipeline" in modules  # the run ran
     loaded = [m for m in NOT_FOR_JSON if any(n == m or n.startswith(f"{m}.") for n in modules)]
     assert loaded == []
+
+
+def test_subpackages__reached_as_attributes_on_first_use() -> None:
+    """From a probe: ``import fuzzyterrain as ft; ft.simulate.read_ground_truth`` (as
+    docs/simulation.md writes it) raised AttributeError without ``import fuzzyterrain.simulate``;
+    the plain import still imports none of them."""
+    code = (
+        "import sys, fuzzyterrain as ft\n"
+        "assert 'fuzzyterrain.simulate' not in sys.modules\n"
+        "assert callable(ft.simulate.read_ground_truth) and ft.export.__name__ == 'fuzzyterrain.export'\n"
+        "print('ok')\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
+    assert done.returncode == 0 and done.stdout == "ok\n", done.stderr

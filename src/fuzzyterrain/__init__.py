@@ -57,7 +57,16 @@ _EXPORTS = {
 __all__ = sorted([*_EXPORTS, "__version__"])
 
 
+_SUBPACKAGES = frozenset(
+    {"baselines", "evaluation", "export", "fuzzy", "mapping", "scan", "simulate", "subsample"}
+)
+"""Reached as attributes too, imported on first use (``fuzzyterrain.simulate.read_ground_truth``
+after a plain ``import fuzzyterrain``, as docs/simulation.md writes it)."""
+
+
 def __getattr__(name: str) -> Any:
+    if name in _SUBPACKAGES:
+        return importlib.import_module(f"fuzzyterrain.{name}")  # sets the attribute itself
     module = _EXPORTS.get(name)
     if module is None:
         msg = f"module 'fuzzyterrain' has no attribute {name!r}"
