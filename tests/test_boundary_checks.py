@@ -235,3 +235,29 @@ def test_fit_ground__start_must_be_real_elevations() -> None:
     ne = NormalEquations.from_points(part, x, y, np.zeros(500))
     with pytest.raises(TypeError, match=r"^start_m must be real elevations in metres, got dtype"):
         fit_ground(ne, start_m=np.full(part.shape, "a"))
+
+
+def test_check_grid__reliability_outside_0_1_is_refused(small_map: object) -> None:
+    """From the probe: ``grid.reliability * 5`` was accepted and written out."""
+    from dataclasses import replace
+
+    from fuzzyterrain.export.grid import check_grid
+
+    grid = ft.sample_grid(small_map, step_m=0.5)  # type: ignore[arg-type]
+    assert check_grid(grid) is grid
+    with pytest.raises(
+        ValueError, match=r"^grid\.reliability must lie in \[0, 1\]; \d+ of \d+ nodes"
+    ):
+        check_grid(replace(grid, reliability=grid.reliability * 5))
+
+
+def test_normal_equations__nan_coordinates_are_refused_not_dropped() -> None:
+    """From the probe: NaN x or y counted as outside the universe and dropped silently (while
+    ``fit_elevation`` refuses them); points outside the universe are still ignored."""
+    from fuzzyterrain.fuzzy.normal_equations import NormalEquations
+
+    part = UnevenPartition.geometric(k=2, r=1.3, u_max_m=5.0)
+    x, y = np.array([0.0, 1.0, 2.0, 3.0, -1.0, 100.0]), np.array([1.0, 2.0, 3.0, 4.0, 1.0, 1.0])
+    assert NormalEquations.from_points(part, x, y, np.zeros(6)).n_points == 5
+    with pytest.raises(ValueError, match=r"^x_m and y_m must be finite; 1 of 7 points hold NaN"):
+        NormalEquations.from_points(part, np.r_[x, np.nan], np.r_[y, 1.0], np.zeros(7))

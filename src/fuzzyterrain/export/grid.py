@@ -175,8 +175,8 @@ def check_grid(grid: object) -> MapGrid:
         not a ``MapFrame``.
     ValueError
         If its arrays do not have shapes ``(n_x,)``, ``(n_y,)`` and ``(n_x, n_y)``, its axes are not
-        finite and equally spaced by ``step_m``, it has fewer than 2 nodes along an axis, or an
-        extra layer's name is invalid or taken.
+        finite and equally spaced by ``step_m``, it has fewer than 2 nodes along an axis, its
+        reliability leaves ``[0, 1]``, or an extra layer's name is invalid or taken.
     """
     if not isinstance(grid, MapGrid):
         msg = f"grid must be a MapGrid (see sample_grid), got {type(grid).__name__}."
@@ -213,6 +213,11 @@ def check_grid(grid: object) -> MapGrid:
         if got != shape:
             msg = f"grid.{name} must have shape (n_x, n_y) = {shape}, got {got}."
             raise ValueError(msg)
+    v = np.asarray(grid.reliability)
+    outside = np.count_nonzero((v < 0) | (v > 1))  # NaN compares false: allowed (no value)
+    if outside:  # was: written as it was
+        msg = f"grid.reliability must lie in [0, 1]; {outside} of {v.size} nodes do not."
+        raise ValueError(msg)
     if not isinstance(grid.extra, tuple) or not all(isinstance(g, GridValues) for g in grid.extra):
         msg = f"grid.extra must be a tuple of GridValues, got {grid.extra!r}."
         raise TypeError(msg)

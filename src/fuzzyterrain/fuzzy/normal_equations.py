@@ -98,7 +98,7 @@ class NormalEquations:
         ----------
         partition : UnevenPartition
         x_m, y_m, z_m : (n,) array_like of float
-            Inputs and targets; ``z_m`` must be finite.
+            Inputs and targets, finite (NaN coordinates are refused, not dropped as outside).
         weights : (n,) array_like of float, optional
             Finite weights ``>= 0`` (default 1).
         keep_design : bool, default True
@@ -106,6 +106,14 @@ class NormalEquations:
         """
         checked_partition(partition)
         design, inside = locate(partition, x_m, y_m, z_m)
+        if not inside.all():  # a NaN coordinate is "outside": refuse it instead (was dropped)
+            bad = ~(np.isfinite(np.asarray(x_m, float)) & np.isfinite(np.asarray(y_m, float)))
+            if bad.any():
+                msg = (
+                    f"x_m and y_m must be finite; {int(bad.sum())} of {bad.size} points hold NaN "
+                    "or inf (points outside the universe are ignored, not these)."
+                )
+                raise ValueError(msg)
         w = None
         if weights is not None:
             w = point_weights("weights", weights, inside.size)[inside]
@@ -197,7 +205,12 @@ class NormalEquations:
         return self._build(self.partition, self.design, w, keep_design=True, shift_m=self.shift_m)
 
     def shifted_to(self, shift_m: float) -> NormalEquations:
-        """The same equations about another reference elevation (exact; drops nothing)."""
+        """The same equations about another reference elevation (drops nothing).
+
+        Exact in exact arithmetic; in floating point a far move costs precision (in a probe, a
+        reference 1e8 m away changed the solution by 2 mm, 1e12 m away by 45 m): move it by at
+        most about the data's own span, as the sums over scans and tiles do.
+        """
         d = self.shift_m - real("shift_m", shift_m)
         g1 = self.gram.sum(axis=1)  # Σ w φ, because the rows φ sum to 1
         return NormalEquations(
