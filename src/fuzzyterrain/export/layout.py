@@ -53,11 +53,15 @@ def _first_foreign(folder: Path, layout: OutputLayout, prefix: str = "") -> str 
     return None
 
 
+_UNREADABLE = (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError)
+"""What reading a JSON file that the user may have put anywhere can raise (deep nesting too)."""
+
+
 def _tag_problem(marker: Path, tag: str) -> str | None:
     """Why ``marker`` does not mark an output tagged ``tag``, or ``None`` if it does."""
     try:
         data = json.loads(marker.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
+    except _UNREADABLE as exc:
         return f"its {marker.name} is not readable JSON ({type(exc).__name__})"
     if isinstance(data, dict) and data.get("format") == tag:
         return None
@@ -75,9 +79,10 @@ def _other_command(folder: Path, layout: OutputLayout) -> str | None:
         if entry.stat().st_size > 1_000_000 or entry.name == layout.marker:
             continue
         try:
-            tag = json.loads(Path(entry.path).read_text(encoding="utf-8")).get("format")
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError, AttributeError):
+            data = json.loads(Path(entry.path).read_text(encoding="utf-8"))
+        except _UNREADABLE:
             continue
+        tag = data.get("format") if isinstance(data, dict) else None
         if isinstance(tag, str) and tag.startswith("fuzzyterrain-") and tag != layout.tag:
             return f"it is the output of another fuzzyterrain command ({entry.name}: {tag!r})"
     return None

@@ -53,8 +53,6 @@ import os
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from fuzzyterrain._files import atomic_file, checked_path
 from fuzzyterrain.export._map_read import (
     MAP_FORMAT,
@@ -112,7 +110,7 @@ def map_to_dict(fuzzy_map: FuzzyElevationMap) -> dict[str, Any]:
 def _reliability_peaks(fuzzy_map: FuzzyElevationMap) -> dict[str, Any]:
     """``reliability_x_peaks_m`` and ``reliability_y_peaks_m`` when ``V`` has its own peaks."""
     v, h = fuzzy_map.reliability_surface.partition, fuzzy_map.partition
-    if np.array_equal(v.x.peaks_m, h.x.peaks_m) and np.array_equal(v.y.peaks_m, h.y.peaks_m):
+    if v.same_peaks(h):
         return {}
     return {
         "reliability_x_peaks_m": v.x.peaks_m.tolist(),

@@ -125,12 +125,10 @@ def check_output_dir(out_dir: PathArg, *, layout: OutputLayout, force: bool = Fa
             what = "the folder it points to"
         elif target.is_file():
             what = "a folder (it points to a file)"
+        elif target.exists():
+            what = "a folder (it points to no folder)"
         else:
-            what = (
-                "a folder (it points to no folder)"
-                if target.exists()
-                else "a folder (it points nowhere)"
-            )
+            what = "a folder (it points nowhere)"
         msg = f"output {str(out_dir)!r} is a symbolic link; give {what}."
         raise OutputExistsError(msg)
     if target.exists():
@@ -195,26 +193,22 @@ def _warn_of_leftovers(target: Path, shown: str) -> None:
     new one replaced it. Nothing is deleted: another run may be writing there right now."""
     if not target.parent.is_dir():
         return
-    # mkdtemp's names: the prefix, 8 random characters, the suffix (not a sibling's ".run.v2.…")
-    names = {
-        suffix: sorted(
-            p.name
-            for p in target.parent.glob(f".{glob.escape(target.name)}.{'?' * 8}{suffix}")
-            if p.is_dir()
-        )
-        for suffix in (".partial", ".old")
-    }
-    if names[".partial"]:
-        left = names[".partial"]
+
+    def left(suffix: str) -> list[str]:  # mkdtemp's names: 8 random characters (not "run.v2.…")
+        pattern = f".{glob.escape(target.name)}.{'?' * 8}{suffix}"
+        return sorted(p.name for p in target.parent.glob(pattern) if p.is_dir())
+
+    partial = left(".partial")
+    if partial:
         logger.warning(
             "%s beside %r: %s, probably left by an interrupted run; delete %s when no other run "
             "writes there.",
-            counted(len(left), "staging folder"),
+            counted(len(partial), "staging folder"),
             shown,
-            ", ".join(map(repr, left)),
-            "it" if len(left) == 1 else "them",
+            ", ".join(map(repr, partial)),
+            "it" if len(partial) == 1 else "them",
         )
-    for name in names[".old"]:
+    for name in left(".old"):
         logger.warning(
             "%r beside %r may hold an earlier output (in %s/content) that an interrupted run "
             "moved aside; check it before you delete it.",

@@ -148,6 +148,13 @@ def locate(
     iy, wy, in_y = partition.y.locate(y)
     inside = in_x & in_y
     if not inside.all():
+        bad = int(np.count_nonzero(~(np.isfinite(x) & np.isfinite(y))))
+        if bad:  # NaN is "outside": refused instead (was dropped with the points outside)
+            msg = (
+                f"x_m and y_m must be finite; {bad} of {x.size} points hold NaN or inf (points "
+                "outside the universe are ignored, not these)."
+            )
+            raise ValueError(msg)
         ix, wx, iy, wy, z = ix[inside], wx[inside], iy[inside], wy[inside], z[inside]
     cell = np.asarray(ix * (partition.shape[1] - 1) + iy, dtype=np.intp)
     return Design(cell, wx, wy, z), inside

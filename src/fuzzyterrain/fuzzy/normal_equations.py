@@ -106,14 +106,6 @@ class NormalEquations:
         """
         checked_partition(partition)
         design, inside = locate(partition, x_m, y_m, z_m)
-        if not inside.all():  # a NaN coordinate is "outside": refuse it instead (was dropped)
-            bad = ~(np.isfinite(np.asarray(x_m, float)) & np.isfinite(np.asarray(y_m, float)))
-            if bad.any():
-                msg = (
-                    f"x_m and y_m must be finite; {int(bad.sum())} of {bad.size} points hold NaN "
-                    "or inf (points outside the universe are ignored, not these)."
-                )
-                raise ValueError(msg)
         w = None
         if weights is not None:
             w = point_weights("weights", weights, inside.size)[inside]
@@ -229,9 +221,7 @@ class NormalEquations:
         if not isinstance(other, NormalEquations):
             return NotImplemented
         a, b = self.partition, other.partition
-        if not (
-            np.array_equal(a.x.peaks_m, b.x.peaks_m) and np.array_equal(a.y.peaks_m, b.y.peaks_m)
-        ):
+        if not a.same_peaks(b):
             msg = "normal equations can only be added on the same partition."
             raise ValueError(msg)
         o = other.shifted_to(self.shift_m)

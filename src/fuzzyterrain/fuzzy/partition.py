@@ -211,9 +211,8 @@ class TriangularPartition:
         (*u.shape, n) float64
             ``mu_i(u)``; rows sum to 1 inside the universe; NaN outside.
         """
-        uu = real_array("u", u, "coordinates in metres")
-        idx, w, inside = self.locate(uu)
-        out = np.zeros((*uu.shape, self.size), dtype=np.float64)
+        idx, w, inside = self.locate(u)  # checks u
+        out = np.zeros((*idx.shape, self.size), dtype=np.float64)
         np.put_along_axis(out, idx[..., None], (1.0 - w)[..., None], axis=-1)
         np.put_along_axis(out, idx[..., None] + 1, w[..., None], axis=-1)
         out[~inside] = np.nan
@@ -284,6 +283,13 @@ class UnevenPartition:
     def n_rules(self) -> int:
         """Number of rules ``n_x * n_y``."""
         return self.x.size * self.y.size
+
+    def same_peaks(self, other: UnevenPartition) -> bool:
+        """Whether ``other`` has exactly these peaks on both axes (the same rules and cells)."""
+        return self is other or (
+            np.array_equal(self.x.peaks_m, other.x.peaks_m)
+            and np.array_equal(self.y.peaks_m, other.y.peaks_m)
+        )
 
     @property
     def n_parameters(self) -> int:

@@ -110,12 +110,6 @@ def locate_cells(partition: UnevenPartition, x: ArrayLike, y: ArrayLike) -> Cell
     return CellLocation(cell, wx, wy, in_x & in_y, partition)
 
 
-def _same_peaks(a: UnevenPartition, b: UnevenPartition) -> bool:
-    return a is b or (
-        np.array_equal(a.x.peaks_m, b.x.peaks_m) and np.array_equal(a.y.peaks_m, b.y.peaks_m)
-    )
-
-
 def _cell_coefficients(a: NDArray[np.float64]) -> NDArray[np.float64]:
     """(4, n_cells) coefficients c of ``z = c0 + wx c1 + wy (c2 + wx c3)`` in each cell."""
     a00, a10, a01, a11 = a[:-1, :-1], a[1:, :-1], a[:-1, 1:], a[1:, 1:]
@@ -172,7 +166,7 @@ class SugenoSurface:
         if not isinstance(loc, CellLocation):
             msg = f"loc must be a CellLocation (locate_cells), got {type(loc).__name__}."
             raise TypeError(msg)
-        if not _same_peaks(loc.partition, self.partition):
+        if not loc.partition.same_peaks(self.partition):
             msg = (
                 f"loc was located on another partition ({loc.partition.shape[0]} x "
                 f"{loc.partition.shape[1]} MFs) than this surface's "

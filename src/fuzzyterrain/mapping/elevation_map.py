@@ -110,8 +110,8 @@ class FuzzyElevationMap:
                 msg = f"layer names must be distinct, got {layer.name!r} twice."
                 raise ValueError(msg)
             names.add(layer.name)
-            if isinstance(layer, SurfaceLayer) and not _same_partition(
-                self.elevation_surface, layer.surface
+            if isinstance(layer, SurfaceLayer) and not self.partition.same_peaks(
+                layer.surface.partition
             ):
                 msg = f"layer {layer.name!r} must be on the partition of the map."
                 raise ValueError(msg)
@@ -221,7 +221,7 @@ class FuzzyElevationMap:
     ) -> NDArray[np.float64]:
         """``V`` at broadcast ``(x, y)`` located in ``H``'s partition as ``loc``."""
         surface = self.reliability_surface
-        if not _same_partition(self.elevation_surface, surface):
+        if not self.partition.same_peaks(surface.partition):
             loc = locate_cells(surface.partition, x, y)
         return np.clip(surface.at_cells(loc), 0.0, 1.0).reshape(x.shape)
 
@@ -236,8 +236,3 @@ class FuzzyElevationMap:
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Analytic ``(∂H/∂x, ∂H/∂y)`` (dimensionless slopes; NaN outside the universe)."""
         return self.elevation_surface.gradient(x, y)
-
-
-def _same_partition(a: SugenoSurface, b: SugenoSurface) -> bool:
-    pa, pb = a.partition, b.partition
-    return np.array_equal(pa.x.peaks_m, pb.x.peaks_m) and np.array_equal(pa.y.peaks_m, pb.y.peaks_m)
