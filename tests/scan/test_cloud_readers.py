@@ -11,6 +11,7 @@ import pytest
 
 from fuzzyterrain.errors import InputWarning, ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.scan.pose import PAPER_FROM_REP103
 from fuzzyterrain.scan.readers import (
     CLOUD_SUFFIXES,
     pointcloud2_topics,
@@ -170,9 +171,9 @@ def test_bag__round_trip_keeps_rows_and_columns(
     path = writers.write_bag(
         tmp_path / name, [first, second], ros1=ros1, grid=GRID, mcap=mcap, big_endian=big_endian
     )
-    _check(read_point_cloud(path), first, GRID, ATOL)
-    _check(read_point_cloud(path, index=1), second, GRID, ATOL)
-    _check(read_point_cloud(path, time_s=0.5), second, GRID, ATOL)  # messages at 1 s and 2 s
+    _check(read_point_cloud(path, frame="paper"), first, GRID, ATOL)  # the file's axes
+    _check(read_point_cloud(path, index=1, frame="paper"), second, GRID, ATOL)
+    _check(read_point_cloud(path, time_s=0.5, frame="paper"), second, GRID, ATOL)  # at 1 s, 2 s
     cloud = read_point_cloud(path, topic="/points", time_s=0.0)
     assert cloud.source.endswith("[/points @ 1.000 s]")
     assert pointcloud2_topics(path) == {"/points": 2}
@@ -182,7 +183,25 @@ def test_bag__ros2_storage_file_directly(writers: ModuleType, tmp_path: Path) ->
     xyz = writers.sample_xyz()
     for mcap, suffix in ((False, ".db3"), (True, ".mcap")):
         folder = writers.write_bag(tmp_path / f"b{suffix[1:]}", [xyz], ros1=False, mcap=mcap)
-        _check(read_point_cloud(next(folder.glob(f"*{suffix}"))), xyz, None, ATOL)
+        _check(read_point_cloud(next(folder.glob(f"*{suffix}")), frame="paper"), xyz, None, ATOL)
+
+
+@pytest.mark.parametrize("name", ["b.bag", "b2"])
+def test_bag__read_as_rep103_unless_told(writers: ModuleType, tmp_path: Path, name: str) -> None:
+    # ROS messages are REP-103 (x forward, y left, z up): the map's X right = -y, Y forward = x
+    xyz = writers.sample_xyz()
+    path = writers.write_bag(tmp_path / name, [xyz], ros1=name.endswith(".bag"))
+    cloud = read_point_cloud(path)
+    turned = np.column_stack([-xyz[:, 1], xyz[:, 0], xyz[:, 2]])
+    _check(cloud, turned, None, ATOL)
+    assert cloud.pose.convention == "rep103"
+    np.testing.assert_array_equal(cloud.pose.map_from_input[:3, :3], PAPER_FROM_REP103[:3, :3])
+    np.testing.assert_array_equal(cloud.rotation_axis, [0.0, 0.0, 1.0])  # z stays z
+    assert read_point_cloud(path, frame="paper").pose.convention == "paper"
+    # every other format keeps the paper's convention by default
+    other = read_point_cloud(writers.write_ply(tmp_path / "c.ply", xyz))
+    assert other.pose.convention == "paper"
+    _check(other, xyz, None, ATOL)
 
 
 def _message(writers: ModuleType, **overrides: object) -> SimpleNamespace:

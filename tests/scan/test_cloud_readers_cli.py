@@ -1,7 +1,9 @@
-"""Damaged point-cloud files through the CLI: one clear error line, exit 1, no output left."""
+"""Point-cloud files through the CLI: damaged ones give one clear error line, exit 1, no output
+left; a bag is read in REP-103 unless told."""
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
@@ -62,3 +64,30 @@ def test_map__truncated_file_is_one_error_line_and_no_output(
     assert "Traceback" not in err
     assert not out.exists()
     assert not [p.name for p in tmp_path.iterdir() if p.name.startswith(".out")]
+
+
+def test_map__a_bag_is_rep103_unless_told(tmp_path: Path, writers: ModuleType) -> None:
+    """A forward-looking lidar in a bag (REP-103: x forward, y left): mapped with no options its
+    returns lie ahead (+Y) and get the front universe; ``--frame paper`` keeps the file's axes."""
+    from fuzzyterrain import load_map
+
+    rng = np.random.default_rng(3)
+    x, y = rng.uniform(2.0, 12.0, 6000), rng.uniform(-5.0, 5.0, 6000)
+    xyz = np.column_stack([x, y, -1.0 + 0.05 * x]).astype(np.float32).astype(np.float64)
+    bag = writers.write_bag(tmp_path / "fwd.bag", [xyz], ros1=True)
+    for options, convention, universe in [
+        ([], "rep103", "front"),
+        (["--frame", "paper"], "paper", ""),
+    ]:
+        out = tmp_path / f"out{convention}"
+        assert main(["map", str(bag), "--out", str(out), "--format", "json", *options]) == 0
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["frame"]["convention"] == convention
+        assert summary["universe"].startswith(universe)
+        fmap = load_map(out / "map.json")
+        assert fmap.frame.convention == convention
+    # the default map is the plane turned: H(X, Y) = -1 + 0.05 Y at X = -y, Y = x
+    fmap = load_map(tmp_path / "outrep103" / "map.json")
+    probe_x, probe_y = np.array([-3.0, 0.0, 3.0, 1.0]), np.array([4.0, 6.0, 8.0, 10.0])
+    np.testing.assert_allclose(fmap.elevation(probe_x, probe_y), -1.0 + 0.05 * probe_y, atol=2e-3)
+    assert not summary["universe"].startswith("front")  # the file's axes: returns lie along +X

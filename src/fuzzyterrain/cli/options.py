@@ -179,7 +179,7 @@ def add_pose_arguments(group: argparse._ArgumentGroup) -> None:
         "--frame",
         choices=("paper", "rep103"),
         help="robot frame convention: paper (X right, Y forward) or rep103 (x forward, "
-        "y left); default paper",
+        "y left); default rep103 for ROS bags, paper for other files",
     )
 
 

@@ -252,7 +252,7 @@ def reproduce_command(
     if scans:
         readers: dict[str, Any] = {
             "transform": transform,
-            "frame": frame or "paper",
+            "frame": frame,
             "min_range_m": min_range_m,
             "max_height_m": max_height_m,
         }

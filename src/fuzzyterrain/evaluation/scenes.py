@@ -127,7 +127,7 @@ def load_scan_scene(
     path: str | os.PathLike[str],
     *,
     transform: str | os.PathLike[str] | None = None,
-    frame: Frame = "paper",
+    frame: Frame | None = None,
     min_range_m: float | None = None,
     max_height_m: float | None = None,
 ) -> SceneInput:
@@ -142,8 +142,9 @@ def load_scan_scene(
         .xyz .txt .csv .asc .npy``, ROS bags; first point-cloud topic, first message).
     transform : path-like, optional
         Point clouds: 4 × 4 text matrix from the input's frame to the robot frame.
-    frame : {"paper", "rep103"}, default "paper"
-        Point clouds: convention of the robot frame.
+    frame : {"paper", "rep103"}, optional
+        Point clouds: convention of the robot frame; default ``"rep103"`` for ROS bags,
+        ``"paper"`` otherwise (:func:`fuzzyterrain.scan.pose.default_frame`).
     min_range_m : float, optional
         Drop returns closer than this (robot self-hits; range images: default the limit stored
         in the file).
@@ -179,7 +180,7 @@ def load_scan_scene(
     from fuzzyterrain.scan.range_scan import drop_above
     from fuzzyterrain.simulate.truth import read_ground_truth, truth_path_for
 
-    if transform is not None or frame != "paper":
+    if transform is not None or frame is not None:
         msg = f"{str(p)!r}: transform and frame apply to point clouds and bags, not range images."
         raise ValueError(msg)
     scan = read_scan(p, min_range_m=min_range_m)

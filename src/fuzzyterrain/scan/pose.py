@@ -6,6 +6,9 @@ A point cloud is read in its *input* frame (the sensor's, as the file stores it)
 - ``"paper"``: X right, Y forward, Z up (the map frame itself);
 - ``"rep103"``: ROS REP-103, x forward, y left, z up, so the map frame is X = −y, Y = x, Z = z.
 
+A ROS bag is read as REP-103 unless told otherwise (ROS's own convention), every other file as
+the paper's (:func:`default_frame`).
+
 :func:`map_from_input` composes both into the one matrix that takes input coordinates to the map.
 """
 
@@ -28,6 +31,7 @@ __all__ = [
     "ROTATION_TOLERANCE",
     "Frame",
     "axis_vector",
+    "default_frame",
     "map_from_input",
     "read_transform",
     "rotation_from_quaternion",
@@ -184,6 +188,26 @@ def read_transform(path: str | os.PathLike[str]) -> NDArray[np.float64]:
         msg = f"{src}: expected numbers in the 4 x 4 matrix, got {exc}."
         raise ScanFormatError(msg) from exc
     return validate_transform(values, source=src)
+
+
+def default_frame(path: str | os.PathLike[str]) -> Frame:
+    """The robot-frame convention a file is read in when none is given.
+
+    Parameters
+    ----------
+    path : path-like
+        The scan file (it is not opened).
+
+    Returns
+    -------
+    {"paper", "rep103"}
+        ``"rep103"`` for a ROS bag (``.bag .db3 .mcap`` or a folder, a ROS 2 bag): ROS messages
+        are REP-103 by convention (x forward, y left, z up); ``"paper"`` for every other file.
+    """
+    from fuzzyterrain.scan._suffixes import BAG_SUFFIXES
+
+    p = Path(path)
+    return "rep103" if p.is_dir() or p.suffix.lower() in BAG_SUFFIXES else "paper"
 
 
 def map_from_input(

@@ -184,8 +184,8 @@ def read(
         Drop points higher than this above the map origin (ceilings, canopies), metres.
     transform, frame, rotation_axis, resolution_rad, origin_m, topic, index, time_s, units
         Point clouds and bags only; see :func:`~fuzzyterrain.scan.readers.read_point_cloud`
-        (``frame`` default ``"paper"``). ``topic`` and ``time_s`` apply to bags, ``index`` to
-        bags and E57 files, ``units`` to LAS/LAZ files.
+        (``frame`` default ``"rep103"`` for bags, ``"paper"`` otherwise). ``topic`` and
+        ``time_s`` apply to bags, ``index`` to bags and E57 files, ``units`` to LAS/LAZ files.
     progress : callable ``(done, total, label)``, optional
         Progress callback while a bag or a LAS/LAZ file is read.
 
@@ -230,7 +230,7 @@ def read(
         return read_point_cloud(
             path,
             transform=transform,
-            frame=frame or "paper",
+            frame=frame,
             rotation_axis=rotation_axis,
             resolution_rad=resolution_rad,
             origin_m=origin_m,

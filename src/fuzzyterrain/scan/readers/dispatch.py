@@ -19,7 +19,7 @@ from fuzzyterrain.errors import InputWarning, ScanFormatError
 from fuzzyterrain.scan._suffixes import BAG_SUFFIXES
 from fuzzyterrain.scan.cloud import CloudPose, PointCloud
 from fuzzyterrain.scan.origin import check_origin
-from fuzzyterrain.scan.pose import Frame, axis_vector, map_from_input
+from fuzzyterrain.scan.pose import Frame, axis_vector, default_frame, map_from_input
 from fuzzyterrain.scan.readers.e57 import read_e57
 from fuzzyterrain.scan.readers.las import read_las
 from fuzzyterrain.scan.readers.npy import read_npy
@@ -183,7 +183,7 @@ def read_point_cloud(
     path: str | os.PathLike[str],
     *,
     transform: str | os.PathLike[str] | ArrayLike | None = None,
-    frame: Frame = "paper",
+    frame: Frame | None = None,
     rotation_axis: str | ArrayLike | None = None,
     origin_m: ArrayLike | None = None,
     resolution_rad: tuple[float, float] | None = None,
@@ -210,9 +210,10 @@ def read_point_cloud(
         images are refused (use :func:`fuzzyterrain.scan.read_scan`).
     transform : path-like or (4, 4) array_like, optional
         Input frame to robot frame (a text file of 4 lines of 4 numbers, or the matrix).
-    frame : {"paper", "rep103"}
+    frame : {"paper", "rep103"}, optional
         Convention of the robot frame; REP-103 (x forward, y left, z up) maps to X = −y, Y = x,
-        Z = z.
+        Z = z. Default :func:`~fuzzyterrain.scan.pose.default_frame`: ``"rep103"`` for ROS bags
+        (ROS's convention), ``"paper"`` for every other file.
     rotation_axis : {"x", "y", "z"}, "AX,AY,AZ" or (3,) array_like, optional
         The scanner's extra-rotation axis in the input frame; default z (spinning lidars, yawing
         scanners; use x for a pitching scanner, y for a rolling one).
@@ -262,6 +263,7 @@ def read_point_cloud(
     """
     # a folder: a ROS 2 bag
     p = existing_input(checked_path("path", path), "Scan file", folder=True)
+    frame = default_frame(p) if frame is None else frame
     to_map = map_from_input(transform, frame=frame)
     cloud = _read_input(p, topic=topic, index=index, time_s=time_s, units=units, progress=progress)
     if rotation_axis is not None or origin_m is not None or resolution_rad is not None:
