@@ -9,6 +9,7 @@ from fuzzyterrain.errors import ScanFormatError, TransformNotFoundError
 from fuzzyterrain.scan.pose import (
     PAPER_FROM_REP103,
     axis_vector,
+    default_frame,
     map_from_input,
     read_transform,
     rotation_from_quaternion,
@@ -148,3 +149,16 @@ def test_axis_vector__huge_finite_components_normalise_without_overflow() -> Non
     np.testing.assert_allclose(axis_vector("1e308,1e308,0"), [2**-0.5, 2**-0.5, 0.0], rtol=1e-15)
     with pytest.raises(ValueError, match="rotation_axis must be a finite non-zero 3-vector"):
         axis_vector("1e308,inf,0")
+
+
+@pytest.mark.parametrize(
+    ("name", "frame"),
+    [("a.bag", "rep103"), ("a.DB3", "rep103"), ("a.mcap", "rep103"), ("a.pcd", "paper"),
+     ("a.las", "paper"), ("a.npz", "paper"), ("bag.txt", "paper")],
+)  # fmt: skip
+def test_default_frame__rep103_for_bags_only(name: str, frame: str) -> None:
+    assert default_frame(name) == frame
+
+
+def test_default_frame__a_folder_is_a_ros2_bag(tmp_path: Path) -> None:
+    assert default_frame(tmp_path) == "rep103"
