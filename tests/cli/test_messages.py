@@ -273,7 +273,10 @@ def test_help__point_cloud_defaults_and_ranges_are_stated() -> None:
     }
     assert "point clouds and bags none (all kept)" in actions["--min-range"]
     assert "default: none, all kept" in actions["--max-height"]
-    assert "(default: none; the map keeps the input's axes" in actions["--transform"]
+    assert (
+        "(default: none; the map keeps the input's axes, turned by --frame"
+        in actions["--transform"]
+    )
     assert actions["--frame-id"].endswith("(default map)")
     assert actions["--v-min"].startswith("reliability threshold in [0, 1]")
 

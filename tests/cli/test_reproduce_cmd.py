@@ -287,6 +287,7 @@ def test_reproduce__point_cloud_with_transform_frame_and_filters(
         "min_range_m": 1.0,
         "max_height_m": 0.5,
     }
+    assert results["run"]["conventions"] == {str(tmp_path / "mine.xyz"): "rep103"}
     t1 = parse_csv((out / "table1.csv").read_text())
     assert len(t1) == 11 and all(r["status"] == "ok" and r["paper_scene"] is None for r in t1)
     assert all(r["rmse_points"] + r["outside_points"] == in_universe for r in t1)

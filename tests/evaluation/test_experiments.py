@@ -253,8 +253,9 @@ def test_load_scan_scene__reads_point_clouds_with_transform_and_filters(tmp_path
 def test_load_scan_scene__range_image_options(tmp_path: Path) -> None:
     cfg = SimulationConfig(scene="far", scanner=ScannerConfig(dpsi_deg=4.24))
     path, _ = write_simulation(tmp_path / "far.npz", *simulate_scan(cfg))
-    with pytest.raises(ValueError, match="transform and frame apply to point clouds and bags"):
-        load_scan_scene(path, frame="rep103")
+    for frame in ("rep103", "paper"):  # "paper" too: a range image has no robot frame
+        with pytest.raises(ValueError, match="transform and frame apply to point clouds and bags"):
+            load_scan_scene(path, frame=frame)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="transform and frame apply to point clouds and bags"):
         load_scan_scene(path, transform=tmp_path / "tf.txt")
     full = load_scan_scene(path)

@@ -77,7 +77,7 @@ def test_map__a_bag_is_rep103_unless_told(tmp_path: Path, writers: ModuleType) -
     bag = writers.write_bag(tmp_path / "fwd.bag", [xyz], ros1=True)
     for options, convention, universe in [
         ([], "rep103", "front"),
-        (["--frame", "paper"], "paper", ""),
+        (["--frame", "paper"], "paper", "extent"),  # returns along +X: no view ahead
     ]:
         out = tmp_path / f"out{convention}"
         assert main(["map", str(bag), "--out", str(out), "--format", "json", *options]) == 0
@@ -90,4 +90,18 @@ def test_map__a_bag_is_rep103_unless_told(tmp_path: Path, writers: ModuleType) -
     fmap = load_map(tmp_path / "outrep103" / "map.json")
     probe_x, probe_y = np.array([-3.0, 0.0, 3.0, 1.0]), np.array([4.0, 6.0, 8.0, 10.0])
     np.testing.assert_allclose(fmap.elevation(probe_x, probe_y), -1.0 + 0.05 * probe_y, atol=2e-3)
-    assert not summary["universe"].startswith("front")  # the file's axes: returns lie along +X
+
+
+def test_load_scan_scene__a_bag_is_rep103_unless_told(tmp_path: Path, writers: ModuleType) -> None:
+    """What ``reproduce`` reads: the same default as ``map``."""
+    from fuzzyterrain.evaluation.scenes import load_scan_scene
+
+    xyz = writers.sample_xyz()
+    folder = writers.write_bag(tmp_path / "b2", [xyz], ros1=False, mcap=True)
+    for path in (folder, next(folder.glob("*.mcap"))):  # the ROS 2 bag and its storage file
+        scan = load_scan_scene(path).scan
+        assert scan.pose is not None and scan.pose.convention == "rep103"
+        np.testing.assert_allclose(
+            scan.xyz_m[:, :2], np.column_stack([-xyz[:, 1], xyz[:, 0]]), atol=1e-6
+        )
+    assert load_scan_scene(folder, frame="paper").scan.pose.convention == "paper"

@@ -173,7 +173,7 @@ def add_pose_arguments(group: argparse._ArgumentGroup) -> None:
         type=file_path,
         metavar="FILE",
         help="4x4 text matrix from the input's frame to the robot frame (default: none; the map "
-        "keeps the input's axes, centred at the scanner)",
+        "keeps the input's axes, turned by --frame, centred at the scanner)",
     )
     group.add_argument(
         "--frame",

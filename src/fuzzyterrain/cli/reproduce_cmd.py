@@ -247,6 +247,7 @@ def reproduce_command(
     from fuzzyterrain.evaluation.report import summary_text, write_report
     from fuzzyterrain.evaluation.scenes import SceneInput, SimulatedScene, load_scan_scene
     from fuzzyterrain.export.outdir import staged_output_dir
+    from fuzzyterrain.scan.cloud import PointCloud
 
     inputs: list[SceneInput | SimulatedScene]
     if scans:
@@ -257,7 +258,14 @@ def reproduce_command(
             "max_height_m": max_height_m,
         }
         # every file is read before any output is written, so a bad one fails early
-        inputs = [load_scan_scene(path, **readers) for path in scans]
+        loaded = [load_scan_scene(path, **readers) for path in scans]
+        inputs = list(loaded)
+        # the convention each cloud was read in (with no --frame: rep103 for bags, else paper)
+        conventions = {
+            str(path): scene.scan.pose.convention
+            for path, scene in zip(scans, loaded, strict=True)
+            if isinstance(scene.scan, PointCloud) and scene.scan.pose is not None
+        }
     else:
         names = DEFAULT_SCENES if scenes is None else scenes
         seed_list = list(range(first_seed, first_seed + n_seeds))
@@ -271,6 +279,7 @@ def reproduce_command(
         extra["readers"] = {
             k: None if v is None else str(v) if k == "transform" else v for k, v in readers.items()
         }
+        extra["conventions"] = conventions
     else:
         extra.update(scenes=list(names), seed=first_seed, seeds=seed_list, dpsi_deg=dpsi_deg)
     with staged_output_dir(out, layout=REPORT_LAYOUT, force=force) as stage:

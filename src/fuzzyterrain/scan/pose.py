@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._files import existing_input
 from fuzzyterrain.errors import ScanFormatError, TransformNotFoundError
+from fuzzyterrain.scan._suffixes import is_bag
 
 __all__ = [
     "FRAMES",
@@ -204,10 +205,7 @@ def default_frame(path: str | os.PathLike[str]) -> Frame:
         ``"rep103"`` for a ROS bag (``.bag .db3 .mcap`` or a folder, a ROS 2 bag): ROS messages
         are REP-103 by convention (x forward, y left, z up); ``"paper"`` for every other file.
     """
-    from fuzzyterrain.scan._suffixes import BAG_SUFFIXES
-
-    p = Path(path)
-    return "rep103" if p.is_dir() or p.suffix.lower() in BAG_SUFFIXES else "paper"
+    return "rep103" if is_bag(path) else "paper"
 
 
 def map_from_input(

@@ -63,10 +63,10 @@ def cloud_only_message(options: Sequence[str], names: Mapping[str, str], what: s
 
 def scan_kind(path: str | os.PathLike[str]) -> ScanKind:
     """What :func:`read` reads ``path`` as, from its name (a folder is a ROS 2 bag)."""
-    from fuzzyterrain.scan._suffixes import BAG_SUFFIXES
+    from fuzzyterrain.scan._suffixes import is_bag
 
     p = checked_path("path", path)
-    if p.is_dir() or p.suffix.lower() in BAG_SUFFIXES:
+    if is_bag(p):
         return "bag"
     return "range image" if p.suffix.lower() == ".npz" else "point cloud"
 

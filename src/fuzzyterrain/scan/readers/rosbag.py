@@ -78,7 +78,9 @@ def read_bag(
     -------
     PointCloud
         In the message's frame (``header.frame_id``), sensor at the origin, rotation axis z;
-        organized ``(height, width)`` when ``height > 1``.
+        organized ``(height, width)`` when ``height > 1``; no pose: it is not in the map frame
+        (to map a bag read it with :func:`~fuzzyterrain.scan.readers.read_point_cloud` or
+        :func:`fuzzyterrain.read`, which turn REP-103 to the map's axes by default).
 
     Raises
     ------
