@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -9,6 +10,7 @@ from fuzzyterrain.export.grid import MapGrid, check_grid_step, sample_grid, writ
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
+from fuzzyterrain.mapping.frame import MapFrame
 
 PART = UnevenPartition.geometric(k=2, u_max_m=4.0)
 
@@ -24,6 +26,25 @@ def test_write_grid__round_trip_of_every_layer(tmp_path: Path) -> None:
         for key in ("x_m", "y_m", "elevation_m", "reliability", "masked_elevation_m"):
             np.testing.assert_array_equal(data[key], getattr(grid, key))
         assert float(data["step_m"]) == 1.0
+        assert json.loads(str(data["frame"])) == MapFrame().as_json()  # the default frame
+        np.testing.assert_array_equal(data["map_from_input"], np.eye(4))
+
+
+def test_write_grid__records_the_frame_actually_used(tmp_path: Path) -> None:
+    turn = np.array(
+        [[0.0, -1.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0, 0, 0, 1]]
+    )
+    frame = MapFrame(convention="rep103", frame_id="odom", map_from_input=turn)
+    grid = sample_grid(_map().with_frame(frame), step_m=1.0)
+    with np.load(write_grid(tmp_path / "grid.npz", grid)) as data:
+        recorded = json.loads(str(data["frame"]))
+        np.testing.assert_array_equal(data["map_from_input"], turn)
+    assert recorded == frame.as_json()
+    assert (recorded["convention"], recorded["frame_id"], recorded["origin"]) == (
+        "rep103",
+        "odom",
+        "scanner",
+    )
 
 
 @pytest.mark.parametrize(

@@ -3,6 +3,7 @@ region, orientation, dropped vertices, bad input, atomicity."""
 
 from __future__ import annotations
 
+import json
 import logging
 from pathlib import Path
 
@@ -15,6 +16,7 @@ from fuzzyterrain.export.mesh import grid_mesh, write_mesh
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
+from fuzzyterrain.mapping.frame import MapFrame
 
 
 def crafted_grid(n_x: int = 6, n_y: int = 5, step_m: float = 0.5) -> MapGrid:
@@ -198,3 +200,32 @@ def test_write_mesh__failure_leaves_no_partial_file(
         write_mesh(path, crafted_grid())
     assert [p.name for p in tmp_path.iterdir()] == [name]
     assert path.read_bytes() == b"previous content"
+
+
+def _rep103_frame() -> MapFrame:
+    turn = np.array(
+        [[0.0, -1.0, 0.0, 0.5], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 1.2], [0, 0, 0, 1]]
+    )
+    return MapFrame(
+        convention="rep103", origin="transform", scanner_origin_m=turn[:3, 3], map_from_input=turn
+    )
+
+
+def test_write_mesh__ply_and_obj_record_the_frame(tmp_path: Path) -> None:
+    """The frame actually used (convention, transform, origin) is in both meshes, as map.json
+    writes it; a mesh without it could not be placed back in the input's coordinates."""
+    plyfile = pytest.importorskip("plyfile", reason="the PLY header is read with plyfile")
+    frame = _rep103_frame()
+    g = crafted_grid()
+    grid = MapGrid(
+        g.x_m, g.y_m, g.elevation_m, g.reliability, g.masked_elevation_m, 0.5, frame=frame
+    )
+    comments = plyfile.PlyData.read(str(write_mesh(tmp_path / "map.ply", grid))).comments
+    (line,) = [c for c in comments if c.startswith("frame_json: ")]
+    assert json.loads(line.removeprefix("frame_json: ")) == frame.as_json()
+    assert f"frame: {frame.description}" in comments
+    head = (write_mesh(tmp_path / "map.obj", grid)).read_text(encoding="ascii").splitlines()
+    (line,) = [h for h in head if h.startswith("# frame_json: ")]
+    recorded = json.loads(line.removeprefix("# frame_json: "))
+    assert recorded == frame.as_json() and recorded["convention"] == "rep103"
+    np.testing.assert_array_equal(recorded["map_from_input"], frame.map_from_input)

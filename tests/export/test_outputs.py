@@ -83,8 +83,9 @@ def test_write_outputs__every_writer_writes_the_extra_layers(tmp_path: Path) -> 
     with np.load(tmp_path / "grid.npz") as data:
         assert list(data.files) == [
             "x_m", "y_m", "elevation_m", "reliability", "masked_elevation_m",
-            "obstacle_height_m", "ramp_deg", "step_m",
+            "obstacle_height_m", "ramp_deg", "step_m", "frame", "map_from_input",
         ]  # fmt: skip
+        assert json.loads(str(data["frame"])) == m.frame.as_json()
         np.testing.assert_array_equal(data["obstacle_height_m"], np.full((5, 3), 0.25))
         np.testing.assert_array_equal(data["ramp_deg"], ramp)
 
@@ -98,6 +99,7 @@ def test_write_outputs__every_writer_writes_the_extra_layers(tmp_path: Path) -> 
         raster = json.loads(ds.tags()["FUZZYTERRAIN_RASTER"])
         model = json.loads(ds.tags()["FUZZYTERRAIN_MAP"])
     assert raster["bands"][3:] == ["obstacle_height_m", "ramp_deg"]
+    assert raster["map_frame"] == m.frame.as_json()
     assert list(model["layers"]) == ["obstacle_height_m"]  # a function layer is not a model
 
     _, msg, _ = read_single_message(tmp_path / "map_gridmap")

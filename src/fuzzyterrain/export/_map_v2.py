@@ -30,16 +30,7 @@ def frame_to_json(fuzzy_map: FuzzyElevationMap) -> dict[str, Any]:
     frame = fuzzy_map.frame
     x0, x1, y0, y1 = fuzzy_map.partition.bounds_m
     return {
-        "frame": {
-            "description": frame.description,
-            "axes": AXES,
-            "convention": frame.convention,
-            "frame_id": frame.frame_id,
-            "origin": frame.origin,
-            "scanner_origin_m": frame.scanner_origin_m.tolist(),
-            "scanner_origin_input_m": frame.scanner_origin_input_m.tolist(),
-            "map_from_input": frame.map_from_input.tolist(),
-        },
+        "frame": frame.as_json(),
         "universe_m": {"x": [x0, x1], "y": [y0, y1], "chosen": frame.universe},
     }
 

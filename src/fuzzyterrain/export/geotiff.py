@@ -88,6 +88,7 @@ def _raster_header(grid: MapGrid) -> dict[str, Any]:
         "y_first_m": float(grid.y_m[0]),
         "shape_xy": [int(grid.x_m.size), int(grid.y_m.size)],
         "frame": grid.frame.description,
+        "map_frame": grid.frame.as_json(),
         "crs": "none (local map frame, metres)",
         "east": "+X (right)",
         "north": "+Y (forward)",

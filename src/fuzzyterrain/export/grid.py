@@ -3,6 +3,7 @@ extra layer of the map."""
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from collections.abc import Mapping
@@ -143,9 +144,10 @@ def sample_grid(fuzzy_map: FuzzyElevationMap, *, step_m: float = DEFAULT_GRID_ST
 
 
 def write_grid(path: str | os.PathLike[str], grid: MapGrid) -> Path:
-    """Write ``grid.npz`` with keys ``x_m, y_m, step_m`` and one per layer, named as the layer
-    (``elevation_m, reliability, masked_elevation_m``, then the extra ones), atomically.
-    Returns the path.
+    """Write ``grid.npz`` with keys ``x_m, y_m, step_m``, one per layer, named as the layer
+    (``elevation_m, reliability, masked_elevation_m``, then the extra ones), and the frame:
+    ``frame`` (a JSON string, ``map.json``'s ``frame`` object: :meth:`MapFrame.as_json`) and
+    ``map_from_input`` (4 × 4), atomically. Returns the path.
 
     Raises
     ------
@@ -159,8 +161,17 @@ def write_grid(path: str | os.PathLike[str], grid: MapGrid) -> Path:
     check_grid(grid)
     with atomic_file(p) as tmp, open(tmp, "wb") as fh:
         layers = {name: g.values for name, g in grid.layers.items()}
+        frame = np.asarray(json.dumps(grid.frame.as_json(), allow_nan=False))
         write_npz(
-            fh, {"x_m": grid.x_m, "y_m": grid.y_m, **layers, "step_m": np.asarray(grid.step_m)}
+            fh,
+            {
+                "x_m": grid.x_m,
+                "y_m": grid.y_m,
+                **layers,
+                "step_m": np.asarray(grid.step_m),
+                "frame": frame,
+                "map_from_input": grid.frame.map_from_input,
+            },
         )
     return p
 

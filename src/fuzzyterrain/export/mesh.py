@@ -17,6 +17,7 @@ Both writers are our own (a few lines of numpy); no mesh library is needed.
 
 from __future__ import annotations
 
+import json
 import logging
 import os
 from dataclasses import dataclass
@@ -58,6 +59,8 @@ class GridMesh:
         The grid's extra layers at each vertex.
     frame : str
         The map frame in words.
+    frame_json : str
+        The map frame as one line of JSON (``map.json``'s ``frame`` object); empty: none.
     """
 
     vertices_m: NDArray[np.float64]
@@ -65,6 +68,7 @@ class GridMesh:
     faces: NDArray[np.int64]
     extra: tuple[tuple[str, str, NDArray[np.float64]], ...] = ()
     frame: str = ""
+    frame_json: str = ""
 
 
 def grid_mesh(grid: MapGrid, *, masked: bool = True) -> GridMesh:
@@ -111,6 +115,7 @@ def grid_mesh(grid: MapGrid, *, masked: bool = True) -> GridMesh:
         remap[faces],
         extra,
         grid.frame.description,
+        json.dumps(grid.frame.as_json(), allow_nan=False),
     )
 
 
@@ -121,6 +126,7 @@ def _ply_header(mesh: GridMesh, names: tuple[str, ...], n_faces: int, masked: bo
         "format binary_little_endian 1.0",
         "comment fuzzyterrain fuzzy elevation map mesh",
         f"comment frame: {mesh.frame}",
+        *([f"comment frame_json: {mesh.frame_json}"] if mesh.frame_json else []),
         f"comment faces: grid cells whose four corners are {kept}",
         "comment reliability: V in [0, 1]; quality: the same values (for MeshLab)",
         *(f"comment layer {name}: unit {unit or '1'}" for name, unit, _ in mesh.extra),
@@ -156,7 +162,8 @@ def _write_obj(fh: BinaryIO, mesh: GridMesh, masked: bool) -> None:
     head = (
         "# fuzzyterrain fuzzy elevation map mesh\n"
         f"# frame: {mesh.frame}\n"
-        f"# faces: grid cells whose four corners are {kept}\n"
+        + (f"# frame_json: {mesh.frame_json}\n" if mesh.frame_json else "")
+        + f"# faces: grid cells whose four corners are {kept}\n"
         f"# {mesh.vertices_m.shape[0]} vertices, {mesh.faces.shape[0]} faces\n"
     )
     fh.write(head.encode("ascii"))

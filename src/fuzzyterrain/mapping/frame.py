@@ -129,6 +129,20 @@ class MapFrame:
         rot, trans = self.map_from_input[:3, :3], self.map_from_input[:3, 3]
         return np.asarray(rot.T @ (self.scanner_origin_m - trans))
 
+    def as_json(self) -> dict[str, Any]:
+        """The frame as ``map.json``'s ``frame`` object (JSON values; the universe apart): what
+        every output records."""
+        return {
+            "description": self.description,
+            "axes": AXES,
+            "convention": self.convention,
+            "frame_id": self.frame_id,
+            "origin": self.origin,
+            "scanner_origin_m": self.scanner_origin_m.tolist(),
+            "scanner_origin_input_m": self.scanner_origin_input_m.tolist(),
+            "map_from_input": self.map_from_input.tolist(),
+        }
+
     def same_as(self, other: object) -> bool:
         """Whether ``other`` is a :class:`MapFrame` with equal fields (arrays compared exactly)."""
         if not isinstance(other, MapFrame):

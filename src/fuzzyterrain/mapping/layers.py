@@ -36,6 +36,8 @@ RESERVED_NAMES = frozenset(
         "x_m",
         "y_m",
         "step_m",
+        "frame",
+        "map_from_input",
         "x",
         "y",
         "z",
