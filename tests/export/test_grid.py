@@ -32,9 +32,15 @@ def test_write_grid__round_trip_of_every_layer(tmp_path: Path) -> None:
 
 def test_write_grid__records_the_frame_actually_used(tmp_path: Path) -> None:
     turn = np.array(
-        [[0.0, -1.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0, 0, 0, 1]]
+        [[0.0, -1.0, 0.0, 0.3], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.5], [0, 0, 0, 1]]
     )
-    frame = MapFrame(convention="rep103", frame_id="odom", map_from_input=turn)
+    frame = MapFrame(
+        convention="rep103",
+        frame_id="odom",
+        origin="transform",
+        scanner_origin_m=[0.3, 0.0, 0.5],
+        map_from_input=turn,
+    )
     grid = sample_grid(_map().with_frame(frame), step_m=1.0)
     with np.load(write_grid(tmp_path / "grid.npz", grid)) as data:
         recorded = json.loads(str(data["frame"]))
@@ -43,8 +49,9 @@ def test_write_grid__records_the_frame_actually_used(tmp_path: Path) -> None:
     assert (recorded["convention"], recorded["frame_id"], recorded["origin"]) == (
         "rep103",
         "odom",
-        "scanner",
+        "transform",
     )
+    assert recorded["scanner_origin_m"] == [0.3, 0.0, 0.5]
 
 
 @pytest.mark.parametrize(

@@ -203,29 +203,63 @@ def test_write_mesh__failure_leaves_no_partial_file(
 
 
 def _rep103_frame() -> MapFrame:
+    """A REP-103 frame with a general rotation and a UTM-size translation: the longest numbers."""
+    c, s_ = np.cos(0.7), np.sin(0.7)
     turn = np.array(
-        [[0.0, -1.0, 0.0, 0.5], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 1.2], [0, 0, 0, 1]]
+        [
+            [-s_, -c, 0.0, 512345.678901],
+            [c, -s_, 0.0, 4918345.123457],
+            [0, 0, 1, 301.25],
+            [0, 0, 0, 1],
+        ]
     )
     return MapFrame(
-        convention="rep103", origin="transform", scanner_origin_m=turn[:3, 3], map_from_input=turn
+        convention="rep103",
+        frame_id="odom",
+        origin="transform",
+        scanner_origin_m=[0.123456789, -7.654321, 1.2],
+        map_from_input=turn,
     )
+
+
+def _frame_from_comments(lines: list[str]) -> dict[str, str]:
+    keys = ("convention", "origin", "frame_id", "scanner_origin_m", "map_from_input row")
+    return {k: v for k, _, v in (line.partition(": ") for line in lines) if k.startswith(keys)}
 
 
 def test_write_mesh__ply_and_obj_record_the_frame(tmp_path: Path) -> None:
-    """The frame actually used (convention, transform, origin) is in both meshes, as map.json
-    writes it; a mesh without it could not be placed back in the input's coordinates."""
+    """The frame actually used (convention, transform, origin) is in both meshes' headers, in
+    lines short enough for MeshLab (its PLY reader holds 510 bytes a line: a one-line JSON of
+    this frame took 570-640 and MeshLab refused the file)."""
     plyfile = pytest.importorskip("plyfile", reason="the PLY header is read with plyfile")
     frame = _rep103_frame()
     g = crafted_grid()
     grid = MapGrid(
         g.x_m, g.y_m, g.elevation_m, g.reliability, g.masked_elevation_m, 0.5, frame=frame
     )
-    comments = plyfile.PlyData.read(str(write_mesh(tmp_path / "map.ply", grid))).comments
-    (line,) = [c for c in comments if c.startswith("frame_json: ")]
-    assert json.loads(line.removeprefix("frame_json: ")) == frame.as_json()
-    assert f"frame: {frame.description}" in comments
-    head = (write_mesh(tmp_path / "map.obj", grid)).read_text(encoding="ascii").splitlines()
-    (line,) = [h for h in head if h.startswith("# frame_json: ")]
-    recorded = json.loads(line.removeprefix("# frame_json: "))
-    assert recorded == frame.as_json() and recorded["convention"] == "rep103"
-    np.testing.assert_array_equal(recorded["map_from_input"], frame.map_from_input)
+    ply_path = write_mesh(tmp_path / "map.ply", grid)
+    obj_path = write_mesh(tmp_path / "map.obj", grid)
+    header = ply_path.read_bytes().split(b"end_header")[0].splitlines()
+    assert max(len(line) for line in header) < 200
+    comments = plyfile.PlyData.read(str(ply_path)).comments
+    head = [
+        h.removeprefix("# ")
+        for h in obj_path.read_text(encoding="ascii").splitlines()
+        if h[0] == "#"
+    ]
+    for lines in (comments, head):
+        recorded = _frame_from_comments(lines)
+        assert f"frame: {frame.description}" in lines
+        assert (recorded["convention"], recorded["origin"], json.loads(recorded["frame_id"])) == (
+            "rep103",
+            "transform",
+            "odom",
+        )
+        got = np.array([recorded[f"map_from_input row {i}"].split() for i in range(4)], float)
+        np.testing.assert_array_equal(got, frame.map_from_input)  # 17 digits: exact
+        origin = np.array(recorded["scanner_origin_m"].split(), float)
+        np.testing.assert_array_equal(origin, frame.scanner_origin_m)
+    pymeshlab = pytest.importorskip("pymeshlab", reason="MeshLab's own reader (the mesh extra)")
+    ms = pymeshlab.MeshSet()
+    ms.load_new_mesh(str(ply_path))
+    assert ms.current_mesh().vertex_number() == 9

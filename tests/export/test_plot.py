@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import itertools
+import json
 import math
 from collections.abc import Iterator
 from pathlib import Path
@@ -184,6 +185,20 @@ def test_axis_label__names_the_reference() -> None:
     assert axis_label("x", 0.0) == "x (m)"
     assert axis_label("y", 4_918_300.0) == "y − 4,918,300 (m)"
     assert axis_label("x", -515_400.0) == "x + 515,400 (m)"
+
+
+def test_plot_map__the_png_records_the_frame(tmp_path: Path) -> None:
+    from dataclasses import replace
+
+    from PIL import Image
+
+    from fuzzyterrain.mapping.frame import MapFrame
+
+    frame = MapFrame(convention="rep103", frame_id="odom")
+    grid = replace(_grid(*UTM), frame=frame)
+    with Image.open(plot_map(tmp_path / "map.png", grid)) as image:
+        recorded = json.loads(image.text["Description"])
+    assert recorded == frame.as_json() and recorded["convention"] == "rep103"
 
 
 def test_plot_map__writes_a_png_and_bad_arguments_leave_no_file(tmp_path: Path) -> None:

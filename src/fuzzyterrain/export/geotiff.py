@@ -17,8 +17,9 @@ Layout (format ``fuzzyterrain.geotiff``, version 1)
   transform (the raster's unit is the metre); the transform is never the identity, so rasterio
   raises no ``NotGeoreferencedWarning``.
 - Tags (default metadata domain, each a JSON string): ``FUZZYTERRAIN_RASTER`` (this layout:
-  format, version, bands, step_m, axes) and, when the model is given, ``FUZZYTERRAIN_MAP`` — the
-  ``map.json`` contract verbatim (peaks, consequents, ``v_min``, its format and version).
+  format, version, bands, step_m, axes, and ``map_frame``: the frame as ``map.json`` writes it)
+  and, when the model is given, ``FUZZYTERRAIN_MAP`` — the ``map.json`` contract verbatim (peaks,
+  consequents, ``v_min``, its format and version).
 - Compression: DEFLATE with the floating-point predictor (lossless).
 """
 

@@ -2,6 +2,9 @@
 
 - Vertices: the grid nodes ``(x, y, H(x, y))`` in the map frame (X right, Y forward, Z up; metres;
   the origin is in the ``frame`` comment) that some face uses; nodes used by no face are dropped.
+- Frame: header comments (PLY ``comment``, OBJ ``#``) ``frame:`` (in words), ``convention:``,
+  ``origin:``, ``frame_id:`` (a JSON string), ``scanner_origin_m:`` and ``map_from_input row
+  0..3:`` (numbers to 17 digits), each line short enough for MeshLab's reader (< 510 bytes).
 - Faces: two triangles per grid cell whose four corners have a finite masked elevation (reliable,
   ``V >= v_min``; with ``masked=False``: a finite elevation). Cell ``(ix, iy)`` with corners
   ``a = (ix, iy)``, ``b = (ix+1, iy)``, ``c = (ix+1, iy+1)``, ``d = (ix, iy+1)`` gives ``(a, b, c)``
@@ -31,6 +34,7 @@ from fuzzyterrain._checks import boolean
 from fuzzyterrain._files import shown_path
 from fuzzyterrain.export._common import atomic_file, check_path
 from fuzzyterrain.export.grid import MapGrid, check_grid
+from fuzzyterrain.mapping.frame import MapFrame
 
 __all__ = ["MESH_SUFFIXES", "GridMesh", "grid_mesh", "write_mesh"]
 
@@ -59,8 +63,10 @@ class GridMesh:
         The grid's extra layers at each vertex.
     frame : str
         The map frame in words.
-    frame_json : str
-        The map frame as one line of JSON (``map.json``'s ``frame`` object); empty: none.
+    frame_lines : tuple of str
+        The frame actually used, one short ``key: value`` line each (``convention``,
+        ``origin``, ``frame_id``, ``scanner_origin_m``, the four rows of ``map_from_input``),
+        written as header comments.
     """
 
     vertices_m: NDArray[np.float64]
@@ -68,7 +74,7 @@ class GridMesh:
     faces: NDArray[np.int64]
     extra: tuple[tuple[str, str, NDArray[np.float64]], ...] = ()
     frame: str = ""
-    frame_json: str = ""
+    frame_lines: tuple[str, ...] = ()
 
 
 def grid_mesh(grid: MapGrid, *, masked: bool = True) -> GridMesh:
@@ -115,7 +121,20 @@ def grid_mesh(grid: MapGrid, *, masked: bool = True) -> GridMesh:
         remap[faces],
         extra,
         grid.frame.description,
-        json.dumps(grid.frame.as_json(), allow_nan=False),
+        _frame_lines(grid.frame),
+    )
+
+
+def _frame_lines(frame: MapFrame) -> tuple[str, ...]:
+    """The frame as short ``key: value`` lines for a mesh header: each well under the 510 bytes
+    a line of MeshLab's PLY reader holds (a one-line JSON of a real transform took 570-640)."""
+    matrix = frame.map_from_input
+    return (
+        f"convention: {frame.convention}",
+        f"origin: {frame.origin}",
+        f"frame_id: {json.dumps(frame.frame_id)}",  # quoted, escaped: one ASCII line
+        "scanner_origin_m: " + " ".join(f"{v:.17g}" for v in frame.scanner_origin_m),
+        *(f"map_from_input row {i}: " + " ".join(f"{v:.17g}" for v in matrix[i]) for i in range(4)),
     )
 
 
@@ -126,7 +145,7 @@ def _ply_header(mesh: GridMesh, names: tuple[str, ...], n_faces: int, masked: bo
         "format binary_little_endian 1.0",
         "comment fuzzyterrain fuzzy elevation map mesh",
         f"comment frame: {mesh.frame}",
-        *([f"comment frame_json: {mesh.frame_json}"] if mesh.frame_json else []),
+        *(f"comment {line}" for line in mesh.frame_lines),
         f"comment faces: grid cells whose four corners are {kept}",
         "comment reliability: V in [0, 1]; quality: the same values (for MeshLab)",
         *(f"comment layer {name}: unit {unit or '1'}" for name, unit, _ in mesh.extra),
@@ -162,7 +181,7 @@ def _write_obj(fh: BinaryIO, mesh: GridMesh, masked: bool) -> None:
     head = (
         "# fuzzyterrain fuzzy elevation map mesh\n"
         f"# frame: {mesh.frame}\n"
-        + (f"# frame_json: {mesh.frame_json}\n" if mesh.frame_json else "")
+        + "".join(f"# {line}\n" for line in mesh.frame_lines)
         + f"# faces: grid cells whose four corners are {kept}\n"
         f"# {mesh.vertices_m.shape[0]} vertices, {mesh.faces.shape[0]} faces\n"
     )

@@ -8,6 +8,7 @@ to a round reference so that tick labels stay short; the axis labels name it
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from pathlib import Path
@@ -271,7 +272,9 @@ def plot_map(path: str | os.PathLike[str], grid: MapGrid, *, title: str = "") ->
 
     try:
         with atomic_file(p) as tmp:
-            fig.savefig(tmp, format="png")
+            # the frame actually used, as map.json writes it, in the PNG's Description text
+            frame = json.dumps(grid.frame.as_json(), allow_nan=False)
+            fig.savefig(tmp, format="png", metadata={"Description": frame})
     finally:
         plt.close(fig)
     return p

@@ -72,7 +72,10 @@ def check_layer_name(name: object, *, extra: bool = True) -> str:
         )
         raise ValueError(msg)
     if extra and name in RESERVED_NAMES:
-        msg = f"layer name {name!r} is reserved; choose a name not in {sorted(RESERVED_NAMES)}."
+        msg = (
+            f"layer name {name!r} is reserved (a key of grid.npz, a PLY property or a main "
+            f"layer's name); choose a name not in {sorted(RESERVED_NAMES)}."
+        )
         raise ValueError(msg)
     return name
 

@@ -114,13 +114,7 @@ class MapResult:
             "universe_m": {"x": list(part.bounds_m[:2]), "y": list(part.bounds_m[2:])},
             "cell_m": self.map.cell_m,
             "reliable_area_fraction": reliable_area_fraction(self.map),
-            "frame": {
-                "convention": self.map.frame.convention,
-                "origin": self.map.frame.origin,
-                "frame_id": self.map.frame.frame_id,
-                "scanner_origin_m": self.map.frame.scanner_origin_m.tolist(),
-                "map_from_input": self.map.frame.map_from_input.tolist(),
-            },
+            "frame": self.map.frame.as_json(),
         }
         if self.ground is not None:
             out["obstacle_points"] = int(np.count_nonzero(self.ground.obstacle))
