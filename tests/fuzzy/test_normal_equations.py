@@ -204,6 +204,9 @@ def test_solve__bounds_equal_dense_bounded_least_squares() -> None:
     np.testing.assert_allclose(got.ravel(), expected, atol=1e-9)
     with pytest.raises(ValueError, match=r"bounds must be \(lo, hi\) with lo < hi"):
         _neq(pts).solve(bounds=(1.0, 0.0))
+    for bad in (True, (1.0,), (0.0, 1.0, 2.0)):  # was: "'bool' object is not iterable", unpacking
+        with pytest.raises(TypeError, match=r"bounds must be a pair \(lo, hi\) of numbers, got"):
+            _neq(pts).solve(bounds=bad)  # type: ignore[arg-type]
 
 
 def test_laplacian_gram__is_that_of_its_own_peaks() -> None:

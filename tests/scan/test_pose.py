@@ -106,7 +106,11 @@ def test_axis_vector__names_and_vectors(spec: str, expected: tuple[float, ...]) 
     np.testing.assert_allclose(axis_vector((3.0, 4.0, 0.0)), [0.6, 0.8, 0.0])
 
 
-@pytest.mark.parametrize("spec", ["w", "1,2", "a,b,c", (0.0, 0.0, 0.0), (1.0, np.nan, 0.0)])
+@pytest.mark.parametrize(
+    "spec",
+    ["w", "1,2", "a,b,c", (0.0, 0.0, 0.0), (1.0, np.nan, 0.0), np.array([True, False, False]),
+     [1 + 0j, 0, 0], ["1", "0", "0"]],
+)  # fmt: skip
 def test_axis_vector__rejects(spec: object) -> None:
     with pytest.raises(ValueError, match="rotation_axis must be"):
         axis_vector(spec)  # type: ignore[arg-type]

@@ -121,3 +121,24 @@ def test_read_ground_truth__unused_keys_are_never_decoded(
     back = read_ground_truth(path)
     np.testing.assert_array_equal(back.terrain.z_m, truth.terrain.z_m)
     assert back.obstacles == truth.obstacles
+
+
+def test_simulation_info__numpy_integer_seed_is_an_int(
+    tmp_path: Path, small_close_front: Sim
+) -> None:
+    """A seed from numpy (``rng.integers``) was refused; it is now stored as a Python int, so
+    the truth file's JSON takes it."""
+    from dataclasses import replace
+
+    from fuzzyterrain.simulate.truth import SimulationInfo
+
+    _, truth = small_close_front
+    info = replace(truth.info, seed=np.int64(7))
+    assert type(info.seed) is int and info.seed == 7
+    back = read_ground_truth(write_ground_truth(tmp_path / "t.npz", replace(truth, info=info)))
+    assert back.info.seed == 7
+    for bad in (True, -1, 1.0, np.float64(2.0)):
+        with pytest.raises(ValueError, match=r"SimulationInfo\.seed must be an int >= 0"):
+            SimulationInfo(
+                scene=info.scene, seed=bad, scan_time_s=info.scan_time_s, scanner=info.scanner
+            )

@@ -285,6 +285,9 @@ class NormalEquations:
         ridge = real("ridge", ridge, lo=0.0)
         smoothing = real("smoothing", smoothing, lo=0.0)
         if bounds is not None:
+            if not isinstance(bounds, tuple | list) or len(bounds) != 2:
+                msg = f"bounds must be a pair (lo, hi) of numbers, got {bounds!r}."
+                raise TypeError(msg)
             lo, hi = (real("bounds", v) for v in bounds)
             if not lo < hi:
                 msg = f"bounds must be (lo, hi) with lo < hi, got {bounds!r}."

@@ -265,7 +265,11 @@ def axis_vector(spec: str | ArrayLike) -> NDArray[np.float64]:
             msg = f"rotation_axis must be one of ['x', 'y', 'z'] or 'AX,AY,AZ', got {spec!r}."
             raise ValueError(msg)
     else:
-        vec = np.asarray(spec, dtype=np.float64)
+        raw = np.asarray(spec)
+        if raw.dtype.kind not in "fiu":  # bool, complex, str, object: no axis
+            msg = f"rotation_axis must be a real 3-vector, got {raw.dtype} values {spec!r}."
+            raise ValueError(msg)
+        vec = raw.astype(np.float64)
     finite = vec.shape == (3,) and bool(np.all(np.isfinite(vec)))
     norm = math.hypot(*vec.tolist()) if finite else 0.0  # no overflow for finite components
     if not finite or norm < 1e-9:

@@ -76,9 +76,11 @@ class SimulationInfo:
     scanner: ScannerConfig
 
     def __post_init__(self) -> None:
-        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
-            msg = f"SimulationInfo.seed must be an int >= 0, got {self.seed!r}."
+        seed = self.seed
+        if not isinstance(seed, int | np.integer) or isinstance(seed, bool) or seed < 0:
+            msg = f"SimulationInfo.seed must be an int >= 0, got {seed!r}."
             raise ValueError(msg)
+        object.__setattr__(self, "seed", int(seed))  # numpy integers too; JSON takes only int
         if not (isinstance(self.scan_time_s, int | float) and self.scan_time_s > 0):
             msg = f"SimulationInfo.scan_time_s must be > 0, got {self.scan_time_s!r}."
             raise ValueError(msg)
