@@ -362,3 +362,19 @@ def test_read_point_cloud__a_resolution_coarser_than_any_lidar_warns(
     with warnings.catch_warnings():
         warnings.simplefilter("error", InputWarning)
         read_point_cloud(path, resolution_rad=(0.0061, 0.0061))  # 0.35 degrees: no warning
+
+
+def test_bag__the_log_line_names_the_layout_in_words(
+    writers: ModuleType, tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    """Was ``grid None.`` / ``grid (4, 6).``: Python reprs in a user's log."""
+    flat = writers.write_bag(tmp_path / "f.bag", [writers.sample_xyz()], ros1=True)
+    grid = writers.write_bag(
+        tmp_path / "g.bag", [writers.sample_xyz(organized=True)], ros1=True, grid=GRID
+    )
+    with caplog.at_level("INFO", logger="fuzzyterrain.scan.readers.rosbag"):
+        read_point_cloud(flat)
+        read_point_cloud(grid)
+    lines = [r.getMessage() for r in caplog.records if "PointCloud2 in frame" in r.getMessage()]
+    assert lines[0].endswith(f"PointCloud2 in frame 'sensor', {ROWS * COLS} points, unorganized.")
+    assert lines[1].endswith(f"points, organized {ROWS} x {COLS}.")

@@ -239,7 +239,12 @@ def test_bag__selection_errors(tmp_path: Path, writers: ModuleType) -> None:
     )
     _raises(path, "topic '/chatter' is not a PointCloud2 topic", topic="/chatter")
     _raises(path, r"topic '/points' has no message number 1 \(it has 1 message, numbered", index=1)
-    _raises(path, r"has no message at or after 5 s \(it has 1 message", time_s=5.0)
+    _raises(
+        path,
+        r"has no message at or after 5 s \(it has 1 message; the bag spans 0 \.\.\. 0\.000 s from its "
+        r"start \(time_s\)\)",
+        time_s=5.0,
+    )
     with pytest.raises(ValueError, match="give a message index or a time, not both"):
         read_point_cloud(path, index=0, time_s=0.0)
     with pytest.raises(ValueError, match="index must be an integer >= 0, got -1"):

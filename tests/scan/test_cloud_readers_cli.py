@@ -66,7 +66,9 @@ def test_map__truncated_file_is_one_error_line_and_no_output(
     assert not [p.name for p in tmp_path.iterdir() if p.name.startswith(".out")]
 
 
-def test_map__a_bag_is_rep103_unless_told(tmp_path: Path, writers: ModuleType) -> None:
+def test_map__a_bag_is_rep103_unless_told(
+    tmp_path: Path, writers: ModuleType, capsys: pytest.CaptureFixture[str]
+) -> None:
     """A forward-looking lidar in a bag (REP-103: x forward, y left): mapped with no options its
     returns lie ahead (+Y) and get the front universe; ``--frame paper`` keeps the file's axes."""
     from fuzzyterrain import load_map
@@ -75,12 +77,19 @@ def test_map__a_bag_is_rep103_unless_told(tmp_path: Path, writers: ModuleType) -
     x, y = rng.uniform(2.0, 12.0, 6000), rng.uniform(-5.0, 5.0, 6000)
     xyz = np.column_stack([x, y, -1.0 + 0.05 * x]).astype(np.float32).astype(np.float64)
     bag = writers.write_bag(tmp_path / "fwd.bag", [xyz], ros1=True)
+    said = {  # the map's axes are the paper's either way: the text says how the input was turned
+        "rep103": "; frame rep103 (input x forward, y left; the map's X right = -y, Y forward = x)"
+        ", origin at the scanner\n",
+        "paper": "; frame paper, origin at the scanner\n",
+    }
     for options, convention, universe in [
         ([], "rep103", "front"),
         (["--frame", "paper"], "paper", "extent"),  # returns along +X: no view ahead
     ]:
         out = tmp_path / f"out{convention}"
+        capsys.readouterr()
         assert main(["map", str(bag), "--out", str(out), "--format", "json", *options]) == 0
+        assert said[convention] in capsys.readouterr().out
         summary = json.loads((out / "summary.json").read_text())
         assert summary["frame"]["convention"] == convention
         assert summary["universe"].startswith(universe)

@@ -108,6 +108,13 @@ def _origin_words(frame: dict[str, Any]) -> str:
     return _ORIGINS.get(frame["origin"], frame["origin"])
 
 
+def _convention_words(frame: dict[str, Any]) -> str:
+    """The input's convention, and what it means for the map's axes (always the paper's)."""
+    if frame["convention"] == "rep103":
+        return "frame rep103 (input x forward, y left; the map's X right = -y, Y forward = x)"
+    return f"frame {frame['convention']}"
+
+
 def _report(summary: dict[str, Any], out: Path, written: list[str]) -> str:
     s = summary
     (x0, x1), (y0, y1) = s["universe_m"]["x"], s["universe_m"]["y"]
@@ -138,7 +145,7 @@ def _report(summary: dict[str, Any], out: Path, written: list[str]) -> str:
         f"fuzzy elevation map {s['rule_grid']} rules ({s['parameters']} parameters) "
         f"from {s['training_points']} training points\n"
         f"universe x in [{x0:.6g}, {x1:.6g}] m, y in [{y0:.6g}, {y1:.6g}] m "
-        f"({s['universe'].split(':')[0]}); frame {frame['convention']}, "
+        f"({s['universe'].split(':')[0]}); {_convention_words(frame)}, "
         f"{_origin_words(frame)}\n{ground}"
         f"reliable: {s['reliable_area_fraction']:.0%} of the universe (V >= "
         f"{s['config']['v_min']:g})\n{rmse}"

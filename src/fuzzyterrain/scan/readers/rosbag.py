@@ -144,7 +144,9 @@ def read_bag(
             total = sum(c.msgcount for c in conns)
             count = counted(total, "message")
             if time_s is not None:
+                span_s = (reader.end_time - reader.start_time) * 1e-9
                 where = f"at or after {time_s:g} s"
+                count += f"; the bag spans 0 ... {span_s:.3f} s from its start (time_s)"
             else:
                 where, count = f"number {skip}", count + (", numbered from 0" if total else "")
             msg = f"{src}: topic {topic!r} has no message {where} (it has {count})."
@@ -154,5 +156,6 @@ def read_bag(
         label = f"{src}[{topic} @ {stamp_ns * 1e-9:.3f} s]"
         xyz, grid = pointcloud2_xyz(message, source=label)
         frame = getattr(getattr(message, "header", None), "frame_id", "?")
-    logger.info("%s: PointCloud2 in frame %r, %d points, grid %s.", label, frame, len(xyz), grid)
+    layout = "unorganized" if grid is None else f"organized {grid[0]} x {grid[1]}"
+    logger.info("%s: PointCloud2 in frame %r, %d points, %s.", label, frame, len(xyz), layout)
     return make_cloud(xyz, source=label, grid_shape=grid)
