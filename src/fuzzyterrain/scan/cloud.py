@@ -184,6 +184,12 @@ class PointCloud:
         return int(self.xyz_m.shape[0])
 
     @property
+    def layout(self) -> str:
+        """``"unorganized"`` or ``"organized ROWS x COLS"`` (for messages)."""
+        shape = self.grid_shape
+        return "unorganized" if shape is None else f"organized {shape[0]} x {shape[1]}"
+
+    @property
     def valid(self) -> NDArray[np.bool_]:
         """``(n,)`` bool: True where a row is a finite point."""
         return np.asarray(~np.isnan(self.xyz_m[:, 0]))

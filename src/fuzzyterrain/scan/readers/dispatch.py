@@ -170,12 +170,10 @@ def _zero_fill_as_no_returns(cloud: PointCloud) -> PointCloud:
 def _summary(cloud: PointCloud) -> str:
     """The line :func:`read_point_cloud` logs: ``scan.pcd: 24989 points (24989 finite),
     unorganized, scanner origin (0, 0, 0) m, rotation axis z.``"""
-    shape = cloud.grid_shape
-    grid = "unorganized" if shape is None else f"organized {shape[0]} x {shape[1]}"
     origin = ", ".join(_metres(float(v)) for v in cloud.origin_m)
     return (
-        f"{cloud.source}: {cloud.n_points} points ({cloud.n_valid} finite), {grid}, scanner "
-        f"origin ({origin}) m, rotation axis {_axis(cloud.rotation_axis)}."
+        f"{cloud.source}: {cloud.n_points} points ({cloud.n_valid} finite), {cloud.layout}, "
+        f"scanner origin ({origin}) m, rotation axis {_axis(cloud.rotation_axis)}."
     )
 
 

@@ -156,6 +156,6 @@ def read_bag(
         label = f"{src}[{topic} @ {stamp_ns * 1e-9:.3f} s]"
         xyz, grid = pointcloud2_xyz(message, source=label)
         frame = getattr(getattr(message, "header", None), "frame_id", "?")
-    layout = "unorganized" if grid is None else f"organized {grid[0]} x {grid[1]}"
-    logger.info("%s: PointCloud2 in frame %r, %d points, %s.", label, frame, len(xyz), layout)
-    return make_cloud(xyz, source=label, grid_shape=grid)
+    cloud = make_cloud(xyz, source=label, grid_shape=grid)
+    logger.info("%s: PointCloud2 in frame %r, %d points, %s.", label, frame, len(xyz), cloud.layout)
+    return cloud
