@@ -441,8 +441,16 @@ def test_map__u_max_with_an_extent_the_data_chose(
     ("p", "near", "remedy"),
     [  # 20 returns in the universe, which sub-sampling merges; 3 returns: too few in any case
         ("0.5", 20, "use a larger p or all points (--p none), or check the input"),
-        ("none", 3, "use a universe holding more of the returns (--universe extent, with no"),
-        ("0.5", 3, "use a universe holding more of the returns (--universe extent, with no"),
+        (
+            "none",
+            3,
+            "use a universe holding more of the returns (--universe extent, with no (--u-max)),",
+        ),
+        (
+            "0.5",
+            3,
+            "use a universe holding more of the returns (--universe extent, with no (--u-max)),",
+        ),
     ],
 )
 def test_map__too_few_training_points_name_the_option(
@@ -460,6 +468,22 @@ def test_map__too_few_training_points_name_the_option(
     err = capsys.readouterr().err.splitlines()[-1]  # after the coverage warning
     assert err.startswith("fuzzyterrain: error: ") and "Traceback" not in err
     assert "at least 4 training points are needed: " + remedy in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_map__coverage_remedy_with_u_max_given_drops_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Was: "use --universe extent (the data's bounding box) or ..." with ``--u-max`` given,
+    which the command then refuses (``--u-max`` with an extent universe)."""
+    scan = tmp_path / "far.xyz"
+    xy = np.random.default_rng(0).uniform([-300.0, 200.0], [300.0, 800.0], (400, 2))
+    np.savetxt(scan, np.c_[xy, np.full(400, -1.0)])
+    args = ["map", str(scan), "--universe", "front", "--u-max", "5", "--out", str(tmp_path / "o")]
+    assert main(args) == 1
+    err = capsys.readouterr().err.splitlines()[-1]
+    assert err.startswith("fuzzyterrain: error: ") and "lie in the front universe" in err
+    assert "use --universe extent (the data's bounding box) with no (--u-max) or " in err
     assert not (tmp_path / "o").exists()
 
 

@@ -141,7 +141,14 @@ def test_universe_coverage_message__names_the_extent_and_the_fix() -> None:
     assert msg is not None
     assert msg.startswith("0 of 1000 returns (0.0%) lie in the front universe x in [-5, 5] m")
     assert "the data span x in [" in msg and "in the map frame" in msg
-    assert "universe='extent'" in msg and "u_max_m=100 (80 % of the returns lie within" in msg
+    assert "u_max_m=100 (80 % of the returns lie within" in msg
+    # u_max_m was given: the extent universe refuses it (was: suggested alone, then refused)
+    assert "universe='extent' (the data's bounding box) with no (u_max_m) or " in msg
+    derived = choose_universe(pts, np.zeros(3), kind="front")
+    assert derived.u_max_given is False and small.u_max_given is True
+    far = pts * [1.0, -1.0, 1.0]  # all behind a front box of derived size
+    msg = universe_coverage_message(far, choose_universe(far, np.zeros(3), kind="front"))
+    assert msg is not None and "universe='extent' (the data's bounding box) or " in msg
     with pytest.raises(TypeError, match="choice must be a UniverseChoice, got str"):
         universe_coverage_message(pts, "front")  # type: ignore[arg-type]
 

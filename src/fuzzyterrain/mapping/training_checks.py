@@ -141,7 +141,7 @@ def training_problems(
         elif n_raw < n_valid:  # also with all points (p None): n == n_raw
             fix = (
                 "use a universe holding more of the returns (universe='extent', with no "
-                "u_max_m), or check the input for gross outliers"
+                "(u_max_m)), or check the input for gross outliers"
             )
         else:  # the universe holds every return already
             fix = "the scan holds too few returns to map; check the input"

@@ -83,6 +83,8 @@ class UniverseChoice:
     reason : str
         One sentence: the rule that decided the kind, the size and the cell, with the numbers.
     statistics : UniverseStatistics
+    u_max_given : bool, default False
+        Whether ``u_max_m`` was given rather than derived from the ranges.
     """
 
     kind: Kind
@@ -92,6 +94,7 @@ class UniverseChoice:
     u_max_m: float | None
     reason: str
     statistics: UniverseStatistics
+    u_max_given: bool = False
 
     def partition(self) -> UnevenPartition:
         """The rule structure on these peaks."""
@@ -184,7 +187,7 @@ def choose_universe(
         chosen, u_max, x, y, s, cell_m=cell_m, angular_step_rad=angular_step_rad
     )
     reason = f"{chosen}: {why}; {size}; {cell_why}."
-    return UniverseChoice(chosen, x, y, cell, u_max, reason, s)
+    return UniverseChoice(chosen, x, y, cell, u_max, reason, s, u_max_m is not None)
 
 
 def universe_coverage_message(points_m: ArrayLike, choice: UniverseChoice) -> str | None:
@@ -220,7 +223,8 @@ def universe_coverage_message(points_m: ArrayLike, choice: UniverseChoice) -> st
         f"x in [{lo[0]:.6g}, {hi[0]:.6g}], y in [{lo[1]:.6g}, {hi[1]:.6g}], "
         f"z in [{lo[2]:.6g}, {hi[2]:.6g}] m"
     )
-    fixes = ["universe='extent' (the data's bounding box)"]
+    extent = "universe='extent' (the data's bounding box)"
+    fixes = [f"{extent} with no (u_max_m)" if choice.u_max_given else extent]
     s = choice.statistics
     if choice.kind != "extent":
         need = nice_value(max(s.range_q80_m, 1e-9), up=True)
