@@ -44,3 +44,13 @@ def test_build_map__robust_map_has_the_std_and_obstacle_layers() -> None:
     # rule); with the box counted it would be 9 cm by the box
     assert got["elevation_std_m"][:3] == pytest.approx(0.00981, rel=0.05)
     assert np.isnan(got["elevation_std_m"][3])
+    # the method the issue names is the layer (not another computation of it)
+    np.testing.assert_array_equal(fmap.elevation_std(xq, yq), got["elevation_std_m"])
+    assert fmap.elevation_std(2.25, 4.25).shape == ()
+
+
+def test_elevation_std__a_map_without_the_layer_says_so() -> None:
+    """The paper's map (least squares, no ground model) has no posterior std layer."""
+    fmap = build_map(PointCloud(_ground_with_box()), MapConfig.paper(k=3, p=None)).map
+    with pytest.raises(LookupError, match=r"^this map has no layer 'elevation_std_m' \(only the "):
+        fmap.elevation_std(0.0, 1.0)

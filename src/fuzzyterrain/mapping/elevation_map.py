@@ -207,6 +207,27 @@ class FuzzyElevationMap:
         """``V(x, y)`` in ``[0, 1]`` (broadcast shape; NaN outside the universe)."""
         return np.asarray(np.clip(self.reliability_surface(x, y), 0.0, 1.0))  # 0-d stays an array
 
+    def elevation_std(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:
+        """The posterior standard deviation of ``H`` at ``(x, y)``, metres: the layer
+        ``"elevation_std_m"`` (broadcast shape; NaN outside the universe).
+
+        Raises
+        ------
+        LookupError
+            If the map has no such layer: only the robust ground fit (the default
+            ``MapConfig``, :func:`~fuzzyterrain.mapping.ground_layers.with_ground_layers`) gives
+            it, not ``MapConfig.paper()`` nor a map read back from ``map.json``.
+        """
+        layer = self.layers.get("elevation_std_m")
+        if layer is None:
+            msg = (
+                "this map has no layer 'elevation_std_m' (only the robust ground fit, "
+                "train='robust', gives it; map.json does not keep it), got layers "
+                f"{list(self.layers)}."
+            )
+            raise LookupError(msg)
+        return layer(x, y)
+
     def elevation_and_reliability(
         self, x: ArrayLike, y: ArrayLike
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
