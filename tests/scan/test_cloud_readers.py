@@ -378,3 +378,27 @@ def test_bag__the_log_line_names_the_layout_in_words(
     lines = [r.getMessage() for r in caplog.records if "PointCloud2 in frame" in r.getMessage()]
     assert lines[0].endswith(f"PointCloud2 in frame 'sensor', {ROWS * COLS} points, unorganized.")
     assert lines[1].endswith(f"points, organized {ROWS} x {COLS}.")
+
+
+@pytest.mark.parametrize("suffix", [".xyz", ".npy"])
+def test_read_point_cloud__dropped_rows_are_counted(
+    tmp_path: Path, suffix: str, caplog: pytest.LogCaptureFixture
+) -> None:
+    """Was silent: 1,000 rows with 3 NaN or infinite read as "997 points (997 finite)" (a new
+    user's trial). An unorganized cloud drops them and the reader says how many; a cloud
+    without such rows says nothing of it."""
+    xyz = np.random.default_rng(0).uniform(-5.0, 5.0, (1000, 3))
+    bad = xyz.copy()
+    bad[3] = np.nan
+    bad[10, 2], bad[20, 0] = np.inf, -np.inf
+    for name, data in (("bad", bad), ("good", xyz)):
+        path = tmp_path / f"{name}{suffix}"
+        np.savetxt(path, data) if suffix == ".xyz" else np.save(path, data)
+    with caplog.at_level("INFO", logger="fuzzyterrain"):
+        cloud = read_point_cloud(tmp_path / f"bad{suffix}")
+    assert cloud.n_points == 997
+    assert f"bad{suffix}: 3 points of 1000 dropped (a coordinate not finite" in caplog.text
+    caplog.clear()
+    with caplog.at_level("INFO", logger="fuzzyterrain"):
+        read_point_cloud(tmp_path / f"good{suffix}")
+    assert "dropped (a coordinate" not in caplog.text

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import logging
 import os
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -13,8 +14,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._files import checked_path, existing_input
+from fuzzyterrain._limits import MAX_COORDINATE_M
+from fuzzyterrain._text import counted
 from fuzzyterrain.errors import MissingDependencyError, ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
+
+logger = logging.getLogger(__name__)
 
 __all__ = ["check_file", "decoding", "make_cloud", "require", "xyz_columns"]
 
@@ -129,11 +134,24 @@ def make_cloud(
     origin_m: ArrayLike = (0.0, 0.0, 0.0),
     rotation_axis: ArrayLike = (0.0, 0.0, 1.0),
 ) -> PointCloud:
-    """Build the input-frame :class:`PointCloud` of a reader (rotation axis z by default)."""
-    arr = np.asarray(xyz_m, dtype=np.float64)
+    """Build the input-frame :class:`PointCloud` of a reader (rotation axis z by default); logs
+    how many rows of an unorganized cloud it drops as not finite or beyond ``MAX_COORDINATE_M``
+    (an organized one keeps them as no-returns)."""
+    with np.errstate(invalid="ignore"):  # signalling NaNs in damaged files
+        arr = np.asarray(xyz_m, dtype=np.float64)
     if arr.shape[0] == 0:
         msg = f"{source}: expected at least one point, got an empty cloud."
         raise ScanFormatError(msg)
+    if grid_shape is None and arr.ndim == 2:
+        dropped = int(np.count_nonzero(~np.all(np.abs(arr) <= MAX_COORDINATE_M, axis=1)))
+        if dropped and dropped < arr.shape[0]:
+            logger.info(
+                "%s: %s of %d dropped (a coordinate not finite or beyond %g m).",
+                source,
+                counted(dropped, "point"),
+                arr.shape[0],
+                MAX_COORDINATE_M,
+            )
     return PointCloud(
         arr,
         grid_shape=grid_shape,
