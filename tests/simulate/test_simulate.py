@@ -186,6 +186,11 @@ def test_simulate__write_refuses_to_overwrite(tmp_path: Path, flat_noise_free: S
         write_simulation(tmp_path / "s.npz", scan, truth)
     write_simulation(tmp_path / "s.npz", scan, truth, overwrite=True)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.npz", "s.truth.npz"]
+    before = (tmp_path / "s.truth.npz").read_bytes()
+    with pytest.raises(ValueError, match=r"^path must not end in '.truth.npz' \(the name of a "):
+        write_simulation(tmp_path / "s.truth.npz", scan, truth, overwrite=True)
+    assert (tmp_path / "s.truth.npz").read_bytes() == before  # s.npz's truth kept
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.npz", "s.truth.npz"]
 
 
 def test_simulate__custom_scene_and_bad_configs() -> None:

@@ -127,6 +127,10 @@ def test_simulate_cmd__bad_arguments_exit_2(argv: list[str], tmp_path: Path) -> 
         (["simulate", "--out", "x.npz"], "a SCENE is required"),
         (["simulate", "none"], "--out SCAN.npz is required"),
         (["simulate", "none", "--out", "x.txt"], "--out must end in '.npz'"),
+        (  # was: another scan's truth replaced by a scan (with --force), reproduce then failing
+            ["simulate", "none", "--out", "s.Truth.npz", "--force"],
+            "--out must not end in '.truth.npz' (the ground truth of SCAN.npz is written to ",
+        ),
         (
             ["simulate", "none", "--out", "x.npz", "--psi-min-deg", "10", "--psi-max-deg", "0"],
             "exceeds --psi-max-deg",

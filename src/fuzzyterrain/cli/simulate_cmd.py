@@ -189,6 +189,11 @@ def simulate_command(
         return _usage("--out SCAN.npz is required")
     if out.suffix.lower() != ".npz":
         return _usage(f"--out must end in '.npz', got {str(out)!r}")
+    if out.name.lower().endswith(".truth.npz"):  # was: another scan's truth replaced by a scan
+        return _usage(
+            f"--out must not end in '.truth.npz' (the ground truth of SCAN.npz is written to "
+            f"SCAN.truth.npz), got {str(out)!r}"
+        )
     if psi_min_deg > psi_max_deg:
         return _usage(f"--psi-min-deg {psi_min_deg:g} exceeds --psi-max-deg {psi_max_deg:g}")
     extra: list[sim.Obstacle] = []

@@ -263,12 +263,20 @@ def write_simulation(
 
     Raises
     ------
+    ValueError
+        If ``path`` does not end in ``.npz`` or ends in ``.truth.npz`` (a scan's ground truth).
     OutputExistsError
         If a file exists and ``overwrite`` is false (a ``FileExistsError``).
     OutputWriteError
         If the disk is full or another I/O error stops the write.
     """
     scan_path = checked_path("path", path)
+    if scan_path.name.lower().endswith(".truth.npz"):  # another scan's truth file, replaced
+        msg = (
+            f"path must not end in '.truth.npz' (the name of a scan's ground truth: 'x.npz' "
+            f"keeps it in 'x.truth.npz'), got {str(scan_path)!r}."
+        )
+        raise ValueError(msg)
     truth_path = truth_path_for(scan_path)
     if not boolean("overwrite", overwrite):  # was: truthiness ("no" overwrote)
         for p in (scan_path, truth_path):
