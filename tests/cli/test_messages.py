@@ -444,12 +444,12 @@ def test_map__u_max_with_an_extent_the_data_chose(
         (
             "none",
             3,
-            "use a universe holding more of the returns (--universe extent, with no (--u-max)),",
+            "use a universe holding more of the returns (--universe extent, with --u-max none),",
         ),
         (
             "0.5",
             3,
-            "use a universe holding more of the returns (--universe extent, with no (--u-max)),",
+            "use a universe holding more of the returns (--universe extent, with --u-max none),",
         ),
     ],
 )
@@ -483,7 +483,7 @@ def test_map__coverage_remedy_with_u_max_given_drops_it(
     assert main(args) == 1
     err = capsys.readouterr().err.splitlines()[-1]
     assert err.startswith("fuzzyterrain: error: ") and "lie in the front universe" in err
-    assert "use --universe extent (the data's bounding box) with no (--u-max) or " in err
+    assert "use --universe extent (the data's bounding box) with --u-max none or " in err
     assert not (tmp_path / "o").exists()
 
 

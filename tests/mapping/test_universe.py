@@ -143,7 +143,7 @@ def test_universe_coverage_message__names_the_extent_and_the_fix() -> None:
     assert "the data span x in [" in msg and "in the map frame" in msg
     assert "u_max_m=100 (80 % of the returns lie within" in msg
     # u_max_m was given: the extent universe refuses it (was: suggested alone, then refused)
-    assert "universe='extent' (the data's bounding box) with no (u_max_m) or " in msg
+    assert "universe='extent' (the data's bounding box) with u_max_m=None or " in msg
     derived = choose_universe(pts, np.zeros(3), kind="front")
     assert derived.u_max_given is False and small.u_max_given is True
     far = pts * [1.0, -1.0, 1.0]  # all behind a front box of derived size

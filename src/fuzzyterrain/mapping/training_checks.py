@@ -140,8 +140,8 @@ def training_problems(
             fix = "use a larger p or all points (p=None), or check the input for gross outliers"
         elif n_raw < n_valid:  # also with all points (p None): n == n_raw
             fix = (
-                "use a universe holding more of the returns (universe='extent', with no "
-                "(u_max_m)), or check the input for gross outliers"
+                "use a universe holding more of the returns (universe='extent', with "
+                "u_max_m=None), or check the input for gross outliers"
             )
         else:  # the universe holds every return already
             fix = "the scan holds too few returns to map; check the input"

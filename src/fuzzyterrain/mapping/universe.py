@@ -224,7 +224,7 @@ def universe_coverage_message(points_m: ArrayLike, choice: UniverseChoice) -> st
         f"z in [{lo[2]:.6g}, {hi[2]:.6g}] m"
     )
     extent = "universe='extent' (the data's bounding box)"
-    fixes = [f"{extent} with no (u_max_m)" if choice.u_max_given else extent]
+    fixes = [f"{extent} with u_max_m=None" if choice.u_max_given else extent]
     s = choice.statistics
     if choice.kind != "extent":
         need = nice_value(max(s.range_q80_m, 1e-9), up=True)
