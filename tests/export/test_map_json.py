@@ -31,6 +31,7 @@ _FRAME = MapFrame(
     scanner_origin_m=[0.5, 1.0, 0.75],
     map_from_input=_TURN,
     universe="fixed: u_max_m = 10 m",
+    stamp_ns=1_700_000_001_250_000_001,  # beyond float64's 2**53: kept as a JSON integer
 )
 
 
@@ -117,6 +118,7 @@ def test_save__schema_is_the_documented_contract(tmp_path: Path) -> None:
         "scanner_origin_m": [0.5, 1.0, 0.75],
         "scanner_origin_input_m": [3.0, 1.0, 0.5],  # R^T (o - t), by hand
         "map_from_input": _TURN,
+        "stamp": {"sec": 1_700_000_001, "nanosec": 250_000_001},
     }
     assert data["universe_m"] == {
         "x": [-10.0, 10.0],
@@ -327,6 +329,11 @@ def _set(data: dict[str, Any], path: tuple[str | int, ...], value: object) -> No
         ),
         (("frame", "description"), "Z down", r"'frame'\['description'\] must be 'X right, "),
         (("frame", "axes"), "Z down", r"'frame'\['axes'\] must be 'X right, Y forward, Z up'"),
+        (("frame", "stamp"), 1.7e18, r"'frame'\['stamp'\] must be an object, got 1\.7e\+18\."),
+        (("frame", "stamp", "sec"), "1", r"'frame'\['stamp'\]\['sec'\] must be an integer"),
+        (("frame", "stamp", "nanosec"), 10**9, r"'frame'\['stamp'\] must have sec >= 0 and "),
+        (("frame", "stamp", "sec"), -1, r"'frame'\['stamp'\] must have sec >= 0 and nanosec"),
+        (("frame", "stamp", "sec"), 2**31, r"'frame': stamp_ns must be in \[0, 2\*\*31"),
         (("universe_m",), [], r"'universe_m' must be an object, got a list of length 0\."),
         (("universe_m", "chosen"), 10, r"'universe_m'\['chosen'\] must be a string, got 10\."),
         (("universe_m", "x"), [-10.0, 9.0], r"'universe_m'\['x'\] must be \[-10\.0, 10\.0\]"),
@@ -511,6 +518,8 @@ def _deleted(version: int, path: tuple[str | int, ...]) -> dict[str, object] | N
     top = str(path[0])
     if path == ("layers", "roughness_m"):
         return {"extra_layers": ()}
+    if path == ("frame", "stamp"):  # optional: files written before stamps were recorded
+        return {"frame": dataclasses.replace(_FRAME, stamp_ns=None)}
     if path in _INFORMATIVE:
         return {}
     if len(path) > 1 or top in _REQUIRED:

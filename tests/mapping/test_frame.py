@@ -95,6 +95,50 @@ def test_frame_of__an_array_cloud_is_in_its_own_coordinates() -> None:
     assert frame_of(PointCloud(np.ones((1, 3))), universe="front").origin == "scanner"
 
 
+_STAMP_NS = 1_700_000_000_500_000_001
+
+
+@pytest.mark.parametrize(
+    ("message_frame", "options", "frame_id"),
+    [
+        ("os_sensor", {}, "os_sensor"),  # REP-103, no transform: the GridMap is in that frame
+        ("/velodyne", {}, "velodyne"),  # a ROS 1 name, as tf2 spells it
+        ("", {}, "map"),  # no name
+        ("os_sensor", {"frame": "paper"}, "map"),  # axes not REP-103: the GridMap is turned
+        ("os_sensor", {"origin_m": [0.0, 0.0, 1.0]}, "map"),  # moved off the frame's origin
+        ("os_sensor", {"transform": np.eye(4)}, "map"),  # the frame of the transform, unnamed
+    ],
+)
+def test_frame_of__names_the_map_after_the_message_frame_it_is_in(
+    tmp_path: Path, message_frame: str, options: dict[str, object], frame_id: str
+) -> None:
+    """Catches a frame_id taken from the message whatever the axes or origin (a GridMap then
+    drawn turned or shifted in ROS tools), and a stamp lost on the way."""
+    from fuzzyterrain.scan.header import MessageHeader
+
+    xyz = np.array([[2.0, 1.0, -1.0], [3.0, -1.0, -1.0], [4.0, 0.0, -1.0]])
+    raw = PointCloud(xyz, header=MessageHeader(message_frame, _STAMP_NS))
+    cloud = _as_read(
+        tmp_path,
+        raw,
+        frame=options.get("frame", "rep103"),
+        **{k: v for k, v in options.items() if k != "frame"},
+    )
+    frame = frame_of(cloud, universe="front")
+    assert (frame.frame_id, frame.stamp_ns) == (frame_id, _STAMP_NS)
+    assert frame_of(PointCloud(xyz), universe="front").stamp_ns is None
+
+
+def _as_read(tmp_path: Path, cloud: PointCloud, **options: object) -> PointCloud:
+    """``cloud`` as :func:`read_point_cloud` returns a file holding it (with ``options``)."""
+    from unittest import mock
+
+    path = tmp_path / "scan.bag"  # its reader replaced: a bag's header, any file's pose
+    path.write_bytes(b"")
+    with mock.patch("fuzzyterrain.scan.readers.dispatch._read_input", return_value=cloud):
+        return read_point_cloud(path, **options)  # type: ignore[arg-type]
+
+
 @pytest.mark.parametrize(
     ("kwargs", "error", "match"),
     [
@@ -106,6 +150,8 @@ def test_frame_of__an_array_cloud_is_in_its_own_coordinates() -> None:
         ({"scanner_origin_m": [np.nan, 0, 0]}, ValueError, "scanner_origin_m must be finite"),
         ({"map_from_input": np.eye(3)}, ValueError, r"map_from_input must be a real \(4, 4\)"),
         ({"map_from_input": 2 * np.eye(4)}, ValueError, "map_from_input must be a rigid"),
+        ({"stamp_ns": 1e18}, TypeError, r"stamp_ns must be an int \(nanoseconds since the epoch"),
+        ({"stamp_ns": -5}, ValueError, r"stamp_ns must be in \[0, 2\*\*31 · 1e9\) ns, got -5"),
     ],
 )
 def test_map_frame__bad_values_are_refused(

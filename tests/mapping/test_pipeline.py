@@ -104,7 +104,8 @@ def test_build_map__few_returns_in_the_universe_warn_with_the_extent_and_the_fix
         r"<array>: 415 of 7737 returns \(5\.4%\) lie in the around universe x in \[-2, 2\] m, "
         r"y in \[-2, 2\] m; the data span x in \[-59\.\d+, 59\.\d+\], y in \[-58\.\d+, "
         r"59\.\d+\], z in \[-1\.\d+, -0\.9\d+\] m in the map frame; use universe='extent' "
-        r"\(the data's bounding box\) or u_max_m=50 \(80 % of the returns lie within 29\.13 m\)\.",
+        r"\(the data's bounding box\) with u_max_m=None or u_max_m=50 \(80 % of the returns lie "
+        r"within 29\.13 m\)\.",
         str(rec[0].message),
     )
     with pytest.raises(ScanFormatError, match=r"<array>: 0 of 7737 returns \(0\.0%\) lie in"):

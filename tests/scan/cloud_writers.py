@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import struct
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -137,6 +138,8 @@ def pointcloud2(
     grid: tuple[int, int] | None,
     *,
     big_endian: bool = False,
+    frame_id: str = "sensor",
+    stamp_ns: int = 100 * 10**9,
 ) -> object:
     """A PointCloud2 with padding: x y z at 0/4/8 (float32) or 0/8/16 (float64, big-endian)."""
     from rosbags.typesys import Stores, get_typestore
@@ -156,12 +159,13 @@ def pointcloud2(
         types["sensor_msgs/msg/PointField"](name=a, offset=k * size, datatype=code, count=1)
         for k, a in enumerate("xyzi")
     ]
-    time = types["builtin_interfaces/msg/Time"](sec=100, nanosec=0)
+    sec, nanosec = divmod(stamp_ns, 10**9)
+    time = types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec)
     header_t = types["std_msgs/msg/Header"]
     if store_name.startswith("ROS1"):
-        header = header_t(seq=0, stamp=time, frame_id="sensor")
+        header = header_t(seq=0, stamp=time, frame_id=frame_id)
     else:
-        header = header_t(stamp=time, frame_id="sensor")
+        header = header_t(stamp=time, frame_id=frame_id)
     return types["sensor_msgs/msg/PointCloud2"](
         header=header,
         height=height,
@@ -175,6 +179,11 @@ def pointcloud2(
     )
 
 
+def _header(k: int, frame_id: str) -> dict[str, Any]:
+    """The header fields of message ``k`` of :func:`write_bag`."""
+    return {"frame_id": frame_id, "stamp_ns": (100 + k) * 10**9 + 250_000_007}
+
+
 def write_bag(
     path: Path,
     clouds: list[NDArray[np.float64]],
@@ -184,8 +193,10 @@ def write_bag(
     topic: str = "/points",
     mcap: bool = False,
     big_endian: bool = False,
+    frame_id: str = "sensor",
 ) -> Path:
-    """A bag with one PointCloud2 per entry of ``clouds`` (1 s apart) and a String topic."""
+    """A bag with one PointCloud2 per entry of ``clouds`` (recorded 1 s apart; message ``k``
+    stamped ``100 + k`` s and 250,000,007 ns, in ``frame_id``) and a String topic."""
     from rosbags.typesys import Stores, get_typestore
 
     store_name = "ROS1_NOETIC" if ros1 else "ROS2_HUMBLE"
@@ -200,7 +211,9 @@ def write_bag(
             other = writer.add_connection("/chatter", "std_msgs/msg/String", typestore=store)
             writer.write(other, 10**9, store.serialize_ros1(text, "std_msgs/msg/String"))
             for k, xyz in enumerate(clouds):
-                msg = pointcloud2(store_name, xyz, grid, big_endian=big_endian)
+                msg = pointcloud2(
+                    store_name, xyz, grid, big_endian=big_endian, **_header(k, frame_id)
+                )
                 writer.write(conn, (k + 1) * 10**9, store.serialize_ros1(msg, pc2))
         return path
     from rosbags.rosbag2 import StoragePlugin, Writer
@@ -211,6 +224,6 @@ def write_bag(
         other = writer.add_connection("/chatter", "std_msgs/msg/String", typestore=store)
         writer.write(other, 10**9, store.serialize_cdr(text, "std_msgs/msg/String"))
         for k, xyz in enumerate(clouds):
-            msg = pointcloud2(store_name, xyz, grid, big_endian=big_endian)
+            msg = pointcloud2(store_name, xyz, grid, big_endian=big_endian, **_header(k, frame_id))
             writer.write(conn, (k + 1) * 10**9, store.serialize_cdr(msg, pc2))
     return path

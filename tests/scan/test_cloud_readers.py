@@ -204,6 +204,25 @@ def test_bag__read_as_rep103_unless_told(writers: ModuleType, tmp_path: Path, na
     _check(other, xyz, None, ATOL)
 
 
+@pytest.mark.parametrize("name", ["b.bag", "b2"])
+def test_bag__the_message_header_is_kept(writers: ModuleType, tmp_path: Path, name: str) -> None:
+    """The chosen message's ``header.frame_id`` and ``header.stamp`` (not its record time, 2 s),
+    also through a transform, which moves the points and not the header."""
+    from fuzzyterrain.scan.header import MessageHeader
+    from fuzzyterrain.scan.readers import read_bag
+
+    xyz = writers.sample_xyz()
+    path = writers.write_bag(tmp_path / name, [xyz, xyz], ros1=name == "b.bag", frame_id="/velo")
+    want = MessageHeader("/velo", 101 * 10**9 + 250_000_007)  # message 1, as written
+    assert read_bag(path, index=1).header == want
+    assert read_point_cloud(path, index=1).header == want
+    moved = read_point_cloud(
+        path, index=1, transform=np.diag([1.0, 1.0, 1.0, 1.0]), origin_m=[1, 0, 0]
+    )
+    assert moved.header == want and moved.pose is not None and moved.pose.transformed
+    assert read_point_cloud(writers.write_ply(tmp_path / "c.ply", xyz)).header is None
+
+
 def _message(writers: ModuleType, **overrides: object) -> SimpleNamespace:
     msg = writers.pointcloud2("ROS2_HUMBLE", writers.sample_xyz(), None)
     fields = {k: getattr(msg, k) for k in ("height", "width", "fields", "point_step")}

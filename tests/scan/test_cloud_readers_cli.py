@@ -101,6 +101,52 @@ def test_map__a_bag_is_rep103_unless_told(
     np.testing.assert_allclose(fmap.elevation(probe_x, probe_y), -1.0 + 0.05 * probe_y, atol=2e-3)
 
 
+def _gridmap_header(folder: Path) -> tuple[str, int, int]:
+    """``(header.frame_id, header.stamp in ns, record time in ns)`` of a written GridMap bag."""
+    from rosbags.rosbag2 import Reader
+
+    from fuzzyterrain.export.gridmap import GRID_MAP_MSGTYPE, gridmap_typestore
+
+    with Reader(folder) as reader:
+        ((_, record_ns, raw),) = list(reader.messages())
+    header = gridmap_typestore().deserialize_cdr(raw, GRID_MAP_MSGTYPE).header
+    return header.frame_id, header.stamp.sec * 10**9 + header.stamp.nanosec, record_ns
+
+
+def test_map__a_bag_maps_in_its_message_frame_and_stamp(
+    tmp_path: Path, writers: ModuleType
+) -> None:
+    """Was: every GridMap in frame ``map`` at stamp 0. Mapped with no options, a bag's map is its
+    message's frame turned to the paper's axes, and the GridMap (REP-103 axes) is that frame
+    exactly: it carries the message's frame_id and stamp. With a transform the frame is the
+    transform's, unnamed (``map``); ``--frame-id`` names it."""
+    pytest.importorskip("rosbags")
+    rng = np.random.default_rng(4)
+    x, y = rng.uniform(2.0, 12.0, 4000), rng.uniform(-5.0, 5.0, 4000)
+    xyz = np.column_stack([x, y, -1.0 + 0.05 * x])
+    bag = writers.write_bag(tmp_path / "b.bag", [xyz, xyz], ros1=True, frame_id="/lidar")
+    stamp_ns = 101 * 10**9 + 250_000_007  # message 1's header.stamp (recorded at 2 s)
+    shift = tmp_path / "tf.txt"
+    shift.write_text("1 0 0 0\n0 1 0 0\n0 0 1 0.5\n0 0 0 1\n")
+    for options, frame_id in [
+        ([], "lidar"),
+        (["--transform", str(shift)], "map"),
+        (["--frame-id", "odom"], "odom"),
+    ]:
+        out = tmp_path / f"out_{frame_id}"
+        args = ["map", str(bag), "--index", "1", "--format", "json,gridmap", *options]
+        assert main([*args, "--out", str(out), "--quiet"]) == 0
+        frame = json.loads((out / "map.json").read_text())["frame"]
+        assert frame["frame_id"] == frame_id
+        assert frame["stamp"] == {"sec": 101, "nanosec": 250_000_007}
+        assert _gridmap_header(out / "map_gridmap") == (frame_id, stamp_ns, stamp_ns)
+    out = tmp_path / "out_ply"  # not a bag: no stamp, frame map
+    ply = writers.write_ply(tmp_path / "c.ply", xyz)
+    assert main(["map", str(ply), "--format", "json,gridmap", "--out", str(out), "--quiet"]) == 0
+    assert json.loads((out / "map.json").read_text())["frame"]["stamp"] is None
+    assert _gridmap_header(out / "map_gridmap") == ("map", 0, 0)
+
+
 def test_load_scan_scene__a_bag_is_rep103_unless_told(tmp_path: Path, writers: ModuleType) -> None:
     """What ``reproduce`` reads: the same default as ``map``."""
     from fuzzyterrain.evaluation.scenes import load_scan_scene

@@ -213,7 +213,7 @@ def map_command(
     max_height_m: float | None = None,
     formats: Sequence[str] | None = None,
     grid_step_m: float | None = None,
-    frame_id: str = "map",
+    frame_id: str | None = None,
     plot: bool = True,
     force: bool = False,
     quiet: bool = False,
@@ -221,7 +221,8 @@ def map_command(
     """``fuzzyterrain map``: map ``scan`` (``None``: the demo scene) with ``config`` into the
     folder ``out``; returns the exit code. The reader options are those of
     :func:`fuzzyterrain.read` (``resolution_deg`` in degrees); ``formats`` default json, grid and
-    png (without ``plot``: no png).
+    png (without ``plot``: no png); ``frame_id`` default the map frame's
+    (:func:`~fuzzyterrain.mapping.frame.frame_of`: a bag message's frame, or ``"map"``).
 
     Raises
     ------
@@ -255,7 +256,8 @@ def map_command(
         msg = "--no-plot contradicts --format png; drop one of them."
         raise UsageError(msg)
     try:
-        check_frame_id(frame_id)
+        if frame_id is not None:
+            check_frame_id(frame_id)
     except ValueError as exc:
         raise UsageError(str(exc)) from None  # "frame_id must ...": the CLI says --frame-id
     options = {
@@ -294,7 +296,9 @@ def map_command(
         raise UsageError(str(exc)) from exc
     source = _load_source(scan, options, quiet=quiet)
     result = build_map(source, config)
-    fuzzy_map = result.map.with_frame(replace(result.map.frame, frame_id=frame_id))
+    fuzzy_map = result.map
+    if frame_id is not None:
+        fuzzy_map = fuzzy_map.with_frame(replace(fuzzy_map.frame, frame_id=frame_id))
     step_m = fuzzy_map.cell_m if grid_step_m is None else grid_step_m
     name = "--grid-step" if grid_step_m is not None else "the grid step (--cell; see --grid-step)"
     if gridded:

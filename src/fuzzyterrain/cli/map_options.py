@@ -120,8 +120,10 @@ def add_map_arguments(p: argparse.ArgumentParser) -> None:
     )
     o.add_argument(
         "--frame-id",
-        default="map",
-        help="ROS frame id of the map, recorded in map.json and the GridMap message (default map)",
+        default=None,
+        help="ROS frame id of the map, recorded in map.json and the GridMap message (default: "
+        "a bag message's header.frame_id when the map is in that frame, read in REP-103 with "
+        "no --transform nor --origin; else map)",
     )
     o.add_argument("--no-plot", action="store_true", help="do not write map.png")
     o.add_argument(

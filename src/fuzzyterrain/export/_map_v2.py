@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from fuzzyterrain.export._json_fields import describe, list_of, numbers
+from fuzzyterrain.export._json_fields import describe, integer, list_of, numbers
 from fuzzyterrain.fuzzy.partition import UnevenPartition
 from fuzzyterrain.fuzzy.sugeno import SugenoSurface
 from fuzzyterrain.mapping.elevation_map import FuzzyElevationMap
@@ -72,6 +72,20 @@ def _agrees(name: str, data: dict[str, Any], key: str, want: str) -> None:
         raise ValueError(msg + f"{describe(data[key])}.")
 
 
+def _stamp_ns(value: object) -> int | None:
+    """The ``frame``'s optional ``stamp`` (absent or null: not known; files written before stamps
+    were recorded have none) as nanoseconds."""
+    if value is None:
+        return None
+    s = _object("'frame'['stamp']", value, ("sec", "nanosec"))
+    sec = integer("'frame'['stamp']['sec']", s["sec"])
+    nanosec = integer("'frame'['stamp']['nanosec']", s["nanosec"])
+    if sec < 0 or not 0 <= nanosec < 10**9:
+        msg = f"'frame'['stamp'] must have sec >= 0 and nanosec in [0, 1e9), got {sec}, {nanosec}."
+        raise ValueError(msg)
+    return sec * 10**9 + nanosec
+
+
 def frame_from_json(data: dict[str, Any], part: UnevenPartition) -> MapFrame:
     """The :class:`MapFrame` of a version-2 document (its ``frame`` and ``universe_m``, each
     optional; absent: the default frame)."""
@@ -94,6 +108,7 @@ def frame_from_json(data: dict[str, Any], part: UnevenPartition) -> MapFrame:
         [numbers(f"'frame'['map_from_input'][{i}]", r, 4, "numbers") for i, r in enumerate(rows)]
     )
     origin = numbers("'frame'['scanner_origin_m']", f["scanner_origin_m"], 3, "numbers")
+    stamp_ns = _stamp_ns(f.get("stamp"))
     try:
         frame = MapFrame(
             convention=_text("'frame'['convention']", f["convention"]),  # type: ignore[arg-type]
@@ -102,6 +117,7 @@ def frame_from_json(data: dict[str, Any], part: UnevenPartition) -> MapFrame:
             scanner_origin_m=origin,
             map_from_input=matrix,
             universe=universe,
+            stamp_ns=stamp_ns,
         )
     except ValueError as exc:  # the frame's message does not name the key
         msg = f"'frame': {exc}"

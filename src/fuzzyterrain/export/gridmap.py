@@ -13,7 +13,10 @@ Frames
 grid_map uses REP-103 axes (x forward, y left, z up); our map frame has X right, Y forward, Z up
 (origin as the map's frame records it: the scanner, or the transform's target). The message is
 expressed in ``frame_id`` (default: the grid's ``frame.frame_id``) = the REP-103 frame with the
-same origin: grid_map ``x = Y``, ``y = -X``, ``z = Z`` (a rotation by +90° about Z).
+same origin: grid_map ``x = Y``, ``y = -X``, ``z = Z`` (a rotation by +90° about Z). A map of a
+bag message read in REP-103 without a transform is that message's frame (its ``frame.frame_id``
+is the message's, see :func:`~fuzzyterrain.mapping.frame.frame_of`). ``header.stamp`` is the
+frame's ``stamp_ns`` (the message's stamp), or 0 when it has none.
 
 Message (grid_map's conventions)
 --------------------------------
@@ -45,6 +48,7 @@ from numpy.typing import NDArray
 from fuzzyterrain._files import write_error
 from fuzzyterrain.export._common import atomic_dir, check_path, missing_library
 from fuzzyterrain.export.grid import MapGrid, check_grid
+from fuzzyterrain.scan.header import check_stamp_ns
 
 if TYPE_CHECKING:
     from rosbags.typesys.store import Typestore
@@ -90,7 +94,6 @@ uint16 inner_start_index
 """
 """``grid_map_msgs/msg/GridMap`` of grid_map's ROS 2 branch (comments left out)."""
 
-_MAX_STAMP_NS = (2**31) * 10**9  # builtin_interfaces/Time.sec is an int32
 _TOPIC_RE = re.compile(r"(/[A-Za-z_][A-Za-z0-9_]*)+")
 _BAG_FILE_SUFFIXES = (".bag", ".db3", ".mcap", ".yaml")
 _MAX_CELLS_PER_AXIS = 2**16 - 1  # start indices are uint16
@@ -145,12 +148,7 @@ def check_frame_id(frame_id: object) -> str:
 
 def _check_options(frame_id: object, stamp_ns: object, topic: object) -> None:
     check_frame_id(frame_id)
-    if isinstance(stamp_ns, bool) or not isinstance(stamp_ns, int | np.integer):
-        msg = f"stamp_ns must be an int (nanoseconds since the epoch), got {stamp_ns!r}."
-        raise TypeError(msg)
-    if not 0 <= int(stamp_ns) < _MAX_STAMP_NS:
-        msg = f"stamp_ns must be in [0, 2**31 · 1e9) ns, got {stamp_ns}."
-        raise ValueError(msg)
+    check_stamp_ns(stamp_ns)
     if not isinstance(topic, str) or not _TOPIC_RE.fullmatch(topic) or "__" in topic:
         msg = (
             "topic must be an absolute ROS 2 topic name like '/fuzzy_elevation_map' (tokens of "
@@ -215,7 +213,7 @@ def write_gridmap_bag(
     grid: MapGrid,
     *,
     frame_id: str | None = None,
-    stamp_ns: int = 0,
+    stamp_ns: int | None = None,
     topic: str = "/fuzzy_elevation_map",
 ) -> Path:
     """Write a ROS 2 bag with the sampled map as one ``grid_map_msgs/msg/GridMap`` message.
@@ -232,8 +230,9 @@ def write_gridmap_bag(
     frame_id : str, optional
         ``header.frame_id``: the REP-103 frame (x forward, y left, z up) at the map's origin;
         default ``grid.frame.frame_id``.
-    stamp_ns : int
-        ``header.stamp`` and the bag's record time, nanoseconds since the epoch.
+    stamp_ns : int, optional
+        ``header.stamp`` and the bag's record time, nanoseconds since the epoch; default
+        ``grid.frame.stamp_ns`` (a bag message's stamp), or 0 when the frame has none.
     topic : str
         Absolute topic name.
 
@@ -267,6 +266,8 @@ def write_gridmap_bag(
         raise ValueError(msg)
     check_grid(grid)
     frame_id = grid.frame.frame_id if frame_id is None else frame_id
+    if stamp_ns is None:
+        stamp_ns = 0 if grid.frame.stamp_ns is None else grid.frame.stamp_ns
     if max(grid.x_m.size, grid.y_m.size) > _MAX_CELLS_PER_AXIS:
         msg = f"grid_map holds at most {_MAX_CELLS_PER_AXIS} cells per axis; use a larger step."
         raise ValueError(msg)

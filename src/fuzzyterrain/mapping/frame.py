@@ -15,7 +15,9 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["AXES", "ORIGINS", "MapFrame", "frame_of", "moved_origin_m"]
+from fuzzyterrain.scan.header import check_stamp_ns, tf2_frame_name
+
+__all__ = ["AXES", "ORIGINS", "MapFrame", "frame_of", "moved_origin_m", "stamp_json"]
 
 AXES = "X right, Y forward, Z up"
 """The map frame's axes (the paper's), whatever the input's convention was."""
@@ -60,11 +62,14 @@ class MapFrame:
         ``p_map = M[:3, :3] @ p_input + M[:3, 3]`` (it includes the move to the scanner origin).
     universe : str, default "not recorded"
         How the universe (the partition's bounds) was chosen, in words.
+    stamp_ns : int, optional
+        When the input was measured, nanoseconds since the epoch (a bag message's
+        ``header.stamp``; the GridMap message's stamp); None: not known.
 
     Raises
     ------
     TypeError
-        If ``frame_id`` or ``universe`` is not a str.
+        If ``frame_id`` or ``universe`` is not a str, or ``stamp_ns`` not an int.
     ValueError
         For an unknown ``convention`` or ``origin``, an empty ``frame_id``, arrays of the wrong
         shape, non-finite values, a ``map_from_input`` that is not rigid or a scanner origin away
@@ -77,6 +82,7 @@ class MapFrame:
     scanner_origin_m: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
     map_from_input: NDArray[np.float64] = field(default_factory=lambda: np.eye(4))
     universe: str = "not recorded"
+    stamp_ns: int | None = None
 
     def __post_init__(self) -> None:
         if self.convention not in _CONVENTIONS:
@@ -106,6 +112,8 @@ class MapFrame:
             raise ValueError(msg)
         object.__setattr__(self, "scanner_origin_m", origin)
         object.__setattr__(self, "map_from_input", matrix)
+        if self.stamp_ns is not None:
+            object.__setattr__(self, "stamp_ns", check_stamp_ns(self.stamp_ns))
 
     @property
     def description(self) -> str:
@@ -141,6 +149,7 @@ class MapFrame:
             "scanner_origin_m": self.scanner_origin_m.tolist(),
             "scanner_origin_input_m": self.scanner_origin_input_m.tolist(),
             "map_from_input": self.map_from_input.tolist(),
+            "stamp": None if self.stamp_ns is None else stamp_json(self.stamp_ns),
         }
 
     def same_as(self, other: object) -> bool:
@@ -148,11 +157,18 @@ class MapFrame:
         if not isinstance(other, MapFrame):
             return False
         return (
-            (self.convention, self.frame_id, self.origin, self.universe)
-            == (other.convention, other.frame_id, other.origin, other.universe)
+            (self.convention, self.frame_id, self.origin, self.universe, self.stamp_ns)
+            == (other.convention, other.frame_id, other.origin, other.universe, other.stamp_ns)
             and np.array_equal(self.scanner_origin_m, other.scanner_origin_m)
             and np.array_equal(self.map_from_input, other.map_from_input)
         )
+
+
+def stamp_json(stamp_ns: int) -> dict[str, int]:
+    """``{"sec": …, "nanosec": …}`` of a stamp (``builtin_interfaces/Time``): JSON integers
+    every reader keeps exactly (nanoseconds since the epoch exceed 2**53)."""
+    sec, nanosec = divmod(check_stamp_ns(stamp_ns), 10**9)
+    return {"sec": sec, "nanosec": nanosec}
 
 
 def moved_origin_m(map_from_input: ArrayLike) -> NDArray[np.float64] | None:
@@ -194,18 +210,37 @@ def frame_of(source: Any, *, universe: str) -> MapFrame:
     Returns
     -------
     MapFrame
+        Its ``frame_id`` is ``"map"``, or the frame of the bag message the cloud came from when
+        the map is that frame turned to the paper's axes (REP-103 read without a transform, the
+        scanner at the frame's origin): a GridMap, which is written in REP-103 axes, is then in
+        that frame exactly. Its ``stamp_ns`` is the message's stamp.
     """
     pose = getattr(source, "pose", None)
+    header = getattr(source, "header", None)
+    stamp_ns = None if header is None else header.stamp_ns
     if pose is None:  # a range image, or a cloud given as an array
         origin = np.asarray(getattr(source, "origin_m", np.zeros(3)))
         at_scanner = bool(np.all(origin == 0.0))
         return MapFrame(
-            origin="scanner" if at_scanner else "input", scanner_origin_m=origin, universe=universe
+            origin="scanner" if at_scanner else "input",
+            scanner_origin_m=origin,
+            universe=universe,
+            stamp_ns=stamp_ns,
         )
+    named = None
+    if (
+        header is not None
+        and pose.convention == "rep103"
+        and not pose.transformed
+        and np.array_equal(pose.map_from_input[:3, 3], np.zeros(3))
+    ):
+        named = tf2_frame_name(header.frame_id)
     return MapFrame(
         convention=pose.convention,
+        frame_id="map" if named is None else named,
         origin="transform" if pose.transformed else "scanner",
         scanner_origin_m=source.origin_m,
         map_from_input=pose.map_from_input,
         universe=universe,
+        stamp_ns=stamp_ns,
     )

@@ -23,6 +23,7 @@ from fuzzyterrain._checks import real
 from fuzzyterrain._constraints import Real, TupleOf
 from fuzzyterrain._limits import MAX_COORDINATE_M
 from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.scan.header import MessageHeader
 from fuzzyterrain.scan.pose import validate_transform
 
 __all__ = ["MAX_COORDINATE_M", "RESOLUTION_RAD", "CloudPose", "PointCloud", "checked_cloud"]
@@ -123,6 +124,8 @@ class PointCloud:
         Where the cloud came from, used in messages.
     pose : CloudPose or None
         How the reader moved the points from the file's coordinates (None: not recorded).
+    header : MessageHeader or None
+        The ROS message's frame and stamp (a cloud read from a bag; None otherwise).
 
     Raises
     ------
@@ -138,6 +141,7 @@ class PointCloud:
     resolution_rad: tuple[float, float] | None = None
     source: str = "<array>"
     pose: CloudPose | None = None
+    header: MessageHeader | None = None
 
     def __post_init__(self) -> None:
         src = str(self.source)
@@ -176,6 +180,9 @@ class PointCloud:
         object.__setattr__(self, "source", src)
         if self.pose is not None and not isinstance(self.pose, CloudPose):
             msg = f"{src}: pose must be a CloudPose or None, got {type(self.pose).__name__}."
+            raise TypeError(msg)
+        if self.header is not None and not isinstance(self.header, MessageHeader):
+            msg = f"{src}: header must be a MessageHeader or None, got {self.header!r}."
             raise TypeError(msg)
 
     @property

@@ -18,6 +18,7 @@ from fuzzyterrain._limits import MAX_COORDINATE_M
 from fuzzyterrain._text import counted
 from fuzzyterrain.errors import MissingDependencyError, ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.scan.header import MessageHeader
 
 logger = logging.getLogger(__name__)
 
@@ -133,6 +134,7 @@ def make_cloud(
     grid_shape: tuple[int, int] | None = None,
     origin_m: ArrayLike = (0.0, 0.0, 0.0),
     rotation_axis: ArrayLike = (0.0, 0.0, 1.0),
+    header: MessageHeader | None = None,
 ) -> PointCloud:
     """Build the input-frame :class:`PointCloud` of a reader (rotation axis z by default); logs
     how many rows of an unorganized cloud it drops as not finite or beyond ``MAX_COORDINATE_M``
@@ -158,4 +160,5 @@ def make_cloud(
         origin_m=np.asarray(origin_m),
         rotation_axis=np.asarray(rotation_axis),
         source=source,
+        header=header,
     )

@@ -18,6 +18,7 @@ from fuzzyterrain._files import checked_path, existing_input
 from fuzzyterrain._text import counted
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
+from fuzzyterrain.scan.header import MessageHeader
 from fuzzyterrain.scan.readers._common import decoding, make_cloud, require
 from fuzzyterrain.scan.readers.pointcloud2 import pointcloud2_xyz
 
@@ -78,8 +79,9 @@ def read_bag(
     -------
     PointCloud
         In the message's frame (``header.frame_id``), sensor at the origin, rotation axis z;
-        organized ``(height, width)`` when ``height > 1``; no pose: it is not in the map frame
-        (to map a bag read it with :func:`~fuzzyterrain.scan.readers.read_point_cloud` or
+        organized ``(height, width)`` when ``height > 1``; the message's ``header`` (frame and
+        stamp, :class:`~fuzzyterrain.scan.header.MessageHeader`); no pose: it is not in the map
+        frame (to map a bag read it with :func:`~fuzzyterrain.scan.readers.read_point_cloud` or
         :func:`fuzzyterrain.read`, which turn REP-103 to the map's axes by default).
 
     Raises
@@ -155,7 +157,27 @@ def read_bag(
         message = reader.deserialize(raw, conn.msgtype)
         label = f"{src}[{topic} @ {stamp_ns * 1e-9:.3f} s]"
         xyz, grid = pointcloud2_xyz(message, source=label)
-        frame = getattr(getattr(message, "header", None), "frame_id", "?")
-    cloud = make_cloud(xyz, source=label, grid_shape=grid)
-    logger.info("%s: PointCloud2 in frame %r, %d points, %s.", label, frame, len(xyz), cloud.layout)
+        header = _header(message, label)
+    cloud = make_cloud(xyz, source=label, grid_shape=grid, header=header)
+    logger.info(
+        "%s: PointCloud2 in frame %r, %d points, %s.",
+        label,
+        header.frame_id,
+        len(xyz),
+        cloud.layout,
+    )
     return cloud
+
+
+def _header(message: object, label: str) -> MessageHeader:
+    """The ``std_msgs/Header`` of a deserialized PointCloud2 (ROS 1 stamps read as ROS 2's)."""
+    header = getattr(message, "header", None)
+    stamp = getattr(header, "stamp", None)
+    try:
+        return MessageHeader(
+            frame_id=header.frame_id,  # type: ignore[union-attr]
+            stamp_ns=int(stamp.sec) * 10**9 + int(stamp.nanosec),  # type: ignore[union-attr]
+        )
+    except (AttributeError, TypeError, ValueError) as exc:
+        msg = f"{label}: the message's header is malformed ({exc})."
+        raise ScanFormatError(msg) from None
