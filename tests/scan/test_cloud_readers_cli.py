@@ -79,7 +79,7 @@ def test_map__a_bag_is_rep103_unless_told(
     bag = writers.write_bag(tmp_path / "fwd.bag", [xyz], ros1=True)
     said = {  # the map's axes are the paper's either way: the text says how the input was turned
         "rep103": "; frame rep103 (input x forward, y left; the map's X right = -y, Y forward = x)"
-        ", origin at the scanner\n",
+        ", origin at the scanner, ROS frame_id 'sensor'\n",  # the message's frame: the map is in it
         "paper": "; frame paper, origin at the scanner\n",
     }
     for options, convention, universe in [
