@@ -68,6 +68,26 @@ def test_write_gridmap_bag__bag_metadata(tmp_path: Path) -> None:
     assert qos.durability == QosDurability.TRANSIENT_LOCAL and qos.depth == 1
 
 
+def test_write_gridmap_bag__stamp_and_frame_id_default_to_the_frames(tmp_path: Path) -> None:
+    """The map frame's name and stamp (a bag message's) by default; given values win, 0 too
+    (catches ``stamp_ns or frame.stamp_ns``)."""
+    import dataclasses
+
+    from fuzzyterrain.mapping.frame import MapFrame
+
+    frame = MapFrame(convention="rep103", frame_id="os_sensor", stamp_ns=7 * 10**9 + 5)
+    grid = dataclasses.replace(crafted_grid(), frame=frame)
+    for name, options, want in [
+        ("default", {}, ("os_sensor", 7, 5, 7 * 10**9 + 5)),
+        ("given", {"frame_id": "odom", "stamp_ns": 0}, ("odom", 0, 0, 0)),
+    ]:
+        _, msg, record_ns = read_single_message(write_gridmap_bag(tmp_path / name, grid, **options))
+        header = msg.header
+        assert (header.frame_id, header.stamp.sec, header.stamp.nanosec, record_ns) == want
+    _, msg, record_ns = read_single_message(write_gridmap_bag(tmp_path / "none", crafted_grid()))
+    assert (msg.header.frame_id, msg.header.stamp.sec, record_ns) == ("map", 0, 0)
+
+
 def test_write_gridmap_bag__info_header_and_layout(tmp_path: Path) -> None:
     grid = crafted_grid()
     path = write_gridmap_bag(

@@ -179,9 +179,10 @@ def pointcloud2(
     )
 
 
-def _header(k: int, frame_id: str) -> dict[str, Any]:
+def _header(k: int, frame_id: str, stamps_ns: list[int] | None) -> dict[str, Any]:
     """The header fields of message ``k`` of :func:`write_bag`."""
-    return {"frame_id": frame_id, "stamp_ns": (100 + k) * 10**9 + 250_000_007}
+    stamp_ns = (100 + k) * 10**9 + 250_000_007 if stamps_ns is None else stamps_ns[k]
+    return {"frame_id": frame_id, "stamp_ns": stamp_ns}
 
 
 def write_bag(
@@ -194,9 +195,11 @@ def write_bag(
     mcap: bool = False,
     big_endian: bool = False,
     frame_id: str = "sensor",
+    stamps_ns: list[int] | None = None,
 ) -> Path:
     """A bag with one PointCloud2 per entry of ``clouds`` (recorded 1 s apart; message ``k``
-    stamped ``100 + k`` s and 250,000,007 ns, in ``frame_id``) and a String topic."""
+    stamped ``100 + k`` s and 250,000,007 ns, or ``stamps_ns[k]``, in ``frame_id``) and a String
+    topic."""
     from rosbags.typesys import Stores, get_typestore
 
     store_name = "ROS1_NOETIC" if ros1 else "ROS2_HUMBLE"
@@ -212,7 +215,7 @@ def write_bag(
             writer.write(other, 10**9, store.serialize_ros1(text, "std_msgs/msg/String"))
             for k, xyz in enumerate(clouds):
                 msg = pointcloud2(
-                    store_name, xyz, grid, big_endian=big_endian, **_header(k, frame_id)
+                    store_name, xyz, grid, big_endian=big_endian, **_header(k, frame_id, stamps_ns)
                 )
                 writer.write(conn, (k + 1) * 10**9, store.serialize_ros1(msg, pc2))
         return path
@@ -224,6 +227,8 @@ def write_bag(
         other = writer.add_connection("/chatter", "std_msgs/msg/String", typestore=store)
         writer.write(other, 10**9, store.serialize_cdr(text, "std_msgs/msg/String"))
         for k, xyz in enumerate(clouds):
-            msg = pointcloud2(store_name, xyz, grid, big_endian=big_endian, **_header(k, frame_id))
+            msg = pointcloud2(
+                store_name, xyz, grid, big_endian=big_endian, **_header(k, frame_id, stamps_ns)
+            )
             writer.write(conn, (k + 1) * 10**9, store.serialize_cdr(msg, pc2))
     return path

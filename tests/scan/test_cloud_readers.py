@@ -223,6 +223,22 @@ def test_bag__the_message_header_is_kept(writers: ModuleType, tmp_path: Path, na
     assert read_point_cloud(writers.write_ply(tmp_path / "c.ply", xyz)).header is None
 
 
+def test_bag__a_stamp_a_ros2_time_cannot_hold_is_not_kept(
+    writers: ModuleType, tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    """Was (in review): a negative stamp (legal: ``Time.sec`` is an int32) refused the whole
+    message as malformed. The points are read; the stamp is left out and logged."""
+    from fuzzyterrain.scan.readers import read_bag
+
+    xyz = writers.sample_xyz()
+    path = writers.write_bag(tmp_path / "b2", [xyz], ros1=False, stamps_ns=[-5 * 10**9 + 7])
+    with caplog.at_level("INFO", logger="fuzzyterrain"):
+        cloud = read_bag(path)
+    assert cloud.header is not None and cloud.header.stamp_ns is None
+    assert cloud.header.frame_id == "sensor" and cloud.n_points == xyz.shape[0]
+    assert "header.stamp -4999999993 ns is outside [0, 2**31 s): not recorded." in caplog.text
+
+
 def _message(writers: ModuleType, **overrides: object) -> SimpleNamespace:
     msg = writers.pointcloud2("ROS2_HUMBLE", writers.sample_xyz(), None)
     fields = {k: getattr(msg, k) for k in ("height", "width", "fields", "point_step")}

@@ -136,9 +136,10 @@ def test_map__a_bag_maps_in_its_message_frame_and_stamp(
         out = tmp_path / f"out_{frame_id}"
         args = ["map", str(bag), "--index", "1", "--format", "json,gridmap", *options]
         assert main([*args, "--out", str(out), "--quiet"]) == 0
-        frame = json.loads((out / "map.json").read_text())["frame"]
-        assert frame["frame_id"] == frame_id
-        assert frame["stamp"] == {"sec": 101, "nanosec": 250_000_007}
+        for name in ("map.json", "summary.json"):  # was (in review): summary.json kept "lidar"
+            frame = json.loads((out / name).read_text())["frame"]
+            assert frame["frame_id"] == frame_id
+            assert frame["stamp"] == {"sec": 101, "nanosec": 250_000_007}
         assert _gridmap_header(out / "map_gridmap") == (frame_id, stamp_ns, stamp_ns)
     out = tmp_path / "out_ply"  # not a bag: no stamp, frame map
     ply = writers.write_ply(tmp_path / "c.ply", xyz)

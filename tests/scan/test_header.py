@@ -13,6 +13,7 @@ def test_message_header__keeps_its_values_and_checks_them() -> None:
     h = MessageHeader("os_sensor", np.int64(1_700_000_000_123_456_789))
     assert h.frame_id == "os_sensor" and h.stamp_ns == 1_700_000_000_123_456_789
     assert type(h.stamp_ns) is int
+    assert MessageHeader("", None).stamp_ns is None  # a stamp a ROS 2 Time cannot hold
     with pytest.raises(TypeError, match="frame_id must be a str, got NoneType"):
         MessageHeader(None, 0)  # type: ignore[arg-type]
     with pytest.raises(TypeError, match=r"stamp_ns must be an int \(nanoseconds since the epoch\)"):

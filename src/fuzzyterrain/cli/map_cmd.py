@@ -232,9 +232,11 @@ def map_command(
         raise UsageError(str(exc)) from exc
     source = _load_source(scan, options, quiet=quiet)
     result = build_map(source, config)
+    if frame_id is not None:  # summary.json and every output then record the name given
+        result = replace(
+            result, map=result.map.with_frame(replace(result.map.frame, frame_id=frame_id))
+        )
     fuzzy_map = result.map
-    if frame_id is not None:
-        fuzzy_map = fuzzy_map.with_frame(replace(fuzzy_map.frame, frame_id=frame_id))
     step_m = fuzzy_map.cell_m if grid_step_m is None else grid_step_m
     name = "--grid-step" if grid_step_m is not None else "the grid step (--cell; see --grid-step)"
     if gridded:

@@ -122,8 +122,8 @@ def add_map_arguments(p: argparse.ArgumentParser) -> None:
         "--frame-id",
         default=None,
         help="ROS frame id of the map, recorded in map.json and the GridMap message (default: "
-        "a bag message's header.frame_id when the map is in that frame, read in REP-103 with "
-        "no --transform nor --origin; else map)",
+        "a bag message's header.frame_id when the map is in that frame: read in REP-103, no "
+        "--transform, the scanner at the frame's origin; else map)",
     )
     o.add_argument("--no-plot", action="store_true", help="do not write map.png")
     o.add_argument(

@@ -80,8 +80,11 @@ def _stamp_ns(value: object) -> int | None:
     s = _object("'frame'['stamp']", value, ("sec", "nanosec"))
     sec = integer("'frame'['stamp']['sec']", s["sec"])
     nanosec = integer("'frame'['stamp']['nanosec']", s["nanosec"])
-    if sec < 0 or not 0 <= nanosec < 10**9:
-        msg = f"'frame'['stamp'] must have sec >= 0 and nanosec in [0, 1e9), got {sec}, {nanosec}."
+    if not (0 <= sec < 2**31 and 0 <= nanosec < 10**9):
+        msg = (
+            f"'frame'['stamp'] must have sec in [0, 2**31) and nanosec in [0, 1e9), got {sec}, "
+            f"{nanosec}."
+        )
         raise ValueError(msg)
     return sec * 10**9 + nanosec
 

@@ -48,7 +48,7 @@ from numpy.typing import NDArray
 from fuzzyterrain._files import write_error
 from fuzzyterrain.export._common import atomic_dir, check_path, missing_library
 from fuzzyterrain.export.grid import MapGrid, check_grid
-from fuzzyterrain.scan.header import check_stamp_ns
+from fuzzyterrain.scan.header import check_stamp_ns, is_tf2_frame_name
 
 if TYPE_CHECKING:
     from rosbags.typesys.store import Typestore
@@ -140,7 +140,7 @@ def check_frame_id(frame_id: object) -> str:
     if not isinstance(frame_id, str) or not frame_id:
         msg = f"frame_id must be a non-empty frame name (a str), got {frame_id!r}."
         raise ValueError(msg)
-    if frame_id.startswith("/") or any(ch.isspace() for ch in frame_id):
+    if not is_tf2_frame_name(frame_id):
         msg = f"frame_id must not start with '/' nor contain whitespace (tf2), got {frame_id!r}."
         raise ValueError(msg)
     return frame_id

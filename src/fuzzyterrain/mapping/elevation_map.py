@@ -208,8 +208,12 @@ class FuzzyElevationMap:
         return np.asarray(np.clip(self.reliability_surface(x, y), 0.0, 1.0))  # 0-d stays an array
 
     def elevation_std(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:
-        """The posterior standard deviation of ``H`` at ``(x, y)``, metres: the layer
-        ``"elevation_std_m"`` (broadcast shape; NaN outside the universe).
+        """The standard deviation of the ground about ``H`` at ``(x, y)``, metres: the layer
+        ``"elevation_std_m"`` (broadcast shape; NaN outside the universe). It is the error of
+        predicting a ground return, ``σ(x, y) · sqrt(1 + q(x, y))``: the local residual scale
+        with the posterior variance of ``H`` (``q``, at unit noise) on top
+        (:func:`~fuzzyterrain.mapping.ground_layers.with_ground_layers`); compare it with the
+        ground's errors, not with ``H``'s alone.
 
         Raises
         ------

@@ -125,7 +125,9 @@ class PointCloud:
     pose : CloudPose or None
         How the reader moved the points from the file's coordinates (None: not recorded).
     header : MessageHeader or None
-        The ROS message's frame and stamp (a cloud read from a bag; None otherwise).
+        The header of the ROS message the cloud was read from (a bag; None otherwise), as it was:
+        its ``frame_id`` names the frame of the message's points, which a transform moves out of
+        (``pose`` says how).
 
     Raises
     ------

@@ -18,7 +18,7 @@ from fuzzyterrain._files import checked_path, existing_input
 from fuzzyterrain._text import counted
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
-from fuzzyterrain.scan.header import MessageHeader
+from fuzzyterrain.scan.header import MAX_STAMP_NS, MessageHeader
 from fuzzyterrain.scan.readers._common import decoding, make_cloud, require
 from fuzzyterrain.scan.readers.pointcloud2 import pointcloud2_xyz
 
@@ -170,14 +170,16 @@ def read_bag(
 
 
 def _header(message: object, label: str) -> MessageHeader:
-    """The ``std_msgs/Header`` of a deserialized PointCloud2 (ROS 1 stamps read as ROS 2's)."""
+    """The ``std_msgs/Header`` of a deserialized PointCloud2 (ROS 1 stamps read as ROS 2's); a
+    stamp outside ``[0, MAX_STAMP_NS)`` is not kept (logged): it is metadata, not the data."""
     header = getattr(message, "header", None)
     stamp = getattr(header, "stamp", None)
     try:
-        return MessageHeader(
-            frame_id=header.frame_id,  # type: ignore[union-attr]
-            stamp_ns=int(stamp.sec) * 10**9 + int(stamp.nanosec),  # type: ignore[union-attr]
-        )
+        ns = int(stamp.sec) * 10**9 + int(stamp.nanosec)  # type: ignore[union-attr]
+        kept = 0 <= ns < MAX_STAMP_NS
+        if not kept:
+            logger.info("%s: header.stamp %d ns is outside [0, 2**31 s): not recorded.", label, ns)
+        return MessageHeader(header.frame_id, ns if kept else None)  # type: ignore[union-attr]
     except (AttributeError, TypeError, ValueError) as exc:
         msg = f"{label}: the message's header is malformed ({exc})."
         raise ScanFormatError(msg) from None
