@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import re
+import warnings
 from collections.abc import Callable
 
 import numpy as np
@@ -330,6 +331,25 @@ def test_build_map__warns_when_training_points_are_fewer_than_rules(fan_scan: Ra
         "<array>: 13 training points cannot determine 28 rules (those without data take the mean "
         "elevation); use fewer rules (smaller k) or a larger p."
     )
+
+
+def test_build_map__a_small_cloud_without_scanner_keeps_all_its_returns() -> None:
+    """An extent universe of 5 returns far from any scanner: all 5 train (was 1, its extreme x
+    and y cut by interpolated 0.5 %/99.5 % quantiles, then "at least 4 training points are
+    needed: use universe='extent'", the universe it had), and the remedy offers no p, which
+    such a cloud does not use."""
+    rng = np.random.default_rng(1)
+    xyz = np.c_[rng.uniform(0.0, 10.0, (5, 2)) + 1e5, rng.normal(0.0, 0.01, 5)]
+    with warnings.catch_warnings(record=True) as record:
+        warnings.simplefilter("always")
+        result = build_map(PointCloud(xyz, origin_m=[0.0, 0.0, 0.0]), MapConfig())
+    assert result.map.training_points == 5
+    assert result.summary()["universe"].startswith("extent")
+    x0, x1, y0, y1 = result.map.partition.bounds_m
+    assert (x0, y0) == (xyz[:, 0].min(), xyz[:, 1].min())  # the extreme returns are the bounds
+    assert x1 >= xyz[:, 0].max() and y1 >= xyz[:, 1].max()
+    rules = [str(w.message) for w in record if "cannot determine" in str(w.message)]
+    assert len(rules) == 1 and rules[0].endswith("use fewer rules (smaller k).")
 
 
 def test_build_map__wild_consequents_are_a_fit_warning(fan_scan: RangeScan) -> None:

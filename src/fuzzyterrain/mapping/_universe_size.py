@@ -36,8 +36,16 @@ def nice_value(value: float, *, up: bool) -> float:
 def extent_peaks(
     pts: NDArray[np.float64], k: int
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Uniform peaks over the 0.5 %–99.5 % quantile box: ``2k`` intervals along its longer side."""
-    q = np.quantile(pts[:, :2], EXTENT_QUANTILES, axis=0)  # (2, 2): rows lo, hi
+    """Uniform peaks over the 0.5 %–99.5 % quantile box: ``2k`` intervals along its longer side.
+
+    A cloud of fewer than 200 returns, where 0.5 % is less than one return, spans its extent
+    instead (was: a cloud of 5 returns kept 1, its extreme x and y cut by the interpolated
+    quantiles).
+    """
+    if pts.shape[0] * EXTENT_QUANTILES[0] < 1.0:
+        q = np.stack([pts[:, :2].min(axis=0), pts[:, :2].max(axis=0)])
+    else:
+        q = np.quantile(pts[:, :2], EXTENT_QUANTILES, axis=0)  # (2, 2): rows lo, hi
     span = np.maximum(q[1] - q[0], U_MAX_LIMITS_M[0])  # at least 1 m per side
     q[1] = q[0] + span
     long_axis = int(np.argmax(span))

@@ -157,9 +157,10 @@ def training_problems(
             "wrong angular resolution do this): check the input, or use all points (p=None)."
         )
     if n < partition.n_rules:
+        more = "" if p is None else " or a larger p"  # p None: all points are trained on already
         problems.append(
             f"{name}: {n} training points cannot determine {partition.n_rules} rules (those "
-            "without data take the mean elevation); use fewer rules (smaller k) or a larger p."
+            f"without data take the mean elevation); use fewer rules (smaller k){more}."
         )
     return problems
 
