@@ -277,7 +277,9 @@ def test_help__point_cloud_defaults_and_ranges_are_stated() -> None:
         "(default: none; the map keeps the input's axes, turned by --frame"
         in actions["--transform"]
     )
-    assert actions["--frame-id"].endswith("with no --transform nor --origin; else map)")
+    assert actions["--frame-id"].endswith(
+        "no --transform, the scanner at the frame's origin; else map)"
+    )
     assert actions["--v-min"].startswith("reliability threshold in [0, 1]")
 
 

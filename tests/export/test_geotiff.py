@@ -223,3 +223,30 @@ def test_write_geotiff__rio_info_reads_it(tmp_path: Path) -> None:
     info = json.loads(result.output)
     assert info["count"] == 3 and info["res"] == [0.5, 0.5] and info["crs"] is None
     assert info["descriptions"] == list(BAND_NAMES)
+
+
+def test_write_geotiff__a_projected_crs_in_metres_of_the_frame_is_written(tmp_path: Path) -> None:
+    """A map in a georeferenced file's coordinates carries the file's CRS (its frame's ``crs``);
+    one that would misplace it (geographic, feet, unreadable) is refused with a warning.
+    Catches a CRS written unchecked (lone-star.laz's GeoKeys say EPSG:4326 for UTM metres)."""
+    import dataclasses
+
+    from fuzzyterrain.errors import InputWarning
+    from fuzzyterrain.mapping.frame import MapFrame
+
+    utm = rasterio.crs.CRS.from_epsg(32614)
+    for name, declared in (("wkt", utm.to_wkt()), ("epsg", "EPSG:32614")):
+        grid = dataclasses.replace(crafted_grid(), frame=MapFrame(crs=declared))
+        with rasterio.open(write_geotiff(tmp_path / f"{name}.tif", grid)) as ds:
+            assert ds.crs == utm
+            assert tuple(ds.bounds) == (-1.25, -0.25, 1.25, 1.75)  # the same transform
+    for declared, why in [
+        ("EPSG:4326", r"but it is geographic, while the map's coordinates are metres"),
+        ("EPSG:2992", r"but its unit is not the metre, while"),  # Oregon Lambert, in feet
+        ("not a crs", r"but it cannot be read \("),
+    ]:
+        grid = dataclasses.replace(crafted_grid(), frame=MapFrame(crs=declared))
+        with pytest.warns(InputWarning, match=rf"the input declares the CRS '{declared}', {why}"):
+            path = write_geotiff(tmp_path / "refused.tif", grid)
+        with rasterio.open(path) as ds:
+            assert ds.crs is None

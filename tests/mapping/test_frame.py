@@ -129,6 +129,35 @@ def test_frame_of__names_the_map_after_the_message_frame_it_is_in(
     assert frame_of(PointCloud(xyz), universe="front").stamp_ns is None
 
 
+_RAISED = np.array([[1.0, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.5], [0, 0, 0, 1]])
+
+
+@pytest.mark.parametrize(
+    ("options", "kept"),
+    [
+        ({"frame": "paper"}, True),  # the map is in the file's coordinates
+        ({"frame": "rep103"}, False),  # turned
+        ({"frame": "paper", "origin_m": [1.0, 0.0, 0.0]}, False),  # moved
+        ({"frame": "paper", "transform": np.eye(4)}, True),  # an identity moves nothing
+        ({"frame": "paper", "transform": _RAISED}, False),  # the robot frame's
+    ],
+)
+def test_frame_of__keeps_the_files_crs_only_in_its_coordinates(
+    tmp_path: Path, options: dict[str, object], kept: bool
+) -> None:
+    """Catches a CRS carried into a turned or moved frame (a GeoTIFF then misplaced on the
+    Earth)."""
+    xyz = np.array([[5e5, 4e6, 1.0], [5e5 + 5, 4e6, 1.0], [5e5, 4e6 + 5, 1.0]])
+    raw = PointCloud(xyz, crs="EPSG:32614")
+    with pytest.warns(InputWarning):  # far from the scanner origin (0, 0, 0)
+        cloud = _as_read(tmp_path, raw, **options)
+    assert frame_of(cloud, universe="extent").crs == ("EPSG:32614" if kept else None)
+    with pytest.raises(ValueError, match="crs applies to a map in the input's coordinates"):
+        MapFrame(crs="EPSG:32614", map_from_input=np.diag([-1.0, -1.0, 1.0, 1.0]))
+    with pytest.raises(TypeError, match="crs must be a str or None, got int"):
+        MapFrame(crs=32614)  # type: ignore[arg-type]
+
+
 def _as_read(tmp_path: Path, cloud: PointCloud, **options: object) -> PointCloud:
     """``cloud`` as :func:`read_point_cloud` returns a file holding it (with ``options``)."""
     from unittest import mock

@@ -121,6 +121,7 @@ def frame_from_json(data: dict[str, Any], part: UnevenPartition) -> MapFrame:
             map_from_input=matrix,
             universe=universe,
             stamp_ns=stamp_ns,
+            crs=None if f.get("crs") is None else _text("'frame'['crs']", f["crs"]),
         )
     except ValueError as exc:  # the frame's message does not name the key
         msg = f"'frame': {exc}"

@@ -10,7 +10,12 @@ Layout (format ``fuzzyterrain.geotiff``, version 1)
   bottom to top) the map's +Y (forward), so row 0 is the largest ``y``. Pixel centres are the grid
   nodes: pixel ``(row, col)`` holds node ``(ix, iy) = (col, n_y - 1 - row)``; the affine transform
   is ``(step, 0, x_0 - step/2, 0, -step, y_last + step/2)``; the georeferencing is pixel-is-area.
-- CRS: none. The raster lives in the map frame (metres; Z up; origin as ``frame`` in the
+- CRS: the map frame's ``crs`` when it is a projected CRS in metres: the one a georeferenced
+  input file declares (a LAS/LAZ WKT or GeoKeys), kept when the map is in the file's
+  coordinates (:func:`~fuzzyterrain.mapping.frame.frame_of`). A declared CRS that is not that
+  (geographic, in feet, unreadable) gives an :class:`~fuzzyterrain.errors.InputWarning` and
+  none: such a raster would sit in the wrong place on the Earth.
+  Otherwise none. The raster lives in the map frame (metres; Z up; origin as ``frame`` in the
   ``FUZZYTERRAIN_RASTER`` tag says), which is not on the Earth. A local engineering CRS
   (``LOCAL_CS``) was tried and dropped: rasterio 1.4's
   ``rio info`` fails on it (it computes lon/lat bounds). Without a CRS GDAL tools still read the
@@ -27,12 +32,14 @@ from __future__ import annotations
 
 import json
 import os
+import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain.errors import InputWarning
 from fuzzyterrain.export._common import atomic_file, check_path, missing_library
 from fuzzyterrain.export.grid import MapGrid, check_grid
 from fuzzyterrain.export.map_json import map_to_dict
@@ -54,6 +61,34 @@ BAND_NAMES = ("elevation", "reliability", "masked_elevation")
 """The first three bands; the extra layers follow under their own names."""
 _SUFFIXES = (".tif", ".tiff")
 _MAP_BOUNDS_TOL_M = 1e-9
+
+
+def _crs(grid: MapGrid) -> Any:
+    """The rasterio CRS of the grid's frame if it is a projected CRS in metres, else None (with
+    a warning when the frame declares another)."""
+    from rasterio.crs import CRS  # rasterio is imported by the caller
+    from rasterio.errors import CRSError
+
+    declared = grid.frame.crs
+    if declared is None:
+        return None
+    name = declared if len(declared) <= 40 else declared[:37] + "..."
+    try:
+        crs = CRS.from_user_input(declared)
+    except CRSError as exc:
+        why = f"it cannot be read ({exc})"
+    else:
+        if crs.is_projected and crs.linear_units_factor[1] == 1.0:
+            return crs
+        why = "it is geographic" if crs.is_geographic else "its unit is not the metre"
+        if crs.to_string() not in ("", declared):  # e.g. the EPSG code of a WKT
+            why += f" ({crs.to_string()})"
+    msg = (
+        f"the input declares the CRS {name!r}, but {why}, while the map's coordinates are "
+        "metres: the GeoTIFF has no CRS."
+    )
+    warnings.warn(msg, InputWarning, stacklevel=3)
+    return None
 
 
 def geotiff_available() -> bool:
@@ -180,7 +215,7 @@ def write_geotiff(
         "height": bands.shape[1],
         "count": bands.shape[0],
         "dtype": "float32",
-        "crs": None,
+        "crs": _crs(grid),
         "transform": transform,
         "nodata": float("nan"),
         "compress": "deflate",

@@ -11,7 +11,8 @@ Schema (version 2; the keys of version 1 keep their place and meaning, except ``
                "scanner_origin_m": [x, y, z],       # the scanner in the map frame
                "scanner_origin_input_m": [x, y, z], # the scanner in the input's coordinates
                "map_from_input": [[4 floats] × 4],  # input coordinates -> map, rigid
-               "stamp": {"sec": int, "nanosec": int} or null},  # a bag message's header.stamp
+               "stamp": {"sec": int, "nanosec": int} or null,  # a bag message's header.stamp
+               "crs": str},    # only with one: the file's CRS, the map in its coordinates
      "universe_m": {"x": [low, high], "y": [low, high], "chosen": str},
      "u_max_m": float, "x_peaks_m": [n_x floats], "y_peaks_m": [n_y floats],
      "elevation_consequents_m": [[n_y floats] × n_x],   # row i = x-MF i, column j = y-MF j
@@ -40,7 +41,7 @@ be absent but, if present, must be its string. Version 2: ``frame``, ``universe_
 ``layers`` may be absent (the default frame, no extra layer); ``reliability_x_peaks_m`` and
 ``reliability_y_peaks_m`` (both or neither; version 2 only) give ``V`` its own peaks, which must
 span the universe of the peaks of ``H``; if present, every key listed above
-is required except ``frame``'s ``stamp`` (absent or null: not known) and the informative
+is required except ``frame``'s ``stamp`` and ``crs`` (absent or null: none) and the informative
 ``frame`` keys ``description``, ``axes`` and ``scanner_origin_input_m``, which must agree with
 the others (the last within ``SCANNER_ORIGIN_TOL_M``), and ``universe_m``'s bounds must agree
 with the peaks. Other keys are ignored; duplicate keys are refused. Every problem raises

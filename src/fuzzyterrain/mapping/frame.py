@@ -65,11 +65,15 @@ class MapFrame:
     stamp_ns : int, optional
         When the input was measured, nanoseconds since the epoch (a bag message's
         ``header.stamp``; the GridMap message's stamp); None: not known.
+    crs : str, optional
+        The coordinate reference system of the map's coordinates: the one the input file
+        declares (a LAS/LAZ WKT or ``"EPSG:<code>"``, unchecked) when the map is in the file's
+        coordinates (``map_from_input`` the identity); None: none (a local frame).
 
     Raises
     ------
     TypeError
-        If ``frame_id`` or ``universe`` is not a str, or ``stamp_ns`` not an int.
+        If ``frame_id``, ``universe`` or ``crs`` is not a str, or ``stamp_ns`` not an int.
     ValueError
         For an unknown ``convention`` or ``origin``, an empty ``frame_id``, arrays of the wrong
         shape, non-finite values, a ``map_from_input`` that is not rigid or a scanner origin away
@@ -83,6 +87,7 @@ class MapFrame:
     map_from_input: NDArray[np.float64] = field(default_factory=lambda: np.eye(4))
     universe: str = "not recorded"
     stamp_ns: int | None = None
+    crs: str | None = None
 
     def __post_init__(self) -> None:
         if self.convention not in _CONVENTIONS:
@@ -114,6 +119,12 @@ class MapFrame:
         object.__setattr__(self, "map_from_input", matrix)
         if self.stamp_ns is not None:
             object.__setattr__(self, "stamp_ns", check_stamp_ns(self.stamp_ns))
+        if self.crs is not None and not isinstance(self.crs, str):
+            msg = f"crs must be a str or None, got {type(self.crs).__name__}."
+            raise TypeError(msg)
+        if self.crs is not None and not np.array_equal(matrix, np.eye(4)):
+            msg = "crs applies to a map in the input's coordinates: map_from_input must be 1."
+            raise ValueError(msg)
 
     @property
     def description(self) -> str:
@@ -139,8 +150,8 @@ class MapFrame:
 
     def as_json(self) -> dict[str, Any]:
         """The frame as ``map.json``'s ``frame`` object (JSON values; the universe apart): what
-        every output records."""
-        return {
+        every output records; ``crs`` only when there is one)."""
+        out = {
             "description": self.description,
             "axes": AXES,
             "convention": self.convention,
@@ -151,14 +162,22 @@ class MapFrame:
             "map_from_input": self.map_from_input.tolist(),
             "stamp": None if self.stamp_ns is None else stamp_json(self.stamp_ns),
         }
+        return out if self.crs is None else {**out, "crs": self.crs}
 
     def same_as(self, other: object) -> bool:
         """Whether ``other`` is a :class:`MapFrame` with equal fields (arrays compared exactly)."""
         if not isinstance(other, MapFrame):
             return False
         return (
-            (self.convention, self.frame_id, self.origin, self.universe, self.stamp_ns)
-            == (other.convention, other.frame_id, other.origin, other.universe, other.stamp_ns)
+            (self.convention, self.frame_id, self.origin, self.universe, self.stamp_ns, self.crs)
+            == (
+                other.convention,
+                other.frame_id,
+                other.origin,
+                other.universe,
+                other.stamp_ns,
+                other.crs,
+            )
             and np.array_equal(self.scanner_origin_m, other.scanner_origin_m)
             and np.array_equal(self.map_from_input, other.map_from_input)
         )
@@ -213,11 +232,13 @@ def frame_of(source: Any, *, universe: str) -> MapFrame:
         Its ``frame_id`` is ``"map"``, or the frame of the bag message the cloud came from when
         the map is that frame turned to the paper's axes (REP-103 read without a transform, the
         scanner at the frame's origin): a GridMap, which is written in REP-103 axes, is then in
-        that frame exactly. Its ``stamp_ns`` is the message's stamp.
+        that frame exactly. Its ``stamp_ns`` is the message's stamp, its ``crs`` the file's
+        when the map is in the file's coordinates.
     """
     pose = getattr(source, "pose", None)
     header = getattr(source, "header", None)
     stamp_ns = None if header is None else header.stamp_ns
+    crs = getattr(source, "crs", None)
     if pose is None:  # a range image, or a cloud given as an array
         origin = np.asarray(getattr(source, "origin_m", np.zeros(3)))
         at_scanner = bool(np.all(origin == 0.0))
@@ -226,6 +247,7 @@ def frame_of(source: Any, *, universe: str) -> MapFrame:
             scanner_origin_m=origin,
             universe=universe,
             stamp_ns=stamp_ns,
+            crs=crs,
         )
     named = None
     if (
@@ -243,4 +265,5 @@ def frame_of(source: Any, *, universe: str) -> MapFrame:
         map_from_input=pose.map_from_input,
         universe=universe,
         stamp_ns=stamp_ns,
+        crs=crs if np.array_equal(pose.map_from_input, np.eye(4)) else None,
     )

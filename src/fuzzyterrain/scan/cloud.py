@@ -20,57 +20,18 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzyterrain._checks import real
-from fuzzyterrain._constraints import Real, TupleOf
 from fuzzyterrain._limits import MAX_COORDINATE_M
 from fuzzyterrain.errors import ScanFormatError
+from fuzzyterrain.scan._cloud_fields import (
+    RESOLUTION_RAD,
+    checked_grid_shape,
+    checked_resolution,
+    checked_vector3,
+)
 from fuzzyterrain.scan.header import MessageHeader
 from fuzzyterrain.scan.pose import validate_transform
 
 __all__ = ["MAX_COORDINATE_M", "RESOLUTION_RAD", "CloudPose", "PointCloud", "checked_cloud"]
-
-RESOLUTION_RAD = TupleOf(Real(lo=0.0, lo_open=True, hi=math.pi), length=2)
-"""Raw angular resolutions ``(along the 2D scan, of the extra rotation)``: two angles in
-``(0, pi]`` radians (of a cloud, or given to spherical sub-sampling)."""
-
-
-def _vector3(name: str, value: ArrayLike, source: str) -> NDArray[np.float64]:
-    arr = np.asarray(value)
-    if arr.shape != (3,) or arr.dtype.kind not in "fiu":
-        msg = f"{source}: {name} must be a real (3,) vector, got {arr.dtype} {arr.shape}."
-        raise ScanFormatError(msg)
-    out = np.array(arr, dtype=np.float64)
-    if not np.all(np.isfinite(out)):
-        msg = f"{source}: {name} must be finite, got {out.tolist()}."
-        raise ScanFormatError(msg)
-    return out
-
-
-def _grid_shape(value: object, n: int, source: str) -> tuple[int, int] | None:
-    if value is None:
-        return None
-    if not isinstance(value, tuple | list) or len(value) != 2:
-        msg = f"{source}: grid_shape must be (rows, cols) or None, got {value!r}."
-        raise ScanFormatError(msg)
-    rows, cols = value
-    if not all(isinstance(v, int | np.integer) and not isinstance(v, bool) for v in (rows, cols)):
-        msg = f"{source}: grid_shape must hold two integers, got {value!r}."
-        raise ScanFormatError(msg)
-    shape = (int(rows), int(cols))
-    if shape[0] < 1 or shape[1] < 1 or shape[0] * shape[1] != n:
-        msg = (
-            f"{source}: grid_shape (rows, cols) must be positive with rows * cols = n_points = "
-            f"{n}, got {shape}."
-        )
-        raise ScanFormatError(msg)
-    return shape
-
-
-def _resolution(value: object, source: str) -> tuple[float, float] | None:
-    try:
-        return None if value is None else RESOLUTION_RAD.check("resolution_rad", value)
-    except (TypeError, ValueError) as exc:
-        msg = f"{source}: {exc}"
-        raise ScanFormatError(msg) from None
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
@@ -128,6 +89,9 @@ class PointCloud:
         The header of the ROS message the cloud was read from (a bag; None otherwise), as it was:
         its ``frame_id`` names the frame of the message's points, which a transform moves out of
         (``pose`` says how).
+    crs : str or None
+        The coordinate reference system the file declares for its coordinates (a LAS/LAZ WKT or
+        ``"EPSG:<code>"``), as declared and unchecked; None: none declared.
 
     Raises
     ------
@@ -144,6 +108,7 @@ class PointCloud:
     source: str = "<array>"
     pose: CloudPose | None = None
     header: MessageHeader | None = None
+    crs: str | None = None
 
     def __post_init__(self) -> None:
         src = str(self.source)
@@ -156,7 +121,7 @@ class PointCloud:
             raise ScanFormatError(msg)
         with np.errstate(invalid="ignore"):  # float32 signalling NaNs from damaged files
             xyz = np.array(raw, dtype=np.float64)
-        shape = _grid_shape(self.grid_shape, xyz.shape[0], src)
+        shape = checked_grid_shape(self.grid_shape, xyz.shape[0], src)
         bad = ~np.all(np.abs(xyz) <= MAX_COORDINATE_M, axis=1)  # NaN compares False
         if shape is None:
             xyz = xyz[~bad]
@@ -165,26 +130,29 @@ class PointCloud:
         if not xyz.size or bad.all():
             msg = f"{src}: expected at least one finite point, got none of {raw.shape[0]}."
             raise ScanFormatError(msg)
-        axis = _vector3("rotation_axis", self.rotation_axis, src)
+        axis = checked_vector3("rotation_axis", self.rotation_axis, src)
         norm = math.hypot(*axis.tolist())  # no overflow for finite components
         if norm < 1e-9:
             msg = f"{src}: rotation_axis must be a non-zero vector, got {axis.tolist()}."
             raise ScanFormatError(msg)
         axis /= norm
-        origin = _vector3("origin_m", self.origin_m, src)  # its distance: scan.origin
+        origin = checked_vector3("origin_m", self.origin_m, src)  # its distance: scan.origin
         for arr in (xyz, origin, axis):
             arr.setflags(write=False)
         object.__setattr__(self, "xyz_m", xyz)
         object.__setattr__(self, "grid_shape", shape)
         object.__setattr__(self, "origin_m", origin)
         object.__setattr__(self, "rotation_axis", axis)
-        object.__setattr__(self, "resolution_rad", _resolution(self.resolution_rad, src))
+        object.__setattr__(self, "resolution_rad", checked_resolution(self.resolution_rad, src))
         object.__setattr__(self, "source", src)
         if self.pose is not None and not isinstance(self.pose, CloudPose):
             msg = f"{src}: pose must be a CloudPose or None, got {type(self.pose).__name__}."
             raise TypeError(msg)
         if self.header is not None and not isinstance(self.header, MessageHeader):
             msg = f"{src}: header must be a MessageHeader or None, got {self.header!r}."
+            raise TypeError(msg)
+        if self.crs is not None and not isinstance(self.crs, str):
+            msg = f"{src}: crs must be a str or None, got {type(self.crs).__name__}."
             raise TypeError(msg)
 
     @property

@@ -135,6 +135,7 @@ def make_cloud(
     origin_m: ArrayLike = (0.0, 0.0, 0.0),
     rotation_axis: ArrayLike = (0.0, 0.0, 1.0),
     header: MessageHeader | None = None,
+    crs: str | None = None,
 ) -> PointCloud:
     """Build the input-frame :class:`PointCloud` of a reader (rotation axis z by default); logs
     how many rows of an unorganized cloud it drops as not finite or beyond ``MAX_COORDINATE_M``
@@ -161,4 +162,5 @@ def make_cloud(
         rotation_axis=np.asarray(rotation_axis),
         source=source,
         header=header,
+        crs=crs,
     )

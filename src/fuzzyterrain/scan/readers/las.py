@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import mmap
 import os
 import struct
@@ -15,10 +16,13 @@ from numpy.typing import NDArray
 from fuzzyterrain.errors import InputWarning, ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.readers._common import check_file, decoding, make_cloud, require
+from fuzzyterrain.scan.readers._las_crs import declared_crs
 from fuzzyterrain.scan.readers._las_units import LAS_UNITS, UNIT_FACTORS_M, declared_units
 from fuzzyterrain.scan.readers._laz import check_laz_structure
 
 __all__ = ["LAS_CHUNK_POINTS", "LAS_UNITS", "MAX_LAZ_POINTS_PER_BYTE", "read_las"]
+
+logger = logging.getLogger(__name__)
 
 LAS_CHUNK_POINTS = 1_000_000
 """Points decoded at a time (memory stays bounded whatever the header claims)."""
@@ -151,6 +155,7 @@ def read_las(
         header = reader.header
         n = int(header.point_count)
         scale = _unit_scale(header, units, src)
+        declared = declared_crs(header)
         if n == 0:
             msg = f"{src}: expected at least one point, got an empty LAS file (point count 0)."
             raise ScanFormatError(msg)
@@ -178,4 +183,29 @@ def read_las(
     xyz = np.concatenate(chunks)
     if scale != (1.0, 1.0):
         xyz *= np.array([scale[0], scale[0], scale[1]])
-    return make_cloud(xyz, source=src)
+    return make_cloud(xyz, source=src, crs=_crs(declared, xyz, scale != (1.0, 1.0), src))
+
+
+def _crs(
+    declared: tuple[str, bool] | None, xyz: NDArray[np.float64], converted: bool, src: str
+) -> str | None:
+    """The CRS the header declares, if it can be the points': not after a unit conversion (the
+    CRS is in the file's units), not a geographic one for coordinates that are no degrees."""
+    if declared is None:
+        return None
+    crs, geographic = declared
+    name = crs if len(crs) <= 40 else crs[:37] + "..."
+    if converted:
+        logger.info("%s: its CRS %r is not kept (the points are converted to metres).", src, name)
+        return None
+    finite = np.isfinite(xyz[:, :2]).all(axis=1)  # damaged records read as inf
+    lon, lat = np.abs(xyz[finite, :2]).max(axis=0, initial=0.0).tolist()
+    if geographic and (lon > 180.0 or lat > 90.0):
+        msg = (
+            f"{src}: the header declares the geographic CRS {name!r} (degrees), but x reaches "
+            f"{lon:.6g} and y {lat:.6g}: not degrees; the CRS is not kept (the map is in the "
+            "file's coordinates, in metres)."
+        )
+        warnings.warn(msg, InputWarning, stacklevel=4)
+        return None
+    return crs
