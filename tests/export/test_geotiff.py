@@ -240,10 +240,18 @@ def test_write_geotiff__a_projected_crs_in_metres_of_the_frame_is_written(tmp_pa
         with rasterio.open(write_geotiff(tmp_path / f"{name}.tif", grid)) as ds:
             assert ds.crs == utm
             assert tuple(ds.bounds) == (-1.25, -0.25, 1.25, 1.75)  # the same transform
+            assert json.loads(ds.tags()["FUZZYTERRAIN_RASTER"])["crs"] == "EPSG:32614"
+    # a metre written as 1.0000000000000002 m is a metre (was, in review: "not the metre")
+    near = utm.to_wkt().replace('UNIT["metre",1,', 'UNIT["metre",1.0000000000000002,')
+    assert rasterio.crs.CRS.from_wkt(near).linear_units_factor[1] != 1.0
+    grid = dataclasses.replace(crafted_grid(), frame=MapFrame(crs=near))
+    with rasterio.open(write_geotiff(tmp_path / "near.tif", grid)) as ds:
+        assert ds.crs == utm  # GDAL writes it as the metre it is
     for declared, why in [
         ("EPSG:4326", r"but it is geographic, while the map's coordinates are metres"),
         ("EPSG:2992", r"but its unit is not the metre, while"),  # Oregon Lambert, in feet
         ("not a crs", r"but it cannot be read \("),
+        ("EPSG:4978", r"but it is not a projected CRS, while"),  # geocentric (ECEF)
     ]:
         grid = dataclasses.replace(crafted_grid(), frame=MapFrame(crs=declared))
         with pytest.warns(InputWarning, match=rf"the input declares the CRS '{declared}', {why}"):

@@ -329,6 +329,8 @@ def _set(data: dict[str, Any], path: tuple[str | int, ...], value: object) -> No
         ),
         (("frame", "description"), "Z down", r"'frame'\['description'\] must be 'X right, "),
         (("frame", "axes"), "Z down", r"'frame'\['axes'\] must be 'X right, Y forward, Z up'"),
+        (("frame", "crs"), 32614, r"'frame'\['crs'\] must be a string, got 32614\."),
+        (("frame", "crs"), "EPSG:32614", r"'frame': crs applies to a map in the input's"),
         (("frame", "stamp"), 1.7e18, r"'frame'\['stamp'\] must be an object, got 1\.7e\+18\."),
         (("frame", "stamp", "sec"), "1", r"'frame'\['stamp'\]\['sec'\] must be an integer"),
         (

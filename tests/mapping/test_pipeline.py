@@ -352,6 +352,18 @@ def test_build_map__a_small_cloud_without_scanner_keeps_all_its_returns() -> Non
     assert len(rules) == 1 and rules[0].endswith("use fewer rules (smaller k).")
 
 
+def test_choose_universe__a_small_clouds_extent_holds_every_return() -> None:
+    """About 0 the upper bound ``lo + (hi - lo)`` rounds 1 ulp below ``hi`` (found in review: 337
+    of 2,000 random 5-point clouds in [-5, 5] lost their extreme return)."""
+    from fuzzyterrain.mapping.universe import choose_universe
+
+    rng = np.random.default_rng(7)
+    for _ in range(300):
+        pts = np.c_[rng.uniform(-5.0, 5.0, (5, 2)), np.zeros(5)]
+        part = choose_universe(pts, [0.0, 0.0, 50.0], kind="extent").partition()
+        assert part.contains(pts[:, 0], pts[:, 1]).all()
+
+
 def test_build_map__wild_consequents_are_a_fit_warning(fan_scan: RangeScan) -> None:
     with pytest.warns(FitWarning, match=r"8 of 28 elevation consequents lie far outside") as rec:
         result = build_map(_coarse_cloud(fan_scan, 8.0), MapConfig.paper(k=3, p=0.5))

@@ -50,18 +50,52 @@ def test_read_las__the_declared_crs_is_kept(tmp_path: Path) -> None:
     user = {1024: 1, 3072: 32767}  # user-defined: no code to name
     assert read_las(write_las_with_crs(tmp_path / "u.las", _UTM_XYZ, geokeys=user)).crs is None
     assert read_las(write_las_with_crs(tmp_path / "n.las", _UTM_XYZ)).crs is None
+    # a user-defined projection on NAD83: the model type says projected, so the base datum's
+    # geographic key names no CRS (was, in review: "EPSG:4269" and a false degrees warning)
+    custom = {1024: 1, 3072: 32767, 2048: 4269}
+    assert read_las(write_las_with_crs(tmp_path / "c.las", _UTM_XYZ, geokeys=custom)).crs is None
+    ecef = {1024: 3, 2048: 4326}  # geocentric, as lone-star.laz says: no map CRS
+    assert read_las(write_las_with_crs(tmp_path / "e.las", _UTM_XYZ, geokeys=ecef)).crs is None
+    # a compound WKT with a projected part is projected
+    compound = f'COMPD_CS["utm + height",{rasterio.crs.CRS.from_epsg(32614).to_wkt()},VERT_CS["h"]]'
+    path = write_las_with_crs(tmp_path / "cp.las", _UTM_XYZ, wkt=compound + "\r\n\x00")
+    assert read_las(path).crs == compound
+
+
+def test_point_cloud__a_transform_drops_the_crs() -> None:
+    """Was (in review): ``read_las(f).transformed(M)`` kept the file's CRS on moved points."""
+    read_las_like = np.array([[5e5, 4e6, 1.0], [5e5 + 1, 4e6, 1.0], [5e5, 4e6 + 1, 1.0]])
+    from fuzzyterrain.scan.cloud import PointCloud
+
+    cloud = PointCloud(read_las_like, crs="EPSG:32614")
+    shift = np.eye(4)
+    shift[:3, 3] = [-5e5, -4e6, 0.0]
+    assert cloud.transformed(shift).crs is None
+    assert cloud.transformed(np.eye(4)).crs == "EPSG:32614"
+    with pytest.raises(ValueError, match=r"crs must be a CRS \(WKT or 'EPSG:<code>'\) or None"):
+        PointCloud(read_las_like, crs="  ")
 
 
 def test_read_las__a_geographic_crs_of_metres_is_not_kept(tmp_path: Path) -> None:
-    """lone-star.laz's GeoKeys declare EPSG:4326 (degrees) for UTM metres: a GeoTIFF in that CRS
-    would sit at latitude 4.9e6. Degrees keep it (the GeoTIFF export refuses it later)."""
+    """A geographic CRS (degrees) declared for UTM metres: a GeoTIFF in it would sit at latitude
+    4.9e6. Degrees keep it (the GeoTIFF export refuses it later)."""
     path = write_las_with_crs(tmp_path / "g.las", _UTM_XYZ, geokeys={1024: 2, 2048: 4326})
     with pytest.warns(InputWarning, match=r"g.las: the header declares the geographic CRS "
                       r"'EPSG:4326' \(degrees\), but x reaches 500010 and y 4\.00001e\+06: not degrees"):  # fmt: skip
         assert read_las(path).crs is None
+    wkt2 = rasterio.crs.CRS.from_epsg(4326).to_wkt(version="WKT2_2015")  # GEOGCRS or GEODCRS[...]
+    path = write_las_with_crs(tmp_path / "g2.las", _UTM_XYZ, wkt=wkt2)
+    with pytest.warns(InputWarning, match=r"g2.las: the header declares the geographic CRS"):
+        assert read_las(path).crs is None
     degrees = np.array([[-97.5, 30.1, 200.0], [-97.4, 30.2, 201.0], [-97.45, 30.0, 199.0]])
     path = write_las_with_crs(tmp_path / "d.las", degrees, geokeys={1024: 2, 2048: 4326})
     assert read_las(path).crs == "EPSG:4326"
+
+
+def test_read_las__lone_star_declares_no_usable_crs(real_data: Path) -> None:
+    """Its GeoKeys: model type 3 (geocentric) with EPSG:4326, for UTM-sized metres; no CRS, no
+    warning (pytest turns warnings into errors)."""
+    assert read_las(real_data / "third-party" / "lone-star.laz").crs is None
 
 
 def test_read_las__feet_converted_drop_the_crs(real_data: Path) -> None:

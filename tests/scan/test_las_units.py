@@ -42,7 +42,6 @@ def test_read__units_reach_the_las_reader(real_data: Path) -> None:
     np.testing.assert_allclose(np.ptp(stored.points()[:, 0]), 1177.46, atol=0.01)  # feet
 
 
-@pytest.mark.filterwarnings("ignore:.*declares the geographic CRS:fuzzyterrain.errors.InputWarning")
 def test_read_las__metre_files_are_not_scaled(real_data: Path) -> None:
     path = real_data / "third-party" / "lone-star.laz"  # GeoKeys without a unit: metres
     np.testing.assert_array_equal(read_las(path).xyz_m, read_las(path, units="m").xyz_m)

@@ -31,6 +31,7 @@ Layout (format ``fuzzyterrain.geotiff``, version 1)
 from __future__ import annotations
 
 import json
+import math
 import os
 import warnings
 from pathlib import Path
@@ -78,11 +79,17 @@ def _crs(grid: MapGrid) -> Any:
     except CRSError as exc:
         why = f"it cannot be read ({exc})"
     else:
-        if crs.is_projected and crs.linear_units_factor[1] == 1.0:
+        if crs.is_projected and math.isclose(crs.linear_units_factor[1], 1.0, rel_tol=1e-9):
             return crs
-        why = "it is geographic" if crs.is_geographic else "its unit is not the metre"
-        if crs.to_string() not in ("", declared):  # e.g. the EPSG code of a WKT
-            why += f" ({crs.to_string()})"
+        if crs.is_geographic:
+            why = "it is geographic"
+        elif not crs.is_projected:
+            why = "it is not a projected CRS"
+        else:
+            why = "its unit is not the metre"
+        code = crs.to_string()
+        if code.startswith("EPSG:") and code != declared:  # the EPSG code of a WKT
+            why += f" ({code})"
     msg = (
         f"the input declares the CRS {name!r}, but {why}, while the map's coordinates are "
         "metres: the GeoTIFF has no CRS."
@@ -113,7 +120,7 @@ def raster_bands(grid: MapGrid) -> NDArray[np.float32]:
     return np.stack([np.asarray(a, dtype=np.float32).T[::-1, :] for a in layers])
 
 
-def _raster_header(grid: MapGrid) -> dict[str, Any]:
+def _raster_header(grid: MapGrid, crs: Any) -> dict[str, Any]:
     return {
         "format": GEOTIFF_FORMAT,
         "version": GEOTIFF_VERSION,
@@ -125,7 +132,7 @@ def _raster_header(grid: MapGrid) -> dict[str, Any]:
         "shape_xy": [int(grid.x_m.size), int(grid.y_m.size)],
         "frame": grid.frame.description,
         "map_frame": grid.frame.as_json(),
-        "crs": "none (local map frame, metres)",
+        "crs": "none (local map frame, metres)" if crs is None else crs.to_string(),
         "east": "+X (right)",
         "north": "+Y (forward)",
         "pixel_centres": "grid nodes; row 0 = largest y, column 0 = smallest x",
@@ -193,15 +200,16 @@ def write_geotiff(
     """
     p = check_path(path, _SUFFIXES, "GeoTIFF")
     check_grid(grid)
-    tags = {"FUZZYTERRAIN_RASTER": json.dumps(_raster_header(grid), allow_nan=False)}
-    if fuzzy_map is not None:
-        model = map_to_dict(_check_map_covers(grid, fuzzy_map))
-        tags["FUZZYTERRAIN_MAP"] = json.dumps(model, allow_nan=False)
+    model = None if fuzzy_map is None else map_to_dict(_check_map_covers(grid, fuzzy_map))
     try:
         from affine import Affine
         from rasterio.io import MemoryFile
     except ImportError as exc:
         raise missing_library("rasterio", "GeoTIFF export", exc) from exc
+    crs = _crs(grid)
+    tags = {"FUZZYTERRAIN_RASTER": json.dumps(_raster_header(grid, crs), allow_nan=False)}
+    if model is not None:
+        tags["FUZZYTERRAIN_MAP"] = json.dumps(model, allow_nan=False)
 
     bands = raster_bands(grid)
     step = float(grid.step_m)
@@ -215,7 +223,7 @@ def write_geotiff(
         "height": bands.shape[1],
         "count": bands.shape[0],
         "dtype": "float32",
-        "crs": _crs(grid),
+        "crs": crs,
         "transform": transform,
         "nodata": float("nan"),
         "compress": "deflate",

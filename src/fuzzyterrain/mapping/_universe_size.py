@@ -47,7 +47,7 @@ def extent_peaks(
     else:
         q = np.quantile(pts[:, :2], EXTENT_QUANTILES, axis=0)  # (2, 2): rows lo, hi
     span = np.maximum(q[1] - q[0], U_MAX_LIMITS_M[0])  # at least 1 m per side
-    q[1] = q[0] + span
+    q[1] = np.maximum(q[1], q[0] + span)  # q0 + (q1 - q0) may round 1 ulp below q1
     long_axis = int(np.argmax(span))
     n = [0, 0]
     n[long_axis] = 2 * k

@@ -77,7 +77,8 @@ class MapFrame:
     ValueError
         For an unknown ``convention`` or ``origin``, an empty ``frame_id``, arrays of the wrong
         shape, non-finite values, a ``map_from_input`` that is not rigid or a scanner origin away
-        from 0 when ``origin`` is ``"scanner"``.
+        from 0 when ``origin`` is ``"scanner"``, an empty ``crs``, or a ``crs`` with a
+        ``map_from_input`` other than the identity.
     """
 
     convention: Literal["paper", "rep103"] = "paper"
@@ -122,6 +123,9 @@ class MapFrame:
         if self.crs is not None and not isinstance(self.crs, str):
             msg = f"crs must be a str or None, got {type(self.crs).__name__}."
             raise TypeError(msg)
+        if self.crs is not None and not self.crs.strip():
+            msg = f"crs must be a CRS (WKT or 'EPSG:<code>') or None, got {self.crs!r}."
+            raise ValueError(msg)
         if self.crs is not None and not np.array_equal(matrix, np.eye(4)):
             msg = "crs applies to a map in the input's coordinates: map_from_input must be 1."
             raise ValueError(msg)

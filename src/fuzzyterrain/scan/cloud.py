@@ -91,7 +91,8 @@ class PointCloud:
         (``pose`` says how).
     crs : str or None
         The coordinate reference system the file declares for its coordinates (a LAS/LAZ WKT or
-        ``"EPSG:<code>"``), as declared and unchecked; None: none declared.
+        ``"EPSG:<code>"``), while the points are in them (:meth:`transformed` drops it); None:
+        none declared.
 
     Raises
     ------
@@ -154,6 +155,9 @@ class PointCloud:
         if self.crs is not None and not isinstance(self.crs, str):
             msg = f"{src}: crs must be a str or None, got {type(self.crs).__name__}."
             raise TypeError(msg)
+        if self.crs is not None and not self.crs.strip():
+            msg = f"{src}: crs must be a CRS (WKT or 'EPSG:<code>') or None, got {self.crs!r}."
+            raise ValueError(msg)
 
     @property
     def n_points(self) -> int:
@@ -203,15 +207,18 @@ class PointCloud:
         -------
         PointCloud
             Points and origin moved by ``R, t``, rotation axis turned by ``R``; a ``pose`` gets
-            ``R, t`` composed into its ``map_from_input`` and counts as ``transformed``.
+            ``R, t`` composed into its ``map_from_input`` and counts as ``transformed``; ``crs``
+            dropped unless ``matrix`` is the identity.
         """
         m = validate_transform(matrix, source=self.source)
         rot, trans = m[:3, :3], m[:3, 3]
         pose = self.pose
         if pose is not None:
             pose = replace(pose, map_from_input=m @ pose.map_from_input, transformed=True)
+        moved = not np.array_equal(m, np.eye(4))  # the file's CRS no longer holds
         return replace(
             self,
+            crs=None if moved else self.crs,
             xyz_m=self.xyz_m @ rot.T + trans,
             origin_m=rot @ self.origin_m + trans,
             rotation_axis=rot @ self.rotation_axis,

@@ -190,22 +190,23 @@ def _crs(
     declared: tuple[str, bool] | None, xyz: NDArray[np.float64], converted: bool, src: str
 ) -> str | None:
     """The CRS the header declares, if it can be the points': not after a unit conversion (the
-    CRS is in the file's units), not a geographic one for coordinates that are no degrees."""
+    CRS is in the file's units), not one that is not projected (geographic, in degrees) for
+    coordinates that are no degrees."""
     if declared is None:
         return None
-    crs, geographic = declared
+    crs, projected = declared
     name = crs if len(crs) <= 40 else crs[:37] + "..."
     if converted:
         logger.info("%s: its CRS %r is not kept (the points are converted to metres).", src, name)
         return None
     finite = np.isfinite(xyz[:, :2]).all(axis=1)  # damaged records read as inf
     lon, lat = np.abs(xyz[finite, :2]).max(axis=0, initial=0.0).tolist()
-    if geographic and (lon > 180.0 or lat > 90.0):
+    if not projected and (lon > 180.0 or lat > 90.0):
         msg = (
             f"{src}: the header declares the geographic CRS {name!r} (degrees), but x reaches "
             f"{lon:.6g} and y {lat:.6g}: not degrees; the CRS is not kept (the map is in the "
             "file's coordinates, in metres)."
         )
-        warnings.warn(msg, InputWarning, stacklevel=4)
+        warnings.warn(msg, InputWarning, stacklevel=3)
         return None
     return crs
