@@ -219,6 +219,16 @@ def test_map__missing_transform_is_worded_alike(
     argv = ["map", str(_ground_cloud(tmp_path)), "--out", str(tmp_path / "o")]
     assert main([*argv, "--transform", str(tf)]) == 1
     assert _error(capsys) == f"Transform file {str(tf)!r} does not exist."
+    # a folder that holds the output folder: still the transform's error (was: "the output
+    # folder lies inside the input folder", exit 2, as for a ROS 2 bag)
+    assert main([*argv, "--transform", str(tmp_path)]) == 1
+    assert _error(capsys) == f"Transform file {str(tmp_path)!r} is a folder, not a file."
+    scan = _ground_cloud(tmp_path)  # binary data: the message says it was the transform
+    scan_bin = tmp_path / "scan.npy"
+    np.save(scan_bin, np.zeros((3, 3)))
+    assert main([*argv, "--transform", str(scan_bin)]) == 1
+    assert _error(capsys).startswith(f"Transform file {str(scan_bin)!r} is not a readable text")
+    assert scan.exists() and not (tmp_path / "o").exists()
 
 
 # --- the point-cloud info line ----------------------------------------------------------------

@@ -284,3 +284,23 @@ def test_scan_from_arrays__converts_array_likes_and_checks_types() -> None:
         scan_from_arrays(None)  # type: ignore[arg-type]
     with pytest.raises(TypeError, match="source must be a str, got int"):
         scan_from_arrays(_arrays(), source=3)  # type: ignore[arg-type]
+
+
+def test_read_scan__a_truth_file_says_what_it_is(tmp_path: Path) -> None:
+    """A new user's trial mapped ``scan.truth.npz``: the missing keys now say the file is a
+    simulated scan's ground truth (a scan named so is refused by ``simulate``)."""
+    from fuzzyterrain.simulate import (
+        ScannerConfig,
+        SimulationConfig,
+        simulate_scan,
+        write_simulation,
+    )
+
+    scan, truth = simulate_scan(SimulationConfig(scene="none", scanner=ScannerConfig(dpsi_deg=4.0)))
+    _, truth_path = write_simulation(tmp_path / "s.npz", scan, truth)
+    with pytest.raises(ScanFormatError, match=r"s\.truth\.npz: missing key\(s\) .*\(this name is a "
+                       r"simulated scan's ground truth: map the scan beside it\)\.$"):  # fmt: skip
+        read_scan(truth_path)
+    other = _write(tmp_path / "other.npz", {"x": np.zeros(3)})
+    with pytest.raises(ScanFormatError, match=r"needs \['range_m', 'phi_rad', 'psi_rad'\]\.$"):
+        read_scan(other)

@@ -63,7 +63,9 @@ def test_read_transform__rejects_bad_files(tmp_path: Path, text: str, match: str
 def test_read_transform__binary_file(tmp_path: Path) -> None:
     path = tmp_path / "bin.txt"
     path.write_bytes(b"\xff\xfe\x00\x81")
-    with pytest.raises(ScanFormatError, match=r"bin\.txt: not a readable text file"):
+    with pytest.raises(
+        ScanFormatError, match=r"^Transform file '.*bin\.txt' is not a readable text file \("
+    ):
         read_transform(path)
 
 

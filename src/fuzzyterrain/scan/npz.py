@@ -110,6 +110,11 @@ def scan_from_arrays(
     missing = [key for key in REQUIRED_KEYS if key not in arrays]
     if missing:
         msg = f"{source}: missing key(s) {missing}; a range-image NPZ needs {list(REQUIRED_KEYS)}."
+        if source.lower().endswith(".truth.npz"):  # the simulator writes x.truth.npz beside x.npz
+            msg = (
+                msg[:-1]
+                + " (this name is a simulated scan's ground truth: map the scan beside it)."
+            )
         raise ScanFormatError(msg)
     for key in REQUIRED_KEYS:
         if arrays[key].dtype.kind != "f":

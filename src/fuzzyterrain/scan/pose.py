@@ -170,7 +170,7 @@ def read_transform(path: str | os.PathLike[str]) -> NDArray[np.float64]:
     try:
         text = p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
-        msg = f"{src}: not a readable text file ({exc})."
+        msg = f"Transform file {src!r} is not a readable text file ({exc})."
         raise ScanFormatError(msg) from exc
     rows = []
     for line in text.splitlines():
