@@ -213,10 +213,11 @@ def map_command(
     problem = _source_problem(scan, options)
     if problem is not None:
         raise UsageError(problem)
-    if transform is not None:  # a file, read before the folder checks (a folder is no input)
-        from fuzzyterrain.scan.pose import read_transform
+    if transform is not None:  # a folder given as the transform is named so, not as an input
+        from fuzzyterrain._files import existing_input  # folder that holds the output (a bag)
+        from fuzzyterrain.errors import TransformNotFoundError
 
-        read_transform(transform)
+        existing_input(transform, "Transform file", error=TransformNotFoundError)
     check_output_folder(out, [scan, transform], force=force, layout=MAP_LAYOUT)
     fixed = config.universe == "front" and config.u_max_m is not None
     gridded = any(EXPORTS[f].samples_grid for f in formats)
