@@ -28,6 +28,7 @@ __all__ = [
     "boolean",
     "checked_field",
     "constraint",
+    "crs_text",
     "field_option",
     "integer",
     "real",
@@ -122,6 +123,20 @@ def rectangle(
         msg = f"{name} must have x_min {le} x_max and y_min {le} y_max, got {(x0, x1, y0, y1)}."
         raise ValueError(msg)
     return (x0, x1, y0, y1)
+
+
+def crs_text(value: object, name: str = "crs") -> str | None:
+    """``value`` if it is None or the non-blank text of a CRS (a WKT or ``"EPSG:<code>"``,
+    not parsed here), else ``TypeError`` / ``ValueError`` naming ``name``."""
+    if value is None:
+        return None
+    if not isinstance(value, str):
+        msg = f"{name} must be a str or None, got {type(value).__name__}."
+        raise TypeError(msg)
+    if not value.strip():
+        msg = f"{name} must be a CRS (WKT or 'EPSG:<code>') or None, got {value!r}."
+        raise ValueError(msg)
+    return value
 
 
 def boolean(name: str, value: object) -> bool:

@@ -15,6 +15,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzyterrain._checks import crs_text
 from fuzzyterrain.scan.header import check_stamp_ns, tf2_frame_name
 
 __all__ = ["AXES", "ORIGINS", "MapFrame", "frame_of", "moved_origin_m", "stamp_json"]
@@ -120,13 +121,7 @@ class MapFrame:
         object.__setattr__(self, "map_from_input", matrix)
         if self.stamp_ns is not None:
             object.__setattr__(self, "stamp_ns", check_stamp_ns(self.stamp_ns))
-        if self.crs is not None and not isinstance(self.crs, str):
-            msg = f"crs must be a str or None, got {type(self.crs).__name__}."
-            raise TypeError(msg)
-        if self.crs is not None and not self.crs.strip():
-            msg = f"crs must be a CRS (WKT or 'EPSG:<code>') or None, got {self.crs!r}."
-            raise ValueError(msg)
-        if self.crs is not None and not np.array_equal(matrix, np.eye(4)):
+        if crs_text(self.crs) is not None and not np.array_equal(matrix, np.eye(4)):
             msg = "crs applies to a map in the input's coordinates: map_from_input must be 1."
             raise ValueError(msg)
 

@@ -19,7 +19,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzyterrain._checks import real
+from fuzzyterrain._checks import crs_text, real
 from fuzzyterrain._limits import MAX_COORDINATE_M
 from fuzzyterrain.errors import ScanFormatError
 from fuzzyterrain.scan._cloud_fields import (
@@ -152,12 +152,10 @@ class PointCloud:
         if self.header is not None and not isinstance(self.header, MessageHeader):
             msg = f"{src}: header must be a MessageHeader or None, got {self.header!r}."
             raise TypeError(msg)
-        if self.crs is not None and not isinstance(self.crs, str):
-            msg = f"{src}: crs must be a str or None, got {type(self.crs).__name__}."
-            raise TypeError(msg)
-        if self.crs is not None and not self.crs.strip():
-            msg = f"{src}: crs must be a CRS (WKT or 'EPSG:<code>') or None, got {self.crs!r}."
-            raise ValueError(msg)
+        try:
+            crs_text(self.crs)
+        except (TypeError, ValueError) as exc:
+            raise type(exc)(f"{src}: {exc}") from None
 
     @property
     def n_points(self) -> int:
