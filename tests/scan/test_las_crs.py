@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from fuzzyterrain.errors import InputWarning
+from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.readers.las import read_las
 
 laspy = pytest.importorskip("laspy")
@@ -64,16 +65,13 @@ def test_read_las__the_declared_crs_is_kept(tmp_path: Path) -> None:
 
 def test_point_cloud__a_transform_drops_the_crs() -> None:
     """Was (in review): ``read_las(f).transformed(M)`` kept the file's CRS on moved points."""
-    read_las_like = np.array([[5e5, 4e6, 1.0], [5e5 + 1, 4e6, 1.0], [5e5, 4e6 + 1, 1.0]])
-    from fuzzyterrain.scan.cloud import PointCloud
-
-    cloud = PointCloud(read_las_like, crs="EPSG:32614")
+    cloud = PointCloud(_UTM_XYZ, crs="EPSG:32614")
     shift = np.eye(4)
-    shift[:3, 3] = [-5e5, -4e6, 0.0]
+    shift[:3, 3] = [-5e5, -4e6, -300.0]
     assert cloud.transformed(shift).crs is None
     assert cloud.transformed(np.eye(4)).crs == "EPSG:32614"
     with pytest.raises(ValueError, match=r"crs must be a CRS \(WKT or 'EPSG:<code>'\) or None"):
-        PointCloud(read_las_like, crs="  ")
+        PointCloud(_UTM_XYZ, crs="  ")
 
 
 def test_read_las__a_geographic_crs_of_metres_is_not_kept(tmp_path: Path) -> None:

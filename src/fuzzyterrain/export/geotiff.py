@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain._text import shortened
 from fuzzyterrain.errors import InputWarning
 from fuzzyterrain.export._common import atomic_file, check_path, missing_library
 from fuzzyterrain.export.grid import MapGrid, check_grid
@@ -73,7 +74,7 @@ def _crs(grid: MapGrid) -> Any:
     declared = grid.frame.crs
     if declared is None:
         return None
-    name = declared if len(declared) <= 40 else declared[:37] + "..."
+    name = shortened(declared)
     try:
         crs = CRS.from_user_input(declared)
     except CRSError as exc:

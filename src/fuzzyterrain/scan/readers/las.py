@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzyterrain._text import shortened
 from fuzzyterrain.errors import InputWarning, ScanFormatError
 from fuzzyterrain.scan.cloud import PointCloud
 from fuzzyterrain.scan.readers._common import check_file, decoding, make_cloud, require
@@ -195,7 +196,7 @@ def _crs(
     if declared is None:
         return None
     crs, projected = declared
-    name = crs if len(crs) <= 40 else crs[:37] + "..."
+    name = shortened(crs)
     if converted:
         logger.info("%s: its CRS %r is not kept (the points are converted to metres).", src, name)
         return None
